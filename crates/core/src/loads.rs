@@ -1,0 +1,72 @@
+//! Suspension forces and the lateral load transfer ratio (paper eq. 7).
+
+use crate::vehicle::VehicleParams;
+
+/// Static axle loads and the geometry that turns plane moments into wheel forces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadModel {
+    /// Static front axle load `W_f`, N.
+    pub front_static: f64,
+    /// Static rear axle load `W_r`, N.
+    pub rear_static: f64,
+    /// Wheelbase `b`, m.
+    pub wheelbase: f64,
+    /// Track `T`, m.
+    pub track: f64,
+    /// Front share of the roll moment `psi_f`.
+    pub front_roll_share: f64,
+}
+
+/// The four suspension forces, N, in the order front-left, front-right, rear-left, rear-right.
+pub type WheelForces = [f64; 4];
+
+impl LoadModel {
+    /// From the vehicle and the liquid mass.
+    pub fn new(vehicle: &VehicleParams, liquid_mass: f64) -> Self {
+        let weight = (vehicle.chassis_mass + liquid_mass) * vehicle.gravity;
+        Self {
+            front_static: vehicle.front_load_share * weight,
+            rear_static: (1.0 - vehicle.front_load_share) * weight,
+            wheelbase: vehicle.wheelbase,
+            track: vehicle.track,
+            front_roll_share: vehicle.front_roll_stiffness_share,
+        }
+    }
+
+    /// Wheel forces from the roll moment `m_roll` (positive: leaning right, i.e. to the
+    /// outside of a left turn) and the pitch moment `m_pitch` (positive: nose down).
+    #[inline]
+    pub fn wheel_forces(&self, m_roll: f64, m_pitch: f64) -> WheelForces {
+        let front = self.front_static + m_pitch / self.wheelbase;
+        let rear = self.rear_static - m_pitch / self.wheelbase;
+        // Half of each axle's lateral transfer D = 2 psi M_r / T goes to each side.
+        let d_front = self.front_roll_share * m_roll / self.track;
+        let d_rear = (1.0 - self.front_roll_share) * m_roll / self.track;
+        [
+            0.5 * front - d_front,
+            0.5 * front + d_front,
+            0.5 * rear - d_rear,
+            0.5 * rear + d_rear,
+        ]
+    }
+}
+
+/// LLTR of one axle from its left and right forces, and whether a wheel has lifted.
+///
+/// While both wheels carry load this is `|F_L - F_R| / (F_L + F_R)`, which then lies in
+/// [0, 1). Once a wheel's force is `<= 0` the raw ratio is meaningless (negative or
+/// unbounded for a negative axle load), so the result is exactly 1 and the lift flag is set.
+///
+/// ```
+/// use slosh_core::loads::axle_lltr;
+/// assert_eq!(axle_lltr(30e3, 10e3), (0.5, false));
+/// assert_eq!(axle_lltr(-1.0, 5e3), (1.0, true));
+/// ```
+#[inline]
+pub fn axle_lltr(left: f64, right: f64) -> (f64, bool) {
+    if left > 0.0 && right > 0.0 {
+        ((left - right).abs() / (left + right), false)
+    } else {
+        (1.0, true)
+    }
+}

@@ -1,0 +1,135 @@
+//! A complete, validated tanker: vehicle + tank + cargo kind, resolved into the two planes
+//! and the load model.
+
+use crate::error::ParamError;
+use crate::loads::LoadModel;
+use crate::plane::{LinearPlane, NonlinearPlane, PlaneParams};
+use crate::tank::{SloshParameters, TankParams};
+use crate::vehicle::{Cargo, VehicleParams};
+
+/// The resolved plant. Immutable: build once per configuration, share across runs.
+///
+/// ```
+/// use slosh_core::{Cargo, Preset, TankerModel};
+/// let (vehicle, tank) = Preset::Default.params();
+/// let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+/// assert!((model.roll.pivot_height() - 2.5962).abs() < 1e-4);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct TankerModel {
+    /// The vehicle as given.
+    pub vehicle: VehicleParams,
+    /// The tank as given.
+    pub tank: TankParams,
+    /// Cargo model.
+    pub cargo: Cargo,
+    /// Slosh pendulum and liquid properties.
+    pub slosh: SloshParameters,
+    /// Roll-plane parameters.
+    pub roll: PlaneParams,
+    /// Pitch-plane parameters.
+    pub pitch: PlaneParams,
+    /// Static loads and load-transfer geometry.
+    pub loads: LoadModel,
+}
+
+impl TankerModel {
+    /// Validates and resolves a configuration.
+    ///
+    /// Besides the range of every field, each plane's stiffness must hold the plane's own
+    /// weight (`k > m_c g h_c + m_l g L` for sloshing cargo, `k > (m_c h_c + m_l h_l) g`
+    /// for rigid cargo); otherwise the inverted pendulum has no stable equilibrium.
+    pub fn new(
+        vehicle: &VehicleParams,
+        tank: &TankParams,
+        cargo: Cargo,
+    ) -> Result<Self, ParamError> {
+        vehicle.validate()?;
+        let slosh = tank.slosh(vehicle.gravity)?;
+        if slosh.cg_height <= 0.0 {
+            return Err(ParamError::new(
+                "tank.cg_depth",
+                slosh.cg_depth,
+                format!(
+                    "a depth that leaves the liquid's centre of gravity above the ground \
+                     (it would sit {:.4} m below it)",
+                    -slosh.cg_height
+                ),
+            ));
+        }
+        let plane = |inertia, stiffness, damping, pendulum_length| PlaneParams {
+            chassis_mass: vehicle.chassis_mass,
+            chassis_cg_height: vehicle.chassis_cg_height,
+            chassis_inertia: inertia,
+            stiffness,
+            damping,
+            liquid_mass: slosh.liquid_mass,
+            pendulum_length,
+            liquid_cg_height: slosh.cg_height,
+            slosh_damping_ratio: tank.slosh_damping_ratio,
+            gravity: vehicle.gravity,
+        };
+        let roll = plane(
+            vehicle.chassis_inertia_roll,
+            vehicle.roll_stiffness,
+            vehicle.roll_damping,
+            slosh.roll_pendulum_length,
+        );
+        let pitch = plane(
+            vehicle.chassis_inertia_pitch,
+            vehicle.pitch_stiffness,
+            vehicle.pitch_damping,
+            slosh.pitch_pendulum_length,
+        );
+        for (name, p) in [
+            ("vehicle.roll_stiffness", &roll),
+            ("vehicle.pitch_stiffness", &pitch),
+        ] {
+            let (net, needed) = match cargo {
+                Cargo::Sloshing => (p.net_stiffness(), p.stiffness - p.net_stiffness()),
+                Cargo::Rigid => (
+                    p.rigid_net_stiffness(),
+                    p.stiffness - p.rigid_net_stiffness(),
+                ),
+            };
+            if !net.is_finite() || net <= 0.0 {
+                return Err(ParamError::new(
+                    name,
+                    p.stiffness,
+                    format!(
+                        "more than {needed:.6e} N m/rad, the gravity moment of the chassis and \
+                         the liquid in this plane ({} cargo): a softer suspension cannot hold \
+                         the vehicle upright",
+                        cargo.as_str()
+                    ),
+                ));
+            }
+        }
+        let loads = LoadModel::new(vehicle, slosh.liquid_mass);
+        Ok(Self {
+            vehicle: *vehicle,
+            tank: *tank,
+            cargo,
+            slosh,
+            roll,
+            pitch,
+            loads,
+        })
+    }
+
+    /// State-space forms of the roll and pitch planes.
+    pub fn linear_planes(&self) -> (LinearPlane, LinearPlane) {
+        (
+            LinearPlane::new(&self.roll, self.cargo),
+            LinearPlane::new(&self.pitch, self.cargo),
+        )
+    }
+
+    /// Nonlinear forms of the roll and pitch planes.
+    pub fn nonlinear_planes(&self) -> (NonlinearPlane, NonlinearPlane) {
+        (
+            NonlinearPlane::new(&self.roll, self.cargo),
+            NonlinearPlane::new(&self.pitch, self.cargo),
+        )
+    }
+}

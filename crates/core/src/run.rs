@@ -1,0 +1,462 @@
+//! One run of a given input history: both planes stepped side by side, loads and LLTR at
+//! every sample, per-run metrics, and optional per-step output into a caller's sink.
+
+use crate::error::{ParamError, Plane, SimError, positive};
+use crate::input::{Breakpoint, Channel, Excitation};
+use crate::loads::{LoadModel, WheelForces, axle_lltr};
+use crate::model::TankerModel;
+use crate::plane::LinearPlane;
+use crate::stepper::{PlaneState, PlaneStepper, Scheme, StepInput, lagged_amplification_factor};
+use nalgebra::Vector4;
+
+/// Relative slosh angle (rad) beyond which the linear model is not trusted.
+pub const LINEAR_RANGE_LIMIT: f64 = 0.35;
+
+/// How a run is integrated.
+///
+/// | field | default | unit |
+/// |---|---|---|
+/// | `scheme` | `ExactFoh` | – |
+/// | `dt` | 0.005 | s |
+/// | `rk4_max_step` (internal step of `Rk4`) | 0.001 | s |
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverSettings {
+    /// Time-stepping scheme.
+    pub scheme: Scheme,
+    /// Sample interval of inputs and outputs, s.
+    pub dt: f64,
+    /// Largest internal step of the RK4 integrator, s.
+    pub rk4_max_step: f64,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            scheme: Scheme::ExactFoh,
+            dt: 0.005,
+            rk4_max_step: 0.001,
+        }
+    }
+}
+
+/// An axle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Axle {
+    /// The front axle.
+    Front,
+    /// The rear axle.
+    Rear,
+}
+
+impl Axle {
+    /// `"front"` or `"rear"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Axle::Front => "front",
+            Axle::Rear => "rear",
+        }
+    }
+}
+
+/// The first sample at which a wheel carried no load.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelLift {
+    /// Sample index.
+    pub index: usize,
+    /// Time, s.
+    pub time: f64,
+    /// The axle whose wheel lifted (front if both lifted at the same sample).
+    pub axle: Axle,
+}
+
+/// Everything one sample of a run produces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutput {
+    /// Sample index.
+    pub index: usize,
+    /// Time, s.
+    pub t: f64,
+    /// Roll-plane state `[phi, phi', theta, theta']`.
+    pub roll: Vector4<f64>,
+    /// Pitch-plane state `[phi, phi', theta, theta']`.
+    pub pitch: Vector4<f64>,
+    /// Roll moment `M_r`, N m.
+    pub roll_moment: f64,
+    /// Pitch moment `M_p`, N m.
+    pub pitch_moment: f64,
+    /// Suspension forces FL, FR, RL, RR, N.
+    pub forces: WheelForces,
+    /// Front-axle LLTR in [0, 1].
+    pub lltr_front: f64,
+    /// Rear-axle LLTR in [0, 1].
+    pub lltr_rear: f64,
+}
+
+/// Receives every sample of a run. `()` discards them.
+pub trait StepSink {
+    /// Called once per sample, in order, starting with the initial state at `t = 0`.
+    fn record(&mut self, out: &StepOutput);
+}
+
+impl StepSink for () {
+    #[inline(always)]
+    fn record(&mut self, _: &StepOutput) {}
+}
+
+/// A sink that keeps every sample (for single-run time histories).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct History {
+    /// The samples in order.
+    pub samples: Vec<StepOutput>,
+}
+
+impl StepSink for History {
+    fn record(&mut self, out: &StepOutput) {
+        self.samples.push(*out);
+    }
+}
+
+/// Per-run results that do not depend on the manoeuvre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunMetrics {
+    /// Number of samples (steps + 1).
+    pub samples: usize,
+    /// Largest front LLTR.
+    pub lltr_front_max: f64,
+    /// Largest rear LLTR.
+    pub lltr_rear_max: f64,
+    /// Largest LLTR of either axle.
+    pub lltr_max: f64,
+    /// Arithmetic mean of the front LLTR over all samples.
+    pub lltr_front_mean: f64,
+    /// Arithmetic mean of the rear LLTR over all samples.
+    pub lltr_rear_mean: f64,
+    /// Arithmetic mean of `max(front, rear)` over all samples.
+    pub lltr_mean: f64,
+    /// Sample index of the first occurrence of `lltr_max`.
+    pub peak_index: usize,
+    /// Time of the peak, s.
+    pub t_peak: f64,
+    /// Axle of the peak (front on a tie).
+    pub peak_axle: Axle,
+    /// First wheel lift, if any.
+    pub wheel_lift: Option<WheelLift>,
+    /// Largest |liquid angle relative to the tank| in the roll plane, rad.
+    pub slosh_angle_roll_max: f64,
+    /// Largest |liquid angle relative to the tank| in the pitch plane, rad.
+    pub slosh_angle_pitch_max: f64,
+    /// Either slosh angle exceeded [`LINEAR_RANGE_LIMIT`].
+    pub outside_linear_range: bool,
+}
+
+/// A tanker discretised for one solver setting: build once per configuration, then call
+/// [`Simulator::run`] for any number of input histories (from any number of threads).
+///
+/// ```
+/// use slosh_core::{Cargo, Channel, Excitation, Preset, Simulator, SolverSettings, TankerModel};
+/// let (vehicle, tank) = Preset::Default.params();
+/// let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+/// let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
+/// // Two seconds of a 1 m/s^2 lateral step, no braking.
+/// let roll = vec![1.0; 401];
+/// let pitch = vec![0.0; 401];
+/// let exc = Excitation { dt: 0.005, roll: Channel::smooth(&roll), pitch: Channel::smooth(&pitch) };
+/// let m = sim.run(&exc, &mut ()).unwrap();
+/// assert!(m.lltr_max > 0.0 && m.lltr_max < 1.0);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulator {
+    settings: SolverSettings,
+    roll_plane: LinearPlane,
+    pitch_plane: LinearPlane,
+    roll: PlaneStepper,
+    pitch: PlaneStepper,
+    loads: LoadModel,
+    hint: String,
+}
+
+impl Simulator {
+    /// Discretises `model` for `settings`.
+    pub fn new(model: &TankerModel, settings: SolverSettings) -> Result<Self, ParamError> {
+        positive("solver.dt", settings.dt)?;
+        positive("solver.rk4_max_step", settings.rk4_max_step)?;
+        let (roll_plane, pitch_plane) = model.linear_planes();
+        let stepper = |p| {
+            PlaneStepper::new(
+                p,
+                model.cargo,
+                settings.scheme,
+                settings.dt,
+                settings.rk4_max_step,
+            )
+        };
+        let hint = if settings.scheme == Scheme::PaperLagged {
+            let (r, p) = lagged_amplification_factors(model, settings.dt);
+            format!(
+                "; its one-step amplification factor is {r:.4} (roll) and {p:.4} (pitch) at \
+                 dt = {} s, and above 1 it cannot converge: use exact-foh",
+                settings.dt
+            )
+        } else {
+            String::new()
+        };
+        Ok(Self {
+            settings,
+            roll_plane,
+            pitch_plane,
+            roll: stepper(&model.roll),
+            pitch: stepper(&model.pitch),
+            loads: model.loads,
+            hint,
+        })
+    }
+
+    /// The settings this simulator was built for.
+    pub fn settings(&self) -> &SolverSettings {
+        &self.settings
+    }
+
+    /// Runs one input history. The planes start in equilibrium with the first samples.
+    ///
+    /// `sink` receives every sample; pass `&mut ()` to keep only the metrics.
+    pub fn run<S: StepSink>(
+        &self,
+        exc: &Excitation<'_>,
+        sink: &mut S,
+    ) -> Result<RunMetrics, SimError> {
+        let n = exc.roll.samples.len();
+        self.check(exc)?;
+        let dt = self.settings.dt;
+        let mut roll = PlaneState::at(self.roll_plane.equilibrium(exc.roll.samples[0]));
+        let mut pitch = PlaneState::at(self.pitch_plane.equilibrium(exc.pitch.samples[0]));
+        let mut roll_cursor = BreakpointCursor::new(exc.roll, dt);
+        let mut pitch_cursor = BreakpointCursor::new(exc.pitch, dt);
+        let mut acc = MetricsAccumulator::new(self);
+        acc.sample(0, 0.0, &roll.y, &pitch.y, sink);
+        for i in 0..n - 1 {
+            let t0 = i as f64 * dt;
+            self.roll.advance(&mut roll, &roll_cursor.step(i));
+            self.pitch.advance(&mut pitch, &pitch_cursor.step(i));
+            let t1 = (i + 1) as f64 * dt;
+            for (state, plane) in [(&roll.y, Plane::Roll), (&pitch.y, Plane::Pitch)] {
+                // NaN fails both comparisons, so it is caught here too.
+                if !(state[2].abs() <= std::f64::consts::FRAC_PI_2
+                    && state[0].abs() <= std::f64::consts::PI)
+                {
+                    return Err(SimError::Diverged {
+                        time: t0 + dt,
+                        plane,
+                        scheme: self.settings.scheme.as_str(),
+                        hint: self.hint.clone(),
+                    });
+                }
+            }
+            acc.sample(i + 1, t1, &roll.y, &pitch.y, sink);
+        }
+        Ok(acc.finish(n, dt))
+    }
+
+    fn check(&self, exc: &Excitation<'_>) -> Result<(), SimError> {
+        let n = exc.roll.samples.len();
+        if n == 0 || exc.pitch.samples.len() != n {
+            return Err(SimError::InvalidInput(format!(
+                "roll and pitch need the same, non-zero number of samples (got {} and {})",
+                n,
+                exc.pitch.samples.len()
+            )));
+        }
+        if (exc.dt - self.settings.dt).abs() > 1e-12 * self.settings.dt {
+            return Err(SimError::InvalidInput(format!(
+                "inputs sampled at dt = {} s, simulator built for dt = {} s",
+                exc.dt, self.settings.dt
+            )));
+        }
+        for (name, ch) in [("a_roll", exc.roll), ("a_pitch", exc.pitch)] {
+            if let Some(i) = ch.samples.iter().position(|v| !v.is_finite()) {
+                return Err(SimError::InvalidInput(format!("{name}[{i}] is not finite")));
+            }
+            let mut last = f64::NEG_INFINITY;
+            for bp in ch.breakpoints {
+                if !(bp.t.is_finite() && bp.before.is_finite() && bp.after.is_finite())
+                    || bp.t < last
+                {
+                    return Err(SimError::InvalidInput(format!(
+                        "{name} breakpoints must be finite and in time order (at t = {})",
+                        bp.t
+                    )));
+                }
+                last = bp.t;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The lagged scheme's amplification factors `(roll, pitch)` for a model at step `dt`.
+pub fn lagged_amplification_factors(model: &TankerModel, dt: f64) -> (f64, f64) {
+    (
+        lagged_amplification_factor(&model.roll, model.cargo, dt),
+        lagged_amplification_factor(&model.pitch, model.cargo, dt),
+    )
+}
+
+/// Walks a channel's breakpoints forward, step by step.
+struct BreakpointCursor<'a> {
+    channel: Channel<'a>,
+    dt: f64,
+    eps: f64,
+    next: usize,
+}
+
+impl<'a> BreakpointCursor<'a> {
+    fn new(channel: Channel<'a>, dt: f64) -> Self {
+        Self {
+            channel,
+            dt,
+            // Breakpoints this close to a sample are taken to fall on it.
+            eps: 1e-9 * dt,
+            next: 0,
+        }
+    }
+
+    /// The input over step `i` (from sample `i` to `i + 1`).
+    #[inline]
+    fn step(&mut self, i: usize) -> StepInput<'a> {
+        let t0 = i as f64 * self.dt;
+        let t1 = t0 + self.dt;
+        let bps: &'a [Breakpoint] = self.channel.breakpoints;
+        let mut start = self.channel.samples[i];
+        let mut end = self.channel.samples[i + 1];
+        // Skip breakpoints behind this step; one on the step's start sets its start value.
+        while self.next < bps.len() && bps[self.next].t <= t0 + self.eps {
+            if bps[self.next].t >= t0 - self.eps {
+                start = bps[self.next].after;
+            }
+            self.next += 1;
+        }
+        let first = self.next;
+        let mut last = first;
+        while last < bps.len() && bps[last].t < t1 - self.eps {
+            last += 1;
+        }
+        if last < bps.len() && bps[last].t <= t1 + self.eps {
+            end = bps[last].before;
+        }
+        self.next = last;
+        StepInput {
+            t0,
+            start,
+            end,
+            interior: &bps[first..last],
+        }
+    }
+}
+
+/// Running maxima and sums for [`RunMetrics`].
+struct MetricsAccumulator<'s> {
+    sim: &'s Simulator,
+    front_max: f64,
+    rear_max: f64,
+    best: f64,
+    peak_index: usize,
+    peak_axle: Axle,
+    sum_front: f64,
+    sum_rear: f64,
+    sum_max: f64,
+    lift: Option<WheelLift>,
+    slosh_roll: f64,
+    slosh_pitch: f64,
+}
+
+impl<'s> MetricsAccumulator<'s> {
+    fn new(sim: &'s Simulator) -> Self {
+        Self {
+            sim,
+            front_max: 0.0,
+            rear_max: 0.0,
+            best: -1.0,
+            peak_index: 0,
+            peak_axle: Axle::Front,
+            sum_front: 0.0,
+            sum_rear: 0.0,
+            sum_max: 0.0,
+            lift: None,
+            slosh_roll: 0.0,
+            slosh_pitch: 0.0,
+        }
+    }
+
+    #[inline]
+    fn sample<S: StepSink>(
+        &mut self,
+        index: usize,
+        t: f64,
+        roll: &Vector4<f64>,
+        pitch: &Vector4<f64>,
+        sink: &mut S,
+    ) {
+        let sim = self.sim;
+        let roll_moment = sim.roll_plane.suspension_moment(roll);
+        let pitch_moment = sim.pitch_plane.suspension_moment(pitch);
+        let forces = sim.loads.wheel_forces(roll_moment, pitch_moment);
+        let (front, front_lift) = axle_lltr(forces[0], forces[1]);
+        let (rear, rear_lift) = axle_lltr(forces[2], forces[3]);
+        self.front_max = self.front_max.max(front);
+        self.rear_max = self.rear_max.max(rear);
+        let worst = front.max(rear);
+        if worst > self.best {
+            self.best = worst;
+            self.peak_index = index;
+            self.peak_axle = if front >= rear {
+                Axle::Front
+            } else {
+                Axle::Rear
+            };
+        }
+        self.sum_front += front;
+        self.sum_rear += rear;
+        self.sum_max += worst;
+        if self.lift.is_none() && (front_lift || rear_lift) {
+            self.lift = Some(WheelLift {
+                index,
+                time: t,
+                axle: if front_lift { Axle::Front } else { Axle::Rear },
+            });
+        }
+        self.slosh_roll = self.slosh_roll.max(sim.roll_plane.slosh_angle(roll).abs());
+        self.slosh_pitch = self
+            .slosh_pitch
+            .max(sim.pitch_plane.slosh_angle(pitch).abs());
+        sink.record(&StepOutput {
+            index,
+            t,
+            roll: *roll,
+            pitch: *pitch,
+            roll_moment,
+            pitch_moment,
+            forces,
+            lltr_front: front,
+            lltr_rear: rear,
+        });
+    }
+
+    fn finish(self, samples: usize, dt: f64) -> RunMetrics {
+        let n = samples as f64;
+        RunMetrics {
+            samples,
+            lltr_front_max: self.front_max,
+            lltr_rear_max: self.rear_max,
+            lltr_max: self.best,
+            lltr_front_mean: self.sum_front / n,
+            lltr_rear_mean: self.sum_rear / n,
+            lltr_mean: self.sum_max / n,
+            peak_index: self.peak_index,
+            t_peak: self.peak_index as f64 * dt,
+            peak_axle: self.peak_axle,
+            wheel_lift: self.lift,
+            slosh_angle_roll_max: self.slosh_roll,
+            slosh_angle_pitch_max: self.slosh_pitch,
+            outside_linear_range: self.slosh_roll.max(self.slosh_pitch) > LINEAR_RANGE_LIMIT,
+        }
+    }
+}

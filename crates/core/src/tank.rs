@@ -1,0 +1,373 @@
+//! From tank geometry to the equivalent slosh pendulum (paper eqs. 5 and 6).
+//!
+//! The liquid in a horizontal circular tank is replaced, in each plane, by a simple pendulum
+//! whose natural frequency is that of the free surface's first sloshing mode. The frequency
+//! comes from the rectangular-tank formula `2 L_f f = sqrt((g / kappa) tanh(kappa H))`,
+//! `kappa = pi / L_f`, applied with an equivalent depth: in the roll plane the cross-section
+//! is a circular segment (`L_f` = free-surface width, `H_e = A / L_f`), in the pitch plane the
+//! longitudinal section is a rectangle (`L_f` = tank length, `H_e` = depth).
+
+use crate::error::{ParamError, in_open_unit, non_negative, positive};
+use std::f64::consts::PI;
+
+/// Standard gravity used by the defaults, m/s^2.
+pub const GRAVITY: f64 = 9.81;
+
+/// Explicit values that replace the geometric ones (e.g. the paper's rounded Table 1).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LiquidOverrides {
+    /// Liquid mass, kg.
+    pub liquid_mass: Option<f64>,
+    /// Depth of the liquid's centre of gravity below the free surface, m.
+    pub cg_depth: Option<f64>,
+    /// Roll-plane pendulum length, m.
+    pub pendulum_length_roll: Option<f64>,
+    /// Pitch-plane pendulum length, m.
+    pub pendulum_length_pitch: Option<f64>,
+}
+
+/// A horizontal circular tank and its liquid.
+///
+/// | field | default | unit |
+/// |---|---|---|
+/// | `diameter` | 2.4 | m |
+/// | `length` | 6.6 | m |
+/// | `center_height` (tank axis above the ground) | 2.2 | m |
+/// | `density` | 1000 (water) | kg/m^3 |
+/// | `fill` (volume fraction) | 0.5 | – |
+/// | `slosh_damping_ratio` | 0.02 | – |
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TankParams {
+    /// Inner diameter `D`, m.
+    pub diameter: f64,
+    /// Inner length `l_t`, m.
+    pub length: f64,
+    /// Height of the tank's axis above the ground, m.
+    pub center_height: f64,
+    /// Liquid density, kg/m^3.
+    pub density: f64,
+    /// Volume fill fraction, strictly between 0 and 1.
+    pub fill: f64,
+    /// Damping ratio of the slosh mode, acting on the liquid's motion relative to the tank.
+    pub slosh_damping_ratio: f64,
+    /// Explicit values that replace the geometric ones.
+    pub overrides: LiquidOverrides,
+}
+
+impl Default for TankParams {
+    fn default() -> Self {
+        Self {
+            diameter: 2.4,
+            length: 6.6,
+            center_height: 2.2,
+            density: 1000.0,
+            fill: 0.5,
+            slosh_damping_ratio: 0.02,
+            overrides: LiquidOverrides::default(),
+        }
+    }
+}
+
+/// The slosh pendulum and liquid properties derived from a tank (after overrides).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SloshParameters {
+    /// Liquid depth `h`, m.
+    pub depth: f64,
+    /// Free-surface width `L_f`, m.
+    pub free_surface_width: f64,
+    /// Cross-section area of the liquid, m^2.
+    pub liquid_area: f64,
+    /// Liquid mass `m_l`, kg.
+    pub liquid_mass: f64,
+    /// Depth of the liquid's centre of gravity below the free surface, m.
+    pub cg_depth: f64,
+    /// Height of the liquid's centre of gravity above the ground `h_l`, m.
+    pub cg_height: f64,
+    /// Roll-plane slosh frequency, Hz.
+    pub roll_frequency: f64,
+    /// Roll-plane pendulum length `r_p`, m.
+    pub roll_pendulum_length: f64,
+    /// Pitch-plane slosh frequency, Hz.
+    pub pitch_frequency: f64,
+    /// Pitch-plane pendulum length `r_p`, m.
+    pub pitch_pendulum_length: f64,
+}
+
+/// First-mode frequency (Hz) of a free surface of length `free_length` over depth `depth`.
+pub fn rectangular_slosh_frequency(free_length: f64, depth: f64, gravity: f64) -> f64 {
+    let kappa = PI / free_length;
+    ((gravity / kappa) * (kappa * depth).tanh()).sqrt() / (2.0 * free_length)
+}
+
+/// Length of the simple pendulum with natural frequency `frequency` (Hz).
+pub fn pendulum_length(frequency: f64, gravity: f64) -> f64 {
+    gravity / (2.0 * PI * frequency).powi(2)
+}
+
+fn pendulum_frequency(length: f64, gravity: f64) -> f64 {
+    (gravity / length).sqrt() / (2.0 * PI)
+}
+
+/// Segment angle `alpha` (rad) of a circular segment holding `fill` of the circle's area:
+/// solves `alpha - sin(alpha) = 2 pi fill` by safeguarded Newton iteration.
+fn segment_angle(fill: f64) -> f64 {
+    let target = 2.0 * PI * fill;
+    let (mut lo, mut hi) = (0.0_f64, 2.0 * PI);
+    let mut alpha = PI * fill.cbrt().min(1.0) + PI * (fill - 0.5).max(0.0); // rough start
+    for _ in 0..100 {
+        let g = alpha - alpha.sin() - target;
+        if g > 0.0 {
+            hi = alpha;
+        } else {
+            lo = alpha;
+        }
+        let dg = 1.0 - alpha.cos();
+        let mut next = alpha - g / dg;
+        if !(next > lo && next < hi && next.is_finite()) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - alpha).abs() <= 1e-15 * alpha.max(1.0) {
+            return next;
+        }
+        alpha = next;
+    }
+    alpha
+}
+
+impl TankParams {
+    /// Checks every field; the error names the parameter (`tank.<field>`).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        positive("tank.diameter", self.diameter)?;
+        positive("tank.length", self.length)?;
+        positive("tank.density", self.density)?;
+        in_open_unit("tank.fill", self.fill)?;
+        non_negative("tank.slosh_damping_ratio", self.slosh_damping_ratio)?;
+        if self.slosh_damping_ratio >= 1.0 {
+            return Err(ParamError::new(
+                "tank.slosh_damping_ratio",
+                self.slosh_damping_ratio,
+                "a damping ratio in [0, 1)",
+            ));
+        }
+        let c = positive("tank.center_height", self.center_height)?;
+        if c < self.diameter / 2.0 {
+            return Err(ParamError::new(
+                "tank.center_height",
+                c,
+                format!(
+                    "at least the tank radius ({} m): the tank cannot reach below the ground",
+                    self.diameter / 2.0
+                ),
+            ));
+        }
+        let o = &self.overrides;
+        for (field, v) in [
+            ("tank.liquid_mass", o.liquid_mass),
+            ("tank.pendulum_length_roll", o.pendulum_length_roll),
+            ("tank.pendulum_length_pitch", o.pendulum_length_pitch),
+        ] {
+            if let Some(v) = v {
+                positive(field, v)?;
+            }
+        }
+        if let Some(d) = o.cg_depth {
+            non_negative("tank.cg_depth", d)?;
+        }
+        Ok(())
+    }
+
+    /// The slosh pendulum of this tank, with any overrides applied.
+    ///
+    /// ```
+    /// use slosh_core::tank::{TankParams, GRAVITY};
+    /// let p = TankParams::default().slosh(GRAVITY).unwrap();
+    /// assert!((p.roll_frequency - 0.5238).abs() < 1e-4);
+    /// assert!((p.pitch_pendulum_length - 4.0695).abs() < 1e-4);
+    /// ```
+    pub fn slosh(&self, gravity: f64) -> Result<SloshParameters, ParamError> {
+        self.validate()?;
+        positive("vehicle.gravity", gravity)?;
+        let r = self.diameter / 2.0;
+        let alpha = segment_angle(self.fill);
+        let half = alpha / 2.0;
+        let depth = r * (1.0 - half.cos());
+        let free_surface_width = 2.0 * r * half.sin();
+        let liquid_area = r * r * (alpha - alpha.sin()) / 2.0;
+        // Centroid of the segment below the tank's axis, minus the surface's offset from it.
+        let centroid_below_axis = 4.0 * r * half.sin().powi(3) / (3.0 * (alpha - alpha.sin()));
+        let geometric_cg_depth = centroid_below_axis - (r - depth);
+
+        let o = &self.overrides;
+        let liquid_mass = o
+            .liquid_mass
+            .unwrap_or(self.density * liquid_area * self.length);
+        let cg_depth = o.cg_depth.unwrap_or(geometric_cg_depth);
+        let cg_height = self.center_height - r + depth - cg_depth;
+
+        let (roll_frequency, roll_pendulum_length) = match o.pendulum_length_roll {
+            Some(l) => (pendulum_frequency(l, gravity), l),
+            None => {
+                let f = rectangular_slosh_frequency(
+                    free_surface_width,
+                    liquid_area / free_surface_width,
+                    gravity,
+                );
+                (f, pendulum_length(f, gravity))
+            }
+        };
+        let (pitch_frequency, pitch_pendulum_length) = match o.pendulum_length_pitch {
+            Some(l) => (pendulum_frequency(l, gravity), l),
+            None => {
+                let f = rectangular_slosh_frequency(self.length, depth, gravity);
+                (f, pendulum_length(f, gravity))
+            }
+        };
+        Ok(SloshParameters {
+            depth,
+            free_surface_width,
+            liquid_area,
+            liquid_mass,
+            cg_depth,
+            cg_height,
+            roll_frequency,
+            roll_pendulum_length,
+            pitch_frequency,
+            pitch_pendulum_length,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64, rel: f64) -> bool {
+        (a - b).abs() <= rel * b.abs()
+    }
+
+    #[test]
+    fn check_values_of_the_half_full_default_tank() {
+        let p = TankParams::default().slosh(GRAVITY).unwrap();
+        // Four significant digits, as the specification prints them.
+        assert!(
+            close(p.roll_frequency, 0.5238, 1e-4),
+            "{}",
+            p.roll_frequency
+        );
+        assert!(close(p.roll_pendulum_length, 0.9055, 1e-4));
+        assert!(
+            close(p.pitch_frequency, 0.2471, 2e-4),
+            "{}",
+            p.pitch_frequency
+        );
+        assert!(close(p.pitch_pendulum_length, 4.0695, 1e-4));
+        assert!(close(p.liquid_mass, 14929.0, 1e-4), "{}", p.liquid_mass);
+        assert!(close(p.cg_depth, 0.5093, 1e-4));
+        assert!(close(p.cg_height, 1.6907, 1e-4));
+        assert!(close(p.depth, 1.2, 1e-12));
+        assert!(close(p.free_surface_width, 2.4, 1e-12));
+    }
+
+    #[test]
+    fn half_full_segment_centroid_is_four_r_over_three_pi() {
+        let p = TankParams::default().slosh(GRAVITY).unwrap();
+        assert!(close(p.cg_depth, 4.0 * 1.2 / (3.0 * PI), 1e-12));
+    }
+
+    #[test]
+    fn monotone_and_finite_over_fill() {
+        let mut last: Option<SloshParameters> = None;
+        for i in 1..=19 {
+            let fill = 0.05 * i as f64;
+            let t = TankParams {
+                fill,
+                ..TankParams::default()
+            };
+            let p = t.slosh(GRAVITY).unwrap();
+            for v in [
+                p.depth,
+                p.liquid_mass,
+                p.cg_depth,
+                p.cg_height,
+                p.roll_frequency,
+                p.roll_pendulum_length,
+                p.pitch_frequency,
+                p.pitch_pendulum_length,
+            ] {
+                assert!(v.is_finite() && v > 0.0, "fill {fill}: {p:?}");
+            }
+            // Area matches the requested fill.
+            assert!(close(p.liquid_area, fill * PI * 1.44, 1e-12));
+            if let Some(q) = last {
+                assert!(p.depth > q.depth);
+                assert!(p.liquid_mass > q.liquid_mass);
+                assert!(p.cg_height > q.cg_height, "liquid CG rises with fill");
+                assert!(
+                    p.pitch_frequency > q.pitch_frequency,
+                    "deeper liquid, faster surge"
+                );
+                assert!(p.cg_depth > q.cg_depth, "deeper liquid, deeper centroid");
+            }
+            last = Some(p);
+        }
+    }
+
+    #[test]
+    fn roll_frequency_rises_with_fill_above_half() {
+        // The free surface narrows above half fill while the liquid deepens.
+        let f = |fill| {
+            TankParams {
+                fill,
+                ..TankParams::default()
+            }
+            .slosh(GRAVITY)
+            .unwrap()
+            .roll_frequency
+        };
+        assert!(f(0.6) > f(0.5) && f(0.9) > f(0.6));
+    }
+
+    #[test]
+    fn overrides_replace_geometry() {
+        let t = TankParams {
+            overrides: LiquidOverrides {
+                liquid_mass: Some(15000.0),
+                cg_depth: Some(0.5),
+                pendulum_length_roll: Some(0.9),
+                pendulum_length_pitch: Some(4.06),
+            },
+            ..TankParams::default()
+        };
+        let p = t.slosh(GRAVITY).unwrap();
+        assert_eq!(p.liquid_mass, 15000.0);
+        assert_eq!(p.cg_depth, 0.5);
+        assert_eq!(p.roll_pendulum_length, 0.9);
+        assert!(close(
+            pendulum_length(p.roll_frequency, GRAVITY),
+            0.9,
+            1e-12
+        ));
+        assert!(close(p.cg_height, 1.7, 1e-12));
+    }
+
+    #[test]
+    fn bad_fill_names_the_parameter() {
+        for fill in [0.0, 1.0, -0.1, 1.5, f64::NAN, f64::INFINITY] {
+            let e = TankParams {
+                fill,
+                ..TankParams::default()
+            }
+            .slosh(GRAVITY)
+            .unwrap_err();
+            assert_eq!(e.field, "tank.fill");
+            assert!(e.to_string().contains("tank.fill"), "{e}");
+        }
+        let e = TankParams {
+            diameter: -2.0,
+            ..TankParams::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert_eq!(e.field, "tank.diameter");
+    }
+}

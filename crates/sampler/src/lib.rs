@@ -1,0 +1,1 @@
+//! slosh-sampler (in progress).
