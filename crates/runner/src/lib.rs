@@ -1,1 +1,20 @@
-//! stub
+//! # slosh-runner
+//!
+//! The `slosh` command: study files ([`study`]), parallel, resumable, sharded execution
+//! ([`exec`]), Parquet results and summaries ([`results`]), the results directory's
+//! manifest ([`manifest`]), figures ([`plot`]) and Slurm job arrays ([`slurm`]).
+//!
+//! ```no_run
+//! use slosh_runner::study::Study;
+//! let study = Study::load(std::path::Path::new("studies/example.toml")).unwrap();
+//! println!("{} runs", study.design.n_runs());
+//! ```
+#![deny(missing_docs)]
+
+pub mod cli;
+pub mod exec;
+pub mod manifest;
+pub mod plot;
+pub mod results;
+pub mod slurm;
+pub mod study;

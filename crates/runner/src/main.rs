@@ -1,1 +1,4 @@
-fn main(){}
+//! The `slosh` command; see `slosh --help`.
+fn main() -> std::process::ExitCode {
+    slosh_runner::cli::main()
+}

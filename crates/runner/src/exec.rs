@@ -1,0 +1,410 @@
+//! Running a study: chunks of consecutive runs, computed in parallel, written atomically as
+//! Parquet parts; sharding, resume, progress and Ctrl-C.
+//!
+//! A run's result depends only on the study and its index, and chunk `c` always holds runs
+//! `c * chunk_size ..`, so the parts on disk are the same whatever the thread count, the
+//! shard split or how often the study was interrupted and resumed.
+
+use crate::manifest::Manifest;
+use crate::results::{self, Axle, ChunkBuilder, Lift, RunMetricsRow, RunRecord};
+use crate::study::{RunConfig, Study};
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use slosh_core::{Simulator, TankerModel};
+use slosh_sampler::{InputBuffers, Maneuver, ManeuverSpec, ProfileStats, rng_from_seed};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// A bad command line or results folder: a user error (exit code 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);
+
+/// `K/N`: this process runs the `K`-th of `N` interleaved shares of the chunks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// 1-based shard index.
+    pub index: u64,
+    /// Number of shards.
+    pub count: u64,
+}
+
+impl Shard {
+    /// The whole study.
+    pub const ALL: Shard = Shard { index: 1, count: 1 };
+
+    /// Whether chunk `c` belongs to this shard (chunks are dealt round-robin).
+    pub fn owns(&self, chunk: u64) -> bool {
+        chunk % self.count == self.index - 1
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("--shard {s}: expected K/N with 1 <= K <= N, e.g. 2/8");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (k, n): (u64, u64) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if k >= 1 && n >= 1 && k <= n {
+            Ok(Shard { index: k, count: n })
+        } else {
+            Err(bad())
+        }
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// How to run a study.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Results directory.
+    pub out: PathBuf,
+    /// Worker threads (`None`: one per core).
+    pub threads: Option<usize>,
+    /// The share of the study to run.
+    pub shard: Shard,
+    /// Continue an existing results directory.
+    pub resume: bool,
+    /// Show a progress bar (on a terminal).
+    pub progress: bool,
+}
+
+/// What a call of [`run_study`] did.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    /// Runs in this shard.
+    pub shard_runs: u64,
+    /// Runs computed by this call.
+    pub computed: u64,
+    /// Runs found already on disk.
+    pub skipped: u64,
+    /// Failed runs among those computed by this call.
+    pub failed_now: u64,
+    /// Failed runs in the whole study (from the summary), when a summary was written.
+    pub failed_total: Option<u64>,
+    /// Stopped by Ctrl-C before the end.
+    pub interrupted: bool,
+    /// Wall time of this call.
+    pub elapsed: Duration,
+    /// Whether `summary.parquet` was written.
+    pub summary_written: bool,
+}
+
+/// Runs (a shard of) a study into `opts.out`.
+///
+/// Nothing is created before the results directory has been checked: an existing directory
+/// needs `resume`, and a resumed one must hold the same study (by fingerprint).
+pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<RunReport> {
+    let started = Instant::now();
+    let out = &opts.out;
+    let manifest_path = Manifest::path(out);
+    if out.exists() {
+        if !opts.resume {
+            return Err(UsageError(format!(
+                "results directory {} already exists: pass --resume to continue it, or choose \
+                 another --out",
+                out.display()
+            ))
+            .into());
+        }
+        if manifest_path.exists() {
+            let old = Manifest::read(out)?;
+            if old.fingerprint != study.fingerprint() {
+                return Err(UsageError(format!(
+                    "{} holds results of a different study (or of this study before it was \
+                     edited): --resume would mix them; choose another --out",
+                    out.display()
+                ))
+                .into());
+            }
+        }
+    }
+    std::fs::create_dir_all(results::runs_dir(out))
+        .with_context(|| format!("creating {}", out.display()))?;
+    let threads = opts.threads.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    let mut manifest = Manifest::new(study, opts.shard, threads);
+    manifest.write(out)?;
+
+    let chunk_size = study.output.chunk_size;
+    let n_runs = study.design.n_runs();
+    let n_chunks = n_runs.div_ceil(chunk_size);
+    results::remove_stale_parts(out, |c| opts.shard.owns(c))?;
+    let done = results::completed_chunks(out)?;
+    let mine: Vec<u64> = (0..n_chunks).filter(|c| opts.shard.owns(*c)).collect();
+    let chunk_runs = |c: u64| (c * chunk_size)..((c + 1) * chunk_size).min(n_runs);
+    let shard_runs: u64 = mine
+        .iter()
+        .map(|&c| chunk_runs(c).end - chunk_runs(c).start)
+        .sum();
+    let todo: Vec<u64> = mine.iter().copied().filter(|c| !done.contains(c)).collect();
+    let todo_runs: u64 = todo
+        .iter()
+        .map(|&c| chunk_runs(c).end - chunk_runs(c).start)
+        .sum();
+
+    let progress = progress_bar(opts.progress, todo_runs);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("starting the worker threads")?;
+    let factor_names = study.factor_names();
+    let mut chunk = ChunkBuilder::new(&factor_names, chunk_size as usize)
+        .with_labels(study.factors.iter().map(|f| f.labels.clone()).collect());
+    let (mut computed, mut failed_now) = (0u64, 0u64);
+    let mut interrupted = false;
+    for &c in &todo {
+        if stop.load(Ordering::SeqCst) {
+            interrupted = true;
+            break;
+        }
+        let runs = chunk_runs(c);
+        let records: Vec<RunRecord> = pool.install(|| {
+            runs.into_par_iter()
+                .map_init(
+                    || Worker::new(study),
+                    |w, run| {
+                        let r = w.run(run);
+                        progress.inc(1);
+                        r
+                    },
+                )
+                .collect()
+        });
+        chunk.clear();
+        for r in &records {
+            failed_now += r.outcome.is_err() as u64;
+            chunk.push(r);
+        }
+        computed += records.len() as u64;
+        results::write_part(out, c, &chunk)?;
+    }
+    progress.finish_and_clear();
+    if stop.load(Ordering::SeqCst) && computed < todo_runs {
+        interrupted = true;
+    }
+
+    let mut summary_written = false;
+    let mut failed_total = None;
+    if !interrupted && opts.shard.count == 1 {
+        let summary = results::write_summary(out, &factor_names, study.output.lltr_threshold)?;
+        failed_total = Some(total_failed(&summary)?);
+        summary_written = true;
+    }
+    let elapsed = started.elapsed();
+    manifest.finish(elapsed, computed, interrupted);
+    manifest.write(out)?;
+    Ok(RunReport {
+        shard_runs,
+        computed,
+        skipped: shard_runs - todo_runs,
+        failed_now,
+        failed_total,
+        interrupted,
+        elapsed,
+        summary_written,
+    })
+}
+
+/// Rebuilds `summary.parquet` from every part under `dir/runs/`. Returns the summary and the
+/// number of chunks missing (0 when the study is complete).
+pub fn merge(dir: &Path) -> Result<(polars::prelude::DataFrame, u64, u64)> {
+    if !Manifest::path(dir).exists() {
+        return Err(UsageError(format!(
+            "{} is not a results directory (no {} in it)",
+            dir.display(),
+            crate::manifest::MANIFEST_FILE
+        ))
+        .into());
+    }
+    let manifest = Manifest::read(dir)?;
+    let done = results::completed_chunks(dir)?;
+    let missing = (0..manifest.chunks).filter(|c| !done.contains(c)).count() as u64;
+    let summary = results::write_summary(dir, &manifest.factor_names(), manifest.lltr_threshold)?;
+    let failed = total_failed(&summary)?;
+    Ok((summary, missing, failed))
+}
+
+fn total_failed(summary: &polars::prelude::DataFrame) -> Result<u64> {
+    let col = summary
+        .column("n_failed")?
+        .cast(&polars::prelude::DataType::UInt64)?;
+    use polars::prelude::ChunkAgg;
+    Ok(col.u64()?.sum().unwrap_or(0))
+}
+
+fn progress_bar(enabled: bool, total: u64) -> ProgressBar {
+    let target = if enabled {
+        // indicatif hides itself when stderr is not a terminal (logs, pipes, CI).
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    };
+    let bar = ProgressBar::with_draw_target(Some(total), target);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} runs  \
+             {per_sec}  ETA {eta}",
+        )
+        .expect("valid template"),
+    );
+    bar
+}
+
+/// Per-thread scratch: input buffers and the last plant and manoeuvre built, reused while
+/// consecutive runs share them (replicates of a cell always do).
+pub struct Worker<'s> {
+    study: &'s Study,
+    study_dir: PathBuf,
+    buffers: InputBuffers,
+    plant: Option<(RunConfig, Simulator)>,
+    maneuver: Option<(ManeuverSpec, Maneuver)>,
+}
+
+impl<'s> Worker<'s> {
+    /// A worker for `study`.
+    pub fn new(study: &'s Study) -> Self {
+        Self {
+            study,
+            study_dir: study.dir(),
+            buffers: InputBuffers::default(),
+            plant: None,
+            maneuver: None,
+        }
+    }
+
+    /// Runs one run of the design; a failure (numerical or a bad factor value) is recorded in
+    /// the outcome, never raised.
+    pub fn run(&mut self, run: u64) -> RunRecord {
+        let point = self.study.design.point(run);
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            self.simulate(&point.factors, point.seed)
+        }))
+        .unwrap_or_else(|panic| {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            Err(format!("internal error: {what}"))
+        });
+        RunRecord {
+            run,
+            cell: point.cell,
+            replicate: point.replicate,
+            seed: point.seed,
+            factors: point.factors,
+            outcome,
+        }
+    }
+
+    /// Prepares the plant and inputs of one run (factors applied) without running it.
+    pub fn prepare(&mut self, factors: &[f64], seed: u64) -> Result<ProfileStats, String> {
+        let config = self.study.config_for(factors)?;
+        if self
+            .plant
+            .as_ref()
+            .is_none_or(|(c, _)| !c.same_plant(&config))
+        {
+            let model = TankerModel::new(&config.vehicle, &config.tank, config.cargo)
+                .map_err(|e| e.to_string())?;
+            let sim = Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;
+            self.plant = Some((config.clone(), sim));
+        }
+        if self
+            .maneuver
+            .as_ref()
+            .is_none_or(|(m, _)| *m != config.maneuver)
+        {
+            let built = config
+                .maneuver
+                .build_in(&self.study_dir)
+                .map_err(|e| e.to_string())?;
+            self.maneuver = Some((config.maneuver.clone(), built));
+        }
+        let (_, maneuver) = self.maneuver.as_ref().expect("built above");
+        let mut rng = rng_from_seed(seed);
+        maneuver
+            .generate(config.solver.dt, &mut rng, &mut self.buffers)
+            .map_err(|e| e.to_string())
+    }
+
+    fn simulate(&mut self, factors: &[f64], seed: u64) -> Result<RunMetricsRow, String> {
+        let stats = self.prepare(factors, seed)?;
+        let (_, sim) = self.plant.as_ref().expect("prepared");
+        let m = sim
+            .run(&self.buffers.excitation(), &mut ())
+            .map_err(|e| e.to_string())?;
+        let axle = |a: slosh_core::Axle| match a {
+            slosh_core::Axle::Front => Axle::Front,
+            slosh_core::Axle::Rear => Axle::Rear,
+        };
+        let s = &self.buffers.s;
+        Ok(RunMetricsRow {
+            lltr_max: m.lltr_max,
+            lltr_front_max: m.lltr_front_max,
+            lltr_rear_max: m.lltr_rear_max,
+            lltr_front_mean: m.lltr_front_mean,
+            lltr_rear_mean: m.lltr_rear_mean,
+            t_peak: m.t_peak,
+            s_peak: s[m.peak_index],
+            peak_axle: axle(m.peak_axle),
+            lift: m.wheel_lift.map(|l| Lift {
+                t: l.time,
+                s: s[l.index],
+                axle: axle(l.axle),
+            }),
+            slosh_angle_roll_max: m.slosh_angle_roll_max,
+            slosh_angle_pitch_max: m.slosh_angle_pitch_max,
+            outside_linear_range: m.outside_linear_range,
+            speed_mean: stats.speed_mean,
+            speed_cov: stats.speed_cov,
+        })
+    }
+
+    /// The inputs prepared by the last [`Worker::prepare`].
+    pub fn inputs(&self) -> &InputBuffers {
+        &self.buffers
+    }
+
+    /// The simulator prepared by the last [`Worker::prepare`].
+    pub fn simulator(&self) -> Option<&Simulator> {
+        self.plant.as_ref().map(|(_, s)| s)
+    }
+}
+
+/// Checks that `dir` can hold a new study's results (used by `check`).
+pub fn describe_out_dir(dir: &Path) -> Option<String> {
+    if dir.exists() {
+        Some(format!(
+            "{} already exists: `slosh run` needs --resume to continue it",
+            dir.display()
+        ))
+    } else {
+        None
+    }
+}
+
+/// Fails unless `dir` holds a manifest (used by `merge` and `plot`).
+pub fn require_results_dir(dir: &Path) -> Result<()> {
+    if !Manifest::path(dir).exists() {
+        bail!(UsageError(format!(
+            "{} is not a results directory (no manifest.json)",
+            dir.display()
+        )));
+    }
+    Ok(())
+}

@@ -1,0 +1,138 @@
+//! `manifest.json`: what a results directory holds and how it was made.
+
+use crate::exec::Shard;
+use crate::study::{Factor, Study};
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// File name of the manifest inside a results directory.
+pub const MANIFEST_FILE: &str = "manifest.json";
+
+/// The manifest of a results directory.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Study name.
+    pub study: String,
+    /// Study file as given on the command line.
+    pub study_file: String,
+    /// SHA-256 of the resolved study (see [`Study::fingerprint`]).
+    pub fingerprint: String,
+    /// Version of slosh that wrote the results.
+    pub version: String,
+    /// Study seed.
+    pub seed: u64,
+    /// The per-run random generator.
+    pub generator: String,
+    /// Runs in the study.
+    pub runs: u64,
+    /// Design cells.
+    pub cells: u64,
+    /// Runs per cell.
+    pub replicates: u64,
+    /// Runs per part.
+    pub chunk_size: u64,
+    /// Parts in the complete study.
+    pub chunks: u64,
+    /// Factor columns.
+    pub factors: Vec<Factor>,
+    /// LLTR threshold of `p_exceed`.
+    pub lltr_threshold: f64,
+    /// Time-stepping scheme of the base configuration.
+    pub scheme: String,
+    /// Time step of the base configuration, s.
+    pub dt: f64,
+    /// The last writer's timings.
+    pub timings: Timings,
+}
+
+/// Timings of the last process that wrote to the directory.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct Timings {
+    /// The shard it ran, `K/N`.
+    pub shard: String,
+    /// Worker threads.
+    pub threads: usize,
+    /// `running`, `complete` or `interrupted`.
+    pub status: String,
+    /// Runs it computed.
+    pub runs_computed: u64,
+    /// Its wall time, s.
+    pub elapsed_s: f64,
+    /// Runs per second.
+    pub runs_per_s: f64,
+}
+
+impl Manifest {
+    /// Path of the manifest in `dir`.
+    pub fn path(dir: &Path) -> PathBuf {
+        dir.join(MANIFEST_FILE)
+    }
+
+    /// The manifest of a study about to run.
+    pub fn new(study: &Study, shard: Shard, threads: usize) -> Self {
+        let runs = study.design.n_runs();
+        Self {
+            study: study.name.clone(),
+            study_file: study.path.display().to_string(),
+            fingerprint: study.fingerprint(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            seed: study.seed,
+            generator: slosh_sampler::GENERATOR_NAME.to_string(),
+            runs,
+            cells: study.design.n_cells(),
+            replicates: study.design.replicates(),
+            chunk_size: study.output.chunk_size,
+            chunks: runs.div_ceil(study.output.chunk_size),
+            factors: study.factors.clone(),
+            lltr_threshold: study.output.lltr_threshold,
+            scheme: study.base.solver.scheme.as_str().to_string(),
+            dt: study.base.solver.dt,
+            timings: Timings {
+                shard: shard.to_string(),
+                threads,
+                status: "running".into(),
+                ..Timings::default()
+            },
+        }
+    }
+
+    /// Records the end of a run.
+    pub fn finish(&mut self, elapsed: Duration, computed: u64, interrupted: bool) {
+        let t = &mut self.timings;
+        t.status = if interrupted {
+            "interrupted"
+        } else {
+            "complete"
+        }
+        .into();
+        t.runs_computed = computed;
+        t.elapsed_s = elapsed.as_secs_f64();
+        t.runs_per_s = computed as f64 / elapsed.as_secs_f64().max(1e-9);
+    }
+
+    /// Factor keys in column order.
+    pub fn factor_names(&self) -> Vec<String> {
+        self.factors.iter().map(|f| f.key.clone()).collect()
+    }
+
+    /// Reads `dir/manifest.json`.
+    pub fn read(dir: &Path) -> Result<Self> {
+        let path = Self::path(dir);
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+    }
+
+    /// Writes `dir/manifest.json` atomically (a temporary file renamed over it), so that
+    /// concurrent shards and a kill at any moment leave a whole manifest.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let path = Self::path(dir);
+        let tmp = dir.join(format!(".{MANIFEST_FILE}.{}.tmp", std::process::id()));
+        let text = serde_json::to_string_pretty(self)? + "\n";
+        std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+        std::fs::rename(&tmp, &path).with_context(|| format!("writing {}", path.display()))?;
+        Ok(())
+    }
+}

@@ -1,0 +1,1100 @@
+//! Parquet results layer: per-run chunk files, the per-cell summary and single-run
+//! time histories.
+//!
+//! Layout of a study's results directory `DIR/`:
+//!
+//! - `runs/part-NNNNNN.parquet`: one file per chunk of consecutive runs, one row per
+//!   run, columns `run, cell, replicate, seed` (u64), one f64 column per factor (named
+//!   by its dotted key), then the metric columns (see [`METRIC_COLUMNS`]) and `status`
+//!   (`"ok"` or the error message of a failed run). Every metric of a failed run is
+//!   null (never NaN).
+//! - `summary.parquet`: one row per cell, sorted by cell (see [`write_summary`]).
+//!
+//! Parts are written atomically (hidden temporary file, fsync, rename, directory
+//! fsync), so a part that exists under its final name is always complete: this is
+//! what makes [`completed_chunks`] a safe basis for resuming an interrupted study.
+
+use std::collections::BTreeSet;
+use std::fs::{self, File};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail, ensure};
+// Explicit imports: the polars prelude's `PolarsContext::with_context` would clash
+// with `anyhow::Context`.
+use polars::prelude::{
+    Column, DataFrame, DataType, Expr, LazyFrame, ParquetCompression, ParquetWriter, PlRefPath,
+    PlSmallStr, PolarsResult, QuantileMethod, ScanArgsParquet, SortMultipleOptions, col, lit,
+};
+
+/// Sub-directory of a results directory that holds the run parts.
+pub const RUNS_DIR: &str = "runs";
+/// File name of the per-cell summary inside a results directory.
+pub const SUMMARY_FILE: &str = "summary.parquet";
+/// Value of the `status` column for a successful run.
+pub const STATUS_OK: &str = "ok";
+
+/// The LLTR metrics that the summary aggregates, in column order.
+pub const LLTR_METRICS: [&str; 5] = [
+    "lltr_max",
+    "lltr_front_max",
+    "lltr_rear_max",
+    "lltr_front_mean",
+    "lltr_rear_mean",
+];
+
+/// Suffixes of the statistics computed for each of [`LLTR_METRICS`], in column order.
+pub const STAT_SUFFIXES: [&str; 6] = ["mean", "std", "p05", "p50", "p95", "max"];
+
+/// The metric columns of a run part, in order (between the factor columns and `status`).
+pub const METRIC_COLUMNS: [&str; 17] = [
+    "lltr_max",
+    "lltr_front_max",
+    "lltr_rear_max",
+    "lltr_front_mean",
+    "lltr_rear_mean",
+    "t_peak",
+    "s_peak",
+    "peak_axle",
+    "wheel_lift",
+    "t_lift",
+    "s_lift",
+    "lift_axle",
+    "slosh_angle_roll_max",
+    "slosh_angle_pitch_max",
+    "outside_linear_range",
+    "speed_mean",
+    "speed_cov",
+];
+
+/// An axle of the tanker.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Axle {
+    /// The front (tractor / leading) axle group.
+    Front,
+    /// The rear axle group.
+    Rear,
+}
+
+impl Axle {
+    /// The name stored in the results files: `"front"` or `"rear"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Axle::Front => "front",
+            Axle::Rear => "rear",
+        }
+    }
+}
+
+/// The first wheel lift-off of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lift {
+    /// Time of the lift-off (s).
+    pub t: f64,
+    /// Distance travelled at the lift-off (m).
+    pub s: f64,
+    /// Axle whose wheel lifted first.
+    pub axle: Axle,
+}
+
+/// Metrics of one successful run (filled by the executor).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunMetricsRow {
+    /// Maximum of |LLTR| over both axles and the whole run.
+    pub lltr_max: f64,
+    /// Maximum |LLTR| of the front axle.
+    pub lltr_front_max: f64,
+    /// Maximum |LLTR| of the rear axle.
+    pub lltr_rear_max: f64,
+    /// Time mean of |LLTR| of the front axle.
+    pub lltr_front_mean: f64,
+    /// Time mean of |LLTR| of the rear axle.
+    pub lltr_rear_mean: f64,
+    /// Time of the LLTR peak (s).
+    pub t_peak: f64,
+    /// Distance travelled at the LLTR peak (m).
+    pub s_peak: f64,
+    /// Axle on which the LLTR peak occurred.
+    pub peak_axle: Axle,
+    /// First wheel lift-off, if any.
+    pub lift: Option<Lift>,
+    /// Maximum roll angle of the liquid free surface (rad).
+    pub slosh_angle_roll_max: f64,
+    /// Maximum pitch angle of the liquid free surface (rad).
+    pub slosh_angle_pitch_max: f64,
+    /// Whether the slosh model left its range of validity during the run.
+    pub outside_linear_range: bool,
+    /// Mean forward speed (m/s).
+    pub speed_mean: f64,
+    /// Coefficient of variation of the forward speed (-).
+    pub speed_cov: f64,
+}
+
+/// One run of a study: its identity, factor values and outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunRecord {
+    /// Global run index.
+    pub run: u64,
+    /// Design cell (combination of factor levels) of the run.
+    pub cell: u64,
+    /// Replicate index within the cell.
+    pub replicate: u64,
+    /// Random seed of the run.
+    pub seed: u64,
+    /// Factor values, in the order of the builder's factor names.
+    pub factors: Vec<f64>,
+    /// The metrics, or the error message of a failed run.
+    pub outcome: Result<RunMetricsRow, String>,
+}
+
+/// Columnar accumulator for one chunk (reused between chunks: clear() keeps capacity).
+pub struct ChunkBuilder {
+    factor_names: Vec<String>,
+    /// Level names of categorical factors (their values are level indices).
+    labels: Vec<Option<Vec<String>>>,
+    run: Vec<u64>,
+    cell: Vec<u64>,
+    replicate: Vec<u64>,
+    seed: Vec<u64>,
+    factors: Vec<Vec<f64>>,
+    lltr_max: Vec<Option<f64>>,
+    lltr_front_max: Vec<Option<f64>>,
+    lltr_rear_max: Vec<Option<f64>>,
+    lltr_front_mean: Vec<Option<f64>>,
+    lltr_rear_mean: Vec<Option<f64>>,
+    t_peak: Vec<Option<f64>>,
+    s_peak: Vec<Option<f64>>,
+    peak_axle: Vec<Option<&'static str>>,
+    wheel_lift: Vec<Option<bool>>,
+    t_lift: Vec<Option<f64>>,
+    s_lift: Vec<Option<f64>>,
+    lift_axle: Vec<Option<&'static str>>,
+    slosh_angle_roll_max: Vec<Option<f64>>,
+    slosh_angle_pitch_max: Vec<Option<f64>>,
+    outside_linear_range: Vec<Option<bool>>,
+    speed_mean: Vec<Option<f64>>,
+    speed_cov: Vec<Option<f64>>,
+    status: Vec<String>,
+}
+
+impl ChunkBuilder {
+    /// An empty builder for runs with the given factor columns, with room for
+    /// `capacity` runs.
+    pub fn new(factor_names: &[String], capacity: usize) -> Self {
+        fn f<T>(capacity: usize) -> Vec<T> {
+            Vec::with_capacity(capacity)
+        }
+        Self {
+            factor_names: factor_names.to_vec(),
+            labels: vec![None; factor_names.len()],
+            run: f(capacity),
+            cell: f(capacity),
+            replicate: f(capacity),
+            seed: f(capacity),
+            factors: factor_names
+                .iter()
+                .map(|_| Vec::with_capacity(capacity))
+                .collect(),
+            lltr_max: f(capacity),
+            lltr_front_max: f(capacity),
+            lltr_rear_max: f(capacity),
+            lltr_front_mean: f(capacity),
+            lltr_rear_mean: f(capacity),
+            t_peak: f(capacity),
+            s_peak: f(capacity),
+            peak_axle: f(capacity),
+            wheel_lift: f(capacity),
+            t_lift: f(capacity),
+            s_lift: f(capacity),
+            lift_axle: f(capacity),
+            slosh_angle_roll_max: f(capacity),
+            slosh_angle_pitch_max: f(capacity),
+            outside_linear_range: f(capacity),
+            speed_mean: f(capacity),
+            speed_cov: f(capacity),
+            status: f(capacity),
+        }
+    }
+
+    /// Declares categorical factors: where `labels[i]` is given, factor `i`'s values are
+    /// level indices and its column holds the level names instead.
+    pub fn with_labels(mut self, labels: Vec<Option<Vec<String>>>) -> Self {
+        assert_eq!(
+            labels.len(),
+            self.factor_names.len(),
+            "one entry per factor"
+        );
+        self.labels = labels;
+        self
+    }
+
+    /// The factor column names, in order.
+    pub fn factor_names(&self) -> &[String] {
+        &self.factor_names
+    }
+
+    /// Append one run.
+    ///
+    /// # Panics
+    /// If `r.factors` does not have one value per factor name (a programming error
+    /// of the caller, not a data error).
+    pub fn push(&mut self, r: &RunRecord) {
+        assert_eq!(
+            r.factors.len(),
+            self.factor_names.len(),
+            "run {}: {} factor values for {} factor columns",
+            r.run,
+            r.factors.len(),
+            self.factor_names.len()
+        );
+        self.run.push(r.run);
+        self.cell.push(r.cell);
+        self.replicate.push(r.replicate);
+        self.seed.push(r.seed);
+        for (col, &v) in self.factors.iter_mut().zip(&r.factors) {
+            col.push(v);
+        }
+        match &r.outcome {
+            Ok(m) => {
+                self.lltr_max.push(Some(m.lltr_max));
+                self.lltr_front_max.push(Some(m.lltr_front_max));
+                self.lltr_rear_max.push(Some(m.lltr_rear_max));
+                self.lltr_front_mean.push(Some(m.lltr_front_mean));
+                self.lltr_rear_mean.push(Some(m.lltr_rear_mean));
+                self.t_peak.push(Some(m.t_peak));
+                self.s_peak.push(Some(m.s_peak));
+                self.peak_axle.push(Some(m.peak_axle.as_str()));
+                self.wheel_lift.push(Some(m.lift.is_some()));
+                self.t_lift.push(m.lift.map(|l| l.t));
+                self.s_lift.push(m.lift.map(|l| l.s));
+                self.lift_axle.push(m.lift.map(|l| l.axle.as_str()));
+                self.slosh_angle_roll_max.push(Some(m.slosh_angle_roll_max));
+                self.slosh_angle_pitch_max
+                    .push(Some(m.slosh_angle_pitch_max));
+                self.outside_linear_range.push(Some(m.outside_linear_range));
+                self.speed_mean.push(Some(m.speed_mean));
+                self.speed_cov.push(Some(m.speed_cov));
+                self.status.push(STATUS_OK.to_owned());
+            }
+            Err(msg) => {
+                for c in [
+                    &mut self.lltr_max,
+                    &mut self.lltr_front_max,
+                    &mut self.lltr_rear_max,
+                    &mut self.lltr_front_mean,
+                    &mut self.lltr_rear_mean,
+                    &mut self.t_peak,
+                    &mut self.s_peak,
+                    &mut self.t_lift,
+                    &mut self.s_lift,
+                    &mut self.slosh_angle_roll_max,
+                    &mut self.slosh_angle_pitch_max,
+                    &mut self.speed_mean,
+                    &mut self.speed_cov,
+                ] {
+                    c.push(None);
+                }
+                self.peak_axle.push(None);
+                self.lift_axle.push(None);
+                self.wheel_lift.push(None);
+                self.outside_linear_range.push(None);
+                // An empty message would read as neither "ok" nor an error.
+                self.status.push(if msg.is_empty() {
+                    "error".to_owned()
+                } else {
+                    msg.clone()
+                });
+            }
+        }
+    }
+
+    /// Number of runs in the chunk.
+    pub fn len(&self) -> usize {
+        self.run.len()
+    }
+
+    /// Whether the chunk holds no runs.
+    pub fn is_empty(&self) -> bool {
+        self.run.is_empty()
+    }
+
+    /// Remove all runs, keeping the allocated capacity.
+    pub fn clear(&mut self) {
+        self.run.clear();
+        self.cell.clear();
+        self.replicate.clear();
+        self.seed.clear();
+        for c in &mut self.factors {
+            c.clear();
+        }
+        for c in [
+            &mut self.lltr_max,
+            &mut self.lltr_front_max,
+            &mut self.lltr_rear_max,
+            &mut self.lltr_front_mean,
+            &mut self.lltr_rear_mean,
+            &mut self.t_peak,
+            &mut self.s_peak,
+            &mut self.t_lift,
+            &mut self.s_lift,
+            &mut self.slosh_angle_roll_max,
+            &mut self.slosh_angle_pitch_max,
+            &mut self.speed_mean,
+            &mut self.speed_cov,
+        ] {
+            c.clear();
+        }
+        self.peak_axle.clear();
+        self.lift_axle.clear();
+        self.wheel_lift.clear();
+        self.outside_linear_range.clear();
+        self.status.clear();
+    }
+
+    /// The chunk as a DataFrame with the run-part schema (column order as documented
+    /// in the module docs).
+    pub fn to_dataframe(&self) -> anyhow::Result<DataFrame> {
+        let n = self.len();
+        let mut cols: Vec<Column> = Vec::with_capacity(4 + self.factors.len() + 18);
+        cols.push(Column::new("run".into(), &self.run));
+        cols.push(Column::new("cell".into(), &self.cell));
+        cols.push(Column::new("replicate".into(), &self.replicate));
+        cols.push(Column::new("seed".into(), &self.seed));
+        for ((name, values), labels) in self
+            .factor_names
+            .iter()
+            .zip(&self.factors)
+            .zip(&self.labels)
+        {
+            match labels {
+                Some(l) => {
+                    let names: Vec<&str> = values.iter().map(|&v| l[v as usize].as_str()).collect();
+                    cols.push(Column::new(name.as_str().into(), names));
+                }
+                None => cols.push(Column::new(name.as_str().into(), values)),
+            }
+        }
+        cols.push(Column::new("lltr_max".into(), &self.lltr_max));
+        cols.push(Column::new("lltr_front_max".into(), &self.lltr_front_max));
+        cols.push(Column::new("lltr_rear_max".into(), &self.lltr_rear_max));
+        cols.push(Column::new("lltr_front_mean".into(), &self.lltr_front_mean));
+        cols.push(Column::new("lltr_rear_mean".into(), &self.lltr_rear_mean));
+        cols.push(Column::new("t_peak".into(), &self.t_peak));
+        cols.push(Column::new("s_peak".into(), &self.s_peak));
+        cols.push(Column::new("peak_axle".into(), &self.peak_axle));
+        cols.push(Column::new("wheel_lift".into(), &self.wheel_lift));
+        cols.push(Column::new("t_lift".into(), &self.t_lift));
+        cols.push(Column::new("s_lift".into(), &self.s_lift));
+        cols.push(Column::new("lift_axle".into(), &self.lift_axle));
+        cols.push(Column::new(
+            "slosh_angle_roll_max".into(),
+            &self.slosh_angle_roll_max,
+        ));
+        cols.push(Column::new(
+            "slosh_angle_pitch_max".into(),
+            &self.slosh_angle_pitch_max,
+        ));
+        cols.push(Column::new(
+            "outside_linear_range".into(),
+            &self.outside_linear_range,
+        ));
+        cols.push(Column::new("speed_mean".into(), &self.speed_mean));
+        cols.push(Column::new("speed_cov".into(), &self.speed_cov));
+        let status: Vec<&str> = self.status.iter().map(String::as_str).collect();
+        cols.push(Column::new("status".into(), status));
+        Ok(DataFrame::new(n, cols)?)
+    }
+}
+
+/// `DIR/runs`.
+pub fn runs_dir(dir: &Path) -> PathBuf {
+    dir.join(RUNS_DIR)
+}
+
+/// `DIR/summary.parquet`.
+pub fn summary_path(dir: &Path) -> PathBuf {
+    dir.join(SUMMARY_FILE)
+}
+
+/// File name of chunk `chunk_index`: `part-NNNNNN.parquet` (zero-padded to 6 digits).
+pub fn part_file_name(chunk_index: u64) -> String {
+    format!("part-{chunk_index:06}.parquet")
+}
+
+/// `DIR/runs/part-NNNNNN.parquet`.
+pub fn part_path(dir: &Path, chunk_index: u64) -> PathBuf {
+    runs_dir(dir).join(part_file_name(chunk_index))
+}
+
+/// Chunk index of a completed part's file name, `None` for any other name
+/// (temporary files start with a dot and end in `.tmp`, so they never match).
+fn parse_part_name(name: &str) -> Option<u64> {
+    let digits = name.strip_prefix("part-")?.strip_suffix(".parquet")?;
+    if digits.len() < 6 || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    digits.parse().ok()
+}
+
+/// Whether `name` is one of our temporary part files (`.part-*.parquet.tmp`).
+/// Chunk index of a temporary part `.part-NNNNNN.parquet.<pid>.tmp`.
+fn tmp_part_index(name: &str) -> Option<u64> {
+    let rest = name.strip_prefix(".part-")?.strip_suffix(".tmp")?;
+    let (digits, _) = rest.split_once(".parquet")?;
+    digits.parse().ok()
+}
+
+/// Deletes the temporary files that killed writers left for the chunks `owned` selects.
+///
+/// Only a shard's own chunks are cleaned: another shard may be writing its parts into the
+/// same directory right now.
+pub fn remove_stale_parts(dir: &Path, owned: impl Fn(u64) -> bool) -> anyhow::Result<()> {
+    let runs = runs_dir(dir);
+    let Ok(entries) = fs::read_dir(&runs) else {
+        return Ok(());
+    };
+    for entry in entries.flatten() {
+        if let Some(idx) = entry.file_name().to_str().and_then(tmp_part_index)
+            && owned(idx)
+        {
+            let _ = fs::remove_file(entry.path());
+        }
+    }
+    Ok(())
+}
+
+/// Write `df` to `path` atomically: a hidden temporary file beside it, fsync, rename,
+/// fsync of the directory. A crash leaves either the old state or the complete file.
+fn write_parquet_atomic(path: &Path, df: &mut DataFrame) -> anyhow::Result<()> {
+    let parent = path
+        .parent()
+        .with_context(|| format!("{} has no parent directory", path.display()))?;
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .with_context(|| format!("{} has no UTF-8 file name", path.display()))?;
+    // The process id keeps two writers of the same file (say, one study resumed twice by
+    // mistake) from writing into one temporary file.
+    let tmp = parent.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| -> anyhow::Result<()> {
+        let mut file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        ParquetWriter::new(&mut file)
+            .with_compression(ParquetCompression::Zstd(None))
+            // One row group per file: chunks are small and readers scan whole files.
+            .with_row_group_size(Some(df.height().max(1)))
+            .finish(df)
+            .with_context(|| format!("writing {}", tmp.display()))?;
+        file.sync_all()
+            .with_context(|| format!("syncing {}", tmp.display()))?;
+        drop(file);
+        fs::rename(&tmp, path)
+            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+        sync_dir(parent)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Make a rename inside `dir` durable.
+fn sync_dir(dir: &Path) -> anyhow::Result<()> {
+    // Directories can be opened read-only and fsynced on Unix; elsewhere this is a
+    // best effort.
+    match File::open(dir) {
+        Ok(d) => {
+            if let Err(e) = d.sync_all()
+                && cfg!(unix)
+            {
+                return Err(e).with_context(|| format!("syncing directory {}", dir.display()));
+            }
+            Ok(())
+        }
+        Err(e) if cfg!(unix) => {
+            Err(e).with_context(|| format!("opening directory {}", dir.display()))
+        }
+        Err(_) => Ok(()),
+    }
+}
+
+/// Write a chunk atomically: write `runs/.part-NNNNNN.parquet.tmp` (hidden, not matched by readers), fsync, rename to `runs/part-NNNNNN.parquet`, fsync the directory.
+///
+/// An existing part of the same index is replaced.
+pub fn write_part(dir: &Path, chunk_index: u64, chunk: &ChunkBuilder) -> anyhow::Result<()> {
+    let runs = runs_dir(dir);
+    fs::create_dir_all(&runs).with_context(|| format!("creating {}", runs.display()))?;
+    let mut df = chunk.to_dataframe()?;
+    write_parquet_atomic(&part_path(dir, chunk_index), &mut df)
+}
+
+/// Chunk indices already complete on disk (files `runs/part-*.parquet` only; temporary
+/// files of writes in flight or killed are ignored, see [`remove_stale_parts`]). A missing
+/// `runs/` directory means no chunk is complete.
+pub fn completed_chunks(dir: &Path) -> anyhow::Result<BTreeSet<u64>> {
+    let runs = runs_dir(dir);
+    let mut done = BTreeSet::new();
+    let entries = match fs::read_dir(&runs) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(done),
+        Err(e) => return Err(e).with_context(|| format!("listing {}", runs.display())),
+    };
+    for entry in entries {
+        let entry = entry.with_context(|| format!("listing {}", runs.display()))?;
+        let name = entry.file_name();
+        let Some(name) = name.to_str() else { continue };
+        if let Some(idx) = parse_part_name(name)
+            && entry.file_type().map(|t| t.is_file()).unwrap_or(false)
+        {
+            done.insert(idx);
+        }
+    }
+    Ok(done)
+}
+
+/// Paths of all completed parts, in chunk order.
+pub fn part_paths(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let runs = runs_dir(dir);
+    let mut parts = Vec::new();
+    let entries = match fs::read_dir(&runs) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e).with_context(|| format!("listing {}", runs.display())),
+    };
+    for entry in entries {
+        let entry = entry.with_context(|| format!("listing {}", runs.display()))?;
+        if let Some(idx) = entry.file_name().to_str().and_then(parse_part_name) {
+            parts.push((idx, entry.path()));
+        }
+    }
+    parts.sort();
+    Ok(parts.into_iter().map(|(_, p)| p).collect())
+}
+
+/// A lazy scan over all completed parts (no globbing: the file list is ours, so
+/// temporary files can never be picked up).
+pub fn scan_runs(dir: &Path) -> anyhow::Result<LazyFrame> {
+    let paths = part_paths(dir)?;
+    if paths.is_empty() {
+        bail!("no completed result parts in {}", runs_dir(dir).display());
+    }
+    let paths = paths
+        .iter()
+        .map(|p| PlRefPath::try_from_path(p))
+        .collect::<PolarsResult<Vec<_>>>()?;
+    let args = ScanArgsParquet {
+        glob: false,
+        ..Default::default()
+    };
+    Ok(LazyFrame::scan_parquet_files(paths.into(), args)?)
+}
+
+/// All runs, sorted by run (for tests and small studies).
+pub fn read_runs(dir: &Path) -> anyhow::Result<DataFrame> {
+    let df = scan_runs(dir)?
+        .sort(["run"], SortMultipleOptions::default())
+        .collect()
+        .with_context(|| format!("reading runs of {}", dir.display()))?;
+    Ok(df)
+}
+
+/// The summary query (lazy) over all parts; see [`write_summary`] for the columns.
+pub fn summary_lazy(
+    dir: &Path,
+    factor_names: &[String],
+    lltr_threshold: f64,
+) -> anyhow::Result<LazyFrame> {
+    let mut needed: Vec<PlSmallStr> = vec!["run".into(), "cell".into(), "status".into()];
+    needed.extend(factor_names.iter().map(|f| PlSmallStr::from(f.as_str())));
+    needed.extend(LLTR_METRICS.iter().map(|&m| PlSmallStr::from(m)));
+    needed.push("wheel_lift".into());
+    needed.push("outside_linear_range".into());
+
+    let ok = col("status").eq(lit(STATUS_OK));
+    let mut aggs: Vec<Expr> = Vec::new();
+    // All runs of a cell share its factor levels.
+    for f in factor_names {
+        aggs.push(col(f.as_str()).first());
+    }
+    aggs.push(ok.clone().cast(DataType::UInt64).sum().alias("n"));
+    for m in LLTR_METRICS {
+        let v = col(m).filter(ok.clone());
+        aggs.push(v.clone().mean().alias(format!("{m}_mean")));
+        aggs.push(v.clone().std(1).alias(format!("{m}_std")));
+        for (q, name) in [(0.05, "p05"), (0.50, "p50"), (0.95, "p95")] {
+            aggs.push(
+                v.clone()
+                    .quantile(lit(q), QuantileMethod::Linear)
+                    .alias(format!("{m}_{name}")),
+            );
+        }
+        aggs.push(v.max().alias(format!("{m}_max")));
+    }
+    let frac = |e: Expr| e.filter(ok.clone()).cast(DataType::Float64).mean();
+    aggs.push(frac(col("lltr_max").gt(lit(lltr_threshold))).alias("p_exceed"));
+    aggs.push(frac(col("wheel_lift")).alias("p_wheel_lift"));
+    aggs.push(frac(col("outside_linear_range")).alias("p_outside_linear_range"));
+    aggs.push(
+        col("status")
+            .neq(lit(STATUS_OK))
+            .cast(DataType::UInt64)
+            .sum()
+            .alias("n_failed"),
+    );
+
+    let needed: Vec<Expr> = needed.into_iter().map(col).collect();
+    Ok(scan_runs(dir)?
+        .select(needed)
+        // A fixed row order makes every floating-point reduction independent of how
+        // the runs were split into files and in which order they were written.
+        .sort(
+            ["cell", "run"],
+            SortMultipleOptions::default().with_maintain_order(true),
+        )
+        .group_by_stable([col("cell")])
+        .agg(aggs)
+        .sort(["cell"], SortMultipleOptions::default()))
+}
+
+/// Build and write DIR/summary.parquet from all parts; returns the summary DataFrame.
+///
+/// Columns, one row per cell sorted by cell: `cell`, the factor columns, `n` (ok
+/// runs), for each of [`LLTR_METRICS`] `<metric>_{mean,std,p05,p50,p95,max}`, then
+/// `p_exceed` (fraction of ok runs with `lltr_max > lltr_threshold`), `p_wheel_lift`,
+/// `p_outside_linear_range` and `n_failed`. Failed runs are excluded from every
+/// statistic and counted in `n_failed`. Quantiles interpolate linearly between order
+/// statistics (position `q (n - 1)`); `std` is the sample standard deviation
+/// (ddof = 1) and is null for `n < 2`. A cell whose runs all failed has `n = 0` and
+/// null statistics and fractions. The result is deterministic: the same runs give a
+/// bit-identical file however they were chunked.
+pub fn write_summary(
+    dir: &Path,
+    factor_names: &[String],
+    lltr_threshold: f64,
+) -> anyhow::Result<DataFrame> {
+    let mut df = summary_lazy(dir, factor_names, lltr_threshold)?
+        .collect()
+        .with_context(|| format!("computing the summary of {}", dir.display()))?;
+    write_parquet_atomic(&summary_path(dir), &mut df)?;
+    Ok(df)
+}
+
+/// A single run's time history: named f64 columns of equal length, written to .parquet or .csv by extension (CSV: header line, then rows; full-precision floats, e.g. via `{}` Display of f64 which round-trips). Errors on unknown extension.
+///
+/// In CSV, non-finite values are written as `NaN`, `inf` and `-inf` (Rust's
+/// spelling, which `str::parse::<f64>` reads back); header names containing a comma,
+/// quote or line break are quoted.
+pub fn write_history(path: &Path, columns: &[(&str, &[f64])]) -> anyhow::Result<()> {
+    let n = columns.first().map_or(0, |(_, v)| v.len());
+    for (name, v) in columns {
+        ensure!(
+            v.len() == n,
+            "history column {name:?} has {} values, expected {n}",
+            v.len()
+        );
+    }
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("parquet") => {
+            let cols = columns
+                .iter()
+                .map(|(name, v)| Column::new((*name).into(), *v))
+                .collect();
+            let mut df = DataFrame::new(n, cols)?;
+            let file =
+                File::create(path).with_context(|| format!("creating {}", path.display()))?;
+            ParquetWriter::new(file)
+                .with_compression(ParquetCompression::Zstd(None))
+                .finish(&mut df)
+                .with_context(|| format!("writing {}", path.display()))?;
+        }
+        Some("csv") => {
+            let file =
+                File::create(path).with_context(|| format!("creating {}", path.display()))?;
+            let mut w = BufWriter::new(file);
+            let header: Vec<String> = columns.iter().map(|(name, _)| csv_field(name)).collect();
+            writeln!(w, "{}", header.join(","))?;
+            for i in 0..n {
+                for (j, (_, v)) in columns.iter().enumerate() {
+                    if j > 0 {
+                        w.write_all(b",")?;
+                    }
+                    // Display of f64 is the shortest string that parses back exactly.
+                    write!(w, "{}", v[i])?;
+                }
+                w.write_all(b"\n")?;
+            }
+            w.flush()
+                .with_context(|| format!("writing {}", path.display()))?;
+        }
+        _ => bail!(
+            "unknown history file extension of {} (expected .parquet or .csv)",
+            path.display()
+        ),
+    }
+    Ok(())
+}
+
+/// Quote a CSV header field when needed (RFC 4180).
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_owned()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use polars::prelude::{ParquetReader, SerReader};
+
+    fn factors() -> Vec<String> {
+        vec!["tank.fill".to_owned(), "maneuver.speed_cov".to_owned()]
+    }
+
+    fn metrics(lltr_max: f64, lift: bool) -> RunMetricsRow {
+        RunMetricsRow {
+            lltr_max,
+            lltr_front_max: lltr_max * 0.5,
+            lltr_rear_max: lltr_max,
+            lltr_front_mean: lltr_max * 0.25,
+            lltr_rear_mean: lltr_max * 0.5,
+            t_peak: 3.5,
+            s_peak: 70.0,
+            peak_axle: Axle::Rear,
+            lift: lift.then_some(Lift {
+                t: 3.25,
+                s: 65.0,
+                axle: Axle::Front,
+            }),
+            slosh_angle_roll_max: 0.1,
+            slosh_angle_pitch_max: 0.02,
+            outside_linear_range: lltr_max > 0.7,
+            speed_mean: 20.0,
+            speed_cov: 0.01,
+        }
+    }
+
+    fn rec(
+        run: u64,
+        cell: u64,
+        replicate: u64,
+        outcome: Result<RunMetricsRow, String>,
+    ) -> RunRecord {
+        RunRecord {
+            run,
+            cell,
+            replicate,
+            seed: 1000 + run,
+            factors: vec![0.25 * (cell + 1) as f64, 0.1],
+            outcome,
+        }
+    }
+
+    /// Cell 0: lltr_max 0.2, 0.4, 0.6, 0.8 and one failed run; cell 1: two failed
+    /// runs; cell 2: a single ok run.
+    fn dataset() -> Vec<RunRecord> {
+        vec![
+            rec(0, 0, 0, Ok(metrics(0.2, false))),
+            rec(1, 0, 1, Ok(metrics(0.8, true))),
+            rec(2, 0, 2, Err("integrator diverged".to_owned())),
+            rec(3, 0, 3, Ok(metrics(0.4, false))),
+            rec(4, 0, 4, Ok(metrics(0.6, true))),
+            rec(5, 1, 0, Err("bad fill".to_owned())),
+            rec(6, 1, 1, Err("bad fill".to_owned())),
+            rec(7, 2, 0, Ok(metrics(0.3, false))),
+        ]
+    }
+
+    fn write_chunks(dir: &Path, chunks: &[(u64, &[RunRecord])]) {
+        let mut b = ChunkBuilder::new(&factors(), 4);
+        for (idx, runs) in chunks {
+            b.clear();
+            for r in *runs {
+                b.push(r);
+            }
+            write_part(dir, *idx, &b).unwrap();
+        }
+    }
+
+    fn f64_at(df: &DataFrame, name: &str, i: usize) -> Option<f64> {
+        df.column(name).unwrap().f64().unwrap().get(i)
+    }
+
+    fn u64_at(df: &DataFrame, name: &str, i: usize) -> Option<u64> {
+        df.column(name).unwrap().u64().unwrap().get(i)
+    }
+
+    #[test]
+    fn part_round_trip_keeps_nulls_and_schema() {
+        let tmp = tempfile::tempdir().unwrap();
+        let data = dataset();
+        write_chunks(tmp.path(), &[(0, &data[..])]);
+        let df = read_runs(tmp.path()).unwrap();
+        assert_eq!(df.height(), data.len());
+
+        let names: Vec<&str> = df.get_column_names().iter().map(|s| s.as_str()).collect();
+        let mut expected = vec![
+            "run",
+            "cell",
+            "replicate",
+            "seed",
+            "tank.fill",
+            "maneuver.speed_cov",
+        ];
+        expected.extend(METRIC_COLUMNS);
+        expected.push("status");
+        assert_eq!(names, expected);
+
+        // Run 2 failed: every metric is null, not NaN; status holds the message.
+        for m in METRIC_COLUMNS {
+            let c = df.column(m).unwrap();
+            assert!(
+                c.get(2).unwrap().is_null(),
+                "{m} of the failed run is not null"
+            );
+        }
+        assert_eq!(
+            df.column("status").unwrap().str().unwrap().get(2),
+            Some("integrator diverged")
+        );
+        assert_eq!(
+            df.column("status").unwrap().str().unwrap().get(0),
+            Some("ok")
+        );
+        // Factors of the failed run are kept.
+        assert_eq!(f64_at(&df, "tank.fill", 2), Some(0.25));
+
+        // Run 1 lifted, run 0 did not.
+        assert_eq!(f64_at(&df, "lltr_max", 1), Some(0.8));
+        assert_eq!(
+            df.column("wheel_lift").unwrap().bool().unwrap().get(1),
+            Some(true)
+        );
+        assert_eq!(
+            df.column("wheel_lift").unwrap().bool().unwrap().get(0),
+            Some(false)
+        );
+        assert_eq!(f64_at(&df, "t_lift", 1), Some(3.25));
+        assert_eq!(f64_at(&df, "t_lift", 0), None);
+        assert_eq!(
+            df.column("lift_axle").unwrap().str().unwrap().get(1),
+            Some("front")
+        );
+        assert_eq!(df.column("lift_axle").unwrap().str().unwrap().get(0), None);
+        assert_eq!(
+            df.column("peak_axle").unwrap().str().unwrap().get(0),
+            Some("rear")
+        );
+        assert_eq!(u64_at(&df, "seed", 7), Some(1007));
+        assert_eq!(df.column("run").unwrap().dtype(), &DataType::UInt64);
+        assert_eq!(df.column("status").unwrap().null_count(), 0);
+    }
+
+    #[test]
+    fn summary_matches_hand_computed_values() {
+        let tmp = tempfile::tempdir().unwrap();
+        let data = dataset();
+        write_chunks(tmp.path(), &[(0, &data[..3]), (1, &data[3..])]);
+        let s = write_summary(tmp.path(), &factors(), 0.5).unwrap();
+        assert!(summary_path(tmp.path()).is_file());
+        assert_eq!(s.height(), 3);
+
+        let names: Vec<&str> = s.get_column_names().iter().map(|s| s.as_str()).collect();
+        assert_eq!(
+            &names[..4],
+            ["cell", "tank.fill", "maneuver.speed_cov", "n"]
+        );
+        assert_eq!(names.len(), 4 + 5 * 6 + 4);
+        assert_eq!(names[4], "lltr_max_mean");
+        assert_eq!(names[33], "lltr_rear_mean_max");
+        assert_eq!(
+            &names[34..],
+            [
+                "p_exceed",
+                "p_wheel_lift",
+                "p_outside_linear_range",
+                "n_failed"
+            ]
+        );
+
+        let close = |a: Option<f64>, b: f64| {
+            let a = a.expect("value is null");
+            assert!((a - b).abs() < 1e-12, "{a} != {b}");
+        };
+        assert_eq!(u64_at(&s, "cell", 0), Some(0));
+        assert_eq!(f64_at(&s, "tank.fill", 0), Some(0.25));
+        assert_eq!(u64_at(&s, "n", 0), Some(4));
+        assert_eq!(u64_at(&s, "n_failed", 0), Some(1));
+        close(f64_at(&s, "lltr_max_mean", 0), 0.5);
+        close(f64_at(&s, "lltr_max_std", 0), (0.2f64 / 3.0).sqrt());
+        // Linear interpolation at position q (n - 1) = 0.15, 1.5, 2.85.
+        close(f64_at(&s, "lltr_max_p05", 0), 0.23);
+        close(f64_at(&s, "lltr_max_p50", 0), 0.5);
+        close(f64_at(&s, "lltr_max_p95", 0), 0.77);
+        close(f64_at(&s, "lltr_max_max", 0), 0.8);
+        close(f64_at(&s, "lltr_front_max_mean", 0), 0.25);
+        close(f64_at(&s, "lltr_front_mean_max", 0), 0.2);
+        close(f64_at(&s, "p_exceed", 0), 0.5);
+        close(f64_at(&s, "p_wheel_lift", 0), 0.5);
+        close(f64_at(&s, "p_outside_linear_range", 0), 0.25);
+
+        // All-failed cell: a row with n = 0 and null statistics.
+        assert_eq!(u64_at(&s, "cell", 1), Some(1));
+        assert_eq!(f64_at(&s, "tank.fill", 1), Some(0.5));
+        assert_eq!(u64_at(&s, "n", 1), Some(0));
+        assert_eq!(u64_at(&s, "n_failed", 1), Some(2));
+        for c in [
+            "lltr_max_mean",
+            "lltr_max_std",
+            "lltr_max_p05",
+            "lltr_max_p95",
+            "lltr_max_max",
+            "p_exceed",
+            "p_wheel_lift",
+        ] {
+            assert_eq!(f64_at(&s, c, 1), None, "{c}");
+        }
+
+        // Single-run cell: quantiles are the value, std is null.
+        assert_eq!(u64_at(&s, "n", 2), Some(1));
+        close(f64_at(&s, "lltr_max_p05", 2), 0.3);
+        close(f64_at(&s, "lltr_max_p95", 2), 0.3);
+        assert_eq!(f64_at(&s, "lltr_max_std", 2), None);
+        close(f64_at(&s, "p_exceed", 2), 0.0);
+
+        // The file holds the same frame.
+        let back = ParquetReader::new(File::open(summary_path(tmp.path())).unwrap())
+            .finish()
+            .unwrap();
+        assert!(back.equals_missing(&s));
+    }
+
+    #[test]
+    fn summary_is_independent_of_chunking_and_write_order() {
+        // Values whose floating-point sums depend on the order of addition.
+        let mut data = Vec::new();
+        for run in 0..40u64 {
+            let v = 0.1 + ((run * 7919) % 97) as f64 * 0.0123456789;
+            let outcome = if run % 11 == 5 {
+                Err("failed".to_owned())
+            } else {
+                Ok(metrics(v, run % 3 == 0))
+            };
+            data.push(rec(run, run % 4, run / 4, outcome));
+        }
+        let a = tempfile::tempdir().unwrap();
+        write_chunks(a.path(), &[(0, &data[..17]), (1, &data[17..])]);
+        let b = tempfile::tempdir().unwrap();
+        let mut shuffled: Vec<RunRecord> = data[25..].to_vec();
+        shuffled.reverse();
+        write_chunks(
+            b.path(),
+            &[
+                (3, &shuffled[..]),
+                (1, &data[5..12]),
+                (2, &data[12..25]),
+                (0, &data[..5]),
+            ],
+        );
+        let sa = write_summary(a.path(), &factors(), 0.5).unwrap();
+        let sb = write_summary(b.path(), &factors(), 0.5).unwrap();
+        assert!(sa.equals_missing(&sb));
+        assert_eq!(
+            fs::read(summary_path(a.path())).unwrap(),
+            fs::read(summary_path(b.path())).unwrap()
+        );
+        assert_eq!(read_runs(a.path()).unwrap().height(), 40);
+    }
+
+    #[test]
+    fn completed_chunks_ignores_tmp_files_and_stale_ones_are_removed_per_shard() {
+        let tmp = tempfile::tempdir().unwrap();
+        assert!(completed_chunks(tmp.path()).unwrap().is_empty());
+        let data = dataset();
+        write_chunks(
+            tmp.path(),
+            &[(0, &data[..2]), (7, &data[2..4]), (1_234_567, &data[4..])],
+        );
+        let runs = runs_dir(tmp.path());
+        assert!(runs.join("part-000007.parquet").is_file());
+        fs::write(runs.join(".part-000003.parquet.4242.tmp"), b"partial").unwrap();
+        fs::write(runs.join(".part-000004.parquet.4243.tmp"), b"partial").unwrap();
+        fs::write(runs.join("part-abc.parquet"), b"junk").unwrap();
+        fs::write(runs.join("notes.txt"), b"junk").unwrap();
+        let done = completed_chunks(tmp.path()).unwrap();
+        assert_eq!(done.into_iter().collect::<Vec<_>>(), vec![0, 7, 1_234_567]);
+        // A shard owning odd chunks cleans chunk 3's leftover, not chunk 4's.
+        remove_stale_parts(tmp.path(), |c| c % 2 == 1).unwrap();
+        assert!(!runs.join(".part-000003.parquet.4242.tmp").exists());
+        assert!(runs.join(".part-000004.parquet.4243.tmp").exists());
+        fs::remove_file(runs.join(".part-000004.parquet.4243.tmp")).unwrap();
+        // No temporary file is left behind by write_part itself.
+        assert!(
+            fs::read_dir(&runs).unwrap().all(|e| !e
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .ends_with(".tmp"))
+        );
+        // Readers only see the real parts.
+        assert_eq!(read_runs(tmp.path()).unwrap().height(), data.len());
+    }
+
+    #[test]
+    fn chunk_builder_clear_keeps_capacity() {
+        let mut b = ChunkBuilder::new(&factors(), 8);
+        for r in dataset() {
+            b.push(&r);
+        }
+        assert_eq!(b.len(), 8);
+        b.clear();
+        assert!(b.is_empty());
+        assert!(b.run.capacity() >= 8 && b.factors[0].capacity() >= 8);
+        assert_eq!(b.to_dataframe().unwrap().height(), 0);
+    }
+
+    #[test]
+    fn history_round_trips_through_csv_and_parquet() {
+        let tmp = tempfile::tempdir().unwrap();
+        let t = [0.0, 0.1, 0.2, 1.0 / 3.0];
+        let f = [1.0e-17, -2.5, f64::MAX, 123456.789];
+        let cols: [(&str, &[f64]); 2] = [("t", &t), ("force, FL", &f)];
+
+        let csv = tmp.path().join("h.csv");
+        write_history(&csv, &cols).unwrap();
+        let text = fs::read_to_string(&csv).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("t,\"force, FL\""));
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), 4);
+        for (i, row) in rows.iter().enumerate() {
+            assert_eq!(row[0].to_bits(), t[i].to_bits());
+            assert_eq!(row[1].to_bits(), f[i].to_bits());
+        }
+
+        let pq = tmp.path().join("h.parquet");
+        write_history(&pq, &cols).unwrap();
+        let df = ParquetReader::new(File::open(&pq).unwrap())
+            .finish()
+            .unwrap();
+        assert_eq!(df.height(), 4);
+        let back: Vec<f64> = df
+            .column("force, FL")
+            .unwrap()
+            .f64()
+            .unwrap()
+            .into_no_null_iter()
+            .collect();
+        assert_eq!(back, f);
+
+        assert!(write_history(&tmp.path().join("h.txt"), &cols).is_err());
+        let short: [(&str, &[f64]); 2] = [("t", &t), ("x", &f[..2])];
+        assert!(write_history(&tmp.path().join("h2.csv"), &short).is_err());
+    }
+}

@@ -1,0 +1,671 @@
+//! Study files: parsed as written ([`StudyFile`], the "low" form), then resolved once into a
+//! validated [`Study`] (base configuration, expanded design, output settings) before anything
+//! runs. Every error names the file, the key and what was expected.
+
+use serde::Deserialize;
+use sha2::{Digest, Sha256};
+use slosh_core::{
+    Cargo, Preset, Scheme, Simulator, SolverSettings, TankParams, TankerModel, VehicleParams,
+};
+use slosh_sampler::{
+    Design, DesignSpec, Direction, Distribution, GridValues, Maneuver, ManeuverSpec, Method,
+};
+use std::path::{Path, PathBuf};
+
+/// A study file that cannot be used. Always a user error (exit code 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {message}")]
+pub struct StudyError {
+    /// The study file.
+    pub file: String,
+    /// What is wrong (names the key and what is expected).
+    pub message: String,
+}
+
+/// Default number of runs per Parquet part.
+pub const DEFAULT_CHUNK_SIZE: u64 = 4096;
+/// Default LLTR threshold of the exceedance probability.
+pub const DEFAULT_LLTR_THRESHOLD: f64 = 0.6;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StudyFile {
+    name: String,
+    seed: u64,
+    replicates: Option<u64>,
+    description: Option<String>,
+    #[serde(default)]
+    vehicle: VehicleTable,
+    #[serde(default)]
+    tank: TankTable,
+    #[serde(default)]
+    solver: SolverTable,
+    maneuver: ManeuverSpec,
+    sweep: Option<toml::Table>,
+    design: Option<DesignTable>,
+    #[serde(default)]
+    output: OutputTable,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct VehicleTable {
+    preset: Option<String>,
+    chassis_mass: Option<f64>,
+    chassis_inertia_roll: Option<f64>,
+    chassis_inertia_pitch: Option<f64>,
+    chassis_cg_height: Option<f64>,
+    track: Option<f64>,
+    wheelbase: Option<f64>,
+    roll_stiffness: Option<f64>,
+    pitch_stiffness: Option<f64>,
+    roll_damping: Option<f64>,
+    pitch_damping: Option<f64>,
+    front_load_share: Option<f64>,
+    front_roll_stiffness_share: Option<f64>,
+    gravity: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TankTable {
+    diameter: Option<f64>,
+    length: Option<f64>,
+    center_height: Option<f64>,
+    density: Option<f64>,
+    fill: Option<f64>,
+    slosh_damping_ratio: Option<f64>,
+    cargo: Option<String>,
+    liquid_mass: Option<f64>,
+    cg_depth: Option<f64>,
+    pendulum_length_roll: Option<f64>,
+    pendulum_length_pitch: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SolverTable {
+    scheme: Option<String>,
+    dt: Option<f64>,
+    rk4_max_step: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DesignTable {
+    method: Method,
+    samples: u64,
+    factors: toml::Table,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OutputTable {
+    dir: Option<PathBuf>,
+    lltr_threshold: Option<f64>,
+    chunk_size: Option<u64>,
+}
+
+/// Everything one run needs to know about its configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunConfig {
+    /// Vehicle parameters.
+    pub vehicle: VehicleParams,
+    /// Tank parameters.
+    pub tank: TankParams,
+    /// Cargo model.
+    pub cargo: Cargo,
+    /// Solver settings.
+    pub solver: SolverSettings,
+    /// Manoeuvre as described (factors set into it).
+    pub maneuver: ManeuverSpec,
+}
+
+/// The keys whose values are names rather than numbers, and the names they take.
+const CATEGORICAL: &[(&str, &[&str])] = &[
+    ("tank.cargo", &["sloshing", "rigid"]),
+    ("solver.scheme", &Scheme::NAMES),
+    ("maneuver.direction", &["left", "right"]),
+];
+
+const VEHICLE_KEYS: &[&str] = &[
+    "chassis_mass",
+    "chassis_inertia_roll",
+    "chassis_inertia_pitch",
+    "chassis_cg_height",
+    "track",
+    "wheelbase",
+    "roll_stiffness",
+    "pitch_stiffness",
+    "roll_damping",
+    "pitch_damping",
+    "front_load_share",
+    "front_roll_stiffness_share",
+    "gravity",
+];
+
+const TANK_KEYS: &[&str] = &[
+    "diameter",
+    "length",
+    "center_height",
+    "density",
+    "fill",
+    "slosh_damping_ratio",
+    "liquid_mass",
+    "cg_depth",
+    "pendulum_length_roll",
+    "pendulum_length_pitch",
+];
+
+fn vehicle_field<'a>(v: &'a mut VehicleParams, key: &str) -> Option<&'a mut f64> {
+    Some(match key {
+        "chassis_mass" => &mut v.chassis_mass,
+        "chassis_inertia_roll" => &mut v.chassis_inertia_roll,
+        "chassis_inertia_pitch" => &mut v.chassis_inertia_pitch,
+        "chassis_cg_height" => &mut v.chassis_cg_height,
+        "track" => &mut v.track,
+        "wheelbase" => &mut v.wheelbase,
+        "roll_stiffness" => &mut v.roll_stiffness,
+        "pitch_stiffness" => &mut v.pitch_stiffness,
+        "roll_damping" => &mut v.roll_damping,
+        "pitch_damping" => &mut v.pitch_damping,
+        "front_load_share" => &mut v.front_load_share,
+        "front_roll_stiffness_share" => &mut v.front_roll_stiffness_share,
+        "gravity" => &mut v.gravity,
+        _ => return None,
+    })
+}
+
+fn set_tank(t: &mut TankParams, key: &str, value: f64) -> bool {
+    let o = &mut t.overrides;
+    match key {
+        "diameter" => t.diameter = value,
+        "length" => t.length = value,
+        "center_height" => t.center_height = value,
+        "density" => t.density = value,
+        "fill" => t.fill = value,
+        "slosh_damping_ratio" => t.slosh_damping_ratio = value,
+        "liquid_mass" => o.liquid_mass = Some(value),
+        "cg_depth" => o.cg_depth = Some(value),
+        "pendulum_length_roll" => o.pendulum_length_roll = Some(value),
+        "pendulum_length_pitch" => o.pendulum_length_pitch = Some(value),
+        _ => return false,
+    }
+    true
+}
+
+fn parse_cargo(name: &str) -> Option<Cargo> {
+    match name {
+        "sloshing" => Some(Cargo::Sloshing),
+        "rigid" => Some(Cargo::Rigid),
+        _ => None,
+    }
+}
+
+impl RunConfig {
+    /// Whether `key` is a numeric parameter that a factor can set.
+    pub fn is_numeric_key(&self, key: &str) -> bool {
+        match key.split_once('.') {
+            Some(("vehicle", k)) => VEHICLE_KEYS.contains(&k),
+            Some(("tank", k)) => TANK_KEYS.contains(&k),
+            Some(("solver", k)) => k == "dt" || k == "rk4_max_step",
+            Some(("maneuver", k)) => self.maneuver.accepts_param(k),
+            _ => false,
+        }
+    }
+
+    /// Sets a numeric parameter by its dotted key.
+    pub fn set_number(&mut self, key: &str, value: f64) -> Result<(), String> {
+        let ok = match key.split_once('.') {
+            Some(("vehicle", k)) => vehicle_field(&mut self.vehicle, k)
+                .map(|f| *f = value)
+                .is_some(),
+            Some(("tank", k)) => set_tank(&mut self.tank, k, value),
+            Some(("solver", "dt")) => {
+                self.solver.dt = value;
+                true
+            }
+            Some(("solver", "rk4_max_step")) => {
+                self.solver.rk4_max_step = value;
+                true
+            }
+            Some(("maneuver", k)) => {
+                return self.maneuver.set_param(k, value).map_err(|e| e.to_string());
+            }
+            _ => false,
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(format!("{key}: unknown parameter"))
+        }
+    }
+
+    /// Sets a categorical parameter (`tank.cargo`, `solver.scheme`, `maneuver.direction`).
+    pub fn set_label(&mut self, key: &str, label: &str) -> Result<(), String> {
+        let bad = || {
+            let names = CATEGORICAL
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, n)| n.join(", "))
+                .unwrap_or_default();
+            format!("{key} = {label:?}: expected one of {names}")
+        };
+        match key {
+            "tank.cargo" => self.cargo = parse_cargo(label).ok_or_else(bad)?,
+            "solver.scheme" => self.solver.scheme = Scheme::from_name(label).ok_or_else(bad)?,
+            "maneuver.direction" => {
+                self.maneuver.direction = Some(match label {
+                    "left" => Direction::Left,
+                    "right" => Direction::Right,
+                    _ => return Err(bad()),
+                })
+            }
+            _ => return Err(format!("{key}: not a parameter that takes a name")),
+        }
+        Ok(())
+    }
+
+    /// Builds the plant and the manoeuvre (validating both).
+    pub fn build(&self, study_dir: &Path) -> Result<(TankerModel, Maneuver), String> {
+        let model =
+            TankerModel::new(&self.vehicle, &self.tank, self.cargo).map_err(|e| e.to_string())?;
+        let maneuver = self
+            .maneuver
+            .build_in(study_dir)
+            .map_err(|e| e.to_string())?;
+        Ok((model, maneuver))
+    }
+
+    /// The part of the configuration that fixes the discretised plant: runs that agree on it
+    /// share one [`Simulator`].
+    pub fn same_plant(&self, other: &RunConfig) -> bool {
+        self.vehicle == other.vehicle
+            && self.tank == other.tank
+            && self.cargo == other.cargo
+            && self.solver == other.solver
+    }
+}
+
+/// One factor of the design: its key, and the names of its levels for a categorical factor
+/// (whose design values are then the level indices 0, 1, ...).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Factor {
+    /// Dotted key, e.g. `tank.fill`.
+    pub key: String,
+    /// Level names of a categorical factor.
+    pub labels: Option<Vec<String>>,
+}
+
+/// Output settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputSettings {
+    /// Results directory.
+    pub dir: PathBuf,
+    /// LLTR threshold of the exceedance probability.
+    pub lltr_threshold: f64,
+    /// Runs per Parquet part.
+    pub chunk_size: u64,
+}
+
+/// A validated study, ready to run.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The study file.
+    pub path: PathBuf,
+    /// Study name.
+    pub name: String,
+    /// Free-text description.
+    pub description: Option<String>,
+    /// Study seed.
+    pub seed: u64,
+    /// The configuration before factors are applied.
+    pub base: RunConfig,
+    /// The expanded design.
+    pub design: Design,
+    /// The design as described.
+    pub design_spec: DesignSpec,
+    /// Factors, in the order of the design's factor columns.
+    pub factors: Vec<Factor>,
+    /// Output settings.
+    pub output: OutputSettings,
+}
+
+/// Converts TOML integers to floats inside a value, so that `[1, 2]` and `[1.0, 2.0]`
+/// mean the same in a sweep.
+fn floats(v: &toml::Value) -> toml::Value {
+    match v {
+        toml::Value::Integer(i) => toml::Value::Float(*i as f64),
+        toml::Value::Array(a) => toml::Value::Array(a.iter().map(floats).collect()),
+        toml::Value::Table(t) => {
+            toml::Value::Table(t.iter().map(|(k, v)| (k.clone(), floats(v))).collect())
+        }
+        other => other.clone(),
+    }
+}
+
+impl Study {
+    /// Reads and validates a study file.
+    pub fn load(path: &Path) -> Result<Study, StudyError> {
+        let file = path.display().to_string();
+        let err = |message: String| StudyError {
+            file: file.clone(),
+            message,
+        };
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| err(format!("cannot read the study file: {e}")))?;
+        Self::parse(&text, path)
+    }
+
+    /// Validates a study given as text (`path` names it in messages and anchors relative paths).
+    pub fn parse(text: &str, path: &Path) -> Result<Study, StudyError> {
+        let file = path.display().to_string();
+        let err = |message: String| StudyError {
+            file: file.clone(),
+            message,
+        };
+        let raw: StudyFile = toml::from_str(text).map_err(|e| err(toml_message(&e)))?;
+        let study_dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+
+        // Vehicle and tank: the preset first, then every explicit key.
+        let preset = match raw.vehicle.preset.as_deref() {
+            None => Preset::Default,
+            Some(name) => Preset::from_name(name).ok_or_else(|| {
+                err(format!(
+                    "vehicle.preset = {name:?}: expected one of {}",
+                    Preset::NAMES.join(", ")
+                ))
+            })?,
+        };
+        let (mut vehicle, mut tank) = preset.params();
+        let v = &raw.vehicle;
+        for (key, value) in [
+            ("chassis_mass", v.chassis_mass),
+            ("chassis_inertia_roll", v.chassis_inertia_roll),
+            ("chassis_inertia_pitch", v.chassis_inertia_pitch),
+            ("chassis_cg_height", v.chassis_cg_height),
+            ("track", v.track),
+            ("wheelbase", v.wheelbase),
+            ("roll_stiffness", v.roll_stiffness),
+            ("pitch_stiffness", v.pitch_stiffness),
+            ("roll_damping", v.roll_damping),
+            ("pitch_damping", v.pitch_damping),
+            ("front_load_share", v.front_load_share),
+            ("front_roll_stiffness_share", v.front_roll_stiffness_share),
+            ("gravity", v.gravity),
+        ] {
+            if let Some(value) = value {
+                *vehicle_field(&mut vehicle, key).expect("listed key") = value;
+            }
+        }
+        let t = &raw.tank;
+        for (key, value) in [
+            ("diameter", t.diameter),
+            ("length", t.length),
+            ("center_height", t.center_height),
+            ("density", t.density),
+            ("fill", t.fill),
+            ("slosh_damping_ratio", t.slosh_damping_ratio),
+            ("liquid_mass", t.liquid_mass),
+            ("cg_depth", t.cg_depth),
+            ("pendulum_length_roll", t.pendulum_length_roll),
+            ("pendulum_length_pitch", t.pendulum_length_pitch),
+        ] {
+            if let Some(value) = value {
+                set_tank(&mut tank, key, value);
+            }
+        }
+        let cargo = match t.cargo.as_deref() {
+            None => Cargo::Sloshing,
+            Some(name) => parse_cargo(name).ok_or_else(|| {
+                err(format!(
+                    "tank.cargo = {name:?}: expected \"sloshing\" or \"rigid\""
+                ))
+            })?,
+        };
+        let mut solver = SolverSettings::default();
+        if let Some(name) = raw.solver.scheme.as_deref() {
+            solver.scheme = Scheme::from_name(name).ok_or_else(|| {
+                err(format!(
+                    "solver.scheme = {name:?}: expected one of {}",
+                    Scheme::NAMES.join(", ")
+                ))
+            })?;
+        }
+        if let Some(dt) = raw.solver.dt {
+            solver.dt = dt;
+        }
+        if let Some(h) = raw.solver.rk4_max_step {
+            solver.rk4_max_step = h;
+        }
+        let base = RunConfig {
+            vehicle,
+            tank,
+            cargo,
+            solver,
+            maneuver: raw.maneuver.clone(),
+        };
+
+        // The design: categorical sweep entries become level indices.
+        let replicates = raw.replicates.unwrap_or(1);
+        let (design_spec, factors) = match (&raw.sweep, &raw.design) {
+            (Some(_), Some(_)) => {
+                return Err(err(
+                    "[sweep] and [design] are both given: expected one of them (a grid or a \
+                     random design)"
+                        .into(),
+                ));
+            }
+            (None, None) => (DesignSpec::Single, vec![]),
+            (Some(sweep), None) => {
+                let mut grid = Vec::new();
+                let mut factors = Vec::new();
+                for (key, value) in sweep {
+                    if let Some((_, names)) = CATEGORICAL.iter().find(|(k, _)| k == key) {
+                        let labels: Option<Vec<String>> = value.as_array().and_then(|a| {
+                            a.iter().map(|v| v.as_str().map(str::to_owned)).collect()
+                        });
+                        let labels = labels.filter(|l| !l.is_empty()).ok_or_else(|| {
+                            err(format!(
+                                "sweep.\"{key}\" = {value}: expected a list of names from {}",
+                                names.join(", ")
+                            ))
+                        })?;
+                        for l in &labels {
+                            if !names.contains(&l.as_str()) {
+                                return Err(err(format!(
+                                    "sweep.\"{key}\" = {value}: {l:?} is not one of {}",
+                                    names.join(", ")
+                                )));
+                            }
+                        }
+                        let levels = (0..labels.len()).map(|i| i as f64).collect();
+                        grid.push((key.clone(), GridValues::List(levels)));
+                        factors.push(Factor {
+                            key: key.clone(),
+                            labels: Some(labels),
+                        });
+                    } else {
+                        let values = GridValues::deserialize(floats(value)).map_err(
+                            |e: toml::de::Error| {
+                                err(format!(
+                                    "sweep.\"{key}\" = {value}: {}; expected a list of numbers, \
+                                     {{ linspace = [start, stop, n] }} or {{ logspace = [start, \
+                                     stop, n] }}",
+                                    e.message()
+                                ))
+                            },
+                        )?;
+                        grid.push((key.clone(), values));
+                        factors.push(Factor {
+                            key: key.clone(),
+                            labels: None,
+                        });
+                    }
+                }
+                (DesignSpec::Grid(grid), factors)
+            }
+            (None, Some(d)) => {
+                let mut dists = Vec::new();
+                for (key, value) in &d.factors {
+                    let dist = Distribution::deserialize(floats(value)).map_err(
+                        |e: toml::de::Error| {
+                            err(format!(
+                                "design.factors.\"{key}\" = {value}: {}; expected {{ uniform = \
+                                 [lo, hi] }}, {{ normal = [mean, sd] }} (optionally with \
+                                 truncate = [lo, hi]) or {{ lognormal = [mu, sigma] }}",
+                                e.message()
+                            ))
+                        },
+                    )?;
+                    dists.push((key.clone(), dist));
+                }
+                let factors = dists
+                    .iter()
+                    .map(|(k, _)| Factor {
+                        key: k.clone(),
+                        labels: None,
+                    })
+                    .collect();
+                (
+                    DesignSpec::Random {
+                        method: d.method,
+                        samples: d.samples,
+                        factors: dists,
+                    },
+                    factors,
+                )
+            }
+        };
+        let known =
+            |key: &str| base.is_numeric_key(key) || CATEGORICAL.iter().any(|(k, _)| *k == key);
+        let design = Design::new(&design_spec, replicates, raw.seed, &known)
+            .map_err(|e| err(e.to_string()))?;
+
+        let output = OutputSettings {
+            dir: raw
+                .output
+                .dir
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("results").join(&raw.name)),
+            lltr_threshold: raw.output.lltr_threshold.unwrap_or(DEFAULT_LLTR_THRESHOLD),
+            chunk_size: raw.output.chunk_size.unwrap_or(DEFAULT_CHUNK_SIZE),
+        };
+        if !(output.lltr_threshold.is_finite() && (0.0..=1.0).contains(&output.lltr_threshold)) {
+            return Err(err(format!(
+                "output.lltr_threshold = {}: expected a number in [0, 1]",
+                output.lltr_threshold
+            )));
+        }
+        if output.chunk_size == 0 {
+            return Err(err(
+                "output.chunk_size = 0: expected at least 1 run per part".into(),
+            ));
+        }
+        if raw.name.trim().is_empty() {
+            return Err(err("name = \"\": expected a non-empty study name".into()));
+        }
+
+        let study = Study {
+            path: path.to_path_buf(),
+            name: raw.name,
+            description: raw.description,
+            seed: raw.seed,
+            base,
+            design,
+            design_spec,
+            factors,
+            output,
+        };
+        study.validate_cells(&study_dir).map_err(err)?;
+        Ok(study)
+    }
+
+    /// The study file's folder (relative paths in the study are anchored here).
+    pub fn dir(&self) -> PathBuf {
+        self.path.parent().unwrap_or(Path::new(".")).to_path_buf()
+    }
+
+    /// Factor keys in column order.
+    pub fn factor_names(&self) -> Vec<String> {
+        self.factors.iter().map(|f| f.key.clone()).collect()
+    }
+
+    /// The configuration of a design cell (factor values applied to the base).
+    pub fn config_for(&self, factor_values: &[f64]) -> Result<RunConfig, String> {
+        let mut config = self.base.clone();
+        self.apply(&mut config, factor_values)?;
+        Ok(config)
+    }
+
+    /// Applies factor values to a configuration.
+    pub fn apply(&self, config: &mut RunConfig, factor_values: &[f64]) -> Result<(), String> {
+        for (factor, &value) in self.factors.iter().zip(factor_values) {
+            match &factor.labels {
+                Some(labels) => config.set_label(&factor.key, &labels[value as usize])?,
+                None => config.set_number(&factor.key, value)?,
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks every grid cell (or every random point, for up to a million points) before
+    /// anything runs, so that a bad level is a study error rather than a night of failures.
+    fn validate_cells(&self, study_dir: &Path) -> Result<(), String> {
+        let n = self.design.n_cells().min(1_000_000);
+        let mut last: Option<RunConfig> = None;
+        for cell in 0..n {
+            let values = self.design.cell_factors(cell);
+            let config = self.config_for(&values)?;
+            if last.as_ref().is_some_and(|l| l == &config) {
+                continue;
+            }
+            let describe = || {
+                self.factors
+                    .iter()
+                    .zip(&values)
+                    .map(|(f, v)| match &f.labels {
+                        Some(l) => format!("{} = {:?}", f.key, l[*v as usize]),
+                        None => format!("{} = {v}", f.key),
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let (model, _) = config.build(study_dir).map_err(|e| {
+                if self.factors.is_empty() {
+                    e
+                } else {
+                    format!("design cell {cell} ({}): {e}", describe())
+                }
+            })?;
+            if last.as_ref().is_none_or(|l| !l.same_plant(&config)) {
+                Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;
+            }
+            last = Some(config);
+        }
+        Ok(())
+    }
+
+    /// A hash of the resolved study (everything that determines the results; not the output
+    /// folder), so that `--resume` refuses to mix results of different studies.
+    pub fn fingerprint(&self) -> String {
+        let resolved = format!(
+            "{:?}|{:?}|{:?}|{}|{}|{}|{}",
+            self.base,
+            self.design_spec,
+            self.factors,
+            self.seed,
+            self.design.replicates(),
+            self.output.chunk_size,
+            slosh_sampler::GENERATOR_NAME,
+        );
+        let digest = Sha256::digest(resolved.as_bytes());
+        digest.iter().map(|b| format!("{b:02x}")).collect()
+    }
+}
+
+/// A TOML error as one readable message (the parser's own text, which names the key and the
+/// line, without the source excerpt's trailing blank lines).
+fn toml_message(e: &toml::de::Error) -> String {
+    e.to_string().trim_end().replace("\n\n", "\n")
+}

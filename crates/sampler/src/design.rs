@@ -1,0 +1,745 @@
+//! Factor designs: which parameter values each run of a study uses.
+//!
+//! A design is expanded lazily: [`Design::point`] maps a run index to its cell, replicate,
+//! factor values and seed in O(factors) time without generating any other run, which is what
+//! makes sharding and resuming exact.
+//!
+//! # Order
+//!
+//! `run = cell * replicates + replicate`, so a cell's replicates are contiguous.
+//!
+//! * **Grid** (full factorial): cells in row-major order over the factors in the order given,
+//!   the **last factor varying fastest**: with factors `a = [1, 2]`, `b = [10, 20, 30]` the
+//!   cells are `(1,10) (1,20) (1,30) (2,10) (2,20) (2,30)`.
+//! * **Random**: each of the `samples` points is a cell (`cell` = point index).
+//!
+//! # Grid values
+//!
+//! `[a, b, ...]` explicit; `{ linspace = [a, b, n] }` n evenly spaced values from `a` to `b`
+//! inclusive (`n = 1` gives `a`); `{ logspace = [a, b, n] }` n values from `a` to `b`
+//! inclusive evenly spaced in `ln` (like numpy's `geomspace`, **not** numpy's `logspace`,
+//! whose bounds are exponents); `a, b > 0`. The end points are exact.
+//!
+//! # Random designs
+//!
+//! Each point has a uniform coordinate `u_j in (0, 1)` per factor, mapped through the inverse
+//! CDF of its distribution (normal via Wichura's AS 241; truncation maps `u` onto
+//! `[Phi(lo), Phi(hi)]`):
+//!
+//! * **`mc`**: independent draws from the point's own ChaCha8 stream
+//!   (`rng_from_seed(hash(study seed, "mc", cell))`) through `rand_distr` (`Uniform`, `Normal`,
+//!   `LogNormal`; a truncated normal by the inverse CDF of a uniform draw).
+//! * **`lhs`**: Latin hypercube. Factor `j`'s stratum of point `k` is `pi_j(k)` for a keyed
+//!   random permutation `pi_j` of `0..n` (a 6-round Feistel network on the next even power of
+//!   two with cycle walking, keyed by the study seed and `j`), and
+//!   `u = (pi_j(k) + jitter) / n` with a hashed jitter in (0, 1). `pi_j` is a bijection, so
+//!   every stratum of every factor holds exactly one point; it is evaluated per index, so
+//!   nothing of size `n` is stored.
+//! * **`sobol`**: Sobol' points (Joe-Kuo direction numbers, natural index order, at most
+//!   2^16 points and 256 factors) from the `sobol_burley` crate — a small, dependency-free,
+//!   `no_std` crate already used for this in the graphics community, preferred over a
+//!   hand-written generator — with an Owen scramble per factor keyed by the study seed
+//!   (Burley's hash-based nested uniform scramble, which keeps the net structure: the first
+//!   `2^m` points put exactly one point in each of the `2^m` equal intervals of every factor).
+//!   Only the crate's building blocks (`sobol_rev`, `owen_scramble_rev`) are used, not its
+//!   `sample()`, so that the index is not shuffled and the full 32 bits reach an `f64`.
+
+use serde::Deserialize;
+
+use rand::Rng;
+use rand_distr::Distribution as _;
+
+use crate::error::SamplerError;
+use crate::normal;
+use crate::seed::{hash2, open01, rng_from_seed, run_seed};
+
+/// A dotted study key such as `tank.fill` or `maneuver.radius`.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Deserialize)]
+#[serde(transparent)]
+pub struct FactorKey(pub String);
+
+/// The values of a grid factor: `[..]`, `{ linspace = [a, b, n] }` or `{ logspace = [a, b, n] }`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(try_from = "RawGrid")]
+pub enum GridValues {
+    /// Explicit values.
+    List(Vec<f64>),
+    /// `n` evenly spaced values from `start` to `stop` inclusive.
+    Linspace {
+        /// First value.
+        start: f64,
+        /// Last value.
+        stop: f64,
+        /// Number of values (>= 1).
+        n: i64,
+    },
+    /// `n` values from `start` to `stop` inclusive, evenly spaced in log.
+    Logspace {
+        /// First value (> 0).
+        start: f64,
+        /// Last value (> 0).
+        stop: f64,
+        /// Number of values (>= 1).
+        n: i64,
+    },
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawGrid {
+    List(Vec<f64>),
+    Table(RawGridTable),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGridTable {
+    linspace: Option<(f64, f64, f64)>,
+    logspace: Option<(f64, f64, f64)>,
+}
+
+fn count(word: &str, (a, b, n): (f64, f64, f64)) -> Result<i64, String> {
+    if n.fract() == 0.0 && n.abs() < 9e15 {
+        Ok(n as i64)
+    } else {
+        Err(format!(
+            "{{ {word} = [{a}, {b}, {n}] }}: expected a whole number of values n"
+        ))
+    }
+}
+
+impl TryFrom<RawGrid> for GridValues {
+    type Error = String;
+    fn try_from(raw: RawGrid) -> Result<Self, String> {
+        match raw {
+            RawGrid::List(v) => Ok(GridValues::List(v)),
+            RawGrid::Table(RawGridTable {
+                linspace: Some(t),
+                logspace: None,
+            }) => Ok(GridValues::Linspace {
+                start: t.0,
+                stop: t.1,
+                n: count("linspace", t)?,
+            }),
+            RawGrid::Table(RawGridTable {
+                linspace: None,
+                logspace: Some(t),
+            }) => Ok(GridValues::Logspace {
+                start: t.0,
+                stop: t.1,
+                n: count("logspace", t)?,
+            }),
+            RawGrid::Table(_) => {
+                Err("expected a list, { linspace = [a, b, n] } or { logspace = [a, b, n] }".into())
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for GridValues {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GridValues::List(v) => {
+                let s: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+                write!(f, "[{}]", s.join(", "))
+            }
+            GridValues::Linspace { start, stop, n } => {
+                write!(f, "{{ linspace = [{start}, {stop}, {n}] }}")
+            }
+            GridValues::Logspace { start, stop, n } => {
+                write!(f, "{{ logspace = [{start}, {stop}, {n}] }}")
+            }
+        }
+    }
+}
+
+impl GridValues {
+    fn expand(&self, key: &str) -> Result<Vec<f64>, SamplerError> {
+        let bad = |what: &str| SamplerError::invalid(key, self, what);
+        let finite = |x: f64| x.is_finite();
+        match self {
+            GridValues::List(v) => {
+                if v.is_empty() {
+                    return Err(bad("a non-empty list of values"));
+                }
+                if !v.iter().all(|&x| finite(x)) {
+                    return Err(bad("finite values"));
+                }
+                Ok(v.clone())
+            }
+            GridValues::Linspace { start, stop, n } | GridValues::Logspace { start, stop, n } => {
+                let log = matches!(self, GridValues::Logspace { .. });
+                if *n < 1 {
+                    return Err(bad("n >= 1 values"));
+                }
+                if !finite(*start) || !finite(*stop) {
+                    return Err(bad("finite bounds"));
+                }
+                if log && !(*start > 0.0 && *stop > 0.0) {
+                    return Err(bad("positive bounds for a logspace"));
+                }
+                if *n > 1 << 24 {
+                    return Err(bad("at most 2^24 values"));
+                }
+                let n = *n as usize;
+                let (a, b) = if log {
+                    (start.ln(), stop.ln())
+                } else {
+                    (*start, *stop)
+                };
+                Ok((0..n)
+                    .map(|i| {
+                        if i == 0 {
+                            *start
+                        } else if i == n - 1 {
+                            *stop
+                        } else {
+                            let x = a + (b - a) * (i as f64 / (n - 1) as f64);
+                            if log { x.exp() } else { x }
+                        }
+                    })
+                    .collect())
+            }
+        }
+    }
+}
+
+/// The distribution of a random-design factor: `{ uniform = [lo, hi] }`,
+/// `{ normal = [mean, sd] }`, `{ normal = [mean, sd], truncate = [lo, hi] }`,
+/// `{ lognormal = [mu_log, sd_log] }` (the mean and sd of `ln x`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(try_from = "RawDist")]
+pub enum Distribution {
+    /// Uniform on `[lo, hi]`.
+    Uniform {
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
+    /// Normal, optionally truncated to `[lo, hi]`.
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation (> 0).
+        sd: f64,
+        /// Truncation bounds.
+        truncate: Option<(f64, f64)>,
+    },
+    /// Log-normal: `ln x ~ N(mu_log, sd_log^2)`.
+    LogNormal {
+        /// Mean of `ln x`.
+        mu_log: f64,
+        /// Standard deviation of `ln x` (> 0).
+        sd_log: f64,
+    },
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawDist {
+    uniform: Option<(f64, f64)>,
+    normal: Option<(f64, f64)>,
+    lognormal: Option<(f64, f64)>,
+    truncate: Option<(f64, f64)>,
+}
+
+impl TryFrom<RawDist> for Distribution {
+    type Error = String;
+    fn try_from(r: RawDist) -> Result<Self, String> {
+        match (r.uniform, r.normal, r.lognormal, r.truncate) {
+            (Some((lo, hi)), None, None, None) => Ok(Distribution::Uniform { lo, hi }),
+            (None, Some((mean, sd)), None, truncate) => {
+                Ok(Distribution::Normal { mean, sd, truncate })
+            }
+            (None, None, Some((mu_log, sd_log)), None) => {
+                Ok(Distribution::LogNormal { mu_log, sd_log })
+            }
+            _ => Err(
+                "expected exactly one of { uniform = [lo, hi] }, { normal = [mean, sd] } \
+                      (optionally with truncate = [lo, hi]) or { lognormal = [mu_log, sd_log] }"
+                    .into(),
+            ),
+        }
+    }
+}
+
+impl std::fmt::Display for Distribution {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Distribution::Uniform { lo, hi } => write!(f, "{{ uniform = [{lo}, {hi}] }}"),
+            Distribution::Normal {
+                mean,
+                sd,
+                truncate: None,
+            } => {
+                write!(f, "{{ normal = [{mean}, {sd}] }}")
+            }
+            Distribution::Normal {
+                mean,
+                sd,
+                truncate: Some((lo, hi)),
+            } => {
+                write!(f, "{{ normal = [{mean}, {sd}], truncate = [{lo}, {hi}] }}")
+            }
+            Distribution::LogNormal { mu_log, sd_log } => {
+                write!(f, "{{ lognormal = [{mu_log}, {sd_log}] }}")
+            }
+        }
+    }
+}
+
+/// A validated distribution with what its inverse CDF needs precomputed.
+#[derive(Debug, Clone, PartialEq)]
+enum Dist {
+    Uniform(f64, f64),
+    Normal(f64, f64),
+    Truncated {
+        mean: f64,
+        sd: f64,
+        lo: f64,
+        hi: f64,
+        pa: f64,
+        pb: f64,
+    },
+    LogNormal(f64, f64),
+}
+
+impl Dist {
+    fn new(d: &Distribution, key: &str) -> Result<Dist, SamplerError> {
+        let bad = |what: &str| SamplerError::invalid(key, d, what);
+        let fin = |xs: &[f64]| xs.iter().all(|x| x.is_finite());
+        Ok(match *d {
+            Distribution::Uniform { lo, hi } => {
+                if !fin(&[lo, hi]) {
+                    return Err(bad("finite bounds"));
+                }
+                if lo > hi {
+                    return Err(bad("a lower bound that is not above the upper bound"));
+                }
+                Dist::Uniform(lo, hi)
+            }
+            Distribution::Normal { mean, sd, truncate } => {
+                if !fin(&[mean, sd]) || sd <= 0.0 {
+                    return Err(bad("a finite mean and a positive standard deviation"));
+                }
+                match truncate {
+                    None => Dist::Normal(mean, sd),
+                    Some((lo, hi)) => {
+                        if lo.is_nan() || hi.is_nan() || lo >= hi {
+                            return Err(bad(
+                                "truncation bounds with the lower one below the upper",
+                            ));
+                        }
+                        let pa = normal::cdf((lo - mean) / sd);
+                        let pb = normal::cdf((hi - mean) / sd);
+                        if pb <= pa {
+                            return Err(bad("truncation bounds that keep some probability"));
+                        }
+                        Dist::Truncated {
+                            mean,
+                            sd,
+                            lo,
+                            hi,
+                            pa,
+                            pb,
+                        }
+                    }
+                }
+            }
+            Distribution::LogNormal { mu_log, sd_log } => {
+                if !fin(&[mu_log, sd_log]) || sd_log <= 0.0 {
+                    return Err(bad("a finite mu_log and a positive sd_log"));
+                }
+                Dist::LogNormal(mu_log, sd_log)
+            }
+        })
+    }
+
+    fn quantile(&self, u: f64) -> f64 {
+        match *self {
+            Dist::Uniform(lo, hi) => lo + (hi - lo) * u,
+            Dist::Normal(m, s) => m + s * normal::inv_cdf(u),
+            Dist::Truncated {
+                mean,
+                sd,
+                lo,
+                hi,
+                pa,
+                pb,
+            } => (mean + sd * normal::inv_cdf(pa + u * (pb - pa))).clamp(lo, hi),
+            Dist::LogNormal(m, s) => (m + s * normal::inv_cdf(u)).exp(),
+        }
+    }
+
+    fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+        match *self {
+            Dist::Uniform(lo, hi) => rand::distr::Uniform::new_inclusive(lo, hi)
+                .expect("validated bounds")
+                .sample(rng),
+            Dist::Normal(m, s) => rand_distr::Normal::new(m, s)
+                .expect("validated")
+                .sample(rng),
+            Dist::Truncated { .. } => self.quantile(open01(rng.next_u64())),
+            Dist::LogNormal(m, s) => rand_distr::LogNormal::new(m, s)
+                .expect("validated")
+                .sample(rng),
+        }
+    }
+}
+
+/// How a random design places its points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Plain Monte Carlo.
+    #[serde(alias = "monte-carlo")]
+    Mc,
+    /// Latin hypercube.
+    #[serde(alias = "latin-hypercube")]
+    Lhs,
+    /// Scrambled Sobol' points.
+    Sobol,
+}
+
+/// A design as described by a study (factor keys in the order given).
+#[derive(Debug, Clone, PartialEq)]
+pub enum DesignSpec {
+    /// No factors: one cell.
+    Single,
+    /// Full factorial grid.
+    Grid(Vec<(String, GridValues)>),
+    /// Random points.
+    Random {
+        /// Placement method.
+        method: Method,
+        /// Number of points (cells).
+        samples: u64,
+        /// Factor distributions.
+        factors: Vec<(String, Distribution)>,
+    },
+}
+
+/// One run of an expanded design.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunPoint {
+    /// Run index.
+    pub run: u64,
+    /// Cell (grid cell or random point).
+    pub cell: u64,
+    /// Replicate within the cell.
+    pub replicate: u64,
+    /// Factor values, in the order of [`Design::factor_names`].
+    pub factors: Vec<f64>,
+    /// The run's seed, `run_seed(study seed, run)`.
+    pub seed: u64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Kind {
+    Single,
+    Grid(Vec<Vec<f64>>),
+    Random { method: Method, dists: Vec<Dist> },
+}
+
+/// A validated design, expanded lazily (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design {
+    kind: Kind,
+    names: Vec<String>,
+    n_cells: u64,
+    replicates: u64,
+    study_seed: u64,
+}
+
+const SALT_MC: u64 = 0x6D63_5F70_6F69_6E74; // "mc_point"
+const SALT_LHS: u64 = 0x6C68_735F_7065_726D; // "lhs_perm"
+const SALT_JITTER: u64 = 0x6A69_7474_6572_5F5F; // "jitter__"
+const SALT_SOBOL: u64 = 0x736F_626F_6C5F_7363; // "sobol_sc"
+
+/// Most points of a Sobol' design (the generator's limit).
+pub const SOBOL_MAX_POINTS: u64 = 1 << 16;
+
+fn check_keys<'a, T: std::fmt::Display + 'a>(
+    section: &str,
+    factors: impl Iterator<Item = (&'a String, &'a T)>,
+    known: &dyn Fn(&str) -> bool,
+) -> Result<Vec<String>, SamplerError> {
+    let mut names: Vec<String> = Vec::new();
+    for (k, v) in factors {
+        if !known(k) {
+            return Err(SamplerError::UnknownKey {
+                key: format!("{section}.\"{k}\""),
+                value: v.to_string(),
+                hint:
+                    "; expected a numeric parameter of the study (e.g. maneuver.radius, tank.fill)"
+                        .into(),
+            });
+        }
+        if names.contains(k) {
+            return Err(SamplerError::Conflict {
+                key: format!("{section}.\"{k}\""),
+                value: v.to_string(),
+                other: "an earlier entry for the same factor".into(),
+            });
+        }
+        names.push(k.clone());
+    }
+    Ok(names)
+}
+
+impl Design {
+    /// Validates a design. `known_keys` says which dotted keys are numeric parameters of the
+    /// study; `replicates >= 1` runs per cell.
+    pub fn new(
+        spec: &DesignSpec,
+        replicates: u64,
+        study_seed: u64,
+        known_keys: &dyn Fn(&str) -> bool,
+    ) -> Result<Design, SamplerError> {
+        if replicates < 1 {
+            return Err(SamplerError::invalid(
+                "design.replicates",
+                replicates,
+                "at least 1 run per cell",
+            ));
+        }
+        let (kind, names, n_cells) = match spec {
+            DesignSpec::Single => (Kind::Single, Vec::new(), 1u64),
+            DesignSpec::Grid(factors) => {
+                let names = check_keys(
+                    "design.grid",
+                    factors.iter().map(|(k, v)| (k, v)),
+                    known_keys,
+                )?;
+                let mut axes = Vec::with_capacity(factors.len());
+                let mut cells: u64 = 1;
+                for (k, v) in factors {
+                    let vals = v.expand(&format!("design.grid.\"{k}\""))?;
+                    cells = cells.checked_mul(vals.len() as u64).ok_or_else(|| {
+                        SamplerError::invalid(
+                            format!("design.grid.\"{k}\""),
+                            v,
+                            "a grid of fewer than 2^64 cells",
+                        )
+                    })?;
+                    axes.push(vals);
+                }
+                (Kind::Grid(axes), names, cells)
+            }
+            DesignSpec::Random {
+                method,
+                samples,
+                factors,
+            } => {
+                let names = check_keys(
+                    "design.factors",
+                    factors.iter().map(|(k, v)| (k, v)),
+                    known_keys,
+                )?;
+                if *samples < 1 {
+                    return Err(SamplerError::invalid(
+                        "design.samples",
+                        samples,
+                        "at least 1 point",
+                    ));
+                }
+                if *method == Method::Sobol {
+                    if *samples > SOBOL_MAX_POINTS {
+                        return Err(SamplerError::invalid(
+                            "design.samples",
+                            samples,
+                            "at most 65536 points for method = \"sobol\" (use \"lhs\" or \"mc\")",
+                        ));
+                    }
+                    if factors.len() > sobol_burley::NUM_DIMENSIONS as usize {
+                        return Err(SamplerError::invalid(
+                            "design.factors",
+                            format!("{} factors", factors.len()),
+                            "at most 256 factors for method = \"sobol\"",
+                        ));
+                    }
+                }
+                let dists = factors
+                    .iter()
+                    .map(|(k, d)| Dist::new(d, &format!("design.factors.\"{k}\"")))
+                    .collect::<Result<Vec<_>, _>>()?;
+                (
+                    Kind::Random {
+                        method: *method,
+                        dists,
+                    },
+                    names,
+                    *samples,
+                )
+            }
+        };
+        n_cells.checked_mul(replicates).ok_or_else(|| {
+            SamplerError::invalid(
+                "design.replicates",
+                replicates,
+                "fewer than 2^64 runs in all",
+            )
+        })?;
+        Ok(Design {
+            kind,
+            names,
+            n_cells,
+            replicates,
+            study_seed,
+        })
+    }
+
+    /// Factor keys, in the order of [`RunPoint::factors`].
+    pub fn factor_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Number of cells.
+    pub fn n_cells(&self) -> u64 {
+        self.n_cells
+    }
+
+    /// Runs per cell.
+    pub fn replicates(&self) -> u64 {
+        self.replicates
+    }
+
+    /// Number of runs, `n_cells * replicates`.
+    pub fn n_runs(&self) -> u64 {
+        self.n_cells * self.replicates
+    }
+
+    /// The factor values of a cell.
+    pub fn cell_factors(&self, cell: u64) -> Vec<f64> {
+        match &self.kind {
+            Kind::Single => Vec::new(),
+            Kind::Grid(axes) => {
+                let mut out = vec![0.0; axes.len()];
+                let mut rest = cell;
+                // Last factor fastest: peel indices off from the back.
+                for (j, axis) in axes.iter().enumerate().rev() {
+                    let n = axis.len() as u64;
+                    out[j] = axis[(rest % n) as usize];
+                    rest /= n;
+                }
+                out
+            }
+            Kind::Random { method, dists } => match method {
+                Method::Mc => {
+                    let mut rng = rng_from_seed(hash2(hash2(self.study_seed, SALT_MC), cell));
+                    dists.iter().map(|d| d.sample(&mut rng)).collect()
+                }
+                Method::Lhs => dists
+                    .iter()
+                    .enumerate()
+                    .map(|(j, d)| d.quantile(self.lhs_uniform(cell, j as u64)))
+                    .collect(),
+                Method::Sobol => dists
+                    .iter()
+                    .enumerate()
+                    .map(|(j, d)| d.quantile(self.sobol_uniform(cell, j as u32)))
+                    .collect(),
+            },
+        }
+    }
+
+    fn lhs_uniform(&self, cell: u64, factor: u64) -> f64 {
+        let key = hash2(hash2(self.study_seed, SALT_LHS), factor);
+        let stratum = feistel_permute(cell, self.n_cells, key);
+        let jitter = open01(hash2(hash2(key, SALT_JITTER), cell));
+        (stratum as f64 + jitter) / self.n_cells as f64
+    }
+
+    /// The LHS stratum (`0..n_cells`) of factor `factor` for a cell.
+    pub fn lhs_stratum(&self, cell: u64, factor: usize) -> u64 {
+        let key = hash2(hash2(self.study_seed, SALT_LHS), factor as u64);
+        feistel_permute(cell, self.n_cells, key)
+    }
+
+    fn sobol_uniform(&self, cell: u64, dim: u32) -> f64 {
+        let scramble = hash2(hash2(self.study_seed, SALT_SOBOL), dim as u64) as u32;
+        let x = sobol_scrambled_u32(cell as u32, dim, scramble);
+        (x as f64 + 0.5) * (1.0 / 4_294_967_296.0)
+    }
+
+    /// The uniform coordinates in (0, 1) of a random design's cell (before the inverse CDFs);
+    /// `None` for grids and Monte Carlo.
+    pub fn cell_uniforms(&self, cell: u64) -> Option<Vec<f64>> {
+        match &self.kind {
+            Kind::Random {
+                method: Method::Lhs,
+                dists,
+            } => Some(
+                (0..dists.len())
+                    .map(|j| self.lhs_uniform(cell, j as u64))
+                    .collect(),
+            ),
+            Kind::Random {
+                method: Method::Sobol,
+                dists,
+            } => Some(
+                (0..dists.len())
+                    .map(|j| self.sobol_uniform(cell, j as u32))
+                    .collect(),
+            ),
+            _ => None,
+        }
+    }
+
+    /// The run at index `run` (pure; computed without any other run).
+    ///
+    /// # Panics
+    /// If `run >= n_runs()`.
+    pub fn point(&self, run: u64) -> RunPoint {
+        assert!(
+            run < self.n_runs(),
+            "run {run} out of range (the design has {} runs)",
+            self.n_runs()
+        );
+        let cell = run / self.replicates;
+        RunPoint {
+            run,
+            cell,
+            replicate: run % self.replicates,
+            factors: self.cell_factors(cell),
+            seed: run_seed(self.study_seed, run),
+        }
+    }
+}
+
+/// The unscrambled Sobol' coordinate of point `index` in dimension `dim`, as a fraction with
+/// 32 bits (Joe-Kuo direction numbers, natural order). For tests and references.
+pub fn sobol_unscrambled(index: u32, dim: u32) -> f64 {
+    let x = sobol_burley::parts::sobol_rev(index.reverse_bits(), dim).reverse_bits();
+    x as f64 / 4_294_967_296.0
+}
+
+fn sobol_scrambled_u32(index: u32, dim: u32, scramble: u32) -> u32 {
+    use sobol_burley::parts::{owen_scramble_rev, sobol_rev};
+    owen_scramble_rev(sobol_rev(index.reverse_bits(), dim), scramble).reverse_bits()
+}
+
+/// A keyed pseudo-random permutation of `0..n`: 6 Feistel rounds on `2^(2h) >= n` values,
+/// cycle-walking until the image falls inside `0..n` (expected fewer than 4 steps).
+pub(crate) fn feistel_permute(x: u64, n: u64, key: u64) -> u64 {
+    debug_assert!(x < n);
+    if n <= 1 {
+        return 0;
+    }
+    let bits = 64 - (n - 1).leading_zeros();
+    let half = bits.div_ceil(2).max(1);
+    let mask = (1u64 << half) - 1;
+    let mut y = x;
+    loop {
+        let (mut l, mut r) = (y >> half, y & mask);
+        for round in 0..6u64 {
+            let f = hash2(key ^ round.wrapping_mul(0xA076_1D64_78BD_642F), r) & mask;
+            (l, r) = (r, l ^ f);
+        }
+        y = (l << half) | r;
+        if y < n {
+            return y;
+        }
+    }
+}

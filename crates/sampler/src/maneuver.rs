@@ -1,0 +1,1108 @@
+//! Manoeuvres: study specs ("low", plain serde) validated into ready objects ("high") that
+//! fill a run's [`InputBuffers`].
+//!
+//! # Study keys (`[maneuver]` table, deserialised into [`ManeuverSpec`])
+//!
+//! | key | kinds | meaning (default) |
+//! |---|---|---|
+//! | `kind` | both | `"brake-in-turn"` or `"winding-road"` (required) |
+//! | `road` | winding | built-in road name: `"paper-583m"`, `"paper-583m-tight"` (`paper-583m` when neither `road` nor `segments`) |
+//! | `segments` | winding | inline road, a list of [`SegmentSpec`] |
+//! | `radius_scale` | winding | multiplies every curve radius (1) |
+//! | `mean_speed` / `mean_speed_kmh` | winding | constant or mean speed (30.64 km/h) |
+//! | `speed_cov` | winding | COV of a random profile |
+//! | `correlation_length` | winding | `l_c` of a random profile, m (50) |
+//! | `v_min_fraction` | winding | floor of a random profile as a fraction of the mean (0.2) |
+//! | `speed_profile` | winding | `"constant"`, `"random"` or `{ csv = ..., x = ..., x_units = ..., speed_units = ... }` (random when `speed_cov` is given, else constant) |
+//! | `initial_speed` / `initial_speed_kmh` | brake | speed before braking (30 km/h) |
+//! | `deceleration` | brake | m/s^2, a step (3.5) |
+//! | `radius` | brake | m (required) |
+//! | `direction` | brake | `"left"` / `"right"` (left) |
+//! | `lead_in` | brake | straight before the transition, m (20) |
+//! | `transition` | brake | metres or `"auto"` = `v0^3/(C R)` (auto) |
+//! | `brake_at` | brake | distance along the path, m, or `{ time = s }` (start of the constant-radius arc) |
+//! | `duration` | brake | s (20) |
+//!
+//! Keys of the other kind are errors. Numeric keys can also be set by a factor design through
+//! [`ManeuverSpec::set_param`]; see [`ManeuverSpec::numeric_keys`].
+//!
+//! # Brake in turn
+//!
+//! Time starts at the beginning of the lead-in. The vehicle drives at `v0` until the braking
+//! instant `t_b` (braking is ON at `t_b`: samples are right-continuous at jumps), then
+//! decelerates at `d` until it stops at `t_b + v0/d`, after which `v = 0` and `a = 0` until
+//! `duration`. `s`, `v` follow the closed form. The constant-radius arc is long enough for the
+//! vehicle never to leave it. Breakpoints: roll at the ends of the transition (kinks, or the
+//! curvature step when the transition is 0) and at `t_b` (kink of `v^2`); pitch at `t_b`
+//! (`0 -> d`) and at the stop (`d -> 0`).
+//!
+//! # Winding road
+//!
+//! The path is driven with a speed profile from `t = 0` until the end of the road; samples at
+//! `t_n = n dt` for all `t_n <= T_end`. For a constant speed `s = v t` exactly; for a profile in
+//! distance the time is `t(s) = integral ds / v(s)` (5-point Gauss-Legendre per grid interval,
+//! inverted by safeguarded Newton); for a trace in time `s(t)` is the closed-form integral of
+//! the cubic. Breakpoints: roll at the path's curvature kinks, pitch at the profile's nodes
+//! (where `a_pitch` kinks).
+
+use std::path::Path as FsPath;
+
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+use slosh_core::{Breakpoint, Channel, Excitation};
+
+use crate::error::{SamplerError, non_negative, positive};
+use crate::path::{Direction, PAPER_583M, Path, SegmentSpec, TransitionSpec, builtin_road};
+use crate::speed::{
+    CsvTraceSpec, DEFAULT_CORRELATION_LENGTH, DEFAULT_V_MIN_FRACTION, Hermite, ProfileStats,
+    RandomProfile, SpeedProfile, SpeedProfileSpec, TraceAxis, read_trace,
+};
+
+/// Default brake-in-turn initial speed (the paper's 30 km/h), m/s.
+pub const DEFAULT_INITIAL_SPEED: f64 = 30.0 / 3.6;
+/// Default deceleration (the paper's 3.5 m/s^2).
+pub const DEFAULT_DECELERATION: f64 = 3.5;
+/// Default lead-in straight, m.
+pub const DEFAULT_LEAD_IN: f64 = 20.0;
+/// Default brake-in-turn duration, s.
+pub const DEFAULT_DURATION: f64 = 20.0;
+/// Default winding-road speed (the paper's constant-speed case, 30.64 km/h), m/s.
+pub const DEFAULT_MEAN_SPEED: f64 = 30.64 / 3.6;
+
+/// A run's inputs. Samples are at `t = n dt` for `n = 0..len()`; the buffers are reused from
+/// run to run (no allocation once their capacity is reached).
+#[derive(Default, Clone, Debug)]
+pub struct InputBuffers {
+    /// Sample interval, s.
+    pub dt: f64,
+    /// Distance along the path, m.
+    pub s: Vec<f64>,
+    /// Speed, m/s.
+    pub v: Vec<f64>,
+    /// Lateral acceleration `v^2 kappa(s)`, m/s^2 (positive in a left turn).
+    pub a_roll: Vec<f64>,
+    /// Longitudinal deceleration `-dv/dt`, m/s^2 (positive while braking).
+    pub a_pitch: Vec<f64>,
+    /// Jumps and kinks of `a_roll` between samples, in time order.
+    pub roll_breakpoints: Vec<Breakpoint>,
+    /// Jumps and kinks of `a_pitch` between samples, in time order.
+    pub pitch_breakpoints: Vec<Breakpoint>,
+    scratch: Scratch,
+}
+
+#[derive(Default, Clone, Debug)]
+struct Scratch {
+    profile: Hermite,
+    node_t: Vec<f64>,
+}
+
+impl InputBuffers {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.s.len()
+    }
+
+    /// True when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.s.is_empty()
+    }
+
+    /// The excitation for the core's steppers.
+    pub fn excitation(&self) -> Excitation<'_> {
+        Excitation {
+            dt: self.dt,
+            roll: Channel {
+                samples: &self.a_roll,
+                breakpoints: &self.roll_breakpoints,
+            },
+            pitch: Channel {
+                samples: &self.a_pitch,
+                breakpoints: &self.pitch_breakpoints,
+            },
+        }
+    }
+
+    fn reset(&mut self, dt: f64, n: usize) {
+        self.dt = dt;
+        for b in [
+            &mut self.s,
+            &mut self.v,
+            &mut self.a_roll,
+            &mut self.a_pitch,
+        ] {
+            b.clear();
+            b.reserve(n);
+        }
+        self.roll_breakpoints.clear();
+        self.pitch_breakpoints.clear();
+    }
+
+    fn push(&mut self, s: f64, v: f64, a_roll: f64, a_pitch: f64) {
+        self.s.push(s);
+        self.v.push(v);
+        self.a_roll.push(a_roll);
+        self.a_pitch.push(a_pitch);
+    }
+}
+
+/// The kind of a manoeuvre.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ManeuverKind {
+    /// Constant deceleration on a constant-radius arc.
+    BrakeInTurn,
+    /// A road driven with a speed profile.
+    WindingRoad,
+}
+
+impl ManeuverKind {
+    fn name(self) -> &'static str {
+        match self {
+            ManeuverKind::BrakeInTurn => "brake-in-turn",
+            ManeuverKind::WindingRoad => "winding-road",
+        }
+    }
+}
+
+/// `brake_at = <distance m>` or `brake_at = { time = <s> }`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum BrakeAtSpec {
+    /// Distance along the path from the start of the lead-in, m.
+    Distance(f64),
+    /// Time from the start of the lead-in.
+    Time(BrakeAtTime),
+}
+
+/// `{ time = <s> }`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BrakeAtTime {
+    /// Time of braking onset, s.
+    pub time: f64,
+}
+
+impl std::fmt::Display for BrakeAtSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BrakeAtSpec::Distance(d) => write!(f, "{d}"),
+            BrakeAtSpec::Time(t) => write!(f, "{{ time = {} }}", t.time),
+        }
+    }
+}
+
+/// The `[maneuver]` table of a study, as written (see the module docs for the keys).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)] // each field is a study key documented in the module table
+pub struct ManeuverSpec {
+    pub kind: ManeuverKind,
+    // winding-road
+    pub road: Option<String>,
+    pub segments: Option<Vec<SegmentSpec>>,
+    pub radius_scale: Option<f64>,
+    pub mean_speed: Option<f64>,
+    pub mean_speed_kmh: Option<f64>,
+    pub speed_cov: Option<f64>,
+    pub correlation_length: Option<f64>,
+    pub v_min_fraction: Option<f64>,
+    pub speed_profile: Option<SpeedProfileSpec>,
+    // brake-in-turn
+    pub initial_speed: Option<f64>,
+    pub initial_speed_kmh: Option<f64>,
+    pub deceleration: Option<f64>,
+    pub radius: Option<f64>,
+    pub direction: Option<Direction>,
+    pub lead_in: Option<f64>,
+    pub transition: Option<TransitionSpec>,
+    pub brake_at: Option<BrakeAtSpec>,
+    pub duration: Option<f64>,
+}
+
+const WINDING_KEYS: &[&str] = &[
+    "mean_speed",
+    "mean_speed_kmh",
+    "speed_cov",
+    "correlation_length",
+    "v_min_fraction",
+    "radius_scale",
+];
+const BRAKE_KEYS: &[&str] = &[
+    "initial_speed",
+    "initial_speed_kmh",
+    "deceleration",
+    "radius",
+    "lead_in",
+    "transition",
+    "brake_at",
+    "brake_at_time",
+    "duration",
+];
+const ALL_KEYS: &[&str] = &[
+    "mean_speed",
+    "mean_speed_kmh",
+    "speed_cov",
+    "correlation_length",
+    "v_min_fraction",
+    "radius_scale",
+    "initial_speed",
+    "initial_speed_kmh",
+    "deceleration",
+    "radius",
+    "lead_in",
+    "transition",
+    "brake_at",
+    "brake_at_time",
+    "duration",
+];
+
+/// Keys of one manoeuvre kind with the values given for them.
+type KeyList<'a> = Vec<(&'a str, Option<String>)>;
+
+fn show<T: std::fmt::Debug>(v: &T) -> String {
+    format!("{v:?}")
+}
+
+impl ManeuverSpec {
+    /// An empty spec of the given kind (every key at its default).
+    pub fn new(kind: ManeuverKind) -> Self {
+        ManeuverSpec {
+            kind,
+            road: None,
+            segments: None,
+            radius_scale: None,
+            mean_speed: None,
+            mean_speed_kmh: None,
+            speed_cov: None,
+            correlation_length: None,
+            v_min_fraction: None,
+            speed_profile: None,
+            initial_speed: None,
+            initial_speed_kmh: None,
+            deceleration: None,
+            radius: None,
+            direction: None,
+            lead_in: None,
+            transition: None,
+            brake_at: None,
+            duration: None,
+        }
+    }
+
+    /// Every numeric key of either kind that [`set_param`](Self::set_param) accepts
+    /// (without the `maneuver.` prefix).
+    pub fn numeric_keys() -> &'static [&'static str] {
+        ALL_KEYS
+    }
+
+    /// The numeric keys of this spec's kind.
+    pub fn numeric_keys_for_kind(&self) -> &'static [&'static str] {
+        match self.kind {
+            ManeuverKind::BrakeInTurn => BRAKE_KEYS,
+            ManeuverKind::WindingRoad => WINDING_KEYS,
+        }
+    }
+
+    /// Whether [`set_param`](Self::set_param) accepts `key` (with or without `maneuver.`).
+    pub fn accepts_param(&self, key: &str) -> bool {
+        let k = key.strip_prefix("maneuver.").unwrap_or(key);
+        self.numeric_keys_for_kind().contains(&k)
+    }
+
+    /// Sets a numeric key (as a factor design does). `key` may carry the `maneuver.` prefix.
+    /// Setting a speed clears its `_kmh` twin and vice versa; `transition` sets metres,
+    /// `brake_at` a distance and `brake_at_time` a time. Ranges are checked by
+    /// [`build`](Self::build).
+    pub fn set_param(&mut self, key: &str, value: f64) -> Result<(), SamplerError> {
+        let k = key.strip_prefix("maneuver.").unwrap_or(key);
+        if !self.accepts_param(k) {
+            return Err(SamplerError::UnknownKey {
+                key: format!("maneuver.{k}"),
+                value: value.to_string(),
+                hint: format!(
+                    "; the numeric keys of a {} manoeuvre are {}",
+                    self.kind.name(),
+                    self.numeric_keys_for_kind().join(", ")
+                ),
+            });
+        }
+        let v = Some(value);
+        match k {
+            "mean_speed" => (self.mean_speed, self.mean_speed_kmh) = (v, None),
+            "mean_speed_kmh" => (self.mean_speed, self.mean_speed_kmh) = (None, v),
+            "speed_cov" => self.speed_cov = v,
+            "correlation_length" => self.correlation_length = v,
+            "v_min_fraction" => self.v_min_fraction = v,
+            "radius_scale" => self.radius_scale = v,
+            "initial_speed" => (self.initial_speed, self.initial_speed_kmh) = (v, None),
+            "initial_speed_kmh" => (self.initial_speed, self.initial_speed_kmh) = (None, v),
+            "deceleration" => self.deceleration = v,
+            "radius" => self.radius = v,
+            "lead_in" => self.lead_in = v,
+            "transition" => self.transition = Some(TransitionSpec::Metres(value)),
+            "brake_at" => self.brake_at = Some(BrakeAtSpec::Distance(value)),
+            "brake_at_time" => self.brake_at = Some(BrakeAtSpec::Time(BrakeAtTime { time: value })),
+            "duration" => self.duration = v,
+            _ => unreachable!("accepts_param listed {k}"),
+        }
+        Ok(())
+    }
+
+    /// Validates the spec; CSV traces are read relative to the current directory.
+    pub fn build(&self) -> Result<Maneuver, SamplerError> {
+        self.build_in(FsPath::new("."))
+    }
+
+    /// Validates the spec; CSV traces are read relative to `base_dir` (the study's folder).
+    pub fn build_in(&self, base_dir: &FsPath) -> Result<Maneuver, SamplerError> {
+        // Only the other kind's keys matter here: this kind's are checked when built.
+        let (_own, other): (KeyList, KeyList) = {
+            let winding = vec![
+                ("road", self.road.as_ref().map(show)),
+                (
+                    "segments",
+                    self.segments
+                        .as_ref()
+                        .map(|s| format!("[{} segments]", s.len())),
+                ),
+                ("radius_scale", self.radius_scale.map(|v| v.to_string())),
+                ("mean_speed", self.mean_speed.map(|v| v.to_string())),
+                ("mean_speed_kmh", self.mean_speed_kmh.map(|v| v.to_string())),
+                ("speed_cov", self.speed_cov.map(|v| v.to_string())),
+                (
+                    "correlation_length",
+                    self.correlation_length.map(|v| v.to_string()),
+                ),
+                ("v_min_fraction", self.v_min_fraction.map(|v| v.to_string())),
+                ("speed_profile", self.speed_profile.as_ref().map(show)),
+            ];
+            let brake = vec![
+                ("initial_speed", self.initial_speed.map(|v| v.to_string())),
+                (
+                    "initial_speed_kmh",
+                    self.initial_speed_kmh.map(|v| v.to_string()),
+                ),
+                ("deceleration", self.deceleration.map(|v| v.to_string())),
+                ("radius", self.radius.map(|v| v.to_string())),
+                ("direction", self.direction.as_ref().map(show)),
+                ("lead_in", self.lead_in.map(|v| v.to_string())),
+                (
+                    "transition",
+                    self.transition.as_ref().map(|t| t.to_string()),
+                ),
+                ("brake_at", self.brake_at.as_ref().map(|b| b.to_string())),
+                ("duration", self.duration.map(|v| v.to_string())),
+            ];
+            match self.kind {
+                ManeuverKind::BrakeInTurn => (brake, winding),
+                ManeuverKind::WindingRoad => (winding, brake),
+            }
+        };
+        if let Some((k, Some(v))) = other.into_iter().find(|(_, v)| v.is_some()) {
+            return Err(SamplerError::UnknownKey {
+                key: format!("maneuver.{k}"),
+                value: v,
+                hint: format!("; not a key of a {} manoeuvre", self.kind.name()),
+            });
+        }
+        match self.kind {
+            ManeuverKind::BrakeInTurn => self.build_brake().map(Maneuver::BrakeInTurn),
+            ManeuverKind::WindingRoad => self.build_winding(base_dir).map(Maneuver::WindingRoad),
+        }
+    }
+
+    fn build_brake(&self) -> Result<BrakeInTurn, SamplerError> {
+        let v0 = speed_key(
+            "maneuver.initial_speed",
+            self.initial_speed,
+            self.initial_speed_kmh,
+            DEFAULT_INITIAL_SPEED,
+        )?;
+        let d = non_negative(
+            "maneuver.deceleration",
+            self.deceleration.unwrap_or(DEFAULT_DECELERATION),
+            "m/s^2",
+        )?;
+        let radius = match self.radius {
+            Some(r) => positive("maneuver.radius", r, "metres")?,
+            None => {
+                return Err(SamplerError::missing(
+                    "maneuver.radius",
+                    "the radius of the turn, a positive number of metres",
+                ));
+            }
+        };
+        let direction = self.direction.unwrap_or_default();
+        let lead_in = non_negative(
+            "maneuver.lead_in",
+            self.lead_in.unwrap_or(DEFAULT_LEAD_IN),
+            "metres",
+        )?;
+        let transition = self.transition.clone().unwrap_or_default().resolve(
+            "maneuver.transition",
+            radius,
+            v0,
+        )?;
+        let duration = positive(
+            "maneuver.duration",
+            self.duration.unwrap_or(DEFAULT_DURATION),
+            "seconds",
+        )?;
+        let (brake_distance, brake_time) = match self.brake_at {
+            None => {
+                let s = lead_in + transition;
+                (s, s / v0)
+            }
+            Some(BrakeAtSpec::Distance(s)) => {
+                let s = non_negative("maneuver.brake_at", s, "metres along the path")?;
+                (s, s / v0)
+            }
+            Some(BrakeAtSpec::Time(BrakeAtTime { time })) => {
+                let t = non_negative("maneuver.brake_at.time", time, "seconds")?;
+                (v0 * t, t)
+            }
+        };
+        // Long enough that the vehicle never leaves the arc within the run.
+        let arc = v0 * duration + 1.0;
+        let path = Path::lead_in_turn(lead_in, radius, direction, transition, arc);
+        Ok(BrakeInTurn {
+            initial_speed: v0,
+            deceleration: d,
+            radius,
+            direction,
+            lead_in,
+            transition,
+            brake_distance,
+            brake_time,
+            duration,
+            path,
+        })
+    }
+
+    fn build_winding(&self, base_dir: &FsPath) -> Result<WindingRoad, SamplerError> {
+        let profile_name = match &self.speed_profile {
+            None if self.speed_cov.is_some() => Some("random"),
+            None => Some("constant"),
+            Some(SpeedProfileSpec::Name(n)) if n == "constant" || n == "random" => Some(n.as_str()),
+            Some(SpeedProfileSpec::Name(n)) => {
+                return Err(SamplerError::invalid(
+                    "maneuver.speed_profile",
+                    format!("{n:?}"),
+                    "\"constant\", \"random\" or { csv = \"file.csv\", ... }",
+                ));
+            }
+            Some(SpeedProfileSpec::Csv(_)) => None,
+        };
+        let forbid = |keys: &[(&str, Option<f64>)], why: &str| -> Result<(), SamplerError> {
+            if let Some((k, Some(v))) = keys.iter().find(|(_, v)| v.is_some()) {
+                return Err(SamplerError::Conflict {
+                    key: format!("maneuver.{k}"),
+                    value: v.to_string(),
+                    other: format!("maneuver.speed_profile = {why}"),
+                });
+            }
+            Ok(())
+        };
+        let random_keys = [
+            ("speed_cov", self.speed_cov),
+            ("correlation_length", self.correlation_length),
+            ("v_min_fraction", self.v_min_fraction),
+        ];
+        let profile = match profile_name {
+            Some("constant") => {
+                forbid(&random_keys, "\"constant\" (only random profiles take it)")?;
+                SpeedProfile::Constant(speed_key(
+                    "maneuver.mean_speed",
+                    self.mean_speed,
+                    self.mean_speed_kmh,
+                    DEFAULT_MEAN_SPEED,
+                )?)
+            }
+            Some(_) => {
+                let mean = speed_key(
+                    "maneuver.mean_speed",
+                    self.mean_speed,
+                    self.mean_speed_kmh,
+                    DEFAULT_MEAN_SPEED,
+                )?;
+                let cov = match self.speed_cov {
+                    Some(c) if c.is_finite() && c >= 0.0 => c,
+                    Some(c) => {
+                        return Err(SamplerError::invalid(
+                            "maneuver.speed_cov",
+                            c,
+                            "a non-negative coefficient of variation",
+                        ));
+                    }
+                    None => {
+                        return Err(SamplerError::missing(
+                            "maneuver.speed_cov",
+                            "the coefficient of variation of a random speed profile",
+                        ));
+                    }
+                };
+                let lc = positive(
+                    "maneuver.correlation_length",
+                    self.correlation_length
+                        .unwrap_or(DEFAULT_CORRELATION_LENGTH),
+                    "metres",
+                )?;
+                let f = self.v_min_fraction.unwrap_or(DEFAULT_V_MIN_FRACTION);
+                if !(f > 0.0 && f < 1.0) {
+                    return Err(SamplerError::invalid(
+                        "maneuver.v_min_fraction",
+                        f,
+                        "a fraction of the mean speed in (0, 1)",
+                    ));
+                }
+                SpeedProfile::Random(RandomProfile {
+                    mean,
+                    cov,
+                    correlation_length: lc,
+                    v_min_fraction: f,
+                })
+            }
+            None => {
+                let Some(SpeedProfileSpec::Csv(csv)) = &self.speed_profile else {
+                    unreachable!("only a CSV spec has no name")
+                };
+                let mut k = random_keys.to_vec();
+                k.push(("mean_speed", self.mean_speed));
+                k.push(("mean_speed_kmh", self.mean_speed_kmh));
+                forbid(&k, "a recorded trace (the trace gives the speed)")?;
+                trace_profile(csv, base_dir)?
+            }
+        };
+        let (segments, scale, key) = match (&self.road, &self.segments) {
+            (Some(name), None) => match builtin_road(name) {
+                Some((s, scale)) => (s, scale, "maneuver.road"),
+                None => {
+                    return Err(SamplerError::invalid(
+                        "maneuver.road",
+                        format!("{name:?}"),
+                        format!(
+                            "a built-in road (\"{PAPER_583M}\", \"paper-583m-tight\") or inline `segments`"
+                        ),
+                    ));
+                }
+            },
+            (None, Some(s)) => (s.clone(), 1.0, "maneuver.segments"),
+            (None, None) => {
+                let (s, scale) = builtin_road(PAPER_583M).expect("built-in road");
+                (s, scale, "maneuver.road")
+            }
+            (Some(name), Some(_)) => {
+                return Err(SamplerError::Conflict {
+                    key: "maneuver.road".into(),
+                    value: format!("{name:?}"),
+                    other: "maneuver.segments (give a built-in road or inline segments)".into(),
+                });
+            }
+        };
+        let user_scale = self.radius_scale.unwrap_or(1.0);
+        positive("maneuver.radius_scale", user_scale, "(a factor)")?;
+        let path = Path::from_segments(
+            &segments,
+            profile.reference_speed(),
+            scale * user_scale,
+            key,
+        )?;
+        if let SpeedProfile::DistanceTrace(h) = &profile {
+            let (first, last) = (h.x[0], *h.x.last().expect("two nodes"));
+            if first > 0.0 || last < path.length() {
+                return Err(SamplerError::invalid(
+                    "maneuver.speed_profile",
+                    format!("a distance trace over [{first}, {last}] m"),
+                    format!("a trace covering the whole road, [0, {}] m", path.length()),
+                ));
+            }
+        }
+        if let SpeedProfile::TimeTrace(h) = &profile {
+            let total: f64 = (0..h.x.len() - 1)
+                .map(|i| h.integral_on(i, h.x[i + 1]))
+                .sum();
+            if total < path.length() {
+                return Err(SamplerError::invalid(
+                    "maneuver.speed_profile",
+                    format!("a time trace covering {total} m"),
+                    format!(
+                        "a trace that reaches the end of the road at {} m",
+                        path.length()
+                    ),
+                ));
+            }
+        }
+        Ok(WindingRoad { path, profile })
+    }
+}
+
+fn trace_profile(csv: &CsvTraceSpec, base_dir: &FsPath) -> Result<SpeedProfile, SamplerError> {
+    let (axis, h) = read_trace(csv, base_dir)?;
+    Ok(match axis {
+        TraceAxis::Distance => SpeedProfile::DistanceTrace(h),
+        TraceAxis::Time => SpeedProfile::TimeTrace(h),
+    })
+}
+
+fn speed_key(
+    key: &str,
+    ms: Option<f64>,
+    kmh: Option<f64>,
+    default: f64,
+) -> Result<f64, SamplerError> {
+    match (ms, kmh) {
+        (Some(v), None) => positive(key, v, "m/s"),
+        (None, Some(v)) => Ok(positive(&format!("{key}_kmh"), v, "km/h")? / 3.6),
+        (None, None) => Ok(default),
+        (Some(v), Some(_)) => Err(SamplerError::Conflict {
+            key: key.into(),
+            value: v.to_string(),
+            other: format!("{key}_kmh (give one of the two)"),
+        }),
+    }
+}
+
+/// A validated brake-in-turn manoeuvre.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BrakeInTurn {
+    /// Speed until braking, m/s.
+    pub initial_speed: f64,
+    /// Deceleration, m/s^2.
+    pub deceleration: f64,
+    /// Radius of the arc, m.
+    pub radius: f64,
+    /// Turn direction.
+    pub direction: Direction,
+    /// Lead-in straight, m.
+    pub lead_in: f64,
+    /// Entry transition, m.
+    pub transition: f64,
+    /// Distance along the path where braking starts, m.
+    pub brake_distance: f64,
+    /// Time at which braking starts, s.
+    pub brake_time: f64,
+    /// Run length, s.
+    pub duration: f64,
+    /// Lead-in, transition and arc.
+    pub path: Path,
+}
+
+/// Phase of a brake-in-turn, with the side of a jump we evaluate on.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Side {
+    Left,
+    Right,
+}
+
+impl BrakeInTurn {
+    /// Time of the stop (infinite without deceleration), s.
+    pub fn stop_time(&self) -> f64 {
+        if self.deceleration > 0.0 {
+            self.brake_time + self.initial_speed / self.deceleration
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// `(s, v, a_pitch)` at `t`, closed form; `side` picks the one-sided value at a jump.
+    fn kinematics(&self, t: f64, side: Side) -> (f64, f64, f64) {
+        let (v0, d, tb, ts) = (
+            self.initial_speed,
+            self.deceleration,
+            self.brake_time,
+            self.stop_time(),
+        );
+        let before_brake = match side {
+            Side::Left => t <= tb,
+            Side::Right => t < tb,
+        };
+        let stopped = match side {
+            Side::Left => t > ts,
+            Side::Right => t >= ts,
+        };
+        if before_brake {
+            (v0 * t, v0, 0.0)
+        } else if stopped {
+            (self.brake_distance + v0 * v0 / (2.0 * d), 0.0, 0.0)
+        } else {
+            let tau = t - tb;
+            (
+                self.brake_distance + v0 * tau - 0.5 * d * tau * tau,
+                v0 - d * tau,
+                d,
+            )
+        }
+    }
+
+    /// The time at which the vehicle reaches distance `s`, if it does.
+    fn time_at(&self, s: f64) -> Option<f64> {
+        let (v0, d) = (self.initial_speed, self.deceleration);
+        if s <= self.brake_distance {
+            return Some(s / v0);
+        }
+        let ds = s - self.brake_distance;
+        if d == 0.0 {
+            return Some(self.brake_time + ds / v0);
+        }
+        let disc = v0 * v0 - 2.0 * d * ds;
+        // Reached exactly at the stop counts as not passing it.
+        (disc > 0.0).then(|| self.brake_time + 2.0 * ds / (v0 + disc.sqrt()))
+    }
+
+    fn generate(&self, dt: f64, out: &mut InputBuffers) -> ProfileStats {
+        let n_last = (self.duration / dt + 1e-9).floor() as usize;
+        out.reset(dt, n_last + 1);
+        let mut cur = self.path.cursor();
+        for n in 0..=n_last {
+            let t = n as f64 * dt;
+            let (s, v, ap) = self.kinematics(t, Side::Right);
+            out.push(s, v, v * v * cur.kappa(s), ap);
+        }
+        let t_end = n_last as f64 * dt;
+        let inside = |t: f64| t > 0.0 && t <= t_end;
+        // Roll: ends of the transition (kinks, or one step) and braking onset (kink of v^2).
+        // Events carry their exact distance, so the one-sided curvatures are looked up at
+        // the piece boundary itself rather than at a rounded `s(t)`.
+        let mut roll_events: Vec<(f64, f64)> = [self.lead_in, self.lead_in + self.transition]
+            .into_iter()
+            .filter_map(|s| self.time_at(s).map(|t| (t, s)))
+            .collect();
+        roll_events.push((self.brake_time, self.brake_distance));
+        roll_events.sort_by(|a, b| a.0.total_cmp(&b.0));
+        roll_events.dedup_by(|a, b| (a.0 - b.0).abs() <= 1e-12 * b.0.abs().max(1.0));
+        for (t, s) in roll_events.into_iter().filter(|&(t, _)| inside(t)) {
+            let (_, v, _) = self.kinematics(t, Side::Left);
+            let (kb, ka) = (self.path.kappa_left(s), self.path.kappa(s));
+            out.roll_breakpoints.push(Breakpoint {
+                t,
+                before: v * v * kb,
+                after: v * v * ka,
+            });
+        }
+        for t in [self.brake_time, self.stop_time()] {
+            if inside(t) && self.deceleration > 0.0 {
+                out.pitch_breakpoints.push(Breakpoint {
+                    t,
+                    before: self.kinematics(t, Side::Left).2,
+                    after: self.kinematics(t, Side::Right).2,
+                });
+            }
+        }
+        ProfileStats::of(&out.v)
+    }
+}
+
+/// A validated winding-road manoeuvre.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindingRoad {
+    /// The road.
+    pub path: Path,
+    /// How it is driven.
+    pub profile: SpeedProfile,
+}
+
+/// A validated manoeuvre.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Maneuver {
+    /// Braking in a turn.
+    BrakeInTurn(BrakeInTurn),
+    /// Driving a road with a speed profile.
+    WindingRoad(WindingRoad),
+}
+
+impl Maneuver {
+    /// Fills `out` with the run's inputs; draws from `rng` only for random speed profiles
+    /// (with `speed_cov > 0`).
+    pub fn generate(
+        &self,
+        dt: f64,
+        rng: &mut ChaCha8Rng,
+        out: &mut InputBuffers,
+    ) -> Result<ProfileStats, SamplerError> {
+        positive("dt", dt, "seconds")?;
+        match self {
+            Maneuver::BrakeInTurn(b) => Ok(b.generate(dt, out)),
+            Maneuver::WindingRoad(w) => w.generate(dt, rng, out),
+        }
+    }
+
+    /// The speed that `"auto"` transitions were computed with, m/s.
+    pub fn reference_speed(&self) -> f64 {
+        match self {
+            Maneuver::BrakeInTurn(b) => b.initial_speed,
+            Maneuver::WindingRoad(w) => w.profile.reference_speed(),
+        }
+    }
+
+    /// The path driven.
+    pub fn path(&self) -> &Path {
+        match self {
+            Maneuver::BrakeInTurn(b) => &b.path,
+            Maneuver::WindingRoad(w) => &w.path,
+        }
+    }
+}
+
+const GL5: [(f64, f64); 5] = [
+    (0.0, 0.568_888_888_888_888_9),
+    (-0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
+    (0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
+    (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
+    (0.906_179_845_938_664, 0.236_926_885_056_189_1),
+];
+
+/// `integral_a^b ds / v(s)` on interval `i` of a distance profile.
+fn inv_speed_integral(p: &Hermite, i: usize, a: f64, b: f64) -> f64 {
+    let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+    GL5.iter()
+        .map(|&(x, w)| w / p.eval_on(i, c + h * x).0)
+        .sum::<f64>()
+        * h
+}
+
+/// Root of an increasing `f` on `[lo, hi]` with `f(lo) <= 0 <= f(hi)`, by Newton steps
+/// that fall back to bisection whenever they would leave the bracket.
+fn solve_increasing(mut lo: f64, mut hi: f64, guess: f64, f: impl Fn(f64) -> (f64, f64)) -> f64 {
+    let mut x = guess.clamp(lo, hi);
+    for _ in 0..200 {
+        let (fx, dfx) = f(x);
+        if fx == 0.0 {
+            return x;
+        }
+        if fx > 0.0 {
+            hi = x;
+        } else {
+            lo = x;
+        }
+        let mut next = if dfx > 0.0 { x - fx / dfx } else { f64::NAN };
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(1.0)
+            || hi - lo <= f64::EPSILON * x.abs().max(1.0)
+        {
+            return next;
+        }
+        x = next;
+    }
+    x
+}
+
+impl WindingRoad {
+    fn generate(
+        &self,
+        dt: f64,
+        rng: &mut ChaCha8Rng,
+        out: &mut InputBuffers,
+    ) -> Result<ProfileStats, SamplerError> {
+        match &self.profile {
+            SpeedProfile::Constant(v) => {
+                march_constant(&self.path, *v, dt, out);
+                Ok(ProfileStats {
+                    speed_mean: *v,
+                    speed_cov: 0.0,
+                })
+            }
+            SpeedProfile::Random(r) if r.cov == 0.0 => {
+                // Exactly the constant profile, and no draws: COV 0 is a degenerate process.
+                march_constant(&self.path, r.mean, dt, out);
+                Ok(ProfileStats {
+                    speed_mean: r.mean,
+                    speed_cov: 0.0,
+                })
+            }
+            SpeedProfile::Random(r) => {
+                let mut prof = std::mem::take(&mut out.scratch.profile);
+                let stats = r.draw(self.path.length(), rng, &mut prof);
+                if stats.is_ok() {
+                    march_distance(&self.path, &prof, dt, out);
+                }
+                out.scratch.profile = prof;
+                stats
+            }
+            SpeedProfile::DistanceTrace(h) => {
+                march_distance(&self.path, h, dt, out);
+                Ok(ProfileStats::of(&out.v))
+            }
+            SpeedProfile::TimeTrace(h) => {
+                march_time(&self.path, h, dt, out)?;
+                Ok(ProfileStats::of(&out.v))
+            }
+        }
+    }
+}
+
+fn last_index(t_end: f64, dt: f64) -> usize {
+    (t_end / dt * (1.0 + 1e-12)).floor() as usize
+}
+
+fn march_constant(path: &Path, v: f64, dt: f64, out: &mut InputBuffers) {
+    let len = path.length();
+    let n_last = last_index(len / v, dt);
+    out.reset(dt, n_last + 1);
+    let mut cur = path.cursor();
+    for n in 0..=n_last {
+        let s = (v * (n as f64 * dt)).min(len);
+        out.push(s, v, v * v * cur.kappa(s), 0.0);
+    }
+    let t_last = n_last as f64 * dt;
+    for (s, kb, ka) in path.kinks() {
+        let t = s / v;
+        if t > 0.0 && t <= t_last {
+            out.roll_breakpoints.push(Breakpoint {
+                t,
+                before: v * v * kb,
+                after: v * v * ka,
+            });
+        }
+    }
+}
+
+fn march_distance(path: &Path, p: &Hermite, dt: f64, out: &mut InputBuffers) {
+    let len = path.length();
+    let mut node_t = std::mem::take(&mut out.scratch.node_t);
+    // Node times with t(s = 0) = 0.
+    node_t.clear();
+    node_t.push(0.0);
+    for i in 0..p.x.len() - 1 {
+        let t = node_t[i] + inv_speed_integral(p, i, p.x[i], p.x[i + 1]);
+        node_t.push(t);
+    }
+    let time_at = |s: f64| -> f64 {
+        let i = p.interval(s);
+        node_t[i] + inv_speed_integral(p, i, p.x[i], s)
+    };
+    let t0 = time_at(0.0);
+    node_t.iter_mut().for_each(|t| *t -= t0);
+    let time_at = |s: f64| -> f64 {
+        let i = p.interval(s);
+        node_t[i] + inv_speed_integral(p, i, p.x[i], s)
+    };
+    let t_end = time_at(len);
+    let n_last = last_index(t_end, dt);
+    out.reset(dt, n_last + 1);
+    let mut cur = path.cursor();
+    let mut i = p.interval(0.0);
+    for n in 0..=n_last {
+        let t = n as f64 * dt;
+        while i + 2 < p.x.len() && t >= node_t[i + 1] {
+            i += 1;
+        }
+        let (a, b) = (p.x[i].max(0.0), p.x[i + 1].min(len));
+        let guess = a + (t - node_t[i]).max(0.0) * p.y[i];
+        let s = if t == 0.0 {
+            0.0
+        } else {
+            solve_increasing(a, b, guess, |s| {
+                (
+                    node_t[i] + inv_speed_integral(p, i, p.x[i], s) - t,
+                    1.0 / p.eval_on(i, s).0,
+                )
+            })
+        };
+        let (v, dvds) = p.eval_on(i, s);
+        out.push(s, v, v * v * cur.kappa(s), -v * dvds);
+    }
+    let t_last = n_last as f64 * dt;
+    for (s, kb, ka) in path.kinks() {
+        let t = time_at(s);
+        if t > 0.0 && t <= t_last {
+            let v = p.eval(s).0;
+            out.roll_breakpoints.push(Breakpoint {
+                t,
+                before: v * v * kb,
+                after: v * v * ka,
+            });
+        }
+    }
+    let interior = 1..p.x.len() - 1;
+    for (((&x, &t), &y), &dy) in p.x[interior.clone()]
+        .iter()
+        .zip(&node_t[interior.clone()])
+        .zip(&p.y[interior.clone()])
+        .zip(&p.dy[interior])
+    {
+        if x > 0.0 && t <= t_last {
+            let a = -y * dy;
+            out.pitch_breakpoints.push(Breakpoint {
+                t,
+                before: a,
+                after: a,
+            });
+        }
+    }
+    out.scratch.node_t = node_t;
+}
+
+fn march_time(
+    path: &Path,
+    p: &Hermite,
+    dt: f64,
+    out: &mut InputBuffers,
+) -> Result<(), SamplerError> {
+    let len = path.length();
+    let mut node_s = std::mem::take(&mut out.scratch.node_t);
+    node_s.clear();
+    node_s.push(0.0);
+    for i in 0..p.x.len() - 1 {
+        let s = node_s[i] + p.integral_on(i, p.x[i + 1]);
+        node_s.push(s);
+    }
+    let total = *node_s.last().expect("two nodes");
+    if total < len {
+        out.scratch.node_t = node_s;
+        return Err(SamplerError::invalid(
+            "maneuver.speed_profile",
+            format!("a time trace covering {total} m"),
+            format!("a trace that reaches the end of the road at {len} m"),
+        ));
+    }
+    // Time at which the vehicle reaches distance `target`.
+    let time_at = |target: f64| -> f64 {
+        let i = node_s
+            .partition_point(|&s| s < target)
+            .clamp(1, node_s.len() - 1)
+            - 1;
+        solve_increasing(p.x[i], p.x[i + 1], p.x[i], |t| {
+            (node_s[i] + p.integral_on(i, t) - target, p.eval_on(i, t).0)
+        })
+    };
+    let t_end = time_at(len);
+    let n_last = last_index(t_end, dt);
+    out.reset(dt, n_last + 1);
+    let mut cur = path.cursor();
+    let mut i = 0;
+    for n in 0..=n_last {
+        let t = n as f64 * dt;
+        while i + 2 < p.x.len() && t >= p.x[i + 1] {
+            i += 1;
+        }
+        let s = (node_s[i] + p.integral_on(i, t)).min(len);
+        let (v, dvdt) = p.eval_on(i, t);
+        out.push(s, v, v * v * cur.kappa(s), -dvdt);
+    }
+    let t_last = n_last as f64 * dt;
+    for (s, kb, ka) in path.kinks() {
+        let t = time_at(s);
+        if t > 0.0 && t <= t_last {
+            let v = p.eval(t).0;
+            out.roll_breakpoints.push(Breakpoint {
+                t,
+                before: v * v * kb,
+                after: v * v * ka,
+            });
+        }
+    }
+    for k in 1..p.x.len() - 1 {
+        if p.x[k] <= t_last {
+            let a = -p.dy[k];
+            out.pitch_breakpoints.push(Breakpoint {
+                t: p.x[k],
+                before: a,
+                after: a,
+            });
+        }
+    }
+    out.scratch.node_t = node_s;
+    Ok(())
+}
