@@ -41,6 +41,8 @@ enum Command {
     Plot(PlotArgs),
     /// Run a study on a Slurm cluster as a job array plus a merge job.
     Submit(SubmitArgs),
+    /// Reproduce the paper: run its studies, redraw its figures, write REPORT.md.
+    Paper(crate::report::PaperArgs),
 }
 
 #[derive(Debug, Args)]
@@ -177,6 +179,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Merge(a) => cmd_merge(&a.dir),
         Command::Plot(a) => cmd_plot(a),
         Command::Submit(a) => cmd_submit(a),
+        Command::Paper(a) => crate::report::cmd_paper(a),
     }
 }
 

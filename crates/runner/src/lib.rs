@@ -2,7 +2,8 @@
 //!
 //! The `slosh` command: study files ([`study`]), parallel, resumable, sharded execution
 //! ([`exec`]), Parquet results and summaries ([`results`]), the results directory's
-//! manifest ([`manifest`]), figures ([`plot`]) and Slurm job arrays ([`slurm`]).
+//! manifest ([`manifest`]), figures ([`plot`]), Slurm job arrays ([`slurm`]) and the paper's reproduction
+//! ([`report`]).
 //!
 //! ```no_run
 //! use slosh_runner::study::Study;
@@ -15,6 +16,7 @@ pub mod cli;
 pub mod exec;
 pub mod manifest;
 pub mod plot;
+pub mod report;
 pub mod results;
 pub mod slurm;
 pub mod study;
