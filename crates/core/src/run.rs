@@ -19,6 +19,13 @@ pub const LINEAR_RANGE_LIMIT: f64 = 0.35;
 /// | `scheme` | `ExactFoh` | – |
 /// | `dt` | 0.005 | s |
 /// | `rk4_max_step` (internal step of `Rk4`) | 0.001 | s |
+/// | `split_kinks` | `false` | – |
+///
+/// Steps are always split at the input's jumps (without that a jump drops first-order hold
+/// to first order). A kink (a breakpoint where the input is continuous but its slope is
+/// not) costs only a local `O(dt^2)` error once, so first-order hold stays second order
+/// without splitting there; `split_kinks` splits there too, at two matrix exponentials per
+/// kink, which makes piecewise-linear inputs exact.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolverSettings {
     /// Time-stepping scheme.
@@ -27,6 +34,8 @@ pub struct SolverSettings {
     pub dt: f64,
     /// Largest internal step of the RK4 integrator, s.
     pub rk4_max_step: f64,
+    /// Also split steps at kinks (continuous breakpoints).
+    pub split_kinks: bool,
 }
 
 impl Default for SolverSettings {
@@ -35,6 +44,7 @@ impl Default for SolverSettings {
             scheme: Scheme::ExactFoh,
             dt: 0.005,
             rk4_max_step: 0.001,
+            split_kinks: false,
         }
     }
 }
@@ -189,6 +199,7 @@ impl Simulator {
                 settings.dt,
                 settings.rk4_max_step,
             )
+            .splitting_kinks(settings.split_kinks)
         };
         let hint = if settings.scheme == Scheme::PaperLagged {
             let (r, p) = lagged_amplification_factors(model, settings.dt);

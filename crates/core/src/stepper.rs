@@ -241,6 +241,8 @@ pub enum PlaneStepper {
         g2: Vector4<f64>,
         /// `true` for first-order hold.
         first_order: bool,
+        /// Split steps at kinks too, not only at jumps.
+        split_kinks: bool,
         /// The step, s.
         dt: f64,
     },
@@ -282,6 +284,7 @@ impl PlaneStepper {
                 g1,
                 g2,
                 first_order,
+                split_kinks: false,
                 dt,
             }
         };
@@ -301,6 +304,15 @@ impl PlaneStepper {
         }
     }
 
+    /// Whether the exact steppers also split steps at kinks (continuous breakpoints);
+    /// they always split at jumps. Other schemes ignore this.
+    pub fn splitting_kinks(mut self, split: bool) -> Self {
+        if let PlaneStepper::Exact { split_kinks, .. } = &mut self {
+            *split_kinks = split;
+        }
+        self
+    }
+
     /// Advances `state` over one step with the given input.
     #[inline]
     pub fn advance(&self, state: &mut PlaneState, input: &StepInput<'_>) {
@@ -311,9 +323,11 @@ impl PlaneStepper {
                 g1,
                 g2,
                 first_order,
+                split_kinks,
                 dt,
             } => {
-                if input.interior.is_empty() {
+                let splits = |bp: &Breakpoint| *split_kinks || bp.before != bp.after;
+                if !input.interior.iter().any(splits) {
                     let y = &state.y;
                     state.y = if *first_order {
                         phi * y + g1 * input.start + g2 * (input.end - input.start)
@@ -334,7 +348,7 @@ impl PlaneStepper {
                             p * *y + q1 * u0
                         };
                     };
-                    for bp in input.interior {
+                    for bp in input.interior.iter().filter(|bp| splits(bp)) {
                         step(&mut state.y, bp.t - t, u, bp.before);
                         t = bp.t;
                         u = bp.after;

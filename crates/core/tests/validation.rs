@@ -328,6 +328,26 @@ fn the_exact_stepper_conserves_energy_without_damping() {
     }
 }
 
+fn history_with(
+    model: &TankerModel,
+    scheme: Scheme,
+    split_kinks: bool,
+    inputs: &Inputs,
+) -> Vec<StepOutput> {
+    let settings = SolverSettings {
+        scheme,
+        dt: inputs.dt,
+        split_kinks,
+        ..SolverSettings::default()
+    };
+    let mut h = History::default();
+    Simulator::new(model, settings)
+        .unwrap()
+        .run(&inputs.exc(), &mut h)
+        .unwrap();
+    h.samples
+}
+
 #[test]
 fn first_order_hold_converges_at_second_order_and_zero_order_hold_at_first() {
     let model = default_model(Cargo::Sloshing);
@@ -342,14 +362,18 @@ fn first_order_hold_converges_at_second_order_and_zero_order_hold_at_first() {
             )
         })
     };
+    // The braking input's kinks (a_roll at braking onset and stop) are split here, so the
+    // only error left is the hold's on the smooth pieces.
     let braking = |dt| braking_in_a_circle(dt, duration, true);
     let cases: [(&str, &dyn Fn(f64) -> Inputs); 2] = [("smooth", &smooth), ("braking", &braking)];
     for (name, make) in cases {
-        let reference = history(&model, Scheme::ExactFoh, &make(1e-4));
+        let reference = history_with(&model, Scheme::ExactFoh, true, &make(1e-4));
         for (scheme, lo, hi) in [(Scheme::ExactFoh, 1.8, 2.2), (Scheme::ExactZoh, 0.85, 1.15)] {
             let errors: Vec<f64> = dts
                 .iter()
-                .map(|&dt| max_angle_error(&history(&model, scheme, &make(dt)), &reference))
+                .map(|&dt| {
+                    max_angle_error(&history_with(&model, scheme, true, &make(dt)), &reference)
+                })
                 .collect();
             let orders = observed_orders(&errors);
             for p in &orders {
@@ -363,6 +387,49 @@ fn first_order_hold_converges_at_second_order_and_zero_order_hold_at_first() {
 }
 
 #[test]
+fn first_order_hold_stays_second_order_without_splitting_at_kinks() {
+    // The default: steps are split at the jumps of a_pitch only. An unsplit kink adds a
+    // local error that depends on where it falls in its step, so take the worst case over
+    // several braking times; it falls at second order.
+    let model = default_model(Cargo::Sloshing);
+    let onsets: Vec<f64> = (0..5).map(|k| 1.2 + 0.00237 * k as f64).collect();
+    let references: Vec<_> = onsets
+        .iter()
+        .map(|&tb| {
+            history_with(
+                &model,
+                Scheme::ExactFoh,
+                true,
+                &braking_at(1e-4, 8.0, true, tb),
+            )
+        })
+        .collect();
+    let errors: Vec<f64> = [0.01, 0.005, 0.0025]
+        .iter()
+        .map(|&dt| {
+            onsets
+                .iter()
+                .zip(&references)
+                .map(|(&tb, r)| {
+                    max_angle_error(
+                        &history_with(
+                            &model,
+                            Scheme::ExactFoh,
+                            false,
+                            &braking_at(dt, 8.0, true, tb),
+                        ),
+                        r,
+                    )
+                })
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    for p in observed_orders(&errors) {
+        assert!(p > 1.7 && p < 3.0, "errors {errors:?}");
+    }
+}
+
+#[test]
 fn without_breakpoints_a_jump_drops_first_order_hold_to_first_order() {
     // What the breakpoint handling is for: the same braking input, breakpoints withheld.
     let model = default_model(Cargo::Sloshing);
@@ -371,7 +438,14 @@ fn without_breakpoints_a_jump_drops_first_order_hold_to_first_order() {
     let onsets: Vec<f64> = (0..7).map(|k| 1.2 + 0.00237 * k as f64).collect();
     let references: Vec<_> = onsets
         .iter()
-        .map(|&tb| history(&model, Scheme::ExactFoh, &braking_at(1e-4, 8.0, true, tb)))
+        .map(|&tb| {
+            history_with(
+                &model,
+                Scheme::ExactFoh,
+                true,
+                &braking_at(1e-4, 8.0, true, tb),
+            )
+        })
         .collect();
     let worst = |dt: f64, with: bool| {
         onsets
@@ -396,6 +470,61 @@ fn without_breakpoints_a_jump_drops_first_order_hold_to_first_order() {
             "breakpoints must matter at dt {dt}"
         );
     }
+}
+
+#[test]
+fn splitting_at_kinks_makes_piecewise_linear_inputs_exact() {
+    // A triangle pulse in both planes with its corners off the grid: first-order hold with
+    // kink splitting integrates it exactly, so a coarse step matches a fine one to round-off.
+    let model = default_model(Cargo::Sloshing);
+    let corners = [0.5123, 1.3377, 2.0041];
+    let tri = move |t: f64| {
+        if t <= corners[0] || t >= corners[2] {
+            0.0
+        } else if t <= corners[1] {
+            (t - corners[0]) / (corners[1] - corners[0])
+        } else {
+            (corners[2] - t) / (corners[2] - corners[1])
+        }
+    };
+    let make = |dt| {
+        let mut inp = Inputs::from_fn(dt, 6.0, |t| (2.0 * tri(t), 3.0 * tri(t)));
+        for (k, &tc) in corners.iter().enumerate() {
+            let v = [0.0, 1.0, 0.0][k];
+            inp.roll_bp.push(Breakpoint {
+                t: tc,
+                before: 2.0 * v,
+                after: 2.0 * v,
+            });
+            inp.pitch_bp.push(Breakpoint {
+                t: tc,
+                before: 3.0 * v,
+                after: 3.0 * v,
+            });
+        }
+        inp
+    };
+    let split = |inputs: &Inputs, split_kinks: bool| {
+        let settings = SolverSettings {
+            dt: inputs.dt,
+            split_kinks,
+            ..SolverSettings::default()
+        };
+        let mut h = History::default();
+        Simulator::new(&model, settings)
+            .unwrap()
+            .run(&inputs.exc(), &mut h)
+            .unwrap();
+        h.samples
+    };
+    let reference = split(&make(1e-4), true);
+    let exact = max_angle_error(&split(&make(0.02), true), &reference);
+    let unsplit = max_angle_error(&split(&make(0.02), false), &reference);
+    assert!(exact < 1e-12, "split: {exact:e}");
+    assert!(
+        unsplit > 1e3 * exact.max(1e-16),
+        "without splitting: {unsplit:e}"
+    );
 }
 
 #[test]

@@ -88,6 +88,7 @@ struct SolverTable {
     scheme: Option<String>,
     dt: Option<f64>,
     rk4_max_step: Option<f64>,
+    split_kinks: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -438,6 +439,9 @@ impl Study {
         if let Some(h) = raw.solver.rk4_max_step {
             solver.rk4_max_step = h;
         }
+        if let Some(split) = raw.solver.split_kinks {
+            solver.split_kinks = split;
+        }
         let base = RunConfig {
             vehicle,
             tank,
@@ -539,8 +543,14 @@ impl Study {
         };
         let known =
             |key: &str| base.is_numeric_key(key) || CATEGORICAL.iter().any(|(k, _)| *k == key);
-        let design = Design::new(&design_spec, replicates, raw.seed, &known)
-            .map_err(|e| err(e.to_string()))?;
+        // The sampler names a grid `design.grid`; the study file calls it `[sweep]`.
+        let design = Design::new(&design_spec, replicates, raw.seed, &known).map_err(|e| {
+            let message = e.to_string();
+            err(match design_spec {
+                DesignSpec::Grid(_) => message.replace("design.grid.", "sweep."),
+                _ => message,
+            })
+        })?;
 
         let output = OutputSettings {
             dir: raw

@@ -94,6 +94,8 @@ pub struct InputBuffers {
 struct Scratch {
     profile: Hermite,
     node_t: Vec<f64>,
+    /// Monomial coefficients of the profile's intervals (see [`Hermite::monomial`]).
+    poly: Vec<[f64; 4]>,
 }
 
 impl InputBuffers {
@@ -851,13 +853,43 @@ const GL5: [(f64, f64); 5] = [
     (0.906_179_845_938_664, 0.236_926_885_056_189_1),
 ];
 
-/// `integral_a^b ds / v(s)` on interval `i` of a distance profile.
+/// `integral_a^b ds / v(s)` on interval `i` of a distance profile (5-point Gauss-Legendre).
 fn inv_speed_integral(p: &Hermite, i: usize, a: f64, b: f64) -> f64 {
     let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
     GL5.iter()
         .map(|&(x, w)| w / p.eval_on(i, c + h * x).0)
         .sum::<f64>()
         * h
+}
+
+/// `v` and `dv/ds` of a cubic `c0 + c1 u + c2 u^2 + c3 u^3` at `u`.
+#[inline]
+fn poly_eval(c: &[f64; 4], u: f64) -> (f64, f64) {
+    (
+        c[0] + u * (c[1] + u * (c[2] + u * c[3])),
+        c[1] + u * (2.0 * c[2] + 3.0 * u * c[3]),
+    )
+}
+
+/// Distance (from the interval's start) reached after `dt` from `u`, for `ds/dt = v(s)` with
+/// `v` the cubic `c`: the Taylor series of `s(t)` to fifth order, whose coefficients follow
+/// from `v` and its three non-zero derivatives. `None` if the speed is not positive.
+#[inline]
+fn taylor_distance(c: &[f64; 4], u: f64, dt: f64) -> Option<f64> {
+    let (v, v1) = poly_eval(c, u);
+    if !(v > 0.0) {
+        return None;
+    }
+    let v2 = 2.0 * c[2] + 6.0 * c[3] * u;
+    let v3 = 6.0 * c[3];
+    let d1 = v;
+    let d2 = v * v1;
+    let d3 = v * (v1 * v1 + v * v2);
+    let d4 = v * (v1 * v1 * v1 + 4.0 * v * v1 * v2 + v * v * v3);
+    let v1v1 = v1 * v1;
+    let d5 =
+        v * (v1v1 * v1v1 + 11.0 * v * v1v1 * v2 + 4.0 * v * v * v2 * v2 + 7.0 * v * v * v1 * v3);
+    Some(u + dt * (d1 + dt * (d2 / 2.0 + dt * (d3 / 6.0 + dt * (d4 / 24.0 + dt * d5 / 120.0)))))
 }
 
 /// Root of an increasing `f` on `[lo, hi]` with `f(lo) <= 0 <= f(hi)`, by Newton steps
@@ -983,26 +1015,46 @@ fn march_distance(path: &Path, p: &Hermite, dt: f64, out: &mut InputBuffers) {
     out.reset(dt, n_last + 1);
     let mut cur = path.cursor();
     let mut i = p.interval(0.0);
+    let mut poly = std::mem::take(&mut out.scratch.poly);
+    poly.clear();
+    poly.extend((0..p.x.len() - 1).map(|k| p.monomial(k)));
+    // March forward in time. On one interval v(s) is a cubic, so s(t) (ds/dt = v(s)) has
+    // Taylor coefficients in closed form; a fifth-order step from the last sample, or from
+    // the node the interval starts at (whose time is known exactly), is exact to far below
+    // rounding at these step sizes, and costs two polynomial evaluations instead of a
+    // root search over integrals of 1/v.
+    let (mut s_prev, mut tau_prev) = (0.0_f64, 0.0_f64);
     for n in 0..=n_last {
         let t = n as f64 * dt;
+        let mut moved = false;
         while i + 2 < p.x.len() && t >= node_t[i + 1] {
             i += 1;
+            moved = true;
         }
-        let (a, b) = (p.x[i].max(0.0), p.x[i + 1].min(len));
-        let guess = a + (t - node_t[i]).max(0.0) * p.y[i];
-        let s = if t == 0.0 {
+        let s = if n == 0 {
             0.0
         } else {
-            solve_increasing(a, b, guess, |s| {
-                (
-                    node_t[i] + inv_speed_integral(p, i, p.x[i], s) - t,
-                    1.0 / p.eval_on(i, s).0,
-                )
-            })
+            let (s0, t0) = if moved {
+                (p.x[i], node_t[i])
+            } else {
+                (s_prev, tau_prev)
+            };
+            taylor_distance(&poly[i], s0 - p.x[i], t - t0)
+                .map(|u| p.x[i] + u)
+                .filter(|s| *s >= p.x[i] && *s <= p.x[i + 1])
+                .unwrap_or_else(|| {
+                    // Only for a pathological step (a trace node spacing far below v dt).
+                    let residual = |s: f64| node_t[i] + inv_speed_integral(p, i, p.x[i], s) - t;
+                    let (a, b) = (p.x[i].max(0.0), p.x[i + 1].min(len));
+                    solve_increasing(a, b, s_prev, |s| (residual(s), 1.0 / p.eval_on(i, s).0))
+                })
+                .min(len)
         };
-        let (v, dvds) = p.eval_on(i, s);
+        let (v, dvds) = poly_eval(&poly[i], s - p.x[i]);
         out.push(s, v, v * v * cur.kappa(s), -v * dvds);
+        (s_prev, tau_prev) = (s, t);
     }
+    out.scratch.poly = poly;
     let t_last = n_last as f64 * dt;
     for (s, kb, ka) in path.kinks() {
         let t = time_at(s);

@@ -230,19 +230,24 @@ struct Piece {
     len: f64,
     k0: f64,
     k1: f64,
+    /// `(k1 - k0) / len` (0 for a zero-length piece), so a look-up needs no division.
+    slope: f64,
 }
 
 impl Piece {
     fn end(&self) -> f64 {
         self.s0 + self.len
     }
+    #[inline]
     fn kappa(&self, s: f64) -> f64 {
         // Exact end values, so that one-sided limits at a boundary are the pieces' own.
         if s >= self.end() {
             return self.k1;
         }
-        let x = ((s - self.s0) / self.len).clamp(0.0, 1.0);
-        self.k0 + (self.k1 - self.k0) * x
+        if s <= self.s0 {
+            return self.k0;
+        }
+        self.k0 + self.slope * (s - self.s0)
     }
 }
 
@@ -541,6 +546,7 @@ impl PathBuilder {
                 len,
                 k0,
                 k1,
+                slope: (k1 - k0) / len,
             });
             self.s += len;
         }

@@ -160,6 +160,19 @@ impl Hermite {
         (v, d)
     }
 
+    /// Coefficients `[c0, c1, c2, c3]` of interval `i` as a cubic in `u = x - x[i]`:
+    /// `y = c0 + c1 u + c2 u^2 + c3 u^3` (the same curve as [`Hermite::eval_on`]).
+    pub fn monomial(&self, i: usize) -> [f64; 4] {
+        let h = self.x[i + 1] - self.x[i];
+        let (y0, y1, m0, m1) = (self.y[i], self.y[i + 1], self.dy[i], self.dy[i + 1]);
+        [
+            y0,
+            m0,
+            (3.0 * (y1 - y0) - h * (2.0 * m0 + m1)) / (h * h),
+            (2.0 * (y0 - y1) + h * (m0 + m1)) / (h * h * h),
+        ]
+    }
+
     /// Value and slope at `x`.
     pub fn eval(&self, x: f64) -> (f64, f64) {
         self.eval_on(self.interval(x), x)

@@ -1,0 +1,124 @@
+//! Throughput benchmarks: one plane step, whole runs, and the bound no run can beat.
+//!
+//! ```text
+//! cargo bench -p slosh-runner --bench throughput
+//! ```
+//!
+//! * `plane_step/{roll,pitch}`: one exact first-order-hold step of one plane;
+//! * `run/brake_in_turn`: a whole 20 s brake-in-turn run (inputs + both planes + metrics);
+//! * `run/winding_road`: a whole `paper-583m` run at a random speed profile of COV 12.49 %
+//!   (profile drawn, inputs generated, both planes, metrics), dt = 5 ms, sloshing cargo;
+//! * `run/winding_road_inputs`: the inputs of that run alone;
+//! * `bound/winding_road`: the bare two-plane recurrence `y = Phi y + G1 a + G2 da` over the
+//!   same number of steps on precomputed inputs, which no full run can beat.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::{Matrix4, Vector4};
+use slosh_core::stepper::{PlaneState, PlaneStepper, Scheme, StepInput, discretise};
+use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
+use slosh_sampler::{InputBuffers, Maneuver, ManeuverKind, ManeuverSpec, rng_from_seed};
+use std::hint::black_box;
+
+fn model() -> TankerModel {
+    let (vehicle, tank) = Preset::PaperTable1.params();
+    TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap()
+}
+
+fn winding_road() -> Maneuver {
+    let mut spec = ManeuverSpec::new(ManeuverKind::WindingRoad);
+    spec.road = Some("paper-583m".into());
+    spec.set_param("mean_speed_kmh", 30.64).unwrap();
+    spec.set_param("speed_cov", 0.1249).unwrap();
+    spec.set_param("correlation_length", 50.0).unwrap();
+    spec.build().unwrap()
+}
+
+fn brake_in_turn() -> Maneuver {
+    let mut spec = ManeuverSpec::new(ManeuverKind::BrakeInTurn);
+    spec.set_param("radius", 50.0).unwrap();
+    spec.build().unwrap()
+}
+
+fn plane_step(c: &mut Criterion) {
+    let m = model();
+    let mut g = c.benchmark_group("plane_step");
+    for (name, params) in [("roll", &m.roll), ("pitch", &m.pitch)] {
+        let stepper = PlaneStepper::new(params, Cargo::Sloshing, Scheme::ExactFoh, 0.005, 1e-3);
+        let mut state = PlaneState::at(Vector4::zeros());
+        let input = StepInput {
+            t0: 0.0,
+            start: 0.3,
+            end: 0.31,
+            interior: &[],
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                stepper.advance(black_box(&mut state), black_box(&input));
+            })
+        });
+    }
+    g.finish();
+}
+
+fn runs(c: &mut Criterion) {
+    let m = model();
+    let sim = Simulator::new(&m, SolverSettings::default()).unwrap();
+    let mut g = c.benchmark_group("run");
+    let mut buffers = InputBuffers::default();
+    for (name, maneuver) in [
+        ("brake_in_turn", brake_in_turn()),
+        ("winding_road", winding_road()),
+    ] {
+        let mut seed = 0u64;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                seed += 1;
+                let mut rng = rng_from_seed(seed);
+                maneuver.generate(0.005, &mut rng, &mut buffers).unwrap();
+                black_box(sim.run(&buffers.excitation(), &mut ()).unwrap())
+            })
+        });
+    }
+    let road = winding_road();
+    let mut seed = 0u64;
+    g.bench_function("winding_road_inputs", |b| {
+        b.iter(|| {
+            seed += 1;
+            let mut rng = rng_from_seed(seed);
+            black_box(road.generate(0.005, &mut rng, &mut buffers).unwrap())
+        })
+    });
+    g.finish();
+}
+
+/// The bare recurrence of both planes on precomputed inputs.
+fn bound(c: &mut Criterion) {
+    let m = model();
+    let (roll, pitch) = m.linear_planes();
+    let d = |p: &slosh_core::plane::LinearPlane| -> (Matrix4<f64>, Vector4<f64>, Vector4<f64>) {
+        discretise(&p.a, &p.b, 0.005)
+    };
+    let (pr, g1r, g2r) = d(&roll);
+    let (pp, g1p, g2p) = d(&pitch);
+    let mut buffers = InputBuffers::default();
+    winding_road()
+        .generate(0.005, &mut rng_from_seed(1), &mut buffers)
+        .unwrap();
+    let (ar, ap) = (buffers.a_roll.clone(), buffers.a_pitch.clone());
+    let mut g = c.benchmark_group("bound");
+    g.bench_function("winding_road", |b| {
+        b.iter(|| {
+            let (mut yr, mut yp) = (Vector4::zeros(), Vector4::zeros());
+            for n in 0..ar.len() - 1 {
+                yr = pr * yr + g1r * ar[n] + g2r * (ar[n + 1] - ar[n]);
+                yp = pp * yp + g1p * ap[n] + g2p * (ap[n + 1] - ap[n]);
+            }
+            black_box((yr, yp))
+        })
+    });
+    g.finish();
+    eprintln!("winding-road run: {} samples", ar.len());
+}
+
+criterion_group!(benches, plane_step, runs, bound);
+criterion_main!(benches);
