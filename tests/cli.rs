@@ -1,1 +1,1248 @@
+//! End-to-end tests of the `slosh` command line: the real binary on small studies, each test in
+//! a fresh temporary folder.
 
+mod common;
+
+use common::*;
+use polars::prelude::DataType;
+use std::os::unix::fs::MetadataExt;
+use std::os::unix::process::ExitStatusExt;
+use std::path::Path;
+use std::time::Duration;
+
+/// Columns of a run part after the factor columns.
+const METRICS: [&str; 18] = [
+    "lltr_max",
+    "lltr_front_max",
+    "lltr_rear_max",
+    "lltr_front_mean",
+    "lltr_rear_mean",
+    "t_peak",
+    "s_peak",
+    "peak_axle",
+    "wheel_lift",
+    "t_lift",
+    "s_lift",
+    "lift_axle",
+    "slosh_angle_roll_max",
+    "slosh_angle_pitch_max",
+    "outside_linear_range",
+    "speed_mean",
+    "speed_cov",
+    "status",
+];
+
+const LLTR_METRICS: [&str; 5] = [
+    "lltr_max",
+    "lltr_front_max",
+    "lltr_rear_max",
+    "lltr_front_mean",
+    "lltr_rear_mean",
+];
+
+fn tmp() -> tempfile::TempDir {
+    tempfile::tempdir().unwrap()
+}
+
+/// 24 winding-road runs (6 cells x 4 replicates) in parts of 5 (the last one short).
+fn small_random_study() -> String {
+    winding_road_study(
+        "small",
+        4,
+        "\"maneuver.speed_cov\" = [0.0, 0.05, 0.1]\n\"tank.cargo\" = [\"sloshing\", \"rigid\"]",
+        5,
+    )
+}
+
+/// 1000 winding-road runs, long enough to interrupt.
+fn long_study(chunk_size: u64) -> String {
+    winding_road_study(
+        "long",
+        250,
+        "\"maneuver.speed_cov\" = [0.02, 0.05, 0.1, 0.15]",
+        chunk_size,
+    )
+}
+
+// ----- results layout -----
+
+#[test]
+fn run_writes_documented_parts_summary_and_manifest() {
+    let dir = tmp();
+    let study = write_study(
+        dir.path(),
+        "schema.toml",
+        &brake_in_turn_study(
+            "schema",
+            r#"[sweep]
+"tank.fill" = [0.3, 0.6]
+"tank.cargo" = ["sloshing", "rigid"]
+"solver.scheme" = ["exact-foh", "rk4"]
+"maneuver.direction" = ["left", "right"]
+[output]
+chunk_size = 7
+lltr_threshold = 0.2
+"#,
+        )
+        .replace("seed = 5\n", "seed = 5\nreplicates = 2\n"),
+    );
+    let out = dir.path().join("res");
+    let r = slosh(
+        dir.path(),
+        &["run", s(&study), "--out", s(&out), "--threads", "2"],
+    );
+    r.expect_code(0);
+    assert!(
+        r.stdout.contains("32 runs (32 computed)") && r.stdout.contains("0 failed"),
+        "closing line: {}",
+        r.stdout
+    );
+
+    // Parts: 32 runs in parts of 7.
+    assert_eq!(
+        run_files(&out),
+        (0..5)
+            .map(|c| format!("part-{c:06}.parquet"))
+            .collect::<Vec<_>>()
+    );
+    let runs = read_runs(&out);
+    let factors = [
+        "tank.fill",
+        "tank.cargo",
+        "solver.scheme",
+        "maneuver.direction",
+    ];
+    let mut expected: Vec<String> = ["run", "cell", "replicate", "seed"]
+        .iter()
+        .chain(&factors)
+        .chain(&METRICS)
+        .map(|s| s.to_string())
+        .collect();
+    assert_eq!(names(&runs), expected);
+    assert_eq!(runs.height(), 32);
+    for c in ["run", "cell", "replicate", "seed"] {
+        assert_eq!(runs.column(c).unwrap().dtype(), &DataType::UInt64, "{c}");
+    }
+    assert_eq!(
+        runs.column("tank.fill").unwrap().dtype(),
+        &DataType::Float64
+    );
+    for (key, levels) in [
+        ("tank.cargo", &["sloshing", "rigid"][..]),
+        ("solver.scheme", &["exact-foh", "rk4"][..]),
+        ("maneuver.direction", &["left", "right"][..]),
+    ] {
+        assert_eq!(
+            runs.column(key).unwrap().dtype(),
+            &DataType::String,
+            "{key}"
+        );
+        let values = strs(&runs, key);
+        for l in levels {
+            assert!(
+                values.iter().any(|v| v.as_deref() == Some(l)),
+                "{key}: no {l}"
+            );
+        }
+        assert!(
+            values
+                .iter()
+                .all(|v| levels.contains(&v.as_deref().unwrap()))
+        );
+    }
+    let fills = f64s(&runs, "tank.fill");
+    assert!(fills.iter().all(|v| *v == Some(0.3) || *v == Some(0.6)));
+    for c in [
+        "lltr_max",
+        "lltr_front_max",
+        "lltr_rear_max",
+        "lltr_front_mean",
+        "lltr_rear_mean",
+        "t_peak",
+        "s_peak",
+        "t_lift",
+        "s_lift",
+        "slosh_angle_roll_max",
+        "slosh_angle_pitch_max",
+        "speed_mean",
+        "speed_cov",
+    ] {
+        assert_eq!(runs.column(c).unwrap().dtype(), &DataType::Float64, "{c}");
+    }
+    for c in ["wheel_lift", "outside_linear_range"] {
+        assert_eq!(runs.column(c).unwrap().dtype(), &DataType::Boolean, "{c}");
+    }
+    for c in ["peak_axle", "lift_axle", "status"] {
+        assert_eq!(runs.column(c).unwrap().dtype(), &DataType::String, "{c}");
+    }
+    assert_eq!(u64s(&runs, "run"), (0..32).collect::<Vec<_>>());
+    assert_eq!(
+        u64s(&runs, "cell"),
+        (0..32).map(|r| r / 2).collect::<Vec<_>>()
+    );
+    assert_eq!(
+        u64s(&runs, "replicate"),
+        (0..32).map(|r| r % 2).collect::<Vec<_>>()
+    );
+    assert!(
+        strs(&runs, "status")
+            .iter()
+            .all(|v| v.as_deref() == Some("ok"))
+    );
+    let lltr = f64s(&runs, "lltr_max");
+    assert!(lltr.iter().all(|v| v.is_some_and(|x| x > 0.0 && x <= 1.0)));
+    for a in strs(&runs, "peak_axle") {
+        assert!(matches!(a.as_deref(), Some("front" | "rear")), "{a:?}");
+    }
+
+    // Summary: one row per cell.
+    let summary = read_parquet(&out.join("summary.parquet"));
+    expected = vec!["cell".to_string()];
+    expected.extend(factors.iter().map(|s| s.to_string()));
+    expected.push("n".into());
+    for m in LLTR_METRICS {
+        for st in ["mean", "std", "p05", "p50", "p95", "max"] {
+            expected.push(format!("{m}_{st}"));
+        }
+    }
+    expected.extend(
+        [
+            "p_exceed",
+            "p_wheel_lift",
+            "p_outside_linear_range",
+            "n_failed",
+        ]
+        .map(String::from),
+    );
+    assert_eq!(names(&summary), expected);
+    assert_eq!(summary.height(), 16);
+    assert_eq!(u64s(&summary, "cell"), (0..16).collect::<Vec<_>>());
+    assert_eq!(u64s(&summary, "n"), vec![2; 16]);
+    assert_eq!(u64s(&summary, "n_failed"), vec![0; 16]);
+    assert_eq!(
+        summary.column("tank.fill").unwrap().dtype(),
+        &DataType::Float64
+    );
+    // The summary agrees with the runs: factor levels, max and mean of each cell.
+    let (sum_max, sum_mean, p_exceed) = (
+        f64s(&summary, "lltr_max_max"),
+        f64s(&summary, "lltr_max_mean"),
+        f64s(&summary, "p_exceed"),
+    );
+    for cell in 0..16 {
+        let (a, b) = (lltr[2 * cell].unwrap(), lltr[2 * cell + 1].unwrap());
+        assert_eq!(sum_max[cell], Some(a.max(b)), "cell {cell}");
+        assert!((sum_mean[cell].unwrap() - (a + b) / 2.0).abs() < 1e-12);
+        let exceed = [a, b].iter().filter(|x| **x > 0.2).count() as f64 / 2.0;
+        assert_eq!(p_exceed[cell], Some(exceed), "cell {cell}");
+        for key in ["tank.cargo", "solver.scheme", "maneuver.direction"] {
+            assert_eq!(
+                strs(&summary, key)[cell],
+                strs(&runs, key)[2 * cell],
+                "{key}"
+            );
+        }
+        assert_eq!(f64s(&summary, "tank.fill")[cell], fills[2 * cell]);
+    }
+
+    // Manifest.
+    let m = manifest(&out);
+    assert_eq!(m["study"], "schema");
+    let fp = m["fingerprint"].as_str().unwrap();
+    assert!(
+        fp.len() == 64 && fp.bytes().all(|b| b.is_ascii_hexdigit()),
+        "{fp}"
+    );
+    assert_eq!(m["version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(m["seed"], 5);
+    assert!(!m["generator"].as_str().unwrap().is_empty());
+    assert_eq!(m["runs"], 32);
+    assert_eq!(m["cells"], 16);
+    assert_eq!(m["replicates"], 2);
+    assert_eq!(m["chunk_size"], 7);
+    assert_eq!(m["chunks"], 5);
+    let t = &m["timings"];
+    assert_eq!(t["status"], "complete");
+    assert_eq!(t["runs_computed"], 32);
+    assert_eq!(t["threads"], 2);
+    assert_eq!(t["shard"], "1/1");
+    assert!(t["elapsed_s"].as_f64().unwrap() > 0.0);
+    assert!(t["runs_per_s"].as_f64().unwrap() > 0.0);
+    // No temporary file is left behind.
+    assert_eq!(
+        listing(&out),
+        ["manifest.json", "runs", "summary.parquet"].map(String::from)
+    );
+}
+
+// ----- determinism -----
+
+#[test]
+fn thread_count_does_not_change_results() {
+    let dir = tmp();
+    // 120 runs in parts of 50, 50 and 20: chunks big enough that both threads work.
+    let study = write_study(
+        dir.path(),
+        "study.toml",
+        &winding_road_study(
+            "threads",
+            20,
+            "\"maneuver.speed_cov\" = [0.0, 0.05, 0.1]\n\"tank.cargo\" = [\"sloshing\", \"rigid\"]",
+            50,
+        ),
+    );
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    slosh(
+        dir.path(),
+        &["run", s(&study), "--out", s(&one), "--threads", "1"],
+    )
+    .expect_code(0);
+    slosh(
+        dir.path(),
+        &["run", s(&study), "--out", s(&two), "--threads", "2"],
+    )
+    .expect_code(0);
+    assert_eq!(part_names(&one).len(), 3);
+    assert_eq!(manifest(&two)["timings"]["threads"], 2);
+    assert_same_results(&one, &two);
+    // The runs do differ from each other (random speed profiles), so the comparison means
+    // something.
+    let runs = read_runs(&one);
+    let mut lltr: Vec<f64> = f64s(&runs, "lltr_max").into_iter().flatten().collect();
+    assert_eq!(lltr.len(), 120);
+    lltr.sort_by(f64::total_cmp);
+    lltr.dedup();
+    assert!(lltr.len() > 60, "runs are suspiciously alike: {lltr:?}");
+}
+
+#[test]
+fn shards_plus_merge_equal_a_single_run() {
+    let dir = tmp();
+    // 24 runs in parts of 3: 8 parts, shard 1/3 owns parts 0, 3, 6.
+    let study = write_study(
+        dir.path(),
+        "study.toml",
+        &small_random_study().replace("chunk_size = 5", "chunk_size = 3"),
+    );
+    let single = dir.path().join("single");
+    let sharded = dir.path().join("sharded");
+    slosh(
+        dir.path(),
+        &["run", s(&study), "--out", s(&single), "--threads", "2"],
+    )
+    .expect_code(0);
+
+    let shard = |k: &str| {
+        slosh(
+            dir.path(),
+            &[
+                "run",
+                s(&study),
+                "--out",
+                s(&sharded),
+                "--threads",
+                "1",
+                "--shard",
+                k,
+                "--resume",
+            ],
+        )
+    };
+    let r = shard("1/3");
+    r.expect_code(0);
+    assert!(r.stdout.contains("slosh merge"), "{}", r.stdout);
+    assert_eq!(
+        part_names(&sharded),
+        [
+            "part-000000.parquet",
+            "part-000003.parquet",
+            "part-000006.parquet"
+        ]
+        .map(String::from)
+    );
+    assert!(
+        !sharded.join("summary.parquet").exists(),
+        "a shard wrote the summary"
+    );
+    shard("2/3").expect_code(0);
+    // Merging before the last shard is done says so.
+    let early = slosh(dir.path(), &["merge", s(&sharded)]);
+    early.expect_code(1);
+    assert!(
+        early.stderr.contains("incomplete: 2 part(s) are missing"),
+        "{}",
+        early.stderr
+    );
+    shard("3/3").expect_code(0);
+    let m = slosh(dir.path(), &["merge", s(&sharded)]);
+    m.expect_code(0);
+    assert!(m.stdout.contains("6 cell(s)"), "{}", m.stdout);
+    assert_eq!(part_names(&sharded).len(), 8);
+    assert_same_results(&single, &sharded);
+}
+
+// ----- interruption -----
+
+#[test]
+fn killed_run_resumes_to_the_same_table_without_recomputing() {
+    let dir = tmp();
+    let study = write_study(dir.path(), "long.toml", &long_study(50));
+    let (reference, killed) = (dir.path().join("reference"), dir.path().join("killed"));
+    let total_parts = 20;
+
+    let mut child = spawn(
+        dir.path(),
+        &[
+            "run",
+            s(&study),
+            "--out",
+            s(&killed),
+            "--threads",
+            "2",
+            "--quiet",
+        ],
+    );
+    wait_for_file(
+        &mut child,
+        &killed.join("runs/part-000000.parquet"),
+        Duration::from_secs(60),
+    );
+    child.kill().unwrap(); // SIGKILL
+    let status = child.wait().unwrap();
+    assert_eq!(
+        status.signal(),
+        Some(9),
+        "slosh was not killed mid-way but exited with {status}"
+    );
+    let done = part_names(&killed);
+    assert!(
+        !done.is_empty() && done.len() < total_parts,
+        "the kill did not land mid-way: {} of {total_parts} parts",
+        done.len()
+    );
+    assert!(!killed.join("summary.parquet").exists());
+    assert_eq!(manifest(&killed)["timings"]["status"], "running");
+    assert!(
+        run_files(&killed)
+            .iter()
+            .all(|n| !n.ends_with(".tmp") || n.starts_with(".part-")),
+        "{:?}",
+        run_files(&killed)
+    );
+
+    // Half-written parts, as a kill during a write leaves them: one for a chunk still to
+    // do, one for a chunk already done. Neither may be read.
+    let runs = killed.join("runs");
+    std::fs::write(
+        runs.join(".part-000019.parquet.4242.tmp"),
+        b"PAR1 half written",
+    )
+    .unwrap();
+    std::fs::write(
+        runs.join(".part-000000.parquet.4243.tmp"),
+        b"PAR1 half written",
+    )
+    .unwrap();
+    // A merge now sees only the finished parts (and says the rest is missing).
+    let m = slosh(dir.path(), &["merge", s(&killed)]);
+    m.expect_code(1);
+    let cells = (50 * done.len()).div_ceil(250);
+    assert!(
+        m.stdout.contains(&format!("summary of {cells} cell(s)")),
+        "{}",
+        m.stdout
+    );
+    assert!(
+        m.stderr.contains(&format!(
+            "incomplete: {} part(s) are missing",
+            total_parts - done.len()
+        )),
+        "{}",
+        m.stderr
+    );
+    let partial = read_parquet(&killed.join("summary.parquet"));
+    assert_eq!(
+        u64s(&partial, "n").iter().sum::<u64>(),
+        50 * done.len() as u64
+    );
+    let before: Vec<(String, u64, std::time::SystemTime)> = done
+        .iter()
+        .map(|n| {
+            let md = std::fs::metadata(runs.join(n)).unwrap();
+            (n.clone(), md.ino(), md.modified().unwrap())
+        })
+        .collect();
+
+    let r = slosh(
+        dir.path(),
+        &[
+            "run",
+            s(&study),
+            "--out",
+            s(&killed),
+            "--threads",
+            "2",
+            "--resume",
+        ],
+    );
+    r.expect_code(0);
+    let on_disk = 50 * done.len() as u64;
+    assert_eq!(
+        computed_and_skipped(&r.stdout),
+        (1000 - on_disk, on_disk),
+        "{}",
+        r.stdout
+    );
+    let m = manifest(&killed);
+    assert_eq!(m["timings"]["runs_computed"], 1000 - on_disk);
+    assert_eq!(m["timings"]["status"], "complete");
+    // The parts already on disk were not rewritten.
+    for (n, ino, mtime) in before {
+        let md = std::fs::metadata(runs.join(&n)).unwrap();
+        assert_eq!(
+            (md.ino(), md.modified().unwrap()),
+            (ino, mtime),
+            "{n} was rewritten"
+        );
+    }
+
+    slosh(
+        dir.path(),
+        &[
+            "run",
+            s(&study),
+            "--out",
+            s(&reference),
+            "--threads",
+            "2",
+            "--quiet",
+        ],
+    )
+    .expect_code(0);
+    // Same files (the stale temporary files are gone), same bytes, same table.
+    assert_eq!(run_files(&killed), run_files(&reference));
+    assert_eq!(part_names(&killed).len(), total_parts);
+    assert_same_results(&reference, &killed);
+}
+
+#[test]
+fn ctrl_c_finishes_the_chunk_in_flight_and_exits_130_with_a_resume_hint() {
+    let dir = tmp();
+    // 5 parts of 200 runs each: a chunk takes a good fraction of a second.
+    let study = write_study(dir.path(), "long.toml", &long_study(200));
+    let (reference, stopped) = (dir.path().join("reference"), dir.path().join("stopped"));
+
+    let mut child = spawn(
+        dir.path(),
+        &["run", s(&study), "--out", s(&stopped), "--threads", "2"],
+    );
+    wait_for_file(
+        &mut child,
+        &stopped.join("runs/part-000000.parquet"),
+        Duration::from_secs(60),
+    );
+    // Past the write of part 0: chunk 1 is in flight.
+    std::thread::sleep(Duration::from_millis(30));
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "expected 130 ({}); stderr: {stderr}",
+        out.status
+    );
+    let parts = part_names(&stopped);
+    assert!(
+        stopped.join("runs/part-000001.parquet").exists(),
+        "the chunk in flight was not finished: {parts:?}"
+    );
+    assert!(parts.len() < 5, "the study ran to the end: {parts:?}");
+    assert_eq!(run_files(&stopped), parts, "temporary files left behind");
+    let on_disk = 200 * parts.len() as u64;
+    assert!(
+        stderr.contains(&format!("interrupted: {on_disk} of 1000 runs")),
+        "{stderr}"
+    );
+    let m = manifest(&stopped);
+    assert_eq!(m["timings"]["status"], "interrupted");
+    assert_eq!(m["timings"]["runs_computed"], on_disk);
+    assert!(!stopped.join("summary.parquet").exists());
+
+    // The hint is a command that works.
+    let hint = stderr
+        .lines()
+        .skip_while(|l| !l.contains("resume with"))
+        .nth(1)
+        .unwrap_or_else(|| panic!("no resume command in {stderr:?}"))
+        .trim()
+        .to_string();
+    let words: Vec<&str> = hint.split_whitespace().collect();
+    assert_eq!(words[0], "slosh", "{hint}");
+    assert!(
+        hint.contains(s(&stopped)) && hint.ends_with("--resume"),
+        "{hint}"
+    );
+    let r = slosh(dir.path(), &words[1..]);
+    r.expect_code(0);
+    assert_eq!(computed_and_skipped(&r.stdout), (1000 - on_disk, on_disk));
+
+    slosh(
+        dir.path(),
+        &[
+            "run",
+            s(&study),
+            "--out",
+            s(&reference),
+            "--threads",
+            "2",
+            "--quiet",
+        ],
+    )
+    .expect_code(0);
+    assert_same_results(&reference, &stopped);
+}
+
+// ----- bad input -----
+
+/// Runs `slosh run` (with `--out` and without, from the folder) and `slosh check` on a bad
+/// study; each must exit 2, name the study file and mention every one of `mentions`, and
+/// leave the folder as it was.
+#[track_caller]
+fn assert_rejected(study_text: Option<&str>, extra: &[&str], mentions: &[&str]) {
+    let dir = tmp();
+    let study = dir.path().join("bad.toml");
+    if let Some(text) = study_text {
+        std::fs::write(&study, text).unwrap();
+    }
+    let before = listing(dir.path());
+    let out = dir.path().join("out");
+    let mut with_out = vec!["run", s(&study), "--out", s(&out)];
+    with_out.extend(extra);
+    let mut without = vec!["run", s(&study)];
+    without.extend(extra);
+    let mut attempts = vec![with_out, without];
+    if extra.is_empty() {
+        attempts.push(vec!["check", s(&study)]);
+    }
+    for args in attempts {
+        let r = slosh(dir.path(), &args);
+        r.expect_code(2);
+        assert!(r.stderr.starts_with("error: "), "{args:?}: {}", r.stderr);
+        if extra.is_empty() {
+            assert!(
+                r.stderr.contains(s(&study)),
+                "{args:?}: the message does not name the file: {}",
+                r.stderr
+            );
+        }
+        for m in mentions {
+            assert!(
+                r.stderr.contains(m),
+                "{args:?}: the message does not mention {m:?}: {}",
+                r.stderr
+            );
+        }
+        assert!(r.stdout.is_empty(), "{args:?}: {}", r.stdout);
+        assert!(!out.exists(), "{args:?}: created {}", out.display());
+        assert_eq!(listing(dir.path()), before, "{args:?} created files");
+    }
+}
+
+fn valid_study() -> String {
+    brake_in_turn_study("t", "[output]\ndir = \"out\"")
+}
+
+#[test]
+fn missing_study_file_is_rejected() {
+    assert_rejected(None, &[], &["cannot read"]);
+}
+
+#[test]
+fn unreadable_study_file_is_rejected() {
+    // A folder where the file should be (permissions would not stop root).
+    let dir = tmp();
+    let study = dir.path().join("study.toml");
+    std::fs::create_dir(&study).unwrap();
+    let r = slosh(dir.path(), &["run", s(&study)]);
+    r.expect_code(2);
+    assert!(
+        r.stderr.contains(s(&study)) && r.stderr.contains("cannot read"),
+        "{}",
+        r.stderr
+    );
+    assert_eq!(listing(dir.path()), ["study.toml"]);
+}
+
+#[test]
+fn invalid_toml_is_rejected() {
+    assert_rejected(
+        Some("name = \"t\"\nseed = \n"),
+        &[],
+        &["TOML parse error", "line 2", "seed"],
+    );
+}
+
+#[test]
+fn unknown_key_is_rejected() {
+    assert_rejected(
+        Some(&(valid_study() + "[vehicle]\nchasis_mass = 1\n")),
+        &[],
+        &["chasis_mass", "chassis_mass"],
+    );
+}
+
+#[test]
+fn fill_out_of_range_is_rejected() {
+    assert_rejected(
+        Some(&(valid_study() + "[tank]\nfill = 1.2\n")),
+        &[],
+        &["tank.fill = 1.2", "between 0 and 1"],
+    );
+}
+
+#[test]
+fn negative_radius_is_rejected() {
+    assert_rejected(
+        Some(&valid_study().replace("radius = 50.0", "radius = -50.0")),
+        &[],
+        &["maneuver.radius = -50"],
+    );
+}
+
+#[test]
+fn negative_tank_diameter_is_rejected() {
+    assert_rejected(
+        Some(&(valid_study() + "[tank]\ndiameter = -2.0\n")),
+        &[],
+        &["tank.diameter = -2"],
+    );
+}
+
+#[test]
+fn factor_key_that_names_nothing_is_rejected() {
+    assert_rejected(
+        Some(&(valid_study() + "[sweep]\n\"tank.colour\" = [1.0]\n")),
+        &[],
+        &["sweep.\"tank.colour\"", "unknown key"],
+    );
+}
+
+#[test]
+fn sweep_level_out_of_range_is_rejected() {
+    assert_rejected(
+        Some(&(valid_study() + "[sweep]\n\"tank.fill\" = [0.5, 1.5]\n")),
+        &[],
+        &["tank.fill = 1.5", "between 0 and 1"],
+    );
+}
+
+#[test]
+fn zero_replicates_are_rejected() {
+    assert_rejected(
+        Some(&valid_study().replace("seed = 5\n", "seed = 5\nreplicates = 0\n")),
+        &[],
+        &["replicates = 0", "at least 1"],
+    );
+    // The key is named as the study file spells it.
+    let dir = tmp();
+    let study = write_study(
+        dir.path(),
+        "study.toml",
+        &valid_study().replace("seed = 5\n", "seed = 5\nreplicates = 0\n"),
+    );
+    let r = slosh(dir.path(), &["check", s(&study)]);
+    r.expect_code(2);
+    assert!(!r.stderr.contains("design.replicates"), "{}", r.stderr);
+}
+
+#[test]
+fn bad_shards_are_rejected() {
+    for shard in ["3/2", "0/2", "x", "1/0", "2"] {
+        assert_rejected(
+            Some(&valid_study()),
+            &["--shard", shard],
+            &[&format!("--shard {shard}"), "K/N"],
+        );
+    }
+}
+
+#[test]
+fn existing_results_directory_needs_resume_and_is_left_alone() {
+    let dir = tmp();
+    let study = write_study(dir.path(), "study.toml", &valid_study());
+    let out = dir.path().join("res");
+    slosh(dir.path(), &["run", s(&study), "--out", s(&out)]).expect_code(0);
+    let before = snapshot(&out);
+    let r = slosh(dir.path(), &["run", s(&study), "--out", s(&out)]);
+    r.expect_code(2);
+    assert!(
+        r.stderr.contains("already exists") && r.stderr.contains("--resume"),
+        "{}",
+        r.stderr
+    );
+    assert!(before == snapshot(&out), "the results directory changed");
+
+    // An empty folder is an existing folder too.
+    let empty = dir.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    slosh(dir.path(), &["run", s(&study), "--out", s(&empty)]).expect_code(2);
+    assert!(listing(&empty).is_empty());
+}
+
+#[test]
+fn resume_refuses_a_directory_of_another_study() {
+    let dir = tmp();
+    let study = write_study(dir.path(), "study.toml", &valid_study());
+    let other = write_study(
+        dir.path(),
+        "other.toml",
+        &valid_study().replace("radius = 50.0", "radius = 60.0"),
+    );
+    let out = dir.path().join("res");
+    slosh(dir.path(), &["run", s(&study), "--out", s(&out)]).expect_code(0);
+    let before = snapshot(&out);
+    let r = slosh(
+        dir.path(),
+        &["run", s(&other), "--out", s(&out), "--resume"],
+    );
+    r.expect_code(2);
+    assert!(r.stderr.contains("different study"), "{}", r.stderr);
+    assert!(before == snapshot(&out), "the results directory changed");
+    // The same study resumes fine (nothing left to compute).
+    let r = slosh(
+        dir.path(),
+        &["run", s(&study), "--out", s(&out), "--resume"],
+    );
+    r.expect_code(0);
+    assert_eq!(computed_and_skipped(&r.stdout), (0, 1));
+}
+
+// ----- failed runs -----
+
+#[test]
+fn diverged_runs_are_recorded_counted_and_exit_1() {
+    let dir = tmp();
+    let study = write_study(
+        dir.path(),
+        "lagged.toml",
+        &brake_in_turn_study(
+            "lagged",
+            r#"[solver]
+scheme = "paper-lagged"
+[sweep]
+"solver.scheme" = ["exact-foh", "paper-lagged"]
+"maneuver.radius" = [30.0, 60.0]
+"#,
+        )
+        .replace("seed = 5\n", "seed = 5\nreplicates = 3\n"),
+    );
+    let out = dir.path().join("res");
+    let r = slosh(
+        dir.path(),
+        &["run", s(&study), "--out", s(&out), "--threads", "2"],
+    );
+    r.expect_code(1);
+    assert!(
+        r.stdout.contains("12 runs (12 computed)") && r.stdout.contains("6 failed"),
+        "{}",
+        r.stdout
+    );
+    assert!(r.stderr.contains("6 run(s) failed"), "{}", r.stderr);
+
+    let runs = read_runs(&out);
+    assert_eq!(runs.height(), 12);
+    let schemes = strs(&runs, "solver.scheme");
+    let schemes_of_runs = schemes.clone();
+    let status = strs(&runs, "status");
+    for i in 0..12 {
+        let lagged = schemes[i].as_deref() == Some("paper-lagged");
+        let st = status[i].as_deref().unwrap();
+        if lagged {
+            assert!(
+                st.contains("diverged") && st.contains("paper-lagged"),
+                "run {i}: {st}"
+            );
+        } else {
+            assert_eq!(st, "ok", "run {i}");
+        }
+        // A failed run has every metric null; an ok run every one but the lift-off's
+        // (null when no wheel lifted).
+        let lifted = runs.column("wheel_lift").unwrap().bool().unwrap().get(i) == Some(true);
+        for m in &METRICS[..17] {
+            let v = runs.column(m).unwrap().get(i).unwrap();
+            let lift_column = matches!(*m, "t_lift" | "s_lift" | "lift_axle");
+            let null = lagged || (lift_column && !lifted);
+            assert_eq!(v.is_null(), null, "run {i} {m} = {v:?}");
+        }
+        for m in LLTR_METRICS {
+            if let Some(x) = f64s(&runs, m)[i] {
+                assert!(x.is_finite(), "run {i} {m} = {x}");
+            }
+        }
+    }
+    let summary = read_parquet(&out.join("summary.parquet"));
+    let schemes = strs(&summary, "solver.scheme");
+    let (n, failed) = (u64s(&summary, "n"), u64s(&summary, "n_failed"));
+    let mean = f64s(&summary, "lltr_max_mean");
+    assert_eq!(summary.height(), 4);
+    for c in 0..4 {
+        if schemes[c].as_deref() == Some("paper-lagged") {
+            assert_eq!((n[c], failed[c]), (0, 3), "cell {c}");
+            assert_eq!(mean[c], None, "cell {c}");
+        } else {
+            assert_eq!((n[c], failed[c]), (3, 0), "cell {c}");
+            assert!(mean[c].is_some_and(f64::is_finite), "cell {c}");
+        }
+    }
+    assert_eq!(failed.iter().sum::<u64>(), 6);
+    // merge counts them too.
+    let m = slosh(dir.path(), &["merge", s(&out)]);
+    m.expect_code(1);
+    assert!(m.stderr.contains("6 run(s) failed"), "{}", m.stderr);
+
+    // simulate of a diverging run: exit 1, the samples before the divergence are written.
+    let lagged_run = schemes_of_runs
+        .iter()
+        .position(|v| v.as_deref() == Some("paper-lagged"))
+        .unwrap();
+    let history = dir.path().join("h.csv");
+    let r = slosh(
+        dir.path(),
+        &[
+            "simulate",
+            s(&study),
+            "--run",
+            &lagged_run.to_string(),
+            "--out",
+            s(&history),
+        ],
+    );
+    r.expect_code(1);
+    assert!(r.stderr.contains("diverged"), "{}", r.stderr);
+    let rows = std::fs::read_to_string(&history).unwrap().lines().count() - 1;
+    assert!(rows > 0 && rows < 1601, "{rows} samples written");
+}
+
+// ----- other commands -----
+
+#[test]
+fn check_prints_the_design_and_warns_about_the_lagged_scheme() {
+    let dir = tmp();
+    let study = write_study(
+        dir.path(),
+        "lagged.toml",
+        &brake_in_turn_study(
+            "lagged",
+            "[solver]\nscheme = \"paper-lagged\"\n[sweep]\n\"maneuver.radius\" = [30.0, 60.0]\n",
+        )
+        .replace("seed = 5\n", "seed = 5\nreplicates = 3\n"),
+    );
+    let before = listing(dir.path());
+    let r = slosh(dir.path(), &["check", s(&study)]);
+    r.expect_code(0);
+    assert!(
+        r.stdout.contains("2 cell(s) x 3 replicate(s) = 6 run(s)"),
+        "{}",
+        r.stdout
+    );
+    assert!(
+        r.stdout
+            .contains("factor maneuver.radius: 2 level(s): 30, 60"),
+        "{}",
+        r.stdout
+    );
+    assert!(
+        r.stdout.contains("warnings:") && r.stdout.contains("amplification factor"),
+        "{}",
+        r.stdout
+    );
+    assert_eq!(listing(dir.path()), before, "check created files");
+
+    let clean = write_study(dir.path(), "clean.toml", &valid_study());
+    let r = slosh(dir.path(), &["check", s(&clean)]);
+    r.expect_code(0);
+    assert!(
+        r.stdout.contains("1 cell(s) x 1 replicate(s) = 1 run(s)"),
+        "{}",
+        r.stdout
+    );
+    assert!(
+        r.stdout.contains("no warnings") && !r.stdout.contains("amplification"),
+        "{}",
+        r.stdout
+    );
+}
+
+const HISTORY_COLUMNS: [&str; 15] = [
+    "t",
+    "s",
+    "v",
+    "a_roll",
+    "a_pitch",
+    "phi_roll",
+    "theta_roll",
+    "phi_pitch",
+    "theta_pitch",
+    "f_fl",
+    "f_fr",
+    "f_rl",
+    "f_rr",
+    "lltr_front",
+    "lltr_rear",
+];
+
+fn is_png(path: &Path) -> bool {
+    std::fs::read(path).is_ok_and(|b| b.len() > 1000 && b.starts_with(b"\x89PNG\r\n\x1a\n"))
+}
+
+#[test]
+fn simulate_writes_one_row_per_sample_to_csv_parquet_and_a_png() {
+    let dir = tmp();
+    // duration 8 s at dt 0.01 s: 801 samples, t = 0, 0.01, ..., 8.
+    let study = write_study(
+        dir.path(),
+        "b.toml",
+        &brake_in_turn_study(
+            "b",
+            "[solver]\ndt = 0.01\n[sweep]\n\"maneuver.radius\" = [40.0, 80.0]\n",
+        ),
+    );
+    let (csv, pq, png) = (
+        dir.path().join("h.csv"),
+        dir.path().join("h.parquet"),
+        dir.path().join("h.png"),
+    );
+    let r = slosh(
+        dir.path(),
+        &[
+            "simulate",
+            s(&study),
+            "--run",
+            "1",
+            "--out",
+            s(&csv),
+            "--plot",
+            s(&png),
+        ],
+    );
+    r.expect_code(0);
+    assert!(r.stdout.contains("801 samples"), "{}", r.stdout);
+    assert!(is_png(&png), "no PNG written");
+    slosh(
+        dir.path(),
+        &["simulate", s(&study), "--run", "1", "--out", s(&pq)],
+    )
+    .expect_code(0);
+
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), HISTORY_COLUMNS.join(","));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 801);
+    for (i, row) in rows.iter().enumerate() {
+        assert_eq!(row.len(), 15);
+        assert!(
+            (row[0] - i as f64 * 0.01).abs() < 1e-9,
+            "t[{i}] = {}",
+            row[0]
+        );
+    }
+    assert!((rows[800][0] - 8.0).abs() < 1e-9);
+
+    let df = read_parquet(&pq);
+    assert_eq!(names(&df), HISTORY_COLUMNS.map(String::from));
+    assert_eq!(df.height(), 801);
+    // The two files hold the same numbers.
+    for (j, c) in HISTORY_COLUMNS.iter().enumerate() {
+        let col = f64s(&df, c);
+        for (i, row) in rows.iter().enumerate() {
+            assert_eq!(col[i].map(f64::to_bits), Some(row[j].to_bits()), "{c}[{i}]");
+        }
+    }
+    // Run 1 is the 80 m cell: the turn shows as lateral acceleration and load transfer.
+    let a_roll = f64s(&df, "a_roll");
+    assert!(a_roll.iter().any(|a| a.unwrap().abs() > 0.1));
+    assert!(
+        f64s(&df, "lltr_rear")
+            .iter()
+            .any(|l| l.unwrap().abs() > 0.01)
+    );
+
+    // Bad requests.
+    let r = slosh(
+        dir.path(),
+        &["simulate", s(&study), "--run", "2", "--out", s(&csv)],
+    );
+    r.expect_code(2);
+    assert!(r.stderr.contains("--run 2"), "{}", r.stderr);
+    let txt = dir.path().join("h.txt");
+    slosh(dir.path(), &["simulate", s(&study), "--out", s(&txt)]).expect_code(2);
+    assert!(!txt.exists());
+}
+
+#[test]
+fn pendulum_prints_json_and_rejects_a_bad_fill() {
+    let dir = tmp();
+    let r = slosh(
+        dir.path(),
+        &[
+            "pendulum",
+            "--diameter",
+            "2.4",
+            "--length",
+            "6.6",
+            "--fill",
+            "0.5",
+            "--json",
+        ],
+    );
+    r.expect_code(0);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    keys.sort();
+    let mut expected = [
+        "depth",
+        "free_surface_width",
+        "liquid_mass",
+        "cg_depth",
+        "roll_frequency",
+        "roll_pendulum_length",
+        "pitch_frequency",
+        "pitch_pendulum_length",
+    ];
+    expected.sort();
+    assert_eq!(keys, expected);
+    let f = |k: &str| v[k].as_f64().unwrap();
+    assert!(
+        (f("roll_frequency") - 0.5238).abs() < 1e-3,
+        "{}",
+        f("roll_frequency")
+    );
+    // Half full: the surface is at the axis, as wide as the tank.
+    assert!((f("depth") - 1.2).abs() < 1e-9);
+    assert!((f("free_surface_width") - 2.4).abs() < 1e-9);
+    let half_volume = std::f64::consts::PI * 1.2 * 1.2 / 2.0 * 6.6 * 1000.0;
+    assert!((f("liquid_mass") - half_volume).abs() < 1e-6 * half_volume);
+
+    let r = slosh(
+        dir.path(),
+        &[
+            "pendulum",
+            "--diameter",
+            "2.4",
+            "--length",
+            "6.6",
+            "--fill",
+            "1.5",
+            "--json",
+        ],
+    );
+    r.expect_code(2);
+    assert!(r.stderr.contains("--fill 1.5"), "{}", r.stderr);
+    assert!(r.stdout.is_empty());
+}
+
+#[test]
+fn plot_draws_the_summary_of_a_results_directory() {
+    let dir = tmp();
+    let study = write_study(
+        dir.path(),
+        "p.toml",
+        &brake_in_turn_study(
+            "p",
+            "[sweep]\n\"maneuver.radius\" = [30.0, 60.0, 90.0]\n\"tank.cargo\" = [\"sloshing\", \"rigid\"]\n",
+        ),
+    );
+    let out = dir.path().join("res");
+    slosh(dir.path(), &["run", s(&study), "--out", s(&out)]).expect_code(0);
+    let r = slosh(dir.path(), &["plot", s(&out)]);
+    r.expect_code(0);
+    assert!(is_png(&out.join("summary.png")), "no summary.png");
+    assert!(r.stdout.contains("summary.png"), "{}", r.stdout);
+    let custom = dir.path().join("fig.png");
+    slosh(
+        dir.path(),
+        &[
+            "plot",
+            s(&out),
+            "--x",
+            "maneuver.radius",
+            "--out",
+            s(&custom),
+        ],
+    )
+    .expect_code(0);
+    assert!(is_png(&custom));
+    let r = slosh(dir.path(), &["plot", s(&out), "--x", "tank.colour"]);
+    r.expect_code(2);
+    assert!(r.stderr.contains("tank.colour"), "{}", r.stderr);
+    slosh(dir.path(), &["plot", s(dir.path())]).expect_code(2);
+}
+
+#[test]
+fn submit_dry_run_prints_the_scripts_and_creates_nothing() {
+    let dir = tmp();
+    let study = write_study(dir.path(), "study.toml", &small_random_study());
+    let out = dir.path().join("res");
+    let before = listing(dir.path());
+    let r = slosh(
+        dir.path(),
+        &[
+            "submit",
+            s(&study),
+            "--shards",
+            "4",
+            "--out",
+            s(&out),
+            "--dry-run",
+        ],
+    );
+    r.expect_code(0);
+    for needle in [
+        "#!/bin/bash",
+        "#SBATCH --array=0-3",
+        "--shard $((SLURM_ARRAY_TASK_ID+1))/4 --resume",
+        "--dependency=afterok",
+        " merge ",
+        s(&study),
+        s(&out),
+    ] {
+        assert!(r.stdout.contains(needle), "no {needle:?} in:\n{}", r.stdout);
+    }
+    assert!(!out.exists(), "--dry-run created {}", out.display());
+    assert_eq!(listing(dir.path()), before, "--dry-run created files");
+    slosh(
+        dir.path(),
+        &["submit", s(&study), "--shards", "0", "--dry-run"],
+    )
+    .expect_code(2);
+}
+
+#[test]
+fn shipped_studies_pass_check() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut studies: Vec<_> = std::fs::read_dir(root.join("studies"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    studies.sort();
+    assert!(!studies.is_empty(), "no studies/*.toml");
+    for study in studies {
+        let r = slosh(root, &["check", s(&study)]);
+        r.expect_code(0);
+        assert!(
+            r.stdout.contains("run(s)"),
+            "{}: {}",
+            study.display(),
+            r.stdout
+        );
+    }
+}

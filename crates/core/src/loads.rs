@@ -15,6 +15,8 @@ pub struct LoadModel {
     pub track: f64,
     /// Front share of the roll moment `psi_f`.
     pub front_roll_share: f64,
+    /// `1 / b`, `psi_f / T` and `(1 - psi_f) / T`: the per-step force split multiplies.
+    factors: [f64; 3],
 }
 
 /// The four suspension forces, N, in the order front-left, front-right, rear-left, rear-right.
@@ -24,12 +26,18 @@ impl LoadModel {
     /// From the vehicle and the liquid mass.
     pub fn new(vehicle: &VehicleParams, liquid_mass: f64) -> Self {
         let weight = (vehicle.chassis_mass + liquid_mass) * vehicle.gravity;
+        let psi = vehicle.front_roll_stiffness_share;
         Self {
             front_static: vehicle.front_load_share * weight,
             rear_static: (1.0 - vehicle.front_load_share) * weight,
             wheelbase: vehicle.wheelbase,
             track: vehicle.track,
-            front_roll_share: vehicle.front_roll_stiffness_share,
+            front_roll_share: psi,
+            factors: [
+                1.0 / vehicle.wheelbase,
+                psi / vehicle.track,
+                (1.0 - psi) / vehicle.track,
+            ],
         }
     }
 
@@ -37,11 +45,12 @@ impl LoadModel {
     /// outside of a left turn) and the pitch moment `m_pitch` (positive: nose down).
     #[inline]
     pub fn wheel_forces(&self, m_roll: f64, m_pitch: f64) -> WheelForces {
-        let front = self.front_static + m_pitch / self.wheelbase;
-        let rear = self.rear_static - m_pitch / self.wheelbase;
+        let [inv_b, front_share, rear_share] = self.factors;
+        let front = self.front_static + m_pitch * inv_b;
+        let rear = self.rear_static - m_pitch * inv_b;
         // Half of each axle's lateral transfer D = 2 psi M_r / T goes to each side.
-        let d_front = self.front_roll_share * m_roll / self.track;
-        let d_rear = (1.0 - self.front_roll_share) * m_roll / self.track;
+        let d_front = front_share * m_roll;
+        let d_rear = rear_share * m_roll;
         [
             0.5 * front - d_front,
             0.5 * front + d_front,

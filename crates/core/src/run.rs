@@ -317,6 +317,9 @@ struct BreakpointCursor<'a> {
     dt: f64,
     eps: f64,
     next: usize,
+    /// Time of breakpoint `next` (infinity past the last): steps ending well before it
+    /// take the fast path.
+    next_t: f64,
 }
 
 impl<'a> BreakpointCursor<'a> {
@@ -327,13 +330,28 @@ impl<'a> BreakpointCursor<'a> {
             // Breakpoints this close to a sample are taken to fall on it.
             eps: 1e-9 * dt,
             next: 0,
+            next_t: channel.breakpoints.first().map_or(f64::INFINITY, |b| b.t),
         }
     }
 
     /// The input over step `i` (from sample `i` to `i + 1`).
-    #[inline]
+    #[inline(always)]
     fn step(&mut self, i: usize) -> StepInput<'a> {
         let t0 = i as f64 * self.dt;
+        if self.next_t > t0 + self.dt + self.eps {
+            return StepInput {
+                t0,
+                start: self.channel.samples[i],
+                end: self.channel.samples[i + 1],
+                interior: &[],
+            };
+        }
+        self.step_across(i, t0)
+    }
+
+    /// [`Self::step`] for a step that reaches a breakpoint.
+    #[inline(never)]
+    fn step_across(&mut self, i: usize, t0: f64) -> StepInput<'a> {
         let t1 = t0 + self.dt;
         let bps: &'a [Breakpoint] = self.channel.breakpoints;
         let mut start = self.channel.samples[i];
@@ -354,6 +372,7 @@ impl<'a> BreakpointCursor<'a> {
             end = bps[last].before;
         }
         self.next = last;
+        self.next_t = bps.get(last).map_or(f64::INFINITY, |b| b.t);
         StepInput {
             t0,
             start,
@@ -397,7 +416,7 @@ impl<'s> MetricsAccumulator<'s> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn sample<S: StepSink>(
         &mut self,
         index: usize,

@@ -314,7 +314,7 @@ impl PlaneStepper {
     }
 
     /// Advances `state` over one step with the given input.
-    #[inline]
+    #[inline(always)]
     pub fn advance(&self, state: &mut PlaneState, input: &StepInput<'_>) {
         match self {
             PlaneStepper::Exact {

@@ -9,6 +9,7 @@
 //! * `run/winding_road`: a whole `paper-583m` run at a random speed profile of COV 12.49 %
 //!   (profile drawn, inputs generated, both planes, metrics), dt = 5 ms, sloshing cargo;
 //! * `run/winding_road_inputs`: the inputs of that run alone;
+//! * `run/winding_road_simulation`: the simulation of that run alone (inputs precomputed);
 //! * `bound/winding_road`: the bare two-plane recurrence `y = Phi y + G1 a + G2 da` over the
 //!   same number of steps on precomputed inputs, which no full run can beat.
 
@@ -80,6 +81,11 @@ fn runs(c: &mut Criterion) {
         });
     }
     let road = winding_road();
+    road.generate(0.005, &mut rng_from_seed(1), &mut buffers)
+        .unwrap();
+    g.bench_function("winding_road_simulation", |b| {
+        b.iter(|| black_box(sim.run(&buffers.excitation(), &mut ()).unwrap()))
+    });
     let mut seed = 0u64;
     g.bench_function("winding_road_inputs", |b| {
         b.iter(|| {

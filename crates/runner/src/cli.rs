@@ -243,7 +243,7 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     }
     let failed = report.failed_total.unwrap_or(report.failed_now);
     if !a.quiet {
-        let threads = opts.threads.unwrap_or_else(|| rayon::current_num_threads());
+        let threads = report.threads;
         let mut text = format!(
             "{}: {} runs{} ({} computed{}) in {:.1} s on {} threads ({:.0} runs/s); {} failed. \
              Runs: {}",

@@ -98,6 +98,8 @@ pub struct RunReport {
     pub elapsed: Duration,
     /// Whether `summary.parquet` was written.
     pub summary_written: bool,
+    /// Worker threads used.
+    pub threads: usize,
 }
 
 /// Runs (a shard of) a study into `opts.out`.
@@ -216,6 +218,7 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
         interrupted,
         elapsed,
         summary_written,
+        threads,
     })
 }
 

@@ -544,6 +544,46 @@ pub fn plot_lines(
     Ok(())
 }
 
+/// As [`plot_lines`], with a marker at every point (for summaries of a few levels).
+pub fn plot_lines_with_markers(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(String, Vec<f64>, Vec<f64>)],
+) -> anyhow::Result<()> {
+    for (label, xs, ys) in series {
+        ensure!(
+            xs.len() == ys.len(),
+            "series {label:?} has {} x values and {} y values",
+            xs.len(),
+            ys.len()
+        );
+    }
+    prepare(path)?;
+    let root = BitMapBackend::new(path, (FIGURE_WIDTH, FIGURE_HEIGHT)).into_drawing_area();
+    root.fill(&WHITE).map_err(draw_err)?;
+    let root = root.titled(title, (FONT, 28)).map_err(draw_err)?;
+    let drawn: Vec<Series<'_>> = series
+        .iter()
+        .enumerate()
+        .map(|(i, (label, xs, ys))| Series {
+            label: label.as_str(),
+            points: finite_points(xs, ys),
+            color: color(i),
+            markers: true,
+        })
+        .collect();
+    let x_range = padded_range(drawn.iter().flat_map(|s| s.points.iter().map(|p| &p.0)));
+    let y_range = padded_range(drawn.iter().flat_map(|s| s.points.iter().map(|p| &p.1)));
+    let legend = series.iter().any(|(l, _, _)| !l.is_empty());
+    draw_panel(
+        &root, None, x_label, y_label, x_range, y_range, &drawn, legend,
+    )?;
+    root.present().map_err(draw_err)?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

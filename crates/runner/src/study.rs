@@ -543,9 +543,10 @@ impl Study {
         };
         let known =
             |key: &str| base.is_numeric_key(key) || CATEGORICAL.iter().any(|(k, _)| *k == key);
-        // The sampler names a grid `design.grid`; the study file calls it `[sweep]`.
+        // The sampler names a grid `design.grid` and the replicates `design.replicates`; the
+        // study file calls them `[sweep]` and `replicates`.
         let design = Design::new(&design_spec, replicates, raw.seed, &known).map_err(|e| {
-            let message = e.to_string();
+            let message = e.to_string().replace("design.replicates", "replicates");
             err(match design_spec {
                 DesignSpec::Grid(_) => message.replace("design.grid.", "sweep."),
                 _ => message,

@@ -877,7 +877,7 @@ fn poly_eval(c: &[f64; 4], u: f64) -> (f64, f64) {
 #[inline]
 fn taylor_distance(c: &[f64; 4], u: f64, dt: f64) -> Option<f64> {
     let (v, v1) = poly_eval(c, u);
-    if !(v > 0.0) {
+    if v.is_nan() || v <= 0.0 {
         return None;
     }
     let v2 = 2.0 * c[2] + 6.0 * c[3] * u;
