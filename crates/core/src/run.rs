@@ -248,23 +248,42 @@ impl Simulator {
             let t0 = i as f64 * dt;
             self.roll.advance(&mut roll, &roll_cursor.step(i));
             self.pitch.advance(&mut pitch, &pitch_cursor.step(i));
+            self.check_bounds(&roll.y, &pitch.y, t0 + dt)?;
             let t1 = (i + 1) as f64 * dt;
-            for (state, plane) in [(&roll.y, Plane::Roll), (&pitch.y, Plane::Pitch)] {
-                // NaN fails both comparisons, so it is caught here too.
-                if !(state[2].abs() <= std::f64::consts::FRAC_PI_2
-                    && state[0].abs() <= std::f64::consts::PI)
-                {
-                    return Err(SimError::Diverged {
-                        time: t0 + dt,
-                        plane,
-                        scheme: self.settings.scheme.as_str(),
-                        hint: self.hint.clone(),
-                    });
-                }
-            }
             acc.sample(i + 1, t1, &roll.y, &pitch.y, sink);
         }
         Ok(acc.finish(n, dt))
+    }
+
+    /// What the metrics need of one sample: roll and pitch moments and the two slosh
+    /// angles' magnitudes.
+    #[inline(always)]
+    fn sample_values(&self, roll: &Vector4<f64>, pitch: &Vector4<f64>) -> [f64; 4] {
+        [
+            self.roll_plane.suspension_moment(roll),
+            self.pitch_plane.suspension_moment(pitch),
+            self.roll_plane.slosh_angle(roll).abs(),
+            self.pitch_plane.slosh_angle(pitch).abs(),
+        ]
+    }
+
+    /// The divergence check after a step ending at `time`.
+    #[inline(always)]
+    fn check_bounds(&self, roll: &Vector4<f64>, pitch: &Vector4<f64>, time: f64) -> Result<(), SimError> {
+        for (state, plane) in [(roll, Plane::Roll), (pitch, Plane::Pitch)] {
+            // NaN fails both comparisons, so it is caught here too.
+            if !(state[2].abs() <= std::f64::consts::FRAC_PI_2
+                && state[0].abs() <= std::f64::consts::PI)
+            {
+                return Err(SimError::Diverged {
+                    time,
+                    plane,
+                    scheme: self.settings.scheme.as_str(),
+                    hint: self.hint.clone(),
+                });
+            }
+        }
+        Ok(())
     }
 
     fn check(&self, exc: &Excitation<'_>) -> Result<(), SimError> {
@@ -425,10 +444,27 @@ impl<'s> MetricsAccumulator<'s> {
         pitch: &Vector4<f64>,
         sink: &mut S,
     ) {
-        let sim = self.sim;
-        let roll_moment = sim.roll_plane.suspension_moment(roll);
-        let pitch_moment = sim.pitch_plane.suspension_moment(pitch);
-        let forces = sim.loads.wheel_forces(roll_moment, pitch_moment);
+        let values = self.sim.sample_values(roll, pitch);
+        let (forces, front, rear) = self.add(index, t, values);
+        sink.record(&StepOutput {
+            index,
+            t,
+            roll: *roll,
+            pitch: *pitch,
+            roll_moment: values[0],
+            pitch_moment: values[1],
+            forces,
+            lltr_front: front,
+            lltr_rear: rear,
+        });
+    }
+
+    /// Adds one sample, given its moments and slosh-angle magnitudes
+    /// ([`Simulator::sample_values`]); returns its forces and LLTR.
+    #[inline(always)]
+    fn add(&mut self, index: usize, t: f64, values: [f64; 4]) -> (WheelForces, f64, f64) {
+        let [roll_moment, pitch_moment, slosh_roll, slosh_pitch] = values;
+        let forces = self.sim.loads.wheel_forces(roll_moment, pitch_moment);
         let (front, front_lift) = axle_lltr(forces[0], forces[1]);
         let (rear, rear_lift) = axle_lltr(forces[2], forces[3]);
         self.front_max = self.front_max.max(front);
@@ -453,21 +489,9 @@ impl<'s> MetricsAccumulator<'s> {
                 axle: if front_lift { Axle::Front } else { Axle::Rear },
             });
         }
-        self.slosh_roll = self.slosh_roll.max(sim.roll_plane.slosh_angle(roll).abs());
-        self.slosh_pitch = self
-            .slosh_pitch
-            .max(sim.pitch_plane.slosh_angle(pitch).abs());
-        sink.record(&StepOutput {
-            index,
-            t,
-            roll: *roll,
-            pitch: *pitch,
-            roll_moment,
-            pitch_moment,
-            forces,
-            lltr_front: front,
-            lltr_rear: rear,
-        });
+        self.slosh_roll = self.slosh_roll.max(slosh_roll);
+        self.slosh_pitch = self.slosh_pitch.max(slosh_pitch);
+        (forces, front, rear)
     }
 
     fn finish(self, samples: usize, dt: f64) -> RunMetrics {
