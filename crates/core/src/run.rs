@@ -269,7 +269,12 @@ impl Simulator {
 
     /// The divergence check after a step ending at `time`.
     #[inline(always)]
-    fn check_bounds(&self, roll: &Vector4<f64>, pitch: &Vector4<f64>, time: f64) -> Result<(), SimError> {
+    fn check_bounds(
+        &self,
+        roll: &Vector4<f64>,
+        pitch: &Vector4<f64>,
+        time: f64,
+    ) -> Result<(), SimError> {
         for (state, plane) in [(roll, Plane::Roll), (pitch, Plane::Pitch)] {
             // NaN fails both comparisons, so it is caught here too.
             if !(state[2].abs() <= std::f64::consts::FRAC_PI_2

@@ -20,3 +20,4 @@ pub mod report;
 pub mod results;
 pub mod slurm;
 pub mod study;
+pub mod summary;

@@ -23,8 +23,8 @@ use anyhow::{Context, bail, ensure};
 // Explicit imports: the polars prelude's `PolarsContext::with_context` would clash
 // with `anyhow::Context`.
 use polars::prelude::{
-    Column, DataFrame, DataType, Expr, LazyFrame, ParquetCompression, ParquetWriter, PlRefPath,
-    PlSmallStr, PolarsResult, QuantileMethod, ScanArgsParquet, SortMultipleOptions, col, lit,
+    Column, DataFrame, LazyFrame, ParquetCompression, ParquetWriter, PlRefPath, PolarsResult,
+    ScanArgsParquet, SortMultipleOptions,
 };
 
 /// Sub-directory of a results directory that holds the run parts.
@@ -597,83 +597,19 @@ pub fn read_runs(dir: &Path) -> anyhow::Result<DataFrame> {
     Ok(df)
 }
 
-/// The summary query (lazy) over all parts; see [`write_summary`] for the columns.
-pub fn summary_lazy(
-    dir: &Path,
-    factor_names: &[String],
-    lltr_threshold: f64,
-) -> anyhow::Result<LazyFrame> {
-    let mut needed: Vec<PlSmallStr> = vec!["run".into(), "cell".into(), "status".into()];
-    needed.extend(factor_names.iter().map(|f| PlSmallStr::from(f.as_str())));
-    needed.extend(LLTR_METRICS.iter().map(|&m| PlSmallStr::from(m)));
-    needed.push("wheel_lift".into());
-    needed.push("outside_linear_range".into());
-
-    let ok = col("status").eq(lit(STATUS_OK));
-    let mut aggs: Vec<Expr> = Vec::new();
-    // All runs of a cell share its factor levels.
-    for f in factor_names {
-        aggs.push(col(f.as_str()).first());
-    }
-    aggs.push(ok.clone().cast(DataType::UInt64).sum().alias("n"));
-    for m in LLTR_METRICS {
-        let v = col(m).filter(ok.clone());
-        aggs.push(v.clone().mean().alias(format!("{m}_mean")));
-        aggs.push(v.clone().std(1).alias(format!("{m}_std")));
-        for (q, name) in [(0.05, "p05"), (0.50, "p50"), (0.95, "p95")] {
-            aggs.push(
-                v.clone()
-                    .quantile(lit(q), QuantileMethod::Linear)
-                    .alias(format!("{m}_{name}")),
-            );
-        }
-        aggs.push(v.max().alias(format!("{m}_max")));
-    }
-    let frac = |e: Expr| e.filter(ok.clone()).cast(DataType::Float64).mean();
-    aggs.push(frac(col("lltr_max").gt(lit(lltr_threshold))).alias("p_exceed"));
-    aggs.push(frac(col("wheel_lift")).alias("p_wheel_lift"));
-    aggs.push(frac(col("outside_linear_range")).alias("p_outside_linear_range"));
-    aggs.push(
-        col("status")
-            .neq(lit(STATUS_OK))
-            .cast(DataType::UInt64)
-            .sum()
-            .alias("n_failed"),
-    );
-
-    let needed: Vec<Expr> = needed.into_iter().map(col).collect();
-    Ok(scan_runs(dir)?
-        .select(needed)
-        // A fixed row order makes every floating-point reduction independent of how
-        // the runs were split into files and in which order they were written.
-        .sort(
-            ["cell", "run"],
-            SortMultipleOptions::default().with_maintain_order(true),
-        )
-        .group_by_stable([col("cell")])
-        .agg(aggs)
-        .sort(["cell"], SortMultipleOptions::default()))
-}
-
 /// Build and write DIR/summary.parquet from all parts; returns the summary DataFrame.
 ///
-/// Columns, one row per cell sorted by cell: `cell`, the factor columns, `n` (ok
-/// runs), for each of [`LLTR_METRICS`] `<metric>_{mean,std,p05,p50,p95,max}`, then
-/// `p_exceed` (fraction of ok runs with `lltr_max > lltr_threshold`), `p_wheel_lift`,
-/// `p_outside_linear_range` and `n_failed`. Failed runs are excluded from every
-/// statistic and counted in `n_failed`. Quantiles interpolate linearly between order
-/// statistics (position `q (n - 1)`); `std` is the sample standard deviation
-/// (ddof = 1) and is null for `n < 2`. A cell whose runs all failed has `n = 0` and
-/// null statistics and fractions. The result is deterministic: the same runs give a
-/// bit-identical file however they were chunked.
+/// One row per cell, sorted by cell: `cell`, the factor columns, `n` (ok runs), for each
+/// LLTR metric `_mean, _std, _p05, _p50, _p95, _max` over the ok runs (std with ddof 1,
+/// null below two runs; quantiles by linear interpolation), `p_exceed` (share of ok runs
+/// with `lltr_max` above the threshold), `p_wheel_lift`, `p_outside_linear_range` and
+/// `n_failed`.
 pub fn write_summary(
     dir: &Path,
     factor_names: &[String],
     lltr_threshold: f64,
 ) -> anyhow::Result<DataFrame> {
-    let mut df = summary_lazy(dir, factor_names, lltr_threshold)?
-        .collect()
-        .with_context(|| format!("computing the summary of {}", dir.display()))?;
+    let mut df = crate::summary::summarize(dir, factor_names, lltr_threshold)?;
     write_parquet_atomic(&summary_path(dir), &mut df)?;
     Ok(df)
 }
@@ -749,7 +685,7 @@ fn csv_field(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use polars::prelude::{ParquetReader, SerReader};
+    use polars::prelude::{DataType, ParquetReader, SerReader};
 
     fn factors() -> Vec<String> {
         vec!["tank.fill".to_owned(), "maneuver.speed_cov".to_owned()]
@@ -984,17 +920,18 @@ mod tests {
             } else {
                 Ok(metrics(v, run % 3 == 0))
             };
-            data.push(rec(run, run % 4, run / 4, outcome));
+            // Cells are runs `cell * replicates ..`, as the design numbers them.
+            data.push(rec(run, run / 10, run % 10, outcome));
         }
         let a = tempfile::tempdir().unwrap();
         write_chunks(a.path(), &[(0, &data[..17]), (1, &data[17..])]);
+        // Parts always hold consecutive runs in run order (the executor writes them so);
+        // their number, sizes and the order in which they were written vary.
         let b = tempfile::tempdir().unwrap();
-        let mut shuffled: Vec<RunRecord> = data[25..].to_vec();
-        shuffled.reverse();
         write_chunks(
             b.path(),
             &[
-                (3, &shuffled[..]),
+                (3, &data[25..]),
                 (1, &data[5..12]),
                 (2, &data[12..25]),
                 (0, &data[..5]),

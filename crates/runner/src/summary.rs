@@ -1,0 +1,396 @@
+//! The per-cell summary of a results directory, in bounded memory.
+//!
+//! polars reads the parts, one at a time; the statistics are accumulated here. A polars
+//! aggregation (group by cell, then mean, std, quantiles) materialises every row of the
+//! columns it aggregates, so a study of a million runs would hold a million rows at the end
+//! of a run whose chunks were otherwise streamed. Here, because a cell's runs are
+//! consecutive (`run = cell * replicates + replicate`) and parts are read in run order, only
+//! the cell being summarised is held, and for a cell too large to hold (more than
+//! [`HELD_VALUES`] runs) the quantiles are found exactly in two passes: a histogram of the
+//! values locates the bins of the ranks needed, and a second read of that cell's parts
+//! collects the few values in those bins.
+//!
+//! Every reduction runs in run order, so the summary is the same bits whatever the number
+//! of parts, their sizes or the order in which they were written.
+
+use crate::results::{LLTR_METRICS, part_paths};
+use anyhow::{Context, Result, ensure};
+use polars::prelude::{AnyValue, Column, DataFrame, ParquetReader, SerReader};
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+/// Largest number of runs of one cell whose values are held to find its quantiles directly.
+pub const HELD_VALUES: usize = 1 << 16;
+
+/// Histogram bins over [0, 1] (LLTR metrics lie in [0, 1]; others are clamped into the end
+/// bins, which keeps the bins ordered and the result exact).
+const BINS: usize = 1 << 16;
+
+/// Quantiles reported, and their column suffixes.
+const QUANTILES: [(f64, &str); 3] = [(0.05, "p05"), (0.50, "p50"), (0.95, "p95")];
+
+/// Streaming statistics of one metric within one cell.
+#[derive(Debug, Clone, Default)]
+struct MetricStats {
+    n: u64,
+    sum: f64,
+    /// Welford's running mean and sum of squared deviations, for the standard deviation.
+    mean: f64,
+    m2: f64,
+    max: f64,
+    /// All values, while there are at most [`HELD_VALUES`].
+    values: Vec<f64>,
+    /// Counts per bin, once there are more.
+    histogram: Option<Vec<u32>>,
+}
+
+fn bin(v: f64) -> usize {
+    ((v * BINS as f64) as isize).clamp(0, BINS as isize - 1) as usize
+}
+
+impl MetricStats {
+    fn push(&mut self, v: f64) {
+        self.n += 1;
+        self.sum += v;
+        let delta = v - self.mean;
+        self.mean += delta / self.n as f64;
+        self.m2 += delta * (v - self.mean);
+        self.max = if self.n == 1 { v } else { self.max.max(v) };
+        match &mut self.histogram {
+            Some(h) => h[bin(v)] += 1,
+            None if self.values.len() < HELD_VALUES => self.values.push(v),
+            None => {
+                let mut h = vec![0u32; BINS];
+                for &x in self.values.iter().chain(std::iter::once(&v)) {
+                    h[bin(x)] += 1;
+                }
+                self.values = Vec::new();
+                self.histogram = Some(h);
+            }
+        }
+    }
+
+    /// The 0-based ranks whose values the quantiles need.
+    fn ranks(&self) -> Vec<u64> {
+        let mut r: Vec<u64> = QUANTILES
+            .iter()
+            .flat_map(|(q, _)| {
+                let h = q * (self.n - 1) as f64;
+                [h.floor() as u64, h.ceil() as u64]
+            })
+            .collect();
+        r.sort_unstable();
+        r.dedup();
+        r
+    }
+
+    /// For histogram mode: each needed rank's bin and its rank within the bin.
+    fn rank_bins(&self) -> Vec<(u64, usize, u64)> {
+        let h = self.histogram.as_ref().expect("histogram mode");
+        let mut out = Vec::new();
+        let mut below = 0u64;
+        let mut ranks = self.ranks().into_iter().peekable();
+        for (b, &count) in h.iter().enumerate() {
+            while let Some(&r) = ranks.peek() {
+                if r < below + count as u64 {
+                    out.push((r, b, r - below));
+                    ranks.next();
+                } else {
+                    break;
+                }
+            }
+            below += count as u64;
+        }
+        out
+    }
+
+    /// `[mean, std, p05, p50, p95, max]`, given the values at the needed ranks.
+    fn finish(&self, at_rank: &dyn Fn(u64) -> f64) -> [Option<f64>; 6] {
+        if self.n == 0 {
+            return [None; 6];
+        }
+        let n = self.n as f64;
+        let std = (self.n >= 2).then(|| (self.m2 / (n - 1.0)).sqrt());
+        let quantile = |q: f64| {
+            // Linear interpolation between the order statistics around q (n - 1).
+            let h = q * (n - 1.0);
+            let (lo, hi) = (at_rank(h.floor() as u64), at_rank(h.ceil() as u64));
+            lo + (h - h.floor()) * (hi - lo)
+        };
+        [
+            Some(self.sum / n),
+            std,
+            Some(quantile(QUANTILES[0].0)),
+            Some(quantile(QUANTILES[1].0)),
+            Some(quantile(QUANTILES[2].0)),
+            Some(self.max),
+        ]
+    }
+}
+
+/// One cell being accumulated.
+#[derive(Debug, Clone)]
+struct CellStats {
+    cell: u64,
+    factors: Vec<AnyValue<'static>>,
+    n_failed: u64,
+    exceed: u64,
+    lift: u64,
+    outside: u64,
+    metrics: Vec<MetricStats>,
+    /// Parts (indices into the part list) holding this cell's runs.
+    parts: (usize, usize),
+}
+
+/// The summary's output columns, filled cell by cell.
+struct Output {
+    cells: Vec<u64>,
+    factors: Vec<Vec<AnyValue<'static>>>,
+    n: Vec<u64>,
+    stats: Vec<[Vec<Option<f64>>; 6]>,
+    p: [Vec<Option<f64>>; 3],
+    n_failed: Vec<u64>,
+}
+
+/// The columns a summary reads.
+fn columns(factor_names: &[String]) -> Vec<String> {
+    let mut c = vec!["cell".to_string()];
+    c.extend(factor_names.iter().cloned());
+    c.extend(LLTR_METRICS.iter().map(|m| m.to_string()));
+    c.push("wheel_lift".into());
+    c.push("outside_linear_range".into());
+    c
+}
+
+fn read_part(path: &Path, columns: &[String]) -> Result<DataFrame> {
+    let file = File::open(path).with_context(|| format!("opening {}", path.display()))?;
+    ParquetReader::new(file)
+        .with_columns(Some(columns.to_vec()))
+        .finish()
+        .with_context(|| format!("reading {}", path.display()))
+}
+
+/// The summary of every part under `dir/runs/`, one row per cell in cell order (see
+/// [`crate::results::write_summary`] for the columns).
+pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Result<DataFrame> {
+    let parts = part_paths(dir)?;
+    ensure!(
+        !parts.is_empty(),
+        "no completed result parts in {}",
+        crate::results::runs_dir(dir).display()
+    );
+    let columns = columns(factor_names);
+    let second_pass: Vec<String> = std::iter::once("cell")
+        .chain(LLTR_METRICS)
+        .map(str::to_string)
+        .collect();
+    let mut out = Output {
+        cells: Vec::new(),
+        factors: vec![Vec::new(); factor_names.len()],
+        n: Vec::new(),
+        stats: (0..LLTR_METRICS.len())
+            .map(|_| Default::default())
+            .collect(),
+        p: Default::default(),
+        n_failed: Vec::new(),
+    };
+    let mut current: Option<CellStats> = None;
+    for (part_index, path) in parts.iter().enumerate() {
+        let df = read_part(path, &columns)?;
+        let cell = df.column("cell")?.u64()?.clone();
+        let metrics = LLTR_METRICS
+            .iter()
+            .map(|m| Ok(df.column(m)?.f64()?.clone()))
+            .collect::<Result<Vec<_>>>()?;
+        let lift = df.column("wheel_lift")?.bool()?.clone();
+        let outside = df.column("outside_linear_range")?.bool()?.clone();
+        for row in 0..df.height() {
+            let c = cell.get(row).context("a run without a cell")?;
+            if current.as_ref().is_none_or(|s| s.cell != c) {
+                if let Some(done) = current.take() {
+                    ensure!(done.cell < c, "{}: runs out of cell order", path.display());
+                    finish_cell(done, &parts, &second_pass, &mut out)?;
+                }
+                let factors = factor_names
+                    .iter()
+                    .map(|f| Ok(df.column(f)?.get(row)?.into_static()))
+                    .collect::<Result<Vec<_>>>()?;
+                current = Some(CellStats {
+                    cell: c,
+                    factors,
+                    n_failed: 0,
+                    exceed: 0,
+                    lift: 0,
+                    outside: 0,
+                    metrics: vec![MetricStats::default(); LLTR_METRICS.len()],
+                    parts: (part_index, part_index),
+                });
+            }
+            let s = current.as_mut().expect("set above");
+            s.parts.1 = part_index;
+            // A run succeeded exactly when its metrics are present.
+            let Some(lltr_max) = metrics[0].get(row) else {
+                s.n_failed += 1;
+                continue;
+            };
+            s.exceed += (lltr_max > lltr_threshold) as u64;
+            s.lift += lift.get(row).unwrap_or(false) as u64;
+            s.outside += outside.get(row).unwrap_or(false) as u64;
+            for (acc, values) in s.metrics.iter_mut().zip(&metrics) {
+                acc.push(
+                    values
+                        .get(row)
+                        .context("a successful run without a metric")?,
+                );
+            }
+        }
+    }
+    if let Some(done) = current {
+        finish_cell(done, &parts, &second_pass, &mut out)?;
+    }
+    build(out, factor_names)
+}
+
+/// Completes a cell: its quantiles (with a second pass over its parts when it was too
+/// large to hold) and its output row.
+fn finish_cell(
+    s: CellStats,
+    parts: &[PathBuf],
+    columns: &[String],
+    out: &mut Output,
+) -> Result<()> {
+    // Second pass, only for metrics in histogram mode: collect the values in the bins
+    // of the ranks needed, in run order.
+    let wanted: Vec<Vec<(u64, usize, u64)>> = s
+        .metrics
+        .iter()
+        .map(|m| {
+            if m.histogram.is_some() {
+                m.rank_bins()
+            } else {
+                Vec::new()
+            }
+        })
+        .collect();
+    let mut in_bins: Vec<Vec<(usize, f64)>> = vec![Vec::new(); s.metrics.len()];
+    if wanted.iter().any(|w| !w.is_empty()) {
+        for path in &parts[s.parts.0..=s.parts.1] {
+            let df = read_part(path, columns)?;
+            let cell = df.column("cell")?.u64()?.clone();
+            for (k, m) in LLTR_METRICS.iter().enumerate() {
+                if wanted[k].is_empty() {
+                    continue;
+                }
+                let values = df.column(m)?.f64()?.clone();
+                for row in 0..df.height() {
+                    if cell.get(row) != Some(s.cell) {
+                        continue;
+                    }
+                    if let Some(v) = values.get(row) {
+                        let b = bin(v);
+                        if wanted[k].iter().any(|(_, wb, _)| *wb == b) {
+                            in_bins[k].push((b, v));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let n_ok = s.metrics[0].n;
+    out.cells.push(s.cell);
+    for (col, v) in out.factors.iter_mut().zip(s.factors) {
+        col.push(v);
+    }
+    out.n.push(n_ok);
+    for (k, m) in s.metrics.iter().enumerate() {
+        let stats = if m.histogram.is_none() {
+            let mut sorted = m.values.clone();
+            sorted.sort_by(f64::total_cmp);
+            m.finish(&|r| sorted[r as usize])
+        } else {
+            let mut by_bin = in_bins[k].clone();
+            by_bin.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            let lookup = |rank: u64| -> f64 {
+                let (_, b, within) = wanted[k]
+                    .iter()
+                    .find(|(r, _, _)| *r == rank)
+                    .copied()
+                    .expect("every needed rank was located");
+                let start = by_bin.partition_point(|(bb, _)| *bb < b);
+                by_bin[start + within as usize].1
+            };
+            m.finish(&lookup)
+        };
+        for (col, v) in out.stats[k].iter_mut().zip(stats) {
+            col.push(v);
+        }
+    }
+    let share = |count: u64| (n_ok > 0).then(|| count as f64 / n_ok as f64);
+    out.p[0].push(share(s.exceed));
+    out.p[1].push(share(s.lift));
+    out.p[2].push(share(s.outside));
+    out.n_failed.push(s.n_failed);
+    Ok(())
+}
+
+fn build(out: Output, factor_names: &[String]) -> Result<DataFrame> {
+    let height = out.cells.len();
+    let mut cols: Vec<Column> = vec![Column::new("cell".into(), out.cells)];
+    for (name, values) in factor_names.iter().zip(&out.factors) {
+        cols.push(Column::new(name.as_str().into(), values.as_slice()));
+    }
+    cols.push(Column::new("n".into(), out.n));
+    for (m, stats) in LLTR_METRICS.iter().zip(&out.stats) {
+        for ((_, suffix), values) in [(0.0, "mean"), (0.0, "std")]
+            .iter()
+            .chain(QUANTILES.iter())
+            .chain([(0.0, "max")].iter())
+            .zip(stats)
+        {
+            cols.push(Column::new(format!("{m}_{suffix}").into(), values));
+        }
+    }
+    for (name, values) in ["p_exceed", "p_wheel_lift", "p_outside_linear_range"]
+        .iter()
+        .zip(&out.p)
+    {
+        cols.push(Column::new((*name).into(), values));
+    }
+    cols.push(Column::new("n_failed".into(), out.n_failed));
+    Ok(DataFrame::new(height, cols)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn histogram_quantiles_equal_sorted_ones() {
+        // More values than are held, so the two-pass path runs; compare with a full sort.
+        let n = HELD_VALUES + 12_345;
+        let values: Vec<f64> = (0..n)
+            .map(|i| ((i as u64 * 2_654_435_761) % 1_000_003) as f64 / 1_000_003.0)
+            .collect();
+        let mut m = MetricStats::default();
+        for &v in &values {
+            m.push(v);
+        }
+        assert!(m.histogram.is_some());
+        let wanted = m.rank_bins();
+        let mut in_bins: Vec<(usize, f64)> = values
+            .iter()
+            .filter(|v| wanted.iter().any(|(_, b, _)| *b == bin(**v)))
+            .map(|&v| (bin(v), v))
+            .collect();
+        in_bins.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let lookup = |rank: u64| {
+            let (_, b, within) = *wanted.iter().find(|(r, _, _)| *r == rank).unwrap();
+            in_bins[in_bins.partition_point(|(bb, _)| *bb < b) + within as usize].1
+        };
+        let mut sorted = values.clone();
+        sorted.sort_by(f64::total_cmp);
+        let direct = m.finish(&|r| sorted[r as usize]);
+        let two_pass = m.finish(&lookup);
+        assert_eq!(direct, two_pass);
+    }
+}
