@@ -195,18 +195,19 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     };
     let study = Study::load(&a.study)?;
     let out = out_dir(&study, a.out);
+    let resume_hint = format!(
+        "slosh run {} --out {}{} --resume",
+        a.study.display(),
+        out.display(),
+        a.shard
+            .as_ref()
+            .map(|s| format!(" --shard {s}"))
+            .unwrap_or_default()
+    );
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
-        let resume_hint = format!(
-            "slosh run {} --out {}{} --resume",
-            a.study.display(),
-            out.display(),
-            a.shard
-                .as_ref()
-                .map(|s| format!(" --shard {s}"))
-                .unwrap_or_default()
-        );
+        let resume_hint = resume_hint.clone();
         // First Ctrl-C: finish the chunk in flight, then stop; a second one stops at once.
         ctrlc::set_handler(move || {
             if stop.swap(true, Ordering::SeqCst) {
@@ -228,16 +229,9 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     let rate = report.computed as f64 / report.elapsed.as_secs_f64().max(1e-9);
     if report.interrupted {
         eprintln!(
-            "interrupted: {} of {} runs of this shard are on disk; resume with:\n  slosh run {} \
-             --out {}{} --resume",
+            "interrupted: {} of {} runs of this shard are on disk; resume with:\n  {resume_hint}",
             report.skipped + report.computed,
             report.shard_runs,
-            a.study.display(),
-            out.display(),
-            a.shard
-                .as_ref()
-                .map(|s| format!(" --shard {s}"))
-                .unwrap_or_default()
         );
         return Ok(ExitCode::from(130));
     }

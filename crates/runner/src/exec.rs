@@ -6,7 +6,7 @@
 //! shard split or how often the study was interrupted and resumed.
 
 use crate::manifest::Manifest;
-use crate::results::{self, Axle, ChunkBuilder, Lift, RunMetricsRow, RunRecord};
+use crate::results::{self, ChunkBuilder, Lift, RunMetricsRow, RunRecord};
 use crate::study::{RunConfig, Study};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -225,14 +225,7 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
 /// Rebuilds `summary.parquet` from every part under `dir/runs/`. Returns the summary and the
 /// number of chunks missing (0 when the study is complete).
 pub fn merge(dir: &Path) -> Result<(polars::prelude::DataFrame, u64, u64)> {
-    if !Manifest::path(dir).exists() {
-        return Err(UsageError(format!(
-            "{} is not a results directory (no {} in it)",
-            dir.display(),
-            crate::manifest::MANIFEST_FILE
-        ))
-        .into());
-    }
+    require_results_dir(dir)?;
     let manifest = Manifest::read(dir)?;
     let done = results::completed_chunks(dir)?;
     let missing = (0..manifest.chunks).filter(|c| !done.contains(c)).count() as u64;
@@ -351,10 +344,6 @@ impl<'s> Worker<'s> {
         let m = sim
             .run(&self.buffers.excitation(), &mut ())
             .map_err(|e| e.to_string())?;
-        let axle = |a: slosh_core::Axle| match a {
-            slosh_core::Axle::Front => Axle::Front,
-            slosh_core::Axle::Rear => Axle::Rear,
-        };
         let s = &self.buffers.s;
         Ok(RunMetricsRow {
             lltr_max: m.lltr_max,
@@ -364,11 +353,11 @@ impl<'s> Worker<'s> {
             lltr_rear_mean: m.lltr_rear_mean,
             t_peak: m.t_peak,
             s_peak: s[m.peak_index],
-            peak_axle: axle(m.peak_axle),
+            peak_axle: m.peak_axle,
             lift: m.wheel_lift.map(|l| Lift {
                 t: l.time,
                 s: s[l.index],
-                axle: axle(l.axle),
+                axle: l.axle,
             }),
             slosh_angle_roll_max: m.slosh_angle_roll_max,
             slosh_angle_pitch_max: m.slosh_angle_pitch_max,
@@ -405,8 +394,9 @@ pub fn describe_out_dir(dir: &Path) -> Option<String> {
 pub fn require_results_dir(dir: &Path) -> Result<()> {
     if !Manifest::path(dir).exists() {
         bail!(UsageError(format!(
-            "{} is not a results directory (no manifest.json)",
-            dir.display()
+            "{} is not a results directory (no {} in it)",
+            dir.display(),
+            crate::manifest::MANIFEST_FILE
         )));
     }
     Ok(())

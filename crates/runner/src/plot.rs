@@ -512,36 +512,7 @@ pub fn plot_lines(
     y_label: &str,
     series: &[(String, Vec<f64>, Vec<f64>)],
 ) -> anyhow::Result<()> {
-    for (label, xs, ys) in series {
-        ensure!(
-            xs.len() == ys.len(),
-            "series {label:?} has {} x values and {} y values",
-            xs.len(),
-            ys.len()
-        );
-    }
-    prepare(path)?;
-    let root = BitMapBackend::new(path, (FIGURE_WIDTH, FIGURE_HEIGHT)).into_drawing_area();
-    root.fill(&WHITE).map_err(draw_err)?;
-    let root = root.titled(title, (FONT, 28)).map_err(draw_err)?;
-    let drawn: Vec<Series<'_>> = series
-        .iter()
-        .enumerate()
-        .map(|(i, (label, xs, ys))| Series {
-            label: label.as_str(),
-            points: finite_points(xs, ys),
-            color: color(i),
-            markers: false,
-        })
-        .collect();
-    let x_range = padded_range(drawn.iter().flat_map(|s| s.points.iter().map(|p| &p.0)));
-    let y_range = padded_range(drawn.iter().flat_map(|s| s.points.iter().map(|p| &p.1)));
-    let legend = series.iter().any(|(l, _, _)| !l.is_empty());
-    draw_panel(
-        &root, None, x_label, y_label, x_range, y_range, &drawn, legend,
-    )?;
-    root.present().map_err(draw_err)?;
-    Ok(())
+    line_chart(path, title, x_label, y_label, series, false)
 }
 
 /// As [`plot_lines`], with a marker at every point (for summaries of a few levels).
@@ -551,6 +522,17 @@ pub fn plot_lines_with_markers(
     x_label: &str,
     y_label: &str,
     series: &[(String, Vec<f64>, Vec<f64>)],
+) -> anyhow::Result<()> {
+    line_chart(path, title, x_label, y_label, series, true)
+}
+
+fn line_chart(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(String, Vec<f64>, Vec<f64>)],
+    markers: bool,
 ) -> anyhow::Result<()> {
     for (label, xs, ys) in series {
         ensure!(
@@ -571,7 +553,7 @@ pub fn plot_lines_with_markers(
             label: label.as_str(),
             points: finite_points(xs, ys),
             color: color(i),
-            markers: true,
+            markers,
         })
         .collect();
     let x_range = padded_range(drawn.iter().flat_map(|s| s.points.iter().map(|p| &p.0)));

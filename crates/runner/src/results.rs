@@ -67,24 +67,8 @@ pub const METRIC_COLUMNS: [&str; 17] = [
     "speed_cov",
 ];
 
-/// An axle of the tanker.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Axle {
-    /// The front (tractor / leading) axle group.
-    Front,
-    /// The rear axle group.
-    Rear,
-}
-
-impl Axle {
-    /// The name stored in the results files: `"front"` or `"rear"`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Axle::Front => "front",
-            Axle::Rear => "rear",
-        }
-    }
-}
+/// An axle of the tanker (`as_str` gives the name stored in the results files).
+pub use slosh_core::Axle;
 
 /// The first wheel lift-off of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
