@@ -1246,3 +1246,59 @@ fn shipped_studies_pass_check() {
         );
     }
 }
+
+#[test]
+fn random_designs_run_one_cell_per_point() {
+    // Latin hypercube, Sobol' and plain Monte Carlo over two factors, two runs per point.
+    let tmp = tempfile::tempdir().unwrap();
+    for method in ["lhs", "sobol", "mc"] {
+        let study = write_study(
+            tmp.path(),
+            &format!("{method}.toml"),
+            &format!(
+                r#"
+name = "design-{method}"
+seed = 9
+replicates = 2
+[maneuver]
+kind = "brake-in-turn"
+radius = 100.0
+duration = 6.0
+[design]
+method = "{method}"
+samples = 16
+factors."maneuver.radius" = {{ uniform = [30.0, 300.0] }}
+factors."tank.fill" = {{ normal = [0.5, 0.1], truncate = [0.2, 0.8] }}
+"#
+            ),
+        );
+        let out = tmp.path().join(method);
+        slosh(tmp.path(), &["run", s(&study), "--out", s(&out), "--quiet"]).expect_code(0);
+        let runs = read_runs(&out);
+        assert_eq!(runs.height(), 32);
+        let radius = f64s(&runs, "maneuver.radius");
+        let fill = f64s(&runs, "tank.fill");
+        for (r, f) in radius.iter().zip(&fill) {
+            let (r, f) = (r.unwrap(), f.unwrap());
+            assert!(
+                (30.0..=300.0).contains(&r) && (0.2..=0.8).contains(&f),
+                "{r}, {f}"
+            );
+        }
+        // Replicates of a point share its factor values; points differ.
+        assert_eq!(radius[0], radius[1]);
+        assert_ne!(radius[0], radius[2]);
+        let summary = read_parquet(&out.join("summary.parquet"));
+        assert_eq!(summary.height(), 16, "{method}: one summary row per point");
+        if method == "lhs" {
+            // One point in each of the 16 strata of the radius range.
+            let mut strata: Vec<usize> = radius
+                .iter()
+                .step_by(2)
+                .map(|r| ((r.unwrap() - 30.0) / (270.0 / 16.0)) as usize)
+                .collect();
+            strata.sort();
+            assert_eq!(strata, (0..16).collect::<Vec<_>>());
+        }
+    }
+}

@@ -321,31 +321,42 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
     if study.factors.is_empty() {
         println!("  no factors: one cell");
     }
-    for (i, f) in study.factors.iter().enumerate() {
-        let levels: Vec<String> = match d.n_cells() {
-            n if n <= 12 || matches!(study.design_spec, slosh_sampler::DesignSpec::Grid(_)) => {
+    match &study.design_spec {
+        slosh_sampler::DesignSpec::Random {
+            method,
+            samples,
+            factors,
+        } => {
+            let method = format!("{method:?}").to_lowercase();
+            println!("  random design: {method}, {samples} point(s)");
+            for (key, dist) in factors {
+                println!("  factor {key}: {dist}");
+            }
+        }
+        _ => {
+            for (i, f) in study.factors.iter().enumerate() {
                 let mut seen: Vec<f64> = Vec::new();
-                for c in 0..n.min(100_000) {
+                for c in 0..d.n_cells().min(100_000) {
                     let v = d.cell_factors(c)[i];
                     if !seen.contains(&v) {
                         seen.push(v);
                     }
                 }
-                seen.iter()
+                let levels: Vec<String> = seen
+                    .iter()
                     .map(|v| match &f.labels {
                         Some(l) => l[*v as usize].clone(),
                         None => format!("{v}"),
                     })
-                    .collect()
+                    .collect();
+                println!(
+                    "  factor {}: {} level(s): {}",
+                    f.key,
+                    levels.len(),
+                    levels.join(", ")
+                );
             }
-            _ => vec!["random".into()],
-        };
-        println!(
-            "  factor {}: {} level(s): {}",
-            f.key,
-            levels.len(),
-            levels.join(", ")
-        );
+        }
     }
     let runs = d.n_runs();
     let chunks = runs.div_ceil(study.output.chunk_size);
