@@ -248,7 +248,7 @@ mod tests {
     #[test]
     fn check_values_of_the_half_full_default_tank() {
         let p = TankParams::default().slosh(GRAVITY).unwrap();
-        // Four significant digits, as the specification prints them.
+        // Four significant digits, as docs/model.md lists them.
         assert!(
             close(p.roll_frequency, 0.5238, 1e-4),
             "{}",

@@ -1,5 +1,5 @@
 //! Validation of the plant and the steppers against analytic solutions, independent
-//! integrators and the specification's check values.
+//! integrators and the check values of docs/model.md (computed independently of this code).
 
 use nalgebra::{Matrix2, Vector2, Vector4};
 use proptest::prelude::*;
@@ -140,7 +140,7 @@ fn observed_orders(errors: &[f64]) -> Vec<f64> {
 }
 
 #[test]
-fn derived_values_match_the_specification() {
+fn derived_values_match_the_check_values() {
     let m = default_model(Cargo::Sloshing);
     assert!(close(m.slosh.cg_height, 1.6907, 1e-4));
     assert!(close(m.roll.pivot_height(), 2.5962, 1e-4));
@@ -162,7 +162,7 @@ fn derived_values_match_the_specification() {
 }
 
 #[test]
-fn modes_match_the_specification() {
+fn modes_match_the_check_values() {
     let check = |plane: &LinearPlane, expected: &[(f64, f64)]| {
         let modes = plane.modes();
         assert_eq!(modes.len(), expected.len());
@@ -613,7 +613,7 @@ fn the_lagged_scheme_is_unstable_for_the_default_vehicle() {
     let model = default_model(Cargo::Sloshing);
     let (r, p) = lagged_amplification_factors(&model, DT);
     assert!(r > 1.0 && p > 1.0, "{r}, {p}");
-    // The specification's check values (1.0303, 1.0647) leave the slosh damper out.
+    // The check values of docs/model.md (1.0303, 1.0647) leave the slosh damper out.
     let (v, mut t) = Preset::Default.params();
     t.slosh_damping_ratio = 0.0;
     let undamped = TankerModel::new(&v, &t, Cargo::Sloshing).unwrap();
@@ -675,7 +675,7 @@ fn a_hard_stop_lifts_a_wheel_and_lltr_stays_in_the_unit_interval() {
     }
     assert!(
         saw_negative_axle,
-        "the front axle load goes negative (spec: about -8.1 kN)"
+        "the front axle load goes negative (check value: about -8.1 kN)"
     );
     assert!(
         m.outside_linear_range,

@@ -33,37 +33,37 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 // ---------------------------------------------------------------------------------------
-// The paper's own numbers (specification §9, "the paper's claims"; figure numbers are the
-// paper's). These are the only values in the report not computed by this command.
+// The paper's own numbers (its Results section; figure numbers are the paper's). These
+// are the only values in the report not computed by this command.
 // ---------------------------------------------------------------------------------------
 
-/// §9 / Figs. 5-7: sloshing raises LLTR by about 100 % over rigid cargo at 50 % fill.
+/// Figs. 5-7: sloshing raises LLTR by about 100 % over rigid cargo at 50 % fill.
 pub const PAPER_SLOSH_INCREASE_PCT: f64 = 100.0;
-/// §9 / Figs. 5-7: braking at 3.5 m/s^2 from 30 km/h, max LLTR about 0.4 at R = 500 m.
+/// Figs. 5-7: braking at 3.5 m/s^2 from 30 km/h, max LLTR about 0.4 at R = 500 m.
 pub const PAPER_BRAKE_LLTR_WIDE: f64 = 0.4;
-/// §9 / Figs. 5-7: ... rising to about 0.7 at R = 287 m.
+/// Figs. 5-7: ... rising to about 0.7 at R = 287 m.
 pub const PAPER_BRAKE_LLTR_TIGHT: f64 = 0.7;
-/// §9 / Figs. 5-7: the peak comes after about 5 chassis-liquid cycles.
+/// Figs. 5-7: the peak comes after about 5 chassis-liquid cycles.
 pub const PAPER_PEAK_CYCLES: f64 = 5.0;
-/// §9 / Figs. 5-7: the front axle is the worst.
+/// Figs. 5-7: the front axle is the worst.
 pub const PAPER_WORST_AXLE: &str = "front";
-/// §9 / Fig. 10: winding road at constant 30.64 km/h, max LLTR 0.4.
+/// Fig. 10: winding road at constant 30.64 km/h, max LLTR 0.4.
 pub const PAPER_WINDING_LLTR_CONSTANT: f64 = 0.4;
-/// §9 / Fig. 11: winding road at speed COV 5 %, max LLTR 0.59.
+/// Fig. 11: winding road at speed COV 5 %, max LLTR 0.59.
 pub const PAPER_WINDING_LLTR_MEDIUM: f64 = 0.59;
-/// §9 / Fig. 12: winding road at speed COV 12.49 %, max LLTR 0.88.
+/// Fig. 12: winding road at speed COV 12.49 %, max LLTR 0.88.
 pub const PAPER_WINDING_LLTR_DISPERSED: f64 = 0.88;
-/// §9: the brake-in-turn radii as printed (Figs. 5, 6, 7), m.
+/// the brake-in-turn radii as printed (Figs. 5, 6, 7), m.
 pub const PAPER_RADII: [f64; 3] = [500.0, 325.0, 287.0];
-/// §9: the winding road's speed COV levels (Figs. 10, 11, 12).
+/// the winding road's speed COV levels (Figs. 10, 11, 12).
 pub const PAPER_COVS: [f64; 3] = [0.0, 0.05, 0.1249];
-/// §9 / Fig. 13: the COV below which mean LLTR is "nearly flat" (5 %).
+/// Fig. 13: the COV below which mean LLTR is "nearly flat" (5 %).
 pub const PAPER_FLAT_UP_TO_COV: f64 = 0.05;
 /// Budiansky's half-full circular tank: `w^2 R / g` of the first lateral slosh mode.
 pub const BUDIANSKY_HALF_FULL: f64 = 1.3557;
 
-/// The alternative reading of the spec's note (same LLTR at this speed on the printed
-/// radii), m/s; named in the report, not run.
+/// The alternative reading of the printed radii (the same LLTR reached at this speed on
+/// the printed radii), m/s; named in the report, not run.
 pub const ALT_READING_SPEED: f64 = 30.0;
 /// Reading B: every radius multiplied by this.
 pub const READING_B_SCALE: f64 = 0.1;
@@ -1865,8 +1865,8 @@ fn anchor_section(run: &Ran, rep: &mut Report) -> Result<()> {
     let mut body = String::from(
         "Not the paper's vehicle: the default vehicle with the liquid's mass, CG and pendulums \
          from the tank geometry (no Table 1 overrides), braking as in `paper-brake`, \
-         computed here so that it can be compared with check values computed independently \
-         from the specification.\n\n| cargo | R (m) | max LLTR front / rear over the run | \
+         computed here so that it can be compared with the check values of docs/model.md, \
+         computed independently of this code.\n\n| cargo | R (m) | max LLTR front / rear over the run | \
          max LLTR front / rear up to the stop | lowest front wheel / axle load after the stop (kN) \
          |\n|---|---|---|---|---|\n",
     );

@@ -1,5 +1,5 @@
-//! End to end from a study file to LLTR: the brake-in-turn check values that the model
-//! specification computed independently (default vehicle, geometric liquid values, 50 %
+//! End to end from a study file to LLTR: the brake-in-turn check values of docs/model.md,
+//! computed independently of this code (default vehicle, geometric liquid values, 50 %
 //! fill, 30 km/h, 3.5 m/s^2 from the start of the arc, 20 m lead-in, automatic transition,
 //! continuous-time solution sampled at 5 ms).
 
@@ -67,7 +67,7 @@ fn assert_4(actual: f64, expected: f64) {
 }
 
 #[test]
-fn rigid_cargo_matches_the_specification() {
+fn rigid_cargo_matches_the_check_values() {
     // Cells in grid order: (50, rigid), (50, sloshing), (28.7, rigid), (28.7, sloshing).
     for (run, front, rear) in [(0, 0.2886, 0.2550), (2, 0.5030, 0.4409)] {
         let m = maxima(run);
@@ -78,14 +78,14 @@ fn rigid_cargo_matches_the_specification() {
 }
 
 #[test]
-fn sloshing_cargo_matches_the_specification_up_to_the_stop_then_lifts_a_wheel() {
+fn sloshing_cargo_matches_the_check_values_up_to_the_stop_then_lifts_a_wheel() {
     for (run, front, rear) in [(1, 0.4027, 0.4302), (3, 0.7190, 0.5643)] {
         let m = maxima(run);
         assert_4(m.front_to_stop, front);
         assert_4(m.rear_to_stop, rear);
         assert!(m.lifted, "the surge after the stop unloads the front axle");
         assert_eq!(m.front, 1.0);
-        // The specification: the front axle load goes down to about -8.1 kN.
+        // The check value: the front axle load goes down to about -8.1 kN.
         assert!(
             (m.min_front_axle_load - -8.1e3).abs() < 0.1e3,
             "{}",
