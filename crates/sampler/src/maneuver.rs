@@ -139,6 +139,19 @@ impl InputBuffers {
         self.pitch_breakpoints.clear();
     }
 
+    /// Sets the four sample buffers to `n` samples (after [`Self::reset`]), to be written in
+    /// place.
+    fn resize(&mut self, n: usize) {
+        for b in [
+            &mut self.s,
+            &mut self.v,
+            &mut self.a_roll,
+            &mut self.a_pitch,
+        ] {
+            b.resize(n, 0.0);
+        }
+    }
+
     fn push(&mut self, s: f64, v: f64, a_roll: f64, a_pitch: f64) {
         self.s.push(s);
         self.v.push(v);
@@ -1058,7 +1071,15 @@ fn march_distance(path: &Path, p: &Hermite, dt: f64, out: &mut InputBuffers) {
     const ANCHOR_EVERY: usize = 4;
     let mut anchor = TaylorAnchor::at(&poly[i], 0.0, 0.0, p.x[i]);
     let mut since_anchor = 0;
-    for n in 0..=n_last {
+    let mut s_prev = 0.0;
+    // Written in place (the buffers are sized first): no capacity check per sample.
+    out.resize(n_last + 1);
+    let samples = out
+        .s
+        .iter_mut()
+        .zip(out.v.iter_mut())
+        .zip(out.a_roll.iter_mut().zip(out.a_pitch.iter_mut()));
+    for (n, ((s_out, v_out), (roll_out, pitch_out))) in samples.enumerate() {
         let t = n as f64 * dt;
         while i + 2 < p.x.len() && t >= node_t[i + 1] {
             i += 1;
@@ -1075,13 +1096,13 @@ fn march_distance(path: &Path, p: &Hermite, dt: f64, out: &mut InputBuffers) {
                     // Only for a pathological profile (speed near zero on a trace).
                     let residual = |s: f64| node_t[i] + inv_speed_integral(p, i, p.x[i], s) - t;
                     let (a, b) = (p.x[i].max(0.0), p.x[i + 1].min(len));
-                    let guess = out.s.last().copied().unwrap_or(a);
-                    solve_increasing(a, b, guess, |s| (residual(s), 1.0 / p.eval_on(i, s).0))
+                    solve_increasing(a, b, s_prev, |s| (residual(s), 1.0 / p.eval_on(i, s).0))
                 })
                 .min(len)
         };
         let (v, dvds) = poly_eval(&poly[i], s - p.x[i]);
-        out.push(s, v, v * v * cur.kappa(s), -v * dvds);
+        (*s_out, *v_out, *roll_out, *pitch_out) = (s, v, v * v * cur.kappa(s), -v * dvds);
+        s_prev = s;
         since_anchor += 1;
         if since_anchor == ANCHOR_EVERY {
             anchor = TaylorAnchor::at(&poly[i], s - p.x[i], t, p.x[i]);

@@ -490,6 +490,7 @@ pub struct PathCursor<'a> {
 
 impl PathCursor<'_> {
     /// Signed curvature at `s` (right limit at a boundary), 1/m.
+    #[inline]
     pub fn kappa(&mut self, s: f64) -> f64 {
         let p = &self.path.pieces;
         while self.i + 1 < p.len() && s >= p[self.i].end() {
