@@ -261,21 +261,7 @@ impl ChunkBuilder {
                 self.status.push(STATUS_OK.to_owned());
             }
             Err(msg) => {
-                for c in [
-                    &mut self.lltr_max,
-                    &mut self.lltr_front_max,
-                    &mut self.lltr_rear_max,
-                    &mut self.lltr_front_mean,
-                    &mut self.lltr_rear_mean,
-                    &mut self.t_peak,
-                    &mut self.s_peak,
-                    &mut self.t_lift,
-                    &mut self.s_lift,
-                    &mut self.slosh_angle_roll_max,
-                    &mut self.slosh_angle_pitch_max,
-                    &mut self.speed_mean,
-                    &mut self.speed_cov,
-                ] {
+                for c in self.float_metrics() {
                     c.push(None);
                 }
                 self.peak_axle.push(None);
@@ -290,6 +276,25 @@ impl ChunkBuilder {
                 });
             }
         }
+    }
+
+    /// The nullable f64 metric columns (null for a failed run).
+    fn float_metrics(&mut self) -> [&mut Vec<Option<f64>>; 13] {
+        [
+            &mut self.lltr_max,
+            &mut self.lltr_front_max,
+            &mut self.lltr_rear_max,
+            &mut self.lltr_front_mean,
+            &mut self.lltr_rear_mean,
+            &mut self.t_peak,
+            &mut self.s_peak,
+            &mut self.t_lift,
+            &mut self.s_lift,
+            &mut self.slosh_angle_roll_max,
+            &mut self.slosh_angle_pitch_max,
+            &mut self.speed_mean,
+            &mut self.speed_cov,
+        ]
     }
 
     /// Number of runs in the chunk.
@@ -311,21 +316,7 @@ impl ChunkBuilder {
         for c in &mut self.factors {
             c.clear();
         }
-        for c in [
-            &mut self.lltr_max,
-            &mut self.lltr_front_max,
-            &mut self.lltr_rear_max,
-            &mut self.lltr_front_mean,
-            &mut self.lltr_rear_mean,
-            &mut self.t_peak,
-            &mut self.s_peak,
-            &mut self.t_lift,
-            &mut self.s_lift,
-            &mut self.slosh_angle_roll_max,
-            &mut self.slosh_angle_pitch_max,
-            &mut self.speed_mean,
-            &mut self.speed_cov,
-        ] {
+        for c in self.float_metrics() {
             c.clear();
         }
         self.peak_axle.clear();
