@@ -386,43 +386,61 @@ fn first_order_hold_converges_at_second_order_and_zero_order_hold_at_first() {
     }
 }
 
+/// Worst-case error over several braking times of the braking input, because where a
+/// jump or kink falls inside its step changes the error (a jump mid-step almost cancels).
+struct BrakingOnsets {
+    model: TankerModel,
+    onsets: Vec<f64>,
+    /// Fine-step solutions with every breakpoint split: exact for the pieces.
+    references: Vec<Vec<StepOutput>>,
+}
+
+impl BrakingOnsets {
+    fn new(count: usize) -> Self {
+        let model = default_model(Cargo::Sloshing);
+        let onsets: Vec<f64> = (0..count).map(|k| 1.2 + 0.00237 * k as f64).collect();
+        let references = onsets
+            .iter()
+            .map(|&tb| {
+                history_with(
+                    &model,
+                    Scheme::ExactFoh,
+                    true,
+                    &braking_at(1e-4, 8.0, true, tb),
+                )
+            })
+            .collect();
+        Self {
+            model,
+            onsets,
+            references,
+        }
+    }
+
+    /// Largest angle error at step `dt` over all onsets.
+    fn worst(&self, dt: f64, split_kinks: bool, with_breakpoints: bool) -> f64 {
+        self.onsets
+            .iter()
+            .zip(&self.references)
+            .map(|(&tb, r)| {
+                let inputs = braking_at(dt, 8.0, with_breakpoints, tb);
+                max_angle_error(
+                    &history_with(&self.model, Scheme::ExactFoh, split_kinks, &inputs),
+                    r,
+                )
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
 #[test]
 fn first_order_hold_stays_second_order_without_splitting_at_kinks() {
-    // The default: steps are split at the jumps of a_pitch only. An unsplit kink adds a
-    // local error that depends on where it falls in its step, so take the worst case over
-    // several braking times; it falls at second order.
-    let model = default_model(Cargo::Sloshing);
-    let onsets: Vec<f64> = (0..5).map(|k| 1.2 + 0.00237 * k as f64).collect();
-    let references: Vec<_> = onsets
-        .iter()
-        .map(|&tb| {
-            history_with(
-                &model,
-                Scheme::ExactFoh,
-                true,
-                &braking_at(1e-4, 8.0, true, tb),
-            )
-        })
-        .collect();
+    // The default: steps are split at the jumps of a_pitch only; an unsplit kink adds a
+    // local error that falls at second order in the worst case.
+    let cases = BrakingOnsets::new(5);
     let errors: Vec<f64> = [0.01, 0.005, 0.0025]
         .iter()
-        .map(|&dt| {
-            onsets
-                .iter()
-                .zip(&references)
-                .map(|(&tb, r)| {
-                    max_angle_error(
-                        &history_with(
-                            &model,
-                            Scheme::ExactFoh,
-                            false,
-                            &braking_at(dt, 8.0, true, tb),
-                        ),
-                        r,
-                    )
-                })
-                .fold(0.0, f64::max)
-        })
+        .map(|&dt| cases.worst(dt, false, true))
         .collect();
     for p in observed_orders(&errors) {
         assert!(p > 1.7 && p < 3.0, "errors {errors:?}");
@@ -432,41 +450,18 @@ fn first_order_hold_stays_second_order_without_splitting_at_kinks() {
 #[test]
 fn without_breakpoints_a_jump_drops_first_order_hold_to_first_order() {
     // What the breakpoint handling is for: the same braking input, breakpoints withheld.
-    let model = default_model(Cargo::Sloshing);
-    // Where a jump falls inside its step changes the error (a jump mid-step almost cancels),
-    // so take the worst case over several braking times.
-    let onsets: Vec<f64> = (0..7).map(|k| 1.2 + 0.00237 * k as f64).collect();
-    let references: Vec<_> = onsets
-        .iter()
-        .map(|&tb| {
-            history_with(
-                &model,
-                Scheme::ExactFoh,
-                true,
-                &braking_at(1e-4, 8.0, true, tb),
-            )
-        })
-        .collect();
-    let worst = |dt: f64, with: bool| {
-        onsets
-            .iter()
-            .zip(&references)
-            .map(|(&tb, r)| {
-                max_angle_error(
-                    &history(&model, Scheme::ExactFoh, &braking_at(dt, 8.0, with, tb)),
-                    r,
-                )
-            })
-            .fold(0.0, f64::max)
-    };
+    let cases = BrakingOnsets::new(7);
     let dts = [0.01, 0.005, 0.0025];
-    let errors: Vec<f64> = dts.iter().map(|&dt| worst(dt, false)).collect();
+    let errors: Vec<f64> = dts
+        .iter()
+        .map(|&dt| cases.worst(dt, false, false))
+        .collect();
     for p in observed_orders(&errors) {
         assert!(p > 0.7 && p < 1.3, "errors {errors:?}");
     }
     for (dt, e) in dts.iter().zip(&errors) {
         assert!(
-            *e > 10.0 * worst(*dt, true),
+            *e > 10.0 * cases.worst(*dt, false, true),
             "breakpoints must matter at dt {dt}"
         );
     }

@@ -234,25 +234,8 @@ pub struct ManeuverSpec {
     pub duration: Option<f64>,
 }
 
-const WINDING_KEYS: &[&str] = &[
-    "mean_speed",
-    "mean_speed_kmh",
-    "speed_cov",
-    "correlation_length",
-    "v_min_fraction",
-    "radius_scale",
-];
-const BRAKE_KEYS: &[&str] = &[
-    "initial_speed",
-    "initial_speed_kmh",
-    "deceleration",
-    "radius",
-    "lead_in",
-    "transition",
-    "brake_at",
-    "brake_at_time",
-    "duration",
-];
+/// Every numeric key: the winding road's first, then the brake-in-turn's (the two
+/// per-kind lists below are its halves).
 const ALL_KEYS: &[&str] = &[
     "mean_speed",
     "mean_speed_kmh",
@@ -270,6 +253,8 @@ const ALL_KEYS: &[&str] = &[
     "brake_at_time",
     "duration",
 ];
+const WINDING_KEYS: &[&str] = ALL_KEYS.split_at(6).0;
+const BRAKE_KEYS: &[&str] = ALL_KEYS.split_at(6).1;
 
 /// Keys of one manoeuvre kind with the values given for them.
 type KeyList<'a> = Vec<(&'a str, Option<String>)>;
