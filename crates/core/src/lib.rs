@@ -16,7 +16,8 @@
 //! * [`plane`]: linear state-space and nonlinear forms of one plane;
 //! * [`stepper`]: exact (first/zero-order hold), paper-lagged and RK4 steppers;
 //! * [`loads`]: wheel forces and LLTR;
-//! * [`run`]: a run over an input history, per-step outputs and per-run metrics.
+//! * [`run`]: a run over an input history, per-step outputs and per-run metrics;
+//! * [`batch`]: many runs of one simulator stepped together in SIMD lanes.
 //!
 //! ```
 //! use slosh_core::{Cargo, Channel, Excitation, Preset, Simulator, SolverSettings, TankerModel};
@@ -36,6 +37,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod batch;
 pub mod error;
 pub mod input;
 pub mod loads;

@@ -41,6 +41,12 @@ impl LoadModel {
         }
     }
 
+    /// `[1 / b, psi_f / T, (1 - psi_f) / T]`, as [`Self::wheel_forces`] uses them.
+    #[inline]
+    pub(crate) fn factors(&self) -> [f64; 3] {
+        self.factors
+    }
+
     /// Wheel forces from the roll moment `m_roll` (positive: leaning right, i.e. to the
     /// outside of a left turn) and the pitch moment `m_pitch` (positive: nose down).
     #[inline]

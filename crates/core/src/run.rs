@@ -176,12 +176,12 @@ pub struct RunMetrics {
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Simulator {
-    settings: SolverSettings,
-    roll_plane: LinearPlane,
-    pitch_plane: LinearPlane,
-    roll: PlaneStepper,
-    pitch: PlaneStepper,
-    loads: LoadModel,
+    pub(crate) settings: SolverSettings,
+    pub(crate) roll_plane: LinearPlane,
+    pub(crate) pitch_plane: LinearPlane,
+    pub(crate) roll: PlaneStepper,
+    pub(crate) pitch: PlaneStepper,
+    pub(crate) loads: LoadModel,
     hint: String,
 }
 
@@ -237,28 +237,51 @@ impl Simulator {
     ) -> Result<RunMetrics, SimError> {
         let n = exc.roll.samples.len();
         self.check(exc)?;
+        let mut run = self.start(exc);
+        run.acc
+            .sample(self, 0, 0.0, &run.roll.y, &run.pitch.y, sink);
+        self.continue_run(&mut run, 0..n - 1, sink)?;
+        Ok(run.acc.finish(n, self.settings.dt))
+    }
+
+    /// A run of `exc` at its initial state, before its first sample is recorded.
+    pub(crate) fn start<'a>(&self, exc: &Excitation<'a>) -> RunInProgress<'a> {
         let dt = self.settings.dt;
-        let mut roll = PlaneState::at(self.roll_plane.equilibrium(exc.roll.samples[0]));
-        let mut pitch = PlaneState::at(self.pitch_plane.equilibrium(exc.pitch.samples[0]));
-        let mut roll_cursor = BreakpointCursor::new(exc.roll, dt);
-        let mut pitch_cursor = BreakpointCursor::new(exc.pitch, dt);
-        let mut acc = MetricsAccumulator::new(self);
-        acc.sample(0, 0.0, &roll.y, &pitch.y, sink);
-        for i in 0..n - 1 {
-            let t0 = i as f64 * dt;
-            self.roll.advance(&mut roll, &roll_cursor.step(i));
-            self.pitch.advance(&mut pitch, &pitch_cursor.step(i));
-            self.check_bounds(&roll.y, &pitch.y, t0 + dt)?;
-            let t1 = (i + 1) as f64 * dt;
-            acc.sample(i + 1, t1, &roll.y, &pitch.y, sink);
+        RunInProgress {
+            roll: PlaneState::at(self.roll_plane.equilibrium(exc.roll.samples[0])),
+            pitch: PlaneState::at(self.pitch_plane.equilibrium(exc.pitch.samples[0])),
+            roll_cursor: BreakpointCursor::new(exc.roll, dt),
+            pitch_cursor: BreakpointCursor::new(exc.pitch, dt),
+            acc: MetricsAccumulator::new(),
         }
-        Ok(acc.finish(n, dt))
+    }
+
+    /// Takes `run` over `steps` (step `i` goes from sample `i` to `i + 1`), recording each
+    /// new sample.
+    pub(crate) fn continue_run<S: StepSink>(
+        &self,
+        run: &mut RunInProgress<'_>,
+        steps: std::ops::Range<usize>,
+        sink: &mut S,
+    ) -> Result<(), SimError> {
+        let dt = self.settings.dt;
+        for i in steps {
+            let t0 = i as f64 * dt;
+            self.roll.advance(&mut run.roll, &run.roll_cursor.step(i));
+            self.pitch
+                .advance(&mut run.pitch, &run.pitch_cursor.step(i));
+            self.check_bounds(&run.roll.y, &run.pitch.y, t0 + dt)?;
+            let t1 = (i + 1) as f64 * dt;
+            run.acc
+                .sample(self, i + 1, t1, &run.roll.y, &run.pitch.y, sink);
+        }
+        Ok(())
     }
 
     /// What the metrics need of one sample: roll and pitch moments and the two slosh
     /// angles' magnitudes.
     #[inline(always)]
-    fn sample_values(&self, roll: &Vector4<f64>, pitch: &Vector4<f64>) -> [f64; 4] {
+    pub(crate) fn sample_values(&self, roll: &Vector4<f64>, pitch: &Vector4<f64>) -> [f64; 4] {
         [
             self.roll_plane.suspension_moment(roll),
             self.pitch_plane.suspension_moment(pitch),
@@ -291,7 +314,7 @@ impl Simulator {
         Ok(())
     }
 
-    fn check(&self, exc: &Excitation<'_>) -> Result<(), SimError> {
+    pub(crate) fn check(&self, exc: &Excitation<'_>) -> Result<(), SimError> {
         let n = exc.roll.samples.len();
         if n == 0 || exc.pitch.samples.len() != n {
             return Err(SimError::InvalidInput(format!(
@@ -335,8 +358,18 @@ pub fn lagged_amplification_factors(model: &TankerModel, dt: f64) -> (f64, f64) 
     )
 }
 
+/// A run part-way through: both planes' states, where each channel's breakpoints stand,
+/// and the metrics so far.
+pub(crate) struct RunInProgress<'a> {
+    pub(crate) roll: PlaneState,
+    pub(crate) pitch: PlaneState,
+    pub(crate) roll_cursor: BreakpointCursor<'a>,
+    pub(crate) pitch_cursor: BreakpointCursor<'a>,
+    pub(crate) acc: MetricsAccumulator,
+}
+
 /// Walks a channel's breakpoints forward, step by step.
-struct BreakpointCursor<'a> {
+pub(crate) struct BreakpointCursor<'a> {
     channel: Channel<'a>,
     dt: f64,
     eps: f64,
@@ -347,7 +380,7 @@ struct BreakpointCursor<'a> {
 }
 
 impl<'a> BreakpointCursor<'a> {
-    fn new(channel: Channel<'a>, dt: f64) -> Self {
+    pub(crate) fn new(channel: Channel<'a>, dt: f64) -> Self {
         Self {
             channel,
             dt,
@@ -358,9 +391,34 @@ impl<'a> BreakpointCursor<'a> {
         }
     }
 
+    /// The first step from step `i` on that reaches a breakpoint (and so needs
+    /// [`Self::step`]'s slow path); `usize::MAX` if none does. Steps before it take the fast
+    /// path: their input runs from `samples[j]` to `samples[j + 1]` and the cursor does not
+    /// move.
+    pub(crate) fn first_slow_step(&self, i: usize) -> usize {
+        if self.next_t == f64::INFINITY {
+            return usize::MAX;
+        }
+        // The same test as `step`'s fast path, so both agree to the last bit.
+        let fast = |j: usize| self.next_t > j as f64 * self.dt + self.dt + self.eps;
+        let estimate = ((self.next_t - self.eps) / self.dt - 1.0).floor();
+        let mut j = if estimate > i as f64 {
+            estimate as usize
+        } else {
+            i
+        };
+        while fast(j) {
+            j += 1;
+        }
+        while j > i && !fast(j - 1) {
+            j -= 1;
+        }
+        j
+    }
+
     /// The input over step `i` (from sample `i` to `i + 1`).
     #[inline(always)]
-    fn step(&mut self, i: usize) -> StepInput<'a> {
+    pub(crate) fn step(&mut self, i: usize) -> StepInput<'a> {
         let t0 = i as f64 * self.dt;
         if self.next_t > t0 + self.dt + self.eps {
             return StepInput {
@@ -407,25 +465,23 @@ impl<'a> BreakpointCursor<'a> {
 }
 
 /// Running maxima and sums for [`RunMetrics`].
-struct MetricsAccumulator<'s> {
-    sim: &'s Simulator,
-    front_max: f64,
-    rear_max: f64,
-    best: f64,
-    peak_index: usize,
-    peak_axle: Axle,
-    sum_front: f64,
-    sum_rear: f64,
-    sum_max: f64,
-    lift: Option<WheelLift>,
-    slosh_roll: f64,
-    slosh_pitch: f64,
+pub(crate) struct MetricsAccumulator {
+    pub(crate) front_max: f64,
+    pub(crate) rear_max: f64,
+    pub(crate) best: f64,
+    pub(crate) peak_index: usize,
+    pub(crate) peak_axle: Axle,
+    pub(crate) sum_front: f64,
+    pub(crate) sum_rear: f64,
+    pub(crate) sum_max: f64,
+    pub(crate) lift: Option<WheelLift>,
+    pub(crate) slosh_roll: f64,
+    pub(crate) slosh_pitch: f64,
 }
 
-impl<'s> MetricsAccumulator<'s> {
-    fn new(sim: &'s Simulator) -> Self {
+impl MetricsAccumulator {
+    pub(crate) fn new() -> Self {
         Self {
-            sim,
             front_max: 0.0,
             rear_max: 0.0,
             best: -1.0,
@@ -443,14 +499,15 @@ impl<'s> MetricsAccumulator<'s> {
     #[inline(always)]
     fn sample<S: StepSink>(
         &mut self,
+        sim: &Simulator,
         index: usize,
         t: f64,
         roll: &Vector4<f64>,
         pitch: &Vector4<f64>,
         sink: &mut S,
     ) {
-        let values = self.sim.sample_values(roll, pitch);
-        let (forces, front, rear) = self.add(index, t, values);
+        let values = sim.sample_values(roll, pitch);
+        let (forces, front, rear) = self.add(&sim.loads, index, t, values);
         sink.record(&StepOutput {
             index,
             t,
@@ -467,9 +524,15 @@ impl<'s> MetricsAccumulator<'s> {
     /// Adds one sample, given its moments and slosh-angle magnitudes
     /// ([`Simulator::sample_values`]); returns its forces and LLTR.
     #[inline(always)]
-    fn add(&mut self, index: usize, t: f64, values: [f64; 4]) -> (WheelForces, f64, f64) {
+    fn add(
+        &mut self,
+        loads: &LoadModel,
+        index: usize,
+        t: f64,
+        values: [f64; 4],
+    ) -> (WheelForces, f64, f64) {
         let [roll_moment, pitch_moment, slosh_roll, slosh_pitch] = values;
-        let forces = self.sim.loads.wheel_forces(roll_moment, pitch_moment);
+        let forces = loads.wheel_forces(roll_moment, pitch_moment);
         let (front, front_lift) = axle_lltr(forces[0], forces[1]);
         let (rear, rear_lift) = axle_lltr(forces[2], forces[3]);
         self.front_max = self.front_max.max(front);
@@ -499,7 +562,7 @@ impl<'s> MetricsAccumulator<'s> {
         (forces, front, rear)
     }
 
-    fn finish(self, samples: usize, dt: f64) -> RunMetrics {
+    pub(crate) fn finish(self, samples: usize, dt: f64) -> RunMetrics {
         let n = samples as f64;
         RunMetrics {
             samples,

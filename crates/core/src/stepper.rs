@@ -313,6 +313,20 @@ impl PlaneStepper {
         self
     }
 
+    /// Whether [`Self::advance`] splits this step at a breakpoint inside it (the exact
+    /// schemes at a jump, or at a kink with [`Self::splitting_kinks`]); the other schemes
+    /// always step through their own loops.
+    #[inline]
+    pub fn splits(&self, input: &StepInput<'_>) -> bool {
+        match self {
+            PlaneStepper::Exact { split_kinks, .. } => input
+                .interior
+                .iter()
+                .any(|bp| *split_kinks || bp.before != bp.after),
+            _ => true,
+        }
+    }
+
     /// Advances `state` over one step with the given input.
     #[inline(always)]
     pub fn advance(&self, state: &mut PlaneState, input: &StepInput<'_>) {
@@ -327,7 +341,7 @@ impl PlaneStepper {
                 dt,
             } => {
                 let splits = |bp: &Breakpoint| *split_kinks || bp.before != bp.after;
-                if !input.interior.iter().any(splits) {
+                if !self.splits(input) {
                     let y = &state.y;
                     state.y = if *first_order {
                         phi * y + g1 * input.start + g2 * (input.end - input.start)

@@ -13,8 +13,9 @@
 //! * `bound/winding_road`: the bare two-plane recurrence `y = Phi y + G1 a + G2 da` over the
 //!   same number of steps on precomputed inputs, which no full run can beat.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Matrix4, Vector4};
+use slosh_core::batch::LANES;
 use slosh_core::stepper::{PlaneState, PlaneStepper, Scheme, StepInput, discretise};
 use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
 use slosh_sampler::{InputBuffers, Maneuver, ManeuverKind, ManeuverSpec, rng_from_seed};
@@ -126,5 +127,38 @@ fn bound(c: &mut Criterion) {
     eprintln!("winding-road run: {} samples", ar.len());
 }
 
-criterion_group!(benches, plane_step, runs, bound);
+/// Runs of the winding-road case in batches of `LANES` (`Simulator::run_batch`); criterion's
+/// time is per batch, its throughput line per run.
+fn batches(c: &mut Criterion) {
+    let m = model();
+    let sim = Simulator::new(&m, SolverSettings::default()).unwrap();
+    let road = winding_road();
+    let mut g = c.benchmark_group("batch");
+    g.throughput(Throughput::Elements(LANES as u64));
+    let mut buffers: Vec<InputBuffers> = (0..LANES).map(|_| InputBuffers::default()).collect();
+    let mut seed = 0u64;
+    g.bench_function("winding_road", |b| {
+        b.iter(|| {
+            for buf in buffers.iter_mut() {
+                seed += 1;
+                road.generate(0.005, &mut rng_from_seed(seed), buf).unwrap();
+            }
+            let excitations: Vec<_> = buffers.iter().map(InputBuffers::excitation).collect();
+            black_box(sim.run_batch(&excitations))
+        })
+    });
+    for (k, buf) in buffers.iter_mut().enumerate() {
+        road.generate(0.005, &mut rng_from_seed(k as u64 + 1), buf)
+            .unwrap();
+    }
+    g.bench_function("winding_road_simulation", |b| {
+        b.iter(|| {
+            let excitations: Vec<_> = buffers.iter().map(InputBuffers::excitation).collect();
+            black_box(sim.run_batch(&excitations))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, plane_step, runs, bound, batches);
 criterion_main!(benches);

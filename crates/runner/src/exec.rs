@@ -11,8 +11,9 @@ use crate::study::{RunConfig, Study};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
-use slosh_core::{Simulator, TankerModel};
-use slosh_sampler::{InputBuffers, Maneuver, ManeuverSpec, ProfileStats, rng_from_seed};
+use slosh_core::batch::LANES;
+use slosh_core::{RunMetrics, Simulator, TankerModel};
+use slosh_sampler::{InputBuffers, Maneuver, ManeuverSpec, ProfileStats, RunPoint, rng_from_seed};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -174,16 +175,24 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
             break;
         }
         let runs = chunk_runs(c);
+        // Batches of consecutive runs, stepped together in SIMD lanes.
+        let batches: Vec<std::ops::Range<u64>> = runs
+            .clone()
+            .step_by(LANES)
+            .map(|b| b..(b + LANES as u64).min(runs.end))
+            .collect();
         let records: Vec<RunRecord> = pool.install(|| {
-            runs.into_par_iter()
+            batches
+                .into_par_iter()
                 .map_init(
                     || Worker::new(study),
-                    |w, run| {
-                        let r = w.run(run);
-                        progress.inc(1);
+                    |w, batch| {
+                        let r = w.run_batch(batch);
+                        progress.inc(r.len() as u64);
                         r
                     },
                 )
+                .flatten_iter()
                 .collect()
         });
         chunk.clear();
@@ -260,14 +269,22 @@ fn progress_bar(enabled: bool, total: u64) -> ProgressBar {
     bar
 }
 
-/// Per-thread scratch: input buffers and the last plant and manoeuvre built, reused while
-/// consecutive runs share them (replicates of a cell always do).
+/// Per-thread scratch: input buffers for a batch of runs, and the last plant and manoeuvre
+/// built, reused while consecutive runs share them (replicates of a cell always do).
 pub struct Worker<'s> {
     study: &'s Study,
     study_dir: PathBuf,
-    buffers: InputBuffers,
+    /// One per lane of a batch; the first also serves single runs.
+    buffers: Vec<InputBuffers>,
     plant: Option<(RunConfig, Simulator)>,
     maneuver: Option<(ManeuverSpec, Maneuver)>,
+}
+
+/// A run whose inputs are generated and which waits for the rest of its batch.
+struct Pending {
+    /// Position in the batch.
+    index: usize,
+    stats: ProfileStats,
 }
 
 impl<'s> Worker<'s> {
@@ -276,7 +293,7 @@ impl<'s> Worker<'s> {
         Self {
             study,
             study_dir: study.dir(),
-            buffers: InputBuffers::default(),
+            buffers: (0..LANES).map(|_| InputBuffers::default()).collect(),
             plant: None,
             maneuver: None,
         }
@@ -286,35 +303,85 @@ impl<'s> Worker<'s> {
     /// the outcome, never raised.
     pub fn run(&mut self, run: u64) -> RunRecord {
         let point = self.study.design.point(run);
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            self.simulate(&point.factors, point.seed)
-        }))
-        .unwrap_or_else(|panic| {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
-            Err(format!("internal error: {what}"))
-        });
-        RunRecord {
-            run,
-            cell: point.cell,
-            replicate: point.replicate,
-            seed: point.seed,
-            factors: point.factors,
-            outcome,
+        let outcome = catch_panic(|| self.simulate(&point.factors, point.seed));
+        record(point, outcome)
+    }
+
+    /// Runs consecutive runs of the design, stepping those that share a plant together
+    /// ([`Simulator::run_batch`]); each record is the one [`Worker::run`] gives.
+    pub fn run_batch(&mut self, runs: std::ops::Range<u64>) -> Vec<RunRecord> {
+        let points: Vec<RunPoint> = runs.clone().map(|r| self.study.design.point(r)).collect();
+        match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            self.simulate_batch(&points)
+        })) {
+            Ok(outcomes) => points
+                .into_iter()
+                .zip(outcomes)
+                .map(|(p, o)| record(p, o))
+                .collect(),
+            // Find the run that panicked, and record it alone.
+            Err(_) => runs.map(|r| self.run(r)).collect(),
         }
     }
 
-    /// Prepares the plant and inputs of one run (factors applied) without running it.
-    pub fn prepare(&mut self, factors: &[f64], seed: u64) -> Result<ProfileStats, String> {
-        let config = self.study.config_for(factors)?;
-        if self
-            .plant
+    fn simulate_batch(&mut self, points: &[RunPoint]) -> Vec<Result<RunMetricsRow, String>> {
+        let mut outcomes: Vec<Option<Result<RunMetricsRow, String>>> = vec![None; points.len()];
+        let mut pending: Vec<Pending> = Vec::with_capacity(LANES);
+        for (index, point) in points.iter().enumerate() {
+            let prepared = self.study.config_for(&point.factors).and_then(|config| {
+                if !self.has_plant(&config) {
+                    // The runs waiting for a batch need the plant they were prepared for.
+                    self.flush(&mut pending, &mut outcomes);
+                }
+                self.prepare_config(&config)?;
+                self.generate(&config, point.seed, pending.len())
+            });
+            match prepared {
+                Ok(stats) => pending.push(Pending { index, stats }),
+                Err(e) => outcomes[index] = Some(Err(e)),
+            }
+            if pending.len() == LANES {
+                self.flush(&mut pending, &mut outcomes);
+            }
+        }
+        self.flush(&mut pending, &mut outcomes);
+        outcomes
+            .into_iter()
+            .map(|o| o.expect("every run has an outcome"))
+            .collect()
+    }
+
+    /// Runs the pending runs (their inputs are in `buffers[..pending.len()]`) together.
+    fn flush(
+        &self,
+        pending: &mut Vec<Pending>,
+        outcomes: &mut [Option<Result<RunMetricsRow, String>>],
+    ) {
+        if pending.is_empty() {
+            return;
+        }
+        let (_, sim) = self.plant.as_ref().expect("prepared with the pending runs");
+        let buffers = &self.buffers[..pending.len()];
+        let excitations: Vec<_> = buffers.iter().map(InputBuffers::excitation).collect();
+        let results = sim.run_batch(&excitations);
+        for ((p, result), inputs) in pending.drain(..).zip(results).zip(buffers) {
+            outcomes[p.index] = Some(
+                result
+                    .map(|m| metrics_row(&m, &p.stats, inputs))
+                    .map_err(|e| e.to_string()),
+            );
+        }
+    }
+
+    fn has_plant(&self, config: &RunConfig) -> bool {
+        self.plant
             .as_ref()
-            .is_none_or(|(c, _)| !c.same_plant(&config))
-        {
+            .is_some_and(|(c, _)| c.same_plant(config))
+    }
+
+    /// Builds the plant and the manoeuvre of `config` unless the last ones built are its.
+    fn prepare_config(&mut self, config: &RunConfig) -> Result<(), String> {
+        if !self.has_plant(config) {
             let model = TankerModel::new(&config.vehicle, &config.tank, config.cargo)
                 .map_err(|e| e.to_string())?;
             let sim = Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;
@@ -331,50 +398,95 @@ impl<'s> Worker<'s> {
                 .map_err(|e| e.to_string())?;
             self.maneuver = Some((config.maneuver.clone(), built));
         }
-        let (_, maneuver) = self.maneuver.as_ref().expect("built above");
+        Ok(())
+    }
+
+    /// Generates a run's inputs into `buffers[slot]` (after [`Self::prepare_config`]).
+    fn generate(
+        &mut self,
+        config: &RunConfig,
+        seed: u64,
+        slot: usize,
+    ) -> Result<ProfileStats, String> {
+        let (_, maneuver) = self.maneuver.as_ref().expect("prepared");
         let mut rng = rng_from_seed(seed);
         maneuver
-            .generate(config.solver.dt, &mut rng, &mut self.buffers)
+            .generate(config.solver.dt, &mut rng, &mut self.buffers[slot])
             .map_err(|e| e.to_string())
+    }
+
+    /// Prepares the plant and inputs of one run (factors applied) without running it.
+    pub fn prepare(&mut self, factors: &[f64], seed: u64) -> Result<ProfileStats, String> {
+        let config = self.study.config_for(factors)?;
+        self.prepare_config(&config)?;
+        self.generate(&config, seed, 0)
     }
 
     fn simulate(&mut self, factors: &[f64], seed: u64) -> Result<RunMetricsRow, String> {
         let stats = self.prepare(factors, seed)?;
         let (_, sim) = self.plant.as_ref().expect("prepared");
         let m = sim
-            .run(&self.buffers.excitation(), &mut ())
+            .run(&self.buffers[0].excitation(), &mut ())
             .map_err(|e| e.to_string())?;
-        let s = &self.buffers.s;
-        Ok(RunMetricsRow {
-            lltr_max: m.lltr_max,
-            lltr_front_max: m.lltr_front_max,
-            lltr_rear_max: m.lltr_rear_max,
-            lltr_front_mean: m.lltr_front_mean,
-            lltr_rear_mean: m.lltr_rear_mean,
-            t_peak: m.t_peak,
-            s_peak: s[m.peak_index],
-            peak_axle: m.peak_axle,
-            lift: m.wheel_lift.map(|l| Lift {
-                t: l.time,
-                s: s[l.index],
-                axle: l.axle,
-            }),
-            slosh_angle_roll_max: m.slosh_angle_roll_max,
-            slosh_angle_pitch_max: m.slosh_angle_pitch_max,
-            outside_linear_range: m.outside_linear_range,
-            speed_mean: stats.speed_mean,
-            speed_cov: stats.speed_cov,
-        })
+        Ok(metrics_row(&m, &stats, &self.buffers[0]))
     }
 
     /// The inputs prepared by the last [`Worker::prepare`].
     pub fn inputs(&self) -> &InputBuffers {
-        &self.buffers
+        &self.buffers[0]
     }
 
     /// The simulator prepared by the last [`Worker::prepare`].
     pub fn simulator(&self) -> Option<&Simulator> {
         self.plant.as_ref().map(|(_, s)| s)
+    }
+}
+
+/// Runs `f`, turning a panic into an error naming it.
+fn catch_panic<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|panic| {
+        let what = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        Err(format!("internal error: {what}"))
+    })
+}
+
+fn record(point: RunPoint, outcome: Result<RunMetricsRow, String>) -> RunRecord {
+    RunRecord {
+        run: point.run,
+        cell: point.cell,
+        replicate: point.replicate,
+        seed: point.seed,
+        factors: point.factors,
+        outcome,
+    }
+}
+
+/// A run's row of metrics, with distances looked up in its inputs.
+fn metrics_row(m: &RunMetrics, stats: &ProfileStats, inputs: &InputBuffers) -> RunMetricsRow {
+    let s = &inputs.s;
+    RunMetricsRow {
+        lltr_max: m.lltr_max,
+        lltr_front_max: m.lltr_front_max,
+        lltr_rear_max: m.lltr_rear_max,
+        lltr_front_mean: m.lltr_front_mean,
+        lltr_rear_mean: m.lltr_rear_mean,
+        t_peak: m.t_peak,
+        s_peak: s[m.peak_index],
+        peak_axle: m.peak_axle,
+        lift: m.wheel_lift.map(|l| Lift {
+            t: l.time,
+            s: s[l.index],
+            axle: l.axle,
+        }),
+        slosh_angle_roll_max: m.slosh_angle_roll_max,
+        slosh_angle_pitch_max: m.slosh_angle_pitch_max,
+        outside_linear_range: m.outside_linear_range,
+        speed_mean: stats.speed_mean,
+        speed_cov: stats.speed_cov,
     }
 }
 

@@ -1,0 +1,566 @@
+//! Many runs of one simulator at once, stepped side by side in SIMD lanes.
+//!
+//! A single run is a chain of dependent steps, so one core spends most of each step waiting
+//! for the last one. [`Simulator::run_batch`] steps [`LANES`] runs together instead, in
+//! structure-of-arrays form (state component `c` of lane `l` is `y[c][l]`): every arithmetic
+//! operation of a step then applies to all lanes at once, and the compiler vectorises it.
+//!
+//! Each lane performs exactly the operations of [`Simulator::run`], in the same order and
+//! without fused multiply-adds, so a batched run's metrics equal the single run's to the
+//! last bit, whatever CPU features the loop is compiled for. The hot loop is compiled
+//! three times (AVX-512, AVX2, and the target's baseline) and picked at run time; the
+//! release build itself targets baseline x86-64. `std::simd` would express the lanes
+//! directly but is not stable; fixed-size arrays in `#[inline(always)]` loops vectorise
+//! just as well.
+//!
+//! Only what is rare leaves the lanes: a step that reaches a breakpoint is set up lane by
+//! lane by the single-run cursor (and a lane whose step must be split is stepped by the
+//! single-run stepper), each run's samples past the shortest run's end are finished by
+//! [`Simulator::run`]'s own loop, and a lane that diverged is rerun on its own for its error.
+
+use crate::error::SimError;
+use crate::input::Excitation;
+use crate::loads::LoadModel;
+use crate::run::{Axle, RunInProgress, RunMetrics, Simulator, WheelLift};
+use crate::stepper::{PlaneState, PlaneStepper, StepInput};
+use crate::vehicle::Cargo;
+use nalgebra::Vector4;
+
+/// Runs stepped together by [`Simulator::run_batch`].
+pub const LANES: usize = 8;
+
+/// Steps per block of the fast loop: the block's inputs are gathered into lane order first
+/// (4 x 64 x 8 values, 16 KiB).
+const BLOCK: usize = 64;
+
+/// `[component][lane]`.
+type Lanes<const L: usize> = [[f64; L]; 4];
+
+/// One plane's exact discretisation, as the lanes use it.
+#[derive(Clone, Copy)]
+struct LaneKernel {
+    /// `Phi` by rows.
+    phi: [[f64; 4]; 4],
+    g1: [f64; 4],
+    g2: [f64; 4],
+    first_order: bool,
+    /// Suspension moment `k theta + c theta'`.
+    stiffness: f64,
+    damping: f64,
+    sloshing: bool,
+}
+
+impl LaneKernel {
+    /// The kernel of an exact stepper; `None` for the lagged and RK4 schemes.
+    fn of(stepper: &PlaneStepper) -> Option<Self> {
+        match stepper {
+            PlaneStepper::Exact {
+                plane,
+                phi,
+                g1,
+                g2,
+                first_order,
+                ..
+            } => Some(Self {
+                phi: std::array::from_fn(|i| std::array::from_fn(|j| phi[(i, j)])),
+                g1: std::array::from_fn(|i| g1[i]),
+                g2: std::array::from_fn(|i| g2[i]),
+                first_order: *first_order,
+                stiffness: plane.stiffness,
+                damping: plane.damping,
+                sloshing: plane.cargo == Cargo::Sloshing,
+            }),
+            _ => None,
+        }
+    }
+
+    /// One step of every lane, with the input linear from `start` to `end`: the operations of
+    /// `phi * y + g1 * start + g2 * (end - start)` with nalgebra's fixed-size types, in their
+    /// order (`((phi_i0 y_0 + phi_i1 y_1) + phi_i2 y_2) + phi_i3 y_3`, then the input terms).
+    #[inline(always)]
+    fn step<const L: usize>(&self, y: &mut Lanes<L>, start: &[f64; L], end: &[f64; L]) {
+        // Written as whole-lane operations (each line one vector operation over the lanes)
+        // so that the compiler vectorises across lanes rather than across rows.
+        let old = *y;
+        let change: [f64; L] = lanes(|l| end[l] - start[l]);
+        for (i, row) in self.phi.iter().enumerate() {
+            let mut acc: [f64; L] = lanes(|l| row[0] * old[0][l] + row[1] * old[1][l]);
+            acc = lanes(|l| acc[l] + row[2] * old[2][l]);
+            acc = lanes(|l| acc[l] + row[3] * old[3][l]);
+            acc = lanes(|l| acc[l] + self.g1[i] * start[l]);
+            if self.first_order {
+                acc = lanes(|l| acc[l] + self.g2[i] * change[l]);
+            }
+            y[i] = acc;
+        }
+    }
+}
+
+/// `[f(0), f(1), ..]`: one operation over all lanes.
+#[inline(always)]
+fn lanes<const L: usize>(f: impl Fn(usize) -> f64) -> [f64; L] {
+    std::array::from_fn(f)
+}
+
+/// Everything the lanes need: both planes and the load model.
+#[derive(Clone, Copy)]
+struct LanePlant {
+    roll: LaneKernel,
+    pitch: LaneKernel,
+    loads: LoadModel,
+}
+
+/// The running metrics of every lane: the fields of the single-run accumulator, by lane.
+/// Indices and flags are held as `f64` (indices are exact below 2^53; flags are 0 or 1) so
+/// that every field has the width of the state and the loop over lanes vectorises.
+#[derive(Clone, Copy)]
+struct LaneMetrics<const L: usize> {
+    front_max: [f64; L],
+    rear_max: [f64; L],
+    best: [f64; L],
+    peak_index: [f64; L],
+    /// 1 where the peak was on the front axle.
+    peak_front: [f64; L],
+    sum_front: [f64; L],
+    sum_rear: [f64; L],
+    sum_max: [f64; L],
+    /// Index of the first wheel lift, infinity while none.
+    lift_index: [f64; L],
+    /// 1 where the first lift was on the front axle.
+    lift_front: [f64; L],
+    slosh_roll: [f64; L],
+    slosh_pitch: [f64; L],
+    /// 1 while every state so far was inside the divergence bounds.
+    in_bounds: [f64; L],
+}
+
+impl<const L: usize> LaneMetrics<L> {
+    fn new() -> Self {
+        Self {
+            front_max: [0.0; L],
+            rear_max: [0.0; L],
+            best: [-1.0; L],
+            peak_index: [0.0; L],
+            peak_front: [1.0; L],
+            sum_front: [0.0; L],
+            sum_rear: [0.0; L],
+            sum_max: [0.0; L],
+            lift_index: [f64::INFINITY; L],
+            lift_front: [1.0; L],
+            slosh_roll: [0.0; L],
+            slosh_pitch: [0.0; L],
+            in_bounds: [1.0; L],
+        }
+    }
+
+    /// Adds sample `index` of every lane: the single run's `sample_values`, wheel forces,
+    /// `axle_lltr` and accumulation, and its divergence test, lane by lane.
+    #[inline(always)]
+    fn add(&mut self, plant: &LanePlant, index: f64, roll: &Lanes<L>, pitch: &Lanes<L>) {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let loads = &plant.loads;
+        let [inv_b, front_share, rear_share] = loads.factors();
+        let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        for l in 0..L {
+            let roll_moment = plant.roll.stiffness * roll[2][l] + plant.roll.damping * roll[3][l];
+            let pitch_moment =
+                plant.pitch.stiffness * pitch[2][l] + plant.pitch.damping * pitch[3][l];
+            let slosh_roll = if plant.roll.sloshing {
+                (roll[0][l] - roll[2][l]).abs()
+            } else {
+                0.0
+            };
+            let slosh_pitch = if plant.pitch.sloshing {
+                (pitch[0][l] - pitch[2][l]).abs()
+            } else {
+                0.0
+            };
+            let front_axle = loads.front_static + pitch_moment * inv_b;
+            let rear_axle = loads.rear_static - pitch_moment * inv_b;
+            let d_front = front_share * roll_moment;
+            let d_rear = rear_share * roll_moment;
+            let (fl, fr) = (0.5 * front_axle - d_front, 0.5 * front_axle + d_front);
+            let (rl, rr) = (0.5 * rear_axle - d_rear, 0.5 * rear_axle + d_rear);
+            let front_lift = !(fl > 0.0 && fr > 0.0);
+            let rear_lift = !(rl > 0.0 && rr > 0.0);
+            let front_ratio = (fl - fr).abs() / (fl + fr);
+            let rear_ratio = (rl - rr).abs() / (rl + rr);
+            let front = if front_lift { 1.0 } else { front_ratio };
+            let rear = if rear_lift { 1.0 } else { rear_ratio };
+            self.front_max[l] = self.front_max[l].max(front);
+            self.rear_max[l] = self.rear_max[l].max(rear);
+            let worst = front.max(rear);
+            let better = worst > self.best[l];
+            self.best[l] = if better { worst } else { self.best[l] };
+            self.peak_index[l] = if better { index } else { self.peak_index[l] };
+            let front_peak = flag(front >= rear);
+            self.peak_front[l] = if better {
+                front_peak
+            } else {
+                self.peak_front[l]
+            };
+            self.sum_front[l] += front;
+            self.sum_rear[l] += rear;
+            self.sum_max[l] += worst;
+            let first_lift = self.lift_index[l] == f64::INFINITY && (front_lift || rear_lift);
+            self.lift_index[l] = if first_lift {
+                index
+            } else {
+                self.lift_index[l]
+            };
+            self.lift_front[l] = if first_lift {
+                flag(front_lift)
+            } else {
+                self.lift_front[l]
+            };
+            self.slosh_roll[l] = self.slosh_roll[l].max(slosh_roll);
+            self.slosh_pitch[l] = self.slosh_pitch[l].max(slosh_pitch);
+            let bounded = roll[2][l].abs() <= FRAC_PI_2
+                && roll[0][l].abs() <= PI
+                && pitch[2][l].abs() <= FRAC_PI_2
+                && pitch[0][l].abs() <= PI;
+            self.in_bounds[l] = if bounded { self.in_bounds[l] } else { 0.0 };
+        }
+    }
+}
+
+/// The lanes' states and metrics.
+#[derive(Clone, Copy)]
+struct LaneState<const L: usize> {
+    roll: Lanes<L>,
+    pitch: Lanes<L>,
+    metrics: LaneMetrics<L>,
+}
+
+/// The inputs of a block of steps in lane order: step `j` of lane `l` has its roll input
+/// linear from `roll_start[j][l]` to `roll_end[j][l]` (and pitch likewise).
+struct BlockInputs<const L: usize> {
+    roll_start: [[f64; L]; BLOCK],
+    roll_end: [[f64; L]; BLOCK],
+    pitch_start: [[f64; L]; BLOCK],
+    pitch_end: [[f64; L]; BLOCK],
+}
+
+/// Steps `0..steps` of a block; step `j` takes every lane from sample `first + j` to
+/// `first + j + 1`.
+#[inline(always)]
+fn advance_block<const L: usize>(
+    plant: &LanePlant,
+    state: &mut LaneState<L>,
+    inputs: &BlockInputs<L>,
+    first: usize,
+    steps: usize,
+) {
+    for j in 0..steps {
+        plant
+            .roll
+            .step(&mut state.roll, &inputs.roll_start[j], &inputs.roll_end[j]);
+        plant.pitch.step(
+            &mut state.pitch,
+            &inputs.pitch_start[j],
+            &inputs.pitch_end[j],
+        );
+        state
+            .metrics
+            .add(plant, (first + j + 1) as f64, &state.roll, &state.pitch);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn advance_block_avx512(
+    plant: &LanePlant,
+    state: &mut LaneState<LANES>,
+    inputs: &BlockInputs<LANES>,
+    first: usize,
+    steps: usize,
+) {
+    advance_block(plant, state, inputs, first, steps)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn advance_block_avx2(
+    plant: &LanePlant,
+    state: &mut LaneState<LANES>,
+    inputs: &BlockInputs<LANES>,
+    first: usize,
+    steps: usize,
+) {
+    advance_block(plant, state, inputs, first, steps)
+}
+
+/// [`advance_block`] compiled for the widest vector unit this CPU has. The result does not
+/// depend on which one runs: no variant fuses multiplies and adds.
+fn advance_block_dispatch(
+    plant: &LanePlant,
+    state: &mut LaneState<LANES>,
+    inputs: &BlockInputs<LANES>,
+    first: usize,
+    steps: usize,
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has just been found to support AVX-512F.
+            return unsafe { advance_block_avx512(plant, state, inputs, first, steps) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has just been found to support AVX2.
+            return unsafe { advance_block_avx2(plant, state, inputs, first, steps) };
+        }
+    }
+    advance_block(plant, state, inputs, first, steps)
+}
+
+/// A step at which a lane's input is not simply its samples, as its breakpoint cursors
+/// set it up: a breakpoint on a sample sets a one-sided value there, and one inside a step
+/// that must be split leaves the lanes' arithmetic altogether.
+struct Override<'a> {
+    step: usize,
+    roll: StepInput<'a>,
+    pitch: StepInput<'a>,
+    split: bool,
+}
+
+/// The overrides of one lane over `steps`, found by walking its cursors through the steps
+/// that reach a breakpoint (which leaves them where the single run's would be at the end of
+/// `steps`). Most breakpoints of a winding road are kinks inside a step, which change
+/// nothing there and give no override.
+fn overrides<'a>(
+    sim: &Simulator,
+    run: &mut RunInProgress<'a>,
+    samples: [&[f64]; 2],
+    steps: usize,
+) -> Vec<Override<'a>> {
+    let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+    let mut list = Vec::new();
+    let slow = |run: &RunInProgress<'_>, i: usize| {
+        run.roll_cursor
+            .first_slow_step(i)
+            .min(run.pitch_cursor.first_slow_step(i))
+    };
+    let mut i = slow(run, 0);
+    while i < steps {
+        let roll = run.roll_cursor.step(i);
+        let pitch = run.pitch_cursor.step(i);
+        let split = sim.roll.splits(&roll) || sim.pitch.splits(&pitch);
+        let plain =
+            |input: &StepInput<'_>, s: &[f64]| same(input.start, s[i]) && same(input.end, s[i + 1]);
+        if split || !plain(&roll, samples[0]) || !plain(&pitch, samples[1]) {
+            list.push(Override {
+                step: i,
+                roll,
+                pitch,
+                split,
+            });
+        }
+        i = slow(run, i + 1);
+    }
+    list
+}
+
+impl Simulator {
+    /// Runs many input histories, [`LANES`] at a time, each with exactly the metrics (to
+    /// the bit) and the errors that [`Simulator::run`] gives it. Use this rather than a loop
+    /// of `run` when there are many runs of one configuration and only their metrics are
+    /// needed: with the exact schemes it is several times faster per run.
+    ///
+    /// ```
+    /// use slosh_core::{Cargo, Channel, Excitation, Preset, Simulator, SolverSettings, TankerModel};
+    /// let (vehicle, tank) = Preset::Default.params();
+    /// let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+    /// let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
+    /// let pitch = vec![0.0; 801];
+    /// let rolls: Vec<Vec<f64>> = (1..=10).map(|k| vec![0.2 * k as f64; 801]).collect();
+    /// let excitations: Vec<Excitation> = rolls
+    ///     .iter()
+    ///     .map(|r| Excitation { dt: 0.005, roll: Channel::smooth(r), pitch: Channel::smooth(&pitch) })
+    ///     .collect();
+    /// let batch = sim.run_batch(&excitations);
+    /// for (exc, metrics) in excitations.iter().zip(&batch) {
+    ///     assert_eq!(metrics, &sim.run(exc, &mut ()));
+    /// }
+    /// ```
+    pub fn run_batch(&self, excitations: &[Excitation<'_>]) -> Vec<Result<RunMetrics, SimError>> {
+        let kernels = LaneKernel::of(&self.roll).zip(LaneKernel::of(&self.pitch));
+        let Some((roll, pitch)) = kernels else {
+            return excitations.iter().map(|e| self.run(e, &mut ())).collect();
+        };
+        let plant = LanePlant {
+            roll,
+            pitch,
+            loads: self.loads,
+        };
+        let mut results = Vec::with_capacity(excitations.len());
+        for group in excitations.chunks(LANES) {
+            if group.len() < 2 || group.iter().any(|e| self.check(e).is_err()) {
+                results.extend(group.iter().map(|e| self.run(e, &mut ())));
+            } else {
+                results.extend(self.run_lanes(&plant, group));
+            }
+        }
+        results
+    }
+
+    /// Runs `group` (2 to [`LANES`] valid excitations) in lanes; a short group fills its spare
+    /// lanes with copies of its last run, whose results are dropped.
+    fn run_lanes(
+        &self,
+        plant: &LanePlant,
+        group: &[Excitation<'_>],
+    ) -> Vec<Result<RunMetrics, SimError>> {
+        let lane = |l: usize| &group[l.min(group.len() - 1)];
+        let mut runs: [RunInProgress<'_>; LANES] = std::array::from_fn(|l| self.start(lane(l)));
+        let roll_samples: [&[f64]; LANES] = std::array::from_fn(|l| lane(l).roll.samples);
+        let pitch_samples: [&[f64]; LANES] = std::array::from_fn(|l| lane(l).pitch.samples);
+        let lengths: [usize; LANES] = std::array::from_fn(|l| roll_samples[l].len());
+        let joint_steps = lengths.iter().min().expect("lanes") - 1;
+
+        let column = |y: &[Vector4<f64>; LANES]| -> Lanes<LANES> {
+            std::array::from_fn(|c| std::array::from_fn(|l| y[l][c]))
+        };
+        let mut state = LaneState {
+            roll: column(&std::array::from_fn(|l| runs[l].roll.y)),
+            pitch: column(&std::array::from_fn(|l| runs[l].pitch.y)),
+            metrics: LaneMetrics::new(),
+        };
+        state.metrics.add(plant, 0.0, &state.roll, &state.pitch);
+        // `run` tests the bounds after each step, not at the initial state.
+        state.metrics.in_bounds = [1.0; LANES];
+
+        let lane_overrides: Vec<Vec<Override<'_>>> = (0..LANES)
+            .map(|l| {
+                overrides(
+                    self,
+                    &mut runs[l],
+                    [roll_samples[l], pitch_samples[l]],
+                    joint_steps,
+                )
+            })
+            .collect();
+        // Next override of each lane, and next split step of any lane.
+        let mut next = [0usize; LANES];
+        let next_split = |next: &[usize; LANES], i: usize| {
+            (0..LANES)
+                .filter_map(|l| {
+                    lane_overrides[l][next[l]..]
+                        .iter()
+                        .find(|o| o.split)
+                        .map(|o| o.step)
+                })
+                .fold(usize::MAX, usize::min)
+                .max(i)
+        };
+        let mut split_at = next_split(&next, 0);
+        let mut inputs = BlockInputs {
+            roll_start: [[0.0; LANES]; BLOCK],
+            roll_end: [[0.0; LANES]; BLOCK],
+            pitch_start: [[0.0; LANES]; BLOCK],
+            pitch_end: [[0.0; LANES]; BLOCK],
+        };
+        let mut i = 0;
+        while i < joint_steps {
+            let end = (i + BLOCK).min(joint_steps).min(split_at);
+            let steps = end.max(i + 1) - i;
+            for j in 0..steps {
+                for l in 0..LANES {
+                    inputs.roll_start[j][l] = roll_samples[l][i + j];
+                    inputs.roll_end[j][l] = roll_samples[l][i + j + 1];
+                    inputs.pitch_start[j][l] = pitch_samples[l][i + j];
+                    inputs.pitch_end[j][l] = pitch_samples[l][i + j + 1];
+                }
+            }
+            for l in 0..LANES {
+                while let Some(o) = lane_overrides[l]
+                    .get(next[l])
+                    .filter(|o| o.step < i + steps)
+                {
+                    let j = o.step - i;
+                    inputs.roll_start[j][l] = o.roll.start;
+                    inputs.roll_end[j][l] = o.roll.end;
+                    inputs.pitch_start[j][l] = o.pitch.start;
+                    inputs.pitch_end[j][l] = o.pitch.end;
+                    next[l] += 1;
+                }
+            }
+            if end > i {
+                advance_block_dispatch(plant, &mut state, &inputs, i, steps);
+            } else {
+                // Step i is split in some lane: all lanes step, then the single-run stepper
+                // redoes the split lanes' step from their state before it.
+                let before = state;
+                plant
+                    .roll
+                    .step(&mut state.roll, &inputs.roll_start[0], &inputs.roll_end[0]);
+                plant.pitch.step(
+                    &mut state.pitch,
+                    &inputs.pitch_start[0],
+                    &inputs.pitch_end[0],
+                );
+                for l in 0..LANES {
+                    let Some(o) = next[l]
+                        .checked_sub(1)
+                        .map(|k| &lane_overrides[l][k])
+                        .filter(|o| o.step == i && o.split)
+                    else {
+                        continue;
+                    };
+                    for (stepper, lanes_before, lanes_after, input) in [
+                        (&self.roll, &before.roll, &mut state.roll, &o.roll),
+                        (&self.pitch, &before.pitch, &mut state.pitch, &o.pitch),
+                    ] {
+                        let mut plane = PlaneState::at(Vector4::from_fn(|c, _| lanes_before[c][l]));
+                        stepper.advance(&mut plane, input);
+                        for (component, value) in lanes_after.iter_mut().zip(plane.y.iter()) {
+                            component[l] = *value;
+                        }
+                    }
+                }
+                state
+                    .metrics
+                    .add(plant, (i + 1) as f64, &state.roll, &state.pitch);
+                split_at = next_split(&next, i + 1);
+            }
+            i += steps;
+        }
+
+        // Each run's samples past the shortest run's end, and the results.
+        let dt = self.settings.dt;
+        (0..group.len())
+            .map(|l| {
+                if state.metrics.in_bounds[l] == 0.0 {
+                    // Rerun alone for the error (and its time) that `run` reports.
+                    return self.run(&group[l], &mut ());
+                }
+                let run = &mut runs[l];
+                run.roll.y = Vector4::from_fn(|c, _| state.roll[c][l]);
+                run.pitch.y = Vector4::from_fn(|c, _| state.pitch[c][l]);
+                let m = &state.metrics;
+                let acc = &mut run.acc;
+                acc.front_max = m.front_max[l];
+                acc.rear_max = m.rear_max[l];
+                acc.best = m.best[l];
+                acc.peak_index = m.peak_index[l] as usize;
+                acc.peak_axle = axle(m.peak_front[l] == 1.0);
+                acc.sum_front = m.sum_front[l];
+                acc.sum_rear = m.sum_rear[l];
+                acc.sum_max = m.sum_max[l];
+                acc.lift = (m.lift_index[l] != f64::INFINITY).then(|| WheelLift {
+                    index: m.lift_index[l] as usize,
+                    time: m.lift_index[l] * dt,
+                    axle: axle(m.lift_front[l] == 1.0),
+                });
+                acc.slosh_roll = m.slosh_roll[l];
+                acc.slosh_pitch = m.slosh_pitch[l];
+                self.continue_run(run, joint_steps..lengths[l] - 1, &mut ())?;
+                let acc = std::mem::replace(&mut run.acc, crate::run::MetricsAccumulator::new());
+                Ok(acc.finish(lengths[l], dt))
+            })
+            .collect()
+    }
+}
+
+fn axle(front: bool) -> Axle {
+    if front { Axle::Front } else { Axle::Rear }
+}

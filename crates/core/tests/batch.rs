@@ -1,0 +1,192 @@
+//! `Simulator::run_batch` gives every run exactly (to the bit) the metrics and errors of
+//! `Simulator::run`: runs of different lengths, breakpoints (jumps and kinks) in some lanes
+//! and not others, split and unsplit kinks, every scheme, both cargoes, wheel lifts and
+//! diverging runs, and groups that do not fill the lanes.
+
+use slosh_core::batch::LANES;
+use slosh_core::{
+    Breakpoint, Cargo, Channel, Excitation, Preset, Scheme, Simulator, SolverSettings, TankerModel,
+};
+
+const DT: f64 = 0.005;
+
+/// A run's inputs, owned.
+struct Inputs {
+    roll: Vec<f64>,
+    pitch: Vec<f64>,
+    roll_bps: Vec<Breakpoint>,
+    pitch_bps: Vec<Breakpoint>,
+}
+
+impl Inputs {
+    fn excitation(&self) -> Excitation<'_> {
+        Excitation {
+            dt: DT,
+            roll: Channel {
+                samples: &self.roll,
+                breakpoints: &self.roll_bps,
+            },
+            pitch: Channel {
+                samples: &self.pitch,
+                breakpoints: &self.pitch_bps,
+            },
+        }
+    }
+}
+
+/// Run `k` of a varied set: smooth sinusoids of different lengths and amplitudes, some with
+/// a jump (braking onset, off the sample grid), some with kinks, one on a sample, and every
+/// `severe`-th one strong enough to lift a wheel.
+fn inputs(k: usize, gain: f64) -> Inputs {
+    let n = 1500 + 37 * (k % 11) + 5 * k;
+    let amp = gain * (1.0 + 0.35 * (k % 5) as f64);
+    let w = 1.0 + 0.13 * (k % 7) as f64;
+    let roll: Vec<f64> = (0..n)
+        .map(|i| amp * (w * i as f64 * DT).sin().powi(2))
+        .collect();
+    let mut pitch: Vec<f64> = (0..n)
+        .map(|i| 0.3 * amp * (0.7 * w * i as f64 * DT).cos())
+        .collect();
+    let mut roll_bps = Vec::new();
+    let mut pitch_bps = Vec::new();
+    if k.is_multiple_of(3) {
+        // A braking onset between samples: a jump of the deceleration.
+        let t = (200 + 13 * k) as f64 * DT + 0.37 * DT;
+        let first = (t / DT).ceil() as usize;
+        for v in &mut pitch[first..] {
+            *v += 2.5;
+        }
+        let base = 0.3 * amp * (0.7 * w * t).cos();
+        pitch_bps.push(Breakpoint {
+            t,
+            before: base,
+            after: base + 2.5,
+        });
+    }
+    if k % 2 == 1 {
+        // Kinks: one between samples, one on a sample.
+        for t in [(300 + 7 * k) as f64 * DT + 0.61 * DT, (900 + k) as f64 * DT] {
+            let v = amp * (w * t).sin().powi(2);
+            roll_bps.push(Breakpoint {
+                t,
+                before: v,
+                after: v,
+            });
+        }
+    }
+    Inputs {
+        roll,
+        pitch,
+        roll_bps,
+        pitch_bps,
+    }
+}
+
+fn simulator(cargo: Cargo, scheme: Scheme, split_kinks: bool) -> Simulator {
+    let (vehicle, tank) = Preset::PaperTable1.params();
+    let model = TankerModel::new(&vehicle, &tank, cargo).unwrap();
+    Simulator::new(
+        &model,
+        SolverSettings {
+            scheme,
+            split_kinks,
+            ..SolverSettings::default()
+        },
+    )
+    .unwrap()
+}
+
+/// Batches of `count` runs equal single runs, field by field and bit by bit.
+fn assert_batch_equals_single(sim: &Simulator, count: usize, gain: f64) {
+    let all: Vec<Inputs> = (0..count).map(|k| inputs(k, gain)).collect();
+    let excitations: Vec<Excitation<'_>> = all.iter().map(Inputs::excitation).collect();
+    let batch = sim.run_batch(&excitations);
+    assert_eq!(batch.len(), count);
+    for (k, (exc, got)) in excitations.iter().zip(&batch).enumerate() {
+        let want = sim.run(exc, &mut ());
+        // `RunMetrics` compares its floats with `==`; compare bits so that a NaN or a
+        // signed zero could not slip through.
+        assert_eq!(
+            format!("{got:?}"),
+            format!("{want:?}"),
+            "run {k} of {count} ({:?})",
+            sim.settings()
+        );
+        if let (Ok(g), Ok(w)) = (got, &want) {
+            for (a, b) in [
+                (g.lltr_max, w.lltr_max),
+                (g.lltr_front_mean, w.lltr_front_mean),
+                (g.lltr_rear_mean, w.lltr_rear_mean),
+                (g.lltr_mean, w.lltr_mean),
+                (g.slosh_angle_roll_max, w.slosh_angle_roll_max),
+                (g.slosh_angle_pitch_max, w.slosh_angle_pitch_max),
+            ] {
+                assert_eq!(a.to_bits(), b.to_bits(), "run {k}");
+            }
+        }
+    }
+}
+
+#[test]
+fn batched_runs_equal_single_runs_for_every_scheme_and_cargo() {
+    for cargo in [Cargo::Sloshing, Cargo::Rigid] {
+        for scheme in [Scheme::ExactFoh, Scheme::ExactZoh, Scheme::Rk4] {
+            for split_kinks in [false, true] {
+                let sim = simulator(cargo, scheme, split_kinks);
+                assert_batch_equals_single(&sim, 2 * LANES + 3, 1.0);
+            }
+        }
+    }
+}
+
+#[test]
+fn batched_runs_with_wheel_lifts_equal_single_runs() {
+    let sim = simulator(Cargo::Sloshing, Scheme::ExactFoh, false);
+    let all: Vec<Inputs> = (0..LANES).map(|k| inputs(k, 1.8)).collect();
+    let excitations: Vec<Excitation<'_>> = all.iter().map(Inputs::excitation).collect();
+    let lifts = excitations
+        .iter()
+        .filter(|e| sim.run(e, &mut ()).unwrap().wheel_lift.is_some())
+        .count();
+    assert!(
+        lifts > 0 && lifts < LANES,
+        "the case needs some lanes with a wheel lift and some without (got {lifts})"
+    );
+    assert_batch_equals_single(&sim, LANES, 1.8);
+}
+
+#[test]
+fn a_diverging_lane_gets_the_single_run_error_and_leaves_the_others_alone() {
+    // The paper's lagged scheme diverges on this plant; it runs alone (no lanes).
+    let lagged = simulator(Cargo::Sloshing, Scheme::PaperLagged, false);
+    assert_batch_equals_single(&lagged, 3, 1.0);
+    // An exact run driven far outside the bounds diverges in its lane.
+    let sim = simulator(Cargo::Sloshing, Scheme::ExactFoh, false);
+    let mut all: Vec<Inputs> = (0..LANES).map(|k| inputs(k, 1.0)).collect();
+    all[3].roll.iter_mut().skip(600).for_each(|v| *v = 400.0);
+    let excitations: Vec<Excitation<'_>> = all.iter().map(Inputs::excitation).collect();
+    let batch = sim.run_batch(&excitations);
+    assert!(batch[3].is_err(), "{:?}", batch[3]);
+    for (k, exc) in excitations.iter().enumerate() {
+        assert_eq!(
+            format!("{:?}", batch[k]),
+            format!("{:?}", sim.run(exc, &mut ()))
+        );
+    }
+}
+
+#[test]
+fn invalid_inputs_get_the_single_run_error() {
+    let sim = simulator(Cargo::Sloshing, Scheme::ExactFoh, false);
+    let mut all: Vec<Inputs> = (0..4).map(|k| inputs(k, 1.0)).collect();
+    all[1].pitch.pop();
+    let excitations: Vec<Excitation<'_>> = all.iter().map(Inputs::excitation).collect();
+    let batch = sim.run_batch(&excitations);
+    assert!(batch[1].is_err());
+    for (k, exc) in excitations.iter().enumerate() {
+        assert_eq!(
+            format!("{:?}", batch[k]),
+            format!("{:?}", sim.run(exc, &mut ()))
+        );
+    }
+}
