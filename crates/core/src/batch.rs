@@ -5,13 +5,13 @@
 //! structure-of-arrays form (state component `c` of lane `l` is `y[c][l]`): every arithmetic
 //! operation of a step then applies to all lanes at once, and the compiler vectorises it.
 //!
-//! Each lane performs exactly the operations of [`Simulator::run`], in the same order and
-//! without fused multiply-adds, so a batched run's metrics equal the single run's to the
-//! last bit, whatever CPU features the loop is compiled for. The hot loop is compiled
-//! three times (AVX-512, AVX2, and the target's baseline) and picked at run time; the
-//! release build itself targets baseline x86-64. `std::simd` would express the lanes
-//! directly but is not stable; fixed-size arrays in `#[inline(always)]` loops vectorise
-//! just as well.
+//! Each lane performs exactly the operations of [`Simulator::run`], in the same order (the
+//! step's fused multiply-adds included), so a batched run's metrics equal the single run's
+//! to the last bit, whatever CPU features the loop is compiled for. The hot loop is
+//! compiled three times (AVX-512 with FMA, AVX2 with FMA, and the target's baseline) and
+//! picked at run time; the release build itself targets baseline x86-64. `std::simd` would
+//! express the lanes directly but is not stable; fixed-size arrays in `#[inline(always)]`
+//! loops vectorise just as well.
 //!
 //! Only what is rare leaves the lanes: a step that reaches a breakpoint is set up lane by
 //! lane by the single-run cursor (and a lane whose step must be split is stepped by the
@@ -22,7 +22,7 @@ use crate::error::SimError;
 use crate::input::Excitation;
 use crate::loads::LoadModel;
 use crate::run::{Axle, RunInProgress, RunMetrics, Simulator, WheelLift};
-use crate::stepper::{PlaneState, PlaneStepper, StepInput};
+use crate::stepper::{PlaneState, PlaneStepper, StepInput, exact_row};
 use crate::vehicle::Cargo;
 use nalgebra::Vector4;
 
@@ -30,7 +30,7 @@ use nalgebra::Vector4;
 pub const LANES: usize = 8;
 
 /// Steps per block of the fast loop: the block's inputs are gathered into lane order first
-/// (4 x 64 x 8 values, 16 KiB).
+/// (2 x 65 x 8 values, 8 KiB).
 const BLOCK: usize = 64;
 
 /// `[component][lane]`.
@@ -74,24 +74,18 @@ impl LaneKernel {
         }
     }
 
-    /// One step of every lane, with the input linear from `start` to `end`: the operations of
-    /// `phi * y + g1 * start + g2 * (end - start)` with nalgebra's fixed-size types, in their
-    /// order (`((phi_i0 y_0 + phi_i1 y_1) + phi_i2 y_2) + phi_i3 y_3`, then the input terms).
+    /// One step of every lane, with the input linear from `start` to `end`: each lane's
+    /// rows are [`exact_row`], the single run's step.
     #[inline(always)]
     fn step<const L: usize>(&self, y: &mut Lanes<L>, start: &[f64; L], end: &[f64; L]) {
-        // Written as whole-lane operations (each line one vector operation over the lanes)
-        // so that the compiler vectorises across lanes rather than across rows.
         let old = *y;
         let change: [f64; L] = lanes(|l| end[l] - start[l]);
         for (i, row) in self.phi.iter().enumerate() {
-            let mut acc: [f64; L] = lanes(|l| row[0] * old[0][l] + row[1] * old[1][l]);
-            acc = lanes(|l| acc[l] + row[2] * old[2][l]);
-            acc = lanes(|l| acc[l] + row[3] * old[3][l]);
-            acc = lanes(|l| acc[l] + self.g1[i] * start[l]);
-            if self.first_order {
-                acc = lanes(|l| acc[l] + self.g2[i] * change[l]);
-            }
-            y[i] = acc;
+            let g2 = self.first_order.then_some(self.g2[i]);
+            y[i] = lanes(|l| {
+                let state = [old[0][l], old[1][l], old[2][l], old[3][l]];
+                exact_row(row, state, self.g1[i], g2, start[l], change[l])
+            });
         }
     }
 }
@@ -232,34 +226,25 @@ struct LaneState<const L: usize> {
     metrics: LaneMetrics<L>,
 }
 
-/// The inputs of a block of steps in lane order: step `j` of lane `l` has its roll input
-/// linear from `roll_start[j][l]` to `roll_end[j][l]` (and pitch likewise).
-struct BlockInputs<const L: usize> {
-    roll_start: [[f64; L]; BLOCK],
-    roll_end: [[f64; L]; BLOCK],
-    pitch_start: [[f64; L]; BLOCK],
-    pitch_end: [[f64; L]; BLOCK],
-}
-
 /// Steps `0..steps` of a block; step `j` takes every lane from sample `first + j` to
-/// `first + j + 1`.
+/// `first + j + 1`, with its roll input linear from `roll_in[j][l]` to `roll_in[j + 1][l]`
+/// (the samples, in lane order) and its pitch input likewise.
 #[inline(always)]
 fn advance_block<const L: usize>(
     plant: &LanePlant,
     state: &mut LaneState<L>,
-    inputs: &BlockInputs<L>,
+    roll_in: &[[f64; L]],
+    pitch_in: &[[f64; L]],
     first: usize,
     steps: usize,
 ) {
     for j in 0..steps {
         plant
             .roll
-            .step(&mut state.roll, &inputs.roll_start[j], &inputs.roll_end[j]);
-        plant.pitch.step(
-            &mut state.pitch,
-            &inputs.pitch_start[j],
-            &inputs.pitch_end[j],
-        );
+            .step(&mut state.roll, &roll_in[j], &roll_in[j + 1]);
+        plant
+            .pitch
+            .step(&mut state.pitch, &pitch_in[j], &pitch_in[j + 1]);
         state
             .metrics
             .add(plant, (first + j + 1) as f64, &state.roll, &state.pitch);
@@ -267,50 +252,58 @@ fn advance_block<const L: usize>(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,fma")]
 fn advance_block_avx512(
     plant: &LanePlant,
     state: &mut LaneState<LANES>,
-    inputs: &BlockInputs<LANES>,
+    roll_in: &[[f64; LANES]],
+    pitch_in: &[[f64; LANES]],
     first: usize,
     steps: usize,
 ) {
-    advance_block(plant, state, inputs, first, steps)
+    advance_block(plant, state, roll_in, pitch_in, first, steps)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn advance_block_avx2(
     plant: &LanePlant,
     state: &mut LaneState<LANES>,
-    inputs: &BlockInputs<LANES>,
+    roll_in: &[[f64; LANES]],
+    pitch_in: &[[f64; LANES]],
     first: usize,
     steps: usize,
 ) {
-    advance_block(plant, state, inputs, first, steps)
+    advance_block(plant, state, roll_in, pitch_in, first, steps)
 }
 
 /// [`advance_block`] compiled for the widest vector unit this CPU has. The result does not
-/// depend on which one runs: no variant fuses multiplies and adds.
+/// depend on which one runs: each computes the same operations, and `mul_add` is a fused
+/// multiply-add in every variant (an instruction, or the C library's `fma` in the
+/// baseline one).
 fn advance_block_dispatch(
     plant: &LanePlant,
     state: &mut LaneState<LANES>,
-    inputs: &BlockInputs<LANES>,
+    roll_in: &[[f64; LANES]],
+    pitch_in: &[[f64; LANES]],
     first: usize,
     steps: usize,
 ) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has just been found to support AVX-512F.
-            return unsafe { advance_block_avx512(plant, state, inputs, first, steps) };
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU has just been found to support AVX-512F and FMA.
+            return unsafe { advance_block_avx512(plant, state, roll_in, pitch_in, first, steps) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has just been found to support AVX2.
-            return unsafe { advance_block_avx2(plant, state, inputs, first, steps) };
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU has just been found to support AVX2 and FMA.
+            return unsafe { advance_block_avx2(plant, state, roll_in, pitch_in, first, steps) };
         }
     }
-    advance_block(plant, state, inputs, first, steps)
+    advance_block(plant, state, roll_in, pitch_in, first, steps)
 }
 
 /// A step at which a lane's input is not simply its samples, as its breakpoint cursors
@@ -439,90 +432,75 @@ impl Simulator {
                 )
             })
             .collect();
-        // Next override of each lane, and next split step of any lane.
+        // Each lane's next override; blocks of plain steps run up to the first of them.
         let mut next = [0usize; LANES];
-        let next_split = |next: &[usize; LANES], i: usize| {
+        let next_override = |next: &[usize; LANES]| {
             (0..LANES)
-                .filter_map(|l| {
-                    lane_overrides[l][next[l]..]
-                        .iter()
-                        .find(|o| o.split)
-                        .map(|o| o.step)
-                })
+                .filter_map(|l| lane_overrides[l].get(next[l]).map(|o| o.step))
                 .fold(usize::MAX, usize::min)
-                .max(i)
         };
-        let mut split_at = next_split(&next, 0);
-        let mut inputs = BlockInputs {
-            roll_start: [[0.0; LANES]; BLOCK],
-            roll_end: [[0.0; LANES]; BLOCK],
-            pitch_start: [[0.0; LANES]; BLOCK],
-            pitch_end: [[0.0; LANES]; BLOCK],
-        };
+        let mut override_at = next_override(&next);
+        let mut roll_in = [[0.0; LANES]; BLOCK + 1];
+        let mut pitch_in = [[0.0; LANES]; BLOCK + 1];
         let mut i = 0;
         while i < joint_steps {
-            let end = (i + BLOCK).min(joint_steps).min(split_at);
-            let steps = end.max(i + 1) - i;
-            for j in 0..steps {
-                for l in 0..LANES {
-                    inputs.roll_start[j][l] = roll_samples[l][i + j];
-                    inputs.roll_end[j][l] = roll_samples[l][i + j + 1];
-                    inputs.pitch_start[j][l] = pitch_samples[l][i + j];
-                    inputs.pitch_end[j][l] = pitch_samples[l][i + j + 1];
-                }
-            }
-            for l in 0..LANES {
-                while let Some(o) = lane_overrides[l]
-                    .get(next[l])
-                    .filter(|o| o.step < i + steps)
-                {
-                    let j = o.step - i;
-                    inputs.roll_start[j][l] = o.roll.start;
-                    inputs.roll_end[j][l] = o.roll.end;
-                    inputs.pitch_start[j][l] = o.pitch.start;
-                    inputs.pitch_end[j][l] = o.pitch.end;
-                    next[l] += 1;
-                }
-            }
+            let end = (i + BLOCK).min(joint_steps).min(override_at);
             if end > i {
-                advance_block_dispatch(plant, &mut state, &inputs, i, steps);
-            } else {
-                // Step i is split in some lane: all lanes step, then the single-run stepper
-                // redoes the split lanes' step from their state before it.
-                let before = state;
-                plant
-                    .roll
-                    .step(&mut state.roll, &inputs.roll_start[0], &inputs.roll_end[0]);
-                plant.pitch.step(
-                    &mut state.pitch,
-                    &inputs.pitch_start[0],
-                    &inputs.pitch_end[0],
-                );
-                for l in 0..LANES {
-                    let Some(o) = next[l]
-                        .checked_sub(1)
-                        .map(|k| &lane_overrides[l][k])
-                        .filter(|o| o.step == i && o.split)
-                    else {
-                        continue;
-                    };
-                    for (stepper, lanes_before, lanes_after, input) in [
-                        (&self.roll, &before.roll, &mut state.roll, &o.roll),
-                        (&self.pitch, &before.pitch, &mut state.pitch, &o.pitch),
-                    ] {
-                        let mut plane = PlaneState::at(Vector4::from_fn(|c, _| lanes_before[c][l]));
-                        stepper.advance(&mut plane, input);
-                        for (component, value) in lanes_after.iter_mut().zip(plane.y.iter()) {
-                            component[l] = *value;
-                        }
+                let steps = end - i;
+                for j in 0..=steps {
+                    for l in 0..LANES {
+                        roll_in[j][l] = roll_samples[l][i + j];
+                        pitch_in[j][l] = pitch_samples[l][i + j];
                     }
                 }
-                state
-                    .metrics
-                    .add(plant, (i + 1) as f64, &state.roll, &state.pitch);
-                split_at = next_split(&next, i + 1);
+                advance_block_dispatch(plant, &mut state, &roll_in, &pitch_in, i, steps);
+                i = end;
+                continue;
             }
-            i += steps;
+            // Step i has an override in some lane: every lane steps with its own input, then
+            // the single-run stepper redoes the step of a lane that must split it.
+            let before = state;
+            let mut overridden: [Option<&Override<'_>>; LANES] = [None; LANES];
+            for l in 0..LANES {
+                let o = lane_overrides[l].get(next[l]).filter(|o| o.step == i);
+                let (roll, pitch) = match o {
+                    Some(o) => {
+                        next[l] += 1;
+                        ((o.roll.start, o.roll.end), (o.pitch.start, o.pitch.end))
+                    }
+                    None => (
+                        (roll_samples[l][i], roll_samples[l][i + 1]),
+                        (pitch_samples[l][i], pitch_samples[l][i + 1]),
+                    ),
+                };
+                (roll_in[0][l], roll_in[1][l]) = roll;
+                (pitch_in[0][l], pitch_in[1][l]) = pitch;
+                overridden[l] = o;
+            }
+            plant.roll.step(&mut state.roll, &roll_in[0], &roll_in[1]);
+            plant
+                .pitch
+                .step(&mut state.pitch, &pitch_in[0], &pitch_in[1]);
+            for (l, o) in overridden.iter().enumerate() {
+                let Some(o) = o.filter(|o| o.split) else {
+                    continue;
+                };
+                for (stepper, lanes_before, lanes_after, input) in [
+                    (&self.roll, &before.roll, &mut state.roll, &o.roll),
+                    (&self.pitch, &before.pitch, &mut state.pitch, &o.pitch),
+                ] {
+                    let mut plane = PlaneState::at(Vector4::from_fn(|c, _| lanes_before[c][l]));
+                    stepper.advance(&mut plane, input);
+                    for (component, value) in lanes_after.iter_mut().zip(plane.y.iter()) {
+                        component[l] = *value;
+                    }
+                }
+            }
+            state
+                .metrics
+                .add(plant, (i + 1) as f64, &state.roll, &state.pitch);
+            override_at = next_override(&next);
+            i += 1;
         }
 
         // Each run's samples past the shortest run's end, and the results.

@@ -264,6 +264,34 @@ impl Simulator {
         steps: std::ops::Range<usize>,
         sink: &mut S,
     ) -> Result<(), SimError> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has just been found to support FMA.
+            return unsafe { self.continue_run_fma(run, steps, sink) };
+        }
+        self.continue_run_here(run, steps, sink)
+    }
+
+    /// [`Self::continue_run`] with the steps' `mul_add`s as FMA instructions (the same
+    /// results as the C library's `fma`, which the baseline build calls, only faster).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "fma")]
+    fn continue_run_fma<S: StepSink>(
+        &self,
+        run: &mut RunInProgress<'_>,
+        steps: std::ops::Range<usize>,
+        sink: &mut S,
+    ) -> Result<(), SimError> {
+        self.continue_run_here(run, steps, sink)
+    }
+
+    #[inline(always)]
+    fn continue_run_here<S: StepSink>(
+        &self,
+        run: &mut RunInProgress<'_>,
+        steps: std::ops::Range<usize>,
+        sink: &mut S,
+    ) -> Result<(), SimError> {
         let dt = self.settings.dt;
         for i in steps {
             let t0 = i as f64 * dt;

@@ -95,6 +95,30 @@ pub struct StepInput<'a> {
     pub interior: &'a [Breakpoint],
 }
 
+/// Row `i` of an exact step, `Phi_i . y + G1_i u0 + G2_i (u1 - u0)` (without `G2` for
+/// zero-order hold), in fused multiply-adds: this one expression is what every exact step
+/// computes, single or in lanes (`crate::batch`), so both agree to the last bit, and
+/// `f64::mul_add` rounds once on every machine (in hardware where there is FMA, in the C
+/// library otherwise), so they agree across machines too.
+#[inline(always)]
+pub(crate) fn exact_row(
+    row: &[f64; 4],
+    y: [f64; 4],
+    g1: f64,
+    g2: Option<f64>,
+    start: f64,
+    change: f64,
+) -> f64 {
+    let mut acc = row[0].mul_add(y[0], row[1] * y[1]);
+    acc = row[2].mul_add(y[2], acc);
+    acc = row[3].mul_add(y[3], acc);
+    acc = g1.mul_add(start, acc);
+    match g2 {
+        Some(g2) => g2.mul_add(change, acc),
+        None => acc,
+    }
+}
+
 /// Exact discretisation `(Phi, G1, G2)` of `y' = A y + B u` over `h`, with `u` linear from
 /// `u0` to `u1`: `y(h) = Phi y(0) + G1 u0 + G2 (u1 - u0)`.
 ///
@@ -342,12 +366,13 @@ impl PlaneStepper {
             } => {
                 let splits = |bp: &Breakpoint| *split_kinks || bp.before != bp.after;
                 if !self.splits(input) {
-                    let y = &state.y;
-                    state.y = if *first_order {
-                        phi * y + g1 * input.start + g2 * (input.end - input.start)
-                    } else {
-                        phi * y + g1 * input.start
-                    };
+                    let y = [state.y[0], state.y[1], state.y[2], state.y[3]];
+                    let change = input.end - input.start;
+                    state.y = Vector4::from_fn(|i, _| {
+                        let row = [phi[(i, 0)], phi[(i, 1)], phi[(i, 2)], phi[(i, 3)]];
+                        let g2 = first_order.then_some(g2[i]);
+                        exact_row(&row, y, g1[i], g2, input.start, change)
+                    });
                 } else {
                     let mut t = input.t0;
                     let mut u = input.start;

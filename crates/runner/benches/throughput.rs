@@ -137,14 +137,26 @@ fn batches(c: &mut Criterion) {
     g.throughput(Throughput::Elements(LANES as u64));
     let mut buffers: Vec<InputBuffers> = (0..LANES).map(|_| InputBuffers::default()).collect();
     let mut seed = 0u64;
+    let mut next_rngs = || -> Vec<_> {
+        (0..LANES)
+            .map(|_| {
+                seed += 1;
+                rng_from_seed(seed)
+            })
+            .collect()
+    };
     g.bench_function("winding_road", |b| {
         b.iter(|| {
-            for buf in buffers.iter_mut() {
-                seed += 1;
-                road.generate(0.005, &mut rng_from_seed(seed), buf).unwrap();
-            }
+            let mut rngs = next_rngs();
+            road.generate_batch(0.005, &mut rngs, &mut buffers);
             let excitations: Vec<_> = buffers.iter().map(InputBuffers::excitation).collect();
             black_box(sim.run_batch(&excitations))
+        })
+    });
+    g.bench_function("winding_road_inputs", |b| {
+        b.iter(|| {
+            let mut rngs = next_rngs();
+            black_box(road.generate_batch(0.005, &mut rngs, &mut buffers))
         })
     });
     for (k, buf) in buffers.iter_mut().enumerate() {

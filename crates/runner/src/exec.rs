@@ -280,11 +280,11 @@ pub struct Worker<'s> {
     maneuver: Option<(ManeuverSpec, Maneuver)>,
 }
 
-/// A run whose inputs are generated and which waits for the rest of its batch.
+/// A run that waits for the rest of its batch.
 struct Pending {
     /// Position in the batch.
     index: usize,
-    stats: ProfileStats,
+    seed: u64,
 }
 
 impl<'s> Worker<'s> {
@@ -307,7 +307,8 @@ impl<'s> Worker<'s> {
         record(point, outcome)
     }
 
-    /// Runs consecutive runs of the design, stepping those that share a plant together
+    /// Runs consecutive runs of the design, generating the inputs of those that share a
+    /// plant and manoeuvre together ([`Maneuver::generate_batch`]) and stepping them together
     /// ([`Simulator::run_batch`]); each record is the one [`Worker::run`] gives.
     pub fn run_batch(&mut self, runs: std::ops::Range<u64>) -> Vec<RunRecord> {
         let points: Vec<RunPoint> = runs.clone().map(|r| self.study.design.point(r)).collect();
@@ -327,50 +328,89 @@ impl<'s> Worker<'s> {
     fn simulate_batch(&mut self, points: &[RunPoint]) -> Vec<Result<RunMetricsRow, String>> {
         let mut outcomes: Vec<Option<Result<RunMetricsRow, String>>> = vec![None; points.len()];
         let mut pending: Vec<Pending> = Vec::with_capacity(LANES);
+        let mut dt = 0.0;
         for (index, point) in points.iter().enumerate() {
-            let prepared = self.study.config_for(&point.factors).and_then(|config| {
-                if !self.has_plant(&config) {
-                    // The runs waiting for a batch need the plant they were prepared for.
-                    self.flush(&mut pending, &mut outcomes);
+            let config = match self.study.config_for(&point.factors) {
+                Ok(config) => config,
+                Err(e) => {
+                    outcomes[index] = Some(Err(e));
+                    continue;
                 }
-                self.prepare_config(&config)?;
-                self.generate(&config, point.seed, pending.len())
-            });
-            match prepared {
-                Ok(stats) => pending.push(Pending { index, stats }),
-                Err(e) => outcomes[index] = Some(Err(e)),
+            };
+            if !self.has_config(&config) {
+                // The runs waiting for a batch need the plant and manoeuvre they came with.
+                self.flush(dt, &mut pending, &mut outcomes);
             }
+            if let Err(e) = self.prepare_config(&config) {
+                outcomes[index] = Some(Err(e));
+                continue;
+            }
+            dt = config.solver.dt;
+            pending.push(Pending {
+                index,
+                seed: point.seed,
+            });
             if pending.len() == LANES {
-                self.flush(&mut pending, &mut outcomes);
+                self.flush(dt, &mut pending, &mut outcomes);
             }
         }
-        self.flush(&mut pending, &mut outcomes);
+        self.flush(dt, &mut pending, &mut outcomes);
         outcomes
             .into_iter()
             .map(|o| o.expect("every run has an outcome"))
             .collect()
     }
 
-    /// Runs the pending runs (their inputs are in `buffers[..pending.len()]`) together.
+    /// Generates the pending runs' inputs (into `buffers[..pending.len()]`) and runs them
+    /// together, with the plant and manoeuvre last prepared.
     fn flush(
-        &self,
+        &mut self,
+        dt: f64,
         pending: &mut Vec<Pending>,
         outcomes: &mut [Option<Result<RunMetricsRow, String>>],
     ) {
         if pending.is_empty() {
             return;
         }
+        let (_, maneuver) = self
+            .maneuver
+            .as_ref()
+            .expect("prepared with the pending runs");
         let (_, sim) = self.plant.as_ref().expect("prepared with the pending runs");
-        let buffers = &self.buffers[..pending.len()];
-        let excitations: Vec<_> = buffers.iter().map(InputBuffers::excitation).collect();
+        let mut rngs: Vec<_> = pending.iter().map(|p| rng_from_seed(p.seed)).collect();
+        let buffers = &mut self.buffers[..pending.len()];
+        let stats = maneuver.generate_batch(dt, &mut rngs, buffers);
+        let generated: Vec<(usize, ProfileStats, &InputBuffers)> = pending
+            .iter()
+            .zip(stats)
+            .zip(buffers.iter())
+            .filter_map(|((p, stat), inputs)| match stat {
+                Ok(stat) => Some((p.index, stat, inputs)),
+                Err(e) => {
+                    outcomes[p.index] = Some(Err(e.to_string()));
+                    None
+                }
+            })
+            .collect();
+        let excitations: Vec<_> = generated.iter().map(|(_, _, b)| b.excitation()).collect();
         let results = sim.run_batch(&excitations);
-        for ((p, result), inputs) in pending.drain(..).zip(results).zip(buffers) {
-            outcomes[p.index] = Some(
+        for ((index, stat, inputs), result) in generated.into_iter().zip(results) {
+            outcomes[index] = Some(
                 result
-                    .map(|m| metrics_row(&m, &p.stats, inputs))
+                    .map(|m| metrics_row(&m, &stat, inputs))
                     .map_err(|e| e.to_string()),
             );
         }
+        pending.clear();
+    }
+
+    /// Whether the last plant and manoeuvre prepared are `config`'s.
+    fn has_config(&self, config: &RunConfig) -> bool {
+        self.has_plant(config)
+            && self
+                .maneuver
+                .as_ref()
+                .is_some_and(|(m, _)| *m == config.maneuver)
     }
 
     fn has_plant(&self, config: &RunConfig) -> bool {

@@ -39,6 +39,7 @@
 pub mod design;
 pub mod error;
 pub mod maneuver;
+mod march;
 mod normal;
 pub mod path;
 pub mod seed;

@@ -52,6 +52,8 @@ use serde::Deserialize;
 use slosh_core::{Breakpoint, Channel, Excitation};
 
 use crate::error::{SamplerError, non_negative, positive};
+pub use crate::march::LANES;
+use crate::march::{march_distance, march_distance_lanes, solve_increasing};
 use crate::path::{Direction, PAPER_583M, Path, SegmentSpec, TransitionSpec, builtin_road};
 use crate::speed::{
     CsvTraceSpec, DEFAULT_CORRELATION_LENGTH, DEFAULT_V_MIN_FRACTION, Hermite, ProfileStats,
@@ -87,15 +89,15 @@ pub struct InputBuffers {
     pub roll_breakpoints: Vec<Breakpoint>,
     /// Jumps and kinks of `a_pitch` between samples, in time order.
     pub pitch_breakpoints: Vec<Breakpoint>,
-    scratch: Scratch,
+    pub(crate) scratch: Scratch,
 }
 
 #[derive(Default, Clone, Debug)]
-struct Scratch {
-    profile: Hermite,
-    node_t: Vec<f64>,
+pub(crate) struct Scratch {
+    pub(crate) profile: Hermite,
+    pub(crate) node_t: Vec<f64>,
     /// Monomial coefficients of the profile's intervals (see [`Hermite::monomial`]).
-    poly: Vec<[f64; 4]>,
+    pub(crate) poly: Vec<[f64; 4]>,
 }
 
 impl InputBuffers {
@@ -124,7 +126,7 @@ impl InputBuffers {
         }
     }
 
-    fn reset(&mut self, dt: f64, n: usize) {
+    pub(crate) fn reset(&mut self, dt: f64, n: usize) {
         self.dt = dt;
         for b in [
             &mut self.s,
@@ -139,9 +141,19 @@ impl InputBuffers {
         self.pitch_breakpoints.clear();
     }
 
-    /// Sets the four sample buffers to `n` samples (after [`Self::reset`]), to be written in
-    /// place.
-    fn resize(&mut self, n: usize) {
+    /// Sets the four sample buffers to `n` samples, to be written in place (what they held
+    /// is not cleared first: filling them twice costs a run about a tenth of its march), and
+    /// clears the breakpoints.
+    pub(crate) fn prepare_overwrite(&mut self, dt: f64, n: usize) {
+        self.dt = dt;
+        self.roll_breakpoints.clear();
+        self.pitch_breakpoints.clear();
+        self.resize(n);
+    }
+
+    /// Sets the four sample buffers to `n` samples (after [`Self::reset`], zeros), to be
+    /// written in place.
+    pub(crate) fn resize(&mut self, n: usize) {
         for b in [
             &mut self.s,
             &mut self.v,
@@ -826,6 +838,60 @@ impl Maneuver {
         }
     }
 
+    /// Fills `outs[k]` with the inputs of a run drawn from `rngs[k]`, for up to [`LANES`]
+    /// runs: each gets exactly what [`Maneuver::generate`] gives it, but the distance
+    /// marches of random speed profiles run side by side in SIMD lanes (several times
+    /// faster per run).
+    pub fn generate_batch(
+        &self,
+        dt: f64,
+        rngs: &mut [ChaCha8Rng],
+        outs: &mut [InputBuffers],
+    ) -> Vec<Result<ProfileStats, SamplerError>> {
+        assert_eq!(rngs.len(), outs.len(), "one generator per run");
+        let random = match self {
+            Maneuver::WindingRoad(WindingRoad {
+                path,
+                profile: SpeedProfile::Random(r),
+            }) if r.cov > 0.0 && dt.is_finite() && dt > 0.0 && outs.len() <= LANES => {
+                Some((path, r))
+            }
+            _ => None,
+        };
+        let Some((path, r)) = random else {
+            return rngs
+                .iter_mut()
+                .zip(outs.iter_mut())
+                .map(|(rng, out)| self.generate(dt, rng, out))
+                .collect();
+        };
+        let mut profiles: Vec<Hermite> = outs
+            .iter_mut()
+            .map(|out| std::mem::take(&mut out.scratch.profile))
+            .collect();
+        let stats: Vec<Result<ProfileStats, SamplerError>> = rngs
+            .iter_mut()
+            .zip(profiles.iter_mut())
+            .map(|(rng, profile)| r.draw(path.length(), rng, profile))
+            .collect();
+        {
+            let drawn: Vec<(&Hermite, &mut InputBuffers)> = profiles
+                .iter()
+                .zip(outs.iter_mut())
+                .zip(&stats)
+                .filter(|(_, st)| st.is_ok())
+                .map(|(pair, _)| pair)
+                .collect();
+            let (lane_profiles, mut lane_outs): (Vec<&Hermite>, Vec<&mut InputBuffers>) =
+                drawn.into_iter().unzip();
+            march_distance_lanes(path, &lane_profiles, dt, &mut lane_outs);
+        }
+        for (out, profile) in outs.iter_mut().zip(profiles) {
+            out.scratch.profile = profile;
+        }
+        stats
+    }
+
     /// The speed that `"auto"` transitions were computed with, m/s.
     pub fn reference_speed(&self) -> f64 {
         match self {
@@ -841,110 +907,6 @@ impl Maneuver {
             Maneuver::WindingRoad(w) => &w.path,
         }
     }
-}
-
-const GL5: [(f64, f64); 5] = [
-    (0.0, 0.568_888_888_888_888_9),
-    (-0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
-    (0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
-    (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
-    (0.906_179_845_938_664, 0.236_926_885_056_189_1),
-];
-
-/// `integral_a^b ds / v(s)` on interval `i` of a distance profile (5-point Gauss-Legendre).
-fn inv_speed_integral(p: &Hermite, i: usize, a: f64, b: f64) -> f64 {
-    let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
-    GL5.iter()
-        .map(|&(x, w)| w / p.eval_on(i, c + h * x).0)
-        .sum::<f64>()
-        * h
-}
-
-/// `v` and `dv/ds` of a cubic `c0 + c1 u + c2 u^2 + c3 u^3` at `u`.
-#[inline]
-fn poly_eval(c: &[f64; 4], u: f64) -> (f64, f64) {
-    (
-        c[0] + u * (c[1] + u * (c[2] + u * c[3])),
-        c[1] + u * (2.0 * c[2] + 3.0 * u * c[3]),
-    )
-}
-
-/// A point `(s0, t0)` of a distance-profile march and the Taylor coefficients of `s(t)`
-/// there, for `ds/dt = v(s)` with `v` a cubic on the current interval.
-#[derive(Debug, Clone, Copy)]
-struct TaylorAnchor {
-    s0: f64,
-    t0: f64,
-    /// `s^(k)(t0) / k!` for k = 1..=5; `None` where the speed is not positive.
-    c: Option<[f64; 5]>,
-}
-
-impl TaylorAnchor {
-    /// The anchor at `u` (distance from the interval's start `x0`) and time `t0`. The
-    /// derivatives of `s` follow from `v` and its three non-zero derivatives `v1, v2, v3`:
-    /// `s' = v`, `s'' = v v1`, `s''' = v (v1^2 + v v2)`, `s'''' = v (v1^3 + 4 v v1 v2 + v^2 v3)`,
-    /// `s^(5) = v (v1^4 + 11 v v1^2 v2 + 4 v^2 v2^2 + 7 v^2 v1 v3)`.
-    #[inline]
-    fn at(c: &[f64; 4], u: f64, t0: f64, x0: f64) -> Self {
-        let (v, v1) = poly_eval(c, u);
-        let coefficients = (v > 0.0).then(|| {
-            let v2 = 2.0 * c[2] + 6.0 * c[3] * u;
-            let v3 = 6.0 * c[3];
-            let v1v1 = v1 * v1;
-            [
-                v,
-                v * v1 * 0.5,
-                v * (v1v1 + v * v2) * (1.0 / 6.0),
-                v * (v1v1 * v1 + 4.0 * v * v1 * v2 + v * v * v3) * (1.0 / 24.0),
-                v * (v1v1 * v1v1
-                    + 11.0 * v * v1v1 * v2
-                    + 4.0 * v * v * v2 * v2
-                    + 7.0 * v * v * v1 * v3)
-                    * (1.0 / 120.0),
-            ]
-        });
-        Self {
-            s0: x0 + u,
-            t0,
-            c: coefficients,
-        }
-    }
-
-    /// Distance at time `t` (at most a few anchor steps ahead).
-    #[inline]
-    fn distance(&self, t: f64) -> Option<f64> {
-        let c = self.c.as_ref()?;
-        let h = t - self.t0;
-        Some(self.s0 + h * (c[0] + h * (c[1] + h * (c[2] + h * (c[3] + h * c[4])))))
-    }
-}
-
-/// Root of an increasing `f` on `[lo, hi]` with `f(lo) <= 0 <= f(hi)`, by Newton steps
-/// that fall back to bisection whenever they would leave the bracket.
-fn solve_increasing(mut lo: f64, mut hi: f64, guess: f64, f: impl Fn(f64) -> (f64, f64)) -> f64 {
-    let mut x = guess.clamp(lo, hi);
-    for _ in 0..200 {
-        let (fx, dfx) = f(x);
-        if fx == 0.0 {
-            return x;
-        }
-        if fx > 0.0 {
-            hi = x;
-        } else {
-            lo = x;
-        }
-        let mut next = if dfx > 0.0 { x - fx / dfx } else { f64::NAN };
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
-        }
-        if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(1.0)
-            || hi - lo <= f64::EPSILON * x.abs().max(1.0)
-        {
-            return next;
-        }
-        x = next;
-    }
-    x
 }
 
 impl WindingRoad {
@@ -991,7 +953,7 @@ impl WindingRoad {
     }
 }
 
-fn last_index(t_end: f64, dt: f64) -> usize {
+pub(crate) fn last_index(t_end: f64, dt: f64) -> usize {
     (t_end / dt * (1.0 + 1e-12)).floor() as usize
 }
 
@@ -1015,115 +977,6 @@ fn march_constant(path: &Path, v: f64, dt: f64, out: &mut InputBuffers) {
             });
         }
     }
-}
-
-fn march_distance(path: &Path, p: &Hermite, dt: f64, out: &mut InputBuffers) {
-    let len = path.length();
-    let mut node_t = std::mem::take(&mut out.scratch.node_t);
-    // Node times with t(s = 0) = 0.
-    node_t.clear();
-    node_t.push(0.0);
-    for i in 0..p.x.len() - 1 {
-        let t = node_t[i] + inv_speed_integral(p, i, p.x[i], p.x[i + 1]);
-        node_t.push(t);
-    }
-    let time_at = |s: f64| -> f64 {
-        let i = p.interval(s);
-        node_t[i] + inv_speed_integral(p, i, p.x[i], s)
-    };
-    let t0 = time_at(0.0);
-    node_t.iter_mut().for_each(|t| *t -= t0);
-    let time_at = |s: f64| -> f64 {
-        let i = p.interval(s);
-        node_t[i] + inv_speed_integral(p, i, p.x[i], s)
-    };
-    let t_end = time_at(len);
-    let n_last = last_index(t_end, dt);
-    out.reset(dt, n_last + 1);
-    let mut cur = path.cursor();
-    let mut i = p.interval(0.0);
-    let mut poly = std::mem::take(&mut out.scratch.poly);
-    poly.clear();
-    poly.extend((0..p.x.len() - 1).map(|k| p.monomial(k)));
-    // March forward in time. On one interval v(s) is a cubic, so s(t) (ds/dt = v(s)) has
-    // Taylor coefficients in closed form. Each sample is a fifth-order Taylor step from an
-    // anchor: the node its interval starts at (whose time is known exactly) or, every
-    // `ANCHOR_EVERY` samples, the sample itself. Steps of at most `ANCHOR_EVERY * dt` keep
-    // the residual of the time equation below 1e-11 s (a distance error below 1e-10 m;
-    // tested), and because consecutive samples share an anchor rather than chaining one
-    // step on the next, they are independent: the loop runs at the processor's throughput
-    // instead of its latency (2.1x faster than stepping sample to sample).
-    const ANCHOR_EVERY: usize = 4;
-    let mut anchor = TaylorAnchor::at(&poly[i], 0.0, 0.0, p.x[i]);
-    let mut since_anchor = 0;
-    let mut s_prev = 0.0;
-    // Written in place (the buffers are sized first): no capacity check per sample.
-    out.resize(n_last + 1);
-    let samples = out
-        .s
-        .iter_mut()
-        .zip(out.v.iter_mut())
-        .zip(out.a_roll.iter_mut().zip(out.a_pitch.iter_mut()));
-    for (n, ((s_out, v_out), (roll_out, pitch_out))) in samples.enumerate() {
-        let t = n as f64 * dt;
-        while i + 2 < p.x.len() && t >= node_t[i + 1] {
-            i += 1;
-            anchor = TaylorAnchor::at(&poly[i], 0.0, node_t[i], p.x[i]);
-            since_anchor = 0;
-        }
-        let s = if n == 0 {
-            0.0
-        } else {
-            anchor
-                .distance(t)
-                .filter(|s| *s >= p.x[i] && *s <= p.x[i + 1])
-                .unwrap_or_else(|| {
-                    // Only for a pathological profile (speed near zero on a trace).
-                    let residual = |s: f64| node_t[i] + inv_speed_integral(p, i, p.x[i], s) - t;
-                    let (a, b) = (p.x[i].max(0.0), p.x[i + 1].min(len));
-                    solve_increasing(a, b, s_prev, |s| (residual(s), 1.0 / p.eval_on(i, s).0))
-                })
-                .min(len)
-        };
-        let (v, dvds) = poly_eval(&poly[i], s - p.x[i]);
-        (*s_out, *v_out, *roll_out, *pitch_out) = (s, v, v * v * cur.kappa(s), -v * dvds);
-        s_prev = s;
-        since_anchor += 1;
-        if since_anchor == ANCHOR_EVERY {
-            anchor = TaylorAnchor::at(&poly[i], s - p.x[i], t, p.x[i]);
-            since_anchor = 0;
-        }
-    }
-    out.scratch.poly = poly;
-    let t_last = n_last as f64 * dt;
-    for (s, kb, ka) in path.kinks() {
-        let t = time_at(s);
-        if t > 0.0 && t <= t_last {
-            let v = p.eval(s).0;
-            out.roll_breakpoints.push(Breakpoint {
-                t,
-                before: v * v * kb,
-                after: v * v * ka,
-            });
-        }
-    }
-    let interior = 1..p.x.len() - 1;
-    for (((&x, &t), &y), &dy) in p.x[interior.clone()]
-        .iter()
-        .zip(&node_t[interior.clone()])
-        .zip(&p.y[interior.clone()])
-        .zip(&p.dy[interior])
-    {
-        if x > 0.0 && t <= t_last {
-            let a = -y * dy;
-            out.pitch_breakpoints.push(Breakpoint {
-                t,
-                before: a,
-                after: a,
-            });
-        }
-    }
-    out.scratch.node_t = node_t;
 }
 
 fn march_time(
@@ -1202,6 +1055,7 @@ fn march_time(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::march::inv_speed_integral;
     use crate::seed::{rng_from_seed, run_seed};
 
     /// The march puts each sample where the profile says the vehicle is at `t = n dt`:

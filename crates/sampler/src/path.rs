@@ -225,17 +225,18 @@ pub fn builtin_road(name: &str) -> Option<(Vec<SegmentSpec>, f64)> {
 
 /// A piece of constant curvature slope: `kappa(s) = k0 + (k1 - k0) (s - s0) / len`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Piece {
-    s0: f64,
+pub(crate) struct Piece {
+    pub(crate) s0: f64,
     len: f64,
-    k0: f64,
-    k1: f64,
+    pub(crate) k0: f64,
+    pub(crate) k1: f64,
     /// `(k1 - k0) / len` (0 for a zero-length piece), so a look-up needs no division.
-    slope: f64,
+    pub(crate) slope: f64,
 }
 
 impl Piece {
-    fn end(&self) -> f64 {
+    #[inline]
+    pub(crate) fn end(&self) -> f64 {
         self.s0 + self.len
     }
     #[inline]
@@ -500,6 +501,17 @@ impl PathCursor<'_> {
             self.i -= 1;
         }
         p[self.i].kappa(s)
+    }
+
+    /// The piece the cursor is on: its index, the piece, and the number of pieces.
+    pub(crate) fn piece(&self) -> (usize, &Piece, usize) {
+        let p = &self.path.pieces;
+        (self.i, &p[self.i], p.len())
+    }
+
+    /// The length of the cursor's path, m.
+    pub(crate) fn path_length(&self) -> f64 {
+        self.path.length()
     }
 }
 
