@@ -387,7 +387,7 @@ impl Simulator {
         };
         let mut results = Vec::with_capacity(excitations.len());
         for group in excitations.chunks(LANES) {
-            if group.len() < 2 || group.iter().any(|e| self.check(e).is_err()) {
+            if group.len() < 2 || group.iter().any(|e| self.check_shape(e).is_err()) {
                 results.extend(group.iter().map(|e| self.run(e, &mut ())));
             } else {
                 results.extend(self.run_lanes(&plant, group));
@@ -440,6 +440,10 @@ impl Simulator {
                 .fold(usize::MAX, usize::min)
         };
         let mut override_at = next_override(&next);
+        // Whether each lane's samples are finite (0, or NaN once one is not), tested on the
+        // way through them: every sample is gathered by a block, sits next to an override
+        // step (tested there) or lies past the shortest run's end (tested below).
+        let mut finite = [0.0; LANES];
         let mut roll_in = [[0.0; LANES]; BLOCK + 1];
         let mut pitch_in = [[0.0; LANES]; BLOCK + 1];
         let mut i = 0;
@@ -451,6 +455,8 @@ impl Simulator {
                     for l in 0..LANES {
                         roll_in[j][l] = roll_samples[l][i + j];
                         pitch_in[j][l] = pitch_samples[l][i + j];
+                        // NaN from here on if a sample is not finite.
+                        finite[l] += roll_in[j][l] * 0.0 + pitch_in[j][l] * 0.0;
                     }
                 }
                 advance_block_dispatch(plant, &mut state, &roll_in, &pitch_in, i, steps);
@@ -476,6 +482,11 @@ impl Simulator {
                 (roll_in[0][l], roll_in[1][l]) = roll;
                 (pitch_in[0][l], pitch_in[1][l]) = pitch;
                 overridden[l] = o;
+            }
+            for l in 0..LANES {
+                for samples in [roll_samples[l], pitch_samples[l]] {
+                    finite[l] += samples[i] * 0.0 + samples[i + 1] * 0.0;
+                }
             }
             plant.roll.step(&mut state.roll, &roll_in[0], &roll_in[1]);
             plant
@@ -507,7 +518,10 @@ impl Simulator {
         let dt = self.settings.dt;
         (0..group.len())
             .map(|l| {
-                if state.metrics.in_bounds[l] == 0.0 {
+                let tails_finite = [roll_samples[l], pitch_samples[l]]
+                    .iter()
+                    .all(|samples| samples[joint_steps..].iter().all(|v| v.is_finite()));
+                if state.metrics.in_bounds[l] == 0.0 || finite[l] != 0.0 || !tails_finite {
                     // Rerun alone for the error (and its time) that `run` reports.
                     return self.run(&group[l], &mut ());
                 }

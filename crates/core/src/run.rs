@@ -343,6 +343,16 @@ impl Simulator {
     }
 
     pub(crate) fn check(&self, exc: &Excitation<'_>) -> Result<(), SimError> {
+        self.check_inputs(exc, true)
+    }
+
+    /// [`Self::check`] without the test that every sample is finite, for callers that test
+    /// that on their way through the samples (`crate::batch`).
+    pub(crate) fn check_shape(&self, exc: &Excitation<'_>) -> Result<(), SimError> {
+        self.check_inputs(exc, false)
+    }
+
+    fn check_inputs(&self, exc: &Excitation<'_>, samples_too: bool) -> Result<(), SimError> {
         let n = exc.roll.samples.len();
         if n == 0 || exc.pitch.samples.len() != n {
             return Err(SimError::InvalidInput(format!(
@@ -358,7 +368,7 @@ impl Simulator {
             )));
         }
         for (name, ch) in [("a_roll", exc.roll), ("a_pitch", exc.pitch)] {
-            if let Some(i) = ch.samples.iter().position(|v| !v.is_finite()) {
+            if samples_too && let Some(i) = ch.samples.iter().position(|v| !v.is_finite()) {
                 return Err(SimError::InvalidInput(format!("{name}[{i}] is not finite")));
             }
             let mut last = f64::NEG_INFINITY;

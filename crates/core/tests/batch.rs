@@ -177,16 +177,31 @@ fn a_diverging_lane_gets_the_single_run_error_and_leaves_the_others_alone() {
 
 #[test]
 fn invalid_inputs_get_the_single_run_error() {
-    let sim = simulator(Cargo::Sloshing, Scheme::ExactFoh, false);
-    let mut all: Vec<Inputs> = (0..4).map(|k| inputs(k, 1.0)).collect();
-    all[1].pitch.pop();
-    let excitations: Vec<Excitation<'_>> = all.iter().map(Inputs::excitation).collect();
-    let batch = sim.run_batch(&excitations);
-    assert!(batch[1].is_err());
-    for (k, exc) in excitations.iter().enumerate() {
-        assert_eq!(
-            format!("{:?}", batch[k]),
-            format!("{:?}", sim.run(exc, &mut ()))
-        );
+    for scheme in [Scheme::ExactFoh, Scheme::ExactZoh] {
+        let sim = simulator(Cargo::Sloshing, scheme, false);
+        let mut all: Vec<Inputs> = (0..LANES + 2).map(|k| inputs(k, 1.0)).collect();
+        all[1].pitch.pop();
+        // Samples that are not finite: inside the joint steps, at the last sample of the
+        // shortest run (which zero-order hold never steps from), past the shortest run's end,
+        // and next to a breakpoint's step.
+        all[2].roll[500] = f64::NAN;
+        let last = all[0].pitch.len() - 1;
+        all[0].pitch[last] = f64::INFINITY;
+        let last = all[5].roll.len() - 1;
+        all[5].roll[last] = f64::NEG_INFINITY;
+        let onset = (all[6].pitch_bps[0].t / DT).ceil() as usize;
+        all[6].pitch[onset] = f64::NAN;
+        let excitations: Vec<Excitation<'_>> = all.iter().map(Inputs::excitation).collect();
+        let batch = sim.run_batch(&excitations);
+        for k in [0, 1, 2, 5, 6] {
+            assert!(batch[k].is_err(), "run {k}: {:?}", batch[k]);
+        }
+        for (k, exc) in excitations.iter().enumerate() {
+            assert_eq!(
+                format!("{:?}", batch[k]),
+                format!("{:?}", sim.run(exc, &mut ())),
+                "run {k}"
+            );
+        }
     }
 }

@@ -165,44 +165,59 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
         .build()
         .context("starting the worker threads")?;
     let factor_names = study.factor_names();
-    let mut chunk = ChunkBuilder::new(&factor_names, chunk_size as usize)
-        .with_labels(study.factors.iter().map(|f| f.labels.clone()).collect());
     let (mut computed, mut failed_now) = (0u64, 0u64);
     let mut interrupted = false;
-    for &c in &todo {
-        if stop.load(Ordering::SeqCst) {
-            interrupted = true;
-            break;
-        }
-        let runs = chunk_runs(c);
-        // Batches of consecutive runs, stepped together in SIMD lanes.
-        let batches: Vec<std::ops::Range<u64>> = runs
-            .clone()
-            .step_by(LANES)
-            .map(|b| b..(b + LANES as u64).min(runs.end))
-            .collect();
-        let records: Vec<RunRecord> = pool.install(|| {
-            batches
-                .into_par_iter()
-                .map_init(
-                    || Worker::new(study),
-                    |w, batch| {
-                        let r = w.run_batch(batch);
-                        progress.inc(r.len() as u64);
-                        r
-                    },
-                )
-                .flatten_iter()
-                .collect()
+    // Parts are written by a thread of their own while the workers compute the next chunk.
+    let (parts, finished) = std::sync::mpsc::sync_channel::<(u64, Vec<RunRecord>)>(1);
+    std::thread::scope(|scope| -> Result<()> {
+        let writer = scope.spawn(|| -> Result<()> {
+            let mut chunk = ChunkBuilder::new(&factor_names, chunk_size as usize)
+                .with_labels(study.factors.iter().map(|f| f.labels.clone()).collect());
+            for (c, records) in finished {
+                chunk.clear();
+                for r in &records {
+                    chunk.push(r);
+                }
+                results::write_part(out, c, &chunk)?;
+            }
+            Ok(())
         });
-        chunk.clear();
-        for r in &records {
-            failed_now += r.outcome.is_err() as u64;
-            chunk.push(r);
+        for &c in &todo {
+            if stop.load(Ordering::SeqCst) {
+                interrupted = true;
+                break;
+            }
+            let runs = chunk_runs(c);
+            // Batches of consecutive runs, stepped together in SIMD lanes.
+            let batches: Vec<std::ops::Range<u64>> = runs
+                .clone()
+                .step_by(LANES)
+                .map(|b| b..(b + LANES as u64).min(runs.end))
+                .collect();
+            let records: Vec<RunRecord> = pool.install(|| {
+                batches
+                    .into_par_iter()
+                    .map_init(
+                        || Worker::new(study),
+                        |w, batch| {
+                            let r = w.run_batch(batch);
+                            progress.inc(r.len() as u64);
+                            r
+                        },
+                    )
+                    .flatten_iter()
+                    .collect()
+            });
+            failed_now += records.iter().filter(|r| r.outcome.is_err()).count() as u64;
+            computed += records.len() as u64;
+            if parts.send((c, records)).is_err() {
+                // The writer stopped on an error, which its join reports.
+                break;
+            }
         }
-        computed += records.len() as u64;
-        results::write_part(out, c, &chunk)?;
-    }
+        drop(parts);
+        writer.join().expect("the part writer does not panic")
+    })?;
     progress.finish_and_clear();
     if stop.load(Ordering::SeqCst) && computed < todo_runs {
         interrupted = true;

@@ -442,38 +442,42 @@ impl<const L: usize> LaneMarch<L> {
     }
 }
 
-/// Samples staged in lane order before they are written to each lane's buffers.
+/// Samples staged in lane order before they are written to each lane's buffers (a multiple
+/// of [`TILE`]).
 const STAGED: usize = 64;
 
+/// Samples per tile of the staged block's transposition.
+const TILE: usize = 8;
+
 /// Each lane's four sample buffers over the joint samples, and the samples staged for them
-/// in lane order (written a block at a time, so that the loop over lanes stores whole
-/// vectors).
+/// in lane order: `staged[k][j][l]` is sample `j` of the block in lane `l` of output `k`
+/// (`s`, `v`, `a_roll`, `a_pitch`). The block is written out in tiles of [`TILE`] samples,
+/// each transposed in registers and stored whole, rather than value by value.
 struct LaneOutputs<'o, const L: usize> {
-    s: [&'o mut [f64]; L],
-    v: [&'o mut [f64]; L],
-    a_roll: [&'o mut [f64]; L],
-    a_pitch: [&'o mut [f64]; L],
-    /// `(s, a_roll)` and `(v, a_pitch)` of the staged samples.
-    staged: [([f64; L], [f64; L]); STAGED],
-    staged_v: [([f64; L], [f64; L]); STAGED],
+    /// `s`, `v`, `a_roll`, `a_pitch`, by lane.
+    buffers: [[&'o mut [f64]; L]; 4],
+    staged: [[[f64; L]; STAGED]; 4],
 }
 
 impl<const L: usize> LaneOutputs<'_, L> {
     /// Writes the first `count` staged samples, samples `first..first + count`.
     #[inline(always)]
     fn flush(&mut self, first: usize, count: usize) {
-        let staged = &self.staged[..count];
-        let staged_v = &self.staged_v[..count];
-        for l in 0..L {
-            let s = &mut self.s[l][first..first + count];
-            let a_roll = &mut self.a_roll[l][first..first + count];
-            let v = &mut self.v[l][first..first + count];
-            let a_pitch = &mut self.a_pitch[l][first..first + count];
-            for j in 0..count {
-                s[j] = staged[j].0[l];
-                a_roll[j] = staged[j].1[l];
-                v[j] = staged_v[j].0[l];
-                a_pitch[j] = staged_v[j].1[l];
+        for (buffers, staged) in self.buffers.iter_mut().zip(&self.staged) {
+            let tiles = count / TILE;
+            for k in 0..tiles {
+                let tile = &staged[k * TILE..(k + 1) * TILE];
+                let by_lane: [[f64; TILE]; L] =
+                    std::array::from_fn(|l| std::array::from_fn(|j| tile[j][l]));
+                let at = first + k * TILE;
+                for (buffer, values) in buffers.iter_mut().zip(&by_lane) {
+                    buffer[at..at + TILE].copy_from_slice(values);
+                }
+            }
+            for j in tiles * TILE..count {
+                for (buffer, value) in buffers.iter_mut().zip(&staged[j]) {
+                    buffer[first + j] = *value;
+                }
             }
         }
     }
@@ -574,7 +578,9 @@ fn march_lanes<const L: usize>(
             }
         }
         let row = n % STAGED;
-        (out.staged[row], out.staged_v[row]) = ((s, a_roll), (v, a_pitch));
+        for (staged, values) in out.staged.iter_mut().zip([s, v, a_roll, a_pitch]) {
+            staged[row] = values;
+        }
         if row == STAGED - 1 || n + 1 == samples {
             out.flush(n + 1 - (row + 1), row + 1);
         }
@@ -677,17 +683,13 @@ pub(crate) fn march_distance_lanes(
                 list.push(&mut buffer[..joint]);
             }
         }
-        let [s, v, a_roll, a_pitch] = slices.map(|list| {
+        let buffers = slices.map(|list| {
             <[&mut [f64]; LANES]>::try_from(list)
                 .unwrap_or_else(|_| unreachable!("a slice per lane"))
         });
         let mut out = LaneOutputs {
-            s,
-            v,
-            a_roll,
-            a_pitch,
-            staged: [([0.0; LANES], [0.0; LANES]); STAGED],
-            staged_v: [([0.0; LANES], [0.0; LANES]); STAGED],
+            buffers,
+            staged: [[[0.0; LANES]; STAGED]; 4],
         };
         let mut runs = LaneRuns {
             profiles: lane_profiles,
