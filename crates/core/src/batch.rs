@@ -440,10 +440,10 @@ impl Simulator {
                 .fold(usize::MAX, usize::min)
         };
         let mut override_at = next_override(&next);
-        // Whether each lane's samples are finite (0, or NaN once one is not), tested on the
-        // way through them: every sample is gathered by a block, sits next to an override
-        // step (tested there) or lies past the shortest run's end (tested below).
-        let mut finite = [0.0; LANES];
+        // Whether each lane's samples are finite, tested on the way through them: every
+        // sample is gathered by a block, sits next to an override step (tested there) or lies
+        // past the shortest run's end (tested below).
+        let mut finite = [true; LANES];
         let mut roll_in = [[0.0; LANES]; BLOCK + 1];
         let mut pitch_in = [[0.0; LANES]; BLOCK + 1];
         let mut i = 0;
@@ -451,13 +451,16 @@ impl Simulator {
             let end = (i + BLOCK).min(joint_steps).min(override_at);
             if end > i {
                 let steps = end - i;
-                for j in 0..=steps {
-                    for l in 0..LANES {
-                        roll_in[j][l] = roll_samples[l][i + j];
-                        pitch_in[j][l] = pitch_samples[l][i + j];
-                        // NaN from here on if a sample is not finite.
-                        finite[l] += roll_in[j][l] * 0.0 + pitch_in[j][l] * 0.0;
+                // Lane by lane, so that each lane's samples are read in one sweep (the
+                // lanes' buffers may lie a multiple of the page size apart, and reading all
+                // of them row by row would then compete for the same cache sets).
+                for l in 0..LANES {
+                    let roll = &roll_samples[l][i..=end];
+                    let pitch = &pitch_samples[l][i..=end];
+                    for (row, (r, p)) in roll_in.iter_mut().zip(pitch_in.iter_mut()).zip(roll.iter().zip(pitch)) {
+                        (row.0[l], row.1[l]) = (*r, *p);
                     }
+                    finite[l] &= roll.iter().chain(pitch).fold(true, |ok, v| ok & v.is_finite());
                 }
                 advance_block_dispatch(plant, &mut state, &roll_in, &pitch_in, i, steps);
                 i = end;
@@ -485,7 +488,7 @@ impl Simulator {
             }
             for l in 0..LANES {
                 for samples in [roll_samples[l], pitch_samples[l]] {
-                    finite[l] += samples[i] * 0.0 + samples[i + 1] * 0.0;
+                    finite[l] &= samples[i].is_finite() && samples[i + 1].is_finite();
                 }
             }
             plant.roll.step(&mut state.roll, &roll_in[0], &roll_in[1]);
@@ -521,7 +524,7 @@ impl Simulator {
                 let tails_finite = [roll_samples[l], pitch_samples[l]]
                     .iter()
                     .all(|samples| samples[joint_steps..].iter().all(|v| v.is_finite()));
-                if state.metrics.in_bounds[l] == 0.0 || finite[l] != 0.0 || !tails_finite {
+                if state.metrics.in_bounds[l] == 0.0 || !finite[l] || !tails_finite {
                     // Rerun alone for the error (and its time) that `run` reports.
                     return self.run(&group[l], &mut ());
                 }

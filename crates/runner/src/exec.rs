@@ -164,6 +164,15 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
         .num_threads(threads)
         .build()
         .context("starting the worker threads")?;
+    // One worker per thread for the whole study: its buffers (some MB for a batch) and its
+    // plant are reused from chunk to chunk instead of being built for each piece of work.
+    let workers: Vec<std::sync::Mutex<Worker<'_>>> = (0..threads)
+        .map(|_| std::sync::Mutex::new(Worker::new(study)))
+        .collect();
+    let worker = || {
+        let thread = rayon::current_thread_index().expect("called on the pool");
+        workers[thread].lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    };
     let factor_names = study.factor_names();
     let (mut computed, mut failed_now) = (0u64, 0u64);
     let mut interrupted = false;
@@ -197,14 +206,11 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
             let records: Vec<RunRecord> = pool.install(|| {
                 batches
                     .into_par_iter()
-                    .map_init(
-                        || Worker::new(study),
-                        |w, batch| {
-                            let r = w.run_batch(batch);
-                            progress.inc(r.len() as u64);
-                            r
-                        },
-                    )
+                    .map(|batch| {
+                        let r = worker().run_batch(batch);
+                        progress.inc(r.len() as u64);
+                        r
+                    })
                     .flatten_iter()
                     .collect()
             });

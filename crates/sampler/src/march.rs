@@ -442,17 +442,12 @@ impl<const L: usize> LaneMarch<L> {
     }
 }
 
-/// Samples staged in lane order before they are written to each lane's buffers (a multiple
-/// of [`TILE`]).
+/// Samples staged in lane order before they are written to each lane's buffers.
 const STAGED: usize = 64;
-
-/// Samples per tile of the staged block's transposition.
-const TILE: usize = 8;
 
 /// Each lane's four sample buffers over the joint samples, and the samples staged for them
 /// in lane order: `staged[k][j][l]` is sample `j` of the block in lane `l` of output `k`
-/// (`s`, `v`, `a_roll`, `a_pitch`). The block is written out in tiles of [`TILE`] samples,
-/// each transposed in registers and stored whole, rather than value by value.
+/// (`s`, `v`, `a_roll`, `a_pitch`).
 struct LaneOutputs<'o, const L: usize> {
     /// `s`, `v`, `a_roll`, `a_pitch`, by lane.
     buffers: [[&'o mut [f64]; L]; 4],
@@ -460,23 +455,15 @@ struct LaneOutputs<'o, const L: usize> {
 }
 
 impl<const L: usize> LaneOutputs<'_, L> {
-    /// Writes the first `count` staged samples, samples `first..first + count`.
+    /// Writes the first `count` staged samples, samples `first..first + count`, one buffer
+    /// at a time: the 32 buffers may lie a multiple of the page size apart, and writing all
+    /// of them sample by sample would make them compete for the same cache sets.
     #[inline(always)]
     fn flush(&mut self, first: usize, count: usize) {
         for (buffers, staged) in self.buffers.iter_mut().zip(&self.staged) {
-            let tiles = count / TILE;
-            for k in 0..tiles {
-                let tile = &staged[k * TILE..(k + 1) * TILE];
-                let by_lane: [[f64; TILE]; L] =
-                    std::array::from_fn(|l| std::array::from_fn(|j| tile[j][l]));
-                let at = first + k * TILE;
-                for (buffer, values) in buffers.iter_mut().zip(&by_lane) {
-                    buffer[at..at + TILE].copy_from_slice(values);
-                }
-            }
-            for j in tiles * TILE..count {
-                for (buffer, value) in buffers.iter_mut().zip(&staged[j]) {
-                    buffer[first + j] = *value;
+            for (l, buffer) in buffers.iter_mut().enumerate() {
+                for (value, row) in buffer[first..first + count].iter_mut().zip(staged) {
+                    *value = row[l];
                 }
             }
         }
