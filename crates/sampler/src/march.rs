@@ -13,9 +13,9 @@
 //!
 //! [`march_distance`] marches one run; [`march_distance_lanes`] marches up to [`LANES`]
 //! runs side by side in SIMD lanes, each lane doing exactly the operations of the single
-//! march, so both give the same samples to the last bit. The Horner evaluations are fused
-//! multiply-adds (`f64::mul_add`, rounded once on every machine), which is the same
-//! arithmetic whether or not the CPU has FMA instructions.
+//! march, so both give the same samples to the last bit. The Horner evaluations and the
+//! Taylor coefficients use fused multiply-adds (`f64::mul_add`, rounded once on every
+//! machine), which is the same arithmetic whether or not the CPU has FMA instructions.
 
 use slosh_core::Breakpoint;
 
@@ -63,21 +63,22 @@ fn poly_eval(c: &[f64; 4], u: f64) -> (f64, f64) {
 #[inline(always)]
 fn taylor(c: &[f64; 4], u: f64) -> (f64, [f64; 5]) {
     let (v, v1) = poly_eval(c, u);
-    let v2 = 2.0 * c[2] + 6.0 * c[3] * u;
+    let v2 = (6.0 * c[3]).mul_add(u, 2.0 * c[2]);
     let v3 = 6.0 * c[3];
     let v1v1 = v1 * v1;
+    let vv = v * v;
+    let c4 = (7.0 * vv * v1).mul_add(
+        v3,
+        (4.0 * vv * v2).mul_add(v2, (11.0 * v * v1v1).mul_add(v2, v1v1 * v1v1)),
+    );
     (
         v,
         [
             v,
             v * v1 * 0.5,
-            v * (v1v1 + v * v2) * (1.0 / 6.0),
-            v * (v1v1 * v1 + 4.0 * v * v1 * v2 + v * v * v3) * (1.0 / 24.0),
-            v * (v1v1 * v1v1
-                + 11.0 * v * v1v1 * v2
-                + 4.0 * v * v * v2 * v2
-                + 7.0 * v * v * v1 * v3)
-                * (1.0 / 120.0),
+            v * v.mul_add(v2, v1v1) * (1.0 / 6.0),
+            v * vv.mul_add(v3, (4.0 * v * v1).mul_add(v2, v1v1 * v1)) * (1.0 / 24.0),
+            v * c4 * (1.0 / 120.0),
         ],
     )
 }
