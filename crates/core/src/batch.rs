@@ -306,6 +306,63 @@ fn advance_block_dispatch(
     advance_block(plant, state, roll_in, pitch_in, first, steps)
 }
 
+/// The bare recurrence `y = Phi y + G1 a + G2 (a' - a)` of both planes for [`LANES`] runs
+/// over inputs already in lane order (`roll[n][l]`: sample `n` of run `l`), compiled as the
+/// batched runs are: what no batched run can beat, since it leaves out the inputs, loads,
+/// LLTR and metrics. Returns the final states (`[roll; pitch]`, by component and lane).
+/// Panics for the lagged and RK4 schemes, which have no exact step.
+///
+/// ```
+/// use slosh_core::batch::{LANES, recurrence_bound};
+/// use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
+/// let (vehicle, tank) = Preset::Default.params();
+/// let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+/// let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
+/// let roll = vec![[1.0; LANES]; 2001];
+/// let pitch = vec![[0.0; LANES]; 2001];
+/// let [roll_state, _] = recurrence_bound(&sim, &roll, &pitch);
+/// assert!(roll_state[2][0] > 0.0); // the chassis leans out of the turn
+/// ```
+pub fn recurrence_bound(
+    sim: &Simulator,
+    roll: &[[f64; LANES]],
+    pitch: &[[f64; LANES]],
+) -> [[[f64; LANES]; 4]; 2] {
+    let kernel = |s: &PlaneStepper| LaneKernel::of(s).expect("an exact scheme");
+    let kernels = [kernel(&sim.roll), kernel(&sim.pitch)];
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("fma")
+    {
+        // SAFETY: the CPU has just been found to support AVX-512F and FMA.
+        return unsafe { recurrence_avx512(&kernels, roll, pitch) };
+    }
+    recurrence(&kernels, roll, pitch)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,fma")]
+fn recurrence_avx512(
+    kernels: &[LaneKernel; 2],
+    roll: &[[f64; LANES]],
+    pitch: &[[f64; LANES]],
+) -> [[[f64; LANES]; 4]; 2] {
+    recurrence(kernels, roll, pitch)
+}
+
+#[inline(always)]
+fn recurrence(
+    [roll_kernel, pitch_kernel]: &[LaneKernel; 2],
+    roll: &[[f64; LANES]],
+    pitch: &[[f64; LANES]],
+) -> [[[f64; LANES]; 4]; 2] {
+    let mut y = [[[0.0; LANES]; 4]; 2];
+    for n in 0..roll.len().min(pitch.len()).saturating_sub(1) {
+        roll_kernel.step(&mut y[0], &roll[n], &roll[n + 1]);
+        pitch_kernel.step(&mut y[1], &pitch[n], &pitch[n + 1]);
+    }
+    y
+}
+
 /// A step at which a lane's input is not simply its samples, as its breakpoint cursors
 /// set it up: a breakpoint on a sample sets a one-sided value there, and one inside a step
 /// that must be split leaves the lanes' arithmetic altogether.
@@ -457,10 +514,17 @@ impl Simulator {
                 for l in 0..LANES {
                     let roll = &roll_samples[l][i..=end];
                     let pitch = &pitch_samples[l][i..=end];
-                    for (row, (r, p)) in roll_in.iter_mut().zip(pitch_in.iter_mut()).zip(roll.iter().zip(pitch)) {
+                    for (row, (r, p)) in roll_in
+                        .iter_mut()
+                        .zip(pitch_in.iter_mut())
+                        .zip(roll.iter().zip(pitch))
+                    {
                         (row.0[l], row.1[l]) = (*r, *p);
                     }
-                    finite[l] &= roll.iter().chain(pitch).fold(true, |ok, v| ok & v.is_finite());
+                    finite[l] &= roll
+                        .iter()
+                        .chain(pitch)
+                        .fold(true, |ok, v| ok & v.is_finite());
                 }
                 advance_block_dispatch(plant, &mut state, &roll_in, &pitch_in, i, steps);
                 i = end;

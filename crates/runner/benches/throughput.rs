@@ -11,11 +11,16 @@
 //! * `run/winding_road_inputs`: the inputs of that run alone;
 //! * `run/winding_road_simulation`: the simulation of that run alone (inputs precomputed);
 //! * `bound/winding_road`: the bare two-plane recurrence `y = Phi y + G1 a + G2 da` over the
-//!   same number of steps on precomputed inputs, which no full run can beat.
+//!   same number of steps on precomputed inputs, which no full run can beat;
+//! * `batch/{winding_road,winding_road_inputs,winding_road_simulation}`: the same as
+//!   `run/...` for 8 runs at once in SIMD lanes (`Maneuver::generate_batch`,
+//!   `Simulator::run_batch`), as `slosh run` computes them; criterion's time is per 8 runs;
+//! * `batch/bound`: the bare recurrence of 8 runs in lanes on inputs already in lane order
+//!   (`slosh_core::batch::recurrence_bound`), which no batched run can beat.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Matrix4, Vector4};
-use slosh_core::batch::LANES;
+use slosh_core::batch::{LANES, recurrence_bound};
 use slosh_core::stepper::{PlaneState, PlaneStepper, Scheme, StepInput, discretise};
 use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
 use slosh_sampler::{InputBuffers, Maneuver, ManeuverKind, ManeuverSpec, rng_from_seed};
@@ -168,6 +173,17 @@ fn batches(c: &mut Criterion) {
             let excitations: Vec<_> = buffers.iter().map(InputBuffers::excitation).collect();
             black_box(sim.run_batch(&excitations))
         })
+    });
+    // The bound of a batch: the bare recurrence of 8 runs on inputs already in lane order.
+    let n = buffers.iter().map(InputBuffers::len).min().unwrap();
+    let rows = |channel: fn(&InputBuffers) -> &[f64]| -> Vec<[f64; LANES]> {
+        (0..n)
+            .map(|i| std::array::from_fn(|l| channel(&buffers[l])[i]))
+            .collect()
+    };
+    let (roll, pitch) = (rows(|b| &b.a_roll), rows(|b| &b.a_pitch));
+    g.bench_function("bound", |b| {
+        b.iter(|| black_box(recurrence_bound(&sim, black_box(&roll), black_box(&pitch))))
     });
     g.finish();
 }

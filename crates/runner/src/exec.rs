@@ -171,7 +171,9 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
         .collect();
     let worker = || {
         let thread = rayon::current_thread_index().expect("called on the pool");
-        workers[thread].lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+        workers[thread]
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
     };
     let factor_names = study.factor_names();
     let (mut computed, mut failed_now) = (0u64, 0u64);
