@@ -623,3 +623,100 @@ impl Simulator {
 fn axle(front: bool) -> Axle {
     if front { Axle::Front } else { Axle::Rear }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Cargo, Preset, SolverSettings, TankerModel};
+
+    /// Every compiled variant of the lanes' block (AVX-512, AVX2, baseline) gives the same
+    /// states and metrics to the last bit, so results do not depend on the CPU.
+    #[test]
+    fn every_variant_of_the_block_gives_the_same_bits() {
+        let (vehicle, tank) = Preset::PaperTable1.params();
+        let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+        let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
+        let plant = LanePlant {
+            roll: LaneKernel::of(&sim.roll).unwrap(),
+            pitch: LaneKernel::of(&sim.pitch).unwrap(),
+            loads: sim.loads,
+        };
+        // Inputs that make some lanes lift a wheel.
+        let input =
+            |n: usize, l: usize, w: f64| (0.4 + 0.3 * l as f64) * (w * n as f64 * 0.005).sin();
+        let roll: Vec<[f64; LANES]> = (0..=BLOCK)
+            .map(|n| std::array::from_fn(|l| input(n, l, 2.0) * 2.5))
+            .collect();
+        let pitch: Vec<[f64; LANES]> = (0..=BLOCK)
+            .map(|n| std::array::from_fn(|l| input(n, l, 1.3)))
+            .collect();
+        let start = LaneState {
+            roll: [[0.0; LANES]; 4],
+            pitch: [[0.0; LANES]; 4],
+            metrics: LaneMetrics::new(),
+        };
+        let bits = |s: &LaneState<LANES>| -> Vec<u64> {
+            let m = &s.metrics;
+            let fields = [
+                m.front_max,
+                m.rear_max,
+                m.best,
+                m.peak_index,
+                m.peak_front,
+                m.sum_front,
+                m.sum_rear,
+                m.sum_max,
+                m.lift_index,
+                m.lift_front,
+                m.slosh_roll,
+                m.slosh_pitch,
+                m.in_bounds,
+            ];
+            s.roll
+                .iter()
+                .chain(&s.pitch)
+                .chain(&fields)
+                .flatten()
+                .map(|v| v.to_bits())
+                .collect()
+        };
+        let run = |variant: &dyn Fn(&mut LaneState<LANES>)| {
+            let mut state = start;
+            for _ in 0..20 {
+                variant(&mut state);
+            }
+            bits(&state)
+        };
+        let baseline = run(&|s| advance_block(&plant, s, &roll, &pitch, 0, BLOCK));
+        let mut state = start;
+        for _ in 0..20 {
+            advance_block(&plant, &mut state, &roll, &pitch, 0, BLOCK);
+        }
+        let lifted = state
+            .metrics
+            .lift_index
+            .iter()
+            .filter(|i| i.is_finite())
+            .count();
+        assert!(lifted > 0 && lifted < LANES, "{lifted} lanes lift a wheel");
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                // SAFETY: the CPU has just been found to support AVX2 and FMA.
+                let avx2 =
+                    run(&|s| unsafe { advance_block_avx2(&plant, s, &roll, &pitch, 0, BLOCK) });
+                assert!(avx2 == baseline, "AVX2 differs from the baseline");
+            }
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                // SAFETY: the CPU has just been found to support AVX-512F and FMA.
+                let avx512 =
+                    run(&|s| unsafe { advance_block_avx512(&plant, s, &roll, &pitch, 0, BLOCK) });
+                assert!(avx512 == baseline, "AVX-512 differs from the baseline");
+            }
+        }
+    }
+}

@@ -4,7 +4,8 @@
 //! cargo bench -p slosh-runner --bench throughput
 //! ```
 //!
-//! * `plane_step/{roll,pitch}`: one exact first-order-hold step of one plane;
+//! * `plane_step/{roll,pitch}`: one exact first-order-hold step of one plane (with FMA
+//!   instructions, as runs take it);
 //! * `run/brake_in_turn`: a whole 20 s brake-in-turn run (inputs + both planes + metrics);
 //! * `run/winding_road`: a whole `paper-583m` run at a random speed profile of COV 12.49 %
 //!   (profile drawn, inputs generated, both planes, metrics), dt = 5 ms, sloshing cargo;
@@ -46,6 +47,23 @@ fn brake_in_turn() -> Maneuver {
     spec.build().unwrap()
 }
 
+/// One step as runs take it: with FMA instructions where the CPU has them (the step's
+/// `mul_add`s are calls to the C library's `fma` in code built for baseline x86-64).
+fn step(stepper: &PlaneStepper, state: &mut PlaneState, input: &StepInput<'_>) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "fma")]
+        fn with_fma(stepper: &PlaneStepper, state: &mut PlaneState, input: &StepInput<'_>) {
+            stepper.advance(state, input)
+        }
+        if std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has just been found to support FMA.
+            return unsafe { with_fma(stepper, state, input) };
+        }
+    }
+    stepper.advance(state, input)
+}
+
 fn plane_step(c: &mut Criterion) {
     let m = model();
     let mut g = c.benchmark_group("plane_step");
@@ -59,9 +77,7 @@ fn plane_step(c: &mut Criterion) {
             interior: &[],
         };
         g.bench_function(name, |b| {
-            b.iter(|| {
-                stepper.advance(black_box(&mut state), black_box(&input));
-            })
+            b.iter(|| step(&stepper, black_box(&mut state), black_box(&input)))
         });
     }
     g.finish();
