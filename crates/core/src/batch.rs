@@ -16,7 +16,8 @@
 //! Only what is rare leaves the lanes: a step that reaches a breakpoint is set up lane by
 //! lane by the single-run cursor (and a lane whose step must be split is stepped by the
 //! single-run stepper), each run's samples past the shortest run's end are finished by
-//! [`Simulator::run`]'s own loop, and a lane that diverged is rerun on its own for its error.
+//! [`Simulator::run`]'s own loop, and a lane that diverged or has a sample that is not finite
+//! is rerun on its own for its error.
 
 use crate::error::SimError;
 use crate::input::Excitation;
