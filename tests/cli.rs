@@ -1302,3 +1302,69 @@ factors."tank.fill" = {{ normal = [0.5, 0.1], truncate = [0.2, 0.8] }}
         }
     }
 }
+
+/// `slosh run` computes runs in batches (8 at a time in SIMD lanes), `slosh simulate` one at
+/// a time: both give every run the same values to the last bit, here for a study whose
+/// cells (5 replicates) straddle batches, with a rigid-cargo cell (a different plant inside
+/// a batch) and with runs of different lengths.
+#[test]
+fn batched_runs_equal_single_runs_simulated_alone() {
+    let dir = tmp();
+    let study = write_study(
+        dir.path(),
+        "w.toml",
+        &winding_road_study(
+            "w",
+            5,
+            "\"maneuver.mean_speed_kmh\" = [28.0, 33.0]\n\"tank.cargo\" = [\"sloshing\", \"rigid\"]",
+            7,
+        ),
+    );
+    slosh(dir.path(), &["run", s(&study), "--quiet"]).expect_code(0);
+    let runs = read_runs(&dir.path().join("out"));
+    assert_eq!(runs.height(), 20);
+    let order = u64s(&runs, "run");
+    for run in [0u64, 3, 4, 5, 7, 8, 9, 12, 15, 19] {
+        let row = order.iter().position(|r| *r == run).unwrap();
+        let history = dir.path().join(format!("h{run}.parquet"));
+        slosh(
+            dir.path(),
+            &[
+                "simulate",
+                s(&study),
+                "--run",
+                &run.to_string(),
+                "--out",
+                s(&history),
+            ],
+        )
+        .expect_code(0);
+        let h = read_parquet(&history);
+        let column =
+            |c: &str| -> Vec<f64> { f64s(&h, c).into_iter().map(Option::unwrap).collect() };
+        let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (front, rear) = (column("lltr_front"), column("lltr_rear"));
+        let (front_max, rear_max) = (max(&front), max(&rear));
+        let worst = front_max.max(rear_max);
+        // The first sample at the peak, as the metrics take it.
+        let peak = front
+            .iter()
+            .zip(&rear)
+            .position(|(f, r)| f.max(*r) == worst)
+            .unwrap();
+        let s_peak = column("s")[peak];
+        for (column, single) in [
+            ("lltr_front_max", front_max),
+            ("lltr_rear_max", rear_max),
+            ("lltr_max", worst),
+            ("s_peak", s_peak),
+        ] {
+            let batched = f64s(&runs, column)[row].unwrap();
+            assert_eq!(
+                batched.to_bits(),
+                single.to_bits(),
+                "run {run}, {column}: {batched} written by `run`, {single} by `simulate`"
+            );
+        }
+    }
+}
