@@ -30,6 +30,36 @@ use nalgebra::Vector4;
 /// Runs stepped together by [`Simulator::run_batch`].
 pub const LANES: usize = 8;
 
+/// The vector unit the lanes' loops run on: the widest this CPU has, with FMA (each loop is
+/// compiled for all three, and all three give the same bits).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VectorUnit {
+    /// AVX-512F and FMA: a lane's value per 512-bit register element.
+    Avx512,
+    /// AVX2 and FMA.
+    Avx2,
+    /// The target's baseline (SSE2 on x86-64); `mul_add` calls the C library's `fma`.
+    Baseline,
+}
+
+impl VectorUnit {
+    /// The widest unit this CPU has (the detection is cached by the standard library).
+    #[inline]
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            if has!("fma") && has!("avx512f") {
+                return VectorUnit::Avx512;
+            }
+            if has!("fma") && has!("avx2") {
+                return VectorUnit::Avx2;
+            }
+        }
+        VectorUnit::Baseline
+    }
+}
+
 /// Steps per block of the fast loop: the block's inputs are gathered into lane order first
 /// (2 x 65 x 8 values, 8 KiB).
 const BLOCK: usize = 64;
@@ -290,19 +320,17 @@ fn advance_block_dispatch(
     first: usize,
     steps: usize,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the CPU has just been found to support AVX-512F and FMA.
-            return unsafe { advance_block_avx512(plant, state, roll_in, pitch_in, first, steps) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the CPU has just been found to support AVX2 and FMA.
-            return unsafe { advance_block_avx2(plant, state, roll_in, pitch_in, first, steps) };
-        }
+    match VectorUnit::detect() {
+        // SAFETY (both): `detect` found the features these variants are compiled for.
+        #[cfg(target_arch = "x86_64")]
+        VectorUnit::Avx512 => unsafe {
+            return advance_block_avx512(plant, state, roll_in, pitch_in, first, steps);
+        },
+        #[cfg(target_arch = "x86_64")]
+        VectorUnit::Avx2 => unsafe {
+            return advance_block_avx2(plant, state, roll_in, pitch_in, first, steps);
+        },
+        _ => {}
     }
     advance_block(plant, state, roll_in, pitch_in, first, steps)
 }
@@ -332,9 +360,8 @@ pub fn recurrence_bound(
     let kernel = |s: &PlaneStepper| LaneKernel::of(s).expect("an exact scheme");
     let kernels = [kernel(&sim.roll), kernel(&sim.pitch)];
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("fma")
-    {
-        // SAFETY: the CPU has just been found to support AVX-512F and FMA.
+    if VectorUnit::detect() == VectorUnit::Avx512 {
+        // SAFETY: `detect` found the features this variant is compiled for.
         return unsafe { recurrence_avx512(&kernels, roll, pitch) };
     }
     recurrence(&kernels, roll, pitch)
@@ -702,18 +729,15 @@ mod tests {
         assert!(lifted > 0 && lifted < LANES, "{lifted} lanes lift a wheel");
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
-                // SAFETY: the CPU has just been found to support AVX2 and FMA.
+            let unit = VectorUnit::detect();
+            if unit != VectorUnit::Baseline {
+                // SAFETY: `detect` found FMA, and AVX2 (every CPU with AVX-512F has it).
                 let avx2 =
                     run(&|s| unsafe { advance_block_avx2(&plant, s, &roll, &pitch, 0, BLOCK) });
                 assert!(avx2 == baseline, "AVX2 differs from the baseline");
             }
-            if std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
-                // SAFETY: the CPU has just been found to support AVX-512F and FMA.
+            if unit == VectorUnit::Avx512 {
+                // SAFETY: `detect` found AVX-512F and FMA.
                 let avx512 =
                     run(&|s| unsafe { advance_block_avx512(&plant, s, &roll, &pitch, 0, BLOCK) });
                 assert!(avx512 == baseline, "AVX-512 differs from the baseline");

@@ -18,6 +18,7 @@
 //! machine), which is the same arithmetic whether or not the CPU has FMA instructions.
 
 use slosh_core::Breakpoint;
+use slosh_core::batch::VectorUnit;
 
 use crate::maneuver::{InputBuffers, last_index};
 use crate::path::{Path, PathCursor};
@@ -606,19 +607,13 @@ fn march_lanes_dispatch(
     out: &mut LaneOutputs<'_, LANES>,
     samples: usize,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the CPU has just been found to support AVX-512F and FMA.
-            return unsafe { march_lanes_avx512(runs, state, out, samples) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the CPU has just been found to support AVX2 and FMA.
-            return unsafe { march_lanes_avx2(runs, state, out, samples) };
-        }
+    match VectorUnit::detect() {
+        // SAFETY (both): `detect` found the features these variants are compiled for.
+        #[cfg(target_arch = "x86_64")]
+        VectorUnit::Avx512 => unsafe { return march_lanes_avx512(runs, state, out, samples) },
+        #[cfg(target_arch = "x86_64")]
+        VectorUnit::Avx2 => unsafe { return march_lanes_avx2(runs, state, out, samples) },
+        _ => {}
     }
     march_lanes(runs, state, out, samples)
 }
