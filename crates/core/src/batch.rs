@@ -179,7 +179,9 @@ impl<const L: usize> LaneMetrics<L> {
     }
 
     /// Adds sample `index` of every lane: the single run's `sample_values`, wheel forces,
-    /// `axle_lltr` and accumulation, and its divergence test, lane by lane.
+    /// `axle_lltr` and accumulation, and its divergence test, lane by lane. The formulas are
+    /// written out here rather than called (calling `LoadModel::wheel_forces` per lane
+    /// measured slower); `tests/batch.rs` holds both copies to the same bits.
     #[inline(always)]
     fn add(&mut self, plant: &LanePlant, index: f64, roll: &Lanes<L>, pitch: &Lanes<L>) {
         use std::f64::consts::{FRAC_PI_2, PI};
