@@ -54,14 +54,17 @@ fn small_random_study() -> String {
     )
 }
 
-/// 1000 winding-road runs, long enough to interrupt.
+/// 1000 winding-road runs whose chunks take a while: the interruption tests stop it
+/// part-way. Its runs take the RK4 scheme, which steps them one by one (about 8 ms each at
+/// one RK4 step per sample), so that faster batched runs cannot make it finish before it
+/// is stopped.
 fn long_study(chunk_size: u64) -> String {
     winding_road_study(
         "long",
         250,
         "\"maneuver.speed_cov\" = [0.02, 0.05, 0.1, 0.15]",
         chunk_size,
-    )
+    ) + "\n[solver]\nscheme = \"rk4\"\nrk4_max_step = 0.005\n"
 }
 
 // ----- results layout -----

@@ -20,10 +20,13 @@
 //! is rerun on its own for its error.
 
 use crate::error::SimError;
-use crate::input::Excitation;
+use crate::input::{Breakpoint, Excitation};
 use crate::loads::LoadModel;
-use crate::run::{Axle, RunInProgress, RunMetrics, Simulator, WheelLift};
-use crate::stepper::{PlaneState, PlaneStepper, StepInput, exact_row};
+use crate::run::{
+    Axle, MetricsAccumulator, RunInProgress, RunMetrics, Simulator, SlowStep, WheelLift,
+    breakpoints_valid,
+};
+use crate::stepper::{PlaneState, PlaneStepper, exact_row};
 use crate::vehicle::Cargo;
 use nalgebra::Vector4;
 
@@ -284,59 +287,6 @@ fn advance_block<const L: usize>(
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,fma")]
-fn advance_block_avx512(
-    plant: &LanePlant,
-    state: &mut LaneState<LANES>,
-    roll_in: &[[f64; LANES]],
-    pitch_in: &[[f64; LANES]],
-    first: usize,
-    steps: usize,
-) {
-    advance_block(plant, state, roll_in, pitch_in, first, steps)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn advance_block_avx2(
-    plant: &LanePlant,
-    state: &mut LaneState<LANES>,
-    roll_in: &[[f64; LANES]],
-    pitch_in: &[[f64; LANES]],
-    first: usize,
-    steps: usize,
-) {
-    advance_block(plant, state, roll_in, pitch_in, first, steps)
-}
-
-/// [`advance_block`] compiled for the widest vector unit this CPU has. The result does not
-/// depend on which one runs: each computes the same operations, and `mul_add` is a fused
-/// multiply-add in every variant (an instruction, or the C library's `fma` in the
-/// baseline one).
-fn advance_block_dispatch(
-    plant: &LanePlant,
-    state: &mut LaneState<LANES>,
-    roll_in: &[[f64; LANES]],
-    pitch_in: &[[f64; LANES]],
-    first: usize,
-    steps: usize,
-) {
-    match VectorUnit::detect() {
-        // SAFETY (both): `detect` found the features these variants are compiled for.
-        #[cfg(target_arch = "x86_64")]
-        VectorUnit::Avx512 => unsafe {
-            return advance_block_avx512(plant, state, roll_in, pitch_in, first, steps);
-        },
-        #[cfg(target_arch = "x86_64")]
-        VectorUnit::Avx2 => unsafe {
-            return advance_block_avx2(plant, state, roll_in, pitch_in, first, steps);
-        },
-        _ => {}
-    }
-    advance_block(plant, state, roll_in, pitch_in, first, steps)
-}
-
 /// The bare recurrence `y = Phi y + G1 a + G2 (a' - a)` of both planes for [`LANES`] runs
 /// over inputs already in lane order (`roll[n][l]`: sample `n` of run `l`), compiled as the
 /// batched runs are: what no batched run can beat, since it leaves out the inputs, loads,
@@ -393,27 +343,21 @@ fn recurrence(
     y
 }
 
-/// A step at which a lane's input is not simply its samples, as its breakpoint cursors
-/// set it up: a breakpoint on a sample sets a one-sided value there, and one inside a step
-/// that must be split leaves the lanes' arithmetic altogether.
+/// A step at which a lane's input is not simply its samples, as its breakpoints make it: a
+/// breakpoint on a sample sets a one-sided value there, and one inside a step that must be
+/// split leaves the lanes' arithmetic altogether.
 struct Override<'a> {
     step: usize,
-    roll: StepInput<'a>,
-    pitch: StepInput<'a>,
+    roll: SlowStep<'a>,
+    pitch: SlowStep<'a>,
     split: bool,
 }
 
-/// The overrides of one lane over `steps`, found by walking its cursors through the steps
-/// that reach a breakpoint (which leaves them where the single run's would be at the end of
-/// `steps`). Most breakpoints of a winding road are kinks inside a step, which change
-/// nothing there and give no override.
-fn overrides<'a>(
-    sim: &Simulator,
-    run: &mut RunInProgress<'a>,
-    samples: [&[f64]; 2],
-    steps: usize,
-) -> Vec<Override<'a>> {
-    let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+/// The overrides of one lane over `steps`, found from its breakpoints alone by walking its
+/// cursors through the steps that reach one (which leaves them where the single run's are
+/// at the end of `steps`). Most breakpoints of a winding road are kinks inside a step,
+/// which change nothing there and give no override.
+fn overrides<'a>(sim: &Simulator, run: &mut RunInProgress<'a>, steps: usize) -> Vec<Override<'a>> {
     let mut list = Vec::new();
     let slow = |run: &RunInProgress<'_>, i: usize| {
         run.roll_cursor
@@ -422,12 +366,13 @@ fn overrides<'a>(
     };
     let mut i = slow(run, 0);
     while i < steps {
-        let roll = run.roll_cursor.step(i);
-        let pitch = run.pitch_cursor.step(i);
-        let split = sim.roll.splits(&roll) || sim.pitch.splits(&pitch);
-        let plain =
-            |input: &StepInput<'_>, s: &[f64]| same(input.start, s[i]) && same(input.end, s[i + 1]);
-        if split || !plain(&roll, samples[0]) || !plain(&pitch, samples[1]) {
+        let roll = run.roll_cursor.step_ahead(i);
+        let pitch = run.pitch_cursor.step_ahead(i);
+        // Whether a step splits depends on its interior breakpoints alone.
+        let split =
+            sim.roll.splits(&roll.input(0.0, 0.0)) || sim.pitch.splits(&pitch.input(0.0, 0.0));
+        let sets_an_end = |s: &SlowStep<'_>| s.start.is_some() || s.end.is_some();
+        if split || sets_an_end(&roll) || sets_an_end(&pitch) {
             list.push(Override {
                 step: i,
                 roll,
@@ -438,6 +383,337 @@ fn overrides<'a>(
         i = slow(run, i + 1);
     }
     list
+}
+
+/// [`LANES`] runs of one simulator stepped together as their samples arrive, in blocks of
+/// consecutive samples in lane order (`roll[n][l]`: sample `n` of the block in lane `l`). A
+/// producer that computes the samples in lane order feeds them while they are still in the
+/// cache, without writing them out first; [`Simulator::run_batch`] feeds it from whole
+/// input histories. Every lane's metrics equal [`Simulator::run`]'s to the last bit.
+///
+/// Built by [`Simulator::lane_feed`] from each lane's breakpoints (which are walked ahead
+/// of the samples), fed the samples every lane has ([`LaneFeed::feed`]), then finished lane
+/// by lane on each run's whole input history ([`LaneFeed::finish_lane`]).
+///
+/// ```
+/// use slosh_core::batch::LANES;
+/// use slosh_core::{Cargo, Channel, Excitation, Preset, Simulator, SolverSettings, TankerModel};
+/// let (vehicle, tank) = Preset::Default.params();
+/// let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+/// let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
+/// // Lane l turns at 0.2 (l + 1) m/s^2 for 4 s; no breakpoints.
+/// let rolls: Vec<Vec<f64>> = (0..LANES).map(|l| vec![0.2 * (l + 1) as f64; 801]).collect();
+/// let pitch = vec![0.0; 801];
+/// let mut feed = sim.lane_feed([[&[][..], &[][..]]; LANES], 801).unwrap();
+/// for block in (0..801).step_by(100) {
+///     let rows = block..(block + 100).min(801);
+///     let roll: Vec<[f64; LANES]> = rows.clone().map(|n| std::array::from_fn(|l| rolls[l][n])).collect();
+///     let pitch_rows = vec![[0.0; LANES]; rows.len()];
+///     feed.feed(&roll, &pitch_rows);
+/// }
+/// for (l, roll) in rolls.iter().enumerate() {
+///     let exc = Excitation { dt: 0.005, roll: Channel::smooth(roll), pitch: Channel::smooth(&pitch) };
+///     assert_eq!(feed.finish_lane(l, &exc).unwrap(), sim.run(&exc, &mut ()));
+/// }
+/// ```
+pub struct LaneFeed<'s, 'a> {
+    sim: &'s Simulator,
+    plant: LanePlant,
+    runs: [RunInProgress<'a>; LANES],
+    overrides: [Vec<Override<'a>>; LANES],
+    /// Each lane's next override, and the first step any of them is at.
+    next: [usize; LANES],
+    override_at: usize,
+    state: LaneState<LANES>,
+    /// The sum of `0 * v` over each lane's samples `v` fed so far: zero while they are all
+    /// finite, NaN from the first that is not on (a sum that vectorises, unlike a test).
+    non_finite: [f64; LANES],
+    /// The vector unit the lanes' blocks are stepped on.
+    unit: VectorUnit,
+    /// Samples fed so far, and how many every lane will be fed.
+    fed: usize,
+    samples: usize,
+    finished: [bool; LANES],
+    /// The block being stepped; row 0 is the last sample fed before it.
+    roll_in: [[f64; LANES]; BLOCK + 1],
+    pitch_in: [[f64; LANES]; BLOCK + 1],
+}
+
+impl Simulator {
+    /// [`LANES`] runs to be fed `samples` samples each (the shortest run's count), lane `l`
+    /// with the roll and pitch breakpoints `breakpoints[l]`; see [`LaneFeed`]. `None` where
+    /// the runs cannot be stepped in lanes: a scheme with no exact step (lagged, RK4), no
+    /// samples, or breakpoints that are not finite and in time order (which
+    /// [`Simulator::run`] reports).
+    pub fn lane_feed<'a>(
+        &self,
+        breakpoints: [[&'a [Breakpoint]; 2]; LANES],
+        samples: usize,
+    ) -> Option<LaneFeed<'_, 'a>> {
+        let (roll, pitch) = LaneKernel::of(&self.roll).zip(LaneKernel::of(&self.pitch))?;
+        if samples == 0 || !breakpoints.iter().flatten().all(|b| breakpoints_valid(b)) {
+            return None;
+        }
+        let steps = samples - 1;
+        // The initial states follow from the first samples, when they arrive.
+        let mut runs: [RunInProgress<'a>; LANES] =
+            std::array::from_fn(|l| self.start_at([0.0, 0.0], breakpoints[l]));
+        let overrides: [Vec<Override<'a>>; LANES] =
+            std::array::from_fn(|l| overrides(self, &mut runs[l], steps));
+        let mut feed = LaneFeed {
+            sim: self,
+            plant: LanePlant {
+                roll,
+                pitch,
+                loads: self.loads,
+            },
+            runs,
+            overrides,
+            next: [0; LANES],
+            override_at: usize::MAX,
+            state: LaneState {
+                roll: [[0.0; LANES]; 4],
+                pitch: [[0.0; LANES]; 4],
+                metrics: LaneMetrics::new(),
+            },
+            non_finite: [0.0; LANES],
+            unit: VectorUnit::detect(),
+            fed: 0,
+            samples,
+            finished: [false; LANES],
+            roll_in: [[0.0; LANES]; BLOCK + 1],
+            pitch_in: [[0.0; LANES]; BLOCK + 1],
+        };
+        feed.override_at = feed.next_override();
+        Some(feed)
+    }
+}
+
+impl<'a> LaneFeed<'_, 'a> {
+    /// Takes every lane over its next samples: `roll[k][l]` and `pitch[k][l]` are sample
+    /// `fed + k` of lane `l`, where `fed` counts the samples fed before. Panics past the
+    /// count given to [`Simulator::lane_feed`].
+    pub fn feed(&mut self, roll: &[[f64; LANES]], pitch: &[[f64; LANES]]) {
+        assert!(
+            roll.len() == pitch.len() && self.fed + roll.len() <= self.samples,
+            "as many roll as pitch samples, and no more than the lanes were built for"
+        );
+        let (mut roll, mut pitch) = (roll, pitch);
+        if self.fed == 0 && !roll.is_empty() {
+            self.begin(&roll[0], &pitch[0]);
+            (roll, pitch) = (&roll[1..], &pitch[1..]);
+        }
+        for (roll, pitch) in roll.chunks(BLOCK).zip(pitch.chunks(BLOCK)) {
+            self.feed_block(roll, pitch);
+        }
+    }
+
+    /// The first samples: every lane starts in equilibrium with them, as `run` does.
+    fn begin(&mut self, roll: &[f64; LANES], pitch: &[f64; LANES]) {
+        for (l, run) in self.runs.iter_mut().enumerate() {
+            run.roll = PlaneState::at(self.sim.roll_plane.equilibrium(roll[l]));
+            run.pitch = PlaneState::at(self.sim.pitch_plane.equilibrium(pitch[l]));
+        }
+        let column = |y: [Vector4<f64>; LANES]| -> Lanes<LANES> {
+            std::array::from_fn(|c| std::array::from_fn(|l| y[l][c]))
+        };
+        let state = &mut self.state;
+        state.roll = column(std::array::from_fn(|l| self.runs[l].roll.y));
+        state.pitch = column(std::array::from_fn(|l| self.runs[l].pitch.y));
+        state
+            .metrics
+            .add(&self.plant, 0.0, &state.roll, &state.pitch);
+        // `run` tests the bounds after each step, not at the initial state.
+        state.metrics.in_bounds = [1.0; LANES];
+        for l in 0..LANES {
+            self.non_finite[l] += 0.0 * roll[l] + 0.0 * pitch[l];
+        }
+        (self.roll_in[0], self.pitch_in[0]) = (*roll, *pitch);
+        self.fed = 1;
+    }
+
+    /// Up to [`BLOCK`] samples after the first, on the widest vector unit this CPU has (all
+    /// give the same bits: each computes the same operations, and `mul_add` is a fused
+    /// multiply-add in every variant, an instruction or the C library's `fma`).
+    fn feed_block(&mut self, roll: &[[f64; LANES]], pitch: &[[f64; LANES]]) {
+        match self.unit {
+            // SAFETY (both): `detect` found the features these variants are compiled for.
+            #[cfg(target_arch = "x86_64")]
+            VectorUnit::Avx512 => unsafe { self.feed_block_avx512(roll, pitch) },
+            #[cfg(target_arch = "x86_64")]
+            VectorUnit::Avx2 => unsafe { self.feed_block_avx2(roll, pitch) },
+            _ => self.feed_block_here(roll, pitch),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,fma")]
+    fn feed_block_avx512(&mut self, roll: &[[f64; LANES]], pitch: &[[f64; LANES]]) {
+        self.feed_block_here(roll, pitch)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn feed_block_avx2(&mut self, roll: &[[f64; LANES]], pitch: &[[f64; LANES]]) {
+        self.feed_block_here(roll, pitch)
+    }
+
+    /// [`Self::feed_block`]: plain steps in blocks, override steps one by one.
+    #[inline(always)]
+    fn feed_block_here(&mut self, roll: &[[f64; LANES]], pitch: &[[f64; LANES]]) {
+        let count = roll.len();
+        for (k, (r, p)) in roll.iter().zip(pitch).enumerate() {
+            (self.roll_in[k + 1], self.pitch_in[k + 1]) = (*r, *p);
+            for l in 0..LANES {
+                self.non_finite[l] += 0.0 * r[l] + 0.0 * p[l];
+            }
+        }
+        // Step `first + j` goes from row `j` to row `j + 1`.
+        let first = self.fed - 1;
+        let end = first + count;
+        let mut i = first;
+        while i < end {
+            let stop = end.min(self.override_at);
+            if stop > i {
+                let j = i - first;
+                advance_block(
+                    &self.plant,
+                    &mut self.state,
+                    &self.roll_in[j..],
+                    &self.pitch_in[j..],
+                    i,
+                    stop - i,
+                );
+                i = stop;
+            } else {
+                self.override_step(i, i - first);
+                i += 1;
+            }
+        }
+        (self.roll_in[0], self.pitch_in[0]) = (self.roll_in[count], self.pitch_in[count]);
+        self.fed += count;
+    }
+
+    /// Step `i` (rows `j` to `j + 1`), at which some lane has an override: every lane steps
+    /// with its own input, then the single-run stepper redoes the step of a lane that must
+    /// split it. Rare, so kept out of the blocks' loop (and compiled for the baseline).
+    #[inline(never)]
+    fn override_step(&mut self, i: usize, j: usize) {
+        let before = self.state;
+        let samples = |rows: &[[f64; LANES]; BLOCK + 1]| (rows[j], rows[j + 1]);
+        let (roll_samples, pitch_samples) = (samples(&self.roll_in), samples(&self.pitch_in));
+        let (mut roll, mut pitch) = (roll_samples, pitch_samples);
+        let mut overridden: [Option<&Override<'a>>; LANES] = [None; LANES];
+        for l in 0..LANES {
+            let o = self.overrides[l].get(self.next[l]).filter(|o| o.step == i);
+            if let Some(o) = o {
+                self.next[l] += 1;
+                let input = |s: &SlowStep<'_>, (start, end): &mut ([f64; LANES], [f64; LANES])| {
+                    let given = s.input(start[l], end[l]);
+                    (start[l], end[l]) = (given.start, given.end);
+                };
+                input(&o.roll, &mut roll);
+                input(&o.pitch, &mut pitch);
+            }
+            overridden[l] = o;
+        }
+        let state = &mut self.state;
+        self.plant.roll.step(&mut state.roll, &roll.0, &roll.1);
+        self.plant.pitch.step(&mut state.pitch, &pitch.0, &pitch.1);
+        for (l, o) in overridden.iter().enumerate() {
+            let Some(o) = o.filter(|o| o.split) else {
+                continue;
+            };
+            for (stepper, lanes_before, lanes_after, input) in [
+                (
+                    &self.sim.roll,
+                    &before.roll,
+                    &mut state.roll,
+                    o.roll.input(roll_samples.0[l], roll_samples.1[l]),
+                ),
+                (
+                    &self.sim.pitch,
+                    &before.pitch,
+                    &mut state.pitch,
+                    o.pitch.input(pitch_samples.0[l], pitch_samples.1[l]),
+                ),
+            ] {
+                let mut plane = PlaneState::at(Vector4::from_fn(|c, _| lanes_before[c][l]));
+                stepper.advance(&mut plane, &input);
+                for (component, value) in lanes_after.iter_mut().zip(plane.y.iter()) {
+                    component[l] = *value;
+                }
+            }
+        }
+        state
+            .metrics
+            .add(&self.plant, (i + 1) as f64, &state.roll, &state.pitch);
+        self.override_at = self.next_override();
+    }
+
+    /// The first step at which some lane has an override left.
+    fn next_override(&self) -> usize {
+        (0..LANES)
+            .filter_map(|l| self.overrides[l].get(self.next[l]).map(|o| o.step))
+            .fold(usize::MAX, usize::min)
+    }
+
+    /// Lane `l`'s metrics, once every lane has been fed its samples: the samples of `exc`
+    /// (the lane's whole input history, with the breakpoints the lane was built with) past
+    /// those fed are stepped by the single-run loop. `None` where the lane must be rerun
+    /// alone with [`Simulator::run`] for the error it reports: the lane diverged, or one of
+    /// its samples is not finite. Panics if called twice for a lane, or before every sample
+    /// was fed.
+    pub fn finish_lane(
+        &mut self,
+        l: usize,
+        exc: &Excitation<'_>,
+    ) -> Option<Result<RunMetrics, SimError>> {
+        assert!(
+            self.fed == self.samples && !self.finished[l],
+            "a lane is finished once, after all its samples were fed"
+        );
+        self.finished[l] = true;
+        let (roll, pitch) = (exc.roll.samples, exc.pitch.samples);
+        let n = roll.len();
+        assert!(
+            pitch.len() == n && n >= self.samples,
+            "the whole input history"
+        );
+        let tails_finite = [roll, pitch]
+            .iter()
+            .all(|samples| samples[self.samples..].iter().all(|v| v.is_finite()));
+        let m = &self.state.metrics;
+        if m.in_bounds[l] == 0.0 || self.non_finite[l] != 0.0 || !tails_finite {
+            return None;
+        }
+        let run = &mut self.runs[l];
+        run.roll.y = Vector4::from_fn(|c, _| self.state.roll[c][l]);
+        run.pitch.y = Vector4::from_fn(|c, _| self.state.pitch[c][l]);
+        let dt = self.sim.settings.dt;
+        let acc = &mut run.acc;
+        acc.front_max = m.front_max[l];
+        acc.rear_max = m.rear_max[l];
+        acc.best = m.best[l];
+        acc.peak_index = m.peak_index[l] as usize;
+        acc.peak_axle = axle(m.peak_front[l] == 1.0);
+        acc.sum_front = m.sum_front[l];
+        acc.sum_rear = m.sum_rear[l];
+        acc.sum_max = m.sum_max[l];
+        acc.lift = (m.lift_index[l] != f64::INFINITY).then(|| WheelLift {
+            index: m.lift_index[l] as usize,
+            time: m.lift_index[l] * dt,
+            axle: axle(m.lift_front[l] == 1.0),
+        });
+        acc.slosh_roll = m.slosh_roll[l];
+        acc.slosh_pitch = m.slosh_pitch[l];
+        let tail = self.samples - 1..n - 1;
+        Some(
+            self.sim
+                .continue_run(run, exc, tail, &mut ())
+                .map(|()| std::mem::replace(&mut run.acc, MetricsAccumulator::new()).finish(n, dt)),
+        )
+    }
 }
 
 impl Simulator {
@@ -463,190 +739,64 @@ impl Simulator {
     /// }
     /// ```
     pub fn run_batch(&self, excitations: &[Excitation<'_>]) -> Vec<Result<RunMetrics, SimError>> {
-        let kernels = LaneKernel::of(&self.roll).zip(LaneKernel::of(&self.pitch));
-        let Some((roll, pitch)) = kernels else {
-            return excitations.iter().map(|e| self.run(e, &mut ())).collect();
-        };
-        let plant = LanePlant {
-            roll,
-            pitch,
-            loads: self.loads,
-        };
         let mut results = Vec::with_capacity(excitations.len());
         for group in excitations.chunks(LANES) {
-            if group.len() < 2 || group.iter().any(|e| self.check_shape(e).is_err()) {
-                results.extend(group.iter().map(|e| self.run(e, &mut ())));
-            } else {
-                results.extend(self.run_lanes(&plant, group));
+            let lanes = (group.len() >= 2 && group.iter().all(|e| self.check_shape(e).is_ok()))
+                .then(|| self.run_lanes(group))
+                .flatten();
+            match lanes {
+                Some(lanes) => results.extend(lanes),
+                None => results.extend(group.iter().map(|e| self.run(e, &mut ()))),
             }
         }
         results
     }
 
-    /// Runs `group` (2 to [`LANES`] valid excitations) in lanes; a short group fills its spare
-    /// lanes with copies of its last run, whose results are dropped.
-    fn run_lanes(
-        &self,
-        plant: &LanePlant,
-        group: &[Excitation<'_>],
-    ) -> Vec<Result<RunMetrics, SimError>> {
+    /// Runs `group` (2 to [`LANES`] excitations of valid shape) in lanes, fed from their
+    /// samples; a short group fills its spare lanes with copies of its last run, whose
+    /// results are dropped. `None` where the scheme has no lanes.
+    fn run_lanes(&self, group: &[Excitation<'_>]) -> Option<Vec<Result<RunMetrics, SimError>>> {
         let lane = |l: usize| &group[l.min(group.len() - 1)];
-        let mut runs: [RunInProgress<'_>; LANES] = std::array::from_fn(|l| self.start(lane(l)));
-        let roll_samples: [&[f64]; LANES] = std::array::from_fn(|l| lane(l).roll.samples);
-        let pitch_samples: [&[f64]; LANES] = std::array::from_fn(|l| lane(l).pitch.samples);
-        let lengths: [usize; LANES] = std::array::from_fn(|l| roll_samples[l].len());
-        let joint_steps = lengths.iter().min().expect("lanes") - 1;
-
-        let column = |y: &[Vector4<f64>; LANES]| -> Lanes<LANES> {
-            std::array::from_fn(|c| std::array::from_fn(|l| y[l][c]))
-        };
-        let mut state = LaneState {
-            roll: column(&std::array::from_fn(|l| runs[l].roll.y)),
-            pitch: column(&std::array::from_fn(|l| runs[l].pitch.y)),
-            metrics: LaneMetrics::new(),
-        };
-        state.metrics.add(plant, 0.0, &state.roll, &state.pitch);
-        // `run` tests the bounds after each step, not at the initial state.
-        state.metrics.in_bounds = [1.0; LANES];
-
-        let lane_overrides: Vec<Vec<Override<'_>>> = (0..LANES)
-            .map(|l| {
-                overrides(
-                    self,
-                    &mut runs[l],
-                    [roll_samples[l], pitch_samples[l]],
-                    joint_steps,
-                )
-            })
-            .collect();
-        // Each lane's next override; blocks of plain steps run up to the first of them.
-        let mut next = [0usize; LANES];
-        let next_override = |next: &[usize; LANES]| {
-            (0..LANES)
-                .filter_map(|l| lane_overrides[l].get(next[l]).map(|o| o.step))
-                .fold(usize::MAX, usize::min)
-        };
-        let mut override_at = next_override(&next);
-        // Whether each lane's samples are finite, tested on the way through them: every
-        // sample is gathered by a block, sits next to an override step (tested there) or lies
-        // past the shortest run's end (tested below).
-        let mut finite = [true; LANES];
-        let mut roll_in = [[0.0; LANES]; BLOCK + 1];
-        let mut pitch_in = [[0.0; LANES]; BLOCK + 1];
-        let mut i = 0;
-        while i < joint_steps {
-            let end = (i + BLOCK).min(joint_steps).min(override_at);
-            if end > i {
-                let steps = end - i;
-                // Lane by lane, so that each lane's samples are read in one sweep (the
-                // lanes' buffers may lie a multiple of the page size apart, and reading all
-                // of them row by row would then compete for the same cache sets).
-                for l in 0..LANES {
-                    let roll = &roll_samples[l][i..=end];
-                    let pitch = &pitch_samples[l][i..=end];
-                    for (row, (r, p)) in roll_in
-                        .iter_mut()
-                        .zip(pitch_in.iter_mut())
-                        .zip(roll.iter().zip(pitch))
-                    {
-                        (row.0[l], row.1[l]) = (*r, *p);
-                    }
-                    finite[l] &= roll
-                        .iter()
-                        .chain(pitch)
-                        .fold(true, |ok, v| ok & v.is_finite());
-                }
-                advance_block_dispatch(plant, &mut state, &roll_in, &pitch_in, i, steps);
-                i = end;
-                continue;
-            }
-            // Step i has an override in some lane: every lane steps with its own input, then
-            // the single-run stepper redoes the step of a lane that must split it.
-            let before = state;
-            let mut overridden: [Option<&Override<'_>>; LANES] = [None; LANES];
+        let breakpoints =
+            std::array::from_fn(|l| [lane(l).roll.breakpoints, lane(l).pitch.breakpoints]);
+        let joint = (0..LANES)
+            .map(|l| lane(l).roll.samples.len())
+            .min()
+            .expect("lanes");
+        let mut feed = self.lane_feed(breakpoints, joint)?;
+        let mut roll = [[0.0; LANES]; BLOCK];
+        let mut pitch = [[0.0; LANES]; BLOCK];
+        for first in (0..joint).step_by(BLOCK) {
+            let count = BLOCK.min(joint - first);
+            // Lane by lane, so that each lane's samples are read in one sweep (the lanes'
+            // buffers may lie a multiple of the page size apart, and reading all of them
+            // row by row would then compete for the same cache sets).
             for l in 0..LANES {
-                let o = lane_overrides[l].get(next[l]).filter(|o| o.step == i);
-                let (roll, pitch) = match o {
-                    Some(o) => {
-                        next[l] += 1;
-                        ((o.roll.start, o.roll.end), (o.pitch.start, o.pitch.end))
-                    }
-                    None => (
-                        (roll_samples[l][i], roll_samples[l][i + 1]),
-                        (pitch_samples[l][i], pitch_samples[l][i + 1]),
-                    ),
-                };
-                (roll_in[0][l], roll_in[1][l]) = roll;
-                (pitch_in[0][l], pitch_in[1][l]) = pitch;
-                overridden[l] = o;
-            }
-            for l in 0..LANES {
-                for samples in [roll_samples[l], pitch_samples[l]] {
-                    finite[l] &= samples[i].is_finite() && samples[i + 1].is_finite();
+                let rows = first..first + count;
+                let (roll_samples, pitch_samples) = (
+                    &lane(l).roll.samples[rows.clone()],
+                    &lane(l).pitch.samples[rows],
+                );
+                for (row, (r, p)) in roll
+                    .iter_mut()
+                    .zip(pitch.iter_mut())
+                    .zip(roll_samples.iter().zip(pitch_samples))
+                {
+                    (row.0[l], row.1[l]) = (*r, *p);
                 }
             }
-            plant.roll.step(&mut state.roll, &roll_in[0], &roll_in[1]);
-            plant
-                .pitch
-                .step(&mut state.pitch, &pitch_in[0], &pitch_in[1]);
-            for (l, o) in overridden.iter().enumerate() {
-                let Some(o) = o.filter(|o| o.split) else {
-                    continue;
-                };
-                for (stepper, lanes_before, lanes_after, input) in [
-                    (&self.roll, &before.roll, &mut state.roll, &o.roll),
-                    (&self.pitch, &before.pitch, &mut state.pitch, &o.pitch),
-                ] {
-                    let mut plane = PlaneState::at(Vector4::from_fn(|c, _| lanes_before[c][l]));
-                    stepper.advance(&mut plane, input);
-                    for (component, value) in lanes_after.iter_mut().zip(plane.y.iter()) {
-                        component[l] = *value;
-                    }
-                }
-            }
-            state
-                .metrics
-                .add(plant, (i + 1) as f64, &state.roll, &state.pitch);
-            override_at = next_override(&next);
-            i += 1;
+            feed.feed(&roll[..count], &pitch[..count]);
         }
-
-        // Each run's samples past the shortest run's end, and the results.
-        let dt = self.settings.dt;
-        (0..group.len())
-            .map(|l| {
-                let tails_finite = [roll_samples[l], pitch_samples[l]]
-                    .iter()
-                    .all(|samples| samples[joint_steps..].iter().all(|v| v.is_finite()));
-                if state.metrics.in_bounds[l] == 0.0 || !finite[l] || !tails_finite {
-                    // Rerun alone for the error (and its time) that `run` reports.
-                    return self.run(&group[l], &mut ());
-                }
-                let run = &mut runs[l];
-                run.roll.y = Vector4::from_fn(|c, _| state.roll[c][l]);
-                run.pitch.y = Vector4::from_fn(|c, _| state.pitch[c][l]);
-                let m = &state.metrics;
-                let acc = &mut run.acc;
-                acc.front_max = m.front_max[l];
-                acc.rear_max = m.rear_max[l];
-                acc.best = m.best[l];
-                acc.peak_index = m.peak_index[l] as usize;
-                acc.peak_axle = axle(m.peak_front[l] == 1.0);
-                acc.sum_front = m.sum_front[l];
-                acc.sum_rear = m.sum_rear[l];
-                acc.sum_max = m.sum_max[l];
-                acc.lift = (m.lift_index[l] != f64::INFINITY).then(|| WheelLift {
-                    index: m.lift_index[l] as usize,
-                    time: m.lift_index[l] * dt,
-                    axle: axle(m.lift_front[l] == 1.0),
-                });
-                acc.slosh_roll = m.slosh_roll[l];
-                acc.slosh_pitch = m.slosh_pitch[l];
-                self.continue_run(run, joint_steps..lengths[l] - 1, &mut ())?;
-                let acc = std::mem::replace(&mut run.acc, crate::run::MetricsAccumulator::new());
-                Ok(acc.finish(lengths[l], dt))
-            })
-            .collect()
+        Some(
+            group
+                .iter()
+                .enumerate()
+                .map(|(l, exc)| {
+                    feed.finish_lane(l, exc)
+                        .unwrap_or_else(|| self.run(exc, &mut ()))
+                })
+                .collect(),
+        )
     }
 }
 
@@ -659,33 +809,28 @@ mod tests {
     use super::*;
     use crate::{Cargo, Preset, SolverSettings, TankerModel};
 
-    /// Every compiled variant of the lanes' block (AVX-512, AVX2, baseline) gives the same
+    /// Every compiled variant of the lanes' blocks (AVX-512, AVX2, baseline) gives the same
     /// states and metrics to the last bit, so results do not depend on the CPU.
     #[test]
     fn every_variant_of_the_block_gives_the_same_bits() {
         let (vehicle, tank) = Preset::PaperTable1.params();
         let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
         let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
-        let plant = LanePlant {
-            roll: LaneKernel::of(&sim.roll).unwrap(),
-            pitch: LaneKernel::of(&sim.pitch).unwrap(),
-            loads: sim.loads,
-        };
         // Inputs that make some lanes lift a wheel.
+        let samples = 20 * BLOCK + 1;
         let input =
             |n: usize, l: usize, w: f64| (0.4 + 0.3 * l as f64) * (w * n as f64 * 0.005).sin();
-        let roll: Vec<[f64; LANES]> = (0..=BLOCK)
+        let roll: Vec<[f64; LANES]> = (0..samples)
             .map(|n| std::array::from_fn(|l| input(n, l, 2.0) * 2.5))
             .collect();
-        let pitch: Vec<[f64; LANES]> = (0..=BLOCK)
+        let pitch: Vec<[f64; LANES]> = (0..samples)
             .map(|n| std::array::from_fn(|l| input(n, l, 1.3)))
             .collect();
-        let start = LaneState {
-            roll: [[0.0; LANES]; 4],
-            pitch: [[0.0; LANES]; 4],
-            metrics: LaneMetrics::new(),
-        };
-        let bits = |s: &LaneState<LANES>| -> Vec<u64> {
+        let run = |unit: VectorUnit| {
+            let mut feed = sim.lane_feed([[&[][..]; 2]; LANES], samples).unwrap();
+            feed.unit = unit;
+            feed.feed(&roll, &pitch);
+            let s = &feed.state;
             let m = &s.metrics;
             let fields = [
                 m.front_max,
@@ -702,48 +847,32 @@ mod tests {
                 m.slosh_pitch,
                 m.in_bounds,
             ];
-            s.roll
+            let bits: Vec<u64> = s
+                .roll
                 .iter()
                 .chain(&s.pitch)
                 .chain(&fields)
                 .flatten()
                 .map(|v| v.to_bits())
-                .collect()
+                .collect();
+            (bits, m.lift_index)
         };
-        let run = |variant: &dyn Fn(&mut LaneState<LANES>)| {
-            let mut state = start;
-            for _ in 0..20 {
-                variant(&mut state);
-            }
-            bits(&state)
-        };
-        let baseline = run(&|s| advance_block(&plant, s, &roll, &pitch, 0, BLOCK));
-        let mut state = start;
-        for _ in 0..20 {
-            advance_block(&plant, &mut state, &roll, &pitch, 0, BLOCK);
-        }
-        let lifted = state
-            .metrics
-            .lift_index
-            .iter()
-            .filter(|i| i.is_finite())
-            .count();
+        let (baseline, lifts) = run(VectorUnit::Baseline);
+        let lifted = lifts.iter().filter(|i| i.is_finite()).count();
         assert!(lifted > 0 && lifted < LANES, "{lifted} lanes lift a wheel");
-        #[cfg(target_arch = "x86_64")]
-        {
-            let unit = VectorUnit::detect();
-            if unit != VectorUnit::Baseline {
-                // SAFETY: `detect` found FMA, and AVX2 (every CPU with AVX-512F has it).
-                let avx2 =
-                    run(&|s| unsafe { advance_block_avx2(&plant, s, &roll, &pitch, 0, BLOCK) });
-                assert!(avx2 == baseline, "AVX2 differs from the baseline");
-            }
-            if unit == VectorUnit::Avx512 {
-                // SAFETY: `detect` found AVX-512F and FMA.
-                let avx512 =
-                    run(&|s| unsafe { advance_block_avx512(&plant, s, &roll, &pitch, 0, BLOCK) });
-                assert!(avx512 == baseline, "AVX-512 differs from the baseline");
-            }
+        let unit = VectorUnit::detect();
+        if unit != VectorUnit::Baseline {
+            // Every CPU with AVX-512F has AVX2.
+            assert!(
+                run(VectorUnit::Avx2).0 == baseline,
+                "AVX2 differs from the baseline"
+            );
+        }
+        if unit == VectorUnit::Avx512 {
+            assert!(
+                run(VectorUnit::Avx512).0 == baseline,
+                "AVX-512 differs from the baseline"
+            );
         }
     }
 }

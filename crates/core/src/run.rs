@@ -2,7 +2,7 @@
 //! every sample, per-run metrics, and optional per-step output into a caller's sink.
 
 use crate::error::{ParamError, Plane, SimError, positive};
-use crate::input::{Breakpoint, Channel, Excitation};
+use crate::input::{Breakpoint, Excitation};
 use crate::loads::{LoadModel, WheelForces, axle_lltr};
 use crate::model::TankerModel;
 use crate::plane::LinearPlane;
@@ -240,36 +240,50 @@ impl Simulator {
         let mut run = self.start(exc);
         run.acc
             .sample(self, 0, 0.0, &run.roll.y, &run.pitch.y, sink);
-        self.continue_run(&mut run, 0..n - 1, sink)?;
+        self.continue_run(&mut run, exc, 0..n - 1, sink)?;
         Ok(run.acc.finish(n, self.settings.dt))
     }
 
     /// A run of `exc` at its initial state, before its first sample is recorded.
     pub(crate) fn start<'a>(&self, exc: &Excitation<'a>) -> RunInProgress<'a> {
+        self.start_at(
+            [exc.roll.samples[0], exc.pitch.samples[0]],
+            [exc.roll.breakpoints, exc.pitch.breakpoints],
+        )
+    }
+
+    /// A run at equilibrium with its first samples `[roll, pitch]`, with its channels'
+    /// breakpoints, before its first sample is recorded.
+    pub(crate) fn start_at<'a>(
+        &self,
+        [roll, pitch]: [f64; 2],
+        [roll_breakpoints, pitch_breakpoints]: [&'a [Breakpoint]; 2],
+    ) -> RunInProgress<'a> {
         let dt = self.settings.dt;
         RunInProgress {
-            roll: PlaneState::at(self.roll_plane.equilibrium(exc.roll.samples[0])),
-            pitch: PlaneState::at(self.pitch_plane.equilibrium(exc.pitch.samples[0])),
-            roll_cursor: BreakpointCursor::new(exc.roll, dt),
-            pitch_cursor: BreakpointCursor::new(exc.pitch, dt),
+            roll: PlaneState::at(self.roll_plane.equilibrium(roll)),
+            pitch: PlaneState::at(self.pitch_plane.equilibrium(pitch)),
+            roll_cursor: BreakpointCursor::new(roll_breakpoints, dt),
+            pitch_cursor: BreakpointCursor::new(pitch_breakpoints, dt),
             acc: MetricsAccumulator::new(),
         }
     }
 
-    /// Takes `run` over `steps` (step `i` goes from sample `i` to `i + 1`), recording each
-    /// new sample.
+    /// Takes `run` over `steps` of `exc` (step `i` goes from sample `i` to `i + 1`; the
+    /// run's cursors walk `exc`'s breakpoints), recording each new sample.
     pub(crate) fn continue_run<S: StepSink>(
         &self,
         run: &mut RunInProgress<'_>,
+        exc: &Excitation<'_>,
         steps: std::ops::Range<usize>,
         sink: &mut S,
     ) -> Result<(), SimError> {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("fma") {
             // SAFETY: the CPU has just been found to support FMA.
-            return unsafe { self.continue_run_fma(run, steps, sink) };
+            return unsafe { self.continue_run_fma(run, exc, steps, sink) };
         }
-        self.continue_run_here(run, steps, sink)
+        self.continue_run_here(run, exc, steps, sink)
     }
 
     /// [`Self::continue_run`] with the steps' `mul_add`s as FMA instructions (the same
@@ -279,25 +293,29 @@ impl Simulator {
     fn continue_run_fma<S: StepSink>(
         &self,
         run: &mut RunInProgress<'_>,
+        exc: &Excitation<'_>,
         steps: std::ops::Range<usize>,
         sink: &mut S,
     ) -> Result<(), SimError> {
-        self.continue_run_here(run, steps, sink)
+        self.continue_run_here(run, exc, steps, sink)
     }
 
     #[inline(always)]
     fn continue_run_here<S: StepSink>(
         &self,
         run: &mut RunInProgress<'_>,
+        exc: &Excitation<'_>,
         steps: std::ops::Range<usize>,
         sink: &mut S,
     ) -> Result<(), SimError> {
         let dt = self.settings.dt;
+        let (roll, pitch) = (exc.roll.samples, exc.pitch.samples);
         for i in steps {
             let t0 = i as f64 * dt;
-            self.roll.advance(&mut run.roll, &run.roll_cursor.step(i));
+            self.roll
+                .advance(&mut run.roll, &run.roll_cursor.step(i, roll));
             self.pitch
-                .advance(&mut run.pitch, &run.pitch_cursor.step(i));
+                .advance(&mut run.pitch, &run.pitch_cursor.step(i, pitch));
             self.check_bounds(&run.roll.y, &run.pitch.y, t0 + dt)?;
             let t1 = (i + 1) as f64 * dt;
             run.acc
@@ -371,21 +389,31 @@ impl Simulator {
             if samples_too && let Some(i) = ch.samples.iter().position(|v| !v.is_finite()) {
                 return Err(SimError::InvalidInput(format!("{name}[{i}] is not finite")));
             }
-            let mut last = f64::NEG_INFINITY;
-            for bp in ch.breakpoints {
-                if !(bp.t.is_finite() && bp.before.is_finite() && bp.after.is_finite())
-                    || bp.t < last
-                {
-                    return Err(SimError::InvalidInput(format!(
-                        "{name} breakpoints must be finite and in time order (at t = {})",
-                        bp.t
-                    )));
-                }
-                last = bp.t;
+            if let Err(t) = check_breakpoints(ch.breakpoints) {
+                return Err(SimError::InvalidInput(format!(
+                    "{name} breakpoints must be finite and in time order (at t = {t})"
+                )));
             }
         }
         Ok(())
     }
+}
+
+/// Whether `breakpoints` are finite and in time order, as runs need them.
+pub(crate) fn breakpoints_valid(breakpoints: &[Breakpoint]) -> bool {
+    check_breakpoints(breakpoints).is_ok()
+}
+
+/// The time of the first breakpoint that is not finite or out of time order.
+fn check_breakpoints(breakpoints: &[Breakpoint]) -> Result<(), f64> {
+    let mut last = f64::NEG_INFINITY;
+    for bp in breakpoints {
+        if !(bp.t.is_finite() && bp.before.is_finite() && bp.after.is_finite()) || bp.t < last {
+            return Err(bp.t);
+        }
+        last = bp.t;
+    }
+    Ok(())
 }
 
 /// The lagged scheme's amplification factors `(roll, pitch)` for a model at step `dt`.
@@ -406,9 +434,11 @@ pub(crate) struct RunInProgress<'a> {
     pub(crate) acc: MetricsAccumulator,
 }
 
-/// Walks a channel's breakpoints forward, step by step.
+/// Walks a channel's breakpoints forward, step by step. It holds the breakpoints alone, so
+/// that it can run ahead of the samples (`crate::batch` finds its lanes' slow steps before
+/// their samples exist); each step is given the samples.
 pub(crate) struct BreakpointCursor<'a> {
-    channel: Channel<'a>,
+    breakpoints: &'a [Breakpoint],
     dt: f64,
     eps: f64,
     next: usize,
@@ -417,22 +447,44 @@ pub(crate) struct BreakpointCursor<'a> {
     next_t: f64,
 }
 
+/// A step that reaches a breakpoint, as its breakpoints set it: the values they give its
+/// ends (`None` where the end is the sample's) and the breakpoints inside it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SlowStep<'a> {
+    pub(crate) t0: f64,
+    pub(crate) start: Option<f64>,
+    pub(crate) end: Option<f64>,
+    pub(crate) interior: &'a [Breakpoint],
+}
+
+impl<'a> SlowStep<'a> {
+    /// The step's input, with the samples at its ends.
+    #[inline]
+    pub(crate) fn input(&self, start: f64, end: f64) -> StepInput<'a> {
+        StepInput {
+            t0: self.t0,
+            start: self.start.unwrap_or(start),
+            end: self.end.unwrap_or(end),
+            interior: self.interior,
+        }
+    }
+}
+
 impl<'a> BreakpointCursor<'a> {
-    pub(crate) fn new(channel: Channel<'a>, dt: f64) -> Self {
+    pub(crate) fn new(breakpoints: &'a [Breakpoint], dt: f64) -> Self {
         Self {
-            channel,
+            breakpoints,
             dt,
             // Breakpoints this close to a sample are taken to fall on it.
             eps: 1e-9 * dt,
             next: 0,
-            next_t: channel.breakpoints.first().map_or(f64::INFINITY, |b| b.t),
+            next_t: breakpoints.first().map_or(f64::INFINITY, |b| b.t),
         }
     }
 
     /// The first step from step `i` on that reaches a breakpoint (and so needs
-    /// [`Self::step`]'s slow path); `usize::MAX` if none does. Steps before it take the fast
-    /// path: their input runs from `samples[j]` to `samples[j + 1]` and the cursor does not
-    /// move.
+    /// [`Self::slow_step`]); `usize::MAX` if none does. Steps before it take the fast path:
+    /// their input runs from `samples[j]` to `samples[j + 1]` and the cursor does not move.
     pub(crate) fn first_slow_step(&self, i: usize) -> usize {
         if self.next_t == f64::INFINITY {
             return usize::MAX;
@@ -454,32 +506,47 @@ impl<'a> BreakpointCursor<'a> {
         j
     }
 
-    /// The input over step `i` (from sample `i` to `i + 1`).
+    /// The input over step `i` (from sample `i` to `i + 1` of `samples`).
     #[inline(always)]
-    pub(crate) fn step(&mut self, i: usize) -> StepInput<'a> {
+    pub(crate) fn step(&mut self, i: usize, samples: &[f64]) -> StepInput<'a> {
         let t0 = i as f64 * self.dt;
         if self.next_t > t0 + self.dt + self.eps {
             return StepInput {
                 t0,
-                start: self.channel.samples[i],
-                end: self.channel.samples[i + 1],
+                start: samples[i],
+                end: samples[i + 1],
                 interior: &[],
             };
         }
-        self.step_across(i, t0)
+        self.slow_step(i).input(samples[i], samples[i + 1])
     }
 
-    /// [`Self::step`] for a step that reaches a breakpoint.
+    /// What the breakpoints make of step `i`, moving the cursor past those it reaches
+    /// (nothing, on the fast path).
+    pub(crate) fn step_ahead(&mut self, i: usize) -> SlowStep<'a> {
+        let t0 = i as f64 * self.dt;
+        if self.next_t > t0 + self.dt + self.eps {
+            return SlowStep {
+                t0,
+                start: None,
+                end: None,
+                interior: &[],
+            };
+        }
+        self.slow_step(i)
+    }
+
+    /// Step `i`, which reaches a breakpoint: moves the cursor past it.
     #[inline(never)]
-    fn step_across(&mut self, i: usize, t0: f64) -> StepInput<'a> {
+    fn slow_step(&mut self, i: usize) -> SlowStep<'a> {
+        let t0 = i as f64 * self.dt;
         let t1 = t0 + self.dt;
-        let bps: &'a [Breakpoint] = self.channel.breakpoints;
-        let mut start = self.channel.samples[i];
-        let mut end = self.channel.samples[i + 1];
+        let bps = self.breakpoints;
+        let (mut start, mut end) = (None, None);
         // Skip breakpoints behind this step; one on the step's start sets its start value.
         while self.next < bps.len() && bps[self.next].t <= t0 + self.eps {
             if bps[self.next].t >= t0 - self.eps {
-                start = bps[self.next].after;
+                start = Some(bps[self.next].after);
             }
             self.next += 1;
         }
@@ -489,11 +556,11 @@ impl<'a> BreakpointCursor<'a> {
             last += 1;
         }
         if last < bps.len() && bps[last].t <= t1 + self.eps {
-            end = bps[last].before;
+            end = Some(bps[last].before);
         }
         self.next = last;
         self.next_t = bps.get(last).map_or(f64::INFINITY, |b| b.t);
-        StepInput {
+        SlowStep {
             t0,
             start,
             end,

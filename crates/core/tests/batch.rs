@@ -35,8 +35,8 @@ impl Inputs {
 }
 
 /// Run `k` of a varied set: smooth sinusoids of different lengths and amplitudes, some with
-/// a jump (braking onset, off the sample grid), some with kinks, one on a sample, and every
-/// `severe`-th one strong enough to lift a wheel.
+/// a jump (braking onset, off the sample grid, or on a sample), some with kinks, one on a
+/// sample, and every `severe`-th one strong enough to lift a wheel.
 fn inputs(k: usize, gain: f64) -> Inputs {
     let n = 1500 + 37 * (k % 11) + 5 * k;
     let amp = gain * (1.0 + 0.35 * (k % 5) as f64);
@@ -61,6 +61,20 @@ fn inputs(k: usize, gain: f64) -> Inputs {
             t,
             before: base,
             after: base + 2.5,
+        });
+    }
+    if k % 4 == 2 {
+        // A jump on a sample, which holds the value after it: the step that ends there
+        // takes the value before it from the breakpoint.
+        let first = 1400 + k;
+        let base = pitch[first];
+        for v in &mut pitch[first..] {
+            *v += 1.5;
+        }
+        pitch_bps.push(Breakpoint {
+            t: first as f64 * DT,
+            before: base,
+            after: base + 1.5,
         });
     }
     if k % 2 == 1 {

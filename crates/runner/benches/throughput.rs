@@ -13,9 +13,13 @@
 //! * `run/winding_road_simulation`: the simulation of that run alone (inputs precomputed);
 //! * `bound/winding_road`: the bare two-plane recurrence `y = Phi y + G1 a + G2 da` over the
 //!   same number of steps on precomputed inputs, which no full run can beat;
-//! * `batch/{winding_road,winding_road_inputs,winding_road_simulation}`: the same as
-//!   `run/...` for 8 runs at once in SIMD lanes (`Maneuver::generate_batch`,
-//!   `Simulator::run_batch`), as `slosh run` computes them; criterion's time is per 8 runs;
+//! * `batch/winding_road`: 8 such runs at once in SIMD lanes, as `slosh run` computes them
+//!   (`Maneuver::simulate_batch`: the inputs are simulated as they are marched); criterion's
+//!   time is per 8 runs, as in every `batch/...` benchmark;
+//! * `batch/{winding_road_inputs,winding_road_simulation}`: the inputs of 8 runs alone
+//!   (`Maneuver::generate_batch`), and their simulation alone on inputs written out
+//!   beforehand (`Simulator::run_batch`); `batch/winding_road_unfused` is the two one after
+//!   the other;
 //! * `batch/bound`: the bare recurrence of 8 runs in lanes on inputs already in lane order
 //!   (`slosh_core::batch::recurrence_bound`), which no batched run can beat.
 
@@ -148,8 +152,8 @@ fn bound(c: &mut Criterion) {
     eprintln!("winding-road run: {} samples", ar.len());
 }
 
-/// Runs of the winding-road case in batches of `LANES` (`Simulator::run_batch`); criterion's
-/// time is per batch, its throughput line per run.
+/// Runs of the winding-road case in batches of `LANES`; criterion's time is per batch, its
+/// throughput line per run.
 fn batches(c: &mut Criterion) {
     let m = model();
     let sim = Simulator::new(&m, SolverSettings::default()).unwrap();
@@ -167,6 +171,12 @@ fn batches(c: &mut Criterion) {
             .collect()
     };
     g.bench_function("winding_road", |b| {
+        b.iter(|| {
+            let mut rngs = next_rngs();
+            black_box(road.simulate_batch(&sim, &mut rngs, &mut buffers))
+        })
+    });
+    g.bench_function("winding_road_unfused", |b| {
         b.iter(|| {
             let mut rngs = next_rngs();
             road.generate_batch(0.005, &mut rngs, &mut buffers);

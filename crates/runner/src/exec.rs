@@ -12,8 +12,10 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use slosh_core::batch::LANES;
-use slosh_core::{RunMetrics, Simulator, TankerModel};
-use slosh_sampler::{InputBuffers, Maneuver, ManeuverSpec, ProfileStats, RunPoint, rng_from_seed};
+use slosh_core::{Simulator, TankerModel};
+use slosh_sampler::{
+    InputBuffers, Maneuver, ManeuverSpec, PathMetrics, ProfileStats, RunPoint, rng_from_seed,
+};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -351,7 +353,6 @@ impl<'s> Worker<'s> {
     fn simulate_batch(&mut self, points: &[RunPoint]) -> Vec<Result<RunMetricsRow, String>> {
         let mut outcomes: Vec<Option<Result<RunMetricsRow, String>>> = vec![None; points.len()];
         let mut pending: Vec<Pending> = Vec::with_capacity(LANES);
-        let mut dt = 0.0;
         for (index, point) in points.iter().enumerate() {
             let config = match self.study.config_for(&point.factors) {
                 Ok(config) => config,
@@ -362,33 +363,31 @@ impl<'s> Worker<'s> {
             };
             if !self.has_config(&config) {
                 // The runs waiting for a batch need the plant and manoeuvre they came with.
-                self.flush(dt, &mut pending, &mut outcomes);
+                self.flush(&mut pending, &mut outcomes);
             }
             if let Err(e) = self.prepare_config(&config) {
                 outcomes[index] = Some(Err(e));
                 continue;
             }
-            dt = config.solver.dt;
             pending.push(Pending {
                 index,
                 seed: point.seed,
             });
             if pending.len() == LANES {
-                self.flush(dt, &mut pending, &mut outcomes);
+                self.flush(&mut pending, &mut outcomes);
             }
         }
-        self.flush(dt, &mut pending, &mut outcomes);
+        self.flush(&mut pending, &mut outcomes);
         outcomes
             .into_iter()
             .map(|o| o.expect("every run has an outcome"))
             .collect()
     }
 
-    /// Generates the pending runs' inputs (into `buffers[..pending.len()]`) and runs them
-    /// together, with the plant and manoeuvre last prepared.
+    /// Generates and simulates the pending runs together (in `buffers[..pending.len()]`),
+    /// with the plant and manoeuvre last prepared.
     fn flush(
         &mut self,
-        dt: f64,
         pending: &mut Vec<Pending>,
         outcomes: &mut [Option<Result<RunMetricsRow, String>>],
     ) {
@@ -402,27 +401,15 @@ impl<'s> Worker<'s> {
         let (_, sim) = self.plant.as_ref().expect("prepared with the pending runs");
         let mut rngs: Vec<_> = pending.iter().map(|p| rng_from_seed(p.seed)).collect();
         let buffers = &mut self.buffers[..pending.len()];
-        let stats = maneuver.generate_batch(dt, &mut rngs, buffers);
-        let generated: Vec<(usize, ProfileStats, &InputBuffers)> = pending
-            .iter()
-            .zip(stats)
-            .zip(buffers.iter())
-            .filter_map(|((p, stat), inputs)| match stat {
-                Ok(stat) => Some((p.index, stat, inputs)),
-                Err(e) => {
-                    outcomes[p.index] = Some(Err(e.to_string()));
-                    None
-                }
-            })
-            .collect();
-        let excitations: Vec<_> = generated.iter().map(|(_, _, b)| b.excitation()).collect();
-        let results = sim.run_batch(&excitations);
-        for ((index, stat, inputs), result) in generated.into_iter().zip(results) {
-            outcomes[index] = Some(
-                result
-                    .map(|m| metrics_row(&m, &stat, inputs))
+        let runs = maneuver.simulate_batch(sim, &mut rngs, buffers);
+        for (p, run) in pending.iter().zip(runs) {
+            outcomes[p.index] = Some(match run {
+                Ok(run) => run
+                    .outcome
+                    .map(|m| metrics_row(&m, &run.stats))
                     .map_err(|e| e.to_string()),
-            );
+                Err(e) => Err(e.to_string()),
+            });
         }
         pending.clear();
     }
@@ -491,7 +478,10 @@ impl<'s> Worker<'s> {
         let m = sim
             .run(&self.buffers[0].excitation(), &mut ())
             .map_err(|e| e.to_string())?;
-        Ok(metrics_row(&m, &stats, &self.buffers[0]))
+        Ok(metrics_row(
+            &PathMetrics::locate(m, &self.buffers[0]),
+            &stats,
+        ))
     }
 
     /// The inputs prepared by the last [`Worker::prepare`].
@@ -528,9 +518,9 @@ fn record(point: RunPoint, outcome: Result<RunMetricsRow, String>) -> RunRecord 
     }
 }
 
-/// A run's row of metrics, with distances looked up in its inputs.
-fn metrics_row(m: &RunMetrics, stats: &ProfileStats, inputs: &InputBuffers) -> RunMetricsRow {
-    let s = &inputs.s;
+/// A run's row of metrics.
+fn metrics_row(located: &PathMetrics, stats: &ProfileStats) -> RunMetricsRow {
+    let m = &located.metrics;
     RunMetricsRow {
         lltr_max: m.lltr_max,
         lltr_front_max: m.lltr_front_max,
@@ -538,11 +528,11 @@ fn metrics_row(m: &RunMetrics, stats: &ProfileStats, inputs: &InputBuffers) -> R
         lltr_front_mean: m.lltr_front_mean,
         lltr_rear_mean: m.lltr_rear_mean,
         t_peak: m.t_peak,
-        s_peak: s[m.peak_index],
+        s_peak: located.s_peak,
         peak_axle: m.peak_axle,
-        lift: m.wheel_lift.map(|l| Lift {
+        lift: m.wheel_lift.zip(located.s_lift).map(|(l, s)| Lift {
             t: l.time,
-            s: s[l.index],
+            s,
             axle: l.axle,
         }),
         slosh_angle_roll_max: m.slosh_angle_roll_max,

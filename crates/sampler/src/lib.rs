@@ -49,7 +49,7 @@ pub use design::{Design, DesignSpec, Distribution, FactorKey, GridValues, Method
 pub use error::SamplerError;
 pub use maneuver::{
     BrakeAtSpec, BrakeAtTime, BrakeInTurn, InputBuffers, Maneuver, ManeuverKind, ManeuverSpec,
-    WindingRoad,
+    PathMetrics, SimulatedRun, WindingRoad,
 };
 pub use path::{Direction, Path, SegmentSpec, TransitionSpec};
 pub use seed::{GENERATOR_NAME, rng_from_seed, run_seed};

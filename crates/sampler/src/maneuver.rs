@@ -49,11 +49,13 @@ use std::path::Path as FsPath;
 
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
-use slosh_core::{Breakpoint, Channel, Excitation};
+use slosh_core::{Breakpoint, Channel, Excitation, RunMetrics, SimError, Simulator};
 
 use crate::error::{SamplerError, non_negative, positive};
 pub use crate::march::LANES;
-use crate::march::{march_distance, march_distance_lanes, solve_increasing};
+use crate::march::{
+    march_and_simulate_lanes, march_distance, march_distance_lanes, solve_increasing,
+};
 use crate::path::{Direction, PAPER_583M, Path, SegmentSpec, TransitionSpec, builtin_road};
 use crate::speed::{
     CsvTraceSpec, DEFAULT_CORRELATION_LENGTH, DEFAULT_V_MIN_FRACTION, Hermite, ProfileStats,
@@ -849,47 +851,102 @@ impl Maneuver {
         outs: &mut [InputBuffers],
     ) -> Vec<Result<ProfileStats, SamplerError>> {
         assert_eq!(rngs.len(), outs.len(), "one generator per run");
-        let random = match self {
-            Maneuver::WindingRoad(WindingRoad {
-                path,
-                profile: SpeedProfile::Random(r),
-            }) if r.cov > 0.0 && dt.is_finite() && dt > 0.0 && outs.len() <= LANES => {
-                Some((path, r))
-            }
-            _ => None,
-        };
-        let Some((path, r)) = random else {
+        let Some((path, r)) = self.marched_in_lanes(dt, outs.len()) else {
             return rngs
                 .iter_mut()
                 .zip(outs.iter_mut())
                 .map(|(rng, out)| self.generate(dt, rng, out))
                 .collect();
         };
-        let mut profiles: Vec<Hermite> = outs
-            .iter_mut()
-            .map(|out| std::mem::take(&mut out.scratch.profile))
-            .collect();
-        let stats: Vec<Result<ProfileStats, SamplerError>> = rngs
-            .iter_mut()
-            .zip(profiles.iter_mut())
-            .map(|(rng, profile)| r.draw(path.length(), rng, profile))
-            .collect();
-        {
-            let drawn: Vec<(&Hermite, &mut InputBuffers)> = profiles
-                .iter()
-                .zip(outs.iter_mut())
-                .zip(&stats)
-                .filter(|(_, st)| st.is_ok())
-                .map(|(pair, _)| pair)
-                .collect();
-            let (lane_profiles, mut lane_outs): (Vec<&Hermite>, Vec<&mut InputBuffers>) =
-                drawn.into_iter().unzip();
-            march_distance_lanes(path, &lane_profiles, dt, &mut lane_outs);
-        }
-        for (out, profile) in outs.iter_mut().zip(profiles) {
-            out.scratch.profile = profile;
-        }
+        let (stats, ()) = with_drawn_profiles(path, r, rngs, outs, |profiles, outs| {
+            march_distance_lanes(path, profiles, dt, outs)
+        });
         stats
+    }
+
+    /// Generates and simulates up to [`LANES`] runs, run `k` drawn from `rngs[k]` in the
+    /// working buffers `outs[k]`: each result is exactly what [`Maneuver::generate`] (at the
+    /// simulator's `dt`) and [`Simulator::run`] give it, but random speed profiles are
+    /// marched and simulated side by side in SIMD lanes, and their inputs are simulated as
+    /// they are marched rather than written out first. Afterwards each buffer holds its
+    /// run's distances `s` and breakpoints; its other samples are working space (use
+    /// `generate` for a run's inputs).
+    ///
+    /// ```
+    /// use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
+    /// use slosh_sampler::{InputBuffers, ManeuverKind, ManeuverSpec, PathMetrics, rng_from_seed};
+    /// let (vehicle, tank) = Preset::PaperTable1.params();
+    /// let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+    /// let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
+    /// let mut spec = ManeuverSpec::new(ManeuverKind::WindingRoad);
+    /// spec.set_param("speed_cov", 0.1)?;
+    /// let road = spec.build()?;
+    /// let mut rngs: Vec<_> = (1..=3).map(rng_from_seed).collect();
+    /// let mut buffers = vec![InputBuffers::default(); 3];
+    /// let batch = road.simulate_batch(&sim, &mut rngs, &mut buffers);
+    /// // The first run again, on its own.
+    /// let mut alone = InputBuffers::default();
+    /// let stats = road.generate(0.005, &mut rng_from_seed(1), &mut alone)?;
+    /// let metrics = sim.run(&alone.excitation(), &mut ()).unwrap();
+    /// let first = batch[0].as_ref().unwrap();
+    /// assert_eq!(first.stats, stats);
+    /// assert_eq!(first.outcome.as_ref().unwrap(), &PathMetrics::locate(metrics, &alone));
+    /// # Ok::<(), slosh_sampler::SamplerError>(())
+    /// ```
+    pub fn simulate_batch(
+        &self,
+        sim: &Simulator,
+        rngs: &mut [ChaCha8Rng],
+        outs: &mut [InputBuffers],
+    ) -> Vec<Result<SimulatedRun, SamplerError>> {
+        assert_eq!(rngs.len(), outs.len(), "one generator per run");
+        let dt = sim.settings().dt;
+        let (stats, results) = match self.marched_in_lanes(dt, outs.len()) {
+            Some((path, r)) => with_drawn_profiles(path, r, rngs, outs, |profiles, outs| {
+                march_and_simulate_lanes(path, profiles, sim, outs)
+            }),
+            None => {
+                let stats: Vec<_> = rngs
+                    .iter_mut()
+                    .zip(outs.iter_mut())
+                    .map(|(rng, out)| self.generate(dt, rng, out))
+                    .collect();
+                let excitations: Vec<Excitation<'_>> = outs
+                    .iter()
+                    .zip(&stats)
+                    .filter(|(_, st)| st.is_ok())
+                    .map(|(out, _)| out.excitation())
+                    .collect();
+                let results = sim.run_batch(&excitations);
+                (stats, results)
+            }
+        };
+        // `results` holds the simulated runs, those whose profile was drawn, in order.
+        let mut results = results.into_iter();
+        stats
+            .into_iter()
+            .zip(outs.iter())
+            .map(|(stats, out)| {
+                let stats = stats?;
+                let outcome = results.next().expect("a result per drawn run");
+                Ok(SimulatedRun {
+                    stats,
+                    outcome: outcome.map(|m| PathMetrics::locate(m, out)),
+                })
+            })
+            .collect()
+    }
+
+    /// The path and random profile of a winding road whose batches of `count` runs at
+    /// `dt` are marched in lanes.
+    fn marched_in_lanes(&self, dt: f64, count: usize) -> Option<(&Path, &RandomProfile)> {
+        match self {
+            Maneuver::WindingRoad(WindingRoad {
+                path,
+                profile: SpeedProfile::Random(r),
+            }) if r.cov > 0.0 && dt.is_finite() && dt > 0.0 && count <= LANES => Some((path, r)),
+            _ => None,
+        }
     }
 
     /// The speed that `"auto"` transitions were computed with, m/s.
@@ -951,6 +1008,75 @@ impl WindingRoad {
             }
         }
     }
+}
+
+/// Draws each run's random profile from its generator (into its buffer's scratch, to be
+/// kept for the next run) and hands those drawn, with their buffers, to `march`; returns
+/// every run's statistics, and what `march` returned.
+fn with_drawn_profiles<T>(
+    path: &Path,
+    r: &RandomProfile,
+    rngs: &mut [ChaCha8Rng],
+    outs: &mut [InputBuffers],
+    march: impl FnOnce(&[&Hermite], &mut [&mut InputBuffers]) -> T,
+) -> (Vec<Result<ProfileStats, SamplerError>>, T) {
+    let mut profiles: Vec<Hermite> = outs
+        .iter_mut()
+        .map(|out| std::mem::take(&mut out.scratch.profile))
+        .collect();
+    let stats: Vec<Result<ProfileStats, SamplerError>> = rngs
+        .iter_mut()
+        .zip(profiles.iter_mut())
+        .map(|(rng, profile)| r.draw(path.length(), rng, profile))
+        .collect();
+    let marched = {
+        let drawn: Vec<(&Hermite, &mut InputBuffers)> = profiles
+            .iter()
+            .zip(outs.iter_mut())
+            .zip(&stats)
+            .filter(|(_, st)| st.is_ok())
+            .map(|(pair, _)| pair)
+            .collect();
+        let (lane_profiles, mut lane_outs): (Vec<&Hermite>, Vec<&mut InputBuffers>) =
+            drawn.into_iter().unzip();
+        march(&lane_profiles, &mut lane_outs)
+    };
+    for (out, profile) in outs.iter_mut().zip(profiles) {
+        out.scratch.profile = profile;
+    }
+    (stats, marched)
+}
+
+/// A run's metrics, with the distances along the path at which its LLTR peaked and a wheel
+/// first lifted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathMetrics {
+    /// The run's metrics.
+    pub metrics: RunMetrics,
+    /// Distance at the LLTR peak, m.
+    pub s_peak: f64,
+    /// Distance at the first wheel lift, m, if a wheel lifted.
+    pub s_lift: Option<f64>,
+}
+
+impl PathMetrics {
+    /// `metrics` of the run whose inputs (whose distances, at least) are in `inputs`.
+    pub fn locate(metrics: RunMetrics, inputs: &InputBuffers) -> Self {
+        Self {
+            metrics,
+            s_peak: inputs.s[metrics.peak_index],
+            s_lift: metrics.wheel_lift.map(|lift| inputs.s[lift.index]),
+        }
+    }
+}
+
+/// One run of [`Maneuver::simulate_batch`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulatedRun {
+    /// The statistics of its speed profile.
+    pub stats: ProfileStats,
+    /// Its metrics, or the simulation's error.
+    pub outcome: Result<PathMetrics, SimError>,
 }
 
 pub(crate) fn last_index(t_end: f64, dt: f64) -> usize {

@@ -17,8 +17,8 @@
 //! Taylor coefficients use fused multiply-adds (`f64::mul_add`, rounded once on every
 //! machine), which is the same arithmetic whether or not the CPU has FMA instructions.
 
-use slosh_core::Breakpoint;
-use slosh_core::batch::VectorUnit;
+use slosh_core::batch::{LaneFeed, VectorUnit};
+use slosh_core::{Breakpoint, Channel, Excitation, RunMetrics, SimError, Simulator};
 
 use crate::maneuver::{InputBuffers, last_index};
 use crate::path::{Path, PathCursor};
@@ -139,16 +139,18 @@ impl Plan {
         let mut poly = std::mem::take(&mut out.scratch.poly);
         poly.clear();
         poly.extend((0..p.x.len() - 1).map(|k| p.monomial(k)));
-        Self {
+        let plan = Self {
             node_t,
             poly,
             n_last,
-        }
+        };
+        plan.breakpoints(path, p, out);
+        plan
     }
 
-    /// The breakpoints (the path's kinks in roll, the profile's nodes in pitch), and the
-    /// scratch handed back to the buffers.
-    fn finish(self, path: &Path, p: &Hermite, out: &mut InputBuffers) {
+    /// The breakpoints (the path's kinks in roll, the profile's nodes in pitch): they depend
+    /// on the profile alone, so they are known before the samples are marched.
+    fn breakpoints(&self, path: &Path, p: &Hermite, out: &mut InputBuffers) {
         let t_last = self.n_last as f64 * out.dt;
         for (s, kb, ka) in path.kinks() {
             let t = time_at(p, &self.node_t, s);
@@ -177,6 +179,10 @@ impl Plan {
                 });
             }
         }
+    }
+
+    /// Hands the scratch back to the buffers.
+    fn finish(self, out: &mut InputBuffers) {
         out.scratch.node_t = self.node_t;
         out.scratch.poly = self.poly;
     }
@@ -203,6 +209,42 @@ struct Sample {
     v: f64,
     a_roll: f64,
     a_pitch: f64,
+}
+
+/// A run's four sample buffers, borrowed apart from its breakpoints.
+struct Samples<'o> {
+    s: &'o mut [f64],
+    v: &'o mut [f64],
+    a_roll: &'o mut [f64],
+    a_pitch: &'o mut [f64],
+}
+
+impl<'o> Samples<'o> {
+    fn of(out: &'o mut InputBuffers) -> Self {
+        parts(out).0
+    }
+}
+
+/// `out`'s samples and its roll and pitch breakpoints, borrowed apart.
+fn parts(out: &mut InputBuffers) -> (Samples<'_>, [&[Breakpoint]; 2]) {
+    let InputBuffers {
+        s,
+        v,
+        a_roll,
+        a_pitch,
+        roll_breakpoints,
+        pitch_breakpoints,
+        ..
+    } = out;
+    (
+        Samples {
+            s,
+            v,
+            a_roll,
+            a_pitch,
+        },
+        [roll_breakpoints, pitch_breakpoints],
+    )
 }
 
 impl<'a> Marcher<'a> {
@@ -272,26 +314,33 @@ impl<'a> Marcher<'a> {
     }
 
     /// Samples `from..=n_last` into `out`.
-    fn march(&mut self, p: &Hermite, plan: &Plan, from: usize, out: &mut InputBuffers) {
+    fn march(&mut self, p: &Hermite, plan: &Plan, from: usize, dt: f64, out: &mut Samples<'_>) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("fma") {
             // SAFETY: the CPU has just been found to support FMA.
-            return unsafe { self.march_fma(p, plan, from, out) };
+            return unsafe { self.march_fma(p, plan, from, dt, out) };
         }
-        self.march_here(p, plan, from, out)
+        self.march_here(p, plan, from, dt, out)
     }
 
     /// [`Self::march`] with its `mul_add`s as FMA instructions (the same results as the C
     /// library's `fma`, which the baseline build calls, only faster).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "fma")]
-    fn march_fma(&mut self, p: &Hermite, plan: &Plan, from: usize, out: &mut InputBuffers) {
-        self.march_here(p, plan, from, out)
+    fn march_fma(&mut self, p: &Hermite, plan: &Plan, from: usize, dt: f64, out: &mut Samples<'_>) {
+        self.march_here(p, plan, from, dt, out)
     }
 
     #[inline(always)]
-    fn march_here(&mut self, p: &Hermite, plan: &Plan, from: usize, out: &mut InputBuffers) {
-        let (dt, len) = (out.dt, self.cursor.path_length());
+    fn march_here(
+        &mut self,
+        p: &Hermite,
+        plan: &Plan,
+        from: usize,
+        dt: f64,
+        out: &mut Samples<'_>,
+    ) {
+        let len = self.cursor.path_length();
         let samples = out.s[from..].iter_mut().zip(out.v[from..].iter_mut()).zip(
             out.a_roll[from..]
                 .iter_mut()
@@ -307,8 +356,8 @@ impl<'a> Marcher<'a> {
 /// Marches one run of `path` driven with the distance profile `p`.
 pub(crate) fn march_distance(path: &Path, p: &Hermite, dt: f64, out: &mut InputBuffers) {
     let plan = Plan::new(path, p, dt, out);
-    Marcher::new(path, p, &plan).march(p, &plan, 0, out);
-    plan.finish(path, p, out);
+    Marcher::new(path, p, &plan).march(p, &plan, 0, dt, &mut Samples::of(out));
+    plan.finish(out);
 }
 
 /// `[f(0), f(1), ..]`: one operation over all lanes.
@@ -444,31 +493,66 @@ impl<const L: usize> LaneMarch<L> {
     }
 }
 
-/// Samples staged in lane order before they are written to each lane's buffers.
+/// Samples staged in lane order before they leave a lane march.
 const STAGED: usize = 64;
 
-/// Each lane's four sample buffers over the joint samples, and the samples staged for them
-/// in lane order: `staged[k][j][l]` is sample `j` of the block in lane `l` of output `k`
-/// (`s`, `v`, `a_roll`, `a_pitch`).
-struct LaneOutputs<'o, const L: usize> {
-    /// `s`, `v`, `a_roll`, `a_pitch`, by lane.
-    buffers: [[&'o mut [f64]; L]; 4],
-    staged: [[[f64; L]; STAGED]; 4],
+/// A block of samples in lane order: `staged[k][j][l]` is sample `j` of the block in lane
+/// `l` of output `k` (`s`, `v`, `a_roll`, `a_pitch`).
+type Staged<const L: usize> = [[[f64; L]; STAGED]; 4];
+
+/// Where a lane march's samples go, a staged block at a time.
+trait LaneSink<const L: usize> {
+    /// Takes the first `count` rows of `staged`, samples `first..first + count`.
+    fn take(&mut self, staged: &Staged<L>, first: usize, count: usize);
 }
 
-impl<const L: usize> LaneOutputs<'_, L> {
-    /// Writes the first `count` staged samples, samples `first..first + count`, one buffer
-    /// at a time: the 32 buffers may lie a multiple of the page size apart, and writing all
-    /// of them sample by sample would make them compete for the same cache sets.
-    #[inline(always)]
-    fn flush(&mut self, first: usize, count: usize) {
-        for (buffers, staged) in self.buffers.iter_mut().zip(&self.staged) {
-            for (l, buffer) in buffers.iter_mut().enumerate() {
-                for (value, row) in buffer[first..first + count].iter_mut().zip(staged) {
-                    *value = row[l];
-                }
-            }
+/// Writes `rows[..count]`, lane by lane, to `buffers[l][first..first + count]`: the lanes'
+/// buffers may lie a multiple of the page size apart, and writing all of them sample by
+/// sample would make them compete for the same cache sets.
+#[inline(always)]
+fn write_lanes<const L: usize>(
+    buffers: &mut [&mut [f64]; L],
+    rows: &[[f64; L]; STAGED],
+    first: usize,
+    count: usize,
+) {
+    for (l, buffer) in buffers.iter_mut().enumerate() {
+        for (value, row) in buffer[first..first + count].iter_mut().zip(rows) {
+            *value = row[l];
         }
+    }
+}
+
+/// Each lane's four sample buffers over the joint samples (`s`, `v`, `a_roll`, `a_pitch`,
+/// by lane), written in full.
+struct WriteAll<'o, const L: usize> {
+    buffers: [[&'o mut [f64]; L]; 4],
+}
+
+impl<const L: usize> LaneSink<L> for WriteAll<'_, L> {
+    fn take(&mut self, staged: &Staged<L>, first: usize, count: usize) {
+        for (buffers, rows) in self.buffers.iter_mut().zip(staged) {
+            write_lanes(buffers, rows, first, count);
+        }
+    }
+}
+
+/// The simulation of the lanes, fed the inputs as they are marched; only the distances are
+/// written out (the metrics' distances are looked up in them).
+struct Simulate<'f, 's, 'a, 'o> {
+    feed: &'f mut LaneFeed<'s, 'a>,
+    s: [&'o mut [f64]; LANES],
+    /// The last inputs taken, `[a_roll, a_pitch]` by lane: the first step past the joint
+    /// samples starts from them.
+    last: [[f64; LANES]; 2],
+}
+
+impl LaneSink<LANES> for Simulate<'_, '_, '_, '_> {
+    fn take(&mut self, staged: &Staged<LANES>, first: usize, count: usize) {
+        write_lanes(&mut self.s, &staged[0], first, count);
+        let [_, _, roll, pitch] = staged;
+        self.feed.feed(&roll[..count], &pitch[..count]);
+        self.last = [roll[count - 1], pitch[count - 1]];
     }
 }
 
@@ -490,10 +574,11 @@ struct LaneRuns<'r, 'a, const L: usize> {
 fn march_lanes<const L: usize>(
     runs: &mut LaneRuns<'_, '_, L>,
     state: &mut LaneMarch<L>,
-    out: &mut LaneOutputs<'_, L>,
+    out: &mut dyn LaneSink<L>,
     samples: usize,
 ) {
     let (dt, len) = (runs.dt, runs.len);
+    let mut staged: Staged<L> = [[[0.0; L]; STAGED]; 4];
     for n in 0..samples {
         let t = n as f64 * dt;
         if any::<L>(|l| t >= state.next_node_t[l]) {
@@ -512,8 +597,9 @@ fn march_lanes<const L: usize>(
                 let c = std::array::from_fn(|k| state.c[k][l]);
                 taylor_distance(state.s0[l], &c, t - state.t0[l])
             });
+            // `&` rather than `&&` throughout: tests of every lane at once, without branches.
             let failed = |l: usize, s: &[f64; L]| {
-                !(state.has_c[l] == 1.0 && s[l] >= state.x0[l] && s[l] <= state.x1[l])
+                !((state.has_c[l] == 1.0) & (s[l] >= state.x0[l]) & (s[l] <= state.x1[l]))
             };
             if any::<L>(|l| failed(l, &s)) {
                 for l in 0..L {
@@ -526,20 +612,25 @@ fn march_lanes<const L: usize>(
             }
             s = lanes(|l| s[l].min(len));
         }
-        if any::<L>(|l| s[l] >= state.move_above[l] || s[l] < state.move_below[l]) {
+        if any::<L>(|l| (s[l] >= state.move_above[l]) | (s[l] < state.move_below[l])) {
             for (l, m) in runs.marchers.iter_mut().enumerate() {
                 m.cursor.kappa(s[l]);
                 state.load_piece(l, m);
             }
         }
-        // The piece's curvature, as `Piece::kappa` computes it.
+        // The piece's curvature, as `Piece::kappa` computes it (the past-the-end test first),
+        // as selections rather than branches.
         let kappa: [f64; L] = lanes(|l| {
-            if s[l] >= state.piece_end[l] {
-                state.piece_k1[l]
-            } else if s[l] <= state.piece_s0[l] {
+            let inside = state.piece_k0[l] + state.piece_slope[l] * (s[l] - state.piece_s0[l]);
+            let before = if s[l] <= state.piece_s0[l] {
                 state.piece_k0[l]
             } else {
-                state.piece_k0[l] + state.piece_slope[l] * (s[l] - state.piece_s0[l])
+                inside
+            };
+            if s[l] >= state.piece_end[l] {
+                state.piece_k1[l]
+            } else {
+                before
             }
         });
         let u: [f64; L] = lanes(|l| s[l] - state.x0[l]);
@@ -567,11 +658,11 @@ fn march_lanes<const L: usize>(
             }
         }
         let row = n % STAGED;
-        for (staged, values) in out.staged.iter_mut().zip([s, v, a_roll, a_pitch]) {
+        for (staged, values) in staged.iter_mut().zip([s, v, a_roll, a_pitch]) {
             staged[row] = values;
         }
         if row == STAGED - 1 || n + 1 == samples {
-            out.flush(n + 1 - (row + 1), row + 1);
+            out.take(&staged, n + 1 - (row + 1), row + 1);
         }
     }
 }
@@ -581,7 +672,7 @@ fn march_lanes<const L: usize>(
 fn march_lanes_avx512(
     runs: &mut LaneRuns<'_, '_, LANES>,
     state: &mut LaneMarch<LANES>,
-    out: &mut LaneOutputs<'_, LANES>,
+    out: &mut dyn LaneSink<LANES>,
     samples: usize,
 ) {
     march_lanes(runs, state, out, samples)
@@ -592,7 +683,7 @@ fn march_lanes_avx512(
 fn march_lanes_avx2(
     runs: &mut LaneRuns<'_, '_, LANES>,
     state: &mut LaneMarch<LANES>,
-    out: &mut LaneOutputs<'_, LANES>,
+    out: &mut dyn LaneSink<LANES>,
     samples: usize,
 ) {
     march_lanes(runs, state, out, samples)
@@ -604,7 +695,7 @@ fn march_lanes_avx2(
 fn march_lanes_dispatch(
     runs: &mut LaneRuns<'_, '_, LANES>,
     state: &mut LaneMarch<LANES>,
-    out: &mut LaneOutputs<'_, LANES>,
+    out: &mut dyn LaneSink<LANES>,
     samples: usize,
 ) {
     match VectorUnit::detect() {
@@ -616,6 +707,66 @@ fn march_lanes_dispatch(
         _ => {}
     }
     march_lanes(runs, state, out, samples)
+}
+
+/// Marches samples `0..joint` of every lane into `sink`, lane `l` driven with
+/// `profiles[l]` (spare lanes repeat the last profile), and returns the real lanes'
+/// marchers, each where its lane's march stands after them.
+fn march_joint<'a>(
+    path: &'a Path,
+    profiles: &[&Hermite],
+    plans: &[Plan],
+    dt: f64,
+    joint: usize,
+    sink: &mut dyn LaneSink<LANES>,
+) -> [Marcher<'a>; LANES] {
+    let count = profiles.len();
+    let lane = |l: usize| l.min(count - 1);
+    let lane_profiles: [&Hermite; LANES] = std::array::from_fn(|l| profiles[lane(l)]);
+    let lane_plans: [&Plan; LANES] = std::array::from_fn(|l| &plans[lane(l)]);
+    let mut marchers: [Marcher<'_>; LANES] =
+        std::array::from_fn(|l| Marcher::new(path, lane_profiles[l], lane_plans[l]));
+    let mut state = LaneMarch::new(&marchers, &lane_profiles, &lane_plans);
+    let mut runs = LaneRuns {
+        profiles: lane_profiles,
+        plans: lane_plans,
+        marchers: &mut marchers,
+        dt,
+        len: path.length(),
+    };
+    march_lanes_dispatch(&mut runs, &mut state, sink, joint);
+    for (l, m) in marchers.iter_mut().enumerate() {
+        state.store(l, m);
+    }
+    marchers
+}
+
+/// The plans of `profiles` (their buffers sized and their breakpoints set) and the number
+/// of samples they all have.
+fn plans(
+    path: &Path,
+    profiles: &[&Hermite],
+    dt: f64,
+    outs: &mut [&mut InputBuffers],
+) -> (Vec<Plan>, usize) {
+    let plans: Vec<Plan> = profiles
+        .iter()
+        .zip(outs.iter_mut())
+        .map(|(p, out)| Plan::new(path, p, dt, out))
+        .collect();
+    let joint = plans.iter().map(|p| p.n_last + 1).min().expect("runs");
+    (plans, joint)
+}
+
+/// Slices of `len` for the spare lanes past `count` runs, which repeat the last run.
+fn spare(count: usize, len: usize) -> Vec<Vec<f64>> {
+    (count..LANES).map(|_| vec![0.0; len]).collect()
+}
+
+/// One slice per lane.
+fn by_lane<'o>(slices: impl Iterator<Item = &'o mut [f64]>) -> [&'o mut [f64]; LANES] {
+    <[&mut [f64]; LANES]>::try_from(slices.collect::<Vec<_>>())
+        .unwrap_or_else(|_| unreachable!("a slice per lane"))
 }
 
 /// Marches up to [`LANES`] runs of `path`, run `k` driven with `profiles[k]` into `outs[k]`,
@@ -637,64 +788,127 @@ pub(crate) fn march_distance_lanes(
         }
         return;
     }
-    let plans: Vec<Plan> = profiles
-        .iter()
-        .zip(outs.iter_mut())
-        .map(|(p, out)| Plan::new(path, p, dt, out))
-        .collect();
-    // Spare lanes repeat the last run, into buffers of their own.
-    let lane = |l: usize| l.min(count - 1);
-    let lane_profiles: [&Hermite; LANES] = std::array::from_fn(|l| profiles[lane(l)]);
-    let lane_plans: [&Plan; LANES] = std::array::from_fn(|l| &plans[lane(l)]);
-    let joint = plans.iter().map(|p| p.n_last + 1).min().expect("runs");
-    let mut spare: Vec<InputBuffers> = (count..LANES).map(|_| InputBuffers::default()).collect();
-    spare.iter_mut().for_each(|b| b.resize(joint));
-    let mut marchers: [Marcher<'_>; LANES] =
-        std::array::from_fn(|l| Marcher::new(path, lane_profiles[l], lane_plans[l]));
-    let mut state = LaneMarch::new(&marchers, &lane_profiles, &lane_plans);
-    {
+    let (plans, joint) = plans(path, profiles, dt, outs);
+    let mut spares: [Vec<Vec<f64>>; 4] = std::array::from_fn(|_| spare(count, joint));
+    let mut parts: Vec<Samples<'_>> = outs.iter_mut().map(|out| Samples::of(out)).collect();
+    let mut marchers = {
         let mut slices: [Vec<&mut [f64]>; 4] = Default::default();
-        for b in outs.iter_mut().map(|b| &mut **b).chain(spare.iter_mut()) {
-            let InputBuffers {
+        for samples in parts.iter_mut() {
+            let Samples {
                 s,
                 v,
                 a_roll,
                 a_pitch,
-                ..
-            } = b;
+            } = samples;
             for (list, buffer) in slices.iter_mut().zip([s, v, a_roll, a_pitch]) {
                 list.push(&mut buffer[..joint]);
             }
         }
-        let buffers = slices.map(|list| {
-            <[&mut [f64]; LANES]>::try_from(list)
-                .unwrap_or_else(|_| unreachable!("a slice per lane"))
-        });
-        let mut out = LaneOutputs {
-            buffers,
-            staged: [[[0.0; LANES]; STAGED]; 4],
-        };
-        let mut runs = LaneRuns {
-            profiles: lane_profiles,
-            plans: lane_plans,
-            marchers: &mut marchers,
+        for (list, spare) in slices.iter_mut().zip(spares.iter_mut()) {
+            list.extend(spare.iter_mut().map(|b| &mut b[..]));
+        }
+        let buffers = slices.map(|list| by_lane(list.into_iter()));
+        march_joint(path, profiles, &plans, dt, joint, &mut WriteAll { buffers })
+    };
+    // Each run's samples past the shortest run's end.
+    for (l, (p, samples)) in profiles.iter().zip(parts.iter_mut()).enumerate() {
+        marchers[l].march(p, &plans[l], joint, dt, samples);
+    }
+    for (plan, out) in plans.into_iter().zip(outs.iter_mut()) {
+        plan.finish(out);
+    }
+}
+
+/// Marches up to [`LANES`] runs as [`march_distance_lanes`] does and simulates them with
+/// `sim` in lanes as their samples are marched, so that the inputs are used while they are
+/// still in the cache and only the distances are written out. Each result is the one
+/// `sim.run` gives the run's inputs, to the bit. Afterwards each buffer holds its run's
+/// distances and breakpoints; its other samples are working space.
+pub(crate) fn march_and_simulate_lanes(
+    path: &Path,
+    profiles: &[&Hermite],
+    sim: &Simulator,
+    outs: &mut [&mut InputBuffers],
+) -> Vec<Result<RunMetrics, SimError>> {
+    let dt = sim.settings().dt;
+    let count = profiles.len();
+    assert!(
+        count <= LANES && outs.len() == count,
+        "at most {LANES} runs, one buffer each"
+    );
+    let alone = |p: &Hermite, out: &mut InputBuffers| {
+        march_distance(path, p, dt, out);
+        sim.run(&out.excitation(), &mut ())
+    };
+    if count < 2 {
+        return profiles
+            .iter()
+            .zip(outs.iter_mut())
+            .map(|(p, out)| alone(p, out))
+            .collect();
+    }
+    let (plans, joint) = plans(path, profiles, dt, outs);
+    let mut parts: Vec<(Samples<'_>, [&[Breakpoint]; 2])> =
+        outs.iter_mut().map(|out| parts(out)).collect();
+    let breakpoints = std::array::from_fn(|l| parts[l.min(count - 1)].1);
+    let Some(mut feed) = sim.lane_feed(breakpoints, joint) else {
+        // A scheme with no lanes: the runs are marched together and simulated one by one.
+        drop(parts);
+        for (plan, out) in plans.into_iter().zip(outs.iter_mut()) {
+            plan.finish(out);
+        }
+        march_distance_lanes(path, profiles, dt, outs);
+        return outs
+            .iter()
+            .map(|out| sim.run(&out.excitation(), &mut ()))
+            .collect();
+    };
+    let mut spare_s = spare(count, joint);
+    let s = by_lane(
+        parts
+            .iter_mut()
+            .map(|(samples, _)| &mut samples.s[..joint])
+            .chain(spare_s.iter_mut().map(|b| &mut b[..])),
+    );
+    let mut sink = Simulate {
+        feed: &mut feed,
+        s,
+        last: [[0.0; LANES]; 2],
+    };
+    let mut marchers = march_joint(path, profiles, &plans, dt, joint, &mut sink);
+    let [last_roll, last_pitch] = sink.last;
+    // Each run's samples past the shortest run's end, stepped by the single-run loop from
+    // the last joint sample on.
+    let mut results = Vec::with_capacity(count);
+    for (l, (samples, [roll, pitch])) in parts.iter_mut().enumerate() {
+        marchers[l].march(profiles[l], &plans[l], joint, dt, samples);
+        samples.a_roll[joint - 1] = last_roll[l];
+        samples.a_pitch[joint - 1] = last_pitch[l];
+        let exc = Excitation {
             dt,
-            len: path.length(),
+            roll: Channel {
+                samples: samples.a_roll,
+                breakpoints: roll,
+            },
+            pitch: Channel {
+                samples: samples.a_pitch,
+                breakpoints: pitch,
+            },
         };
-        march_lanes_dispatch(&mut runs, &mut state, &mut out, joint);
+        results.push(feed.finish_lane(l, &exc));
     }
-    // Each run's samples past the shortest run's end, then its breakpoints.
-    for (l, ((plan, p), out)) in plans
+    drop(parts);
+    // A lane that diverged or has a sample that is not finite is rerun alone for its error.
+    plans
         .into_iter()
-        .zip(profiles)
         .zip(outs.iter_mut())
-        .enumerate()
-    {
-        let m = &mut marchers[l];
-        state.store(l, m);
-        m.march(p, &plan, joint, out);
-        plan.finish(path, p, out);
-    }
+        .zip(profiles)
+        .zip(results)
+        .map(|(((plan, out), p), result)| {
+            plan.finish(out);
+            result.unwrap_or_else(|| alone(p, out))
+        })
+        .collect()
 }
 
 /// Root of an increasing `f` on `[lo, hi]` with `f(lo) <= 0 <= f(hi)`, by Newton steps

@@ -1,10 +1,17 @@
 //! `Maneuver::generate_batch` gives every run exactly (to the bit) the inputs of
 //! `Maneuver::generate`: samples, speeds, both accelerations and both channels' breakpoints,
 //! for random speed profiles on roads of wide and tight curves, any batch size, and for the
-//! manoeuvres that are not marched in lanes.
+//! manoeuvres that are not marched in lanes; and `Maneuver::simulate_batch`, which
+//! simulates the inputs as they are marched, gives every run exactly the metrics (or the
+//! error) of `generate` and `Simulator::run`.
 
+use slosh_core::stepper::Scheme;
+use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
 use slosh_sampler::maneuver::LANES;
-use slosh_sampler::{InputBuffers, Maneuver, ManeuverKind, ManeuverSpec, rng_from_seed, run_seed};
+use slosh_sampler::{
+    InputBuffers, Maneuver, ManeuverKind, ManeuverSpec, PathMetrics, SimulatedRun, rng_from_seed,
+    run_seed,
+};
 
 fn winding(road: &str, cov: f64, correlation_length: f64) -> Maneuver {
     let mut spec = ManeuverSpec::new(ManeuverKind::WindingRoad);
@@ -76,4 +83,106 @@ fn manoeuvres_that_are_not_marched_in_lanes_equal_single_runs() {
     for maneuver in [constant.build().unwrap(), brake.build().unwrap(), zero_cov] {
         assert_batch_equals_single(&maneuver, 0, 3);
     }
+}
+
+/// A simulator of the paper's tanker with roll stiffness scaled by `stiffness` and `scheme`.
+fn simulator(stiffness: f64, scheme: Scheme) -> Simulator {
+    let (mut vehicle, tank) = Preset::PaperTable1.params();
+    vehicle.roll_stiffness *= stiffness;
+    let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+    let settings = SolverSettings {
+        scheme,
+        ..SolverSettings::default()
+    };
+    Simulator::new(&model, settings).unwrap()
+}
+
+/// `Maneuver::simulate_batch` gives each of `count` runs (seeded like a study's runs
+/// `first..`) exactly what `generate` and `Simulator::run` give it: its profile's
+/// statistics, metrics, distances of the peak and the wheel lift, or its error. Returns how
+/// many runs' simulations failed.
+fn assert_simulated_batch_equals_single(
+    maneuver: &Maneuver,
+    sim: &Simulator,
+    first: u64,
+    count: usize,
+) -> usize {
+    let seeds: Vec<u64> = (0..count as u64).map(|k| run_seed(5, first + k)).collect();
+    let mut rngs: Vec<_> = seeds.iter().map(|&s| rng_from_seed(s)).collect();
+    let mut batch: Vec<InputBuffers> = (0..count).map(|_| InputBuffers::default()).collect();
+    let got = maneuver.simulate_batch(sim, &mut rngs, &mut batch);
+    assert_eq!(got.len(), count);
+    let mut failed = 0;
+    for (k, (&seed, got)) in seeds.iter().zip(&got).enumerate() {
+        let mut inputs = InputBuffers::default();
+        let dt = sim.settings().dt;
+        let want = maneuver
+            .generate(dt, &mut rng_from_seed(seed), &mut inputs)
+            .map(|stats| SimulatedRun {
+                stats,
+                outcome: sim
+                    .run(&inputs.excitation(), &mut ())
+                    .map(|m| PathMetrics::locate(m, &inputs)),
+            });
+        // Debug output shows every float to the last bit (and NaN as NaN).
+        assert_eq!(
+            format!("{got:?}"),
+            format!("{want:?}"),
+            "run {k} of {count}"
+        );
+        failed += usize::from(matches!(
+            want,
+            Ok(SimulatedRun {
+                outcome: Err(_),
+                ..
+            })
+        ));
+    }
+    failed
+}
+
+#[test]
+fn simulated_batches_equal_single_runs() {
+    let exact = simulator(1.0, Scheme::ExactFoh);
+    for (road, cov, lc) in [
+        ("paper-583m", 0.1249, 50.0),
+        ("paper-583m", 0.25, 15.0),
+        ("paper-583m-tight", 0.1249, 50.0),
+    ] {
+        let maneuver = winding(road, cov, lc);
+        for count in [1, 2, 5, LANES] {
+            assert_simulated_batch_equals_single(&maneuver, &exact, 100 * count as u64, count);
+        }
+    }
+    // Zero-order hold, and the schemes that have no lanes.
+    let maneuver = winding("paper-583m", 0.1249, 50.0);
+    for scheme in [Scheme::ExactZoh, Scheme::PaperLagged, Scheme::Rk4] {
+        assert_simulated_batch_equals_single(&maneuver, &simulator(1.0, scheme), 7, LANES);
+    }
+    // Manoeuvres that are not marched in lanes.
+    let mut constant = ManeuverSpec::new(ManeuverKind::WindingRoad);
+    constant.road = Some("paper-583m".into());
+    let mut brake = ManeuverSpec::new(ManeuverKind::BrakeInTurn);
+    brake.set_param("radius", 40.0).unwrap();
+    for maneuver in [constant.build().unwrap(), brake.build().unwrap()] {
+        assert_simulated_batch_equals_single(&maneuver, &exact, 0, 3);
+    }
+}
+
+#[test]
+fn a_run_that_diverges_in_its_lane_gets_the_single_run_error() {
+    // A soft suspension on a tight road, fast: some runs' roll angles leave the bounds.
+    let soft = simulator(0.2, Scheme::ExactFoh);
+    let mut maneuver = ManeuverSpec::new(ManeuverKind::WindingRoad);
+    maneuver.road = Some("paper-583m-tight".into());
+    maneuver.set_param("mean_speed_kmh", 60.0).unwrap();
+    maneuver.set_param("speed_cov", 0.25).unwrap();
+    let maneuver = maneuver.build().unwrap();
+    let failed: usize = (0..4)
+        .map(|b| assert_simulated_batch_equals_single(&maneuver, &soft, 8 * b, LANES))
+        .sum();
+    assert!(
+        failed > 0 && failed < 4 * LANES,
+        "{failed} of 32 runs failed"
+    );
 }
