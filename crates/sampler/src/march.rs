@@ -367,14 +367,15 @@ fn lanes<const L: usize>(f: impl FnMut(usize) -> f64) -> [f64; L] {
 }
 
 /// Whether `f` holds for any lane, tested for all lanes at once (a short-circuiting `any`
-/// would test them one by one).
+/// would test them one by one): the lanes' results are gathered as the bits of one mask,
+/// which is how the vector unit's compares give them.
 #[inline(always)]
 fn any<const L: usize>(f: impl Fn(usize) -> bool) -> bool {
-    let mut found = false;
+    let mut mask = 0u64;
     for l in 0..L {
-        found |= f(l);
+        mask |= u64::from(f(l)) << l;
     }
-    found
+    mask != 0
 }
 
 /// The hot state of every lane's march, by lane (flags as 0/1, so that every field has the
