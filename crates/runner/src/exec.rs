@@ -168,8 +168,9 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
         .context("starting the worker threads")?;
     // One worker per thread for the whole study: its buffers (some MB for a batch) and its
     // plant are reused from chunk to chunk instead of being built for each piece of work.
-    let workers: Vec<std::sync::Mutex<Worker<'_>>> = (0..threads)
-        .map(|_| std::sync::Mutex::new(Worker::new(study)))
+    // Each in an allocation of its own, so that no two threads' workers share a cache line.
+    let workers: Vec<Box<std::sync::Mutex<Worker<'_>>>> = (0..threads)
+        .map(|_| Box::new(std::sync::Mutex::new(Worker::new(study))))
         .collect();
     let worker = || {
         let thread = rayon::current_thread_index().expect("called on the pool");
