@@ -1,9 +1,12 @@
 //! Many runs of one simulator at once, stepped side by side in SIMD lanes.
 //!
 //! A single run is a chain of dependent steps, so one core spends most of each step waiting
-//! for the last one. [`Simulator::run_batch`] steps [`LANES`] runs together instead, in
+//! for the last one. A [`LaneFeed`] steps [`LANES`] runs together instead, in
 //! structure-of-arrays form (state component `c` of lane `l` is `y[c][l]`): every arithmetic
 //! operation of a step then applies to all lanes at once, and the compiler vectorises it.
+//! The feed takes the runs' samples block by block, in lane order, as a producer computes
+//! them (the sampler's lane march feeds it while its samples are still in the cache);
+//! [`Simulator::run_batch`] feeds it from whole input histories.
 //!
 //! Each lane performs exactly the operations of [`Simulator::run`], in the same order (the
 //! step's fused multiply-adds included), so a batched run's metrics equal the single run's
@@ -13,11 +16,12 @@
 //! express the lanes directly but is not stable; fixed-size arrays in `#[inline(always)]`
 //! loops vectorise just as well.
 //!
-//! Only what is rare leaves the lanes: a step that reaches a breakpoint is set up lane by
-//! lane by the single-run cursor (and a lane whose step must be split is stepped by the
-//! single-run stepper), each run's samples past the shortest run's end are finished by
-//! [`Simulator::run`]'s own loop, and a lane that diverged or has a sample that is not finite
-//! is rerun on its own for its error.
+//! Only what is rare leaves the lanes: a step at which a breakpoint sets an input's value is
+//! set up lane by lane (and a lane whose step must be split is stepped by the single-run
+//! stepper); those steps are found from the breakpoints alone, before the samples arrive.
+//! Each run's samples past the shortest run's end are finished by [`Simulator::run`]'s own
+//! loop, and a lane that diverged or has a sample that is not finite is rerun on its own for
+//! its error.
 
 use crate::error::SimError;
 use crate::input::{Breakpoint, Excitation};
@@ -393,7 +397,9 @@ fn overrides<'a>(sim: &Simulator, run: &mut RunInProgress<'a>, steps: usize) -> 
 ///
 /// Built by [`Simulator::lane_feed`] from each lane's breakpoints (which are walked ahead
 /// of the samples), fed the samples every lane has ([`LaneFeed::feed`]), then finished lane
-/// by lane on each run's whole input history ([`LaneFeed::finish_lane`]).
+/// by lane on each run's whole input history ([`LaneFeed::finish_lane`]). Every lane is
+/// stepped: with fewer runs than lanes, fill the spare lanes with copies of a run and
+/// leave them unfinished.
 ///
 /// ```
 /// use slosh_core::batch::LANES;

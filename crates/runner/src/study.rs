@@ -1,4 +1,4 @@
-//! Study files: parsed as written ([`StudyFile`], the "low" form), then resolved once into a
+//! Study files: parsed as written (`StudyFile`, the "low" form), then resolved once into a
 //! validated [`Study`] (base configuration, expanded design, output settings) before anything
 //! runs. Every error names the file, the key and what was expected.
 

@@ -13,7 +13,9 @@
 //!
 //! [`march_distance`] marches one run; [`march_distance_lanes`] marches up to [`LANES`]
 //! runs side by side in SIMD lanes, each lane doing exactly the operations of the single
-//! march, so both give the same samples to the last bit. The Horner evaluations and the
+//! march, so both give the same samples to the last bit. [`march_and_simulate_lanes`]
+//! marches them in the same way and hands each block of 64 samples, still in lane order, to
+//! the core's lanes (`slosh_core::batch::LaneFeed`) instead of writing the inputs out. The Horner evaluations and the
 //! Taylor coefficients use fused multiply-adds (`f64::mul_add`, rounded once on every
 //! machine), which is the same arithmetic whether or not the CPU has FMA instructions.
 
@@ -24,7 +26,7 @@ use crate::maneuver::{InputBuffers, last_index};
 use crate::path::{Path, PathCursor};
 use crate::speed::Hermite;
 
-/// Runs marched together by [`march_distance_lanes`] (as many as the core steps together).
+/// Runs marched together in lanes (as many as the core steps together).
 pub const LANES: usize = slosh_core::batch::LANES;
 
 /// Samples per Taylor anchor.
