@@ -864,9 +864,9 @@ impl Maneuver {
         stats
     }
 
-    /// Generates and simulates up to [`LANES`] runs, run `k` drawn from `rngs[k]` in the
-    /// working buffers `outs[k]`: each result is exactly what [`Maneuver::generate`] (at the
-    /// simulator's `dt`) and [`Simulator::run`] give it, but random speed profiles are
+    /// Generates and simulates runs, run `k` drawn from `rngs[k]` in the working buffers
+    /// `outs[k]`: each result is exactly what [`Maneuver::generate`] (at the simulator's
+    /// `dt`) and [`Simulator::run`] give it, but up to [`LANES`] random speed profiles are
     /// marched and simulated side by side in SIMD lanes, and their inputs are simulated as
     /// they are marched rather than written out first. Afterwards each buffer holds its
     /// run's distances `s` and breakpoints; its other samples are working space (use
