@@ -59,15 +59,20 @@ fn assert_batch_equals_single(maneuver: &Maneuver, first: u64, count: usize) {
     }
 }
 
+/// Random speed profiles (road, COV, correlation length) on roads of wide and tight curves,
+/// and batch sizes from a single run to a full batch.
+const RANDOM_ROADS: [(&str, f64, f64); 3] = [
+    ("paper-583m", 0.1249, 50.0),
+    ("paper-583m", 0.25, 15.0),
+    ("paper-583m-tight", 0.1249, 50.0),
+];
+const BATCH_SIZES: [usize; 4] = [1, 2, 5, LANES];
+
 #[test]
 fn batched_random_profiles_equal_single_runs() {
-    for (road, cov, lc) in [
-        ("paper-583m", 0.1249, 50.0),
-        ("paper-583m", 0.25, 15.0),
-        ("paper-583m-tight", 0.1249, 50.0),
-    ] {
+    for (road, cov, lc) in RANDOM_ROADS {
         let maneuver = winding(road, cov, lc);
-        for count in [1, 2, 5, LANES] {
+        for count in BATCH_SIZES {
             assert_batch_equals_single(&maneuver, 100 * count as u64, count);
         }
     }
@@ -144,13 +149,9 @@ fn assert_simulated_batch_equals_single(
 #[test]
 fn simulated_batches_equal_single_runs() {
     let exact = simulator(1.0, Scheme::ExactFoh);
-    for (road, cov, lc) in [
-        ("paper-583m", 0.1249, 50.0),
-        ("paper-583m", 0.25, 15.0),
-        ("paper-583m-tight", 0.1249, 50.0),
-    ] {
+    for (road, cov, lc) in RANDOM_ROADS {
         let maneuver = winding(road, cov, lc);
-        for count in [1, 2, 5, LANES] {
+        for count in BATCH_SIZES {
             assert_simulated_batch_equals_single(&maneuver, &exact, 100 * count as u64, count);
         }
     }
