@@ -446,6 +446,12 @@ pub struct LaneFeed<'s, 'a> {
 }
 
 impl Simulator {
+    /// Whether this simulator's runs can be stepped in lanes: the exact schemes can, the
+    /// lagged and RK4 schemes cannot.
+    pub fn steps_in_lanes(&self) -> bool {
+        LaneKernel::of(&self.roll).is_some() && LaneKernel::of(&self.pitch).is_some()
+    }
+
     /// [`LANES`] runs to be fed `samples` samples each (the shortest run's count), lane `l`
     /// with the roll and pitch breakpoints `breakpoints[l]`; see [`LaneFeed`]. `None` where
     /// the runs cannot be stepped in lanes: a scheme with no exact step (lagged, RK4), no

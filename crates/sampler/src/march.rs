@@ -850,21 +850,28 @@ pub(crate) fn march_and_simulate_lanes(
             .map(|(p, out)| alone(p, out))
             .collect();
     }
+    // Marched together, simulated one by one: for a scheme with no lanes, or (below) inputs
+    // that cannot go in lanes.
+    let apart = |outs: &mut [&mut InputBuffers]| -> Vec<Result<RunMetrics, SimError>> {
+        march_distance_lanes(path, profiles, dt, outs);
+        outs.iter()
+            .map(|out| sim.run(&out.excitation(), &mut ()))
+            .collect()
+    };
+    if !sim.steps_in_lanes() {
+        return apart(outs);
+    }
     let (plans, joint) = plans(path, profiles, dt, outs);
     let mut parts: Vec<(Samples<'_>, [&[Breakpoint]; 2])> =
         outs.iter_mut().map(|out| parts(out)).collect();
     let breakpoints = std::array::from_fn(|l| parts[l.min(count - 1)].1);
     let Some(mut feed) = sim.lane_feed(breakpoints, joint) else {
-        // A scheme with no lanes: the runs are marched together and simulated one by one.
+        // Breakpoints that are not finite or not in time order (`run` reports them).
         drop(parts);
         for (plan, out) in plans.into_iter().zip(outs.iter_mut()) {
             plan.finish(out);
         }
-        march_distance_lanes(path, profiles, dt, outs);
-        return outs
-            .iter()
-            .map(|out| sim.run(&out.excitation(), &mut ()))
-            .collect();
+        return apart(outs);
     };
     let mut spare_s = spare(count, joint);
     let s = by_lane(
