@@ -28,7 +28,7 @@ use crate::input::{Breakpoint, Excitation};
 use crate::loads::LoadModel;
 use crate::run::{
     Axle, MetricsAccumulator, RunInProgress, RunMetrics, Simulator, SlowStep, WheelLift,
-    breakpoints_valid,
+    check_breakpoints,
 };
 use crate::stepper::{PlaneState, PlaneStepper, exact_row};
 use crate::vehicle::Cargo;
@@ -463,7 +463,12 @@ impl Simulator {
         samples: usize,
     ) -> Option<LaneFeed<'_, 'a>> {
         let (roll, pitch) = LaneKernel::of(&self.roll).zip(LaneKernel::of(&self.pitch))?;
-        if samples == 0 || !breakpoints.iter().flatten().all(|b| breakpoints_valid(b)) {
+        if samples == 0
+            || !breakpoints
+                .iter()
+                .flatten()
+                .all(|b| check_breakpoints(b).is_ok())
+        {
             return None;
         }
         let steps = samples - 1;

@@ -399,13 +399,9 @@ impl Simulator {
     }
 }
 
-/// Whether `breakpoints` are finite and in time order, as runs need them.
-pub(crate) fn breakpoints_valid(breakpoints: &[Breakpoint]) -> bool {
-    check_breakpoints(breakpoints).is_ok()
-}
-
-/// The time of the first breakpoint that is not finite or out of time order.
-fn check_breakpoints(breakpoints: &[Breakpoint]) -> Result<(), f64> {
+/// Whether `breakpoints` are finite and in time order, as runs need them; the error is the
+/// time of the first that is not.
+pub(crate) fn check_breakpoints(breakpoints: &[Breakpoint]) -> Result<(), f64> {
     let mut last = f64::NEG_INFINITY;
     for bp in breakpoints {
         if !(bp.t.is_finite() && bp.before.is_finite() && bp.after.is_finite()) || bp.t < last {
