@@ -37,6 +37,26 @@ use nalgebra::Vector4;
 /// Runs stepped together by [`Simulator::run_batch`].
 pub const LANES: usize = 8;
 
+/// `T` on a cache-line boundary. A row of [`LANES`] values is one 64-byte line, and one
+/// 512-bit register: aligned, every load and store of a row touches one line; otherwise it
+/// splits across two.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+pub struct CacheAligned<T>(pub T);
+
+impl<T> std::ops::Deref for CacheAligned<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        &self.0
+    }
+}
+
+impl<T> std::ops::DerefMut for CacheAligned<T> {
+    fn deref_mut(&mut self) -> &mut T {
+        &mut self.0
+    }
+}
+
 /// The vector unit the lanes' loops run on: the widest this CPU has, with FMA (each loop is
 /// compiled for all three, and all three give the same bits).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -146,6 +166,7 @@ struct LanePlant {
 /// Indices and flags are held as `f64` (indices are exact below 2^53; flags are 0 or 1) so
 /// that every field has the width of the state and the loop over lanes vectorises.
 #[derive(Clone, Copy)]
+#[repr(C)]
 struct LaneMetrics<const L: usize> {
     front_max: [f64; L],
     rear_max: [f64; L],
@@ -258,8 +279,10 @@ impl<const L: usize> LaneMetrics<L> {
     }
 }
 
-/// The lanes' states and metrics.
+/// The lanes' states and metrics, each row on a cache line of its own (the loop loads and
+/// stores them at every step).
 #[derive(Clone, Copy)]
+#[repr(C, align(64))]
 struct LaneState<const L: usize> {
     roll: Lanes<L>,
     pitch: Lanes<L>,
@@ -339,12 +362,16 @@ fn recurrence(
     roll: &[[f64; LANES]],
     pitch: &[[f64; LANES]],
 ) -> [[[f64; LANES]; 4]; 2] {
-    let mut y = [[[0.0; LANES]; 4]; 2];
+    // The states on cache lines of their own, as the batched runs' are. Kept in memory (by
+    // `black_box`), they also put this frame, and the slots the compiler spills vector
+    // registers to, on cache-line boundaries, as the batched runs' frames are.
+    let mut y = CacheAligned([[[0.0; LANES]; 4]; 2]);
+    std::hint::black_box(&mut y);
     for n in 0..roll.len().min(pitch.len()).saturating_sub(1) {
         roll_kernel.step(&mut y[0], &roll[n], &roll[n + 1]);
         pitch_kernel.step(&mut y[1], &pitch[n], &pitch[n + 1]);
     }
-    y
+    y.0
 }
 
 /// A step at which a lane's input is not simply its samples, as its breakpoints make it: a
@@ -440,10 +467,13 @@ pub struct LaneFeed<'s, 'a> {
     fed: usize,
     samples: usize,
     finished: [bool; LANES],
-    /// The block being stepped; row 0 is the last sample fed before it.
-    roll_in: [[f64; LANES]; BLOCK + 1],
-    pitch_in: [[f64; LANES]; BLOCK + 1],
+    /// The last roll and pitch samples fed (`[roll, pitch]`, by lane): the next block's
+    /// first step starts from them.
+    last: [[f64; LANES]; 2],
 }
+
+/// A step's samples at its start and its end, by lane.
+type StepSamples = ([f64; LANES], [f64; LANES]);
 
 impl Simulator {
     /// Whether this simulator's runs can be stepped in lanes: the exact schemes can, the
@@ -498,8 +528,7 @@ impl Simulator {
             fed: 0,
             samples,
             finished: [false; LANES],
-            roll_in: [[0.0; LANES]; BLOCK + 1],
-            pitch_in: [[0.0; LANES]; BLOCK + 1],
+            last: [[0.0; LANES]; 2],
         };
         feed.override_at = feed.next_override();
         Some(feed)
@@ -545,7 +574,7 @@ impl<'a> LaneFeed<'_, 'a> {
         for l in 0..LANES {
             self.non_finite[l] += 0.0 * roll[l] + 0.0 * pitch[l];
         }
-        (self.roll_in[0], self.pitch_in[0]) = (*roll, *pitch);
+        self.last = [*roll, *pitch];
         self.fed = 1;
     }
 
@@ -579,8 +608,14 @@ impl<'a> LaneFeed<'_, 'a> {
     #[inline(always)]
     fn feed_block_here(&mut self, roll: &[[f64; LANES]], pitch: &[[f64; LANES]]) {
         let count = roll.len();
+        // The block's rows in this frame: being cache-line aligned, they also put the frame,
+        // and the slots the compiler spills vector registers to, on cache-line boundaries
+        // (a spill across two lines costs a split load or store at every step).
+        let mut roll_in = CacheAligned([[0.0; LANES]; BLOCK + 1]);
+        let mut pitch_in = CacheAligned([[0.0; LANES]; BLOCK + 1]);
+        [roll_in[0], pitch_in[0]] = self.last;
         for (k, (r, p)) in roll.iter().zip(pitch).enumerate() {
-            (self.roll_in[k + 1], self.pitch_in[k + 1]) = (*r, *p);
+            (roll_in[k + 1], pitch_in[k + 1]) = (*r, *p);
             for l in 0..LANES {
                 self.non_finite[l] += 0.0 * r[l] + 0.0 * p[l];
             }
@@ -596,29 +631,33 @@ impl<'a> LaneFeed<'_, 'a> {
                 advance_block(
                     &self.plant,
                     &mut self.state,
-                    &self.roll_in[j..],
-                    &self.pitch_in[j..],
+                    &roll_in[j..],
+                    &pitch_in[j..],
                     i,
                     stop - i,
                 );
                 i = stop;
             } else {
-                self.override_step(i, i - first);
+                let j = i - first;
+                self.override_step(
+                    i,
+                    (roll_in[j], roll_in[j + 1]),
+                    (pitch_in[j], pitch_in[j + 1]),
+                );
                 i += 1;
             }
         }
-        (self.roll_in[0], self.pitch_in[0]) = (self.roll_in[count], self.pitch_in[count]);
+        self.last = [roll_in[count], pitch_in[count]];
         self.fed += count;
     }
 
-    /// Step `i` (rows `j` to `j + 1`), at which some lane has an override: every lane steps
-    /// with its own input, then the single-run stepper redoes the step of a lane that must
-    /// split it. Rare, so kept out of the blocks' loop (and compiled for the baseline).
+    /// Step `i`, from the samples `roll_samples` and `pitch_samples` (at its start and its
+    /// end, by lane), at which some lane has an override: every lane steps with its own
+    /// input, then the single-run stepper redoes the step of a lane that must split it. Rare,
+    /// so kept out of the blocks' loop (and compiled for the baseline).
     #[inline(never)]
-    fn override_step(&mut self, i: usize, j: usize) {
+    fn override_step(&mut self, i: usize, roll_samples: StepSamples, pitch_samples: StepSamples) {
         let before = self.state;
-        let samples = |rows: &[[f64; LANES]; BLOCK + 1]| (rows[j], rows[j + 1]);
-        let (roll_samples, pitch_samples) = (samples(&self.roll_in), samples(&self.pitch_in));
         let (mut roll, mut pitch) = (roll_samples, pitch_samples);
         let mut overridden: [Option<&Override<'a>>; LANES] = [None; LANES];
         for l in 0..LANES {
@@ -781,8 +820,8 @@ impl Simulator {
             .min()
             .expect("lanes");
         let mut feed = self.lane_feed(breakpoints, joint)?;
-        let mut roll = [[0.0; LANES]; BLOCK];
-        let mut pitch = [[0.0; LANES]; BLOCK];
+        let mut roll = CacheAligned([[0.0; LANES]; BLOCK]);
+        let mut pitch = CacheAligned([[0.0; LANES]; BLOCK]);
         for first in (0..joint).step_by(BLOCK) {
             let count = BLOCK.min(joint - first);
             // Lane by lane, so that each lane's samples are read in one sweep (the lanes'

@@ -21,11 +21,14 @@
 //!   beforehand (`Simulator::run_batch`); `batch/winding_road_unfused` is the two one after
 //!   the other;
 //! * `batch/bound`: the bare recurrence of 8 runs in lanes on inputs already in lane order
-//!   (`slosh_core::batch::recurrence_bound`), which no batched run can beat.
+//!   (`slosh_core::batch::recurrence_bound`), which no batched run can beat;
+//! * `placement/winding_road/P`: `batch/winding_road` with the stack `P` bytes deeper. The
+//!   spread of these medians is how much a batch's speed depends on where its stack frames
+//!   fall, which differs from one call depth to another and from one thread to another.
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Matrix4, Vector4};
-use slosh_core::batch::{LANES, recurrence_bound};
+use slosh_core::batch::{CacheAligned, LANES, recurrence_bound};
 use slosh_core::stepper::{PlaneState, PlaneStepper, Scheme, StepInput, discretise};
 use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
 use slosh_sampler::{InputBuffers, Maneuver, ManeuverKind, ManeuverSpec, rng_from_seed};
@@ -200,19 +203,71 @@ fn batches(c: &mut Criterion) {
             black_box(sim.run_batch(&excitations))
         })
     });
-    // The bound of a batch: the bare recurrence of 8 runs on inputs already in lane order.
+    // The bound of a batch: the bare recurrence of 8 runs on inputs already in lane order,
+    // each row on a cache line of its own, as the batched runs have them.
     let n = buffers.iter().map(InputBuffers::len).min().unwrap();
-    let rows = |channel: fn(&InputBuffers) -> &[f64]| -> Vec<[f64; LANES]> {
+    let rows = |channel: fn(&InputBuffers) -> &[f64]| -> Vec<CacheAligned<[f64; LANES]>> {
         (0..n)
-            .map(|i| std::array::from_fn(|l| channel(&buffers[l])[i]))
+            .map(|i| CacheAligned(std::array::from_fn(|l| channel(&buffers[l])[i])))
             .collect()
     };
     let (roll, pitch) = (rows(|b| &b.a_roll), rows(|b| &b.a_pitch));
+    let (roll, pitch) = (as_rows(&roll), as_rows(&pitch));
     g.bench_function("bound", |b| {
-        b.iter(|| black_box(recurrence_bound(&sim, black_box(&roll), black_box(&pitch))))
+        b.iter(|| black_box(recurrence_bound(&sim, black_box(roll), black_box(pitch))))
     });
     g.finish();
 }
 
-criterion_group!(benches, plane_step, runs, bound, batches);
+/// Aligned rows as plain rows.
+fn as_rows(rows: &[CacheAligned<[f64; LANES]>]) -> &[[f64; LANES]] {
+    const _: () = assert!(size_of::<CacheAligned<[f64; LANES]>>() == size_of::<[f64; LANES]>());
+    // SAFETY: `CacheAligned` is `repr(C)` around its one field, of the same size (checked
+    // above), so the slices have the same layout, element for element.
+    unsafe { std::slice::from_raw_parts(rows.as_ptr().cast(), rows.len()) }
+}
+
+/// Calls `f` with the stack `PAD` bytes (rounded up to 16) deeper than with `PAD = 0`.
+#[inline(never)]
+fn placed<const PAD: usize, R>(f: &mut dyn FnMut() -> R) -> R {
+    let pad = [0u8; PAD];
+    black_box(&pad);
+    f()
+}
+
+/// `batch/winding_road` at several placements of its stack frames: offsets that cover every
+/// 16-byte position in a cache line and several in a 4 KiB page.
+fn placements(c: &mut Criterion) {
+    let m = model();
+    let sim = Simulator::new(&m, SolverSettings::default()).unwrap();
+    let road = winding_road();
+    let mut g = c.benchmark_group("placement");
+    g.throughput(Throughput::Elements(LANES as u64));
+    g.sample_size(30);
+    g.warm_up_time(std::time::Duration::from_secs(1));
+    g.measurement_time(std::time::Duration::from_secs(3));
+    let mut buffers: Vec<InputBuffers> = (0..LANES).map(|_| InputBuffers::default()).collect();
+    let mut seed = 0u64;
+    macro_rules! at {
+        ($($pad:literal),*) => {$(
+            g.bench_function(BenchmarkId::new("winding_road", $pad), |b| {
+                b.iter(|| {
+                    let mut rngs: Vec<_> = (0..LANES)
+                        .map(|_| {
+                            seed += 1;
+                            rng_from_seed(seed)
+                        })
+                        .collect();
+                    placed::<$pad, _>(&mut || {
+                        black_box(road.simulate_batch(&sim, &mut rngs, &mut buffers))
+                    })
+                })
+            });
+        )*};
+    }
+    at!(0, 16, 32, 48, 528, 1040, 2080, 3120);
+    g.finish();
+}
+
+criterion_group!(benches, plane_step, runs, bound, batches, placements);
 criterion_main!(benches);

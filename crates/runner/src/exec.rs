@@ -10,14 +10,13 @@ use crate::results::{self, ChunkBuilder, Lift, RunMetricsRow, RunRecord};
 use crate::study::{RunConfig, Study};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use slosh_core::batch::LANES;
 use slosh_core::{Simulator, TankerModel};
 use slosh_sampler::{
     InputBuffers, Maneuver, ManeuverSpec, PathMetrics, ProfileStats, RunPoint, rng_from_seed,
 };
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// A bad command line or results folder: a user error (exit code 2).
@@ -208,17 +207,29 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
                 .step_by(LANES)
                 .map(|b| b..(b + LANES as u64).min(runs.end))
                 .collect();
-            let records: Vec<RunRecord> = pool.install(|| {
-                batches
-                    .into_par_iter()
-                    .map(|batch| {
-                        let r = worker().run_batch(batch);
-                        progress.inc(r.len() as u64);
-                        r
-                    })
-                    .flatten_iter()
-                    .collect()
+            // Every thread claims the next batch in turn and computes it from the same call
+            // depth, so that every batch has its stack frames in the same place. (A
+            // work-stealing split runs each piece at a depth of its own, and the lanes'
+            // loops once ran up to 1.5x slower at some placements than at others: see the
+            // `placement` benchmark.)
+            let next = AtomicUsize::new(0);
+            let computed_by_thread: Vec<Vec<(usize, Vec<RunRecord>)>> = pool.broadcast(|_| {
+                let mut worker = worker();
+                let mut mine = Vec::new();
+                loop {
+                    let b = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(batch) = batches.get(b) else {
+                        break mine;
+                    };
+                    let r = worker.run_batch(batch.clone());
+                    progress.inc(r.len() as u64);
+                    mine.push((b, r));
+                }
             });
+            let mut in_order: Vec<(usize, Vec<RunRecord>)> =
+                computed_by_thread.into_iter().flatten().collect();
+            in_order.sort_unstable_by_key(|(b, _)| *b);
+            let records: Vec<RunRecord> = in_order.into_iter().flat_map(|(_, r)| r).collect();
             failed_now += records.iter().filter(|r| r.outcome.is_err()).count() as u64;
             computed += records.len() as u64;
             if parts.send((c, records)).is_err() {

@@ -19,7 +19,7 @@
 //! Taylor coefficients use fused multiply-adds (`f64::mul_add`, rounded once on every
 //! machine), which is the same arithmetic whether or not the CPU has FMA instructions.
 
-use slosh_core::batch::{LaneFeed, VectorUnit};
+use slosh_core::batch::{CacheAligned, LaneFeed, VectorUnit};
 use slosh_core::{Breakpoint, Channel, Excitation, RunMetrics, SimError, Simulator};
 
 use crate::maneuver::{InputBuffers, last_index};
@@ -381,8 +381,10 @@ fn any<const L: usize>(f: impl Fn(usize) -> bool) -> bool {
 }
 
 /// The hot state of every lane's march, by lane (flags as 0/1, so that every field has the
-/// width of the values and the loop over lanes vectorises).
+/// width of the values and the loop over lanes vectorises), each field a row of lanes on a
+/// cache line of its own.
 #[derive(Clone, Copy)]
+#[repr(C, align(64))]
 struct LaneMarch<const L: usize> {
     /// The anchor: `t0`, `s0`, its coefficients, and 1 if it has them (positive speed).
     t0: [f64; L],
@@ -500,8 +502,8 @@ impl<const L: usize> LaneMarch<L> {
 const STAGED: usize = 64;
 
 /// A block of samples in lane order: `staged[k][j][l]` is sample `j` of the block in lane
-/// `l` of output `k` (`s`, `v`, `a_roll`, `a_pitch`).
-type Staged<const L: usize> = [[[f64; L]; STAGED]; 4];
+/// `l` of output `k` (`s`, `v`, `a_roll`, `a_pitch`), each row on a cache line of its own.
+type Staged<const L: usize> = CacheAligned<[[[f64; L]; STAGED]; 4]>;
 
 /// Where a lane march's samples go, a staged block at a time.
 trait LaneSink<const L: usize> {
@@ -534,7 +536,7 @@ struct WriteAll<'o, const L: usize> {
 
 impl<const L: usize> LaneSink<L> for WriteAll<'_, L> {
     fn take(&mut self, staged: &Staged<L>, first: usize, count: usize) {
-        for (buffers, rows) in self.buffers.iter_mut().zip(staged) {
+        for (buffers, rows) in self.buffers.iter_mut().zip(staged.iter()) {
             write_lanes(buffers, rows, first, count);
         }
     }
@@ -553,7 +555,7 @@ struct Simulate<'f, 's, 'a, 'o> {
 impl LaneSink<LANES> for Simulate<'_, '_, '_, '_> {
     fn take(&mut self, staged: &Staged<LANES>, first: usize, count: usize) {
         write_lanes(&mut self.s, &staged[0], first, count);
-        let [_, _, roll, pitch] = staged;
+        let [_, _, roll, pitch] = &staged.0;
         self.feed.feed(&roll[..count], &pitch[..count]);
         self.last = [roll[count - 1], pitch[count - 1]];
     }
@@ -581,7 +583,7 @@ fn march_lanes<const L: usize>(
     samples: usize,
 ) {
     let (dt, len) = (runs.dt, runs.len);
-    let mut staged: Staged<L> = [[[0.0; L]; STAGED]; 4];
+    let mut staged: Staged<L> = CacheAligned([[[0.0; L]; STAGED]; 4]);
     for n in 0..samples {
         let t = n as f64 * dt;
         if any::<L>(|l| t >= state.next_node_t[l]) {
