@@ -28,6 +28,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Matrix4, Vector4};
+use rand_chacha::ChaCha8Rng;
 use slosh_core::batch::{CacheAligned, LANES, recurrence_bound};
 use slosh_core::stepper::{PlaneState, PlaneStepper, Scheme, StepInput, discretise};
 use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
@@ -155,8 +156,19 @@ fn bound(c: &mut Criterion) {
     eprintln!("winding-road run: {} samples", ar.len());
 }
 
-/// Runs of the winding-road case in batches of `LANES`; criterion's time is per batch, its
-/// throughput line per run.
+/// The generators of a batch's runs: seeds `seed + 1..=seed + LANES`, `seed` advanced past
+/// them (each batch of a benchmark draws new profiles).
+fn next_lane_rngs(seed: &mut u64) -> Vec<ChaCha8Rng> {
+    (0..LANES)
+        .map(|_| {
+            *seed += 1;
+            rng_from_seed(*seed)
+        })
+        .collect()
+}
+
+/// Runs of the winding-road case in batches of `LANES`, in the `batch` and `placement`
+/// groups; criterion's time is per batch, its throughput line per run.
 fn batches(c: &mut Criterion) {
     let m = model();
     let sim = Simulator::new(&m, SolverSettings::default()).unwrap();
@@ -165,14 +177,7 @@ fn batches(c: &mut Criterion) {
     g.throughput(Throughput::Elements(LANES as u64));
     let mut buffers: Vec<InputBuffers> = (0..LANES).map(|_| InputBuffers::default()).collect();
     let mut seed = 0u64;
-    let mut next_rngs = || -> Vec<_> {
-        (0..LANES)
-            .map(|_| {
-                seed += 1;
-                rng_from_seed(seed)
-            })
-            .collect()
-    };
+    let mut next_rngs = || next_lane_rngs(&mut seed);
     g.bench_function("winding_road", |b| {
         b.iter(|| {
             let mut rngs = next_rngs();
@@ -217,6 +222,28 @@ fn batches(c: &mut Criterion) {
         b.iter(|| black_box(recurrence_bound(&sim, black_box(roll), black_box(pitch))))
     });
     g.finish();
+
+    // `batch/winding_road` at several placements of its stack frames: offsets that cover
+    // every 16-byte position in a cache line and several in a 4 KiB page.
+    let mut g = c.benchmark_group("placement");
+    g.throughput(Throughput::Elements(LANES as u64));
+    g.sample_size(30);
+    g.warm_up_time(std::time::Duration::from_secs(1));
+    g.measurement_time(std::time::Duration::from_secs(3));
+    macro_rules! at {
+        ($($pad:literal),*) => {$(
+            g.bench_function(BenchmarkId::new("winding_road", $pad), |b| {
+                b.iter(|| {
+                    let mut rngs = next_lane_rngs(&mut seed);
+                    placed::<$pad, _>(&mut || {
+                        black_box(road.simulate_batch(&sim, &mut rngs, &mut buffers))
+                    })
+                })
+            });
+        )*};
+    }
+    at!(0, 16, 32, 48, 528, 1040, 2080, 3120);
+    g.finish();
 }
 
 /// Aligned rows as plain rows.
@@ -235,39 +262,5 @@ fn placed<const PAD: usize, R>(f: &mut dyn FnMut() -> R) -> R {
     f()
 }
 
-/// `batch/winding_road` at several placements of its stack frames: offsets that cover every
-/// 16-byte position in a cache line and several in a 4 KiB page.
-fn placements(c: &mut Criterion) {
-    let m = model();
-    let sim = Simulator::new(&m, SolverSettings::default()).unwrap();
-    let road = winding_road();
-    let mut g = c.benchmark_group("placement");
-    g.throughput(Throughput::Elements(LANES as u64));
-    g.sample_size(30);
-    g.warm_up_time(std::time::Duration::from_secs(1));
-    g.measurement_time(std::time::Duration::from_secs(3));
-    let mut buffers: Vec<InputBuffers> = (0..LANES).map(|_| InputBuffers::default()).collect();
-    let mut seed = 0u64;
-    macro_rules! at {
-        ($($pad:literal),*) => {$(
-            g.bench_function(BenchmarkId::new("winding_road", $pad), |b| {
-                b.iter(|| {
-                    let mut rngs: Vec<_> = (0..LANES)
-                        .map(|_| {
-                            seed += 1;
-                            rng_from_seed(seed)
-                        })
-                        .collect();
-                    placed::<$pad, _>(&mut || {
-                        black_box(road.simulate_batch(&sim, &mut rngs, &mut buffers))
-                    })
-                })
-            });
-        )*};
-    }
-    at!(0, 16, 32, 48, 528, 1040, 2080, 3120);
-    g.finish();
-}
-
-criterion_group!(benches, plane_step, runs, bound, batches, placements);
+criterion_group!(benches, plane_step, runs, bound, batches);
 criterion_main!(benches);
