@@ -39,7 +39,14 @@ pub const LANES: usize = 8;
 
 /// `T` on a cache-line boundary. A row of [`LANES`] values is one 64-byte line, and one
 /// 512-bit register: aligned, every load and store of a row touches one line; otherwise it
-/// splits across two.
+/// splits across two. A local that holds one also puts its function's stack frame on a
+/// cache-line boundary.
+///
+/// ```
+/// use slosh_core::batch::{CacheAligned, LANES};
+/// let rows = CacheAligned([[0.0_f64; LANES]; 4]);
+/// assert!(rows.iter().all(|row| row.as_ptr() as usize % 64 == 0));
+/// ```
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
 pub struct CacheAligned<T>(pub T);
