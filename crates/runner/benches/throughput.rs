@@ -177,16 +177,15 @@ fn batches(c: &mut Criterion) {
     g.throughput(Throughput::Elements(LANES as u64));
     let mut buffers: Vec<InputBuffers> = (0..LANES).map(|_| InputBuffers::default()).collect();
     let mut seed = 0u64;
-    let mut next_rngs = || next_lane_rngs(&mut seed);
     g.bench_function("winding_road", |b| {
         b.iter(|| {
-            let mut rngs = next_rngs();
+            let mut rngs = next_lane_rngs(&mut seed);
             black_box(road.simulate_batch(&sim, &mut rngs, &mut buffers))
         })
     });
     g.bench_function("winding_road_unfused", |b| {
         b.iter(|| {
-            let mut rngs = next_rngs();
+            let mut rngs = next_lane_rngs(&mut seed);
             road.generate_batch(0.005, &mut rngs, &mut buffers);
             let excitations: Vec<_> = buffers.iter().map(InputBuffers::excitation).collect();
             black_box(sim.run_batch(&excitations))
@@ -194,7 +193,7 @@ fn batches(c: &mut Criterion) {
     });
     g.bench_function("winding_road_inputs", |b| {
         b.iter(|| {
-            let mut rngs = next_rngs();
+            let mut rngs = next_lane_rngs(&mut seed);
             black_box(road.generate_batch(0.005, &mut rngs, &mut buffers))
         })
     });
