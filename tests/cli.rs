@@ -267,14 +267,23 @@ lltr_threshold = 0.2
     let t = &m["timings"];
     assert_eq!(t["status"], "complete");
     assert_eq!(t["runs_computed"], 32);
-    assert_eq!(t["threads"], 2);
+    // Asked for 2, but a part of 7 runs is one batch of 8 lanes: more threads would wait.
+    assert_eq!(t["threads"], 1);
     assert_eq!(t["shard"], "1/1");
     assert!(t["elapsed_s"].as_f64().unwrap() > 0.0);
     assert!(t["runs_per_s"].as_f64().unwrap() > 0.0);
     // No temporary file is left behind.
+    // (The writer's lock files stay: a lock released by the kernel is harmless.)
     assert_eq!(
         listing(&out),
-        ["manifest.json", "runs", "summary.parquet"].map(String::from)
+        [
+            ".slosh-register.lock",
+            ".slosh.lock",
+            "manifest.json",
+            "runs",
+            "summary.parquet"
+        ]
+        .map(String::from)
     );
 }
 

@@ -154,3 +154,59 @@ fn reduced_report_is_complete() {
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     assert!(report.contains("--replicates 2"));
 }
+
+/// The report's lines with what varies from one machine or call to the next masked: the
+/// output folder in the command line, the timings and the thread count.
+fn masked(report: &str) -> Vec<String> {
+    report
+        .lines()
+        .map(|line| {
+            if line.starts_with("Runs took ") {
+                return "Runs took <masked>".to_owned();
+            }
+            if let Some(at) = line.find(" --out ") {
+                let rest = &line[at + 7..];
+                let end = rest.find('`').unwrap_or(rest.len());
+                return format!("{} --out <masked>{}", &line[..at], &rest[end..]);
+            }
+            // The per-study table's last column is the study's wall time.
+            if line.starts_with("| paper-")
+                && let Some(cut) = line.trim_end_matches(" |").rfind(" | ")
+            {
+                return format!("{} | <masked> |", &line[..cut]);
+            }
+            line.to_owned()
+        })
+        .collect()
+}
+
+/// The committed `results/paper/REPORT.md` is exactly what `slosh paper` writes today, bar
+/// the timings: every number and every sentence of it is reproduced by the command.
+#[test]
+fn committed_report_is_reproduced() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let committed = std::fs::read_to_string(root.join("results/paper/REPORT.md")).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("paper");
+    let status = Command::new(env!("CARGO_BIN_EXE_slosh"))
+        .current_dir(root)
+        .args(["paper", "--studies", "studies/paper", "--out"])
+        .arg(&out)
+        .output()
+        .expect("slosh runs");
+    assert!(
+        status.status.success(),
+        "slosh paper failed: {}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let fresh = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    let (a, b) = (masked(&committed), masked(&fresh));
+    for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert_eq!(x, y, "line {} of REPORT.md differs", i + 1);
+    }
+    assert_eq!(
+        a.len(),
+        b.len(),
+        "REPORT.md has a different number of lines"
+    );
+}

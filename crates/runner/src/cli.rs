@@ -1,7 +1,10 @@
 //! The `slosh` command line.
 
-use crate::exec::{self, RunOptions, Shard, UsageError, Worker};
+use crate::budget::{human_bytes, round_sig};
+use crate::error::UsageError;
+use crate::exec::{self, RunOptions, Worker};
 use crate::manifest::Manifest;
+use crate::shard::Shard;
 use crate::study::{Study, StudyError};
 use crate::{plot, results, slurm};
 use anyhow::{Context, Result};
@@ -42,7 +45,7 @@ enum Command {
     /// Run a study on a Slurm cluster as a job array plus a merge job.
     Submit(SubmitArgs),
     /// Reproduce the paper: run its studies, redraw its figures, write REPORT.md.
-    Paper(crate::report::PaperArgs),
+    Paper(crate::paper::PaperArgs),
 }
 
 #[derive(Debug, Args)]
@@ -91,6 +94,9 @@ struct SimulateArgs {
     /// Also draw the suspension forces and LLTR to this PNG.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Overwrite `--out` and `--plot` when they exist.
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(Debug, Args)]
@@ -179,7 +185,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Merge(a) => cmd_merge(&a.dir),
         Command::Plot(a) => cmd_plot(a),
         Command::Submit(a) => cmd_submit(a),
-        Command::Paper(a) => crate::report::cmd_paper(a),
+        Command::Paper(a) => crate::paper::cmd_paper(a),
     }
 }
 
@@ -194,6 +200,11 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
         None => Shard::ALL,
     };
     let study = Study::load(&a.study)?;
+    if !a.quiet {
+        for w in &study.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
     let out = out_dir(&study, a.out);
     let resume_hint = format!(
         "slosh run {} --out {}{} --resume",
@@ -311,12 +322,12 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
     }
     let base = &study.base;
     println!(
-        "  cargo {}, scheme {}, dt {} s, fill {}, maneuver {:?}",
+        "  cargo {}, scheme {}, dt {} s, fill {}, maneuver {}",
         base.cargo.as_str(),
         base.solver.scheme.as_str(),
-        base.solver.dt,
-        base.tank.fill,
-        base.maneuver.kind
+        round_sig(base.solver.dt),
+        round_sig(base.tank.fill),
+        base.maneuver.kind.as_str()
     );
     if study.factors.is_empty() {
         println!("  no factors: one cell");
@@ -369,6 +380,21 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
         study.output.chunk_size
     );
     println!("  output: {}", study.output.dir.display());
+    let b = &study.budget;
+    println!(
+        "  per run: {} s simulated, {} samples{}; memory: {} of inputs per thread, {} per \
+         part, {} for the summary",
+        round_sig(b.run_seconds),
+        b.samples_per_run,
+        if b.rk4_steps_per_run > 0.0 {
+            format!(", {:.3e} RK4 steps", b.rk4_steps_per_run)
+        } else {
+            String::new()
+        },
+        human_bytes(b.input_bytes_per_thread),
+        human_bytes(b.chunk_bytes),
+        human_bytes(b.summary_bytes)
+    );
 
     // Time a few runs to estimate the whole.
     let mut worker = Worker::new(&study);
@@ -393,6 +419,7 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
     );
 
     let mut warnings = failed;
+    warnings.extend(study.warnings.iter().cloned());
     if let Some(w) = exec::describe_out_dir(&study.output.dir) {
         warnings.push(w);
     }
@@ -471,6 +498,11 @@ fn cmd_simulate(a: SimulateArgs) -> Result<ExitCode> {
         && p.extension().and_then(|e| e.to_str()) != Some("png")
     {
         return Err(UsageError(format!("--plot {}: expected a .png file", p.display())).into());
+    }
+    for (option, path) in [("--out", Some(&a.out)), ("--plot", a.plot.as_ref())] {
+        if let Some(path) = path {
+            check_new_file(option, path, a.force)?;
+        }
     }
     let point = study.design.point(a.run);
     let config = study.config_for(&point.factors).map_err(UsageError)?;
@@ -563,6 +595,43 @@ fn cmd_simulate(a: SimulateArgs) -> Result<ExitCode> {
     }
 }
 
+/// A file a command is about to write: its folder must exist (or be creatable), and an
+/// existing file is replaced only with `--force`.
+fn check_new_file(option: &str, path: &Path, force: bool) -> Result<()> {
+    if path.is_dir() {
+        return Err(UsageError(format!(
+            "{option} {}: is a directory; expected a file name",
+            path.display()
+        ))
+        .into());
+    }
+    if path.exists() && !force {
+        return Err(UsageError(format!(
+            "{option} {}: exists; pass --force to overwrite it, or choose another name",
+            path.display()
+        ))
+        .into());
+    }
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        let mut ancestor = Some(parent);
+        while let Some(a) = ancestor {
+            if a.exists() {
+                if !a.is_dir() {
+                    return Err(UsageError(format!(
+                        "{option} {}: {} is a file, not a folder",
+                        path.display(),
+                        a.display()
+                    ))
+                    .into());
+                }
+                break;
+            }
+            ancestor = a.parent();
+        }
+    }
+    Ok(())
+}
+
 fn describe_point(study: &Study, values: &[f64]) -> String {
     study
         .factors
@@ -584,12 +653,26 @@ fn cmd_pendulum(a: PendulumArgs) -> Result<ExitCode> {
         ..TankParams::default()
     };
     let p = tank.slosh(GRAVITY).map_err(|e| {
-        UsageError(format!(
-            "--{} {}: expected {}",
-            e.field.trim_start_matches("tank."),
-            e.value,
-            e.expected
-        ))
+        let option = e.field.trim_start_matches("tank.");
+        UsageError(match option {
+            "diameter" | "length" | "fill" | "density" => {
+                format!("--{option} {}: expected {}", e.value, e.expected)
+            }
+            // The tank's centre height is fixed here: a tank too large for it is the
+            // diameter's fault.
+            "center_height" => format!(
+                "--diameter {}: expected at most {} m, twice the tank's centre height above \
+                 the ground ({} m)",
+                a.diameter,
+                2.0 * tank.center_height,
+                tank.center_height
+            ),
+            other => format!(
+                "--diameter {} --length {} --fill {} --density {}: the tank's {other} is {}: \
+                 expected {}",
+                a.diameter, a.length, a.fill, a.density, e.value, e.expected
+            ),
+        })
     })?;
     if a.json {
         let v = serde_json::json!({
@@ -677,8 +760,26 @@ fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
             .clone(),
     };
     let others: Vec<String> = names.iter().filter(|n| **n != x).cloned().collect();
+    if !results::summary_path(&a.dir).is_file() {
+        return Err(UsageError(format!(
+            "{}: no {} yet (the study is running, was interrupted or is sharded): finish it \
+             with slosh run --resume, or slosh merge {} after sharded runs",
+            a.dir.display(),
+            results::SUMMARY_FILE,
+            a.dir.display()
+        ))
+        .into());
+    }
     let summary = read_summary(&a.dir)?;
     let out = a.out.unwrap_or_else(|| a.dir.join("summary.png"));
+    if out.extension().and_then(|e| e.to_str()) != Some("png") {
+        return Err(UsageError(format!(
+            "--out {}: expected a file name ending in .png",
+            out.display()
+        ))
+        .into());
+    }
+    check_new_file("--out", &out, true)?;
     plot::plot_summary(
         &out,
         &format!("{}: LLTR against {x}", manifest.study),

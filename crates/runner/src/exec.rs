@@ -5,9 +5,13 @@
 //! `c * chunk_size ..`, so the parts on disk are the same whatever the thread count, the
 //! shard split or how often the study was interrupted and resumed.
 
+use crate::error::UsageError;
+use crate::lock::{Writer, WriterLock};
 use crate::manifest::Manifest;
 use crate::results::{self, ChunkBuilder, Lift, RunMetricsRow, RunRecord};
+use crate::shard::Shard;
 use crate::study::{RunConfig, Study};
+use crate::summary;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use slosh_core::batch::LANES;
@@ -18,53 +22,6 @@ use slosh_sampler::{
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
-
-/// A bad command line or results folder: a user error (exit code 2).
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct UsageError(pub String);
-
-/// `K/N`: this process runs the `K`-th of `N` interleaved shares of the chunks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Shard {
-    /// 1-based shard index.
-    pub index: u64,
-    /// Number of shards.
-    pub count: u64,
-}
-
-impl Shard {
-    /// The whole study.
-    pub const ALL: Shard = Shard { index: 1, count: 1 };
-
-    /// Whether chunk `c` belongs to this shard (chunks are dealt round-robin).
-    pub fn owns(&self, chunk: u64) -> bool {
-        chunk % self.count == self.index - 1
-    }
-}
-
-impl std::str::FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("--shard {s}: expected K/N with 1 <= K <= N, e.g. 2/8");
-        let (k, n) = s.split_once('/').ok_or_else(bad)?;
-        let (k, n): (u64, u64) = (
-            k.trim().parse().map_err(|_| bad())?,
-            n.trim().parse().map_err(|_| bad())?,
-        );
-        if k >= 1 && n >= 1 && k <= n {
-            Ok(Shard { index: k, count: n })
-        } else {
-            Err(bad())
-        }
-    }
-}
-
-impl std::fmt::Display for Shard {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}/{}", self.index, self.count)
-    }
-}
 
 /// How to run a study.
 #[derive(Debug, Clone)]
@@ -111,35 +68,36 @@ pub struct RunReport {
 pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<RunReport> {
     let started = Instant::now();
     let out = &opts.out;
-    let manifest_path = Manifest::path(out);
-    if out.exists() {
-        if !opts.resume {
-            return Err(UsageError(format!(
-                "results directory {} already exists: pass --resume to continue it, or choose \
-                 another --out",
-                out.display()
-            ))
-            .into());
-        }
-        if manifest_path.exists() {
-            let old = Manifest::read(out)?;
-            if old.fingerprint != study.fingerprint() {
-                return Err(UsageError(format!(
-                    "{} holds results of a different study (or of this study before it was \
-                     edited): --resume would mix them; choose another --out",
-                    out.display()
-                ))
-                .into());
-            }
-        }
-    }
+    prepare_out_dir(study, out, opts.resume)?;
+    let writer = if opts.shard.count == 1 {
+        Writer::Whole
+    } else {
+        Writer::Shard(opts.shard)
+    };
+    let mut lock = WriterLock::acquire(out, writer)?;
+    // Under the lock: another writer may have written the manifest since the first look.
+    check_resumable(study, out)?;
+    check_parts_belong(out, &study.fingerprint())?;
+    lock.sign(
+        writer,
+        &format!("run {} --shard {}", study.path.display(), opts.shard),
+    );
     std::fs::create_dir_all(results::runs_dir(out))
         .with_context(|| format!("creating {}", out.display()))?;
-    let threads = opts.threads.unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    });
+    // More threads than batches of a chunk would only wait: cap them at the work there is.
+    let batches_per_chunk = study
+        .output
+        .chunk_size
+        .min(study.design.n_runs())
+        .div_ceil(LANES as u64);
+    let threads = opts
+        .threads
+        .unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        })
+        .min(batches_per_chunk.max(1) as usize);
     let mut manifest = Manifest::new(study, opts.shard, threads);
     manifest.write(out)?;
 
@@ -178,6 +136,7 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     };
     let factor_names = study.factor_names();
+    let fingerprint = study.fingerprint();
     let (mut computed, mut failed_now) = (0u64, 0u64);
     let mut interrupted = false;
     // Parts are written by a thread of their own while the workers compute the next chunk.
@@ -191,7 +150,7 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
                 for r in &records {
                     chunk.push(r);
                 }
-                results::write_part(out, c, &chunk)?;
+                results::write_part(out, c, &chunk, &fingerprint)?;
             }
             Ok(())
         });
@@ -248,7 +207,7 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
     let mut summary_written = false;
     let mut failed_total = None;
     if !interrupted && opts.shard.count == 1 {
-        let summary = results::write_summary(out, &factor_names, study.output.lltr_threshold)?;
+        let summary = summary::write_summary(out, &factor_names, study.output.lltr_threshold)?;
         failed_total = Some(total_failed(&summary)?);
         summary_written = true;
     }
@@ -272,10 +231,14 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
 /// number of chunks missing (0 when the study is complete).
 pub fn merge(dir: &Path) -> Result<(polars::prelude::DataFrame, u64, u64)> {
     require_results_dir(dir)?;
+    Manifest::read(dir)?;
+    let mut lock = WriterLock::acquire(dir, Writer::Whole)?;
     let manifest = Manifest::read(dir)?;
+    check_parts_belong(dir, &manifest.fingerprint)?;
+    lock.sign(Writer::Whole, "merge");
     let done = results::completed_chunks(dir)?;
     let missing = (0..manifest.chunks).filter(|c| !done.contains(c)).count() as u64;
-    let summary = results::write_summary(dir, &manifest.factor_names(), manifest.lltr_threshold)?;
+    let summary = summary::write_summary(dir, &manifest.factor_names(), manifest.lltr_threshold)?;
     let failed = total_failed(&summary)?;
     Ok((summary, missing, failed))
 }
@@ -557,9 +520,14 @@ fn metrics_row(located: &PathMetrics, stats: &ProfileStats) -> RunMetricsRow {
 
 /// Checks that `dir` can hold a new study's results (used by `check`).
 pub fn describe_out_dir(dir: &Path) -> Option<String> {
-    if dir.exists() {
+    if dir.is_dir() {
         Some(format!(
             "{} already exists: `slosh run` needs --resume to continue it",
+            dir.display()
+        ))
+    } else if dir.exists() {
+        Some(format!(
+            "{} exists and is not a directory: `slosh run` needs another --out",
             dir.display()
         ))
     } else {
@@ -569,12 +537,135 @@ pub fn describe_out_dir(dir: &Path) -> Option<String> {
 
 /// Fails unless `dir` holds a manifest (used by `merge` and `plot`).
 pub fn require_results_dir(dir: &Path) -> Result<()> {
-    if !Manifest::path(dir).exists() {
+    if !Manifest::path(dir).is_file() {
         bail!(UsageError(format!(
             "{} is not a results directory (no {} in it)",
             dir.display(),
             crate::manifest::MANIFEST_FILE
         )));
+    }
+    Ok(())
+}
+
+/// Checks `out` before anything is written into it, and creates it when it is new.
+///
+/// A new directory is created with one exclusive `mkdir`, so that of two writers started at
+/// once into the same new `--out` exactly one creates it; the other needs `--resume` and then
+/// meets the first one's lock. An existing directory needs `--resume` and must be a results
+/// directory of the same study, or hold nothing but lock files (a shard that started a
+/// moment earlier).
+fn prepare_out_dir(study: &Study, out: &Path, resume: bool) -> Result<()> {
+    match std::fs::symlink_metadata(out) {
+        Ok(meta) if !meta.is_dir() => Err(UsageError(format!(
+            "--out {}: exists and is not a directory; choose another --out",
+            out.display()
+        ))
+        .into()),
+        Ok(_) if !resume => Err(UsageError(format!(
+            "results directory {} already exists: pass --resume to continue it, or choose \
+             another --out",
+            out.display()
+        ))
+        .into()),
+        Ok(_) => check_resumable(study, out),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+                std::fs::create_dir_all(parent).map_err(|e| {
+                    UsageError(format!(
+                        "--out {}: cannot create its parent folder {}: {e}",
+                        out.display(),
+                        parent.display()
+                    ))
+                })?;
+            }
+            match std::fs::create_dir(out) {
+                Ok(()) => Ok(()),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && resume => {
+                    check_resumable(study, out)
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    Err(UsageError(format!(
+                        "results directory {} was created by another process just now: pass \
+                         --resume to join it (as a shard), or choose another --out",
+                        out.display()
+                    ))
+                    .into())
+                }
+                Err(e) => Err(UsageError(format!(
+                    "--out {}: cannot create it: {e}",
+                    out.display()
+                ))
+                .into()),
+            }
+        }
+        Err(e) => Err(UsageError(format!("--out {}: {e}", out.display())).into()),
+    }
+}
+
+/// An existing directory may be resumed when its manifest is this study's, or when it holds
+/// nothing but lock files and an empty `runs/` (a writer that has just created it).
+fn check_resumable(study: &Study, out: &Path) -> Result<()> {
+    if Manifest::path(out).exists() {
+        let old = Manifest::read(out)?;
+        if old.fingerprint != study.fingerprint() {
+            return Err(UsageError(format!(
+                "{} holds results of a different study (or of this study before it or a file \
+                 it reads was edited): --resume would mix them; choose another --out",
+                out.display()
+            ))
+            .into());
+        }
+        return Ok(());
+    }
+    let entries = std::fs::read_dir(out)
+        .map_err(|e| UsageError(format!("--out {}: cannot list it: {e}", out.display())))?;
+    let foreign: Vec<String> = entries
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|name| {
+            let ours = crate::lock::is_lock_file(name)
+                || (name == results::RUNS_DIR && dir_is_empty(&results::runs_dir(out)));
+            !ours
+        })
+        .collect();
+    if foreign.is_empty() {
+        return Ok(());
+    }
+    let mut shown: Vec<&str> = foreign.iter().map(String::as_str).take(3).collect();
+    shown.sort_unstable();
+    Err(UsageError(format!(
+        "{} is not a results directory (no {}) but holds other files ({}{}): --resume writes \
+         only into a results directory of the same study; choose another --out",
+        out.display(),
+        crate::manifest::MANIFEST_FILE,
+        shown.join(", "),
+        if foreign.len() > 3 { ", ..." } else { "" }
+    ))
+    .into())
+}
+
+fn dir_is_empty(dir: &Path) -> bool {
+    std::fs::read_dir(dir).is_ok_and(|mut e| e.next().is_none())
+}
+
+/// Every completed part of `dir` must carry the study's fingerprint: parts of another study
+/// (copied in, or left by an edited study) are refused rather than mixed into its summary.
+pub fn check_parts_belong(dir: &Path, fingerprint: &str) -> Result<()> {
+    for part in results::part_paths(dir)? {
+        let found = results::part_fingerprint(&part)?;
+        if found.as_deref() != Some(fingerprint) {
+            bail!(UsageError(format!(
+                "{} does not belong to the study of {}: {}; remove it or choose another --out",
+                part.display(),
+                Manifest::path(dir).display(),
+                match found {
+                    Some(_) =>
+                        "it was written by another study (or by this study before it \
+                                was edited)",
+                    None => "it carries no study fingerprint",
+                }
+            )));
+        }
     }
     Ok(())
 }

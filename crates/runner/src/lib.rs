@@ -1,9 +1,23 @@
 //! # slosh-runner
 //!
-//! The `slosh` command: study files ([`study`]), parallel, resumable, sharded execution
-//! ([`exec`]), Parquet results and summaries ([`results`]), the results directory's
-//! manifest ([`manifest`]), figures ([`plot`]), Slurm job arrays ([`slurm`]) and the paper's reproduction
-//! ([`report`]).
+//! The `slosh` command, layered so that every module depends only on the ones listed before
+//! it:
+//!
+//! * [`error`], [`shard`]: the user errors (exit code 2) and a study's split across
+//!   processes;
+//! * [`study`] with [`budget`]: study files, resolved and validated once, with their resource
+//!   estimates and step checks;
+//! * [`results`], then [`summary`]: the Parquet parts of every run, and the per-cell summary
+//!   built from them in bounded memory;
+//! * [`manifest`], [`lock`]: what a results directory holds, and its one writer (per shard);
+//! * [`exec`]: parallel, resumable, sharded execution of a study;
+//! * [`plot`], [`slurm`]: figures, and Slurm job arrays;
+//! * [`paper`]: the reproduction of the source paper, one file per part of its report;
+//! * [`cli`]: the command line.
+//!
+//! The analyses built on whole studies (sensitivity indices, rare-event probabilities) keep
+//! their designs and estimators in `slosh_sampler::analysis`, as pure functions of the runs;
+//! their drivers and writers belong in an `analysis` module here, beside [`paper`].
 //!
 //! ```no_run
 //! use slosh_runner::study::Study;
@@ -12,12 +26,16 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod budget;
 pub mod cli;
+pub mod error;
 pub mod exec;
+pub mod lock;
 pub mod manifest;
+pub mod paper;
 pub mod plot;
-pub mod report;
 pub mod results;
+pub mod shard;
 pub mod slurm;
 pub mod study;
 pub mod summary;

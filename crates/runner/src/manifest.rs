@@ -1,6 +1,7 @@
 //! `manifest.json`: what a results directory holds and how it was made.
 
-use crate::exec::Shard;
+use crate::error::UsageError;
+use crate::shard::Shard;
 use crate::study::{Factor, Study};
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
@@ -120,9 +121,17 @@ impl Manifest {
     /// Reads `dir/manifest.json`.
     pub fn read(dir: &Path) -> Result<Self> {
         let path = Self::path(dir);
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("reading {}", path.display()))?;
-        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+        // A manifest that cannot be read is the user's to fix (or to remove): exit code 2.
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            UsageError(format!("{}: cannot read the manifest: {e}", path.display()))
+        })?;
+        serde_json::from_str(&text).map_err(|e| {
+            UsageError(format!(
+                "{}: not a manifest of slosh ({e}); it was edited or written by something else",
+                path.display()
+            ))
+            .into()
+        })
     }
 
     /// Writes `dir/manifest.json` atomically (a temporary file renamed over it), so that

@@ -8,7 +8,7 @@
 //!   by its dotted key), then the metric columns (see [`METRIC_COLUMNS`]) and `status`
 //!   (`"ok"` or the error message of a failed run). Every metric of a failed run is
 //!   null (never NaN).
-//! - `summary.parquet`: one row per cell, sorted by cell (see [`write_summary`]).
+//! - `summary.parquet`: one row per cell, sorted by cell (see [`crate::summary::write_summary`]).
 //!
 //! Parts are written atomically (hidden temporary file, fsync, rename, directory
 //! fsync), so a part that exists under its final name is always complete: this is
@@ -23,9 +23,11 @@ use anyhow::{Context, bail, ensure};
 // Explicit imports: the polars prelude's `PolarsContext::with_context` would clash
 // with `anyhow::Context`.
 use polars::prelude::{
-    Column, DataFrame, LazyFrame, ParquetCompression, ParquetWriter, PlRefPath, PolarsResult,
-    ScanArgsParquet, SortMultipleOptions,
+    Column, DataFrame, KeyValueMetadata, LazyFrame, ParquetCompression, ParquetReader,
+    ParquetWriter, PlRefPath, PolarsResult, ScanArgsParquet, SerReader, SortMultipleOptions,
 };
+
+use crate::error::UsageError;
 
 /// Sub-directory of a results directory that holds the run parts.
 pub const RUNS_DIR: &str = "runs";
@@ -440,7 +442,16 @@ pub fn remove_stale_parts(dir: &Path, owned: impl Fn(u64) -> bool) -> anyhow::Re
 
 /// Write `df` to `path` atomically: a hidden temporary file beside it, fsync, rename,
 /// fsync of the directory. A crash leaves either the old state or the complete file.
-fn write_parquet_atomic(path: &Path, df: &mut DataFrame) -> anyhow::Result<()> {
+pub(crate) fn write_parquet_atomic(path: &Path, df: &mut DataFrame) -> anyhow::Result<()> {
+    write_parquet_atomic_with(path, df, &[])
+}
+
+/// [`write_parquet_atomic`] with file-level key-value metadata.
+fn write_parquet_atomic_with(
+    path: &Path,
+    df: &mut DataFrame,
+    metadata: &[(&str, &str)],
+) -> anyhow::Result<()> {
     let parent = path
         .parent()
         .with_context(|| format!("{} has no parent directory", path.display()))?;
@@ -453,7 +464,16 @@ fn write_parquet_atomic(path: &Path, df: &mut DataFrame) -> anyhow::Result<()> {
     let tmp = parent.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| -> anyhow::Result<()> {
         let mut file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        let metadata = (!metadata.is_empty()).then(|| {
+            KeyValueMetadata::from_static(
+                metadata
+                    .iter()
+                    .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
+                    .collect(),
+            )
+        });
         ParquetWriter::new(&mut file)
+            .with_key_value_metadata(metadata)
             .with_compression(ParquetCompression::Zstd(None))
             // One row group per file: chunks are small and readers scan whole files.
             .with_row_group_size(Some(df.height().max(1)))
@@ -495,11 +515,41 @@ fn sync_dir(dir: &Path) -> anyhow::Result<()> {
 /// Write a chunk atomically: write `runs/.part-NNNNNN.parquet.tmp` (hidden, not matched by readers), fsync, rename to `runs/part-NNNNNN.parquet`, fsync the directory.
 ///
 /// An existing part of the same index is replaced.
-pub fn write_part(dir: &Path, chunk_index: u64, chunk: &ChunkBuilder) -> anyhow::Result<()> {
+pub fn write_part(
+    dir: &Path,
+    chunk_index: u64,
+    chunk: &ChunkBuilder,
+    fingerprint: &str,
+) -> anyhow::Result<()> {
     let runs = runs_dir(dir);
     fs::create_dir_all(&runs).with_context(|| format!("creating {}", runs.display()))?;
     let mut df = chunk.to_dataframe()?;
-    write_parquet_atomic(&part_path(dir, chunk_index), &mut df)
+    write_parquet_atomic_with(
+        &part_path(dir, chunk_index),
+        &mut df,
+        &[(FINGERPRINT_KEY, fingerprint)],
+    )
+}
+
+/// The key of a part's file-level metadata that holds the fingerprint of the study that
+/// wrote it (see [`crate::study::Study::fingerprint`]).
+pub const FINGERPRINT_KEY: &str = "slosh.study_fingerprint";
+
+/// The study fingerprint a part was written with (`None` for a part without one).
+pub fn part_fingerprint(path: &Path) -> anyhow::Result<Option<String>> {
+    let file = File::open(path).with_context(|| format!("opening {}", path.display()))?;
+    let mut reader = ParquetReader::new(file);
+    let meta = reader.get_metadata().map_err(|e| {
+        UsageError(format!(
+            "{}: not a readable Parquet part: {e}",
+            path.display()
+        ))
+    })?;
+    Ok(meta.key_value_metadata().as_ref().and_then(|kv| {
+        kv.iter()
+            .find(|kv| kv.key == FINGERPRINT_KEY)
+            .and_then(|kv| kv.value.clone())
+    }))
 }
 
 /// Chunk indices already complete on disk (files `runs/part-*.parquet` only; temporary
@@ -572,23 +622,6 @@ pub fn read_runs(dir: &Path) -> anyhow::Result<DataFrame> {
     Ok(df)
 }
 
-/// Build and write DIR/summary.parquet from all parts; returns the summary DataFrame.
-///
-/// One row per cell, sorted by cell: `cell`, the factor columns, `n` (ok runs), for each
-/// LLTR metric `_mean, _std, _p05, _p50, _p95, _max` over the ok runs (std with ddof 1,
-/// null below two runs; quantiles by linear interpolation), `p_exceed` (share of ok runs
-/// with `lltr_max` above the threshold), `p_wheel_lift`, `p_outside_linear_range` and
-/// `n_failed`.
-pub fn write_summary(
-    dir: &Path,
-    factor_names: &[String],
-    lltr_threshold: f64,
-) -> anyhow::Result<DataFrame> {
-    let mut df = crate::summary::summarize(dir, factor_names, lltr_threshold)?;
-    write_parquet_atomic(&summary_path(dir), &mut df)?;
-    Ok(df)
-}
-
 /// A single run's time history: named f64 columns of equal length, written to .parquet or .csv by extension (CSV: header line, then rows; full-precision floats, e.g. via `{}` Display of f64 which round-trips). Errors on unknown extension.
 ///
 /// In CSV, non-finite values are written as `NaN`, `inf` and `-inf` (Rust's
@@ -657,16 +690,17 @@ fn csv_field(s: &str) -> String {
     }
 }
 
+/// Test fixtures shared by the results and summary tests: a small dataset of runs
+/// (ok, failed, lifted) and helpers to write it as parts and read cells back.
 #[cfg(test)]
-mod tests {
+pub(crate) mod fixtures {
     use super::*;
-    use polars::prelude::{DataType, ParquetReader, SerReader};
 
-    fn factors() -> Vec<String> {
+    pub(crate) fn factors() -> Vec<String> {
         vec!["tank.fill".to_owned(), "maneuver.speed_cov".to_owned()]
     }
 
-    fn metrics(lltr_max: f64, lift: bool) -> RunMetricsRow {
+    pub(crate) fn metrics(lltr_max: f64, lift: bool) -> RunMetricsRow {
         RunMetricsRow {
             lltr_max,
             lltr_front_max: lltr_max * 0.5,
@@ -689,7 +723,7 @@ mod tests {
         }
     }
 
-    fn rec(
+    pub(crate) fn rec(
         run: u64,
         cell: u64,
         replicate: u64,
@@ -707,7 +741,7 @@ mod tests {
 
     /// Cell 0: lltr_max 0.2, 0.4, 0.6, 0.8 and one failed run; cell 1: two failed
     /// runs; cell 2: a single ok run.
-    fn dataset() -> Vec<RunRecord> {
+    pub(crate) fn dataset() -> Vec<RunRecord> {
         vec![
             rec(0, 0, 0, Ok(metrics(0.2, false))),
             rec(1, 0, 1, Ok(metrics(0.8, true))),
@@ -720,24 +754,31 @@ mod tests {
         ]
     }
 
-    fn write_chunks(dir: &Path, chunks: &[(u64, &[RunRecord])]) {
+    pub(crate) fn write_chunks(dir: &Path, chunks: &[(u64, &[RunRecord])]) {
         let mut b = ChunkBuilder::new(&factors(), 4);
         for (idx, runs) in chunks {
             b.clear();
             for r in *runs {
                 b.push(r);
             }
-            write_part(dir, *idx, &b).unwrap();
+            write_part(dir, *idx, &b, "test").unwrap();
         }
     }
 
-    fn f64_at(df: &DataFrame, name: &str, i: usize) -> Option<f64> {
+    pub(crate) fn f64_at(df: &DataFrame, name: &str, i: usize) -> Option<f64> {
         df.column(name).unwrap().f64().unwrap().get(i)
     }
 
-    fn u64_at(df: &DataFrame, name: &str, i: usize) -> Option<u64> {
+    pub(crate) fn u64_at(df: &DataFrame, name: &str, i: usize) -> Option<u64> {
         df.column(name).unwrap().u64().unwrap().get(i)
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixtures::*;
+    use super::*;
+    use polars::prelude::{DataType, ParquetReader, SerReader};
 
     #[test]
     fn part_round_trip_keeps_nulls_and_schema() {
@@ -803,123 +844,6 @@ mod tests {
         assert_eq!(u64_at(&df, "seed", 7), Some(1007));
         assert_eq!(df.column("run").unwrap().dtype(), &DataType::UInt64);
         assert_eq!(df.column("status").unwrap().null_count(), 0);
-    }
-
-    #[test]
-    fn summary_matches_hand_computed_values() {
-        let tmp = tempfile::tempdir().unwrap();
-        let data = dataset();
-        write_chunks(tmp.path(), &[(0, &data[..3]), (1, &data[3..])]);
-        let s = write_summary(tmp.path(), &factors(), 0.5).unwrap();
-        assert!(summary_path(tmp.path()).is_file());
-        assert_eq!(s.height(), 3);
-
-        let names: Vec<&str> = s.get_column_names().iter().map(|s| s.as_str()).collect();
-        assert_eq!(
-            &names[..4],
-            ["cell", "tank.fill", "maneuver.speed_cov", "n"]
-        );
-        assert_eq!(names.len(), 4 + 5 * 6 + 4);
-        assert_eq!(names[4], "lltr_max_mean");
-        assert_eq!(names[33], "lltr_rear_mean_max");
-        assert_eq!(
-            &names[34..],
-            [
-                "p_exceed",
-                "p_wheel_lift",
-                "p_outside_linear_range",
-                "n_failed"
-            ]
-        );
-
-        let close = |a: Option<f64>, b: f64| {
-            let a = a.expect("value is null");
-            assert!((a - b).abs() < 1e-12, "{a} != {b}");
-        };
-        assert_eq!(u64_at(&s, "cell", 0), Some(0));
-        assert_eq!(f64_at(&s, "tank.fill", 0), Some(0.25));
-        assert_eq!(u64_at(&s, "n", 0), Some(4));
-        assert_eq!(u64_at(&s, "n_failed", 0), Some(1));
-        close(f64_at(&s, "lltr_max_mean", 0), 0.5);
-        close(f64_at(&s, "lltr_max_std", 0), (0.2f64 / 3.0).sqrt());
-        // Linear interpolation at position q (n - 1) = 0.15, 1.5, 2.85.
-        close(f64_at(&s, "lltr_max_p05", 0), 0.23);
-        close(f64_at(&s, "lltr_max_p50", 0), 0.5);
-        close(f64_at(&s, "lltr_max_p95", 0), 0.77);
-        close(f64_at(&s, "lltr_max_max", 0), 0.8);
-        close(f64_at(&s, "lltr_front_max_mean", 0), 0.25);
-        close(f64_at(&s, "lltr_front_mean_max", 0), 0.2);
-        close(f64_at(&s, "p_exceed", 0), 0.5);
-        close(f64_at(&s, "p_wheel_lift", 0), 0.5);
-        close(f64_at(&s, "p_outside_linear_range", 0), 0.25);
-
-        // All-failed cell: a row with n = 0 and null statistics.
-        assert_eq!(u64_at(&s, "cell", 1), Some(1));
-        assert_eq!(f64_at(&s, "tank.fill", 1), Some(0.5));
-        assert_eq!(u64_at(&s, "n", 1), Some(0));
-        assert_eq!(u64_at(&s, "n_failed", 1), Some(2));
-        for c in [
-            "lltr_max_mean",
-            "lltr_max_std",
-            "lltr_max_p05",
-            "lltr_max_p95",
-            "lltr_max_max",
-            "p_exceed",
-            "p_wheel_lift",
-        ] {
-            assert_eq!(f64_at(&s, c, 1), None, "{c}");
-        }
-
-        // Single-run cell: quantiles are the value, std is null.
-        assert_eq!(u64_at(&s, "n", 2), Some(1));
-        close(f64_at(&s, "lltr_max_p05", 2), 0.3);
-        close(f64_at(&s, "lltr_max_p95", 2), 0.3);
-        assert_eq!(f64_at(&s, "lltr_max_std", 2), None);
-        close(f64_at(&s, "p_exceed", 2), 0.0);
-
-        // The file holds the same frame.
-        let back = ParquetReader::new(File::open(summary_path(tmp.path())).unwrap())
-            .finish()
-            .unwrap();
-        assert!(back.equals_missing(&s));
-    }
-
-    #[test]
-    fn summary_is_independent_of_chunking_and_write_order() {
-        // Values whose floating-point sums depend on the order of addition.
-        let mut data = Vec::new();
-        for run in 0..40u64 {
-            let v = 0.1 + ((run * 7919) % 97) as f64 * 0.0123456789;
-            let outcome = if run % 11 == 5 {
-                Err("failed".to_owned())
-            } else {
-                Ok(metrics(v, run % 3 == 0))
-            };
-            // Cells are runs `cell * replicates ..`, as the design numbers them.
-            data.push(rec(run, run / 10, run % 10, outcome));
-        }
-        let a = tempfile::tempdir().unwrap();
-        write_chunks(a.path(), &[(0, &data[..17]), (1, &data[17..])]);
-        // Parts always hold consecutive runs in run order (the executor writes them so);
-        // their number, sizes and the order in which they were written vary.
-        let b = tempfile::tempdir().unwrap();
-        write_chunks(
-            b.path(),
-            &[
-                (3, &data[25..]),
-                (1, &data[5..12]),
-                (2, &data[12..25]),
-                (0, &data[..5]),
-            ],
-        );
-        let sa = write_summary(a.path(), &factors(), 0.5).unwrap();
-        let sb = write_summary(b.path(), &factors(), 0.5).unwrap();
-        assert!(sa.equals_missing(&sb));
-        assert_eq!(
-            fs::read(summary_path(a.path())).unwrap(),
-            fs::read(summary_path(b.path())).unwrap()
-        );
-        assert_eq!(read_runs(a.path()).unwrap().height(), 40);
     }
 
     #[test]

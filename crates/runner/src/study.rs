@@ -2,6 +2,7 @@
 //! validated [`Study`] (base configuration, expanded design, output settings) before anything
 //! runs. Every error names the file, the key and what was expected.
 
+use crate::budget::Budget;
 use serde::Deserialize;
 use sha2::{Digest, Sha256};
 use slosh_core::{
@@ -330,6 +331,41 @@ pub struct Study {
     pub factors: Vec<Factor>,
     /// Output settings.
     pub output: OutputSettings,
+    /// Resource estimates (see [`crate::budget`]).
+    pub budget: Budget,
+    /// What `check` and `run` warn about (steps too coarse for the fastest mode, slow RK4).
+    pub warnings: Vec<String>,
+    /// SHA-256 of every file the study reads (recorded speed traces), by path as written.
+    pub input_digests: Vec<(String, String)>,
+}
+
+/// Longest study name (it names the default results folder).
+pub const MAX_NAME_LEN: usize = 100;
+
+/// Checks that a study name can name a folder on its own: letters, digits, `-`, `_` and `.`,
+/// not starting with `.` or `-`, at most [`MAX_NAME_LEN`] characters. A name is never a path.
+pub fn check_name(name: &str) -> Result<(), String> {
+    let plain = !name.is_empty()
+        && name.len() <= MAX_NAME_LEN
+        && !name.starts_with(['.', '-'])
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
+    if plain {
+        Ok(())
+    } else {
+        let shown: String = name
+            .chars()
+            .take(40)
+            .collect::<String>()
+            .escape_debug()
+            .to_string();
+        Err(format!(
+            "name = \"{shown}{}\": expected a plain folder name (letters, digits, '-', '_' and \
+             '.', not starting with '.' or '-', at most {MAX_NAME_LEN} characters)",
+            if name.chars().count() > 40 { "..." } else { "" }
+        ))
+    }
 }
 
 /// Converts TOML integers to floats inside a value, so that `[1, 2]` and `[1.0, 2.0]`
@@ -573,9 +609,17 @@ impl Study {
                 "output.chunk_size = 0: expected at least 1 run per part".into(),
             ));
         }
-        if raw.name.trim().is_empty() {
-            return Err(err("name = \"\": expected a non-empty study name".into()));
-        }
+        check_name(&raw.name).map_err(err)?;
+        let mut budget = Budget::default();
+        crate::budget::check_design(
+            design.n_runs(),
+            design.n_cells(),
+            output.chunk_size,
+            factors.len(),
+            &mut budget,
+        )
+        .map_err(err)?;
+        let input_digests = input_digests(&base.maneuver, &study_dir).map_err(err)?;
 
         let study = Study {
             path: path.to_path_buf(),
@@ -587,7 +631,12 @@ impl Study {
             design_spec,
             factors,
             output,
+            budget,
+            warnings: Vec::new(),
+            input_digests,
         };
+        let mut study = study;
+        study.validate_levels(&study_dir).map_err(err)?;
         study.validate_cells(&study_dir).map_err(err)?;
         Ok(study)
     }
@@ -617,6 +666,76 @@ impl Study {
                 None => config.set_number(&factor.key, value)?,
             }
         }
+        Ok(())
+    }
+
+    /// Checks every level of every factor on its own (each grid level, each random factor at
+    /// the ends of its range) against the base configuration, and takes the resource budget
+    /// and the step warnings over them. The levels are independent per factor, so this
+    /// covers a grid of any size; [`Self::validate_cells`] then checks combinations.
+    fn validate_levels(&mut self, study_dir: &Path) -> Result<(), String> {
+        let mut budget = self.budget.clone();
+        let mut warnings = Vec::new();
+        let check = |config: &RunConfig,
+                     what: &str,
+                     budget: &mut Budget,
+                     warnings: &mut Vec<String>|
+         -> Result<(), String> {
+            let (model, maneuver) = config.build(study_dir)?;
+            crate::budget::check_config(&model, &maneuver, &config.solver, what, budget, warnings)?;
+            Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;
+            Ok(())
+        };
+        check(&self.base, "", &mut budget, &mut warnings)?;
+        let mut levels: Vec<(usize, String, Vec<f64>)> = Vec::new();
+        match (&self.design_spec, self.design.grid_levels()) {
+            (DesignSpec::Grid(_), Some(grid)) => {
+                for (i, values) in grid.iter().enumerate() {
+                    levels.push((
+                        i,
+                        format!("sweep.\"{}\"", self.factors[i].key),
+                        values.clone(),
+                    ));
+                }
+            }
+            (DesignSpec::Random { factors, .. }, _) => {
+                for (i, (key, dist)) in factors.iter().enumerate() {
+                    levels.push((
+                        i,
+                        format!("design.factors.\"{key}\""),
+                        distribution_ends(dist),
+                    ));
+                }
+            }
+            _ => {}
+        }
+        for (i, key, values) in levels {
+            let factor = &self.factors[i];
+            for value in values {
+                let mut config = self.base.clone();
+                let shown = match &factor.labels {
+                    Some(labels) => {
+                        let label = &labels[value as usize];
+                        config.set_label(&factor.key, label)?;
+                        format!("{label:?}")
+                    }
+                    None => {
+                        config.set_number(&factor.key, value)?;
+                        crate::budget::round_sig(value)
+                    }
+                };
+                let what = format!("{key} = {shown}");
+                check(&config, &what, &mut budget, &mut warnings).map_err(|e| {
+                    if e.contains(&what) {
+                        e
+                    } else {
+                        format!("{what}: {e}")
+                    }
+                })?;
+            }
+        }
+        self.budget = budget;
+        self.warnings = warnings;
         Ok(())
     }
 
@@ -661,7 +780,8 @@ impl Study {
     /// folder), so that `--resume` refuses to mix results of different studies.
     pub fn fingerprint(&self) -> String {
         let resolved = format!(
-            "{:?}|{:?}|{:?}|{}|{}|{}|{}",
+            "{:?}|{:?}|{:?}|{:?}|{}|{}|{}|{}",
+            self.input_digests,
             self.base,
             self.design_spec,
             self.factors,
@@ -673,6 +793,55 @@ impl Study {
         let digest = Sha256::digest(resolved.as_bytes());
         digest.iter().map(|b| format!("{b:02x}")).collect()
     }
+}
+
+/// The values at which a random factor's range is checked: its bounds, or for an unbounded
+/// distribution the quantiles 1e-9 and 1 - 1e-9 (6 standard deviations of a normal), beyond
+/// which a draw is practically impossible.
+fn distribution_ends(dist: &Distribution) -> Vec<f64> {
+    const TAILS: f64 = 6.0;
+    match *dist {
+        Distribution::Uniform { lo, hi } => vec![lo, hi],
+        Distribution::Normal {
+            truncate: Some((lo, hi)),
+            ..
+        } => vec![lo, hi],
+        Distribution::Normal {
+            mean,
+            sd,
+            truncate: None,
+        } => vec![mean - TAILS * sd, mean + TAILS * sd],
+        Distribution::LogNormal { mu_log, sd_log } => {
+            vec![
+                (mu_log - TAILS * sd_log).exp(),
+                (mu_log + TAILS * sd_log).exp(),
+            ]
+        }
+    }
+}
+
+/// SHA-256 of every file the manoeuvre reads, so that an edited trace makes another study.
+fn input_digests(
+    maneuver: &ManeuverSpec,
+    study_dir: &Path,
+) -> Result<Vec<(String, String)>, String> {
+    let mut digests = Vec::new();
+    if let Some(slosh_sampler::SpeedProfileSpec::Csv(csv)) = &maneuver.speed_profile {
+        let path = study_dir.join(&csv.csv);
+        let bytes = std::fs::read(&path).map_err(|e| {
+            format!(
+                "maneuver.speed_profile.csv = {:?}: cannot read {}: {e}",
+                csv.csv,
+                path.display()
+            )
+        })?;
+        let digest = Sha256::digest(&bytes);
+        digests.push((
+            csv.csv.clone(),
+            digest.iter().map(|b| format!("{b:02x}")).collect(),
+        ));
+    }
+    Ok(digests)
 }
 
 /// A TOML error as one readable message (the parser's own text, which names the key and the

@@ -13,7 +13,7 @@
 //! Every reduction runs in run order, so the summary is the same bits whatever the number
 //! of parts, their sizes or the order in which they were written.
 
-use crate::results::{LLTR_METRICS, part_paths};
+use crate::results::{LLTR_METRICS, part_paths, summary_path, write_parquet_atomic};
 use anyhow::{Context, Result, ensure};
 use polars::prelude::{AnyValue, Column, DataFrame, ParquetReader, SerReader};
 use std::fs::File;
@@ -171,7 +171,7 @@ fn read_part(path: &Path, columns: &[String]) -> Result<DataFrame> {
 }
 
 /// The summary of every part under `dir/runs/`, one row per cell in cell order (see
-/// [`crate::results::write_summary`] for the columns).
+/// [`write_summary`] for the columns).
 pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Result<DataFrame> {
     let parts = part_paths(dir)?;
     ensure!(
@@ -360,9 +360,146 @@ fn build(out: Output, factor_names: &[String]) -> Result<DataFrame> {
     Ok(DataFrame::new(height, cols)?)
 }
 
+/// Build and write DIR/summary.parquet from all parts; returns the summary DataFrame.
+///
+/// One row per cell, sorted by cell: `cell`, the factor columns, `n` (ok runs), for each
+/// LLTR metric `_mean, _std, _p05, _p50, _p95, _max` over the ok runs (std with ddof 1,
+/// null below two runs; quantiles by linear interpolation), `p_exceed` (share of ok runs
+/// with `lltr_max` above the threshold), `p_wheel_lift`, `p_outside_linear_range` and
+/// `n_failed`.
+pub fn write_summary(
+    dir: &Path,
+    factor_names: &[String],
+    lltr_threshold: f64,
+) -> Result<DataFrame> {
+    let mut df = summarize(dir, factor_names, lltr_threshold)?;
+    write_parquet_atomic(&summary_path(dir), &mut df)?;
+    Ok(df)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::results::fixtures::*;
+    use crate::results::read_runs;
+    use std::fs;
+
+    #[test]
+    fn summary_matches_hand_computed_values() {
+        let tmp = tempfile::tempdir().unwrap();
+        let data = dataset();
+        write_chunks(tmp.path(), &[(0, &data[..3]), (1, &data[3..])]);
+        let s = write_summary(tmp.path(), &factors(), 0.5).unwrap();
+        assert!(summary_path(tmp.path()).is_file());
+        assert_eq!(s.height(), 3);
+
+        let names: Vec<&str> = s.get_column_names().iter().map(|s| s.as_str()).collect();
+        assert_eq!(
+            &names[..4],
+            ["cell", "tank.fill", "maneuver.speed_cov", "n"]
+        );
+        assert_eq!(names.len(), 4 + 5 * 6 + 4);
+        assert_eq!(names[4], "lltr_max_mean");
+        assert_eq!(names[33], "lltr_rear_mean_max");
+        assert_eq!(
+            &names[34..],
+            [
+                "p_exceed",
+                "p_wheel_lift",
+                "p_outside_linear_range",
+                "n_failed"
+            ]
+        );
+
+        let close = |a: Option<f64>, b: f64| {
+            let a = a.expect("value is null");
+            assert!((a - b).abs() < 1e-12, "{a} != {b}");
+        };
+        assert_eq!(u64_at(&s, "cell", 0), Some(0));
+        assert_eq!(f64_at(&s, "tank.fill", 0), Some(0.25));
+        assert_eq!(u64_at(&s, "n", 0), Some(4));
+        assert_eq!(u64_at(&s, "n_failed", 0), Some(1));
+        close(f64_at(&s, "lltr_max_mean", 0), 0.5);
+        close(f64_at(&s, "lltr_max_std", 0), (0.2f64 / 3.0).sqrt());
+        // Linear interpolation at position q (n - 1) = 0.15, 1.5, 2.85.
+        close(f64_at(&s, "lltr_max_p05", 0), 0.23);
+        close(f64_at(&s, "lltr_max_p50", 0), 0.5);
+        close(f64_at(&s, "lltr_max_p95", 0), 0.77);
+        close(f64_at(&s, "lltr_max_max", 0), 0.8);
+        close(f64_at(&s, "lltr_front_max_mean", 0), 0.25);
+        close(f64_at(&s, "lltr_front_mean_max", 0), 0.2);
+        close(f64_at(&s, "p_exceed", 0), 0.5);
+        close(f64_at(&s, "p_wheel_lift", 0), 0.5);
+        close(f64_at(&s, "p_outside_linear_range", 0), 0.25);
+
+        // All-failed cell: a row with n = 0 and null statistics.
+        assert_eq!(u64_at(&s, "cell", 1), Some(1));
+        assert_eq!(f64_at(&s, "tank.fill", 1), Some(0.5));
+        assert_eq!(u64_at(&s, "n", 1), Some(0));
+        assert_eq!(u64_at(&s, "n_failed", 1), Some(2));
+        for c in [
+            "lltr_max_mean",
+            "lltr_max_std",
+            "lltr_max_p05",
+            "lltr_max_p95",
+            "lltr_max_max",
+            "p_exceed",
+            "p_wheel_lift",
+        ] {
+            assert_eq!(f64_at(&s, c, 1), None, "{c}");
+        }
+
+        // Single-run cell: quantiles are the value, std is null.
+        assert_eq!(u64_at(&s, "n", 2), Some(1));
+        close(f64_at(&s, "lltr_max_p05", 2), 0.3);
+        close(f64_at(&s, "lltr_max_p95", 2), 0.3);
+        assert_eq!(f64_at(&s, "lltr_max_std", 2), None);
+        close(f64_at(&s, "p_exceed", 2), 0.0);
+
+        // The file holds the same frame.
+        let back = ParquetReader::new(File::open(summary_path(tmp.path())).unwrap())
+            .finish()
+            .unwrap();
+        assert!(back.equals_missing(&s));
+    }
+
+    #[test]
+    fn summary_is_independent_of_chunking_and_write_order() {
+        // Values whose floating-point sums depend on the order of addition.
+        let mut data = Vec::new();
+        for run in 0..40u64 {
+            let v = 0.1 + ((run * 7919) % 97) as f64 * 0.0123456789;
+            let outcome = if run % 11 == 5 {
+                Err("failed".to_owned())
+            } else {
+                Ok(metrics(v, run % 3 == 0))
+            };
+            // Cells are runs `cell * replicates ..`, as the design numbers them.
+            data.push(rec(run, run / 10, run % 10, outcome));
+        }
+        let a = tempfile::tempdir().unwrap();
+        write_chunks(a.path(), &[(0, &data[..17]), (1, &data[17..])]);
+        // Parts always hold consecutive runs in run order (the executor writes them so);
+        // their number, sizes and the order in which they were written vary.
+        let b = tempfile::tempdir().unwrap();
+        write_chunks(
+            b.path(),
+            &[
+                (3, &data[25..]),
+                (1, &data[5..12]),
+                (2, &data[12..25]),
+                (0, &data[..5]),
+            ],
+        );
+        let sa = write_summary(a.path(), &factors(), 0.5).unwrap();
+        let sb = write_summary(b.path(), &factors(), 0.5).unwrap();
+        assert!(sa.equals_missing(&sb));
+        assert_eq!(
+            fs::read(summary_path(a.path())).unwrap(),
+            fs::read(summary_path(b.path())).unwrap()
+        );
+        assert_eq!(read_runs(a.path()).unwrap().height(), 40);
+    }
 
     #[test]
     fn histogram_quantiles_equal_sorted_ones() {

@@ -595,6 +595,15 @@ impl Design {
         &self.names
     }
 
+    /// The levels of each factor of a grid, in the order of [`Design::factor_names`]
+    /// (`None` for a random design or a single cell).
+    pub fn grid_levels(&self) -> Option<&[Vec<f64>]> {
+        match &self.kind {
+            Kind::Grid(levels) => Some(levels),
+            _ => None,
+        }
+    }
+
     /// Number of cells.
     pub fn n_cells(&self) -> u64 {
         self.n_cells

@@ -38,6 +38,7 @@
 
 pub mod design;
 pub mod error;
+mod inputs;
 pub mod maneuver;
 mod march;
 mod normal;
@@ -47,9 +48,10 @@ pub mod speed;
 
 pub use design::{Design, DesignSpec, Distribution, FactorKey, GridValues, Method, RunPoint};
 pub use error::SamplerError;
+pub use inputs::InputBuffers;
 pub use maneuver::{
-    BrakeAtSpec, BrakeAtTime, BrakeInTurn, InputBuffers, Maneuver, ManeuverKind, ManeuverSpec,
-    PathMetrics, SimulatedRun, WindingRoad,
+    BrakeAtSpec, BrakeAtTime, BrakeInTurn, Maneuver, ManeuverKind, ManeuverSpec, PathMetrics,
+    SimulatedRun, WindingRoad,
 };
 pub use path::{Direction, Path, SegmentSpec, TransitionSpec};
 pub use seed::{GENERATOR_NAME, rng_from_seed, run_seed};

@@ -22,7 +22,7 @@
 use slosh_core::batch::{CacheAligned, LaneFeed, VectorUnit};
 use slosh_core::{Breakpoint, Channel, Excitation, RunMetrics, SimError, Simulator};
 
-use crate::maneuver::{InputBuffers, last_index};
+use crate::inputs::{InputBuffers, last_index};
 use crate::path::{Path, PathCursor};
 use crate::speed::Hermite;
 

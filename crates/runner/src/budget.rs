@@ -1,0 +1,277 @@
+//! Resource budgets and step checks of a study, computed from the resolved configurations
+//! before anything is written.
+//!
+//! A run holds its input histories (distance, speed and two accelerations: 32 bytes a
+//! sample) in buffers reused from run to run, eight runs at a time per worker thread; a
+//! chunk's records are held until its part is written; the summary holds a row per cell.
+//! The limits below keep a study inside a workstation's memory and its runs finite in time,
+//! whatever its run count: a study past one is refused with the numbers and the key to
+//! change (exit code 2), and `slosh check` prints the estimates.
+
+use slosh_core::batch::LANES;
+use slosh_core::plane::LinearPlane;
+use slosh_core::{Scheme, SolverSettings, TankerModel};
+use slosh_sampler::{Maneuver, SpeedProfile};
+
+/// Most samples of one run's input histories (2 million: 64 MB of inputs per run, 512 MB
+/// per worker thread's eight lanes).
+pub const MAX_SAMPLES_PER_RUN: f64 = 2.0e6;
+/// Most RK4 sub-steps of one run (about 10 s of compute per run).
+pub const MAX_RK4_STEPS_PER_RUN: f64 = 2.0e8;
+/// RK4 sub-steps of one run above which `check` and `run` warn.
+pub const WARN_RK4_STEPS_PER_RUN: f64 = 2.0e6;
+/// Most runs per Parquet part (the part's records are held in memory until written).
+pub const MAX_CHUNK_SIZE: u64 = 1 << 20;
+/// Most design cells (the summary holds a row of about 1 kB per cell while it is built).
+pub const MAX_CELLS: u64 = 1 << 21;
+/// Most Parquet parts of a study (a folder of ten million files is already unwieldy).
+pub const MAX_PARTS: u64 = 10_000_000;
+/// Most runs of a study (at 10,000 runs/s, about 3 years of compute).
+pub const MAX_RUNS: u64 = 1_000_000_000_000;
+/// The shortest run a step must resolve, in steps: `dt` at most a tenth of the run.
+pub const MIN_STEPS_PER_RUN: f64 = 10.0;
+/// A step above this fraction of the fastest ringing mode's period draws a warning.
+pub const WARN_STEP_FRACTION_OF_PERIOD: f64 = 1.0 / 20.0;
+/// Modes damped more than this do not ring: they decay within about a cycle, so a peak
+/// between two samples of theirs is never one the metrics would miss. (The default vehicle's
+/// chassis modes, at 5.6 and 23 Hz, are damped at 0.47 and 0.49; its slosh modes at 0.02.)
+pub const RINGING_DAMPING_RATIO: f64 = 0.2;
+
+/// Bytes of one input sample (distance, speed, lateral and longitudinal acceleration).
+const BYTES_PER_SAMPLE: f64 = 32.0;
+/// Bytes of one run's record while its chunk is assembled (metrics, factors, status).
+const BYTES_PER_RECORD: f64 = 256.0;
+/// Bytes of one summary row while the summary is built (measured: about 0.9 kB per cell).
+const BYTES_PER_SUMMARY_ROW: f64 = 1024.0;
+
+/// The estimates of a study (the largest over the configurations checked).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Budget {
+    /// Simulated time of the longest run, s.
+    pub run_seconds: f64,
+    /// Samples of the longest run.
+    pub samples_per_run: f64,
+    /// RK4 sub-steps of the longest run (0 unless a configuration uses `rk4`).
+    pub rk4_steps_per_run: f64,
+    /// Memory of one worker thread's input buffers, bytes.
+    pub input_bytes_per_thread: f64,
+    /// Memory of one chunk's records, bytes.
+    pub chunk_bytes: f64,
+    /// Memory of the summary while it is built, bytes.
+    pub summary_bytes: f64,
+}
+
+/// The simulated time of a run of `maneuver` (for a random profile, the longest its speed
+/// floor allows; for a distance trace, at its lowest speed).
+pub fn run_seconds(maneuver: &Maneuver) -> f64 {
+    match maneuver {
+        Maneuver::BrakeInTurn(b) => b.duration,
+        Maneuver::WindingRoad(w) => {
+            let length = w.path.length();
+            match &w.profile {
+                SpeedProfile::Constant(v) => length / v,
+                SpeedProfile::Random(r) => {
+                    let floor = r.v_min_fraction * r.mean;
+                    length / if floor > 0.0 { floor } else { r.mean }
+                }
+                SpeedProfile::DistanceTrace(h) => length / h.min_value(),
+                SpeedProfile::TimeTrace(h) => h.x.last().copied().unwrap_or(0.0) - h.x[0],
+            }
+        }
+    }
+}
+
+/// A number of bytes for people (four significant digits, decimal units).
+pub fn human_bytes(bytes: f64) -> String {
+    const UNITS: [&str; 5] = ["B", "kB", "MB", "GB", "TB"];
+    let mut v = bytes;
+    let mut unit = 0;
+    while v >= 1000.0 && unit < UNITS.len() - 1 {
+        v /= 1000.0;
+        unit += 1;
+    }
+    format!("{} {}", round_sig(v), UNITS[unit])
+}
+
+/// One configuration's share of the budget: its run's samples and steps, checked against the
+/// limits. `what` names the configuration in messages (empty for the base).
+pub fn check_config(
+    model: &TankerModel,
+    maneuver: &Maneuver,
+    solver: &SolverSettings,
+    what: &str,
+    budget: &mut Budget,
+    warnings: &mut Vec<String>,
+) -> Result<(), String> {
+    let (dt, scheme, rk4_max_step) = (solver.dt, solver.scheme, solver.rk4_max_step);
+    let at = if what.is_empty() {
+        String::new()
+    } else {
+        format!(" ({what})")
+    };
+    let seconds = run_seconds(maneuver);
+    if !(seconds.is_finite() && seconds >= 0.0) {
+        return Err(format!(
+            "the run's duration{at} is not finite ({seconds} s): expected a manoeuvre that ends"
+        ));
+    }
+    if seconds > 0.0 && dt > seconds / MIN_STEPS_PER_RUN {
+        return Err(format!(
+            "solver.dt = {dt} s cannot resolve a run of {} s{at}: expected at most a tenth of \
+             the run ({} s)",
+            round_sig(seconds),
+            round_sig(seconds / MIN_STEPS_PER_RUN)
+        ));
+    }
+    let samples = (seconds / dt).floor() + 1.0;
+    if samples > MAX_SAMPLES_PER_RUN {
+        return Err(format!(
+            "a run of {} s at solver.dt = {dt} s has {samples:.3e} samples{at}, more than the \
+             {MAX_SAMPLES_PER_RUN:.0e} a run may hold ({} of inputs per run): expected a \
+             larger solver.dt, or a shorter run (maneuver.duration, the road or its speed)",
+            round_sig(seconds),
+            human_bytes(samples * BYTES_PER_SAMPLE)
+        ));
+    }
+    let rk4_steps = if scheme == Scheme::Rk4 {
+        (seconds / dt).ceil() * (dt / rk4_max_step).ceil().max(1.0)
+    } else {
+        0.0
+    };
+    if rk4_steps > MAX_RK4_STEPS_PER_RUN {
+        return Err(format!(
+            "solver.rk4_max_step = {rk4_max_step} s needs {rk4_steps:.3e} RK4 steps per run{at}, \
+             more than the {MAX_RK4_STEPS_PER_RUN:.0e} allowed: expected a larger \
+             solver.rk4_max_step"
+        ));
+    }
+    if rk4_steps > WARN_RK4_STEPS_PER_RUN {
+        warnings.push(format!(
+            "solver.rk4_max_step = {rk4_max_step} s needs {rk4_steps:.2e} RK4 steps per run{at}: \
+             runs will be slow"
+        ));
+    }
+    if let Some((name, frequency)) = fastest_mode(model) {
+        let limit = WARN_STEP_FRACTION_OF_PERIOD / frequency;
+        if dt > limit && scheme != Scheme::Rk4 {
+            let warning = format!(
+                "solver.dt = {dt} s is more than a twentieth of the period of the fastest \
+                 ringing mode ({name}, {} Hz: {} s): peaks between samples may be missed",
+                round_sig(frequency),
+                round_sig(limit)
+            );
+            if !warnings.contains(&warning) {
+                warnings.push(warning);
+            }
+        }
+    }
+    budget.run_seconds = budget.run_seconds.max(seconds);
+    budget.samples_per_run = budget.samples_per_run.max(samples);
+    budget.rk4_steps_per_run = budget.rk4_steps_per_run.max(rk4_steps);
+    budget.input_bytes_per_thread = budget.samples_per_run * BYTES_PER_SAMPLE * LANES as f64;
+    Ok(())
+}
+
+/// The design's share of the budget: chunk and summary memory, run and cell counts.
+pub fn check_design(
+    runs: u64,
+    cells: u64,
+    chunk_size: u64,
+    factors: usize,
+    budget: &mut Budget,
+) -> Result<(), String> {
+    if chunk_size > MAX_CHUNK_SIZE {
+        return Err(format!(
+            "output.chunk_size = {chunk_size}: expected at most {MAX_CHUNK_SIZE} runs per part \
+             (a part's records are held in memory until it is written)"
+        ));
+    }
+    if runs > MAX_RUNS {
+        return Err(format!(
+            "the design has {runs} runs, more than the {MAX_RUNS:.0e} a study may hold: \
+             expected fewer replicates or cells"
+        ));
+    }
+    let parts = runs.div_ceil(chunk_size.max(1));
+    if parts > MAX_PARTS {
+        return Err(format!(
+            "output.chunk_size = {chunk_size}: the {runs} runs would be written in {parts} \
+             parts, more than the {MAX_PARTS} a results folder may hold: expected a larger \
+             output.chunk_size"
+        ));
+    }
+    if cells > MAX_CELLS {
+        return Err(format!(
+            "the design has {cells} cells, more than the {MAX_CELLS} a summary may hold (about \
+             {} while it is built): expected fewer levels or samples, or more replicates per \
+             cell",
+            human_bytes(cells as f64 * BYTES_PER_SUMMARY_ROW)
+        ));
+    }
+    let record = BYTES_PER_RECORD + 8.0 * factors as f64;
+    budget.chunk_bytes = chunk_size.min(runs.max(1)) as f64 * record;
+    budget.summary_bytes = cells as f64 * (BYTES_PER_SUMMARY_ROW + 8.0 * factors as f64);
+    Ok(())
+}
+
+/// The fastest ringing mode (damping ratio below [`RINGING_DAMPING_RATIO`]) of the
+/// configuration's two planes: its name and frequency, Hz.
+fn fastest_mode(model: &TankerModel) -> Option<(String, f64)> {
+    let mut best: Option<(String, f64)> = None;
+    for (plane, params) in [("roll", &model.roll), ("pitch", &model.pitch)] {
+        for mode in LinearPlane::new(params, model.cargo).modes() {
+            if mode.frequency.is_finite()
+                && mode.damping_ratio < RINGING_DAMPING_RATIO
+                && best.as_ref().is_none_or(|b| mode.frequency > b.1)
+            {
+                best = Some((format!("{plane} plane"), mode.frequency));
+            }
+        }
+    }
+    best
+}
+
+/// `x` to four significant digits, without trailing zeros (for messages).
+pub fn round_sig(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let digits = 4 - 1 - x.abs().log10().floor() as i32;
+    if digits <= 0 {
+        return format!("{:.0}", x);
+    }
+    let s = format!("{x:.*}", digits as usize);
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_for_people() {
+        assert_eq!(round_sig(0.6000000000000001), "0.6");
+        assert_eq!(round_sig(36.3636), "36.36");
+        assert_eq!(round_sig(12345.0), "12345");
+        assert_eq!(human_bytes(512.0), "512 B");
+        assert_eq!(human_bytes(64.0e6), "64 MB");
+        assert_eq!(human_bytes(1.5e9), "1.5 GB");
+    }
+
+    #[test]
+    fn design_limits_name_their_keys() {
+        let mut b = Budget::default();
+        let e = check_design(10, 10, MAX_CHUNK_SIZE + 1, 1, &mut b).unwrap_err();
+        assert!(e.contains("output.chunk_size"), "{e}");
+        let e = check_design(MAX_RUNS + 1, 1, 4096, 1, &mut b).unwrap_err();
+        assert!(e.contains("replicates"), "{e}");
+        let e = check_design(MAX_CELLS + 1, MAX_CELLS + 1, 4096, 1, &mut b).unwrap_err();
+        assert!(e.contains("cells"), "{e}");
+        check_design(1000, 10, 4096, 2, &mut b).unwrap();
+        assert_eq!(b.chunk_bytes, 1000.0 * (BYTES_PER_RECORD + 16.0));
+    }
+}
