@@ -291,7 +291,7 @@ impl std::fmt::Display for Distribution {
 
 /// A validated distribution with what its inverse CDF needs precomputed.
 #[derive(Debug, Clone, PartialEq)]
-enum Dist {
+pub(crate) enum Dist {
     Uniform(f64, f64),
     Normal(f64, f64),
     Truncated {
@@ -306,7 +306,7 @@ enum Dist {
 }
 
 impl Dist {
-    fn new(d: &Distribution, key: &str) -> Result<Dist, SamplerError> {
+    pub(crate) fn new(d: &Distribution, key: &str) -> Result<Dist, SamplerError> {
         let bad = |what: &str| SamplerError::invalid(key, d, what);
         let fin = |xs: &[f64]| xs.iter().all(|x| x.is_finite());
         Ok(match *d {
@@ -356,7 +356,7 @@ impl Dist {
         })
     }
 
-    fn quantile(&self, u: f64) -> f64 {
+    pub(crate) fn quantile(&self, u: f64) -> f64 {
         match *self {
             Dist::Uniform(lo, hi) => lo + (hi - lo) * u,
             Dist::Normal(m, s) => m + s * normal::inv_cdf(u),
@@ -460,7 +460,7 @@ const SALT_SOBOL: u64 = 0x736F_626F_6C5F_7363; // "sobol_sc"
 /// Most points of a Sobol' design (the generator's limit).
 pub const SOBOL_MAX_POINTS: u64 = 1 << 16;
 
-fn check_keys<'a, T: std::fmt::Display + 'a>(
+pub(crate) fn check_keys<'a, T: std::fmt::Display + 'a>(
     section: &str,
     factors: impl Iterator<Item = (&'a String, &'a T)>,
     known: &dyn Fn(&str) -> bool,
@@ -715,7 +715,7 @@ pub fn sobol_unscrambled(index: u32, dim: u32) -> f64 {
     x as f64 / 4_294_967_296.0
 }
 
-fn sobol_scrambled_u32(index: u32, dim: u32, scramble: u32) -> u32 {
+pub(crate) fn sobol_scrambled_u32(index: u32, dim: u32, scramble: u32) -> u32 {
     use sobol_burley::parts::{owen_scramble_rev, sobol_rev};
     owen_scramble_rev(sobol_rev(index.reverse_bits(), dim), scramble).reverse_bits()
 }

@@ -5,7 +5,8 @@
 //! * [`maneuver`]: brake-in-turn and winding-road manoeuvres filling [`InputBuffers`];
 //! * [`speed`]: constant, random (Matérn-3/2 process) and recorded speed profiles;
 //! * [`design`]: full-factorial, Monte-Carlo, Latin-hypercube and Sobol' designs;
-//! * [`seed`]: the per-run ChaCha8 streams.
+//! * [`seed`]: the per-run ChaCha8 streams;
+//! * [`analysis`]: the Saltelli design and its Sobol' estimators.
 //!
 //! ```
 //! use slosh_sampler::{Design, DesignSpec, GridValues, InputBuffers, ManeuverKind, ManeuverSpec,
@@ -36,6 +37,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod analysis;
 pub mod design;
 pub mod error;
 pub mod maneuver;

@@ -1,0 +1,6 @@
+//! Analyses of a finished study's runs: pure estimators beside the designs they need.
+//!
+//! * [`sensitivity`]: the Saltelli design and Sobol' indices (S1, ST, S2) with bootstrap and
+//!   scramble intervals.
+
+pub mod sensitivity;
