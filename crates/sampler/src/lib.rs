@@ -6,7 +6,7 @@
 //! * [`speed`]: constant, random (Matérn-3/2 process) and recorded speed profiles;
 //! * [`design`]: full-factorial, Monte-Carlo, Latin-hypercube and Sobol' designs;
 //! * [`seed`]: the per-run ChaCha8 streams;
-//! * [`analysis`]: the Saltelli design and its Sobol' estimators.
+//! * [`analysis`]: Saltelli and Morris designs with their Sobol' and Morris estimators.
 //!
 //! ```
 //! use slosh_sampler::{Design, DesignSpec, GridValues, InputBuffers, ManeuverKind, ManeuverSpec,

@@ -1,6 +1,8 @@
 //! Analyses of a finished study's runs: pure estimators beside the designs they need.
 //!
 //! * [`sensitivity`]: the Saltelli design and Sobol' indices (S1, ST, S2) with bootstrap and
-//!   scramble intervals.
+//!   scramble intervals;
+//! * [`morris`]: the Morris trajectory design and elementary-effects screening.
 
+pub mod morris;
 pub mod sensitivity;
