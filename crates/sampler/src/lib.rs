@@ -6,7 +6,8 @@
 //! * [`speed`]: constant, random (Matérn-3/2 process) and recorded speed profiles;
 //! * [`design`]: full-factorial, Monte-Carlo, Latin-hypercube and Sobol' designs;
 //! * [`seed`]: the per-run ChaCha8 streams;
-//! * [`analysis`]: Saltelli and Morris designs with their Sobol' and Morris estimators.
+//! * [`analysis`]: Saltelli and Morris designs with their Sobol' and Morris estimators, and
+//!   indicator metrics.
 //!
 //! ```
 //! use slosh_sampler::{Design, DesignSpec, GridValues, InputBuffers, ManeuverKind, ManeuverSpec,
