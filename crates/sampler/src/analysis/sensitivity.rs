@@ -69,6 +69,15 @@
 //!   `t_{R-1}((1 + confidence) / 2) * sd / sqrt(R)` (sd with ddof 1) are reported beside the
 //!   bootstrap interval. This is the interval that is honest for randomised quasi-Monte Carlo.
 //!
+//! # Cost
+//!
+//! The outputs are gathered into one `f64` per run (plus a flag per run while gathering) and
+//! a replicate's draws into one counter per base point; a replicate costs one pass over the
+//! base points, `O(R N D)` (`O(R N D^2)` with second order). Time and peak memory at scale:
+//! `cargo bench -p slosh-sampler --bench sensitivity` (D = 5, N = 2^14, 1000 resamples) and
+//! `/usr/bin/time -v target/release/examples/sensitivity_scale 65536 16 100`
+//! (2^20 base points in 16 scrambles).
+//!
 //! ```
 //! use slosh_sampler::Distribution;
 //! use slosh_sampler::analysis::sensitivity::{
@@ -790,22 +799,23 @@ impl Sums {
         self.pair.fill(0.0);
     }
 
+    /// Adds base point `base`, counted `w` times.
     #[inline]
-    fn add(&mut self, y: &[f64], base: usize) {
+    fn add(&mut self, y: &[f64], base: usize, w: f64) {
         let d = self.d;
         let row = &y[base * self.k..(base + 1) * self.k];
         let t = |v: f64| (v - self.shift) * self.scale;
         let a = t(row[0]);
         let b = t(row[self.k - 1]);
-        self.n += 1.0;
-        self.sum += a + b;
-        self.sum_sq += a * a + b * b;
+        self.n += w;
+        self.sum += w * (a + b);
+        self.sum_sq += w * (a * a + b * b);
         self.min = self.min.min(a).min(b);
         self.max = self.max.max(a).max(b);
         for j in 0..d {
             let ab = t(row[1 + j]);
-            self.first[j] += b * (ab - a);
-            self.total[j] += (a - ab) * (a - ab);
+            self.first[j] += w * (b * (ab - a));
+            self.total[j] += w * ((a - ab) * (a - ab));
         }
         if self.second_order {
             let ab_b = a * b;
@@ -813,7 +823,7 @@ impl Sums {
                 let ba = t(row[1 + d + i]);
                 for j in i + 1..d {
                     let ab = t(row[1 + j]);
-                    self.pair[i * d + j] += ba * ab - ab_b;
+                    self.pair[i * d + j] += w * (ba * ab - ab_b);
                 }
             }
         }
@@ -921,7 +931,7 @@ pub fn sobol_analyze(
     // Point estimates over all base points.
     let mut sums = Sums::new(layout, 0.0, 1.0);
     for g in 0..bases {
-        sums.add(&y, g);
+        sums.add(&y, g, 1.0);
     }
     let mut point = Vec::with_capacity(n_idx);
     sums.finish(&mut point);
@@ -932,11 +942,21 @@ pub fn sobol_analyze(
     if options.resamples >= 2 {
         let mut replicates = vec![Vec::with_capacity(options.resamples); n_idx];
         let mut est = Vec::with_capacity(n_idx);
+        // A replicate is the multiset of its draws: count them first (random writes into a
+        // small array), then sweep the outputs in order, which keeps the large array's reads
+        // sequential.
+        let mut counts = vec![0u32; bases];
         for b in 0..options.resamples {
             let mut rng = resample_rng(options.seed, b);
-            sums.reset();
+            counts.fill(0);
             for _ in 0..bases {
-                sums.add(&y, bounded(&mut rng, bases));
+                counts[bounded(&mut rng, bases)] += 1;
+            }
+            sums.reset();
+            for (g, &c) in counts.iter().enumerate() {
+                if c > 0 {
+                    sums.add(&y, g, c as f64);
+                }
             }
             sums.finish(&mut est);
             for (rep, e) in replicates.iter_mut().zip(&est) {
@@ -966,7 +986,7 @@ pub fn sobol_analyze(
             let (m, s) = mean_std(&y[r * n * k..(r + 1) * n * k]);
             let mut sums = Sums::new(layout, m, inverse_scale(s));
             for g in r * n..(r + 1) * n {
-                sums.add(&y, g);
+                sums.add(&y, g, 1.0);
             }
             sums.finish(&mut est);
             for (v, e) in per_scramble.iter_mut().zip(&est) {
