@@ -5,7 +5,9 @@
 //! * [`maneuver`]: brake-in-turn and winding-road manoeuvres filling [`InputBuffers`];
 //! * [`speed`]: constant, random (Matérn-3/2 process) and recorded speed profiles;
 //! * [`design`]: full-factorial, Monte-Carlo, Latin-hypercube and Sobol' designs;
-//! * [`seed`]: the per-run ChaCha8 streams.
+//! * [`seed`]: the per-run ChaCha8 streams;
+//! * [`analysis`]: Saltelli and Morris designs with their Sobol' and Morris estimators, and
+//!   indicator metrics.
 //!
 //! ```
 //! use slosh_sampler::{Design, DesignSpec, GridValues, InputBuffers, ManeuverKind, ManeuverSpec,
@@ -36,6 +38,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod analysis;
 pub mod design;
 pub mod error;
 mod inputs;
