@@ -372,6 +372,28 @@ impl Dist {
         }
     }
 
+    /// The value whose upper-tail probability is `q` in (0, 1), i.e. `quantile(1 - q)`
+    /// without rounding `1 - q`.
+    fn quantile_upper(&self, q: f64) -> f64 {
+        match *self {
+            Dist::Uniform(lo, hi) => hi - (hi - lo) * q,
+            Dist::Normal(m, s) => m - s * normal::inv_cdf(q),
+            Dist::Truncated {
+                mean,
+                sd,
+                lo,
+                hi,
+                pa,
+                pb,
+            } => {
+                // P(X >= x) = (pb - Phi((x - mean) / sd)) / (pb - pa) = q.
+                let p = pb - q * (pb - pa);
+                (mean + sd * normal::inv_cdf(p)).clamp(lo, hi)
+            }
+            Dist::LogNormal(m, s) => (m - s * normal::inv_cdf(q)).exp(),
+        }
+    }
+
     fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
         match *self {
             Dist::Uniform(lo, hi) => rand::distr::Uniform::new_inclusive(lo, hi)
@@ -384,6 +406,44 @@ impl Dist {
             Dist::LogNormal(m, s) => rand_distr::LogNormal::new(m, s)
                 .expect("validated")
                 .sample(rng),
+        }
+    }
+}
+
+/// A validated factor distribution, for mapping a standard normal `u` onto the factor's value
+/// (`Phi(u)`, then the distribution's inverse CDF), as the standard-normal representation of
+/// a run's inputs (`crate::normals`) needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FactorDistribution(Dist);
+
+impl FactorDistribution {
+    /// Validates `dist`; `key` names the factor in errors (e.g. `design.factors."tank.fill"`).
+    pub fn new(dist: &Distribution, key: &str) -> Result<FactorDistribution, SamplerError> {
+        Dist::new(dist, key).map(FactorDistribution)
+    }
+
+    /// The value at probability `p` in (0, 1): the inverse CDF that the stratified designs
+    /// use.
+    pub fn quantile(&self, p: f64) -> f64 {
+        self.0.quantile(p)
+    }
+
+    /// The value whose probability is `Phi(u)`: `quantile(Phi(u))`, written without the
+    /// round trip through a probability where the inverse CDF of a normal cancels `Phi`
+    /// (normal: `mean + sd u`; log-normal: `exp(mu_log + sd_log u)`), which keeps the far
+    /// tails exact (`Phi(u)` rounds to 1 above `u` of about 8.3).
+    pub fn from_standard_normal(&self, u: f64) -> f64 {
+        match self.0 {
+            Dist::Normal(m, s) => m + s * u,
+            Dist::LogNormal(m, s) => (m + s * u).exp(),
+            Dist::Uniform(..) | Dist::Truncated { .. } => {
+                // Use the lower tail on either side so that Phi keeps its relative accuracy.
+                if u <= 0.0 {
+                    self.0.quantile(normal::cdf(u))
+                } else {
+                    self.0.quantile_upper(normal::cdf(-u))
+                }
+            }
         }
     }
 }

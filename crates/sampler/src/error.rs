@@ -68,6 +68,18 @@ pub enum SamplerError {
         /// How many profiles were drawn.
         tries: u32,
     },
+    /// Standard normals whose speed profile dips under the floor: outside the support of the
+    /// run's random inputs (see `crate::normals`).
+    #[error(
+        "the speed profile of these standard normals falls to {min_speed} m/s, below v_min = \
+         {v_min} m/s: they lie outside the support of the random profile"
+    )]
+    OutsideSupport {
+        /// The floor, m/s.
+        v_min: f64,
+        /// The profile's smallest speed, m/s.
+        min_speed: f64,
+    },
 }
 
 impl SamplerError {

@@ -5,7 +5,8 @@
 //! * [`maneuver`]: brake-in-turn and winding-road manoeuvres filling [`InputBuffers`];
 //! * [`speed`]: constant, random (Matérn-3/2 process) and recorded speed profiles;
 //! * [`design`]: full-factorial, Monte-Carlo, Latin-hypercube and Sobol' designs;
-//! * [`seed`]: the per-run ChaCha8 streams.
+//! * [`seed`]: the per-run ChaCha8 streams;
+//! * [`normals`]: a run's randomness as a vector of independent standard normals.
 //!
 //! ```
 //! use slosh_sampler::{Design, DesignSpec, GridValues, InputBuffers, ManeuverKind, ManeuverSpec,
@@ -41,11 +42,14 @@ pub mod error;
 pub mod maneuver;
 mod march;
 mod normal;
+pub mod normals;
 pub mod path;
 pub mod seed;
 pub mod speed;
 
-pub use design::{Design, DesignSpec, Distribution, FactorKey, GridValues, Method, RunPoint};
+pub use design::{
+    Design, DesignSpec, Distribution, FactorDistribution, FactorKey, GridValues, Method, RunPoint,
+};
 pub use error::SamplerError;
 pub use maneuver::{
     BrakeAtSpec, BrakeAtTime, BrakeInTurn, InputBuffers, Maneuver, ManeuverKind, ManeuverSpec,

@@ -307,6 +307,58 @@ impl RandomProfile {
         z: &mut Vec<f64>,
         dz: &mut Vec<f64>,
     ) {
+        Self::process_from(
+            correlation_length,
+            h,
+            n_nodes,
+            || rng.sample(StandardNormal),
+            z,
+            dz,
+        );
+    }
+
+    /// The raw process of [`RandomProfile::draw_process`] from given white noise: `normals`
+    /// holds, in the order they are drawn, the two normals of the initial state `(z, l_c z')`
+    /// then two per grid step, `2 n_nodes` in all (see [`RandomProfile::noise_len`]).
+    ///
+    /// # Panics
+    /// If `normals` holds fewer than `2 n_nodes` values.
+    pub fn process_from_normals(
+        correlation_length: f64,
+        h: f64,
+        n_nodes: usize,
+        normals: &[f64],
+        z: &mut Vec<f64>,
+        dz: &mut Vec<f64>,
+    ) {
+        assert!(
+            normals.len() >= 2 * n_nodes,
+            "{} normals for a process on {n_nodes} nodes (2 per node)",
+            normals.len()
+        );
+        let mut it = normals.iter().copied();
+        Self::process_from(
+            correlation_length,
+            h,
+            n_nodes,
+            || it.next().expect("checked length"),
+            z,
+            dz,
+        );
+    }
+
+    /// The exact discretisation driven by `next`, a source of standard normals: the one place
+    /// where the process is computed, so a profile drawn from a stream and one mapped from
+    /// the same normals are bit-identical.
+    #[inline(always)]
+    fn process_from(
+        correlation_length: f64,
+        h: f64,
+        n_nodes: usize,
+        mut next: impl FnMut() -> f64,
+        z: &mut Vec<f64>,
+        dz: &mut Vec<f64>,
+    ) {
         // State x = (z, w) with w = l_c z', whose stationary covariance is the identity.
         let lam = 1.0 / correlation_length;
         let a = lam * h;
@@ -322,13 +374,13 @@ impl RandomProfile {
         let l22 = (q22 - l21 * l21).max(0.0).sqrt();
         z.clear();
         dz.clear();
-        let mut zc: f64 = rng.sample(StandardNormal);
-        let mut wc: f64 = rng.sample(StandardNormal);
+        let mut zc: f64 = next();
+        let mut wc: f64 = next();
         z.push(zc);
         dz.push(wc * lam);
         for _ in 1..n_nodes {
-            let g1: f64 = rng.sample(StandardNormal);
-            let g2: f64 = rng.sample(StandardNormal);
+            let g1: f64 = next();
+            let g2: f64 = next();
             let zn = p11 * zc + p12 * wc + l11 * g1;
             let wn = p21 * zc + p22 * wc + l21 * g1 + l22 * g2;
             zc = zn;
@@ -346,6 +398,67 @@ impl RandomProfile {
         rng: &mut R,
         out: &mut Hermite,
     ) -> Result<ProfileStats, SamplerError> {
+        let (h, n) = self.grid(road_length, out);
+        for _ in 0..MAX_REDRAWS {
+            Self::draw_process(self.correlation_length, h, n, rng, &mut out.y, &mut out.dy);
+            if self.standardise(out) {
+                return Ok(ProfileStats::of(&out.y));
+            }
+        }
+        Err(SamplerError::ProfileBelowMinimum {
+            cov: self.cov,
+            v_min: self.v_min(),
+            tries: MAX_REDRAWS,
+        })
+    }
+
+    /// The floor `v_min = v_min_fraction * mean`, m/s.
+    pub fn v_min(&self) -> f64 {
+        self.v_min_fraction * self.mean
+    }
+
+    /// Number of standard normals that drive one draw of the profile over a road of length
+    /// `road_length`: two per grid node (see [`RandomProfile::process_from_normals`]).
+    pub fn noise_len(&self, road_length: f64) -> usize {
+        2 * (self.grid_intervals(road_length) + 1)
+    }
+
+    /// The profile over `[0, road_length]` that the white noise `normals` (the first
+    /// [`noise_len`](RandomProfile::noise_len) of them; any further ones are not used) drives,
+    /// into `out`: the deterministic map from standard normals to a profile. Returns the
+    /// realised grid statistics, or `None` when the profile dips under `v_min` (`out` then
+    /// holds that profile): such noise lies outside the support of the random profile.
+    ///
+    /// One attempt of [`RandomProfile::draw`] is exactly this map applied to the next
+    /// `noise_len` normals of the run's stream, so `draw` is "draw normals from the stream
+    /// until their profile is inside the support". Because the draws are independent, the
+    /// profile `draw` returns is distributed as the Gaussian noise conditioned on the floor
+    /// event `{min v >= v_min}`; a sampler that works on the normals directly (a Markov chain
+    /// of subset simulation) targets the same law when it rejects every step whose noise
+    /// gives `None`.
+    ///
+    /// # Panics
+    /// If `normals` holds fewer than `noise_len(road_length)` values.
+    pub fn profile_from_normals(
+        &self,
+        road_length: f64,
+        normals: &[f64],
+        out: &mut Hermite,
+    ) -> Option<ProfileStats> {
+        let (h, n) = self.grid(road_length, out);
+        Self::process_from_normals(
+            self.correlation_length,
+            h,
+            n,
+            normals,
+            &mut out.y,
+            &mut out.dy,
+        );
+        self.standardise(out).then(|| ProfileStats::of(&out.y))
+    }
+
+    /// Writes the grid into `out.x`; returns the spacing and the number of nodes.
+    fn grid(&self, road_length: f64, out: &mut Hermite) -> (f64, usize) {
         let n_int = self.grid_intervals(road_length);
         let h = road_length / n_int as f64;
         let n = n_int + 1;
@@ -357,26 +470,22 @@ impl RandomProfile {
                 i as f64 * h
             }
         }));
-        let v_min = self.v_min_fraction * self.mean;
-        for _ in 0..MAX_REDRAWS {
-            Self::draw_process(self.correlation_length, h, n, rng, &mut out.y, &mut out.dy);
-            let mean = out.y.iter().sum::<f64>() / n as f64;
-            let var = out.y.iter().map(|z| (z - mean) * (z - mean)).sum::<f64>() / n as f64;
-            let sd = var.sqrt();
-            for (z, dz) in out.y.iter_mut().zip(out.dy.iter_mut()) {
-                let zs = (*z - mean) / sd;
-                *z = self.mean * (1.0 + self.cov * zs);
-                *dz = self.mean * self.cov * (*dz / sd);
-            }
-            if out.min_value() >= v_min {
-                return Ok(ProfileStats::of(&out.y));
-            }
+        (h, n)
+    }
+
+    /// Standardises the raw process in `out.y`, `out.dy` on its grid into the speed profile;
+    /// whether the profile stays at or above `v_min`.
+    fn standardise(&self, out: &mut Hermite) -> bool {
+        let n = out.y.len();
+        let mean = out.y.iter().sum::<f64>() / n as f64;
+        let var = out.y.iter().map(|z| (z - mean) * (z - mean)).sum::<f64>() / n as f64;
+        let sd = var.sqrt();
+        for (z, dz) in out.y.iter_mut().zip(out.dy.iter_mut()) {
+            let zs = (*z - mean) / sd;
+            *z = self.mean * (1.0 + self.cov * zs);
+            *dz = self.mean * self.cov * (*dz / sd);
         }
-        Err(SamplerError::ProfileBelowMinimum {
-            cov: self.cov,
-            v_min,
-            tries: MAX_REDRAWS,
-        })
+        out.min_value() >= self.v_min()
     }
 }
 
