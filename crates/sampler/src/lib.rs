@@ -6,7 +6,8 @@
 //! * [`speed`]: constant, random (Matérn-3/2 process) and recorded speed profiles;
 //! * [`design`]: full-factorial, Monte-Carlo, Latin-hypercube and Sobol' designs;
 //! * [`seed`]: the per-run ChaCha8 streams;
-//! * [`normals`]: a run's randomness as a vector of independent standard normals.
+//! * [`normals`]: a run's randomness as a vector of independent standard normals;
+//! * [`analysis`]: estimators over a study's runs (subset simulation of rare events).
 //!
 //! ```
 //! use slosh_sampler::{Design, DesignSpec, GridValues, InputBuffers, ManeuverKind, ManeuverSpec,
@@ -37,6 +38,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod analysis;
 pub mod design;
 pub mod error;
 pub mod maneuver;
