@@ -647,3 +647,88 @@ fn an_evaluator_that_misbehaves_is_an_error_and_leaves_the_state_as_it_was() {
         "{e}"
     );
 }
+
+// ---------------------------------------------------------------- on real speed profiles
+
+/// `Y` = the top speed of the winding road's random profile at COV 0.1 with a floor at 75 %
+/// of the mean (which binds in a few per cent of the draws): subset simulation through the
+/// standard-normal map, with the floor as the support, agrees with plain Monte Carlo, which
+/// redraws.
+#[test]
+fn subset_on_speed_profiles_agrees_with_monte_carlo() {
+    use slosh_sampler::normals::NormalInputs;
+    use slosh_sampler::{InputBuffers, ManeuverKind, ManeuverSpec};
+
+    let mut spec = ManeuverSpec::new(ManeuverKind::WindingRoad);
+    spec.set_param("speed_cov", 0.1).unwrap();
+    spec.set_param("v_min_fraction", 0.75).unwrap();
+    let maneuver = spec.build().unwrap();
+    let inputs = NormalInputs::new(&spec, std::path::Path::new("."), &[]).unwrap();
+    let dt = 0.05;
+    let top = |buf: &InputBuffers| buf.v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let threshold = 1.33 * 30.64 / 3.6;
+
+    // Plain Monte Carlo, with its redraws.
+    let mc_runs = 40_000u64;
+    let mut buf = InputBuffers::default();
+    let hits = (0..mc_runs)
+        .filter(|&run| {
+            maneuver
+                .generate(dt, &mut rng_from_seed(run_seed(99, run)), &mut buf)
+                .unwrap();
+            top(&buf) >= threshold
+        })
+        .count();
+    let p_mc = hits as f64 / mc_runs as f64;
+    let se_mc = (p_mc * (1.0 - p_mc) / mc_runs as f64).sqrt();
+
+    struct Profiles<'a> {
+        inputs: &'a NormalInputs,
+        outside: u64,
+    }
+    impl LimitState for Profiles<'_> {
+        fn evaluate(&mut self, batch: &[Candidate<'_>]) -> Result<Vec<f64>, BoxError> {
+            let mut buf = InputBuffers::default();
+            batch
+                .iter()
+                .map(|c| {
+                    self.inputs.generate(c.u, 0.05, &mut buf)?;
+                    Ok(buf.v.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+                })
+                .collect()
+        }
+        fn in_support(&mut self, u: &[f64]) -> Result<bool, BoxError> {
+            let inside = self.inputs.in_support(u)?;
+            self.outside += u64::from(!inside);
+            Ok(inside)
+        }
+    }
+    let mut ls = Profiles {
+        inputs: &inputs,
+        outside: 0,
+    };
+    let seeds = 5;
+    let results: Vec<SubsetResult> = (0..seeds)
+        .map(|seed| {
+            sim(threshold, inputs.len(), settings(1000, seed))
+                .run(&mut ls)
+                .unwrap()
+        })
+        .collect();
+    let p_ss = results.iter().map(|r| r.probability).sum::<f64>() / seeds as f64;
+    let cov_ss = results.iter().map(|r| r.cov).sum::<f64>() / seeds as f64 / (seeds as f64).sqrt();
+    let runs_ss: u64 = results.iter().map(|r| r.runs).sum();
+    eprintln!(
+        "top speed >= {threshold:.3} m/s: Monte Carlo {p_mc:.3e} +- {se_mc:.1e} ({mc_runs} runs), \
+         subset {p_ss:.3e} (c.o.v. of the mean {cov_ss:.3}, {runs_ss} runs over {seeds} seeds); \
+         {} draws and steps outside the support",
+        ls.outside
+    );
+    assert!(
+        p_mc > 1e-3 && p_mc < 3e-2,
+        "choose another threshold: {p_mc}"
+    );
+    assert!(ls.outside > 0, "the floor never bound");
+    let band = 3.0 * ((cov_ss * p_ss).powi(2) + se_mc * se_mc).sqrt();
+    assert!((p_ss - p_mc).abs() < band, "{p_ss} vs {p_mc} (band {band})");
+}
