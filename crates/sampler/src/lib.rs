@@ -6,8 +6,9 @@
 //! * [`speed`]: constant, random (Matérn-3/2 process) and recorded speed profiles;
 //! * [`design`]: full-factorial, Monte-Carlo, Latin-hypercube and Sobol' designs;
 //! * [`seed`]: the per-run ChaCha8 streams;
-//! * [`analysis`]: Saltelli and Morris designs with their Sobol' and Morris estimators, and
-//!   indicator metrics.
+//! * [`normals`]: a run's randomness as a vector of independent standard normals;
+//! * [`analysis`]: Saltelli and Morris designs with their Sobol' and Morris estimators, indicator
+//!   metrics, and subset simulation of rare events.
 //!
 //! ```
 //! use slosh_sampler::{Design, DesignSpec, GridValues, InputBuffers, ManeuverKind, ManeuverSpec,
@@ -45,11 +46,14 @@ mod inputs;
 pub mod maneuver;
 mod march;
 mod normal;
+pub mod normals;
 pub mod path;
 pub mod seed;
 pub mod speed;
 
-pub use design::{Design, DesignSpec, Distribution, FactorKey, GridValues, Method, RunPoint};
+pub use design::{
+    Design, DesignSpec, Distribution, FactorDistribution, FactorKey, GridValues, Method, RunPoint,
+};
 pub use error::SamplerError;
 pub use inputs::InputBuffers;
 pub use maneuver::{
