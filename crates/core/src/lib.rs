@@ -41,6 +41,7 @@ pub mod batch;
 pub mod error;
 pub mod input;
 pub mod loads;
+pub mod modal;
 pub mod model;
 pub mod plane;
 pub mod run;

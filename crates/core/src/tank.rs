@@ -110,7 +110,7 @@ fn pendulum_frequency(length: f64, gravity: f64) -> f64 {
 
 /// Segment angle `alpha` (rad) of a circular segment holding `fill` of the circle's area:
 /// solves `alpha - sin(alpha) = 2 pi fill` by safeguarded Newton iteration.
-fn segment_angle(fill: f64) -> f64 {
+pub(crate) fn segment_angle(fill: f64) -> f64 {
     let target = 2.0 * PI * fill;
     let (mut lo, mut hi) = (0.0_f64, 2.0 * PI);
     let mut alpha = PI * fill.cbrt().min(1.0) + PI * (fill - 0.5).max(0.0); // rough start
