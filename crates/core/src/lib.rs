@@ -57,5 +57,5 @@ pub use run::{
     WheelLift, lagged_amplification_factors,
 };
 pub use stepper::Scheme;
-pub use tank::{GRAVITY, LiquidOverrides, SloshParameters, TankParams};
+pub use tank::{GRAVITY, LiquidOverrides, Section, SloshModel, SloshParameters, TankParams};
 pub use vehicle::{Cargo, Preset, VehicleParams};

@@ -3,8 +3,9 @@
 
 use crate::error::ParamError;
 use crate::loads::LoadModel;
+use crate::modal::EquivalentPlane;
 use crate::plane::{LinearPlane, NonlinearPlane, PlaneParams};
-use crate::tank::{SloshParameters, TankParams};
+use crate::tank::{SloshModel, SloshParameters, TankParams};
 use crate::vehicle::{Cargo, VehicleParams};
 
 /// The resolved plant. Immutable: build once per configuration, share across runs.
@@ -36,8 +37,11 @@ pub struct TankerModel {
 impl TankerModel {
     /// Validates and resolves a configuration.
     ///
+    /// With the modal slosh model each plane's pendulum is the first sloshing mode (mass
+    /// `m_1`, hinge `L = H_t + z_1`) plus the fixed mass `m_0` at `h_0` ([`crate::modal`]).
+    ///
     /// Besides the range of every field, each plane's stiffness must hold the plane's own
-    /// weight (`k > m_c g h_c + m_l g L` for sloshing cargo, `k > (m_c h_c + m_l h_l) g`
+    /// weight (`k > m_c g h_c + m_1 g L + m_0 g h_0` for sloshing cargo, `k > (m_c h_c + m_l h_l) g`
     /// for rigid cargo); otherwise the inverted pendulum has no stable equilibrium.
     pub fn new(
         vehicle: &VehicleParams,
@@ -57,29 +61,44 @@ impl TankerModel {
                 ),
             ));
         }
-        let plane = |inertia, stiffness, damping, pendulum_length| PlaneParams {
-            chassis_mass: vehicle.chassis_mass,
-            chassis_cg_height: vehicle.chassis_cg_height,
-            chassis_inertia: inertia,
-            stiffness,
-            damping,
-            liquid_mass: slosh.liquid_mass,
-            pendulum_length,
-            liquid_cg_height: slosh.cg_height,
-            slosh_damping_ratio: tank.slosh_damping_ratio,
-            gravity: vehicle.gravity,
+        let plane = |inertia, stiffness, damping, eq: &EquivalentPlane| {
+            let pendulum_length = eq.pendulum_length;
+            let (hinge_height, fixed_mass_height) = match slosh.model {
+                // The paper's pivot, computed as it always was (results stay bit for bit).
+                SloshModel::Paper => (slosh.cg_height + pendulum_length, slosh.cg_height),
+                SloshModel::Modal => (
+                    tank.center_height + eq.hinge_height,
+                    tank.center_height + eq.fixed_mass_height,
+                ),
+            };
+            PlaneParams {
+                chassis_mass: vehicle.chassis_mass,
+                chassis_cg_height: vehicle.chassis_cg_height,
+                chassis_inertia: inertia,
+                stiffness,
+                damping,
+                liquid_mass: slosh.liquid_mass,
+                pendulum_length,
+                liquid_cg_height: slosh.cg_height,
+                sloshing_mass: eq.sloshing_mass,
+                hinge_height,
+                fixed_mass: eq.fixed_mass,
+                fixed_mass_height,
+                slosh_damping_ratio: tank.slosh_damping_ratio,
+                gravity: vehicle.gravity,
+            }
         };
         let roll = plane(
             vehicle.chassis_inertia_roll,
             vehicle.roll_stiffness,
             vehicle.roll_damping,
-            slosh.roll_pendulum_length,
+            &slosh.roll,
         );
         let pitch = plane(
             vehicle.chassis_inertia_pitch,
             vehicle.pitch_stiffness,
             vehicle.pitch_damping,
-            slosh.pitch_pendulum_length,
+            &slosh.pitch,
         );
         for (name, p) in [
             ("vehicle.roll_stiffness", &roll),

@@ -30,6 +30,14 @@ pub struct PlaneParams {
     pub pendulum_length: f64,
     /// Liquid static CG height above the pivot `h_l`, m.
     pub liquid_cg_height: f64,
+    /// Pendulum (sloshing) mass `m_1`, kg: `m_l` in the paper's model.
+    pub sloshing_mass: f64,
+    /// Pendulum hinge height above the pivot `L`, m: `h_l + r_p` in the paper's model.
+    pub hinge_height: f64,
+    /// Mass fixed to the chassis `m_0 = m_l - m_1`, kg: 0 in the paper's model.
+    pub fixed_mass: f64,
+    /// Height of the fixed mass above the pivot `h_0`, m.
+    pub fixed_mass_height: f64,
     /// Slosh damping ratio `zeta_s`.
     pub slosh_damping_ratio: f64,
     /// Gravity `g`, m/s^2.
@@ -37,9 +45,9 @@ pub struct PlaneParams {
 }
 
 impl PlaneParams {
-    /// Pendulum pivot height `L = h_l + r_p`, m.
+    /// Pendulum pivot (hinge) height `L`, m (`h_l + r_p` in the paper's model).
     pub fn pivot_height(&self) -> f64 {
-        self.liquid_cg_height + self.pendulum_length
+        self.hinge_height
     }
 
     /// Chassis inertia about the pivot `J = I_c + m_c h_c^2`, kg m^2.
@@ -47,19 +55,21 @@ impl PlaneParams {
         self.chassis_inertia + self.chassis_mass * self.chassis_cg_height.powi(2)
     }
 
-    /// Slosh damper `c_s = 2 zeta_s m_l r_p^2 sqrt(g / r_p)`, N m s/rad.
+    /// Slosh damper `c_s = 2 zeta_s m_1 r_p^2 sqrt(g / r_p)`, N m s/rad.
     pub fn slosh_damping(&self) -> f64 {
         2.0 * self.slosh_damping_ratio
-            * self.liquid_mass
+            * self.sloshing_mass
             * self.pendulum_length.powi(2)
             * (self.gravity / self.pendulum_length).sqrt()
     }
 
-    /// Net chassis stiffness of the sloshing plane `k - m_c g h_c - m_l g L`, N m/rad.
+    /// Net chassis stiffness of the sloshing plane `k - m_c g h_c - m_1 g L - m_0 g h_0`,
+    /// N m/rad.
     pub fn net_stiffness(&self) -> f64 {
         self.stiffness
             - self.chassis_mass * self.gravity * self.chassis_cg_height
-            - self.liquid_mass * self.gravity * self.pivot_height()
+            - self.sloshing_mass * self.gravity * self.pivot_height()
+            - self.fixed_mass * self.gravity * self.fixed_mass_height
     }
 
     /// Net chassis stiffness of the rigid-cargo plane `k - (m_c h_c + m_l h_l) g`, N m/rad.
@@ -77,21 +87,35 @@ impl PlaneParams {
         self.pivot_inertia() + self.liquid_mass * self.liquid_cg_height.powi(2)
     }
 
-    /// Mass matrix `M` of the sloshing plane.
+    /// Inertia of the chassis with the liquid's hinge mass and fixed mass about the pivot
+    /// `J + m_1 L^2 + m_0 h_0^2`, kg m^2.
+    pub fn loaded_inertia(&self) -> f64 {
+        let l = self.pivot_height();
+        self.pivot_inertia()
+            + self.sloshing_mass * l * l
+            + self.fixed_mass * self.fixed_mass_height * self.fixed_mass_height
+    }
+
+    /// Mass matrix `M` of the sloshing plane (Lagrange's equations of the pendulum `m_1, r_p`
+    /// hinged at `L` on the chassis and the fixed mass `m_0` at `h_0`).
     pub fn mass_matrix(&self) -> Matrix2<f64> {
-        let (ml, rp, l) = (self.liquid_mass, self.pendulum_length, self.pivot_height());
+        let (m1, rp, l) = (
+            self.sloshing_mass,
+            self.pendulum_length,
+            self.pivot_height(),
+        );
         Matrix2::new(
-            ml * rp * rp,
-            ml * rp * l,
-            ml * rp * l,
-            self.pivot_inertia() + ml * l * l,
+            m1 * rp * rp,
+            m1 * rp * l,
+            m1 * rp * l,
+            self.loaded_inertia(),
         )
     }
 
     /// Stiffness matrix `K` of the sloshing plane.
     pub fn stiffness_matrix(&self) -> Matrix2<f64> {
         Matrix2::new(
-            self.liquid_mass * self.gravity * self.pendulum_length,
+            self.sloshing_mass * self.gravity * self.pendulum_length,
             0.0,
             0.0,
             self.net_stiffness(),
@@ -107,8 +131,10 @@ impl PlaneParams {
     /// Forcing vector `F` of the sloshing plane (generalised force per unit acceleration).
     pub fn forcing(&self) -> Vector2<f64> {
         Vector2::new(
-            self.liquid_mass * self.pendulum_length,
-            self.chassis_mass * self.chassis_cg_height + self.liquid_mass * self.pivot_height(),
+            self.sloshing_mass * self.pendulum_length,
+            self.chassis_mass * self.chassis_cg_height
+                + self.sloshing_mass * self.pivot_height()
+                + self.fixed_mass * self.fixed_mass_height,
         )
     }
 }
@@ -264,10 +290,11 @@ impl NonlinearPlane {
     /// `y'` for state `y` under acceleration `a`.
     ///
     /// Sloshing: `M(q) q'' = Q - h(q, q')` with
-    /// `M = [[m_l r_p^2, m_l L r_p cos(theta+phi)], [.., J + m_l L^2]]`,
-    /// pendulum row `m_l L r_p theta'^2 sin(theta+phi) - m_l g r_p sin(phi) + m_l r_p a cos(phi)`,
-    /// chassis row `m_l L r_p phi'^2 sin(theta+phi) + (m_c h_c + m_l L) g sin(theta) - k theta
-    /// + (m_c h_c + m_l L) a cos(theta)`, dampers `c theta'` and `c_s (phi' - theta')`.
+    /// `M = [[m_1 r_p^2, m_1 L r_p cos(theta+phi)], [.., J + m_1 L^2 + m_0 h_0^2]]`,
+    /// pendulum row `m_1 L r_p theta'^2 sin(theta+phi) - m_1 g r_p sin(phi) + m_1 r_p a cos(phi)`,
+    /// chassis row `m_1 L r_p phi'^2 sin(theta+phi) + F_c g sin(theta) - k theta
+    /// + F_c a cos(theta)`, `F_c = m_c h_c + m_1 L + m_0 h_0`, dampers `c theta'` and
+    /// `c_s (phi' - theta')` (`m_1 = m_l`, `m_0 = 0` in the paper's model).
     #[inline]
     pub fn derivative(&self, y: &Vector4<f64>, a: f64) -> Vector4<f64> {
         let p = &self.p;
@@ -275,14 +302,15 @@ impl NonlinearPlane {
         let (phi, dphi, theta, dtheta) = (y[0], y[1], y[2], y[3]);
         match self.cargo {
             Cargo::Sloshing => {
-                let (ml, rp, l) = (p.liquid_mass, p.pendulum_length, p.pivot_height());
-                let j = p.pivot_inertia();
+                // The fixed mass moves with the chassis: it adds to the chassis' inertia,
+                // gravity moment and inertial force like the chassis' own mass.
+                let (ml, rp, l) = (p.sloshing_mass, p.pendulum_length, p.pivot_height());
                 let cs = p.slosh_damping();
                 let (s, c) = (theta + phi).sin_cos();
-                let mch = p.chassis_mass * p.chassis_cg_height + ml * l;
+                let mch = p.forcing()[1];
                 let m11 = ml * rp * rp;
                 let m12 = ml * l * rp * c;
-                let m22 = j + ml * l * l;
+                let m22 = p.loaded_inertia();
                 let relative = dphi - dtheta;
                 let r1 = ml * l * rp * dtheta * dtheta * s - ml * g * rp * phi.sin()
                     + ml * rp * a * phi.cos()

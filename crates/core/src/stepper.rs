@@ -170,8 +170,8 @@ pub struct LaggedPlant {
 
 impl LaggedPlant {
     fn new(p: &PlaneParams) -> Self {
-        let (ml, rp, l) = (p.liquid_mass, p.pendulum_length, p.pivot_height());
-        let jt = p.pivot_inertia() + ml * l * l;
+        let (ml, rp, l) = (p.sloshing_mass, p.pendulum_length, p.pivot_height());
+        let jt = p.loaded_inertia();
         let m_pend = ml * rp * rp;
         let cs = p.slosh_damping();
         let mut a = Matrix4::zeros();

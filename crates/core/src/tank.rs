@@ -7,7 +7,8 @@
 //! is a circular segment (`L_f` = free-surface width, `H_e = A / L_f`), in the pitch plane the
 //! longitudinal section is a rectangle (`L_f` = tank length, `H_e` = depth).
 
-use crate::error::{ParamError, in_open_unit, non_negative, positive};
+use crate::error::{ParamError, Plane, in_open_unit, non_negative, positive};
+use crate::modal::{EquivalentPlane, ModalError, ModalGeometry, fill_table};
 use std::f64::consts::PI;
 
 /// Standard gravity used by the defaults, m/s^2.
@@ -26,7 +27,56 @@ pub struct LiquidOverrides {
     pub pendulum_length_pitch: Option<f64>,
 }
 
-/// A horizontal circular tank and its liquid.
+/// How the liquid's motion is modelled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+pub enum SloshModel {
+    /// The paper's pendulum: the whole liquid mass on a pendulum from the equivalent
+    /// rectangular tank (circular section only). Reproduces the paper.
+    #[default]
+    Paper,
+    /// The tank's own first sloshing mode in each plane ([`crate::modal`]): a pendulum of
+    /// the sloshing mass and a fixed mass. For new work.
+    Modal,
+}
+
+impl SloshModel {
+    /// The names accepted by [`SloshModel::from_name`].
+    pub const NAMES: [&'static str; 2] = ["paper", "modal"];
+
+    /// `"paper"` or `"modal"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SloshModel::Paper => "paper",
+            SloshModel::Modal => "modal",
+        }
+    }
+
+    /// Parses a model name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "paper" => Some(SloshModel::Paper),
+            "modal" => Some(SloshModel::Modal),
+            _ => None,
+        }
+    }
+}
+
+/// The tank's cross-section.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Section {
+    /// A circle of [`TankParams::diameter`].
+    #[default]
+    Circle,
+    /// An ellipse `width` wide and `height` high, m (modal model only).
+    Ellipse {
+        /// Inner width, m.
+        width: f64,
+        /// Inner height, m.
+        height: f64,
+    },
+}
+
+/// A horizontal tank and its liquid.
 ///
 /// | field | default | unit |
 /// |---|---|---|
@@ -36,6 +86,23 @@ pub struct LiquidOverrides {
 /// | `density` | 1000 (water) | kg/m^3 |
 /// | `fill` (volume fraction) | 0.5 | – |
 /// | `slosh_damping_ratio` | 0.02 | – |
+/// | `slosh_model` | `Paper` | – |
+/// | `section` | `Circle` | – |
+/// | `longitudinal_baffle` | `false` | – |
+/// | `compartments` (equal, by transverse bulkheads) | 1 | – |
+///
+/// ```
+/// use slosh_core::tank::{Section, SloshModel, TankParams, GRAVITY};
+/// let tank = TankParams {
+///     slosh_model: SloshModel::Modal,
+///     section: Section::Ellipse { width: 2.6, height: 2.0 },
+///     compartments: 2,
+///     ..TankParams::default()
+/// };
+/// let p = tank.slosh(GRAVITY)?;
+/// assert!(p.roll.sloshing_mass < p.liquid_mass && p.roll.fixed_mass > 0.0);
+/// # Ok::<(), slosh_core::ParamError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TankParams {
     /// Inner diameter `D`, m.
@@ -50,8 +117,16 @@ pub struct TankParams {
     pub fill: f64,
     /// Damping ratio of the slosh mode, acting on the liquid's motion relative to the tank.
     pub slosh_damping_ratio: f64,
-    /// Explicit values that replace the geometric ones.
+    /// Explicit values that replace the geometric ones (paper model only).
     pub overrides: LiquidOverrides,
+    /// The slosh model.
+    pub slosh_model: SloshModel,
+    /// The cross-section (a circle of `diameter`, or an ellipse).
+    pub section: Section,
+    /// A full-height central longitudinal baffle (modal model only).
+    pub longitudinal_baffle: bool,
+    /// Number of equal compartments along the tank (modal model only; at least 1).
+    pub compartments: u32,
 }
 
 impl Default for TankParams {
@@ -64,13 +139,30 @@ impl Default for TankParams {
             fill: 0.5,
             slosh_damping_ratio: 0.02,
             overrides: LiquidOverrides::default(),
+            slosh_model: SloshModel::Paper,
+            section: Section::Circle,
+            longitudinal_baffle: false,
+            compartments: 1,
         }
     }
 }
 
 /// The slosh pendulum and liquid properties derived from a tank (after overrides).
+///
+/// `roll` and `pitch` give each plane's equivalent model (heights above the tank axis): in
+/// the paper's model the sloshing mass is the liquid mass, the hinge `r_p` above the CG and
+/// the fixed mass 0 (at the CG).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct SloshParameters {
+    /// The slosh model these come from.
+    #[serde(serialize_with = "model_name")]
+    pub model: SloshModel,
+    /// Height of the tank section `H` (the diameter of a circle), m.
+    pub section_height: f64,
+    /// Roll-plane equivalent model.
+    pub roll: EquivalentPlane,
+    /// Pitch-plane equivalent model.
+    pub pitch: EquivalentPlane,
     /// Liquid depth `h`, m.
     pub depth: f64,
     /// Free-surface width `L_f`, m.
@@ -91,6 +183,10 @@ pub struct SloshParameters {
     pub pitch_frequency: f64,
     /// Pitch-plane pendulum length `r_p`, m.
     pub pitch_pendulum_length: f64,
+}
+
+fn model_name<S: serde::Serializer>(m: &SloshModel, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(m.as_str())
 }
 
 /// First-mode frequency (Hz) of a free surface of length `free_length` over depth `depth`.
@@ -173,7 +269,107 @@ impl TankParams {
         if let Some(d) = o.cg_depth {
             non_negative("tank.cg_depth", d)?;
         }
+        if self.compartments == 0 {
+            return Err(ParamError::new(
+                "tank.compartments",
+                0.0,
+                "at least 1 compartment",
+            ));
+        }
+        if let Section::Ellipse { width, height } = self.section {
+            positive("tank.width", width)?;
+            positive("tank.height", height)?;
+        }
+        match self.slosh_model {
+            SloshModel::Paper => {
+                let modal_only = "the modal slosh model (tank.slosh_model = \"modal\"): the \
+                                  paper's pendulum is for one circular compartment";
+                if let Section::Ellipse { width, .. } = self.section {
+                    return Err(ParamError::new("tank.section", width, modal_only));
+                }
+                if self.longitudinal_baffle {
+                    return Err(ParamError::new("tank.longitudinal_baffle", 1.0, modal_only));
+                }
+                if self.compartments != 1 {
+                    return Err(ParamError::new(
+                        "tank.compartments",
+                        self.compartments as f64,
+                        format!("1 with the paper's model; more need {modal_only}"),
+                    ));
+                }
+            }
+            SloshModel::Modal => {
+                for (field, v) in [
+                    ("tank.liquid_mass", o.liquid_mass),
+                    ("tank.cg_depth", o.cg_depth),
+                    ("tank.pendulum_length_roll", o.pendulum_length_roll),
+                    ("tank.pendulum_length_pitch", o.pendulum_length_pitch),
+                ] {
+                    if let Some(v) = v {
+                        return Err(ParamError::new(
+                            field,
+                            v,
+                            "no override with the modal slosh model, which takes the liquid's \
+                             mass, centre of gravity and pendulums from the tank's geometry \
+                             (use tank.slosh_model = \"paper\" for explicit values)",
+                        ));
+                    }
+                }
+            }
+        }
         Ok(())
+    }
+
+    /// Section width and height, m.
+    pub fn section_size(&self) -> (f64, f64) {
+        match self.section {
+            Section::Circle => (self.diameter, self.diameter),
+            Section::Ellipse { width, height } => (width, height),
+        }
+    }
+
+    /// The modal model's geometry of this tank (section, baffle, compartment length).
+    pub fn modal_geometry(&self) -> Result<ModalGeometry, ParamError> {
+        let (width, height) = self.section_size();
+        ModalGeometry::new(
+            width,
+            height,
+            self.longitudinal_baffle,
+            self.length / self.compartments as f64,
+        )
+    }
+
+    fn modal_slosh(&self, gravity: f64) -> Result<SloshParameters, ParamError> {
+        let geometry = self.modal_geometry()?;
+        let modes = fill_table(&geometry)
+            .and_then(|t| t.at(self.fill))
+            .map_err(|e| match e {
+                ModalError::Param(p) => p,
+                other => ParamError::new(
+                    "tank.fill",
+                    self.fill,
+                    format!("a fill at which the section has sloshing modes ({other})"),
+                ),
+            })?;
+        let liquid = &modes.liquid;
+        let liquid_mass = self.density * liquid.area * self.length;
+        let cg_height = self.center_height + liquid.cg_height;
+        Ok(SloshParameters {
+            model: SloshModel::Modal,
+            section_height: geometry.height(),
+            roll: modes.equivalent(Plane::Roll, liquid_mass),
+            pitch: modes.equivalent(Plane::Pitch, liquid_mass),
+            depth: liquid.depth,
+            free_surface_width: liquid.free_surface_width,
+            liquid_area: liquid.area,
+            liquid_mass,
+            cg_depth: liquid.surface_height - liquid.cg_height,
+            cg_height,
+            roll_frequency: modes.roll.frequency(gravity),
+            roll_pendulum_length: modes.roll.pendulum_length(),
+            pitch_frequency: modes.pitch.frequency(gravity),
+            pitch_pendulum_length: modes.pitch.pendulum_length(),
+        })
     }
 
     /// The slosh pendulum of this tank, with any overrides applied.
@@ -187,6 +383,9 @@ impl TankParams {
     pub fn slosh(&self, gravity: f64) -> Result<SloshParameters, ParamError> {
         self.validate()?;
         positive("vehicle.gravity", gravity)?;
+        if self.slosh_model == SloshModel::Modal {
+            return self.modal_slosh(gravity);
+        }
         let r = self.diameter / 2.0;
         let alpha = segment_angle(self.fill);
         let half = alpha / 2.0;
@@ -222,7 +421,18 @@ impl TankParams {
                 (f, pendulum_length(f, gravity))
             }
         };
+        let paper = |pendulum_length: f64| EquivalentPlane {
+            sloshing_mass: liquid_mass,
+            pendulum_length,
+            hinge_height: cg_height + pendulum_length - self.center_height,
+            fixed_mass: 0.0,
+            fixed_mass_height: cg_height - self.center_height,
+        };
         Ok(SloshParameters {
+            model: SloshModel::Paper,
+            section_height: self.diameter,
+            roll: paper(roll_pendulum_length),
+            pitch: paper(pitch_pendulum_length),
             depth,
             free_surface_width,
             liquid_area,

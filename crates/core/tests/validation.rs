@@ -3,7 +3,7 @@
 
 use nalgebra::{Matrix2, Vector2, Vector4};
 use proptest::prelude::*;
-use slosh_core::plane::LinearPlane;
+use slosh_core::plane::{LinearPlane, PlaneParams};
 use slosh_core::stepper::lagged_amplification_factor;
 use slosh_core::*;
 
@@ -771,4 +771,159 @@ proptest! {
             }
         }
     }
+}
+
+fn modal_model(cargo: Cargo) -> TankerModel {
+    let (v, mut t) = Preset::Default.params();
+    t.slosh_model = SloshModel::Modal;
+    TankerModel::new(&v, &t, cargo).unwrap()
+}
+
+#[test]
+fn the_paper_planes_are_the_formulas_of_the_paper_to_the_bit() {
+    // The plane's matrices as the paper's model writes them (m_l on the pendulum, L = h_l +
+    // r_p, no fixed mass): the fixed-mass terms must add exactly nothing.
+    for p in [
+        default_model(Cargo::Sloshing).roll,
+        default_model(Cargo::Sloshing).pitch,
+    ] {
+        let (ml, rp) = (p.liquid_mass, p.pendulum_length);
+        let l = p.liquid_cg_height + rp;
+        let j = p.chassis_inertia + p.chassis_mass * p.chassis_cg_height.powi(2);
+        let m = Matrix2::new(ml * rp * rp, ml * rp * l, ml * rp * l, j + ml * l * l);
+        let k22 =
+            p.stiffness - p.chassis_mass * p.gravity * p.chassis_cg_height - ml * p.gravity * l;
+        let f = Vector2::new(ml * rp, p.chassis_mass * p.chassis_cg_height + ml * l);
+        assert_eq!(p.mass_matrix(), m);
+        assert_eq!(p.stiffness_matrix()[(1, 1)].to_bits(), k22.to_bits());
+        assert_eq!(p.forcing(), f);
+    }
+}
+
+#[test]
+fn the_modal_plane_reduces_to_the_paper_and_to_rigid_cargo_in_its_limits() {
+    let paper = default_model(Cargo::Sloshing);
+    for p in [paper.roll, paper.pitch] {
+        // m_1 = m_l, no fixed mass: the paper's plane (it is how the paper's is built).
+        let all = PlaneParams {
+            sloshing_mass: p.liquid_mass,
+            fixed_mass: 0.0,
+            ..p
+        };
+        assert_eq!(all.mass_matrix(), p.mass_matrix());
+        // m_1 -> 0, the rest fixed at the CG: the chassis mode is the rigid cargo's.
+        let none = PlaneParams {
+            sloshing_mass: 1e-9 * p.liquid_mass,
+            fixed_mass: p.liquid_mass * (1.0 - 1e-9),
+            fixed_mass_height: p.liquid_cg_height,
+            ..p
+        };
+        let sloshing = LinearPlane::new(&none, Cargo::Sloshing).modes();
+        let rigid = LinearPlane::new(&p, Cargo::Rigid).modes();
+        let chassis = sloshing.last().unwrap();
+        assert!(
+            close(chassis.frequency, rigid[0].frequency, 1e-6),
+            "{sloshing:?} {rigid:?}"
+        );
+        assert!(close(chassis.damping_ratio, rigid[0].damping_ratio, 1e-5));
+    }
+}
+
+#[test]
+fn the_modal_model_keeps_the_liquid_and_its_centre_of_gravity() {
+    let paper = default_model(Cargo::Sloshing);
+    let modal = modal_model(Cargo::Sloshing);
+    assert!(close(
+        modal.slosh.liquid_mass,
+        paper.slosh.liquid_mass,
+        1e-12
+    ));
+    assert!(close(modal.slosh.cg_height, paper.slosh.cg_height, 1e-12));
+    for p in [modal.roll, modal.pitch] {
+        assert!(close(p.sloshing_mass + p.fixed_mass, p.liquid_mass, 1e-12));
+        let cg = (p.sloshing_mass * (p.hinge_height - p.pendulum_length)
+            + p.fixed_mass * p.fixed_mass_height)
+            / p.liquid_mass;
+        assert!(
+            close(cg, p.liquid_cg_height, 1e-12),
+            "{cg} {}",
+            p.liquid_cg_height
+        );
+    }
+    // The lateral pendulum of a circle hangs from the tank axis.
+    assert!(close(modal.roll.hinge_height, 2.2, 1e-12));
+    assert!(close(
+        modal.slosh.roll.sloshing_mass / modal.slosh.liquid_mass,
+        0.5692,
+        1e-4
+    ));
+}
+
+#[test]
+fn nonlinear_rk4_agrees_with_the_exact_stepper_on_the_modal_model() {
+    let model = modal_model(Cargo::Sloshing);
+    let mut inputs = Inputs::from_fn(
+        DT,
+        20.0,
+        |t| if t >= 1.0 { (0.05, 0.05) } else { (0.0, 0.0) },
+    );
+    for bp in [&mut inputs.roll_bp, &mut inputs.pitch_bp] {
+        bp.push(Breakpoint {
+            t: 1.0,
+            before: 0.0,
+            after: 0.05,
+        });
+    }
+    let exact = history(&model, Scheme::ExactFoh, &inputs);
+    let rk4 = history(&model, Scheme::Rk4, &inputs);
+    let zoh = history(&model, Scheme::ExactZoh, &inputs);
+    let (mut worst, mut peak, mut zoh_worst) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for ((e, r), z) in exact.iter().zip(&rk4).zip(&zoh) {
+        worst = worst
+            .max((e.lltr_front - r.lltr_front).abs())
+            .max((e.lltr_rear - r.lltr_rear).abs());
+        zoh_worst = zoh_worst.max((e.lltr_front - z.lltr_front).abs());
+        peak = peak.max(e.lltr_front);
+    }
+    assert!(peak > 5e-3, "the input must load the axles ({peak})");
+    assert!(worst < 1e-4, "LLTR difference {worst:e}");
+    assert!(zoh_worst < 1e-3, "zero-order hold {zoh_worst:e}");
+    // The lagged scheme builds and steps the modal plane too (its stability is another
+    // matter, as for the paper's).
+    let sim = Simulator::new(
+        &model,
+        SolverSettings {
+            scheme: Scheme::PaperLagged,
+            ..SolverSettings::default()
+        },
+    )
+    .unwrap();
+    let (r, p) = lagged_amplification_factors(&model, DT);
+    assert!(r.is_finite() && p.is_finite());
+    let _ = sim.run(&inputs.exc(), &mut ());
+}
+
+#[test]
+fn overrides_conflict_with_the_modal_model_and_sections_with_the_paper() {
+    let (v, mut t) = Preset::PaperTable1.params();
+    t.slosh_model = SloshModel::Modal;
+    let e = TankerModel::new(&v, &t, Cargo::Sloshing).unwrap_err();
+    assert_eq!(e.field, "tank.liquid_mass", "{e}");
+    let (v, mut t) = Preset::Default.params();
+    t.section = Section::Ellipse {
+        width: 2.6,
+        height: 2.0,
+    };
+    let e = TankerModel::new(&v, &t, Cargo::Sloshing).unwrap_err();
+    assert_eq!(e.field, "tank.section", "{e}");
+    t.slosh_model = SloshModel::Modal;
+    t.compartments = 0;
+    assert_eq!(
+        TankerModel::new(&v, &t, Cargo::Sloshing).unwrap_err().field,
+        "tank.compartments"
+    );
+    t.compartments = 3;
+    t.longitudinal_baffle = true;
+    let m = TankerModel::new(&v, &t, Cargo::Sloshing).unwrap();
+    assert!(m.slosh.roll.fixed_mass > 0.0 && m.slosh.pitch.fixed_mass > 0.0);
 }
