@@ -51,7 +51,7 @@ pub mod vehicle;
 
 pub use error::{CoreError, ParamError, Plane, SimError};
 pub use input::{Breakpoint, Channel, Excitation};
-pub use model::TankerModel;
+pub use model::{RolloverThreshold, TankerModel};
 pub use run::{
     Axle, History, LINEAR_RANGE_LIMIT, RunMetrics, Simulator, SolverSettings, StepOutput, StepSink,
     WheelLift, lagged_amplification_factors,

@@ -152,3 +152,54 @@ impl TankerModel {
         )
     }
 }
+
+/// Static rollover threshold of a configuration, in g, for both cargo kinds.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RolloverThreshold {
+    /// With the liquid frozen at its centre of gravity.
+    pub rigid: f64,
+    /// With the liquid at its steady deflection (the slosh model's pendulum).
+    pub sloshing: f64,
+}
+
+impl TankerModel {
+    /// The steady lateral acceleration (in g) at which the first wheel lifts, from the
+    /// linear roll plane's steady state `K q = F a`: the suspension moment is `k theta`,
+    /// `theta = a F_theta / K_theta`, and the inner wheel of an axle carries
+    /// `W_axle / 2 - psi_axle k theta / T`, linear in `a`. A steady pendulum transmits its
+    /// weight and inertial force at its hinge, so sloshing cargo acts as if its pendulum
+    /// mass sat at the hinge. Zero where the plane has no stable equilibrium.
+    ///
+    /// ```
+    /// use slosh_core::{Cargo, Preset, TankerModel};
+    /// let (vehicle, tank) = Preset::Default.params();
+    /// let srt = TankerModel::new(&vehicle, &tank, Cargo::Sloshing)?.static_rollover_threshold();
+    /// assert!(srt.sloshing < srt.rigid && srt.rigid < 1.0);
+    /// # Ok::<(), slosh_core::ParamError>(())
+    /// ```
+    pub fn static_rollover_threshold(&self) -> RolloverThreshold {
+        let p = &self.roll;
+        let threshold = |forcing: f64, net: f64| {
+            if net.is_nan() || net <= 0.0 {
+                return 0.0;
+            }
+            // Suspension moment per unit acceleration.
+            let moment = p.stiffness * forcing / net;
+            let psi = self.loads.front_roll_share;
+            let track = self.loads.track;
+            let lift = |axle_load: f64, share: f64| {
+                if share > 0.0 {
+                    0.5 * axle_load * track / (share * moment)
+                } else {
+                    f64::INFINITY
+                }
+            };
+            lift(self.loads.front_static, psi).min(lift(self.loads.rear_static, 1.0 - psi))
+                / p.gravity
+        };
+        RolloverThreshold {
+            rigid: threshold(p.rigid_forcing(), p.rigid_net_stiffness()),
+            sloshing: threshold(p.forcing()[1], p.net_stiffness()),
+        }
+    }
+}

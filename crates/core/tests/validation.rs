@@ -927,3 +927,29 @@ fn overrides_conflict_with_the_modal_model_and_sections_with_the_paper() {
     let m = TankerModel::new(&v, &t, Cargo::Sloshing).unwrap();
     assert!(m.slosh.roll.fixed_mass > 0.0 && m.slosh.pitch.fixed_mass > 0.0);
 }
+
+#[test]
+fn the_static_rollover_threshold_of_rigid_cargo_matches_a_hand_calculation() {
+    // Defaults (docs/model.md): m_l = 14929 kg at h_l = 1.6907 m, m_c = 4000 kg at 1.1 m,
+    // k = 7.056e6 N m/rad, T = 2 m, psi_f = 0.5, s_f = 0.4. Steady roll:
+    // theta = a (m_c h_c + m_l h_l) / (k - g (m_c h_c + m_l h_l)); the front inner wheel
+    // (the smaller static load, the same share) lifts when W_f / 2 = psi_f k theta / T.
+    let (g, ml, hl) = (9.81, 14929.0, 1.6907);
+    let f = 4000.0 * 1.1 + ml * hl;
+    let theta_per_a = f / (7.056e6 - g * f);
+    let w_front = 0.4 * (4000.0 + ml) * g;
+    let a_lift = 0.5 * w_front * 2.0 / (0.5 * 7.056e6 * theta_per_a);
+    let srt = default_model(Cargo::Rigid).static_rollover_threshold();
+    assert!(
+        close(srt.rigid, a_lift / g, 1e-4),
+        "{} vs {}",
+        srt.rigid,
+        a_lift / g
+    );
+    // The paper's pendulum hangs the whole liquid from L = 2.596 m; the modal one only part
+    // of it from the axis: sloshing lowers the threshold, the paper's the most.
+    let paper = default_model(Cargo::Sloshing).static_rollover_threshold();
+    let modal = modal_model(Cargo::Sloshing).static_rollover_threshold();
+    assert!(paper.sloshing < modal.sloshing && modal.sloshing < modal.rigid);
+    assert!(close(paper.rigid, modal.rigid, 1e-12));
+}
