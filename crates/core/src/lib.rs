@@ -41,6 +41,7 @@ pub mod batch;
 pub mod error;
 pub mod input;
 pub mod loads;
+pub mod modal;
 pub mod model;
 pub mod plane;
 pub mod run;
@@ -50,11 +51,11 @@ pub mod vehicle;
 
 pub use error::{CoreError, ParamError, Plane, SimError};
 pub use input::{Breakpoint, Channel, Excitation};
-pub use model::TankerModel;
+pub use model::{RolloverThreshold, TankerModel};
 pub use run::{
     Axle, History, LINEAR_RANGE_LIMIT, RunMetrics, Simulator, SolverSettings, StepOutput, StepSink,
     WheelLift, lagged_amplification_factors,
 };
 pub use stepper::Scheme;
-pub use tank::{GRAVITY, LiquidOverrides, SloshParameters, TankParams};
+pub use tank::{GRAVITY, LiquidOverrides, Section, SloshModel, SloshParameters, TankParams};
 pub use vehicle::{Cargo, Preset, VehicleParams};
