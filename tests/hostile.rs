@@ -147,6 +147,13 @@ fn tank_values_out_of_range() {
 
 #[test]
 fn vehicle_values_out_of_range() {
+    // A value so large that the model's products overflow is named itself, not the
+    // stiffness check it would trip.
+    bad_study(
+        &brake("", "[vehicle]\nchassis_mass = 1e308"),
+        &["vehicle.chassis_mass = 1e308"],
+    );
+    bad_study(&brake("", "[tank]\ndiameter = 1e300"), &["tank.diameter"]);
     bad_study(
         &brake("", "[vehicle]\nchassis_mass = -1.0"),
         &["vehicle.chassis_mass"],

@@ -7,7 +7,7 @@ use thiserror::Error;
 /// The message names the parameter, the value and what is expected, so that a study file's
 /// author can find and fix it.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("{field} = {value}: expected {expected}")]
+#[error("{field} = {}: expected {expected}", shown(*value))]
 pub struct ParamError {
     /// The parameter's name as a user writes it (e.g. `tank.fill`).
     pub field: String,
@@ -15,6 +15,17 @@ pub struct ParamError {
     pub value: f64,
     /// What would have been accepted.
     pub expected: String,
+}
+
+/// A value as a person reads it: as written for ordinary magnitudes, in scientific notation
+/// for huge or tiny ones (`1e308`, not 309 digits).
+pub fn shown(value: f64) -> String {
+    let a = value.abs();
+    if a != 0.0 && a.is_finite() && !(1e-6..1e15).contains(&a) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
 }
 
 impl ParamError {
@@ -33,6 +44,24 @@ pub(crate) fn positive(field: &str, value: f64) -> Result<f64, ParamError> {
         Ok(value)
     } else {
         Err(ParamError::new(field, value, "a finite number > 0"))
+    }
+}
+
+/// Largest magnitude of a physical parameter: products of a few of them (moments,
+/// stiffness sums) must stay finite, and no tanker comes near it in any SI unit used here.
+pub const MAX_PARAMETER_MAGNITUDE: f64 = 1e12;
+
+/// Checks that `|value| <= MAX_PARAMETER_MAGNITUDE` (the parameter's own range is checked
+/// separately).
+pub(crate) fn at_most_magnitude(field: &str, value: f64) -> Result<f64, ParamError> {
+    if value.abs() <= MAX_PARAMETER_MAGNITUDE {
+        Ok(value)
+    } else {
+        Err(ParamError::new(
+            field,
+            value,
+            "a magnitude of at most 1e12 (larger values overflow the model's products)",
+        ))
     }
 }
 

@@ -7,7 +7,7 @@
 //! is a circular segment (`L_f` = free-surface width, `H_e = A / L_f`), in the pitch plane the
 //! longitudinal section is a rectangle (`L_f` = tank length, `H_e` = depth).
 
-use crate::error::{ParamError, Plane, in_open_unit, non_negative, positive};
+use crate::error::{ParamError, Plane, at_most_magnitude, in_open_unit, non_negative, positive};
 use crate::modal::{EquivalentPlane, ModalError, ModalGeometry, fill_table};
 use std::f64::consts::PI;
 
@@ -204,10 +204,31 @@ fn pendulum_frequency(length: f64, gravity: f64) -> f64 {
     (gravity / length).sqrt() / (2.0 * PI)
 }
 
+/// `alpha - sin(alpha)`, by its Taylor series for small angles, where the difference would
+/// cancel to nothing (below `alpha = 0.01`, a fill of about 3e-8).
+pub(crate) fn angle_minus_sine(alpha: f64) -> f64 {
+    if alpha < 1e-2 {
+        let a2 = alpha * alpha;
+        alpha * a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0))
+    } else {
+        alpha - alpha.sin()
+    }
+}
+
 /// Segment angle `alpha` (rad) of a circular segment holding `fill` of the circle's area:
 /// solves `alpha - sin(alpha) = 2 pi fill` by safeguarded Newton iteration.
 pub(crate) fn segment_angle(fill: f64) -> f64 {
     let target = 2.0 * PI * fill;
+    if fill < 1e-9 {
+        // A sliver (alpha < 0.003): invert the series of `angle_minus_sine` by fixed point,
+        // where Newton's `alpha - sin(alpha)` would cancel.
+        let mut alpha = (6.0 * target).cbrt();
+        for _ in 0..4 {
+            let a2 = alpha * alpha;
+            alpha = (6.0 * target / (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0))).cbrt();
+        }
+        return alpha;
+    }
     let (mut lo, mut hi) = (0.0_f64, 2.0 * PI);
     let mut alpha = PI * fill.cbrt().min(1.0) + PI * (fill - 0.5).max(0.0); // rough start
     for _ in 0..100 {
@@ -233,6 +254,14 @@ pub(crate) fn segment_angle(fill: f64) -> f64 {
 impl TankParams {
     /// Checks every field; the error names the parameter (`tank.<field>`).
     pub fn validate(&self) -> Result<(), ParamError> {
+        for (field, value) in [
+            ("tank.diameter", self.diameter),
+            ("tank.length", self.length),
+            ("tank.center_height", self.center_height),
+            ("tank.density", self.density),
+        ] {
+            at_most_magnitude(field, value)?;
+        }
         positive("tank.diameter", self.diameter)?;
         positive("tank.length", self.length)?;
         positive("tank.density", self.density)?;
@@ -389,12 +418,23 @@ impl TankParams {
         let r = self.diameter / 2.0;
         let alpha = segment_angle(self.fill);
         let half = alpha / 2.0;
-        let depth = r * (1.0 - half.cos());
+        let depth = if alpha < 1e-2 {
+            // `1 - cos` cancels for a sliver; its half-angle form does not.
+            2.0 * r * (half / 2.0).sin().powi(2)
+        } else {
+            r * (1.0 - half.cos())
+        };
         let free_surface_width = 2.0 * r * half.sin();
-        let liquid_area = r * r * (alpha - alpha.sin()) / 2.0;
+        let liquid_area = r * r * angle_minus_sine(alpha) / 2.0;
         // Centroid of the segment below the tank's axis, minus the surface's offset from it.
-        let centroid_below_axis = 4.0 * r * half.sin().powi(3) / (3.0 * (alpha - alpha.sin()));
-        let geometric_cg_depth = centroid_below_axis - (r - depth);
+        let geometric_cg_depth = if alpha < 1e-2 {
+            // A sliver is a parabolic segment, its centroid 2/5 of its depth below the chord
+            // (the difference below would cancel to nothing).
+            0.4 * depth
+        } else {
+            let centroid_below_axis = 4.0 * r * half.sin().powi(3) / (3.0 * (alpha - alpha.sin()));
+            centroid_below_axis - (r - depth)
+        };
 
         let o = &self.overrides;
         let liquid_mass = o
@@ -476,6 +516,28 @@ mod tests {
         assert!(close(p.cg_height, 1.6907, 1e-4));
         assert!(close(p.depth, 1.2, 1e-12));
         assert!(close(p.free_surface_width, 2.4, 1e-12));
+    }
+
+    #[test]
+    fn slivers_of_liquid_keep_their_centroid_inside_the_liquid() {
+        for fill in [1e-300, 1e-30, 1e-12, 1e-9, 2e-9, 1e-8, 1e-7] {
+            let tank = TankParams {
+                fill,
+                ..TankParams::default()
+            };
+            let p = tank.slosh(GRAVITY).unwrap();
+            assert!(
+                p.cg_depth > 0.0 && p.cg_depth < p.depth,
+                "fill {fill}: cg depth {} of depth {}",
+                p.cg_depth,
+                p.depth
+            );
+            // The area of the segment is the fill asked for.
+            let r = tank.diameter / 2.0;
+            let alpha = segment_angle(fill);
+            let area = r * r * angle_minus_sine(alpha) / 2.0;
+            assert!(close(area / (PI * r * r), fill, 1e-9), "fill {fill}");
+        }
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! Vehicle parameters, the named presets and the cargo kind.
 
-use crate::error::{ParamError, in_closed_unit, in_open_unit, non_negative, positive};
+use crate::error::{
+    ParamError, at_most_magnitude, in_closed_unit, in_open_unit, non_negative, positive,
+};
 use crate::tank::{GRAVITY, LiquidOverrides, TankParams};
 
 /// The sprung chassis and suspension of a two-axle straight tanker.
@@ -92,6 +94,21 @@ impl VehicleParams {
             self.front_roll_stiffness_share,
         )?;
         positive("vehicle.gravity", self.gravity)?;
+        for (field, value) in [
+            ("vehicle.chassis_mass", self.chassis_mass),
+            ("vehicle.chassis_inertia_roll", self.chassis_inertia_roll),
+            ("vehicle.chassis_inertia_pitch", self.chassis_inertia_pitch),
+            ("vehicle.chassis_cg_height", self.chassis_cg_height),
+            ("vehicle.track", self.track),
+            ("vehicle.wheelbase", self.wheelbase),
+            ("vehicle.roll_stiffness", self.roll_stiffness),
+            ("vehicle.pitch_stiffness", self.pitch_stiffness),
+            ("vehicle.roll_damping", self.roll_damping),
+            ("vehicle.pitch_damping", self.pitch_damping),
+            ("vehicle.gravity", self.gravity),
+        ] {
+            at_most_magnitude(field, value)?;
+        }
         Ok(())
     }
 }

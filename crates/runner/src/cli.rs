@@ -656,7 +656,11 @@ fn cmd_pendulum(a: PendulumArgs) -> Result<ExitCode> {
         let option = e.field.trim_start_matches("tank.");
         UsageError(match option {
             "diameter" | "length" | "fill" | "density" => {
-                format!("--{option} {}: expected {}", e.value, e.expected)
+                format!(
+                    "--{option} {}: expected {}",
+                    slosh_core::error::shown(e.value),
+                    e.expected
+                )
             }
             // The tank's centre height is fixed here: a tank too large for it is the
             // diameter's fault.
