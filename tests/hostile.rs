@@ -364,6 +364,28 @@ fn malformed_files_and_manoeuvres() {
 }
 
 #[test]
+fn a_trace_too_slow_to_hold_is_refused() {
+    let setup = |dir: &Path| {
+        std::fs::write(
+            dir.join("slow.csv"),
+            "distance_m,speed_kmh\n0,0.001\n600,0.001\n",
+        )
+        .unwrap()
+    };
+    for args in [
+        &["check", "{study}"][..],
+        &["run", "{study}", "--quiet"][..],
+    ] {
+        rejected(
+            Some(&winding("speed_profile = { csv = \"slow.csv\" }", "")),
+            &setup,
+            args,
+            &["samples", "bad.toml"],
+        );
+    }
+}
+
+#[test]
 fn a_malformed_trace_is_named() {
     let setup = |dir: &Path| {
         std::fs::write(dir.join("trace.csv"), "distance_m,speed_kmh\n0,30\nx,y\n").unwrap()
