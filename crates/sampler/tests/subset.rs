@@ -1,5 +1,5 @@
 //! Subset simulation: the pCN kernel against the law it must preserve, the estimator on the
-//! analytic limit states of MODEL.md §14, determinism, resuming and its ends.
+//! analytic limit states (linear, and the maximum of ten linear ones), determinism, resuming and its ends.
 
 use rayon::prelude::*;
 use slosh_sampler::analysis::subset::{
@@ -245,7 +245,7 @@ fn check_repeats(name: &str, exact: f64, r: &Repeats, cov_band: (f64, f64)) {
         "{name}: repeat c.o.v. {} outside {cov_band:?}",
         r.repeat_cov
     );
-    // The Au-Beck c.o.v. reads low (MODEL.md §14: by 5-45 %), but not by more than half,
+    // The Au-Beck c.o.v. reads low (by 5-45 % on published problems), but not by more than half,
     // nor high by more than half.
     let ratio = r.mean_reported_cov / r.repeat_cov;
     assert!(
