@@ -310,3 +310,65 @@ pub fn computed_and_skipped(stdout: &str) -> (u64, u64) {
     let y = after[..after.find(' ').unwrap()].parse().unwrap();
     (x, y)
 }
+
+/// The width and height of a PNG, from its IHDR chunk (panics unless it is a PNG).
+pub fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(
+        bytes.len() > 24 && &bytes[..8] == b"\x89PNG\r\n\x1a\n" && &bytes[12..16] == b"IHDR",
+        "{} is not a PNG",
+        path.display()
+    );
+    let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().unwrap());
+    (be(16), be(20))
+}
+
+/// The width and height of an SVG, from its root element, after parsing the whole file as
+/// XML (panics when it does not parse, or its root is not an `svg`).
+pub fn svg_size(path: &Path) -> (u32, u32) {
+    use quick_xml::events::Event;
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = quick_xml::Reader::from_str(&text);
+    reader.config_mut().check_end_names = true;
+    let mut size = None;
+    let mut depth = 0usize;
+    let mut elements = 0usize;
+    loop {
+        match reader.read_event() {
+            Ok(Event::Start(e)) | Ok(Event::Empty(e)) if size.is_none() => {
+                assert_eq!(
+                    e.name().as_ref(),
+                    b"svg",
+                    "{}: root is not svg",
+                    path.display()
+                );
+                let attr = |name: &[u8]| -> u32 {
+                    let a = e
+                        .try_get_attribute(name)
+                        .unwrap()
+                        .unwrap_or_else(|| panic!("{}: no {name:?} on svg", path.display()));
+                    String::from_utf8_lossy(&a.value).parse().unwrap()
+                };
+                size = Some((attr(b"width"), attr(b"height")));
+                depth += 1;
+                elements += 1;
+            }
+            Ok(Event::Start(_)) => {
+                depth += 1;
+                elements += 1;
+            }
+            Ok(Event::Empty(_)) => elements += 1,
+            Ok(Event::End(_)) => depth -= 1,
+            Ok(Event::Eof) => break,
+            Ok(_) => {}
+            Err(e) => panic!("{} is not well-formed XML: {e}", path.display()),
+        }
+    }
+    assert_eq!(depth, 0, "{}: unclosed elements", path.display());
+    assert!(
+        elements > 100,
+        "{}: only {elements} elements",
+        path.display()
+    );
+    size.unwrap_or_else(|| panic!("{}: no svg element", path.display()))
+}

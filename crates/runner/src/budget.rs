@@ -44,6 +44,28 @@ const BYTES_PER_RECORD: f64 = 256.0;
 /// Bytes of one summary row while the summary is built (measured: about 0.9 kB per cell).
 const BYTES_PER_SUMMARY_ROW: f64 = 1024.0;
 
+/// Bytes of a run's row in a Parquet part, measured on written parts: 606 kB for the 8192
+/// winding-road runs of a part of `studies/bench-small.toml`, 100.5 kB for the 1400 runs of
+/// `studies/speed_dispersion.toml` (about 74 B a run, plus [`PART_BYTES_FIXED`]).
+pub const PART_BYTES_PER_RUN: f64 = 74.0;
+/// Bytes of a part besides its rows (schema and metadata; 17.15 kB for the 126-run part of
+/// `studies/radius_sensitivity.toml`).
+pub const PART_BYTES_FIXED: f64 = 8000.0;
+/// Bytes of `summary.parquet` per cell (measured: 12.86 kB for 1 cell, 14.82 kB for 7,
+/// 36.44 kB for 126).
+pub const SUMMARY_BYTES_PER_CELL: f64 = 185.0;
+/// Bytes of `summary.parquet` besides its rows.
+pub const SUMMARY_BYTES_FIXED: f64 = 12_700.0;
+
+/// The estimated size on disk of a study's results: `(parts, summary)` in bytes.
+pub fn output_bytes(runs: u64, cells: u64, chunk_size: u64) -> (f64, f64) {
+    let parts = runs.div_ceil(chunk_size.max(1)) as f64;
+    (
+        parts * PART_BYTES_FIXED + runs as f64 * PART_BYTES_PER_RUN,
+        SUMMARY_BYTES_FIXED + cells as f64 * SUMMARY_BYTES_PER_CELL,
+    )
+}
+
 /// The estimates of a study (the largest over the configurations checked).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Budget {
@@ -272,6 +294,9 @@ mod tests {
         let e = check_design(MAX_CELLS + 1, MAX_CELLS + 1, 4096, 1, &mut b).unwrap_err();
         assert!(e.contains("cells"), "{e}");
         check_design(1000, 10, 4096, 2, &mut b).unwrap();
+        let (parts, summary) = output_bytes(8192 * 2 + 1, 3, 8192);
+        assert_eq!(parts, 3.0 * PART_BYTES_FIXED + 16385.0 * PART_BYTES_PER_RUN);
+        assert_eq!(summary, SUMMARY_BYTES_FIXED + 3.0 * SUMMARY_BYTES_PER_CELL);
         assert_eq!(b.chunk_bytes, 1000.0 * (BYTES_PER_RECORD + 16.0));
     }
 }

@@ -6,7 +6,7 @@ use crate::exec::{self, RunOptions, Worker};
 use crate::manifest::Manifest;
 use crate::shard::Shard;
 use crate::study::{Study, StudyError};
-use crate::{plot, results, slurm};
+use crate::{budget, plot, results, show, slurm};
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use polars::prelude::*;
@@ -40,8 +40,10 @@ enum Command {
     Pendulum(PendulumArgs),
     /// (Re)build DIR/summary.parquet from every part under DIR/runs/ (after sharded runs).
     Merge(DirArg),
-    /// Draw the summary of a results directory as a figure.
+    /// Draw the summary of a results directory as a figure (PNG or SVG).
     Plot(PlotArgs),
+    /// Print the per-cell summary of a results directory as a table or CSV.
+    Show(ShowArgs),
     /// Run a study on a Slurm cluster as a job array plus a merge job.
     Submit(SubmitArgs),
     /// Reproduce the paper: run its studies, redraw its figures, write REPORT.md.
@@ -91,7 +93,7 @@ struct SimulateArgs {
     /// Output file: .parquet or .csv.
     #[arg(long)]
     out: PathBuf,
-    /// Also draw the suspension forces and LLTR to this PNG.
+    /// Also draw the suspension forces and LLTR to this file (.png or .svg).
     #[arg(long)]
     plot: Option<PathBuf>,
     /// Overwrite `--out` and `--plot` when they exist.
@@ -119,15 +121,55 @@ struct PendulumArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  slosh plot results/example\n  slosh plot results/radius-sensitivity --x maneuver.radius --by tank.cargo --at tank.fill=0.5\n  slosh plot results/radius-sensitivity --heatmap tank.fill --at tank.cargo=sloshing --stat p_wheel_lift --out map.svg"
+)]
 struct PlotArgs {
     /// A results directory.
     dir: PathBuf,
-    /// The factor on the horizontal axis (default: the first factor).
+    /// The factor on the horizontal axis (default: the first numeric factor).
     #[arg(long)]
     x: Option<String>,
-    /// Output PNG (default: DIR/summary.png).
+    /// The summary metric drawn: lltr_max, lltr_front_max, lltr_rear_max, lltr_front_mean
+    /// or lltr_rear_mean.
+    #[arg(long, default_value = "lltr_max")]
+    metric: String,
+    /// One line per level of this factor, with a legend (default: one line per combination
+    /// of the factors other than --x).
+    #[arg(long, value_name = "KEY")]
+    by: Option<String>,
+    /// Draw a map over --x and this factor of one statistic (--stat) instead of lines.
+    #[arg(long, value_name = "KEY2")]
+    heatmap: Option<String>,
+    /// The statistic of a heat map: mean, std, p05, p50, p95, max (of --metric),
+    /// p_exceed, p_wheel_lift, p_outside_linear_range or n_failed.
+    #[arg(long, default_value = "mean")]
+    stat: String,
+    /// Keep only the cells where factor KEY has the level VALUE (repeatable).
+    #[arg(long, value_name = "KEY=VALUE")]
+    at: Vec<String>,
+    /// Output file: .png or .svg (default: DIR/summary.png).
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  slosh show results/example\n  slosh show results/example --by tank.cargo --metric lltr_rear_max\n  slosh show results/example --csv > example.csv"
+)]
+struct ShowArgs {
+    /// A results directory (complete, or still being written).
+    dir: PathBuf,
+    /// Sort the rows by these factors first, a blank line between the groups of the first.
+    #[arg(long, value_name = "KEY", num_args = 1..)]
+    by: Vec<String>,
+    /// The summary metric shown: lltr_max, lltr_front_max, lltr_rear_max, lltr_front_mean
+    /// or lltr_rear_mean.
+    #[arg(long, default_value = "lltr_max")]
+    metric: String,
+    /// Print CSV with every digit instead of an aligned table.
+    #[arg(long)]
+    csv: bool,
 }
 
 #[derive(Debug, Args)]
@@ -184,6 +226,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Pendulum(a) => cmd_pendulum(a),
         Command::Merge(a) => cmd_merge(&a.dir),
         Command::Plot(a) => cmd_plot(a),
+        Command::Show(a) => cmd_show(a),
         Command::Submit(a) => cmd_submit(a),
         Command::Paper(a) => crate::paper::cmd_paper(a),
     }
@@ -192,6 +235,9 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
 fn out_dir(study: &Study, out: Option<PathBuf>) -> PathBuf {
     out.unwrap_or_else(|| study.output.dir.clone())
 }
+
+/// `slosh run` ends with the summary table when the design has at most this many cells.
+const SHOW_AFTER_RUN_CELLS: u64 = 20;
 
 fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     // Everything is validated before the results directory is touched.
@@ -250,7 +296,7 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     if !a.quiet {
         let threads = report.threads;
         let mut text = format!(
-            "{}: {} runs{} ({} computed{}) in {:.1} s on {} threads ({:.0} runs/s); {} failed. \
+            "{}: {} runs{} ({} computed{}) in {} s on {} threads ({} runs/s); {} failed. \
              Runs: {}",
             study.name,
             report.shard_runs,
@@ -265,9 +311,9 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
             } else {
                 String::new()
             },
-            report.elapsed.as_secs_f64(),
+            round_sig(round_2(report.elapsed.as_secs_f64())),
             threads,
-            rate,
+            round_sig(round_2(rate)),
             failed,
             results::runs_dir(&out).display(),
         );
@@ -284,6 +330,11 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
             );
         }
         println!("{text}.");
+        if report.summary_written && study.design.n_cells() <= SHOW_AFTER_RUN_CELLS {
+            let summary = read_summary(&out)?;
+            let table = show::table(&summary, &study.factor_names(), &[], "lltr_max", false)?;
+            print!("{}", table.aligned());
+        }
     }
     if failed > 0 {
         eprintln!("{failed} run(s) failed; their status column says why (e.g. a diverged scheme)");
@@ -299,11 +350,11 @@ fn headline(dir: &Path) -> Result<String> {
     let mean = summary.column("lltr_max_mean")?.f64()?.max();
     let lift = summary.column("p_wheel_lift")?.f64()?.max();
     Ok(format!(
-        "Largest max LLTR {:.3}; largest cell mean of max LLTR {:.3}; largest wheel-lift \
-         probability {:.3}",
-        worst.unwrap_or(f64::NAN),
-        mean.unwrap_or(f64::NAN),
-        lift.unwrap_or(f64::NAN)
+        "Largest max LLTR {}; largest cell mean of max LLTR {}; largest wheel-lift \
+         probability {}",
+        round_sig(worst.unwrap_or(f64::NAN)),
+        round_sig(mean.unwrap_or(f64::NAN)),
+        round_sig(lift.unwrap_or(f64::NAN))
     ))
 }
 
@@ -357,7 +408,7 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
                     .iter()
                     .map(|v| match &f.labels {
                         Some(l) => l[*v as usize].clone(),
-                        None => format!("{v}"),
+                        None => round_sig(*v),
                     })
                     .collect();
                 println!(
@@ -412,10 +463,20 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let total = per_run * runs as f64 / threads as f64;
     println!(
-        "  estimated run time: {} on {threads} threads ({:.2} ms per run, from {} sample run(s))",
+        "  estimated run time: {} on {threads} threads ({} ms per run, from {} sample run(s))",
         human_duration(total),
-        per_run * 1e3,
+        round_sig(round_2(per_run * 1e3)),
         sample.len()
+    );
+    let (part_bytes, summary_bytes) =
+        crate::budget::output_bytes(runs, d.n_cells(), study.output.chunk_size);
+    println!(
+        "  in all: {runs} run(s), about {} on {threads} threads, about {} on disk ({} of \
+         parts, {} of summary)",
+        human_duration(total),
+        human_bytes(round_2(part_bytes + summary_bytes)),
+        human_bytes(round_2(part_bytes)),
+        human_bytes(round_2(summary_bytes))
     );
 
     let mut warnings = failed;
@@ -466,9 +527,18 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `x` to two significant digits (for estimates).
+fn round_2(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powf(x.abs().log10().floor() - 1.0);
+    (x / scale).round() * scale
+}
+
 fn human_duration(s: f64) -> String {
     if s < 120.0 {
-        format!("{s:.1} s")
+        format!("{} s", round_sig(round_2(s)))
     } else if s < 7200.0 {
         format!("{:.1} min", s / 60.0)
     } else {
@@ -495,9 +565,13 @@ fn cmd_simulate(a: SimulateArgs) -> Result<ExitCode> {
         .into());
     }
     if let Some(p) = &a.plot
-        && p.extension().and_then(|e| e.to_str()) != Some("png")
+        && plot::Format::of(p).is_none()
     {
-        return Err(UsageError(format!("--plot {}: expected a .png file", p.display())).into());
+        return Err(UsageError(format!(
+            "--plot {}: expected a .png or .svg file",
+            p.display()
+        ))
+        .into());
     }
     for (option, path) in [("--out", Some(&a.out)), ("--plot", a.plot.as_ref())] {
         if let Some(path) = path {
@@ -572,8 +646,15 @@ fn cmd_simulate(a: SimulateArgs) -> Result<ExitCode> {
     match outcome {
         Ok(m) => {
             println!(
-                "run {}: {} samples to {}; max LLTR {:.4} ({} axle at t = {:.2} s){}",
+                "run {}{}: {} samples to {}; max LLTR {:.4} ({} axle at t = {:.2} s){}",
                 a.run,
+                {
+                    let point = describe_point(&study, &point.factors);
+                    match point.strip_prefix(", ") {
+                        Some(p) => format!(" ({p})"),
+                        None => String::new(),
+                    }
+                },
                 n,
                 a.out.display(),
                 m.lltr_max,
@@ -639,7 +720,7 @@ fn describe_point(study: &Study, values: &[f64]) -> String {
         .zip(values)
         .map(|(f, v)| match &f.labels {
             Some(l) => format!(", {} = {}", f.key, l[*v as usize]),
-            None => format!(", {} = {v}", f.key),
+            None => format!(", {} = {}", f.key, round_sig(*v)),
         })
         .collect()
 }
@@ -742,56 +823,251 @@ fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
         ))
         .into());
     }
-    let x = match a.x {
-        Some(x) if names.contains(&x) => x,
-        Some(x) => {
+    show::check_metric("--metric", &a.metric)?;
+    let factor = |option: &str, key: &str| -> Result<&crate::study::Factor> {
+        manifest
+            .factors
+            .iter()
+            .find(|f| f.key == key)
+            .ok_or_else(|| {
+                UsageError(format!(
+                    "{option} {key}: expected one of the study's factors: {}",
+                    names.join(", ")
+                ))
+                .into()
+            })
+    };
+    let x = match &a.x {
+        Some(x) => factor("--x", x)?,
+        None => manifest
+            .factors
+            .iter()
+            .find(|f| f.labels.is_none() && Some(&f.key) != a.heatmap.as_ref())
+            .unwrap_or(&manifest.factors[0]),
+    };
+    let by = a.by.as_deref().map(|k| factor("--by", k)).transpose()?;
+    let second = a
+        .heatmap
+        .as_deref()
+        .map(|k| factor("--heatmap", k))
+        .transpose()?;
+    for (option, f) in [("--by", by), ("--heatmap", second)] {
+        if let Some(f) = f
+            && f.key == x.key
+        {
             return Err(UsageError(format!(
-                "--x {x}: expected one of the study's factors: {}",
+                "{option} {}: the same factor as --x; expected another of: {}",
+                f.key,
                 names.join(", ")
             ))
             .into());
         }
-        None => manifest
-            .factors
-            .iter()
-            .find(|f| f.labels.is_none())
-            .unwrap_or(&manifest.factors[0])
-            .key
-            .clone(),
-    };
-    let others: Vec<String> = names.iter().filter(|n| **n != x).cloned().collect();
-    if !results::summary_path(&a.dir).is_file() {
-        return Err(UsageError(format!(
-            "{}: no {} yet (the study is running, was interrupted or is sharded): finish it \
-             with slosh run --resume, or slosh merge {} after sharded runs",
-            a.dir.display(),
-            results::SUMMARY_FILE,
-            a.dir.display()
-        ))
+    }
+    if by.is_some() && second.is_some() {
+        return Err(UsageError(
+            "--by and --heatmap: expected one of them (a heat map has no lines)".into(),
+        )
         .into());
     }
-    let summary = read_summary(&a.dir)?;
-    let out = a.out.unwrap_or_else(|| a.dir.join("summary.png"));
-    if out.extension().and_then(|e| e.to_str()) != Some("png") {
+    let stat_column = if [
+        "p_exceed",
+        "p_wheel_lift",
+        "p_outside_linear_range",
+        "n_failed",
+    ]
+    .contains(&a.stat.as_str())
+    {
+        a.stat.clone()
+    } else if crate::results::STAT_SUFFIXES.contains(&a.stat.as_str()) {
+        format!("{}_{}", a.metric, a.stat)
+    } else {
         return Err(UsageError(format!(
-            "--out {}: expected a file name ending in .png",
+            "--stat {}: expected one of {}, p_exceed, p_wheel_lift, p_outside_linear_range, \
+             n_failed",
+            a.stat,
+            crate::results::STAT_SUFFIXES.join(", ")
+        ))
+        .into());
+    };
+    let out = a.out.unwrap_or_else(|| a.dir.join("summary.png"));
+    if plot::Format::of(&out).is_none() {
+        return Err(UsageError(format!(
+            "--out {}: expected a file name ending in .png or .svg",
             out.display()
         ))
         .into());
     }
     check_new_file("--out", &out, true)?;
-    plot::plot_summary(
-        &out,
-        &format!("{}: LLTR against {x}", manifest.study),
-        &summary,
-        &x,
-        &others,
-        &[
-            ("lltr_max_mean", "mean of max LLTR (-)"),
-            ("lltr_max_max", "largest max LLTR (-)"),
-        ],
-    )?;
+    let (summary, source) = show::current_summary(&a.dir, &manifest)?;
+    let texts: Vec<(String, Vec<String>)> = names
+        .iter()
+        .map(|k| Ok((k.clone(), plot::factor_texts(&summary, k)?)))
+        .collect::<Result<_>>()?;
+    let levels = |key: &str| -> Vec<String> {
+        let mut seen: Vec<String> = Vec::new();
+        for t in &texts.iter().find(|(k, _)| k == key).expect("a factor").1 {
+            if !seen.contains(t) {
+                seen.push(t.clone());
+            }
+        }
+        seen
+    };
+    // --at KEY=VALUE: keep the rows at that level (compared as printed: names, or numbers
+    // to four significant digits).
+    let mut fixed: Vec<String> = Vec::new();
+    let mut rows: Vec<usize> = (0..summary.height()).collect();
+    for at in &a.at {
+        let Some((key, value)) = at.split_once('=') else {
+            return Err(UsageError(format!("--at {at}: expected KEY=VALUE")).into());
+        };
+        let f = factor("--at", key.trim())?;
+        let value = value.trim();
+        let shown = match value.parse::<f64>() {
+            Ok(v) if f.labels.is_none() => budget::round_sig(v),
+            _ => value.to_string(),
+        };
+        let column = &texts.iter().find(|(k, _)| *k == f.key).expect("a factor").1;
+        if !column.contains(&shown) {
+            return Err(UsageError(format!(
+                "--at {at}: {} has no level {value}; its levels are {}",
+                f.key,
+                levels(&f.key).join(", ")
+            ))
+            .into());
+        }
+        rows.retain(|&r| column[r] == shown);
+        fixed.push(f.key.clone());
+    }
+    let used: Vec<&str> = [Some(x), by, second]
+        .into_iter()
+        .flatten()
+        .map(|f| f.key.as_str())
+        .chain(fixed.iter().map(String::as_str))
+        .collect();
+    let free: Vec<String> = names
+        .iter()
+        .filter(|k| !used.contains(&k.as_str()) && levels(k).len() > 1)
+        .cloned()
+        .collect();
+    if (by.is_some() || second.is_some()) && !free.is_empty() {
+        let f = &free[0];
+        return Err(UsageError(format!(
+            "{}: the study also varies {f} ({}): fix it with --at {f}=VALUE",
+            if by.is_some() { "--by" } else { "--heatmap" },
+            levels(f).join(", ")
+        ))
+        .into());
+    }
+    let at_text: Vec<String> = fixed
+        .iter()
+        .map(|k| {
+            format!(
+                "{k} = {}",
+                texts.iter().find(|(n, _)| n == k).unwrap().1[rows[0]]
+            )
+        })
+        .collect();
+    let runs_per_cell = {
+        let n = plot::f64_column(&summary, "n")?;
+        let (lo, hi) = rows
+            .iter()
+            .map(|&r| n[r])
+            .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+        if lo == hi {
+            format!("{lo} run{} per cell", if lo == 1.0 { "" } else { "s" })
+        } else {
+            format!("{lo}-{hi} runs per cell")
+        }
+    };
+    let mut title = format!("{}: ", manifest.study);
+    let x_axis = plot::Axis::of(x);
+    if let Some(y) = second {
+        title += &format!("{stat_column} over {} and {}", x.key, y.key);
+        let mut notes = at_text.clone();
+        notes.push(runs_per_cell);
+        title += &format!(" ({})", notes.join(", "));
+        let y_axis = plot::Axis::of(y);
+        let xs = x_axis.values(&summary)?;
+        let ys = y_axis.values(&summary)?;
+        let vs = plot::f64_column(&summary, &stat_column)?;
+        let map = plot::Heatmap {
+            title,
+            x: x_axis,
+            y: y_axis,
+            value_label: stat_label(&stat_column),
+            cells: rows.iter().map(|&r| (xs[r], ys[r], vs[r])).collect(),
+        };
+        plot::plot_heatmap(&out, &map)?;
+    } else {
+        let by_keys: Vec<String> = match by {
+            Some(f) => vec![f.key.clone()],
+            None => free.clone(),
+        };
+        title += &format!("{} against {}", a.metric, x.key);
+        let mut notes = at_text.clone();
+        notes.push(runs_per_cell);
+        title += &format!(" ({})", notes.join(", "));
+        let lines = plot::summary_lines(&summary, &rows, &x_axis, &by_keys, &a.metric)?;
+        let fig = plot::SummaryFigure {
+            title,
+            x: x_axis,
+            metric_label: stat_label(&a.metric),
+            exceed_label: format!(
+                "P(lltr_max > {})",
+                budget::round_sig(manifest.lltr_threshold)
+            ),
+            lines,
+        };
+        plot::plot_summary_figure(&out, &fig)?;
+    }
+    if let show::Source::Parts { parts, of } = source {
+        eprintln!("drawn from the {parts} of {of} part(s) written so far");
+    }
     println!("{}", out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// An axis or colour-bar title for a summary column, with its unit.
+fn stat_label(column: &str) -> String {
+    if column == "n_failed" {
+        "n_failed (runs)".into()
+    } else {
+        // LLTR and probabilities are ratios.
+        format!("{column} (-)")
+    }
+}
+
+fn cmd_show(a: ShowArgs) -> Result<ExitCode> {
+    exec::require_results_dir(&a.dir)?;
+    let manifest = Manifest::read(&a.dir)?;
+    show::check_metric("--metric", &a.metric)?;
+    let names = manifest.factor_names();
+    for k in &a.by {
+        if !names.contains(k) {
+            return Err(UsageError(format!(
+                "--by {k}: expected one of the study's factors: {}",
+                if names.is_empty() {
+                    "(it has none)".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ))
+            .into());
+        }
+    }
+    let (summary, source) = show::current_summary(&a.dir, &manifest)?;
+    let table = show::table(&summary, &names, &a.by, &a.metric, a.csv)?;
+    if a.csv {
+        print!("{}", table.csv());
+    } else {
+        print!("{}", table.aligned());
+    }
+    if let show::Source::Parts { parts, of } = source {
+        eprintln!(
+            "from the {parts} of {of} part(s) written so far ({} is not up to date)",
+            results::SUMMARY_FILE
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 

@@ -36,6 +36,8 @@ pub mod paper;
 pub mod plot;
 pub mod results;
 pub mod shard;
+pub mod show;
 pub mod slurm;
+pub mod stats;
 pub mod study;
 pub mod summary;

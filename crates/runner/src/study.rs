@@ -297,6 +297,22 @@ pub struct Factor {
     pub key: String,
     /// Level names of a categorical factor.
     pub labels: Option<Vec<String>>,
+    /// Whether the levels were given as `{ logspace = [a, b, n] }` (figures then draw the
+    /// factor on a log axis). Absent from manifests written before it was recorded.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub log_spaced: bool,
+}
+
+/// A factor's key and labels, formatted as the fingerprint has always formatted a factor.
+struct FactorKeyAndLabels<'a>(&'a Factor);
+
+impl std::fmt::Debug for FactorKeyAndLabels<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Factor")
+            .field("key", &self.0.key)
+            .field("labels", &self.0.labels)
+            .finish()
+    }
 }
 
 /// Output settings.
@@ -524,6 +540,7 @@ impl Study {
                         factors.push(Factor {
                             key: key.clone(),
                             labels: Some(labels),
+                            log_spaced: false,
                         });
                     } else {
                         let values = GridValues::deserialize(floats(value)).map_err(
@@ -536,10 +553,12 @@ impl Study {
                                 ))
                             },
                         )?;
+                        let log_spaced = matches!(values, GridValues::Logspace { .. });
                         grid.push((key.clone(), values));
                         factors.push(Factor {
                             key: key.clone(),
                             labels: None,
+                            log_spaced,
                         });
                     }
                 }
@@ -565,6 +584,7 @@ impl Study {
                     .map(|(k, _)| Factor {
                         key: k.clone(),
                         labels: None,
+                        log_spaced: false,
                     })
                     .collect();
                 (
@@ -784,7 +804,12 @@ impl Study {
             self.input_digests,
             self.base,
             self.design_spec,
-            self.factors,
+            // As the factors were written before their spacing was recorded (the design
+            // spec holds it already), so that earlier results folders still resume.
+            self.factors
+                .iter()
+                .map(FactorKeyAndLabels)
+                .collect::<Vec<_>>(),
             self.seed,
             self.design.replicates(),
             self.output.chunk_size,

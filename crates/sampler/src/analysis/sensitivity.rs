@@ -1130,7 +1130,7 @@ fn inc_beta(x: f64, a: f64, b: f64) -> f64 {
 
 /// Quantile of Student's t with `df` degrees of freedom at `p` in [0.5, 1), by bisection on
 /// `x = df / (df + t^2)`, where `P(T > t) = I_x(df/2, 1/2) / 2`.
-pub(crate) fn student_t_quantile(p: f64, df: f64) -> f64 {
+pub fn student_t_quantile(p: f64, df: f64) -> f64 {
     let tail = 1.0 - p;
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     for _ in 0..200 {
