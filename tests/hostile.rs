@@ -918,3 +918,71 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn bad_plot_and_show_options_write_nothing() {
+    let folder = |d: &Path| results_folder(d, "t");
+    for (args, mentions) in [
+        (
+            &["plot", "{dir}/res", "--metric", "lltr"][..],
+            &["--metric", "lltr_max"][..],
+        ),
+        (
+            &["plot", "{dir}/res", "--x", "tank.fill"],
+            &["--x", "maneuver.deceleration"],
+        ),
+        (
+            &["plot", "{dir}/res", "--by", "maneuver.deceleration"],
+            &["--by", "same factor"],
+        ),
+        (
+            &["plot", "{dir}/res", "--heatmap", "tank.cargo"],
+            &["--heatmap", "tank.cargo"],
+        ),
+        (
+            &["plot", "{dir}/res", "--stat", "median"],
+            &["--stat", "p50"],
+        ),
+        (
+            &["plot", "{dir}/res", "--at", "maneuver.deceleration"],
+            &["--at", "KEY=VALUE"],
+        ),
+        (
+            &["plot", "{dir}/res", "--at", "maneuver.deceleration=9"],
+            &["--at", "3, 3.5"],
+        ),
+        (
+            &["plot", "{dir}/res", "--out", "{dir}/fig.pdf"],
+            &["--out", ".png or .svg"],
+        ),
+        (
+            &["show", "{dir}/res", "--metric", "speed_cov"],
+            &["--metric", "lltr_max"],
+        ),
+        (
+            &["show", "{dir}/res", "--by", "tank.fill"],
+            &["--by", "maneuver.deceleration"],
+        ),
+        (&["show", "{dir}"], &["not a results directory"]),
+    ] {
+        rejected(None, &folder, args, mentions);
+    }
+    // A results folder whose run has not written a part yet.
+    let empty = |d: &Path| {
+        results_folder(d, "t");
+        std::fs::remove_dir_all(d.join("res/runs")).unwrap();
+        std::fs::remove_file(d.join("res/summary.parquet")).unwrap();
+    };
+    rejected(
+        None,
+        &empty,
+        &["show", "{dir}/res"],
+        &["no runs written yet"],
+    );
+    rejected(
+        None,
+        &empty,
+        &["plot", "{dir}/res"],
+        &["no runs written yet"],
+    );
+}

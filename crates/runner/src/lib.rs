@@ -3,15 +3,15 @@
 //! The `slosh` command, layered so that every module depends only on the ones listed before
 //! it:
 //!
-//! * [`error`], [`shard`]: the user errors (exit code 2) and a study's split across
-//!   processes;
+//! * [`error`], [`shard`], [`stats`]: the user errors (exit code 2), a study's split across
+//!   processes, and the confidence intervals of summary statistics;
 //! * [`study`] with [`budget`]: study files, resolved and validated once, with their resource
 //!   estimates and step checks;
 //! * [`results`], then [`summary`]: the Parquet parts of every run, and the per-cell summary
 //!   built from them in bounded memory;
 //! * [`manifest`], [`lock`]: what a results directory holds, and its one writer (per shard);
 //! * [`exec`]: parallel, resumable, sharded execution of a study;
-//! * [`plot`], [`slurm`]: figures, and Slurm job arrays;
+//! * [`plot`], [`show`], [`slurm`]: figures, the summary as a table, and Slurm job arrays;
 //! * [`paper`]: the reproduction of the source paper, one file per part of its report;
 //! * [`cli`]: the command line.
 //!
