@@ -591,16 +591,22 @@ fn results_folders_misused() {
         ],
         &["manifest"],
     );
-    let no_summary = |d: &Path| {
-        results_folder(d, "t");
-        std::fs::remove_file(d.join("res/summary.parquet")).unwrap();
-    };
-    rejected(
-        None,
-        &no_summary,
-        &["plot", "{dir}/res"],
-        &["summary.parquet"],
-    );
+    // A folder without its summary (a running or interrupted study) is drawn from the parts
+    // written so far; only the figure is written.
+    {
+        let tmp = tempfile::tempdir().unwrap();
+        results_folder(tmp.path(), "t");
+        let res = tmp.path().join("res");
+        std::fs::remove_file(res.join("summary.parquet")).unwrap();
+        let before = tree(&res);
+        let r = slosh(
+            tmp.path(),
+            &["plot", s(&res), "--out", s(&tmp.path().join("f.png"))],
+        );
+        r.expect_code(0);
+        assert!(r.stderr.contains("written so far"), "{}", r.stderr);
+        assert_eq!(tree(&res), before, "plot wrote into the results folder");
+    }
     rejected(
         None,
         &|d| results_folder(d, "t"),

@@ -967,6 +967,7 @@ fn draw_summary<DB: DrawingBackend>(
         .flat_map(|l| l.cells.iter().map(|c| fig.x.place(c.x)))
         .collect();
     let x_range = fig.x.range(&all_x);
+    let levels = distinct_sorted(all_x.iter().copied());
 
     // --- top panel: the metric ---
     let ci = |c: &CellStats| mean_interval(c.mean, c.std, c.n);
@@ -1017,6 +1018,7 @@ fn draw_summary<DB: DrawingBackend>(
         x_range,
         y_range,
         &fig.metric_label,
+        &levels,
         &occupied,
         &entries,
     )?;
@@ -1133,6 +1135,7 @@ fn draw_summary<DB: DrawingBackend>(
         x_range,
         (-0.02, 1.02),
         "probability (-)",
+        &levels,
         &occupied,
         &entries,
     )?;
@@ -1212,12 +1215,14 @@ type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Ticked, RangedCoordf64>>;
 
 /// A panel's chart with its mesh drawn, and where its legend goes (the y range stretched
 /// when no corner is free).
+#[allow(clippy::too_many_arguments)]
 fn panel_chart<'a, DB: DrawingBackend + 'a>(
     area: &'a DrawingArea<DB, Shift>,
     x: &Axis,
     x_range: (f64, f64),
     y_range: (f64, f64),
     y_label: &str,
+    levels: &[f64],
     occupied: &[Vec<(f64, f64)>],
     entries: &[(String, Glyph)],
 ) -> anyhow::Result<(Chart<'a, DB>, SeriesLabelPosition)> {
@@ -1230,7 +1235,13 @@ fn panel_chart<'a, DB: DrawingBackend + 'a>(
         .unwrap_or(0);
     let (legend_pos, y_range) =
         place_legend_box(occupied, entries.len(), chars, x_range, y_range, plot_px);
-    let (x_coord, x_labels) = x.coord(x_range);
+    // A log axis over a few levels is labelled at the levels (the round ticks of a range
+    // under a decade or two miss most of them).
+    let (x_coord, x_labels) = if x.scale == Scale::Log && (2..=10).contains(&levels.len()) {
+        x.level_coord(x_range, levels)
+    } else {
+        x.coord(x_range)
+    };
     let mut chart = ChartBuilder::on(area)
         .margin(12)
         .x_label_area_size(55)

@@ -14,7 +14,7 @@ pub const Z95: f64 = 1.959_963_984_540_054;
 /// use slosh_runner::stats::{Z95, wilson_interval};
 /// let (lo, hi) = wilson_interval(0, 100, Z95).unwrap();
 /// assert_eq!(lo, 0.0);
-/// assert!((hi - 0.036_995).abs() < 1e-6);
+/// assert!((hi - 0.036_993_5).abs() < 1e-7);
 /// ```
 pub fn wilson_interval(successes: u64, n: u64, z: f64) -> Option<(f64, f64)> {
     if n == 0 || successes > n {
