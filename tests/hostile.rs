@@ -620,16 +620,22 @@ fn results_folders_misused() {
         ],
         &["manifest"],
     );
-    let no_summary = |d: &Path| {
-        results_folder(d, "t");
-        std::fs::remove_file(d.join("res/summary.parquet")).unwrap();
-    };
-    rejected(
-        None,
-        &no_summary,
-        &["plot", "{dir}/res"],
-        &["summary.parquet"],
-    );
+    // A folder without its summary (a running or interrupted study) is drawn from the parts
+    // written so far; only the figure is written.
+    {
+        let tmp = tempfile::tempdir().unwrap();
+        results_folder(tmp.path(), "t");
+        let res = tmp.path().join("res");
+        std::fs::remove_file(res.join("summary.parquet")).unwrap();
+        let before = tree(&res);
+        let r = slosh(
+            tmp.path(),
+            &["plot", s(&res), "--out", s(&tmp.path().join("f.png"))],
+        );
+        r.expect_code(0);
+        assert!(r.stderr.contains("written so far"), "{}", r.stderr);
+        assert_eq!(tree(&res), before, "plot wrote into the results folder");
+    }
     rejected(
         None,
         &|d| results_folder(d, "t"),
@@ -946,4 +952,72 @@ proptest! {
             prop_assert!(r.stderr.starts_with("error: "), "{}", r.stderr);
         }
     }
+}
+
+#[test]
+fn bad_plot_and_show_options_write_nothing() {
+    let folder = |d: &Path| results_folder(d, "t");
+    for (args, mentions) in [
+        (
+            &["plot", "{dir}/res", "--metric", "lltr"][..],
+            &["--metric", "lltr_max"][..],
+        ),
+        (
+            &["plot", "{dir}/res", "--x", "tank.fill"],
+            &["--x", "maneuver.deceleration"],
+        ),
+        (
+            &["plot", "{dir}/res", "--by", "maneuver.deceleration"],
+            &["--by", "same factor"],
+        ),
+        (
+            &["plot", "{dir}/res", "--heatmap", "tank.cargo"],
+            &["--heatmap", "tank.cargo"],
+        ),
+        (
+            &["plot", "{dir}/res", "--stat", "median"],
+            &["--stat", "p50"],
+        ),
+        (
+            &["plot", "{dir}/res", "--at", "maneuver.deceleration"],
+            &["--at", "KEY=VALUE"],
+        ),
+        (
+            &["plot", "{dir}/res", "--at", "maneuver.deceleration=9"],
+            &["--at", "3, 3.5"],
+        ),
+        (
+            &["plot", "{dir}/res", "--out", "{dir}/fig.pdf"],
+            &["--out", ".png or .svg"],
+        ),
+        (
+            &["show", "{dir}/res", "--metric", "speed_cov"],
+            &["--metric", "lltr_max"],
+        ),
+        (
+            &["show", "{dir}/res", "--by", "tank.fill"],
+            &["--by", "maneuver.deceleration"],
+        ),
+        (&["show", "{dir}"], &["not a results directory"]),
+    ] {
+        rejected(None, &folder, args, mentions);
+    }
+    // A results folder whose run has not written a part yet.
+    let empty = |d: &Path| {
+        results_folder(d, "t");
+        std::fs::remove_dir_all(d.join("res/runs")).unwrap();
+        std::fs::remove_file(d.join("res/summary.parquet")).unwrap();
+    };
+    rejected(
+        None,
+        &empty,
+        &["show", "{dir}/res"],
+        &["no runs written yet"],
+    );
+    rejected(
+        None,
+        &empty,
+        &["plot", "{dir}/res"],
+        &["no runs written yet"],
+    );
 }
