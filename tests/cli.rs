@@ -211,7 +211,11 @@ lltr_threshold = 0.2
     expected.extend(
         [
             "p_exceed",
+            "p_exceed_lo",
+            "p_exceed_hi",
             "p_wheel_lift",
+            "p_wheel_lift_lo",
+            "p_wheel_lift_hi",
             "p_outside_linear_range",
             "n_failed",
         ]

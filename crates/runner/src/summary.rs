@@ -149,7 +149,48 @@ struct Output {
     n: Vec<u64>,
     stats: Vec<[Vec<Option<f64>>; 6]>,
     p: [Vec<Option<f64>>; 3],
+    /// Wilson intervals `(lo, hi)` of `p_exceed` and `p_wheel_lift`.
+    intervals: [Vec<Option<(f64, f64)>>; 2],
     n_failed: Vec<u64>,
+}
+
+/// The standard normal quantile of 0.975, `z` of a two-sided 95 % interval.
+pub const Z_95: f64 = 1.959_963_984_540_054;
+
+/// The Wilson score interval (95 %) of a binomial proportion: `k` successes in `n` trials.
+///
+/// With `p = k / n` and `z` = [`Z_95`], the interval is
+/// `(p + z^2 / (2n) -+ z sqrt(p (1 - p) / n + z^2 / (4 n^2))) / (1 + z^2 / n)`, clamped to
+/// [0, 1] (its ends are exactly 0 at `k = 0` and 1 at `k = n`). Unlike the normal
+/// approximation it stays inside [0, 1] and keeps a positive width at `k = 0`, where a rare
+/// event's estimate usually is. `None` for `n = 0`.
+///
+/// ```
+/// let (lo, hi) = slosh_runner::summary::wilson_interval(0, 100).unwrap();
+/// assert_eq!(lo, 0.0);
+/// assert!((hi - 0.036_995).abs() < 1e-6);
+/// ```
+pub fn wilson_interval(k: u64, n: u64) -> Option<(f64, f64)> {
+    if n == 0 {
+        return None;
+    }
+    let (kf, nf) = (k as f64, n as f64);
+    let p = kf / nf;
+    let z2 = Z_95 * Z_95;
+    let denom = 1.0 + z2 / nf;
+    let center = (p + z2 / (2.0 * nf)) / denom;
+    let half = Z_95 * (p * (1.0 - p) / nf + z2 / (4.0 * nf * nf)).sqrt() / denom;
+    let lo = if k == 0 {
+        0.0
+    } else {
+        (center - half).max(0.0)
+    };
+    let hi = if k >= n {
+        1.0
+    } else {
+        (center + half).min(1.0)
+    };
+    Some((lo, hi))
 }
 
 /// The columns a summary reads.
@@ -192,6 +233,7 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
             .map(|_| Default::default())
             .collect(),
         p: Default::default(),
+        intervals: Default::default(),
         n_failed: Vec::new(),
     };
     let mut current: Option<CellStats> = None;
@@ -329,6 +371,8 @@ fn finish_cell(
     out.p[0].push(share(s.exceed));
     out.p[1].push(share(s.lift));
     out.p[2].push(share(s.outside));
+    out.intervals[0].push(wilson_interval(s.exceed, n_ok));
+    out.intervals[1].push(wilson_interval(s.lift, n_ok));
     out.n_failed.push(s.n_failed);
     Ok(())
 }
@@ -350,11 +394,18 @@ fn build(out: Output, factor_names: &[String]) -> Result<DataFrame> {
             cols.push(Column::new(format!("{m}_{suffix}").into(), values));
         }
     }
-    for (name, values) in ["p_exceed", "p_wheel_lift", "p_outside_linear_range"]
+    for (k, (name, values)) in ["p_exceed", "p_wheel_lift", "p_outside_linear_range"]
         .iter()
         .zip(&out.p)
+        .enumerate()
     {
         cols.push(Column::new((*name).into(), values));
+        if let Some(intervals) = out.intervals.get(k) {
+            let lo: Vec<Option<f64>> = intervals.iter().map(|i| i.map(|i| i.0)).collect();
+            let hi: Vec<Option<f64>> = intervals.iter().map(|i| i.map(|i| i.1)).collect();
+            cols.push(Column::new(format!("{name}_lo").into(), lo));
+            cols.push(Column::new(format!("{name}_hi").into(), hi));
+        }
     }
     cols.push(Column::new("n_failed".into(), out.n_failed));
     Ok(DataFrame::new(height, cols)?)
@@ -365,8 +416,9 @@ fn build(out: Output, factor_names: &[String]) -> Result<DataFrame> {
 /// One row per cell, sorted by cell: `cell`, the factor columns, `n` (ok runs), for each
 /// LLTR metric `_mean, _std, _p05, _p50, _p95, _max` over the ok runs (std with ddof 1,
 /// null below two runs; quantiles by linear interpolation), `p_exceed` (share of ok runs
-/// with `lltr_max` above the threshold), `p_wheel_lift`, `p_outside_linear_range` and
-/// `n_failed`.
+/// with `lltr_max` above the threshold) with its Wilson 95 % interval `p_exceed_lo`,
+/// `p_exceed_hi` ([`wilson_interval`]; null where `n = 0`), `p_wheel_lift` with
+/// `p_wheel_lift_lo`, `p_wheel_lift_hi`, then `p_outside_linear_range` and `n_failed`.
 pub fn write_summary(
     dir: &Path,
     factor_names: &[String],
@@ -398,14 +450,18 @@ mod tests {
             &names[..4],
             ["cell", "tank.fill", "maneuver.speed_cov", "n"]
         );
-        assert_eq!(names.len(), 4 + 5 * 6 + 4);
+        assert_eq!(names.len(), 4 + 5 * 6 + 8);
         assert_eq!(names[4], "lltr_max_mean");
         assert_eq!(names[33], "lltr_rear_mean_max");
         assert_eq!(
             &names[34..],
             [
                 "p_exceed",
+                "p_exceed_lo",
+                "p_exceed_hi",
                 "p_wheel_lift",
+                "p_wheel_lift_lo",
+                "p_wheel_lift_hi",
                 "p_outside_linear_range",
                 "n_failed"
             ]
@@ -431,6 +487,15 @@ mod tests {
         close(f64_at(&s, "p_exceed", 0), 0.5);
         close(f64_at(&s, "p_wheel_lift", 0), 0.5);
         close(f64_at(&s, "p_outside_linear_range", 0), 0.25);
+        // Wilson at 2 of 4 by hand: the centre (p + z^2/8) / (1 + z^2/4) is 1/2 and the
+        // half-width z sqrt(1/16 + z^2/64) / (1 + z^2/4) simplifies to z / (2 sqrt(4 + z^2)).
+        let z = 1.959_963_984_540_054_f64;
+        let half = z / (2.0 * (4.0 + z * z).sqrt());
+        assert!((half - 0.349_961).abs() < 1e-6);
+        for p in ["p_exceed", "p_wheel_lift"] {
+            close(f64_at(&s, &format!("{p}_lo"), 0), 0.5 - half);
+            close(f64_at(&s, &format!("{p}_hi"), 0), 0.5 + half);
+        }
 
         // All-failed cell: a row with n = 0 and null statistics.
         assert_eq!(u64_at(&s, "cell", 1), Some(1));
@@ -444,7 +509,10 @@ mod tests {
             "lltr_max_p95",
             "lltr_max_max",
             "p_exceed",
+            "p_exceed_lo",
+            "p_exceed_hi",
             "p_wheel_lift",
+            "p_wheel_lift_hi",
         ] {
             assert_eq!(f64_at(&s, c, 1), None, "{c}");
         }
@@ -455,12 +523,31 @@ mod tests {
         close(f64_at(&s, "lltr_max_p95", 2), 0.3);
         assert_eq!(f64_at(&s, "lltr_max_std", 2), None);
         close(f64_at(&s, "p_exceed", 2), 0.0);
+        // 0 of 1: from 0 to z^2 / (1 + z^2) = 0.7935.
+        assert_eq!(f64_at(&s, "p_exceed_lo", 2), Some(0.0));
+        close(f64_at(&s, "p_exceed_hi", 2), z * z / (1.0 + z * z));
 
         // The file holds the same frame.
         let back = ParquetReader::new(File::open(summary_path(tmp.path())).unwrap())
             .finish()
             .unwrap();
         assert!(back.equals_missing(&s));
+    }
+
+    #[test]
+    fn wilson_intervals_by_hand() {
+        assert_eq!(wilson_interval(3, 0), None);
+        // 0 of n: [0, z^2 / (n + z^2)]; n of n: its mirror.
+        let z2 = Z_95 * Z_95;
+        assert_eq!(wilson_interval(0, 100), Some((0.0, z2 / (100.0 + z2))));
+        let (lo, hi) = wilson_interval(100, 100).unwrap();
+        assert_eq!(hi, 1.0);
+        assert!((lo - 100.0 / (100.0 + z2)).abs() < 1e-15);
+        // 15 of 100,000 (a wheel lift at 1.5e-4), worked out with the formula of the docs:
+        // centre 1.69201e-4, half-width 7.8293e-5.
+        let (lo, hi) = wilson_interval(15, 100_000).unwrap();
+        assert!((lo - 9.0908e-5).abs() < 1e-9, "{lo}");
+        assert!((hi - 2.47494e-4).abs() < 1e-9, "{hi}");
     }
 
     #[test]
