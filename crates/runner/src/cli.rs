@@ -85,9 +85,13 @@ struct RunArgs {
 struct SimulateArgs {
     /// The study file (TOML).
     study: PathBuf,
-    /// The run to simulate (its design point and seed).
+    /// The run to simulate (its design point and seed; in a subset study, its sample id).
     #[arg(long, default_value_t = 0)]
     run: u64,
+    /// A subset study's results directory, whose design point is rerun by `--run` (default:
+    /// the study's `[output] dir`).
+    #[arg(long)]
+    results: Option<PathBuf>,
     /// Output file: .parquet or .csv.
     #[arg(long)]
     out: PathBuf,
@@ -200,6 +204,14 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
         None => Shard::ALL,
     };
     let study = Study::load(&a.study)?;
+    if study.subset.is_some() && a.shard.is_some() {
+        return Err(UsageError(format!(
+            "--shard: {} is a subset study (design.method = \"subset\"), which runs a level \
+             at a time and is not sharded; run it whole (with --threads)",
+            a.study.display()
+        ))
+        .into());
+    }
     if !a.quiet {
         for w in &study.warnings {
             eprintln!("warning: {w}");
@@ -236,6 +248,9 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
         resume: a.resume,
         progress: !a.quiet && std::env::var_os("CI").is_none(),
     };
+    if study.subset.is_some() {
+        return run_rare_event(&study, &opts, &stop, &resume_hint, a.quiet);
+    }
     let report = exec::run_study(&study, &opts, &stop)?;
     let rate = report.computed as f64 / report.elapsed.as_secs_f64().max(1e-9);
     if report.interrupted {
@@ -292,6 +307,54 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `slosh run` on a subset study: the levels, then the estimate.
+fn run_rare_event(
+    study: &Study,
+    opts: &RunOptions,
+    stop: &AtomicBool,
+    resume_hint: &str,
+    quiet: bool,
+) -> Result<ExitCode> {
+    use crate::analysis::rare_event::{self, Ending};
+    let opts = RunOptions {
+        // One line per level instead of a bar.
+        progress: !quiet,
+        ..opts.clone()
+    };
+    let report = rare_event::run_subset(study, &opts, stop)?;
+    match &report.ending {
+        Ending::Converged(result) => {
+            if !quiet {
+                println!(
+                    "{}",
+                    rare_event::summary_text(study, &opts.out, &report, result)
+                );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Ending::NotReached(message) => {
+            eprintln!(
+                "error: {}: design.threshold = {}: {message}. The {} runs of the {} level(s) \
+                 and the tail curve up to the highest threshold reached are in {}",
+                study.path.display(),
+                study.subset.as_ref().map_or(f64::NAN, |s| s.threshold),
+                report.runs,
+                report.levels,
+                opts.out.join(rare_event::RESULT_FILE).display()
+            );
+            Ok(ExitCode::from(2))
+        }
+        Ending::Interrupted => {
+            eprintln!(
+                "interrupted after {} completed level(s) ({} runs); resume with:\n  \
+                 {resume_hint}",
+                report.levels, report.runs
+            );
+            Ok(ExitCode::from(130))
+        }
+    }
+}
+
 /// One sentence on the worst cell of a summary.
 fn headline(dir: &Path) -> Result<String> {
     let summary = read_summary(dir)?;
@@ -332,6 +395,25 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
     if study.factors.is_empty() {
         println!("  no factors: one cell");
     }
+    if let Some(s) = &study.subset {
+        let inputs = study.normal_inputs().map_err(UsageError)?;
+        println!(
+            "  subset simulation of P({} >= {}): {} runs per level, p0 {}, at most {} levels; \
+             {} standard normals per run ({} of speed noise)",
+            s.metric,
+            s.threshold,
+            s.settings.samples_per_level,
+            s.settings.p0,
+            s.settings.max_levels,
+            inputs.len(),
+            inputs.profile_len()
+        );
+        println!(
+            "  about {} runs per factor of {} in probability after level 0",
+            (s.settings.samples_per_level as f64 * (1.0 - s.settings.p0)).round(),
+            round_sig(1.0 / s.settings.p0)
+        );
+    }
     match &study.design_spec {
         slosh_sampler::DesignSpec::Random {
             method,
@@ -371,14 +453,16 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
     }
     let runs = d.n_runs();
     let chunks = runs.div_ceil(study.output.chunk_size);
-    println!(
-        "  {} cell(s) x {} replicate(s) = {} run(s), in {} part(s) of up to {} runs",
-        d.n_cells(),
-        d.replicates(),
-        runs,
-        chunks,
-        study.output.chunk_size
-    );
+    if study.subset.is_none() {
+        println!(
+            "  {} cell(s) x {} replicate(s) = {} run(s), in {} part(s) of up to {} runs",
+            d.n_cells(),
+            d.replicates(),
+            runs,
+            chunks,
+            study.output.chunk_size
+        );
+    }
     println!("  output: {}", study.output.dir.display());
     let b = &study.budget;
     println!(
@@ -412,8 +496,14 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let total = per_run * runs as f64 / threads as f64;
     println!(
-        "  estimated run time: {} on {threads} threads ({:.2} ms per run, from {} sample run(s))",
+        "  estimated run time: {}{} on {threads} threads ({:.2} ms per run, from {} sample \
+         run(s))",
         human_duration(total),
+        if study.subset.is_some() {
+            " per level"
+        } else {
+            ""
+        },
         per_run * 1e3,
         sample.len()
     );
@@ -479,7 +569,14 @@ fn human_duration(s: f64) -> String {
 fn cmd_simulate(a: SimulateArgs) -> Result<ExitCode> {
     let study = Study::load(&a.study)?;
     let n_runs = study.design.n_runs();
-    if a.run >= n_runs {
+    if a.results.is_some() && study.subset.is_none() {
+        return Err(UsageError(format!(
+            "--results: only for a subset study (design.method = \"subset\"); {} is not one",
+            a.study.display()
+        ))
+        .into());
+    }
+    if a.run >= n_runs && study.subset.is_none() {
         return Err(UsageError(format!(
             "--run {}: expected a run index below {n_runs}, the study's run count",
             a.run
@@ -504,12 +601,27 @@ fn cmd_simulate(a: SimulateArgs) -> Result<ExitCode> {
             check_new_file(option, path, a.force)?;
         }
     }
-    let point = study.design.point(a.run);
-    let config = study.config_for(&point.factors).map_err(UsageError)?;
     let mut worker = Worker::new(&study);
-    worker
-        .prepare(&point.factors, point.seed)
-        .map_err(|e| anyhow::anyhow!("run {}: {e}", a.run))?;
+    let factors = if study.subset.is_some() {
+        // A subset run: its standard normals, from its stream or the results folder.
+        let (_, inputs, _) = crate::analysis::rare_event::simulation(&study)?;
+        let dir = a
+            .results
+            .clone()
+            .unwrap_or_else(|| study.output.dir.clone());
+        let u = crate::analysis::rare_event::normals_of_run(&study, &inputs, &dir, a.run)?;
+        worker
+            .prepare_normals(&inputs, &u)
+            .map_err(|e| anyhow::anyhow!("run {}: {e}", a.run))?
+            .0
+    } else {
+        let point = study.design.point(a.run);
+        worker
+            .prepare(&point.factors, point.seed)
+            .map_err(|e| anyhow::anyhow!("run {}: {e}", a.run))?;
+        point.factors
+    };
+    let config = study.config_for(&factors).map_err(UsageError)?;
     let sim = worker.simulator().expect("prepared");
     let inputs = worker.inputs();
     let mut history = History::default();
@@ -558,7 +670,7 @@ fn cmd_simulate(a: SimulateArgs) -> Result<ExitCode> {
             study.name,
             a.run,
             config.cargo.as_str(),
-            describe_point(&study, &point.factors)
+            describe_point(&study, &factors)
         );
         plot::plot_history(
             png,
@@ -797,6 +909,14 @@ fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
 
 fn cmd_submit(a: SubmitArgs) -> Result<ExitCode> {
     let study = Study::load(&a.study)?;
+    if study.subset.is_some() {
+        return Err(UsageError(format!(
+            "{}: design.method = \"subset\" runs a level at a time and is not sharded; \
+             expected slosh run (with --threads) instead of slosh submit",
+            a.study.display()
+        ))
+        .into());
+    }
     let out = out_dir(&study, a.out);
     let options = slurm::SubmitOptions {
         study: slurm::absolute(&a.study)?,

@@ -16,6 +16,7 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use slosh_core::batch::LANES;
 use slosh_core::{Simulator, TankerModel};
+use slosh_sampler::normals::NormalInputs;
 use slosh_sampler::{
     InputBuffers, Maneuver, ManeuverSpec, PathMetrics, ProfileStats, RunPoint, rng_from_seed,
 };
@@ -404,14 +405,20 @@ impl<'s> Worker<'s> {
             .is_some_and(|(c, _)| c.same_plant(config))
     }
 
-    /// Builds the plant and the manoeuvre of `config` unless the last ones built are its.
-    fn prepare_config(&mut self, config: &RunConfig) -> Result<(), String> {
+    /// Builds the plant of `config` unless the last one built is its.
+    fn prepare_plant(&mut self, config: &RunConfig) -> Result<(), String> {
         if !self.has_plant(config) {
             let model = TankerModel::new(&config.vehicle, &config.tank, config.cargo)
                 .map_err(|e| e.to_string())?;
             let sim = Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;
             self.plant = Some((config.clone(), sim));
         }
+        Ok(())
+    }
+
+    /// Builds the plant and the manoeuvre of `config` unless the last ones built are its.
+    fn prepare_config(&mut self, config: &RunConfig) -> Result<(), String> {
+        self.prepare_plant(config)?;
         if self
             .maneuver
             .as_ref()
@@ -459,6 +466,51 @@ impl<'s> Worker<'s> {
         ))
     }
 
+    /// Prepares the plant and inputs of the run whose randomness is the standard normals `u`
+    /// (a subset study: [`NormalInputs`] maps `u` to the speed profile and the factor
+    /// values) without running it. Returns the factor values (in the study's factor order)
+    /// and the profile's statistics. A `u` outside the support is an error.
+    pub fn prepare_normals(
+        &mut self,
+        inputs: &NormalInputs,
+        u: &[f64],
+    ) -> Result<(Vec<f64>, ProfileStats), String> {
+        let values = inputs.factor_values(u);
+        let config = self.study.config_for(&values)?;
+        self.prepare_plant(&config)?;
+        let maneuver = inputs.maneuver(u).map_err(|e| e.to_string())?;
+        let stats = inputs
+            .generate_on(&maneuver, u, config.solver.dt, &mut self.buffers[0])
+            .map_err(|e| e.to_string())?;
+        Ok((values, stats))
+    }
+
+    /// Runs the run whose randomness is `u` (see [`Worker::prepare_normals`]): its factor
+    /// values and its metrics, or the error (a failure is returned, never raised).
+    pub fn run_normals(
+        &mut self,
+        inputs: &NormalInputs,
+        u: &[f64],
+    ) -> (Vec<f64>, Result<RunMetricsRow, String>) {
+        let mut values = Vec::new();
+        let outcome = catch_panic(|| {
+            let (v, stats) = self.prepare_normals(inputs, u)?;
+            values = v;
+            let (_, sim) = self.plant.as_ref().expect("prepared");
+            let m = sim
+                .run(&self.buffers[0].excitation(), &mut ())
+                .map_err(|e| e.to_string())?;
+            Ok(metrics_row(
+                &PathMetrics::locate(m, &self.buffers[0]),
+                &stats,
+            ))
+        });
+        if values.is_empty() {
+            values = inputs.factor_values(u);
+        }
+        (values, outcome)
+    }
+
     /// The inputs prepared by the last [`Worker::prepare`].
     pub fn inputs(&self) -> &InputBuffers {
         &self.buffers[0]
@@ -471,7 +523,7 @@ impl<'s> Worker<'s> {
 }
 
 /// Runs `f`, turning a panic into an error naming it.
-fn catch_panic<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
+pub(crate) fn catch_panic<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).unwrap_or_else(|panic| {
         let what = panic
             .downcast_ref::<&str>()
@@ -554,7 +606,7 @@ pub fn require_results_dir(dir: &Path) -> Result<()> {
 /// meets the first one's lock. An existing directory needs `--resume` and must be a results
 /// directory of the same study, or hold nothing but lock files (a shard that started a
 /// moment earlier).
-fn prepare_out_dir(study: &Study, out: &Path, resume: bool) -> Result<()> {
+pub(crate) fn prepare_out_dir(study: &Study, out: &Path, resume: bool) -> Result<()> {
     match std::fs::symlink_metadata(out) {
         Ok(meta) if !meta.is_dir() => Err(UsageError(format!(
             "--out {}: exists and is not a directory; choose another --out",
@@ -604,7 +656,7 @@ fn prepare_out_dir(study: &Study, out: &Path, resume: bool) -> Result<()> {
 
 /// An existing directory may be resumed when its manifest is this study's, or when it holds
 /// nothing but lock files and an empty `runs/` (a writer that has just created it).
-fn check_resumable(study: &Study, out: &Path) -> Result<()> {
+pub(crate) fn check_resumable(study: &Study, out: &Path) -> Result<()> {
     if Manifest::path(out).exists() {
         let old = Manifest::read(out)?;
         if old.fingerprint != study.fingerprint() {

@@ -19,7 +19,7 @@ pub const FIGURE_WIDTH: u32 = 1200;
 /// Height of every figure (px).
 pub const FIGURE_HEIGHT: u32 = 800;
 
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
@@ -55,7 +55,7 @@ fn ensure_font() -> anyhow::Result<()> {
 }
 
 /// Plotters errors carry the backend error type; flatten them into anyhow.
-fn draw_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+pub(crate) fn draw_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e}")
 }
 
@@ -87,7 +87,7 @@ fn finite_points(xs: &[f64], ys: &[f64]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn prepare(path: &Path) -> anyhow::Result<()> {
+pub(crate) fn prepare(path: &Path) -> anyhow::Result<()> {
     ensure_font()?;
     if let Some(parent) = path.parent()
         && !parent.as_os_str().is_empty()

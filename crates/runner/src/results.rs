@@ -161,6 +161,33 @@ pub struct ChunkBuilder {
     speed_mean: Vec<Option<f64>>,
     speed_cov: Vec<Option<f64>>,
     status: Vec<String>,
+    /// A subset study's place of each run in the simulation (see [`SUBSET_COLUMNS`]).
+    subset: Option<SubsetColumns>,
+}
+
+/// The columns a subset study's runs carry after `status`: `level`, `chain`, `step` (u32) and
+/// `accepted` (bool), see [`ChunkBuilder::with_subset_columns`].
+pub const SUBSET_COLUMNS: [&str; 4] = ["level", "chain", "step", "accepted"];
+
+/// A run's place in a subset simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SubsetPlace {
+    /// Level (0: the independent runs).
+    pub level: u32,
+    /// Chain of the level (level 0: the run's index).
+    pub chain: u32,
+    /// Step along the chain (level 0: 0).
+    pub step: u32,
+    /// Whether the chain moved to the run (always true on level 0).
+    pub accepted: bool,
+}
+
+#[derive(Debug, Clone, Default)]
+struct SubsetColumns {
+    level: Vec<u32>,
+    chain: Vec<u32>,
+    step: Vec<u32>,
+    accepted: Vec<bool>,
 }
 
 impl ChunkBuilder {
@@ -199,7 +226,31 @@ impl ChunkBuilder {
             speed_mean: f(capacity),
             speed_cov: f(capacity),
             status: f(capacity),
+            subset: None,
         }
+    }
+
+    /// Adds the columns of [`SUBSET_COLUMNS`]; runs are then appended with
+    /// [`ChunkBuilder::push_subset`].
+    pub fn with_subset_columns(mut self) -> Self {
+        self.subset = Some(SubsetColumns::default());
+        self
+    }
+
+    /// Appends one run of a subset study with its place in the simulation.
+    ///
+    /// # Panics
+    /// If the builder has no subset columns, or as [`ChunkBuilder::push`].
+    pub fn push_subset(&mut self, r: &RunRecord, place: SubsetPlace) {
+        self.push(r);
+        let s = self
+            .subset
+            .as_mut()
+            .expect("a builder made with_subset_columns");
+        s.level.push(place.level);
+        s.chain.push(place.chain);
+        s.step.push(place.step);
+        s.accepted.push(place.accepted);
     }
 
     /// Declares categorical factors: where `labels[i]` is given, factor `i`'s values are
@@ -326,6 +377,9 @@ impl ChunkBuilder {
         self.wheel_lift.clear();
         self.outside_linear_range.clear();
         self.status.clear();
+        if let Some(s) = &mut self.subset {
+            *s = SubsetColumns::default();
+        }
     }
 
     /// The chunk as a DataFrame with the run-part schema (column order as documented
@@ -379,6 +433,12 @@ impl ChunkBuilder {
         cols.push(Column::new("speed_cov".into(), &self.speed_cov));
         let status: Vec<&str> = self.status.iter().map(String::as_str).collect();
         cols.push(Column::new("status".into(), status));
+        if let Some(s) = &self.subset {
+            cols.push(Column::new("level".into(), &s.level));
+            cols.push(Column::new("chain".into(), &s.chain));
+            cols.push(Column::new("step".into(), &s.step));
+            cols.push(Column::new("accepted".into(), &s.accepted));
+        }
         Ok(DataFrame::new(n, cols)?)
     }
 }

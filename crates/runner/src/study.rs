@@ -95,9 +95,68 @@ struct SolverTable {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct DesignTable {
-    method: Method,
-    samples: u64,
-    factors: toml::Table,
+    method: DesignMethod,
+    samples: Option<u64>,
+    factors: Option<toml::Table>,
+    // Subset simulation (`method = "subset"`).
+    metric: Option<String>,
+    threshold: Option<f64>,
+    samples_per_level: Option<u64>,
+    p0: Option<f64>,
+    max_levels: Option<u64>,
+}
+
+/// `[design] method`: a placement of random points, or subset simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum DesignMethod {
+    #[serde(alias = "monte-carlo")]
+    Mc,
+    #[serde(alias = "latin-hypercube")]
+    Lhs,
+    Sobol,
+    Subset,
+}
+
+/// The keys that only `method = "subset"` takes.
+const SUBSET_KEYS: [&str; 5] = [
+    "metric",
+    "threshold",
+    "samples_per_level",
+    "p0",
+    "max_levels",
+];
+
+/// The run columns a subset simulation can take as its metric `Y`: the numeric metrics that
+/// every successful run has.
+pub const SUBSET_METRICS: [&str; 11] = [
+    "lltr_max",
+    "lltr_front_max",
+    "lltr_rear_max",
+    "lltr_front_mean",
+    "lltr_rear_mean",
+    "t_peak",
+    "s_peak",
+    "slosh_angle_roll_max",
+    "slosh_angle_pitch_max",
+    "speed_mean",
+    "speed_cov",
+];
+
+/// Default metric of a subset simulation.
+pub const DEFAULT_SUBSET_METRIC: &str = "lltr_max";
+
+/// A rare-event study: `[design] method = "subset"` (see [`crate::analysis::rare_event`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SubsetSpec {
+    /// The run column `Y` (one of [`SUBSET_METRICS`]).
+    pub metric: String,
+    /// The event is `Y >= threshold`.
+    pub threshold: f64,
+    /// Samples per level, `p0`, level limit and the study seed.
+    pub settings: slosh_sampler::analysis::subset::SubsetSettings,
+    /// The random factors (`[design.factors]`), beside the manoeuvre's speed profile.
+    pub factors: Vec<(String, Distribution)>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -337,6 +396,9 @@ pub struct Study {
     pub warnings: Vec<String>,
     /// SHA-256 of every file the study reads (recorded speed traces), by path as written.
     pub input_digests: Vec<(String, String)>,
+    /// A rare-event study (`[design] method = "subset"`): its event and settings. Its
+    /// `design` then holds the first level's factor draws only for the checks above.
+    pub subset: Option<SubsetSpec>,
 }
 
 /// Longest study name (it names the default results folder).
@@ -488,6 +550,7 @@ impl Study {
 
         // The design: categorical sweep entries become level indices.
         let replicates = raw.replicates.unwrap_or(1);
+        let mut subset = None;
         let (design_spec, factors) = match (&raw.sweep, &raw.design) {
             (Some(_), Some(_)) => {
                 return Err(err(
@@ -546,8 +609,42 @@ impl Study {
                 (DesignSpec::Grid(grid), factors)
             }
             (None, Some(d)) => {
+                let subset_method = d.method == DesignMethod::Subset;
+                let given = [
+                    d.metric.is_some(),
+                    d.threshold.is_some(),
+                    d.samples_per_level.is_some(),
+                    d.p0.is_some(),
+                    d.max_levels.is_some(),
+                ];
+                if !subset_method && let Some(k) = given.iter().position(|&g| g) {
+                    return Err(err(format!(
+                        "design.{}: a key of method = \"subset\" only; expected it with \
+                         method = \"subset\", or without it",
+                        SUBSET_KEYS[k]
+                    )));
+                }
+                if subset_method && d.samples.is_some() {
+                    return Err(err(
+                        "design.samples: not a key of method = \"subset\"; expected \
+                         design.samples_per_level (runs per level, default 2000)"
+                            .into(),
+                    ));
+                }
+                let empty = toml::Table::new();
+                let table = match (&d.factors, subset_method) {
+                    (Some(f), _) => f,
+                    (None, true) => &empty,
+                    (None, false) => {
+                        return Err(err(
+                            "design.factors: missing; expected a [design.factors] table of \
+                             random factors"
+                                .into(),
+                        ));
+                    }
+                };
                 let mut dists = Vec::new();
-                for (key, value) in &d.factors {
+                for (key, value) in table {
                     let dist = Distribution::deserialize(floats(value)).map_err(
                         |e: toml::de::Error| {
                             err(format!(
@@ -567,14 +664,40 @@ impl Study {
                         labels: None,
                     })
                     .collect();
-                (
-                    DesignSpec::Random {
-                        method: d.method,
-                        samples: d.samples,
-                        factors: dists,
-                    },
-                    factors,
-                )
+                if subset_method {
+                    subset = Some(subset_spec(d, raw.seed, &dists).map_err(err)?);
+                    if raw.replicates.is_some() {
+                        return Err(err("replicates: not a key of a subset study; expected \
+                             design.samples_per_level"
+                            .into()));
+                    }
+                }
+                let method = match d.method {
+                    DesignMethod::Mc | DesignMethod::Subset => Method::Mc,
+                    DesignMethod::Lhs => Method::Lhs,
+                    DesignMethod::Sobol => Method::Sobol,
+                };
+                let samples = match (d.samples, &subset) {
+                    (Some(s), _) => s,
+                    (None, Some(s)) => s.settings.samples_per_level as u64,
+                    (None, None) => {
+                        return Err(err(
+                            "design.samples: missing; expected the number of random points".into(),
+                        ));
+                    }
+                };
+                if subset.is_some() && dists.is_empty() {
+                    (DesignSpec::Single, factors)
+                } else {
+                    (
+                        DesignSpec::Random {
+                            method,
+                            samples,
+                            factors: dists,
+                        },
+                        factors,
+                    )
+                }
             }
         };
         let known =
@@ -634,11 +757,26 @@ impl Study {
             budget,
             warnings: Vec::new(),
             input_digests,
+            subset,
         };
         let mut study = study;
         study.validate_levels(&study_dir).map_err(err)?;
         study.validate_cells(&study_dir).map_err(err)?;
+        if study.subset.is_some() {
+            study.normal_inputs().map_err(err)?;
+        }
         Ok(study)
+    }
+
+    /// The standard-normal layout of a subset study's random inputs: the manoeuvre's speed
+    /// noise, then one normal per factor. An error (naming `design.method`) when nothing is
+    /// random, or for a study that is not a subset study.
+    pub fn normal_inputs(&self) -> Result<slosh_sampler::normals::NormalInputs, String> {
+        let Some(s) = &self.subset else {
+            return Err("design.method: not a subset study".into());
+        };
+        slosh_sampler::normals::NormalInputs::new(&self.base.maneuver, &self.dir(), &s.factors)
+            .map_err(|e| e.to_string())
     }
 
     /// The study file's folder (relative paths in the study are anchored here).
@@ -790,9 +928,92 @@ impl Study {
             self.output.chunk_size,
             slosh_sampler::GENERATOR_NAME,
         );
+        // A subset study adds its event and settings (other studies keep their fingerprints).
+        let resolved = match &self.subset {
+            Some(s) => format!(
+                "{resolved}|subset|{}|{:016x}|{}|{:016x}|{}",
+                s.metric,
+                s.threshold.to_bits(),
+                s.settings.samples_per_level,
+                s.settings.p0.to_bits(),
+                s.settings.max_levels
+            ),
+            None => resolved,
+        };
         let digest = Sha256::digest(resolved.as_bytes());
         digest.iter().map(|b| format!("{b:02x}")).collect()
     }
+}
+
+/// Resolves the keys of a `method = "subset"` design.
+fn subset_spec(
+    d: &DesignTable,
+    seed: u64,
+    factors: &[(String, Distribution)],
+) -> Result<SubsetSpec, String> {
+    use slosh_sampler::analysis::subset::{
+        DEFAULT_MAX_LEVELS, DEFAULT_P0, DEFAULT_SAMPLES_PER_LEVEL, SubsetSettings,
+    };
+    let metric = d
+        .metric
+        .clone()
+        .unwrap_or_else(|| DEFAULT_SUBSET_METRIC.to_string());
+    if !SUBSET_METRICS.contains(&metric.as_str()) {
+        let why = if crate::results::METRIC_COLUMNS.contains(&metric.as_str()) {
+            "is not a numeric metric of every run (a name, a flag, or null without a lift; \
+             for a wheel lift take metric = \"lltr_max\" with threshold = 1.0)"
+        } else {
+            "is not a run column"
+        };
+        return Err(format!(
+            "design.metric = {metric:?} {why}: expected one of {}",
+            SUBSET_METRICS.join(", ")
+        ));
+    }
+    let threshold = d.threshold.ok_or_else(|| {
+        format!(
+            "design.threshold: missing; expected the value y* of the event {metric} >= y* \
+             (e.g. threshold = 1.0 for a wheel lift with metric = \"lltr_max\")"
+        )
+    })?;
+    if !threshold.is_finite() {
+        return Err(format!(
+            "design.threshold = {threshold}: expected a finite number"
+        ));
+    }
+    let p0 = d.p0.unwrap_or(DEFAULT_P0);
+    if !(p0 > 0.0 && p0 <= 0.5) {
+        return Err(format!(
+            "design.p0 = {p0}: expected a conditional probability in (0, 0.5]"
+        ));
+    }
+    let n = d
+        .samples_per_level
+        .unwrap_or(DEFAULT_SAMPLES_PER_LEVEL as u64);
+    if n < 2 || n > u32::MAX as u64 || (p0 * n as f64).round() < 1.0 {
+        return Err(format!(
+            "design.samples_per_level = {n}: expected at least 1 / p0 = {} runs per level \
+             (so that p0 N rounds to a chain or more), and fewer than 2^32",
+            (1.0 / p0).ceil()
+        ));
+    }
+    let max_levels = d.max_levels.unwrap_or(DEFAULT_MAX_LEVELS as u64);
+    if !(1..=1000).contains(&max_levels) {
+        return Err(format!(
+            "design.max_levels = {max_levels}: expected 1 to 1000 levels (level 0 included)"
+        ));
+    }
+    Ok(SubsetSpec {
+        metric,
+        threshold,
+        settings: SubsetSettings {
+            samples_per_level: n as usize,
+            p0,
+            max_levels: max_levels as usize,
+            seed,
+        },
+        factors: factors.to_vec(),
+    })
 }
 
 /// The values at which a random factor's range is checked: its bounds, or for an unbounded
