@@ -358,3 +358,71 @@ fn subset_agrees_with_brute_force_monte_carlo() {
         "subset {mean:.4e} vs Monte Carlo {p_mc:.4e}: more than {combined:.2e} apart"
     );
 }
+
+#[test]
+fn random_factors_are_part_of_the_inputs_and_of_the_run_table() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let text = subset("rare", 9, 60, 0.2)
+        + "\n[design.factors]\n\"tank.fill\" = { uniform = [0.45, 0.55] }\n";
+    let study = write_study(dir, "s.toml", &text);
+    let r = slosh(dir, &["check", s(&study)]);
+    r.expect_code(0);
+    assert!(
+        r.stdout.contains("subset simulation of P(lltr_max >= 0.2)"),
+        "{}",
+        r.stdout
+    );
+    slosh(
+        dir,
+        &["run", s(&study), "--out", "a", "--threads", "1", "--quiet"],
+    )
+    .expect_code(0);
+    slosh(
+        dir,
+        &["run", s(&study), "--out", "b", "--threads", "2", "--quiet"],
+    )
+    .expect_code(0);
+    assert_same_estimate(&dir.join("a"), &dir.join("b"));
+    let v = json(&dir.join("a/rare_event.json"));
+    let fill = v["design_point"]["factors"]["tank.fill"].as_f64().unwrap();
+    assert!((0.45..=0.55).contains(&fill), "{fill}");
+    let table = read_runs(&dir.join("a"));
+    let fills = f64s(&table, "tank.fill");
+    assert!(fills.iter().all(|f| (0.45..=0.55).contains(&f.unwrap())));
+    // Chains move the factor too.
+    let level = table.column("level").unwrap().u32().unwrap().clone();
+    let moved = fills
+        .iter()
+        .zip(level.iter())
+        .filter(|(_, l)| *l != Some(0))
+        .map(|(f, _)| f.unwrap().to_bits())
+        .collect::<std::collections::BTreeSet<_>>();
+    assert!(
+        moved.len() > 10,
+        "{} distinct fills on the chain levels",
+        moved.len()
+    );
+    // Its design point reruns to the same value (the factor applied to the plant).
+    let dp = &v["design_point"];
+    let words: Vec<String> = dp["command"]
+        .as_str()
+        .unwrap()
+        .split(' ')
+        .skip(1)
+        .map(String::from)
+        .collect();
+    let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    let r = slosh(dir, &words);
+    r.expect_code(0);
+    let y = dp["y"].as_f64().unwrap();
+    assert!(
+        r.stdout.contains(&format!("max LLTR {y:.4}")),
+        "{}",
+        r.stdout
+    );
+    // A subset folder has no per-cell summary to merge.
+    let r = slosh(dir, &["merge", "a"]);
+    r.expect_code(2);
+    assert!(r.stderr.contains("subset"), "{}", r.stderr);
+}

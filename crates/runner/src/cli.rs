@@ -822,6 +822,16 @@ fn cmd_pendulum(a: PendulumArgs) -> Result<ExitCode> {
 }
 
 fn cmd_merge(dir: &Path) -> Result<ExitCode> {
+    if dir.join(crate::analysis::rare_event::STATE_FILE).is_file() {
+        return Err(UsageError(format!(
+            "{}: a subset study, which is not sharded and has no per-cell summary: its result \
+             is {}; to finish it, slosh run STUDY --out {} --resume",
+            dir.display(),
+            dir.join(crate::analysis::rare_event::RESULT_FILE).display(),
+            dir.display()
+        ))
+        .into());
+    }
     let (summary, missing, failed) = exec::merge(dir)?;
     println!(
         "{}: summary of {} cell(s) written to {}",

@@ -511,6 +511,49 @@ impl<'s> Worker<'s> {
         (values, outcome)
     }
 
+    /// Runs the runs whose randomness is `us[k]` (up to [`LANES`]), each giving exactly what
+    /// [`Worker::run_normals`] gives it. In a study without factors they share the plant and
+    /// the manoeuvre, and their speed profiles are marched and simulated side by side in SIMD
+    /// lanes ([`NormalInputs::simulate_batch`]); otherwise they run one at a time.
+    pub fn run_normals_batch(
+        &mut self,
+        inputs: &NormalInputs,
+        us: &[&[f64]],
+    ) -> Vec<(Vec<f64>, Result<RunMetricsRow, String>)> {
+        let singles = |w: &mut Self| us.iter().map(|u| w.run_normals(inputs, u)).collect();
+        if !inputs.factor_names().is_empty() || us.is_empty() || us.len() > LANES {
+            return singles(self);
+        }
+        let batched = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let config = self.study.base.clone();
+            self.prepare_plant(&config)?;
+            let maneuver = inputs.maneuver(us[0]).map_err(|e| e.to_string())?;
+            let (_, sim) = self.plant.as_ref().expect("prepared");
+            let buffers = &mut self.buffers[..us.len()];
+            Ok::<_, String>(
+                inputs
+                    .simulate_batch(&maneuver, us, sim, buffers)
+                    .into_iter()
+                    .map(|run| {
+                        let outcome = match run {
+                            Ok(run) => run
+                                .outcome
+                                .map(|m| metrics_row(&m, &run.stats))
+                                .map_err(|e| e.to_string()),
+                            Err(e) => Err(e.to_string()),
+                        };
+                        (Vec::new(), outcome)
+                    })
+                    .collect::<Vec<_>>(),
+            )
+        }));
+        match batched {
+            Ok(Ok(runs)) => runs,
+            // A plant that cannot be built, or a panic: find the run, each on its own.
+            _ => singles(self),
+        }
+    }
+
     /// The inputs prepared by the last [`Worker::prepare`].
     pub fn inputs(&self) -> &InputBuffers {
         &self.buffers[0]

@@ -74,10 +74,12 @@ use rand_distr::StandardNormal;
 use crate::design::{Distribution, FactorDistribution};
 use crate::error::SamplerError;
 use crate::inputs::InputBuffers;
-use crate::maneuver::{Maneuver, ManeuverSpec, WindingRoad};
+use crate::maneuver::{Maneuver, ManeuverSpec, PathMetrics, SimulatedRun, WindingRoad};
+use crate::march::{LANES, march_and_simulate_lanes};
 use crate::normal;
 use crate::seed::rng_from_seed;
 use crate::speed::{Hermite, ProfileStats, RandomProfile, SpeedProfile};
+use slosh_core::Simulator;
 
 /// The factor normal (in standard deviations) at which [`NormalInputs::new`] probes each
 /// factor for the size of the speed grid.
@@ -317,6 +319,102 @@ impl NormalInputs {
                 traced.generate(dt, &mut unused, out).map(|_| stats)
             }
         }
+    }
+
+    /// Generates and simulates the runs whose randomness is `us[k]`, in the working buffers
+    /// `outs[k]`, on a manoeuvre that [`maneuver`](Self::maneuver) gives for every one of
+    /// them (a layout without manoeuvre factors, or runs that share their values): each
+    /// result is exactly what [`generate_on`](Self::generate_on) (at the simulator's `dt`)
+    /// and [`Simulator::run`] give it, but up to [`LANES`] random profiles are marched and
+    /// simulated side by side in SIMD lanes, as [`Maneuver::simulate_batch`] does for drawn
+    /// profiles. A `u` outside the support gives [`SamplerError::OutsideSupport`].
+    ///
+    /// # Panics
+    /// If `us` and `outs` differ in length, hold more than [`LANES`] runs, or a `u` has
+    /// another length than [`len`](Self::len).
+    pub fn simulate_batch(
+        &self,
+        maneuver: &Maneuver,
+        us: &[&[f64]],
+        sim: &Simulator,
+        outs: &mut [InputBuffers],
+    ) -> Vec<Result<SimulatedRun, SamplerError>> {
+        assert_eq!(us.len(), outs.len(), "one buffer per run");
+        assert!(us.len() <= LANES, "at most {LANES} runs in a batch");
+        for u in us {
+            self.check_len(u);
+        }
+        let dt = sim.settings().dt;
+        let Some((road, r)) = random_profile(maneuver) else {
+            // Nothing random in the manoeuvre: one run at a time.
+            return us
+                .iter()
+                .zip(outs.iter_mut())
+                .map(|(u, out)| {
+                    let stats = self.generate_on(maneuver, u, dt, out)?;
+                    let outcome = sim
+                        .run(&out.excitation(), &mut ())
+                        .map(|m| PathMetrics::locate(m, out));
+                    Ok(SimulatedRun { stats, outcome })
+                })
+                .collect();
+        };
+        let Maneuver::WindingRoad(w) = maneuver else {
+            unreachable!("random profiles belong to winding roads")
+        };
+        let need = r.noise_len(road);
+        let mut profiles: Vec<Hermite> = outs
+            .iter_mut()
+            .map(|out| std::mem::take(&mut out.scratch.profile))
+            .collect();
+        let stats: Vec<Result<ProfileStats, SamplerError>> = us
+            .iter()
+            .zip(profiles.iter_mut())
+            .map(|(u, prof)| {
+                if need > self.profile_len {
+                    return Err(SamplerError::invalid(
+                        "design.factors",
+                        format!("{:?} = {:?}", self.names, self.factor_values(u)),
+                        format!(
+                            "factor values whose speed grid fits the {} noise normals (this \
+                             run needs {need})",
+                            self.profile_len
+                        ),
+                    ));
+                }
+                r.profile_from_normals(road, &u[..need], prof)
+                    .ok_or_else(|| SamplerError::OutsideSupport {
+                        v_min: r.v_min(),
+                        min_speed: prof.min_value(),
+                    })
+            })
+            .collect();
+        let marched = {
+            let (lane_profiles, mut lane_outs): (Vec<&Hermite>, Vec<&mut InputBuffers>) = profiles
+                .iter()
+                .zip(outs.iter_mut())
+                .zip(&stats)
+                .filter(|(_, st)| st.is_ok())
+                .map(|(pair, _)| pair)
+                .unzip();
+            march_and_simulate_lanes(&w.path, &lane_profiles, sim, &mut lane_outs)
+        };
+        for (out, profile) in outs.iter_mut().zip(profiles) {
+            out.scratch.profile = profile;
+        }
+        let mut marched = marched.into_iter();
+        stats
+            .into_iter()
+            .zip(outs.iter())
+            .map(|(stats, out)| {
+                let stats = stats?;
+                let outcome = marched.next().expect("a result per mapped run");
+                Ok(SimulatedRun {
+                    stats,
+                    outcome: outcome.map(|m| PathMetrics::locate(m, out)),
+                })
+            })
+            .collect()
     }
 
     fn check_len(&self, u: &[f64]) {

@@ -264,3 +264,59 @@ fn a_study_without_randomness_is_an_error() {
         .unwrap();
     assert_same_inputs(&want, &buf);
 }
+
+/// Runs mapped from normals and simulated in SIMD lanes are, run for run, what generating
+/// them alone and simulating them gives; a `u` outside the support is an error in its slot
+/// and leaves the others alone.
+#[test]
+fn simulate_batch_equals_runs_generated_and_simulated_alone() {
+    use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
+    use slosh_sampler::PathMetrics;
+    let (vehicle, tank) = Preset::PaperTable1.params();
+    let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+    let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
+    let spec = winding(0.3, 0.55);
+    let inputs = NormalInputs::new(&spec, Path::new("."), &[]).unwrap();
+    let maneuver = inputs.maneuver(&vec![0.0; inputs.len()]).unwrap();
+    let mut us: Vec<Vec<f64>> = Vec::new();
+    let mut outside = 0;
+    for run in 0..40 {
+        let mut u = Vec::new();
+        draw_normals(&mut rng_from_seed(run_seed(3, run)), inputs.len(), &mut u);
+        let inside = inputs.in_support(&u).unwrap();
+        if inside || outside == 0 {
+            outside += usize::from(!inside);
+            us.push(u);
+        }
+        if us.len() == 7 && outside == 1 {
+            break;
+        }
+    }
+    assert_eq!(
+        (us.len(), outside),
+        (7, 1),
+        "a batch with one run outside the support"
+    );
+    let views: Vec<&[f64]> = us.iter().map(Vec::as_slice).collect();
+    let mut buffers = vec![InputBuffers::default(); us.len()];
+    let batch = inputs.simulate_batch(&maneuver, &views, &sim, &mut buffers);
+    let mut alone = InputBuffers::default();
+    for (u, got) in us.iter().zip(&batch) {
+        let dt = sim.settings().dt;
+        match inputs.generate_on(&maneuver, u, dt, &mut alone) {
+            Ok(stats) => {
+                let got = got.as_ref().unwrap();
+                assert_eq!(got.stats, stats);
+                let m = sim.run(&alone.excitation(), &mut ()).unwrap();
+                assert_eq!(
+                    got.outcome.as_ref().unwrap(),
+                    &PathMetrics::locate(m, &alone)
+                );
+            }
+            Err(e) => {
+                assert!(matches!(e, SamplerError::OutsideSupport { .. }));
+                assert!(matches!(got, Err(SamplerError::OutsideSupport { .. })));
+            }
+        }
+    }
+}

@@ -7,7 +7,9 @@
 //!
 //! A level at a time: the engine proposes a batch of `u` (level 0 at once, then one batch
 //! per chain step), and the batch's runs are computed across the worker threads, each with
-//! its own [`Worker`] (plant and input buffers reused while the plant does not change). A
+//! its own [`Worker`] (plant and input buffers reused while the plant does not change), 8
+//! consecutive runs at a time in SIMD lanes when the study has no factors
+//! ([`Worker::run_normals_batch`]). A
 //! run's value depends on its `u` alone and the engine decides everything from the seed and
 //! the values, so the result is the same bits for any thread count.
 //!
@@ -53,6 +55,7 @@ use anyhow::{Context, Result, bail};
 use plotters::prelude::*;
 use rayon::prelude::*;
 use serde_json::json;
+use slosh_core::batch::LANES;
 use slosh_sampler::analysis::subset::{
     BoxError, Candidate, LimitState, MAX_SUPPORT_DRAWS, Status, SubsetError, SubsetResult,
     SubsetSimulation, SubsetState, TailPoint, ThresholdEvent,
@@ -334,16 +337,21 @@ struct Evaluator<'a, 's> {
 impl LimitState for Evaluator<'_, '_> {
     fn evaluate(&mut self, batch: &[Candidate<'_>]) -> Result<Vec<f64>, BoxError> {
         let (inputs, workers) = (self.inputs, self.workers);
+        // Runs of 8 consecutive candidates share a worker and its SIMD lanes.
         let outcomes: Vec<(Vec<f64>, Result<RunMetricsRow, String>)> = self.pool.install(|| {
             batch
-                .par_iter()
-                .map(|c| {
+                .par_chunks(LANES)
+                .map(|chunk| {
                     let thread = rayon::current_thread_index().expect("called on the pool");
                     let mut worker = workers[thread]
                         .lock()
                         .unwrap_or_else(|poisoned| poisoned.into_inner());
-                    worker.run_normals(inputs, c.u)
+                    let us: Vec<&[f64]> = chunk.iter().map(|c| c.u).collect();
+                    worker.run_normals_batch(inputs, &us)
                 })
+                .collect::<Vec<_>>()
+                .into_iter()
+                .flatten()
                 .collect()
         });
         let mut ys = Vec::with_capacity(batch.len());
