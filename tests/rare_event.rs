@@ -426,3 +426,89 @@ fn random_factors_are_part_of_the_inputs_and_of_the_run_table() {
     r.expect_code(2);
     assert!(r.stderr.contains("subset"), "{}", r.stderr);
 }
+
+/// The shipped `studies/rare_wheel_lift.toml` against brute force: its P(wheel lift) by
+/// subset simulation at seeds `1..=SLOSH_SUBSET_SEEDS` (default 10) against
+/// `SLOSH_MC_RUNS` (default 10^6) plain Monte-Carlo runs of the same tanker and road, whose
+/// `p_wheel_lift` counts the runs that lift a wheel (`lltr_max >= 1` is the same event).
+///
+/// ```sh
+/// cargo test --release -p slosh --test rare_event wheel_lift -- --ignored --nocapture
+/// ```
+#[test]
+#[ignore = "minutes: the wheel-lift check of docs/rare_events.md"]
+fn shipped_wheel_lift_study_agrees_with_brute_force_monte_carlo() {
+    let env = |k: &str, d: u64| std::env::var(k).ok().map_or(d, |v| v.parse().unwrap());
+    let (mc_runs, seeds) = (
+        env("SLOSH_MC_RUNS", 1_000_000),
+        env("SLOSH_SUBSET_SEEDS", 10),
+    );
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let shipped = std::fs::read_to_string(root.join("studies/rare_wheel_lift.toml")).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    // Monte Carlo: the same study without its [design] table, with replicates.
+    let design = shipped.find("[design]").unwrap();
+    let output = shipped.find("[output]").unwrap();
+    let mc_text = format!(
+        "{}{}",
+        &shipped[..design],
+        &shipped[output..].replace(
+            "dir = \"results/rare-wheel-lift\"",
+            "dir = \"mc\"\nchunk_size = 65536"
+        )
+    )
+    .replace(
+        "seed = 20261215",
+        &format!("seed = 1\nreplicates = {mc_runs}"),
+    );
+    let mc = write_study(dir, "mc.toml", &mc_text);
+    let t0 = std::time::Instant::now();
+    slosh(dir, &["run", s(&mc), "--quiet"]).expect_code(0);
+    let mc_time = t0.elapsed().as_secs_f64();
+    let summary = read_parquet(&dir.join("mc/summary.parquet"));
+    let get = |c: &str| f64s(&summary, c)[0].unwrap();
+    let (p_mc, lo, hi) = (
+        get("p_wheel_lift"),
+        get("p_wheel_lift_lo"),
+        get("p_wheel_lift_hi"),
+    );
+    println!(
+        "plain Monte Carlo: {mc_runs} runs, P(wheel lift) = {p_mc:.4e} (Wilson 95 % {lo:.4e} .. \
+         {hi:.4e}), {mc_time:.0} s"
+    );
+    let (mut ps, mut covs, mut runs) = (Vec::new(), Vec::new(), Vec::new());
+    let t1 = std::time::Instant::now();
+    for seed in 1..=seeds {
+        let text = shipped.replace("seed = 20261215", &format!("seed = {seed}"));
+        let st = write_study(dir, &format!("s{seed}.toml"), &text);
+        let out = format!("s{seed}");
+        slosh(dir, &["run", s(&st), "--out", &out, "--quiet"]).expect_code(0);
+        let v = json(&dir.join(&out).join("rare_event.json"));
+        ps.push(v["probability"].as_f64().unwrap());
+        covs.push(v["cov"].as_f64().unwrap());
+        runs.push(v["runs"].as_u64().unwrap());
+        println!(
+            "  seed {seed}: P = {:.4e}, cov {:.3}, runs {}",
+            ps.last().unwrap(),
+            covs.last().unwrap(),
+            runs.last().unwrap()
+        );
+    }
+    let k = ps.len() as f64;
+    let mean = ps.iter().sum::<f64>() / k;
+    let sd = (ps.iter().map(|p| (p - mean).powi(2)).sum::<f64>() / (k - 1.0)).sqrt();
+    println!(
+        "subset simulation: {seeds} seeds: mean P = {mean:.4e}, spread over seeds (c.o.v. of one \
+         estimate) {:.3}, mean reported c.o.v. {:.3}, mean runs {:.0}, {:.0} s in all",
+        sd / mean,
+        covs.iter().sum::<f64>() / k,
+        runs.iter().sum::<u64>() as f64 / k,
+        t1.elapsed().as_secs_f64()
+    );
+    let combined = (1.96f64.powi(2) * sd.powi(2) / k + ((hi - lo) / 2.0).powi(2)).sqrt();
+    assert!(
+        (mean - p_mc).abs() <= combined,
+        "subset {mean:.4e} vs Monte Carlo {p_mc:.4e}: more than {combined:.2e} apart"
+    );
+}
