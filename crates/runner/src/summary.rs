@@ -168,7 +168,7 @@ pub const Z_95: f64 = 1.959_963_984_540_054;
 /// ```
 /// let (lo, hi) = slosh_runner::summary::wilson_interval(0, 100).unwrap();
 /// assert_eq!(lo, 0.0);
-/// assert!((hi - 0.036_995).abs() < 1e-6);
+/// assert!((hi - 0.036_993_5).abs() < 1e-6);
 /// ```
 pub fn wilson_interval(k: u64, n: u64) -> Option<(f64, f64)> {
     if n == 0 {
