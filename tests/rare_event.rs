@@ -259,6 +259,37 @@ fn killed_subset_study_resumes_from_its_last_level_to_the_same_result() {
 }
 
 #[test]
+fn ctrl_c_stops_a_subset_study_after_the_level_in_flight_with_exit_130() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let study = write_study(dir, "s.toml", &subset("rare", 11, 300, 0.3));
+    let mut child = spawn(dir, &["run", s(&study), "--out", "out"]);
+    wait_for_file(
+        &mut child,
+        &dir.join("out/subset_state.json"),
+        Duration::from_secs(120),
+    );
+    let kill = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("level in flight"), "{stderr}");
+    assert!(stderr.contains("--resume"), "{stderr}");
+    assert!(!dir.join("out/rare_event.json").exists());
+    slosh(
+        dir,
+        &["run", s(&study), "--out", "out", "--resume", "--quiet"],
+    )
+    .expect_code(0);
+    slosh(dir, &["run", s(&study), "--out", "whole", "--quiet"]).expect_code(0);
+    assert_same_estimate(&dir.join("whole"), &dir.join("out"));
+}
+
+#[test]
 fn level_zero_of_a_study_without_factors_is_plain_monte_carlo() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
@@ -287,7 +318,7 @@ fn level_zero_of_a_study_without_factors_is_plain_monte_carlo() {
 /// cargo test --release -p slosh --test rare_event -- --ignored --nocapture
 /// ```
 #[test]
-#[ignore = "minutes to hours: the brute-force comparison of docs/rare_events.md"]
+#[ignore = "minutes: the brute-force comparison of docs/rare_events.md"]
 fn subset_agrees_with_brute_force_monte_carlo() {
     let env = |k: &str, d: u64| std::env::var(k).ok().map_or(d, |v| v.parse().unwrap());
     let (mc_runs, seeds, n) = (

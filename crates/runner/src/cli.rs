@@ -231,13 +231,18 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     {
         let stop = stop.clone();
         let resume_hint = resume_hint.clone();
+        let unit = if study.subset.is_some() {
+            "level"
+        } else {
+            "chunk"
+        };
         // First Ctrl-C: finish the chunk in flight, then stop; a second one stops at once.
         ctrlc::set_handler(move || {
             if stop.swap(true, Ordering::SeqCst) {
                 eprintln!("\nstopped; resume with: {resume_hint}");
                 std::process::exit(130);
             }
-            eprintln!("\nstopping after the chunk in flight (Ctrl-C again to stop now)...");
+            eprintln!("\nstopping after the {unit} in flight (Ctrl-C again to stop now)...");
         })
         .context("installing the Ctrl-C handler")?;
     }
