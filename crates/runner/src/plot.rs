@@ -31,7 +31,7 @@ pub const FIGURE_WIDTH: u32 = 1200;
 /// Height of every figure (px).
 pub const FIGURE_HEIGHT: u32 = 800;
 
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
@@ -67,7 +67,7 @@ fn ensure_font() -> anyhow::Result<()> {
 }
 
 /// Plotters errors carry the backend error type; flatten them into anyhow.
-fn draw_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+pub(crate) fn draw_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e}")
 }
 
@@ -120,7 +120,7 @@ impl Format {
     }
 }
 
-fn prepare(path: &Path) -> anyhow::Result<Format> {
+pub(crate) fn prepare(path: &Path) -> anyhow::Result<Format> {
     ensure_font()?;
     let format = Format::of(path)
         .with_context(|| format!("figure path {} must end in .png or .svg", path.display()))?;
