@@ -12,6 +12,10 @@
 //!   the **last factor varying fastest**: with factors `a = [1, 2]`, `b = [10, 20, 30]` the
 //!   cells are `(1,10) (1,20) (1,30) (2,10) (2,20) (2,30)`.
 //! * **Random**: each of the `samples` points is a cell (`cell` = point index).
+//! * **Saltelli** and **Morris** (sensitivity designs, see [`crate::analysis`]): each run is
+//!   a cell of its own, with one replicate (`cell = run`), in the run order of
+//!   [`SaltelliDesign`] and [`MorrisDesign`]; [`RunPoint::place`] gives a run's place in the
+//!   design (`scramble`, `sample`, `block`, or `trajectory`, `step`).
 //!
 //! # Grid values
 //!
@@ -49,6 +53,8 @@ use serde::Deserialize;
 use rand::Rng;
 use rand_distr::Distribution as _;
 
+use crate::analysis::morris::{MorrisDesign, MorrisPlace, MorrisSpec};
+use crate::analysis::sensitivity::{SaltelliDesign, SaltelliPlace, SaltelliSpec};
 use crate::error::SamplerError;
 use crate::normal;
 use crate::seed::{hash2, open01, rng_from_seed, run_seed};
@@ -478,6 +484,19 @@ pub enum DesignSpec {
         /// Factor distributions.
         factors: Vec<(String, Distribution)>,
     },
+    /// A Saltelli design for Sobol' indices (each run a cell).
+    Saltelli(SaltelliSpec),
+    /// A Morris trajectory design for elementary effects (each run a cell).
+    Morris(MorrisSpec),
+}
+
+/// A run's place in a sensitivity design.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum DesignPlace {
+    /// Scramble, base point and block of a Saltelli design.
+    Saltelli(SaltelliPlace),
+    /// Trajectory and step of a Morris design.
+    Morris(MorrisPlace),
 }
 
 /// One run of an expanded design.
@@ -493,6 +512,8 @@ pub struct RunPoint {
     pub factors: Vec<f64>,
     /// The run's seed, `run_seed(study seed, run)`.
     pub seed: u64,
+    /// Its place in a sensitivity design (`None` for grids and random designs).
+    pub place: Option<DesignPlace>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -500,6 +521,8 @@ enum Kind {
     Single,
     Grid(Vec<Vec<f64>>),
     Random { method: Method, dists: Vec<Dist> },
+    Saltelli(SaltelliDesign),
+    Morris(MorrisDesign),
 }
 
 /// A validated design, expanded lazily (see the module docs).
@@ -564,8 +587,33 @@ impl Design {
                 "at least 1 run per cell",
             ));
         }
+        let one_replicate = |method: &str| {
+            if replicates == 1 {
+                Ok(())
+            } else {
+                Err(SamplerError::invalid(
+                    "design.replicates",
+                    replicates,
+                    format!("1 for method = \"{method}\" (each run is a point of the design)"),
+                ))
+            }
+        };
         let (kind, names, n_cells) = match spec {
             DesignSpec::Single => (Kind::Single, Vec::new(), 1u64),
+            DesignSpec::Saltelli(s) => {
+                one_replicate("saltelli")?;
+                let d = SaltelliDesign::new(s, study_seed, known_keys)?;
+                let names = d.factor_names().to_vec();
+                let n = d.n_runs();
+                (Kind::Saltelli(d), names, n)
+            }
+            DesignSpec::Morris(m) => {
+                one_replicate("morris")?;
+                let d = MorrisDesign::new(m, study_seed, known_keys)?;
+                let names = d.factor_names().to_vec();
+                let n = d.n_runs();
+                (Kind::Morris(d), names, n)
+            }
             DesignSpec::Grid(factors) => {
                 let names = check_keys(
                     "design.grid",
@@ -664,6 +712,34 @@ impl Design {
         }
     }
 
+    /// The Saltelli design, when this is one.
+    pub fn saltelli(&self) -> Option<&SaltelliDesign> {
+        match &self.kind {
+            Kind::Saltelli(d) => Some(d),
+            _ => None,
+        }
+    }
+
+    /// The Morris design, when this is one.
+    pub fn morris(&self) -> Option<&MorrisDesign> {
+        match &self.kind {
+            Kind::Morris(d) => Some(d),
+            _ => None,
+        }
+    }
+
+    /// The place of run `run` in a sensitivity design (`None` for grids and random designs).
+    ///
+    /// # Panics
+    /// If `run >= n_runs()`.
+    pub fn place(&self, run: u64) -> Option<DesignPlace> {
+        match &self.kind {
+            Kind::Saltelli(d) => Some(DesignPlace::Saltelli(d.place(run))),
+            Kind::Morris(d) => Some(DesignPlace::Morris(d.place(run))),
+            _ => None,
+        }
+    }
+
     /// Number of cells.
     pub fn n_cells(&self) -> u64 {
         self.n_cells
@@ -710,6 +786,8 @@ impl Design {
                     .map(|(j, d)| d.quantile(self.sobol_uniform(cell, j as u32)))
                     .collect(),
             },
+            Kind::Saltelli(d) => d.point(cell).factors,
+            Kind::Morris(d) => d.point(cell).factors,
         }
     }
 
@@ -732,8 +810,8 @@ impl Design {
         (x as f64 + 0.5) * (1.0 / 4_294_967_296.0)
     }
 
-    /// The uniform coordinates in (0, 1) of a random design's cell (before the inverse CDFs);
-    /// `None` for grids and Monte Carlo.
+    /// The uniform coordinates in (0, 1) of a random or sensitivity design's cell (before the
+    /// inverse CDFs); `None` for grids and Monte Carlo.
     pub fn cell_uniforms(&self, cell: u64) -> Option<Vec<f64>> {
         match &self.kind {
             Kind::Random {
@@ -752,6 +830,8 @@ impl Design {
                     .map(|j| self.sobol_uniform(cell, j as u32))
                     .collect(),
             ),
+            Kind::Saltelli(d) => Some(d.uniforms(cell)),
+            Kind::Morris(d) => Some(d.uniforms(cell)),
             _ => None,
         }
     }
@@ -773,6 +853,7 @@ impl Design {
             replicate: run % self.replicates,
             factors: self.cell_factors(cell),
             seed: run_seed(self.study_seed, run),
+            place: self.place(run),
         }
     }
 }

@@ -4,7 +4,8 @@
 //! * [`path`]: straights and clothoid-transitioned curves, the built-in `paper-583m` road;
 //! * [`maneuver`]: brake-in-turn and winding-road manoeuvres filling [`InputBuffers`];
 //! * [`speed`]: constant, random (Matérn-3/2 process) and recorded speed profiles;
-//! * [`design`]: full-factorial, Monte-Carlo, Latin-hypercube and Sobol' designs;
+//! * [`design`]: full-factorial, Monte-Carlo, Latin-hypercube and Sobol' designs, and the
+//!   Saltelli and Morris designs of [`analysis`] as study designs;
 //! * [`seed`]: the per-run ChaCha8 streams;
 //! * [`normals`]: a run's randomness as a vector of independent standard normals;
 //! * [`analysis`]: Saltelli and Morris designs with their Sobol' and Morris estimators, indicator
@@ -52,7 +53,8 @@ pub mod seed;
 pub mod speed;
 
 pub use design::{
-    Design, DesignSpec, Distribution, FactorDistribution, FactorKey, GridValues, Method, RunPoint,
+    Design, DesignPlace, DesignSpec, Distribution, FactorDistribution, FactorKey, GridValues,
+    Method, RunPoint,
 };
 pub use error::SamplerError;
 pub use inputs::InputBuffers;

@@ -306,3 +306,43 @@ fn points_are_pure_functions_of_the_index() {
         assert_eq!(d.point(r), forward[r as usize]);
     }
 }
+
+#[test]
+fn sensitivity_designs_are_study_designs_with_one_cell_per_run() {
+    use slosh_sampler::DesignPlace;
+    use slosh_sampler::analysis::morris::{MorrisDesign, MorrisSpec};
+    use slosh_sampler::analysis::sensitivity::{SaltelliDesign, SaltelliSpec};
+    let u = |lo: f64, hi: f64| Distribution::Uniform { lo, hi };
+    let factors = vec![
+        ("a".to_string(), u(0.0, 1.0)),
+        ("b".to_string(), u(2.0, 5.0)),
+    ];
+    let mut spec = SaltelliSpec::new(factors.clone(), 16);
+    spec.scrambles = 3;
+    spec.second_order = true;
+    let known = |_: &str| true;
+    let d = Design::new(&DesignSpec::Saltelli(spec.clone()), 1, 9, &known).unwrap();
+    let s = SaltelliDesign::new(&spec, 9, &known).unwrap();
+    assert_eq!(d.n_runs(), 16 * 6 * 3);
+    assert_eq!((d.n_cells(), d.replicates()), (d.n_runs(), 1));
+    for run in 0..d.n_runs() {
+        let (p, q) = (d.point(run), s.point(run));
+        assert_eq!((p.cell, p.replicate, p.seed), (run, 0, q.seed));
+        assert_eq!(p.factors, q.factors);
+        assert_eq!(p.place, Some(DesignPlace::Saltelli(q.place)));
+    }
+    let m = MorrisSpec::new(factors, 5);
+    let d = Design::new(&DesignSpec::Morris(m.clone()), 1, 9, &known).unwrap();
+    let md = MorrisDesign::new(&m, 9, &known).unwrap();
+    assert_eq!(d.n_runs(), 15);
+    for run in 0..d.n_runs() {
+        let (p, q) = (d.point(run), md.point(run));
+        assert_eq!(p.factors, q.factors);
+        assert_eq!(p.place, Some(DesignPlace::Morris(q.place)));
+    }
+    // Grids and random designs carry no place; sensitivity designs take no replicates.
+    let g = Design::new(&DesignSpec::Single, 2, 9, &known).unwrap();
+    assert_eq!(g.point(1).place, None);
+    let e = Design::new(&DesignSpec::Morris(m), 2, 9, &known).unwrap_err();
+    assert!(e.to_string().contains("design.replicates"), "{e}");
+}
