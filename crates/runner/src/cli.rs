@@ -42,6 +42,8 @@ enum Command {
     Merge(DirArg),
     /// Draw the summary of a results directory as a figure.
     Plot(PlotArgs),
+    /// (Re)compute the sensitivity indices of a Saltelli or Morris study from DIR/runs/.
+    Analyze(AnalyzeArgs),
     /// Run a study on a Slurm cluster as a job array plus a merge job.
     Submit(SubmitArgs),
     /// Reproduce the paper: run its studies, redraw its figures, write REPORT.md.
@@ -131,6 +133,22 @@ struct PlotArgs {
 }
 
 #[derive(Debug, Args)]
+struct AnalyzeArgs {
+    /// A results directory of a Saltelli or Morris study.
+    dir: PathBuf,
+    /// A metric to analyse instead of the study's (repeatable): a run column such as
+    /// lltr_max, or an indicator such as "lltr_max >= 0.6".
+    #[arg(long = "metric", value_name = "EXPR")]
+    metrics: Vec<String>,
+    /// Bootstrap resamples (0: none).
+    #[arg(long)]
+    resamples: Option<usize>,
+    /// Confidence level of the intervals, e.g. 0.95.
+    #[arg(long)]
+    confidence: Option<f64>,
+}
+
+#[derive(Debug, Args)]
 struct SubmitArgs {
     /// The study file (TOML).
     study: PathBuf,
@@ -184,6 +202,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Pendulum(a) => cmd_pendulum(a),
         Command::Merge(a) => cmd_merge(&a.dir),
         Command::Plot(a) => cmd_plot(a),
+        Command::Analyze(a) => cmd_analyze(a),
         Command::Submit(a) => cmd_submit(a),
         Command::Paper(a) => crate::paper::cmd_paper(a),
     }
@@ -287,8 +306,69 @@ fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     }
     if failed > 0 {
         eprintln!("{failed} run(s) failed; their status column says why (e.g. a diverged scheme)");
+        if study.analysis.is_some() && report.summary_written {
+            eprintln!(
+                "no sensitivity analysis: the indices need every run of the design (slosh \
+                 analyze {} names the failed runs)",
+                out.display()
+            );
+        }
         return Ok(ExitCode::from(1));
     }
+    if study.analysis.is_some() {
+        if report.summary_written {
+            let (analysis, settings) = crate::analysis::sensitivity::analyze_dir(
+                &out,
+                &crate::analysis::sensitivity::Overrides::default(),
+            )?;
+            if !a.quiet {
+                print!(
+                    "{}",
+                    crate::analysis::sensitivity::table(&analysis, settings.confidence)
+                );
+                println!(
+                    "Sensitivity: {} and {}",
+                    out.join(crate::analysis::sensitivity::FIGURE_FILE)
+                        .display(),
+                    out.join(match analysis.indices {
+                        crate::analysis::sensitivity::Indices::Sobol(_) => {
+                            crate::analysis::sensitivity::SENSITIVITY_FILE
+                        }
+                        crate::analysis::sensitivity::Indices::Morris(_) => {
+                            crate::analysis::sensitivity::MORRIS_FILE
+                        }
+                    })
+                    .display()
+                );
+            }
+        } else if !a.quiet {
+            println!(
+                "Sensitivity indices: after every shard has finished, slosh merge {0} then \
+                 slosh analyze {0}",
+                out.display()
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn cmd_analyze(a: AnalyzeArgs) -> Result<ExitCode> {
+    use crate::analysis::sensitivity as sa;
+    let overrides = sa::Overrides {
+        metrics: a.metrics,
+        resamples: a.resamples,
+        confidence: a.confidence,
+    };
+    let (analysis, settings) = sa::analyze_dir(&a.dir, &overrides)?;
+    print!("{}", sa::table(&analysis, settings.confidence));
+    let files = sa::tables(&analysis)?
+        .into_iter()
+        .map(|(name, _)| a.dir.join(name).display().to_string())
+        .chain(std::iter::once(
+            a.dir.join(sa::FIGURE_FILE).display().to_string(),
+        ))
+        .collect::<Vec<_>>();
+    println!("Wrote {}", files.join(", "));
     Ok(ExitCode::SUCCESS)
 }
 
@@ -344,6 +424,44 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
                 println!("  factor {key}: {dist}");
             }
         }
+        slosh_sampler::DesignSpec::Saltelli(spec) => {
+            let dim = spec.factors.len() as u64;
+            let (k, formula) = if spec.second_order {
+                (2 * dim + 2, "N (2D+2)")
+            } else {
+                (dim + 2, "N (D+2)")
+            };
+            println!(
+                "  saltelli design: N = {} base points, D = {dim} factors, R = {} scramble(s){}: \
+                 {formula} x R = {} x {k} x {} = {} runs",
+                spec.samples,
+                spec.scrambles,
+                if spec.second_order {
+                    ", second order"
+                } else {
+                    ""
+                },
+                spec.samples,
+                spec.scrambles,
+                d.n_runs()
+            );
+            for (key, dist) in &spec.factors {
+                println!("  factor {key}: {dist}");
+            }
+        }
+        slosh_sampler::DesignSpec::Morris(spec) => {
+            let dim = spec.factors.len() as u64;
+            println!(
+                "  morris design: r = {} trajectories on {} levels, D = {dim} factors: \
+                 r (D+1) = {} runs",
+                spec.trajectories,
+                spec.levels,
+                d.n_runs()
+            );
+            for (key, dist) in &spec.factors {
+                println!("  factor {key}: {dist}");
+            }
+        }
         _ => {
             for (i, f) in study.factors.iter().enumerate() {
                 let mut seen: Vec<f64> = Vec::new();
@@ -380,6 +498,15 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
         study.output.chunk_size
     );
     println!("  output: {}", study.output.dir.display());
+    if let Some(an) = &study.analysis {
+        let metrics: Vec<String> = an.metrics.iter().map(|m| format!("\"{m}\"")).collect();
+        println!(
+            "  analysis: metrics {}, {} bootstrap resamples, confidence {}",
+            metrics.join(", "),
+            an.resamples,
+            an.confidence
+        );
+    }
     let b = &study.budget;
     println!(
         "  per run: {} s simulated, {} samples{}; memory: {} of inputs per thread, {} per \

@@ -144,7 +144,8 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
     std::thread::scope(|scope| -> Result<()> {
         let writer = scope.spawn(|| -> Result<()> {
             let mut chunk = ChunkBuilder::new(&factor_names, chunk_size as usize)
-                .with_labels(study.factors.iter().map(|f| f.labels.clone()).collect());
+                .with_labels(study.factors.iter().map(|f| f.labels.clone()).collect())
+                .with_places(results::PlaceColumns::of(&study.design));
             for (c, records) in finished {
                 chunk.clear();
                 for r in &records {
@@ -490,6 +491,7 @@ fn record(point: RunPoint, outcome: Result<RunMetricsRow, String>) -> RunRecord 
         seed: point.seed,
         factors: point.factors,
         outcome,
+        place: point.place,
     }
 }
 

@@ -13,11 +13,12 @@
 //! * [`exec`]: parallel, resumable, sharded execution of a study;
 //! * [`plot`], [`slurm`]: figures, and Slurm job arrays;
 //! * [`paper`]: the reproduction of the source paper, one file per part of its report;
+//! * [`analysis`]: analyses of whole studies (sensitivity indices) from their results;
 //! * [`cli`]: the command line.
 //!
 //! The analyses built on whole studies (sensitivity indices, rare-event probabilities) keep
 //! their designs and estimators in `slosh_sampler::analysis`, as pure functions of the runs;
-//! their drivers and writers belong in an `analysis` module here, beside [`paper`].
+//! their drivers and writers are in [`analysis`], beside [`paper`].
 //!
 //! ```no_run
 //! use slosh_runner::study::Study;
@@ -26,6 +27,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod analysis;
 pub mod budget;
 pub mod cli;
 pub mod error;

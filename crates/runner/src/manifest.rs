@@ -46,6 +46,76 @@ pub struct Manifest {
     pub dt: f64,
     /// The last writer's timings.
     pub timings: Timings,
+    /// The sensitivity design and its analysis, for a Saltelli or Morris study (what
+    /// `slosh analyze` needs to recompute the indices from the parts alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensitivity: Option<SensitivityRecord>,
+}
+
+/// A sensitivity design and its analysis settings, as recorded in the manifest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SensitivityRecord {
+    /// `saltelli` or `morris`.
+    pub method: String,
+    /// Base points per scramble (Saltelli).
+    #[serde(default)]
+    pub samples: u64,
+    /// Whether the design has the `BA_i` blocks (Saltelli).
+    #[serde(default)]
+    pub second_order: bool,
+    /// Scrambles (Saltelli).
+    #[serde(default)]
+    pub scrambles: u64,
+    /// Trajectories (Morris).
+    #[serde(default)]
+    pub trajectories: u64,
+    /// Grid levels (Morris).
+    #[serde(default)]
+    pub levels: u32,
+    /// Each factor's distribution, in factor order, as written in a study
+    /// (`{ uniform = [lo, hi] }`).
+    pub distributions: Vec<String>,
+    /// The metrics analysed by default.
+    pub metrics: Vec<String>,
+    /// Bootstrap resamples by default.
+    pub resamples: usize,
+    /// Confidence level by default.
+    pub confidence: f64,
+}
+
+impl SensitivityRecord {
+    /// The record of a study with a sensitivity design (`None` otherwise).
+    pub fn of(study: &Study) -> Option<SensitivityRecord> {
+        use slosh_sampler::DesignSpec;
+        let analysis = study.analysis.as_ref()?;
+        let (method, samples, second_order, scrambles, trajectories, levels, factors) = match &study
+            .design_spec
+        {
+            DesignSpec::Saltelli(s) => (
+                "saltelli",
+                s.samples,
+                s.second_order,
+                s.scrambles,
+                0,
+                0,
+                &s.factors,
+            ),
+            DesignSpec::Morris(m) => ("morris", 0, false, 0, m.trajectories, m.levels, &m.factors),
+            _ => return None,
+        };
+        Some(SensitivityRecord {
+            method: method.into(),
+            samples,
+            second_order,
+            scrambles,
+            trajectories,
+            levels,
+            distributions: factors.iter().map(|(_, d)| d.to_string()).collect(),
+            metrics: analysis.metrics.iter().map(|m| m.to_string()).collect(),
+            resamples: analysis.resamples,
+            confidence: analysis.confidence,
+        })
+    }
 }
 
 /// Timings of the last process that wrote to the directory.
@@ -96,6 +166,7 @@ impl Manifest {
                 status: "running".into(),
                 ..Timings::default()
             },
+            sensitivity: SensitivityRecord::of(study),
         }
     }
 

@@ -19,7 +19,8 @@ pub const FIGURE_WIDTH: u32 = 1200;
 /// Height of every figure (px).
 pub const FIGURE_HEIGHT: u32 = 800;
 
-const FONT: &str = "sans-serif";
+/// The font family of every figure (registered by `ensure_font`).
+pub(crate) const FONT: &str = "sans-serif";
 static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
@@ -38,12 +39,13 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(23, 190, 207),
 ];
 
-fn color(i: usize) -> RGBColor {
+/// Colour `i` of the palette (cycled).
+pub(crate) fn color(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
 /// Register the embedded font once per process.
-fn ensure_font() -> anyhow::Result<()> {
+pub(crate) fn ensure_font() -> anyhow::Result<()> {
     let mut ok = true;
     REGISTER.call_once(|| {
         ok = plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok();
@@ -55,7 +57,7 @@ fn ensure_font() -> anyhow::Result<()> {
 }
 
 /// Plotters errors carry the backend error type; flatten them into anyhow.
-fn draw_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
+pub(crate) fn draw_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e}")
 }
 

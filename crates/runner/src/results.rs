@@ -4,7 +4,9 @@
 //! Layout of a study's results directory `DIR/`:
 //!
 //! - `runs/part-NNNNNN.parquet`: one file per chunk of consecutive runs, one row per
-//!   run, columns `run, cell, replicate, seed` (u64), one f64 column per factor (named
+//!   run, columns `run, cell, replicate, seed` (u64), for a sensitivity design the run's
+//!   place (Saltelli: `scramble`, `sample` (u64) and `block` (`"A"`, `"B"`, `"AB_<i>"`,
+//!   `"BA_<i>"`); Morris: `trajectory`, `step` (u64)), one f64 column per factor (named
 //!   by its dotted key), then the metric columns (see [`METRIC_COLUMNS`]) and `status`
 //!   (`"ok"` or the error message of a failed run). Every metric of a failed run is
 //!   null (never NaN).
@@ -28,6 +30,7 @@ use polars::prelude::{
 };
 
 use crate::error::UsageError;
+use slosh_sampler::DesignPlace;
 
 /// Sub-directory of a results directory that holds the run parts.
 pub const RUNS_DIR: &str = "runs";
@@ -131,6 +134,33 @@ pub struct RunRecord {
     pub factors: Vec<f64>,
     /// The metrics, or the error message of a failed run.
     pub outcome: Result<RunMetricsRow, String>,
+    /// The run's place in a sensitivity design (`None` for grids and random designs).
+    pub place: Option<DesignPlace>,
+}
+
+/// Which place columns the parts of a study carry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PlaceColumns {
+    /// None (grids and random designs).
+    #[default]
+    None,
+    /// `scramble`, `sample`, `block` (Saltelli designs).
+    Saltelli,
+    /// `trajectory`, `step` (Morris designs).
+    Morris,
+}
+
+impl PlaceColumns {
+    /// The place columns of a design's parts.
+    pub fn of(design: &slosh_sampler::Design) -> PlaceColumns {
+        if design.saltelli().is_some() {
+            PlaceColumns::Saltelli
+        } else if design.morris().is_some() {
+            PlaceColumns::Morris
+        } else {
+            PlaceColumns::None
+        }
+    }
 }
 
 /// Columnar accumulator for one chunk (reused between chunks: clear() keeps capacity).
@@ -142,6 +172,10 @@ pub struct ChunkBuilder {
     cell: Vec<u64>,
     replicate: Vec<u64>,
     seed: Vec<u64>,
+    places: PlaceColumns,
+    place_a: Vec<u64>,
+    place_b: Vec<u64>,
+    block: Vec<String>,
     factors: Vec<Vec<f64>>,
     lltr_max: Vec<Option<f64>>,
     lltr_front_max: Vec<Option<f64>>,
@@ -177,6 +211,10 @@ impl ChunkBuilder {
             cell: f(capacity),
             replicate: f(capacity),
             seed: f(capacity),
+            places: PlaceColumns::None,
+            place_a: Vec::new(),
+            place_b: Vec::new(),
+            block: Vec::new(),
             factors: factor_names
                 .iter()
                 .map(|_| Vec::with_capacity(capacity))
@@ -214,6 +252,13 @@ impl ChunkBuilder {
         self
     }
 
+    /// Declares the place columns of a sensitivity design (every pushed record must then
+    /// carry a place of that design).
+    pub fn with_places(mut self, places: PlaceColumns) -> Self {
+        self.places = places;
+        self
+    }
+
     /// The factor column names, in order.
     pub fn factor_names(&self) -> &[String] {
         &self.factor_names
@@ -237,6 +282,19 @@ impl ChunkBuilder {
         self.cell.push(r.cell);
         self.replicate.push(r.replicate);
         self.seed.push(r.seed);
+        match (self.places, &r.place) {
+            (PlaceColumns::None, _) => {}
+            (PlaceColumns::Saltelli, Some(DesignPlace::Saltelli(p))) => {
+                self.place_a.push(p.scramble);
+                self.place_b.push(p.sample);
+                self.block.push(p.block.to_string());
+            }
+            (PlaceColumns::Morris, Some(DesignPlace::Morris(p))) => {
+                self.place_a.push(p.trajectory);
+                self.place_b.push(p.step);
+            }
+            (places, place) => panic!("run {}: place {place:?} for {places:?} columns", r.run),
+        }
         for (col, &v) in self.factors.iter_mut().zip(&r.factors) {
             col.push(v);
         }
@@ -315,6 +373,9 @@ impl ChunkBuilder {
         self.cell.clear();
         self.replicate.clear();
         self.seed.clear();
+        self.place_a.clear();
+        self.place_b.clear();
+        self.block.clear();
         for c in &mut self.factors {
             c.clear();
         }
@@ -337,6 +398,19 @@ impl ChunkBuilder {
         cols.push(Column::new("cell".into(), &self.cell));
         cols.push(Column::new("replicate".into(), &self.replicate));
         cols.push(Column::new("seed".into(), &self.seed));
+        match self.places {
+            PlaceColumns::None => {}
+            PlaceColumns::Saltelli => {
+                cols.push(Column::new("scramble".into(), &self.place_a));
+                cols.push(Column::new("sample".into(), &self.place_b));
+                let block: Vec<&str> = self.block.iter().map(String::as_str).collect();
+                cols.push(Column::new("block".into(), block));
+            }
+            PlaceColumns::Morris => {
+                cols.push(Column::new("trajectory".into(), &self.place_a));
+                cols.push(Column::new("step".into(), &self.place_b));
+            }
+        }
         for ((name, values), labels) in self
             .factor_names
             .iter()
@@ -736,6 +810,7 @@ pub(crate) mod fixtures {
             seed: 1000 + run,
             factors: vec![0.25 * (cell + 1) as f64, 0.1],
             outcome,
+            place: None,
         }
     }
 

@@ -8,6 +8,8 @@ use sha2::{Digest, Sha256};
 use slosh_core::{
     Cargo, Preset, Scheme, Simulator, SolverSettings, TankParams, TankerModel, VehicleParams,
 };
+use slosh_sampler::analysis::morris::MorrisSpec;
+use slosh_sampler::analysis::sensitivity::SaltelliSpec;
 use slosh_sampler::{
     Design, DesignSpec, Direction, Distribution, GridValues, Maneuver, ManeuverSpec, Method,
 };
@@ -44,6 +46,7 @@ struct StudyFile {
     maneuver: ManeuverSpec,
     sweep: Option<toml::Table>,
     design: Option<DesignTable>,
+    analysis: Option<AnalysisTable>,
     #[serde(default)]
     output: OutputTable,
 }
@@ -95,9 +98,110 @@ struct SolverTable {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct DesignTable {
-    method: Method,
-    samples: u64,
-    factors: toml::Table,
+    method: String,
+    samples: Option<u64>,
+    second_order: Option<bool>,
+    scrambles: Option<u64>,
+    trajectories: Option<u64>,
+    levels: Option<u32>,
+    factors: Option<toml::Table>,
+}
+
+/// The `[analysis]` table of a sensitivity study.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AnalysisTable {
+    metrics: Option<Vec<String>>,
+    resamples: Option<usize>,
+    confidence: Option<f64>,
+}
+
+/// Default metric of a sensitivity analysis.
+pub const DEFAULT_METRIC: &str = "lltr_max";
+/// Default bootstrap replicates of a sensitivity analysis.
+pub const DEFAULT_RESAMPLES: usize = 1000;
+/// Default confidence level of a sensitivity analysis.
+pub const DEFAULT_CONFIDENCE: f64 = 0.95;
+
+/// The numeric run columns a sensitivity metric may read (booleans count as 0/1).
+pub const ANALYSIS_COLUMNS: [&str; 13] = [
+    "lltr_max",
+    "lltr_front_max",
+    "lltr_rear_max",
+    "lltr_front_mean",
+    "lltr_rear_mean",
+    "t_peak",
+    "s_peak",
+    "wheel_lift",
+    "slosh_angle_roll_max",
+    "slosh_angle_pitch_max",
+    "outside_linear_range",
+    "speed_mean",
+    "speed_cov",
+];
+
+/// What a sensitivity analysis computes (`[analysis]`), resolved and validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalysisSettings {
+    /// The metrics analysed, as written (each a run column or an indicator expression).
+    pub metrics: Vec<slosh_sampler::analysis::metric::Metric>,
+    /// Bootstrap replicates (0: none).
+    pub resamples: usize,
+    /// Confidence level of the intervals.
+    pub confidence: f64,
+}
+
+impl AnalysisSettings {
+    /// Validates metric expressions and options; `key` prefixes messages (e.g.
+    /// `analysis.metrics` or `--metric`).
+    pub fn new(
+        metrics: &[String],
+        resamples: usize,
+        confidence: f64,
+        keys: (&str, &str, &str),
+    ) -> Result<AnalysisSettings, String> {
+        use slosh_sampler::analysis::metric::Metric;
+        let (metrics_key, resamples_key, confidence_key) = keys;
+        if metrics.is_empty() {
+            return Err(format!(
+                "{metrics_key} = []: expected at least one metric, e.g. [\"lltr_max\"]"
+            ));
+        }
+        let mut parsed = Vec::new();
+        for m in metrics {
+            let metric = Metric::parse(m)
+                .map_err(|e| e.to_string().replacen("analysis.metrics", metrics_key, 1))?;
+            if !ANALYSIS_COLUMNS.contains(&metric.column()) {
+                return Err(format!(
+                    "{metrics_key}: {m:?}: unknown run column {:?}; expected one of {}",
+                    metric.column(),
+                    ANALYSIS_COLUMNS.join(", ")
+                ));
+            }
+            if parsed
+                .iter()
+                .any(|p: &Metric| p.to_string() == metric.to_string())
+            {
+                return Err(format!("{metrics_key}: {m:?} is given twice"));
+            }
+            parsed.push(metric);
+        }
+        if !(confidence > 0.0 && confidence < 1.0) {
+            return Err(format!(
+                "{confidence_key} = {confidence}: expected a level strictly between 0 and 1, e.g. 0.95"
+            ));
+        }
+        if resamples == 1 || resamples > 100_000 {
+            return Err(format!(
+                "{resamples_key} = {resamples}: expected 0 (no bootstrap) or 2 to 100000 bootstrap resamples"
+            ));
+        }
+        Ok(AnalysisSettings {
+            metrics: parsed,
+            resamples,
+            confidence,
+        })
+    }
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -335,6 +439,8 @@ pub struct Study {
     pub budget: Budget,
     /// What `check` and `run` warn about (steps too coarse for the fastest mode, slow RK4).
     pub warnings: Vec<String>,
+    /// The sensitivity analysis of a Saltelli or Morris design (`None` for other designs).
+    pub analysis: Option<AnalysisSettings>,
     /// SHA-256 of every file the study reads (recorded speed traces), by path as written.
     pub input_digests: Vec<(String, String)>,
 }
@@ -370,7 +476,7 @@ pub fn check_name(name: &str) -> Result<(), String> {
 
 /// Converts TOML integers to floats inside a value, so that `[1, 2]` and `[1.0, 2.0]`
 /// mean the same in a sweep.
-fn floats(v: &toml::Value) -> toml::Value {
+pub(crate) fn floats(v: &toml::Value) -> toml::Value {
     match v {
         toml::Value::Integer(i) => toml::Value::Float(*i as f64),
         toml::Value::Array(a) => toml::Value::Array(a.iter().map(floats).collect()),
@@ -546,8 +652,9 @@ impl Study {
                 (DesignSpec::Grid(grid), factors)
             }
             (None, Some(d)) => {
+                let factors_table = d.factors.clone().unwrap_or_default();
                 let mut dists = Vec::new();
-                for (key, value) in &d.factors {
+                for (key, value) in &factors_table {
                     let dist = Distribution::deserialize(floats(value)).map_err(
                         |e: toml::de::Error| {
                             err(format!(
@@ -567,14 +674,7 @@ impl Study {
                         labels: None,
                     })
                     .collect();
-                (
-                    DesignSpec::Random {
-                        method: d.method,
-                        samples: d.samples,
-                        factors: dists,
-                    },
-                    factors,
-                )
+                (design_spec_of(d, dists).map_err(err)?, factors)
             }
         };
         let known =
@@ -610,6 +710,36 @@ impl Study {
             ));
         }
         check_name(&raw.name).map_err(err)?;
+        let sensitivity = matches!(design_spec, DesignSpec::Saltelli(_) | DesignSpec::Morris(_));
+        let analysis = match (&raw.analysis, sensitivity) {
+            (Some(_), false) => {
+                return Err(err(
+                    "[analysis]: expected only with [design] method = \"saltelli\" or \
+                     \"morris\" (the sensitivity analysis of such a design)"
+                        .into(),
+                ));
+            }
+            (_, false) => None,
+            (a, true) => {
+                let a = a.as_ref();
+                let metrics = a
+                    .and_then(|a| a.metrics.clone())
+                    .unwrap_or_else(|| vec![DEFAULT_METRIC.to_string()]);
+                Some(
+                    AnalysisSettings::new(
+                        &metrics,
+                        a.and_then(|a| a.resamples).unwrap_or(DEFAULT_RESAMPLES),
+                        a.and_then(|a| a.confidence).unwrap_or(DEFAULT_CONFIDENCE),
+                        (
+                            "analysis.metrics",
+                            "analysis.resamples",
+                            "analysis.confidence",
+                        ),
+                    )
+                    .map_err(err)?,
+                )
+            }
+        };
         let mut budget = Budget::default();
         crate::budget::check_design(
             design.n_runs(),
@@ -633,6 +763,7 @@ impl Study {
             output,
             budget,
             warnings: Vec::new(),
+            analysis,
             input_digests,
         };
         let mut study = study;
@@ -698,7 +829,9 @@ impl Study {
                     ));
                 }
             }
-            (DesignSpec::Random { factors, .. }, _) => {
+            (DesignSpec::Random { factors, .. }, _)
+            | (DesignSpec::Saltelli(SaltelliSpec { factors, .. }), _)
+            | (DesignSpec::Morris(MorrisSpec { factors, .. }), _) => {
                 for (i, (key, dist)) in factors.iter().enumerate() {
                     levels.push((
                         i,
@@ -793,6 +926,91 @@ impl Study {
         let digest = Sha256::digest(resolved.as_bytes());
         digest.iter().map(|b| format!("{b:02x}")).collect()
     }
+}
+
+/// The design a `[design]` table describes, with the keys of one method refused for another.
+fn design_spec_of(
+    d: &DesignTable,
+    factors: Vec<(String, Distribution)>,
+) -> Result<DesignSpec, String> {
+    let method = d.method.as_str();
+    let given: [(&str, bool); 5] = [
+        ("samples", d.samples.is_some()),
+        ("second_order", d.second_order.is_some()),
+        ("scrambles", d.scrambles.is_some()),
+        ("trajectories", d.trajectories.is_some()),
+        ("levels", d.levels.is_some()),
+    ];
+    let only = |allowed: &[&str]| -> Result<(), String> {
+        for (key, present) in given {
+            if present && !allowed.contains(&key) {
+                return Err(format!(
+                    "design.{key}: not a key of method = \"{method}\" (expected {})",
+                    if allowed.is_empty() {
+                        "none".to_string()
+                    } else {
+                        allowed
+                            .iter()
+                            .map(|k| format!("design.{k}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    }
+                ));
+            }
+        }
+        Ok(())
+    };
+    if d.factors.is_none() {
+        return Err(format!(
+            "design.factors: missing; expected a [design.factors] table with a distribution \
+             per factor for method = \"{method}\""
+        ));
+    }
+    let samples = || {
+        d.samples.ok_or_else(|| {
+            format!(
+                "design.samples: missing; expected the number of points for method = \"{method}\""
+            )
+        })
+    };
+    Ok(match method {
+        "saltelli" => {
+            only(&["samples", "second_order", "scrambles"])?;
+            let mut spec = SaltelliSpec::new(factors, samples()?);
+            spec.second_order = d.second_order.unwrap_or(false);
+            spec.scrambles = d.scrambles.unwrap_or(1);
+            DesignSpec::Saltelli(spec)
+        }
+        "morris" => {
+            only(&["trajectories", "levels"])?;
+            let trajectories = d.trajectories.ok_or_else(|| {
+                "design.trajectories: missing; expected the number of trajectories for method = \
+                 \"morris\""
+                    .to_string()
+            })?;
+            let mut spec = MorrisSpec::new(factors, trajectories);
+            if let Some(levels) = d.levels {
+                spec.levels = levels;
+            }
+            DesignSpec::Morris(spec)
+        }
+        other => {
+            let m = Method::deserialize(toml::Value::String(other.to_string())).map_err(
+                |_: toml::de::Error| {
+                    format!(
+                        "design.method = {other:?}: expected one of \"mc\", \"lhs\", \
+                         \"sobol\", \"saltelli\", \"morris\" (a grid is a [sweep])"
+                    )
+                },
+            )?;
+            only(&["samples"])?;
+            DesignSpec::Random {
+                method: m,
+                samples: samples()?,
+                factors,
+            }
+        }
+    })
 }
 
 /// The values at which a random factor's range is checked: its bounds, or for an unbounded
