@@ -327,6 +327,206 @@ fn random_designs_are_checked_over_their_ranges() {
     );
 }
 
+/// A sensitivity design over fill and radius with `design` keys and `extra` tables.
+fn sensitivity(method: &str, design: &str, extra: &str) -> String {
+    brake(
+        "",
+        &format!(
+            "[design]\nmethod = \"{method}\"\n{design}\n[design.factors]\n\
+             \"tank.fill\" = {{ uniform = [0.3, 0.9] }}\n\
+             \"maneuver.radius\" = {{ uniform = [40.0, 100.0] }}\n{extra}"
+        ),
+    )
+}
+
+#[test]
+fn sensitivity_designs_and_analyses_are_checked() {
+    // N not a power of two, or past the generator; scrambles, trajectories, levels.
+    bad_study(
+        &sensitivity("saltelli", "samples = 100", ""),
+        &["design.samples = 100", "power of two", "64 or 128"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 131072", ""),
+        &["design.samples", "65536"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 64\nscrambles = 0", ""),
+        &["design.scrambles"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "", ""),
+        &["design.samples", "missing"],
+    );
+    bad_study(
+        &sensitivity("morris", "trajectories = 1", ""),
+        &["design.trajectories"],
+    );
+    bad_study(
+        &sensitivity("morris", "trajectories = 10\nlevels = 5", ""),
+        &["design.levels"],
+    );
+    // Keys of one method given to another.
+    bad_study(
+        &sensitivity("morris", "trajectories = 10\nsecond_order = true", ""),
+        &["design.second_order", "morris"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 64\nlevels = 4", ""),
+        &["design.levels", "saltelli"],
+    );
+    bad_study(
+        &sensitivity("lhs", "samples = 64\nscrambles = 2", ""),
+        &["design.scrambles", "lhs"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 64\ntrajectories = 3", ""),
+        &["design.trajectories"],
+    );
+    // A factor without a distribution, an unbounded one for Morris, none at all.
+    bad_study(
+        &brake(
+            "",
+            "[design]\nmethod = \"saltelli\"\nsamples = 64\n[design.factors]\n\"tank.fill\" = {}",
+        ),
+        &["design.factors.\"tank.fill\"", "uniform"],
+    );
+    bad_study(
+        &brake(
+            "",
+            "[design]\nmethod = \"saltelli\"\nsamples = 64\n[design.factors]\n\"tank.fill\" = 0.5",
+        ),
+        &["design.factors.\"tank.fill\""],
+    );
+    bad_study(
+        &brake("", "[design]\nmethod = \"saltelli\"\nsamples = 64"),
+        &["design.factors"],
+    );
+    bad_study(
+        &brake(
+            "",
+            "[design]\nmethod = \"morris\"\ntrajectories = 4\n[design.factors]\n\"tank.fill\" = { normal = [0.5, 0.1] }",
+        ),
+        &["design.factors.\"tank.fill\"", "bounded"],
+    );
+    // Every factor range is checked before anything runs.
+    bad_study(
+        &brake(
+            "",
+            "[design]\nmethod = \"saltelli\"\nsamples = 64\n[design.factors]\n\"tank.fill\" = { uniform = [0.3, 1.2] }",
+        ),
+        &["tank.fill", "1.2"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 64", "")
+            .replace("seed = 5", "seed = 5\nreplicates = 2"),
+        &["replicates", "saltelli"],
+    );
+    // Unknown metrics, malformed indicators, bad options, [analysis] without such a design.
+    for (metrics, mention) in [
+        ("[\"lltr_maxx\"]", "lltr_maxx"),
+        ("[\"lltr_max => 0.6\"]", "=>"),
+        ("[\"lltr_max >= \"]", "lltr_max >= "),
+        ("[\"status\"]", "status"),
+        ("[]", "at least one metric"),
+        ("[\"lltr_max\", \"lltr_max\"]", "twice"),
+    ] {
+        bad_study(
+            &sensitivity(
+                "saltelli",
+                "samples = 64",
+                &format!("[analysis]\nmetrics = {metrics}"),
+            ),
+            &["analysis.metrics", mention],
+        );
+    }
+    bad_study(
+        &sensitivity("saltelli", "samples = 64", "[analysis]\nconfidence = 1.0"),
+        &["analysis.confidence"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 64", "[analysis]\nresamples = 1"),
+        &["analysis.resamples"],
+    );
+    bad_study(
+        &sensitivity(
+            "saltelli",
+            "samples = 64",
+            "[analysis]\nmetric = [\"lltr_max\"]",
+        ),
+        &["metric"],
+    );
+    bad_study(
+        &sensitivity(
+            "lhs",
+            "samples = 64",
+            "[analysis]\nmetrics = [\"lltr_max\"]",
+        ),
+        &["[analysis]", "saltelli"],
+    );
+}
+
+#[test]
+fn analyze_refuses_bad_options_and_folders_it_cannot_analyse() {
+    let none = |_: &Path| {};
+    rejected(None, &none, &["analyze", "{dir}/nothing"], &["nothing"]);
+    // A results folder of a grid study: nothing to analyse.
+    rejected(
+        None,
+        &|dir: &Path| results_folder(dir, "grid"),
+        &["analyze", "{dir}/res"],
+        &["not the results of a sensitivity study"],
+    );
+    let sens = |dir: &Path| {
+        let study = dir.join("sens.toml");
+        std::fs::write(&study, sensitivity("saltelli", "samples = 16", "")).unwrap();
+        let r = slosh(
+            dir,
+            &["run", s(&study), "--out", s(&dir.join("res")), "--quiet"],
+        );
+        r.expect_code(0);
+    };
+    for (args, mention) in [
+        (&["--metric", "lltr_max >> 1"][..], "--metric"),
+        (&["--metric", "nope"][..], "nope"),
+        (&["--confidence", "0"][..], "--confidence"),
+        (&["--resamples", "1"][..], "--resamples"),
+        (&["--resamples=-3"][..], "--resamples"),
+    ] {
+        let mut argv = vec!["analyze", "{dir}/res"];
+        argv.extend_from_slice(args);
+        rejected(None, &sens, &argv, &[mention]);
+    }
+    // A shard that has not run: the missing runs are named.
+    let half = |dir: &Path| {
+        let study = dir.join("sens.toml");
+        std::fs::write(
+            &study,
+            sensitivity("saltelli", "samples = 16", "[output]\nchunk_size = 8"),
+        )
+        .unwrap();
+        let r = slosh(
+            dir,
+            &[
+                "run",
+                s(&study),
+                "--out",
+                s(&dir.join("res")),
+                "--shard",
+                "1/2",
+                "--quiet",
+            ],
+        );
+        r.expect_code(0);
+    };
+    rejected(
+        None,
+        &half,
+        &["analyze", "{dir}/res"],
+        &["missing", "shard"],
+    );
+}
+
 #[test]
 fn malformed_files_and_manoeuvres() {
     bad_study("name = \"t\"\nseed = 5\n[maneuver\nkind = ", &["TOML"]);

@@ -326,17 +326,23 @@ fn parse_distribution(text: &str) -> Result<Distribution> {
         .map_err(|e: toml::de::Error| anyhow::anyhow!("a distribution of the manifest: {e}"))
 }
 
+/// `NAME`, `NAME_conf` of the estimates, and with `scrambles` after all of them
+/// `NAME_scr_mean`, `NAME_scr_conf` (in the same order of names).
 fn est_columns(
     cols: &mut Vec<Column>,
-    name: &str,
-    estimates: &[&IndexEstimate],
+    columns: &[(&str, &[&IndexEstimate])],
     scrambles: bool,
 ) -> Result<()> {
-    let value: Vec<f64> = estimates.iter().map(|e| e.value).collect();
-    let conf: Vec<f64> = estimates.iter().map(|e| e.conf).collect();
-    cols.push(Column::new(name.into(), value));
-    cols.push(Column::new(format!("{name}_conf").into(), conf));
-    if scrambles {
+    for (name, estimates) in columns {
+        let value: Vec<f64> = estimates.iter().map(|e| e.value).collect();
+        let conf: Vec<f64> = estimates.iter().map(|e| e.conf).collect();
+        cols.push(Column::new((*name).into(), value));
+        cols.push(Column::new(format!("{name}_conf").into(), conf));
+    }
+    if !scrambles {
+        return Ok(());
+    }
+    for (name, estimates) in columns {
         fn interval(e: &IndexEstimate) -> Result<&ScrambleInterval> {
             e.scrambles.as_ref().context("a scramble interval")
         }
@@ -383,8 +389,7 @@ pub fn tables(a: &Analysis) -> Result<Vec<(&'static str, DataFrame)>> {
                 Column::new("metric".into(), metric),
                 Column::new("factor".into(), factor),
             ];
-            est_columns(&mut cols, "S1", &s1, scr)?;
-            est_columns(&mut cols, "ST", &st, scr)?;
+            est_columns(&mut cols, &[("S1", &s1), ("ST", &st)], scr)?;
             out.push((SENSITIVITY_FILE, DataFrame::new(s1.len(), cols)?));
             if !s2.is_empty() {
                 let mut cols = vec![
@@ -392,7 +397,7 @@ pub fn tables(a: &Analysis) -> Result<Vec<(&'static str, DataFrame)>> {
                     Column::new("factor_i".into(), fi),
                     Column::new("factor_j".into(), fj),
                 ];
-                est_columns(&mut cols, "S2", &s2, scr)?;
+                est_columns(&mut cols, &[("S2", &s2)], scr)?;
                 out.push((SENSITIVITY_S2_FILE, DataFrame::new(s2.len(), cols)?));
             }
         }
@@ -695,8 +700,9 @@ pub fn analyze_dir(dir: &Path, overrides: &Overrides) -> Result<(Analysis, Analy
     let mut lock = WriterLock::acquire(dir, Writer::Whole)?;
     let manifest = Manifest::read(dir)?;
     crate::exec::check_parts_belong(dir, &manifest.fingerprint)?;
-    lock.sign(Writer::Whole, "analyze");
     let analysis = analyze(dir, &manifest, &settings)?;
+    // Signed only once there is something to write: a refusal leaves the folder as it was.
+    lock.sign(Writer::Whole, "analyze");
     write(dir, &analysis)?;
     Ok((analysis, settings))
 }
