@@ -81,6 +81,9 @@ fn block_index(block: &str, d: usize) -> usize {
     }
 }
 
+/// A run's output and factor values.
+type Run = (f64, Vec<f64>);
+
 /// The outputs of the metric `metric(lltr_max)` grouped by (scramble, sample), with every
 /// run's factor values checked against its block's (A's, B's or a mix).
 fn grouped(runs: &polars::prelude::DataFrame, metric: &dyn Fn(f64) -> f64) -> Vec<Vec<Vec<f64>>> {
@@ -90,7 +93,7 @@ fn grouped(runs: &polars::prelude::DataFrame, metric: &dyn Fn(f64) -> f64) -> Ve
     let block = strs(runs, "block");
     let y = f64s(runs, "lltr_max");
     let x: Vec<Vec<Option<f64>>> = FACTORS.iter().map(|f| f64s(runs, f)).collect();
-    let mut by: BTreeMap<(u64, u64), Vec<Option<(f64, Vec<f64>)>>> = BTreeMap::new();
+    let mut by: BTreeMap<(u64, u64), Vec<Option<Run>>> = BTreeMap::new();
     for r in 0..runs.height() {
         let k = block_index(block[r].as_deref().unwrap(), d);
         let row = by
