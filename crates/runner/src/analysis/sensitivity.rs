@@ -525,6 +525,16 @@ fn drawn_interval(e: &IndexEstimate) -> (f64, f64) {
     }
 }
 
+/// A tick label of a quantity in the metric's own units, of any magnitude.
+fn tick(v: &f64) -> String {
+    if *v == 0.0 || (1e-3..1e4).contains(&v.abs()) {
+        let s = format!("{v:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
 /// Draws the figure of an analysis (see the module docs).
 pub fn draw(path: &Path, a: &Analysis) -> Result<()> {
     ensure_font()?;
@@ -623,7 +633,12 @@ pub fn draw(path: &Path, a: &Analysis) -> Result<()> {
             }
             Indices::Morris(all) => {
                 let mi = &all[p];
-                let xs: Vec<f64> = mi.factors.iter().map(|f| f.mu_star).collect();
+                let xs: Vec<f64> = mi
+                    .factors
+                    .iter()
+                    .map(|f| f.mu_star + f.mu_star_conf.max(0.0))
+                    .chain(mi.factors.iter().map(|f| f.mu_star))
+                    .collect();
                 let ys: Vec<f64> = mi.factors.iter().map(|f| f.sigma).collect();
                 let top = |v: &[f64]| {
                     let m = v
@@ -644,8 +659,8 @@ pub fn draw(path: &Path, a: &Analysis) -> Result<()> {
                     .configure_mesh()
                     .x_desc("mu* (mean |elementary effect|)")
                     .y_desc("sigma")
-                    .x_label_formatter(&|v| format!("{v:.3e}"))
-                    .y_label_formatter(&|v| format!("{v:.3e}"))
+                    .x_label_formatter(&tick)
+                    .y_label_formatter(&tick)
                     .label_style((FONT, 15))
                     .axis_desc_style((FONT, 18))
                     .light_line_style(RGBColor(235, 235, 235))
