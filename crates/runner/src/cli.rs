@@ -525,9 +525,16 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
 
     // Time a few runs to estimate the whole.
     let mut worker = Worker::new(&study);
-    let sample: Vec<u64> = (0..d.n_cells().min(3))
-        .map(|c| c * d.replicates())
-        .collect();
+    let sample: Vec<u64> = if d.place(0).is_some() {
+        // A sensitivity design's neighbouring runs share most factors (and often a plant):
+        // time runs spread over the whole design, as the study will meet them.
+        let n = d.n_runs().min(8);
+        (0..n).map(|k| k * d.n_runs() / n).collect()
+    } else {
+        (0..d.n_cells().min(3))
+            .map(|c| c * d.replicates())
+            .collect()
+    };
     let t0 = Instant::now();
     let mut failed = Vec::new();
     for &r in &sample {
