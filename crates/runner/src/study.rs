@@ -740,6 +740,15 @@ impl Study {
                 )
             }
         };
+        if sensitivity && design.n_cells() > crate::budget::MAX_CELLS {
+            return Err(err(format!(
+                "design.samples: the {} runs of this design are each a cell of the per-run \
+                 summary, more than the {} it may hold: expected fewer samples, scrambles or \
+                 factors",
+                design.n_runs(),
+                crate::budget::MAX_CELLS
+            )));
+        }
         let mut budget = Budget::default();
         crate::budget::check_design(
             design.n_runs(),
