@@ -14,7 +14,7 @@
 //! * [`plot`], [`show`], [`slurm`]: figures, the summary as a table, and Slurm job arrays;
 //! * [`paper`]: the reproduction of the source paper, one file per part of its report;
 //! * [`analysis`]: the drivers and writers of the analyses built on whole studies
-//!   (rare-event probabilities by subset simulation);
+//!   (sensitivity indices, rare-event probabilities by subset simulation);
 //! * [`cli`]: the command line.
 //!
 //! The analyses built on whole studies (sensitivity indices, rare-event probabilities) keep

@@ -31,6 +31,7 @@ pub const FIGURE_WIDTH: u32 = 1200;
 /// Height of every figure (px).
 pub const FIGURE_HEIGHT: u32 = 800;
 
+/// The font family of every figure (registered by `ensure_font`).
 pub(crate) const FONT: &str = "sans-serif";
 static FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
@@ -50,12 +51,13 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(23, 190, 207),
 ];
 
-fn color(i: usize) -> RGBColor {
+/// Colour `i` of the palette (cycled).
+pub(crate) fn color(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
 /// Register the embedded font once per process.
-fn ensure_font() -> anyhow::Result<()> {
+pub(crate) fn ensure_font() -> anyhow::Result<()> {
     let mut ok = true;
     REGISTER.call_once(|| {
         ok = plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok();

@@ -8,6 +8,8 @@ use sha2::{Digest, Sha256};
 use slosh_core::{
     Cargo, Preset, Scheme, Simulator, SolverSettings, TankParams, TankerModel, VehicleParams,
 };
+use slosh_sampler::analysis::morris::MorrisSpec;
+use slosh_sampler::analysis::sensitivity::SaltelliSpec;
 use slosh_sampler::{
     Design, DesignSpec, Direction, Distribution, GridValues, Maneuver, ManeuverSpec, Method,
 };
@@ -44,6 +46,7 @@ struct StudyFile {
     maneuver: ManeuverSpec,
     sweep: Option<toml::Table>,
     design: Option<DesignTable>,
+    analysis: Option<AnalysisTable>,
     #[serde(default)]
     output: OutputTable,
 }
@@ -98,6 +101,11 @@ struct DesignTable {
     method: DesignMethod,
     samples: Option<u64>,
     factors: Option<toml::Table>,
+    // Sensitivity designs (`method = "saltelli"` or `"morris"`).
+    second_order: Option<bool>,
+    scrambles: Option<u64>,
+    trajectories: Option<u64>,
+    levels: Option<u32>,
     // Subset simulation (`method = "subset"`).
     metric: Option<String>,
     threshold: Option<f64>,
@@ -106,7 +114,8 @@ struct DesignTable {
     max_levels: Option<u64>,
 }
 
-/// `[design] method`: a placement of random points, or subset simulation.
+/// `[design] method`: a placement of random points, a sensitivity design, or subset
+/// simulation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 enum DesignMethod {
@@ -115,7 +124,119 @@ enum DesignMethod {
     #[serde(alias = "latin-hypercube")]
     Lhs,
     Sobol,
+    Saltelli,
+    Morris,
     Subset,
+}
+
+impl DesignMethod {
+    fn as_str(self) -> &'static str {
+        match self {
+            DesignMethod::Mc => "mc",
+            DesignMethod::Lhs => "lhs",
+            DesignMethod::Sobol => "sobol",
+            DesignMethod::Saltelli => "saltelli",
+            DesignMethod::Morris => "morris",
+            DesignMethod::Subset => "subset",
+        }
+    }
+}
+
+/// The `[analysis]` table of a sensitivity study.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AnalysisTable {
+    metrics: Option<Vec<String>>,
+    resamples: Option<usize>,
+    confidence: Option<f64>,
+}
+
+/// Default metric of a sensitivity analysis.
+pub const DEFAULT_METRIC: &str = "lltr_max";
+/// Default bootstrap replicates of a sensitivity analysis.
+pub const DEFAULT_RESAMPLES: usize = 1000;
+/// Default confidence level of a sensitivity analysis.
+pub const DEFAULT_CONFIDENCE: f64 = 0.95;
+
+/// The numeric run columns a sensitivity metric may read (booleans count as 0/1).
+pub const ANALYSIS_COLUMNS: [&str; 13] = [
+    "lltr_max",
+    "lltr_front_max",
+    "lltr_rear_max",
+    "lltr_front_mean",
+    "lltr_rear_mean",
+    "t_peak",
+    "s_peak",
+    "wheel_lift",
+    "slosh_angle_roll_max",
+    "slosh_angle_pitch_max",
+    "outside_linear_range",
+    "speed_mean",
+    "speed_cov",
+];
+
+/// What a sensitivity analysis computes (`[analysis]`), resolved and validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalysisSettings {
+    /// The metrics analysed, as written (each a run column or an indicator expression).
+    pub metrics: Vec<slosh_sampler::analysis::metric::Metric>,
+    /// Bootstrap replicates (0: none).
+    pub resamples: usize,
+    /// Confidence level of the intervals.
+    pub confidence: f64,
+}
+
+impl AnalysisSettings {
+    /// Validates metric expressions and options; `key` prefixes messages (e.g.
+    /// `analysis.metrics` or `--metric`).
+    pub fn new(
+        metrics: &[String],
+        resamples: usize,
+        confidence: f64,
+        keys: (&str, &str, &str),
+    ) -> Result<AnalysisSettings, String> {
+        use slosh_sampler::analysis::metric::Metric;
+        let (metrics_key, resamples_key, confidence_key) = keys;
+        if metrics.is_empty() {
+            return Err(format!(
+                "{metrics_key} = []: expected at least one metric, e.g. [\"lltr_max\"]"
+            ));
+        }
+        let mut parsed = Vec::new();
+        for m in metrics {
+            let metric = Metric::parse(m)
+                .map_err(|e| e.to_string().replacen("analysis.metrics", metrics_key, 1))?;
+            if !ANALYSIS_COLUMNS.contains(&metric.column()) {
+                return Err(format!(
+                    "{metrics_key}: {m:?}: unknown run column {:?}; expected one of {}",
+                    metric.column(),
+                    ANALYSIS_COLUMNS.join(", ")
+                ));
+            }
+            if parsed
+                .iter()
+                .any(|p: &Metric| p.to_string() == metric.to_string())
+            {
+                return Err(format!("{metrics_key}: {m:?} is given twice"));
+            }
+            parsed.push(metric);
+        }
+        if !(confidence > 0.0 && confidence < 1.0) {
+            return Err(format!(
+                "{confidence_key} = {confidence}: expected a level strictly between 0 and 1, e.g. 0.95"
+            ));
+        }
+        if resamples == 1 || resamples > 100_000 {
+            return Err(format!(
+                "{resamples_key} = {resamples}: expected 0 (no bootstrap) or 2 to 100000 bootstrap resamples"
+            ));
+        }
+        Ok(AnalysisSettings {
+            metrics: parsed,
+            resamples,
+            confidence,
+        })
+    }
 }
 
 /// The keys that only `method = "subset"` takes.
@@ -410,6 +531,8 @@ pub struct Study {
     pub budget: Budget,
     /// What `check` and `run` warn about (steps too coarse for the fastest mode, slow RK4).
     pub warnings: Vec<String>,
+    /// The sensitivity analysis of a Saltelli or Morris design (`None` for other designs).
+    pub analysis: Option<AnalysisSettings>,
     /// SHA-256 of every file the study reads (recorded speed traces), by path as written.
     pub input_digests: Vec<(String, String)>,
     /// A rare-event study (`[design] method = "subset"`): its event and settings. Its
@@ -448,7 +571,7 @@ pub fn check_name(name: &str) -> Result<(), String> {
 
 /// Converts TOML integers to floats inside a value, so that `[1, 2]` and `[1.0, 2.0]`
 /// mean the same in a sweep.
-fn floats(v: &toml::Value) -> toml::Value {
+pub(crate) fn floats(v: &toml::Value) -> toml::Value {
     match v {
         toml::Value::Integer(i) => toml::Value::Float(*i as f64),
         toml::Value::Array(a) => toml::Value::Array(a.iter().map(floats).collect()),
@@ -692,31 +815,38 @@ impl Study {
                             .into()));
                     }
                 }
+                check_method_keys(d).map_err(err)?;
                 let method = match d.method {
-                    DesignMethod::Mc | DesignMethod::Subset => Method::Mc,
-                    DesignMethod::Lhs => Method::Lhs,
-                    DesignMethod::Sobol => Method::Sobol,
+                    DesignMethod::Saltelli | DesignMethod::Morris => None,
+                    DesignMethod::Mc | DesignMethod::Subset => Some(Method::Mc),
+                    DesignMethod::Lhs => Some(Method::Lhs),
+                    DesignMethod::Sobol => Some(Method::Sobol),
                 };
-                let samples = match (d.samples, &subset) {
-                    (Some(s), _) => s,
-                    (None, Some(s)) => s.settings.samples_per_level as u64,
-                    (None, None) => {
-                        return Err(err(
-                            "design.samples: missing; expected the number of random points".into(),
-                        ));
+                if let Some(method) = method {
+                    let samples = match (d.samples, &subset) {
+                        (Some(s), _) => s,
+                        (None, Some(s)) => s.settings.samples_per_level as u64,
+                        (None, None) => {
+                            return Err(err(
+                                "design.samples: missing; expected the number of random points"
+                                    .into(),
+                            ));
+                        }
+                    };
+                    if subset.is_some() && dists.is_empty() {
+                        (DesignSpec::Single, factors)
+                    } else {
+                        (
+                            DesignSpec::Random {
+                                method,
+                                samples,
+                                factors: dists,
+                            },
+                            factors,
+                        )
                     }
-                };
-                if subset.is_some() && dists.is_empty() {
-                    (DesignSpec::Single, factors)
                 } else {
-                    (
-                        DesignSpec::Random {
-                            method,
-                            samples,
-                            factors: dists,
-                        },
-                        factors,
-                    )
+                    (sensitivity_spec_of(d, dists).map_err(err)?, factors)
                 }
             }
         };
@@ -753,6 +883,45 @@ impl Study {
             ));
         }
         check_name(&raw.name).map_err(err)?;
+        let sensitivity = matches!(design_spec, DesignSpec::Saltelli(_) | DesignSpec::Morris(_));
+        let analysis = match (&raw.analysis, sensitivity) {
+            (Some(_), false) => {
+                return Err(err(
+                    "[analysis]: expected only with [design] method = \"saltelli\" or \
+                     \"morris\" (the sensitivity analysis of such a design)"
+                        .into(),
+                ));
+            }
+            (_, false) => None,
+            (a, true) => {
+                let a = a.as_ref();
+                let metrics = a
+                    .and_then(|a| a.metrics.clone())
+                    .unwrap_or_else(|| vec![DEFAULT_METRIC.to_string()]);
+                Some(
+                    AnalysisSettings::new(
+                        &metrics,
+                        a.and_then(|a| a.resamples).unwrap_or(DEFAULT_RESAMPLES),
+                        a.and_then(|a| a.confidence).unwrap_or(DEFAULT_CONFIDENCE),
+                        (
+                            "analysis.metrics",
+                            "analysis.resamples",
+                            "analysis.confidence",
+                        ),
+                    )
+                    .map_err(err)?,
+                )
+            }
+        };
+        if sensitivity && design.n_cells() > crate::budget::MAX_CELLS {
+            return Err(err(format!(
+                "design.samples: the {} runs of this design are each a cell of the per-run \
+                 summary, more than the {} it may hold: expected fewer samples, scrambles or \
+                 factors",
+                design.n_runs(),
+                crate::budget::MAX_CELLS
+            )));
+        }
         let mut budget = Budget::default();
         crate::budget::check_design(
             design.n_runs(),
@@ -776,6 +945,7 @@ impl Study {
             output,
             budget,
             warnings: Vec::new(),
+            analysis,
             input_digests,
             subset,
         };
@@ -856,7 +1026,9 @@ impl Study {
                     ));
                 }
             }
-            (DesignSpec::Random { factors, .. }, _) => {
+            (DesignSpec::Random { factors, .. }, _)
+            | (DesignSpec::Saltelli(SaltelliSpec { factors, .. }), _)
+            | (DesignSpec::Morris(MorrisSpec { factors, .. }), _) => {
                 for (i, (key, dist)) in factors.iter().enumerate() {
                     levels.push((
                         i,
@@ -1038,6 +1210,77 @@ fn subset_spec(
             seed,
         },
         factors: factors.to_vec(),
+    })
+}
+
+/// Refuses the keys of one `[design]` method given to another.
+fn check_method_keys(d: &DesignTable) -> Result<(), String> {
+    let method = d.method.as_str();
+    let allowed: &[&str] = match d.method {
+        DesignMethod::Saltelli => &["samples", "second_order", "scrambles"],
+        DesignMethod::Morris => &["trajectories", "levels"],
+        DesignMethod::Mc | DesignMethod::Lhs | DesignMethod::Sobol => &["samples"],
+        // The subset keys are checked with the subset settings.
+        DesignMethod::Subset => &["samples"],
+    };
+    let given: [(&str, bool); 5] = [
+        ("samples", d.samples.is_some()),
+        ("second_order", d.second_order.is_some()),
+        ("scrambles", d.scrambles.is_some()),
+        ("trajectories", d.trajectories.is_some()),
+        ("levels", d.levels.is_some()),
+    ];
+    for (key, present) in given {
+        if present && !allowed.contains(&key) {
+            return Err(format!(
+                "design.{key}: not a key of method = \"{method}\" (expected {})",
+                allowed
+                    .iter()
+                    .map(|k| format!("design.{k}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The Saltelli or Morris design a `[design]` table describes.
+fn sensitivity_spec_of(
+    d: &DesignTable,
+    factors: Vec<(String, Distribution)>,
+) -> Result<DesignSpec, String> {
+    let method = d.method.as_str();
+    if d.factors.is_none() {
+        return Err(format!(
+            "design.factors: missing; expected a [design.factors] table with a distribution \
+             per factor for method = \"{method}\""
+        ));
+    }
+    Ok(match d.method {
+        DesignMethod::Saltelli => {
+            let samples = d.samples.ok_or_else(|| {
+                "design.samples: missing; expected the number of base points for method = \
+                 \"saltelli\""
+                    .to_string()
+            })?;
+            let mut spec = SaltelliSpec::new(factors, samples);
+            spec.second_order = d.second_order.unwrap_or(false);
+            spec.scrambles = d.scrambles.unwrap_or(1);
+            DesignSpec::Saltelli(spec)
+        }
+        _ => {
+            let trajectories = d.trajectories.ok_or_else(|| {
+                "design.trajectories: missing; expected the number of trajectories for method = \
+                 \"morris\""
+                    .to_string()
+            })?;
+            let mut spec = MorrisSpec::new(factors, trajectories);
+            if let Some(levels) = d.levels {
+                spec.levels = levels;
+            }
+            DesignSpec::Morris(spec)
+        }
     })
 }
 

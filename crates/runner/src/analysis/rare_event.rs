@@ -376,6 +376,7 @@ impl LimitState for Evaluator<'_, '_> {
                     0
                 },
                 factors,
+                place: None,
                 outcome,
             });
         }
