@@ -190,6 +190,10 @@ struct LaneMetrics<const L: usize> {
     lift_front: [f64; L],
     slosh_roll: [f64; L],
     slosh_pitch: [f64; L],
+    /// Smallest total front and rear axle loads so far, N (divided by the static loads once,
+    /// when the lane is finished).
+    front_load_min: [f64; L],
+    rear_load_min: [f64; L],
     /// 1 while every state so far was inside the divergence bounds.
     in_bounds: [f64; L],
 }
@@ -209,6 +213,8 @@ impl<const L: usize> LaneMetrics<L> {
             lift_front: [1.0; L],
             slosh_roll: [0.0; L],
             slosh_pitch: [0.0; L],
+            front_load_min: [f64::INFINITY; L],
+            rear_load_min: [f64::INFINITY; L],
             in_bounds: [1.0; L],
         }
     }
@@ -239,6 +245,8 @@ impl<const L: usize> LaneMetrics<L> {
             };
             let front_axle = loads.front_static + pitch_moment * inv_b;
             let rear_axle = loads.rear_static - pitch_moment * inv_b;
+            self.front_load_min[l] = self.front_load_min[l].min(front_axle);
+            self.rear_load_min[l] = self.rear_load_min[l].min(rear_axle);
             let d_front = front_share * roll_moment;
             let d_rear = rear_share * roll_moment;
             let (fl, fr) = (0.5 * front_axle - d_front, 0.5 * front_axle + d_front);
@@ -770,12 +778,16 @@ impl<'a> LaneFeed<'_, 'a> {
         });
         acc.slosh_roll = m.slosh_roll[l];
         acc.slosh_pitch = m.slosh_pitch[l];
+        acc.front_load_min = m.front_load_min[l];
+        acc.rear_load_min = m.rear_load_min[l];
         let tail = self.samples - 1..n - 1;
-        Some(
-            self.sim
-                .continue_run(run, exc, tail, &mut ())
-                .map(|()| std::mem::replace(&mut run.acc, MetricsAccumulator::new()).finish(n, dt)),
-        )
+        Some(self.sim.continue_run(run, exc, tail, &mut ()).map(|()| {
+            std::mem::replace(&mut run.acc, MetricsAccumulator::new()).finish(
+                n,
+                dt,
+                &self.sim.loads,
+            )
+        }))
     }
 }
 
@@ -908,6 +920,8 @@ mod tests {
                 m.lift_front,
                 m.slosh_roll,
                 m.slosh_pitch,
+                m.front_load_min,
+                m.rear_load_min,
                 m.in_bounds,
             ];
             let bits: Vec<u64> = s

@@ -47,13 +47,34 @@ impl LoadModel {
         self.factors
     }
 
+    /// Total front and rear axle loads `[W_f + M_p / b, W_r - M_p / b]`, N, under the pitch
+    /// moment `m_pitch` (positive: nose down). An axle whose total is `<= 0` has lifted as a
+    /// whole.
+    ///
+    /// ```
+    /// use slosh_core::loads::LoadModel;
+    /// use slosh_core::{Preset, Cargo, TankerModel};
+    /// let (vehicle, tank) = Preset::Default.params();
+    /// let loads = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap().loads;
+    /// let [front, rear] = loads.axle_loads(1e4);
+    /// assert!(front > loads.front_static && rear < loads.rear_static);
+    /// assert!((front + rear - loads.front_static - loads.rear_static).abs() < 1e-6);
+    /// ```
+    #[inline]
+    pub fn axle_loads(&self, m_pitch: f64) -> [f64; 2] {
+        let inv_b = self.factors[0];
+        [
+            self.front_static + m_pitch * inv_b,
+            self.rear_static - m_pitch * inv_b,
+        ]
+    }
+
     /// Wheel forces from the roll moment `m_roll` (positive: leaning right, i.e. to the
     /// outside of a left turn) and the pitch moment `m_pitch` (positive: nose down).
     #[inline]
     pub fn wheel_forces(&self, m_roll: f64, m_pitch: f64) -> WheelForces {
-        let [inv_b, front_share, rear_share] = self.factors;
-        let front = self.front_static + m_pitch * inv_b;
-        let rear = self.rear_static - m_pitch * inv_b;
+        let [_, front_share, rear_share] = self.factors;
+        let [front, rear] = self.axle_loads(m_pitch);
         // Half of each axle's lateral transfer D = 2 psi M_r / T goes to each side.
         let d_front = front_share * m_roll;
         let d_rear = rear_share * m_roll;

@@ -157,6 +157,14 @@ pub struct RunMetrics {
     pub slosh_angle_pitch_max: f64,
     /// Either slosh angle exceeded [`LINEAR_RANGE_LIMIT`].
     pub outside_linear_range: bool,
+    /// Smallest total front axle load over the run as a fraction of its static load
+    /// ([`LoadModel::axle_loads`]; 1 at rest, `<= 0` once the axle lifted as a whole).
+    pub axle_load_min_front: f64,
+    /// Smallest total rear axle load over the run as a fraction of its static load.
+    pub axle_load_min_rear: f64,
+    /// An axle's total load fell to zero or below: the axle lifted as a whole, and its LLTR
+    /// (1 from then on) says nothing about roll-over.
+    pub axle_unload: bool,
 }
 
 /// A tanker discretised for one solver setting: build once per configuration, then call
@@ -241,7 +249,7 @@ impl Simulator {
         run.acc
             .sample(self, 0, 0.0, &run.roll.y, &run.pitch.y, sink);
         self.continue_run(&mut run, exc, 0..n - 1, sink)?;
-        Ok(run.acc.finish(n, self.settings.dt))
+        Ok(run.acc.finish(n, self.settings.dt, &self.loads))
     }
 
     /// A run of `exc` at its initial state, before its first sample is recorded.
@@ -578,6 +586,9 @@ pub(crate) struct MetricsAccumulator {
     pub(crate) lift: Option<WheelLift>,
     pub(crate) slosh_roll: f64,
     pub(crate) slosh_pitch: f64,
+    /// Smallest total front and rear axle loads so far, N.
+    pub(crate) front_load_min: f64,
+    pub(crate) rear_load_min: f64,
 }
 
 impl MetricsAccumulator {
@@ -594,6 +605,8 @@ impl MetricsAccumulator {
             lift: None,
             slosh_roll: 0.0,
             slosh_pitch: 0.0,
+            front_load_min: f64::INFINITY,
+            rear_load_min: f64::INFINITY,
         }
     }
 
@@ -634,6 +647,9 @@ impl MetricsAccumulator {
     ) -> (WheelForces, f64, f64) {
         let [roll_moment, pitch_moment, slosh_roll, slosh_pitch] = values;
         let forces = loads.wheel_forces(roll_moment, pitch_moment);
+        let [front_axle, rear_axle] = loads.axle_loads(pitch_moment);
+        self.front_load_min = self.front_load_min.min(front_axle);
+        self.rear_load_min = self.rear_load_min.min(rear_axle);
         let (front, front_lift) = axle_lltr(forces[0], forces[1]);
         let (rear, rear_lift) = axle_lltr(forces[2], forces[3]);
         self.front_max = self.front_max.max(front);
@@ -663,7 +679,9 @@ impl MetricsAccumulator {
         (forces, front, rear)
     }
 
-    pub(crate) fn finish(self, samples: usize, dt: f64) -> RunMetrics {
+    /// The metrics of a run of `samples` samples at step `dt`, with the static axle loads of
+    /// `loads`.
+    pub(crate) fn finish(self, samples: usize, dt: f64, loads: &LoadModel) -> RunMetrics {
         let n = samples as f64;
         RunMetrics {
             samples,
@@ -680,6 +698,9 @@ impl MetricsAccumulator {
             slosh_angle_roll_max: self.slosh_roll,
             slosh_angle_pitch_max: self.slosh_pitch,
             outside_linear_range: self.slosh_roll.max(self.slosh_pitch) > LINEAR_RANGE_LIMIT,
+            axle_load_min_front: self.front_load_min / loads.front_static,
+            axle_load_min_rear: self.rear_load_min / loads.rear_static,
+            axle_unload: self.front_load_min <= 0.0 || self.rear_load_min <= 0.0,
         }
     }
 }

@@ -1,11 +1,12 @@
 //! `Simulator::run_batch` gives every run exactly (to the bit) the metrics and errors of
 //! `Simulator::run`: runs of different lengths, breakpoints (jumps and kinks) in some lanes
 //! and not others, split and unsplit kinks, every scheme, both cargoes, wheel lifts and
-//! diverging runs, and groups that do not fill the lanes.
+//! diverging runs, axle unloading, and groups that do not fill the lanes.
 
 use slosh_core::batch::LANES;
 use slosh_core::{
-    Breakpoint, Cargo, Channel, Excitation, Preset, Scheme, Simulator, SolverSettings, TankerModel,
+    Breakpoint, Cargo, Channel, Excitation, History, Preset, Scheme, Simulator, SolverSettings,
+    TankerModel,
 };
 
 const DT: f64 = 0.005;
@@ -134,6 +135,8 @@ fn assert_batch_equals_single(sim: &Simulator, count: usize, gain: f64) {
                 (g.lltr_mean, w.lltr_mean),
                 (g.slosh_angle_roll_max, w.slosh_angle_roll_max),
                 (g.slosh_angle_pitch_max, w.slosh_angle_pitch_max),
+                (g.axle_load_min_front, w.axle_load_min_front),
+                (g.axle_load_min_rear, w.axle_load_min_rear),
             ] {
                 assert_eq!(a.to_bits(), b.to_bits(), "run {k}");
             }
@@ -217,5 +220,72 @@ fn invalid_inputs_get_the_single_run_error() {
                 "run {k}"
             );
         }
+    }
+}
+
+/// Runs that brake for a few seconds and then stop braking at once: the rear axle's whole
+/// load falls to zero in the runs that brake hard and not in those that brake gently.
+fn surging(k: usize) -> Inputs {
+    let mut run = inputs(k, 1.0);
+    let brake = if k.is_multiple_of(2) { 5.0 } else { 0.5 };
+    let (on, off) = (200 + 3 * k, 900 + 11 * k);
+    for v in &mut run.pitch[on..off] {
+        *v += brake;
+    }
+    run
+}
+
+#[test]
+fn axle_load_minima_are_the_smallest_axle_loads_of_the_history() {
+    let (vehicle, tank) = Preset::PaperTable1.params();
+    let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+    let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
+    let mut unloaded = 0;
+    for k in 0..4 {
+        let run = surging(k);
+        let mut history = History::default();
+        let m = sim.run(&run.excitation(), &mut history).unwrap();
+        let min = |axle: usize| {
+            history
+                .samples
+                .iter()
+                .map(|s| model.loads.axle_loads(s.pitch_moment)[axle])
+                .fold(f64::INFINITY, f64::min)
+        };
+        let (front, rear) = (min(0), min(1));
+        assert_eq!(m.axle_load_min_front, front / model.loads.front_static);
+        assert_eq!(m.axle_load_min_rear, rear / model.loads.rear_static);
+        assert_eq!(m.axle_unload, front <= 0.0 || rear <= 0.0);
+        // An axle that lifts as a whole lifts its wheels.
+        assert!(!m.axle_unload || m.wheel_lift.is_some());
+        unloaded += usize::from(m.axle_unload);
+    }
+    assert!(unloaded == 2, "runs 0 and 2 unload an axle, 1 and 3 do not");
+}
+
+#[test]
+fn batched_runs_with_axle_unloading_equal_single_runs() {
+    let sim = simulator(Cargo::Sloshing, Scheme::ExactFoh, false);
+    let all: Vec<Inputs> = (0..LANES + 3).map(surging).collect();
+    let excitations: Vec<Excitation<'_>> = all.iter().map(Inputs::excitation).collect();
+    let unloads = excitations
+        .iter()
+        .filter(|e| sim.run(e, &mut ()).unwrap().axle_unload)
+        .count();
+    assert!(
+        unloads > 0 && unloads < excitations.len(),
+        "the case needs some runs that unload an axle and some that do not (got {unloads})"
+    );
+    let batch = sim.run_batch(&excitations);
+    for (k, (exc, got)) in excitations.iter().zip(&batch).enumerate() {
+        let (got, want) = (got.as_ref().unwrap(), sim.run(exc, &mut ()).unwrap());
+        assert_eq!(got.axle_unload, want.axle_unload, "run {k}");
+        for (a, b) in [
+            (got.axle_load_min_front, want.axle_load_min_front),
+            (got.axle_load_min_rear, want.axle_load_min_rear),
+        ] {
+            assert_eq!(a.to_bits(), b.to_bits(), "run {k}");
+        }
+        assert_eq!(format!("{got:?}"), format!("{want:?}"), "run {k}");
     }
 }
