@@ -11,7 +11,7 @@ use std::path::Path;
 use std::time::Duration;
 
 /// Columns of a run part after the factor columns.
-const METRICS: [&str; 18] = [
+const METRICS: [&str; 21] = [
     "lltr_max",
     "lltr_front_max",
     "lltr_rear_max",
@@ -27,6 +27,9 @@ const METRICS: [&str; 18] = [
     "slosh_angle_roll_max",
     "slosh_angle_pitch_max",
     "outside_linear_range",
+    "axle_load_min_front",
+    "axle_load_min_rear",
+    "axle_unload",
     "speed_mean",
     "speed_cov",
     "status",
@@ -208,10 +211,16 @@ lltr_threshold = 0.2
             expected.push(format!("{m}_{st}"));
         }
     }
+    for m in ["axle_load_min_front", "axle_load_min_rear"] {
+        for st in ["mean", "std", "p05", "p50", "p95", "min"] {
+            expected.push(format!("{m}_{st}"));
+        }
+    }
     expected.extend(
         [
             "p_exceed",
             "p_wheel_lift",
+            "p_axle_unload",
             "p_outside_linear_range",
             "n_failed",
         ]
@@ -246,6 +255,20 @@ lltr_threshold = 0.2
             );
         }
         assert_eq!(f64s(&summary, "tank.fill")[cell], fills[2 * cell]);
+    }
+    // Axle-load minima: fractions of the static loads, their worst case the smallest.
+    let (front, front_min) = (
+        f64s(&runs, "axle_load_min_front"),
+        f64s(&summary, "axle_load_min_front_min"),
+    );
+    let unload = runs.column("axle_unload").unwrap().bool().unwrap().clone();
+    let p_unload = f64s(&summary, "p_axle_unload");
+    for cell in 0..16 {
+        let (a, b) = (front[2 * cell].unwrap(), front[2 * cell + 1].unwrap());
+        assert!(a < 1.5 && b < 1.5, "cell {cell}: {a}, {b}");
+        assert_eq!(front_min[cell], Some(a.min(b)), "cell {cell}");
+        let unloads = (0..2).filter(|r| unload.get(2 * cell + r).unwrap()).count() as f64;
+        assert_eq!(p_unload[cell], Some(unloads / 2.0), "cell {cell}");
     }
 
     // Manifest.

@@ -572,7 +572,8 @@ fn cmd_simulate(a: SimulateArgs) -> Result<ExitCode> {
     match outcome {
         Ok(m) => {
             println!(
-                "run {}: {} samples to {}; max LLTR {:.4} ({} axle at t = {:.2} s){}",
+                "run {}: {} samples to {}; max LLTR {:.4} ({} axle at t = {:.2} s){}; \
+                 smallest axle loads {:.3} (front) and {:.3} (rear) of static{}",
                 a.run,
                 n,
                 a.out.display(),
@@ -581,7 +582,14 @@ fn cmd_simulate(a: SimulateArgs) -> Result<ExitCode> {
                 m.t_peak,
                 m.wheel_lift
                     .map(|l| format!("; a {} wheel lifts at t = {:.2} s", l.axle.as_str(), l.time))
-                    .unwrap_or_default()
+                    .unwrap_or_default(),
+                m.axle_load_min_front,
+                m.axle_load_min_rear,
+                if m.axle_unload {
+                    ": an axle unloads"
+                } else {
+                    ""
+                }
             );
             Ok(ExitCode::SUCCESS)
         }

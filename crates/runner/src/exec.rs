@@ -513,6 +513,9 @@ fn metrics_row(located: &PathMetrics, stats: &ProfileStats) -> RunMetricsRow {
         slosh_angle_roll_max: m.slosh_angle_roll_max,
         slosh_angle_pitch_max: m.slosh_angle_pitch_max,
         outside_linear_range: m.outside_linear_range,
+        axle_load_min_front: m.axle_load_min_front,
+        axle_load_min_rear: m.axle_load_min_rear,
+        axle_unload: m.axle_unload,
         speed_mean: stats.speed_mean,
         speed_cov: stats.speed_cov,
     }

@@ -48,8 +48,16 @@ pub const LLTR_METRICS: [&str; 5] = [
 /// Suffixes of the statistics computed for each of [`LLTR_METRICS`], in column order.
 pub const STAT_SUFFIXES: [&str; 6] = ["mean", "std", "p05", "p50", "p95", "max"];
 
+/// The axle-load metrics that the summary aggregates after [`LLTR_METRICS`], in column
+/// order. Their worst case is the smallest value, so their statistics end in `min` (see
+/// [`AXLE_STAT_SUFFIXES`]).
+pub const AXLE_LOAD_METRICS: [&str; 2] = ["axle_load_min_front", "axle_load_min_rear"];
+
+/// Suffixes of the statistics computed for each of [`AXLE_LOAD_METRICS`], in column order.
+pub const AXLE_STAT_SUFFIXES: [&str; 6] = ["mean", "std", "p05", "p50", "p95", "min"];
+
 /// The metric columns of a run part, in order (between the factor columns and `status`).
-pub const METRIC_COLUMNS: [&str; 17] = [
+pub const METRIC_COLUMNS: [&str; 20] = [
     "lltr_max",
     "lltr_front_max",
     "lltr_rear_max",
@@ -65,6 +73,9 @@ pub const METRIC_COLUMNS: [&str; 17] = [
     "slosh_angle_roll_max",
     "slosh_angle_pitch_max",
     "outside_linear_range",
+    "axle_load_min_front",
+    "axle_load_min_rear",
+    "axle_unload",
     "speed_mean",
     "speed_cov",
 ];
@@ -110,6 +121,12 @@ pub struct RunMetricsRow {
     pub slosh_angle_pitch_max: f64,
     /// Whether the slosh model left its range of validity during the run.
     pub outside_linear_range: bool,
+    /// Smallest total front axle load over the run as a fraction of its static load (-).
+    pub axle_load_min_front: f64,
+    /// Smallest total rear axle load over the run as a fraction of its static load (-).
+    pub axle_load_min_rear: f64,
+    /// Whether an axle's total load fell to zero or below (the axle lifted as a whole).
+    pub axle_unload: bool,
     /// Mean forward speed (m/s).
     pub speed_mean: f64,
     /// Coefficient of variation of the forward speed (-).
@@ -158,6 +175,9 @@ pub struct ChunkBuilder {
     slosh_angle_roll_max: Vec<Option<f64>>,
     slosh_angle_pitch_max: Vec<Option<f64>>,
     outside_linear_range: Vec<Option<bool>>,
+    axle_load_min_front: Vec<Option<f64>>,
+    axle_load_min_rear: Vec<Option<f64>>,
+    axle_unload: Vec<Option<bool>>,
     speed_mean: Vec<Option<f64>>,
     speed_cov: Vec<Option<f64>>,
     status: Vec<String>,
@@ -196,6 +216,9 @@ impl ChunkBuilder {
             slosh_angle_roll_max: f(capacity),
             slosh_angle_pitch_max: f(capacity),
             outside_linear_range: f(capacity),
+            axle_load_min_front: f(capacity),
+            axle_load_min_rear: f(capacity),
+            axle_unload: f(capacity),
             speed_mean: f(capacity),
             speed_cov: f(capacity),
             status: f(capacity),
@@ -258,6 +281,9 @@ impl ChunkBuilder {
                 self.slosh_angle_pitch_max
                     .push(Some(m.slosh_angle_pitch_max));
                 self.outside_linear_range.push(Some(m.outside_linear_range));
+                self.axle_load_min_front.push(Some(m.axle_load_min_front));
+                self.axle_load_min_rear.push(Some(m.axle_load_min_rear));
+                self.axle_unload.push(Some(m.axle_unload));
                 self.speed_mean.push(Some(m.speed_mean));
                 self.speed_cov.push(Some(m.speed_cov));
                 self.status.push(STATUS_OK.to_owned());
@@ -270,6 +296,7 @@ impl ChunkBuilder {
                 self.lift_axle.push(None);
                 self.wheel_lift.push(None);
                 self.outside_linear_range.push(None);
+                self.axle_unload.push(None);
                 // An empty message would read as neither "ok" nor an error.
                 self.status.push(if msg.is_empty() {
                     "error".to_owned()
@@ -281,7 +308,7 @@ impl ChunkBuilder {
     }
 
     /// The nullable f64 metric columns (null for a failed run).
-    fn float_metrics(&mut self) -> [&mut Vec<Option<f64>>; 13] {
+    fn float_metrics(&mut self) -> [&mut Vec<Option<f64>>; 15] {
         [
             &mut self.lltr_max,
             &mut self.lltr_front_max,
@@ -294,6 +321,8 @@ impl ChunkBuilder {
             &mut self.s_lift,
             &mut self.slosh_angle_roll_max,
             &mut self.slosh_angle_pitch_max,
+            &mut self.axle_load_min_front,
+            &mut self.axle_load_min_rear,
             &mut self.speed_mean,
             &mut self.speed_cov,
         ]
@@ -325,6 +354,7 @@ impl ChunkBuilder {
         self.lift_axle.clear();
         self.wheel_lift.clear();
         self.outside_linear_range.clear();
+        self.axle_unload.clear();
         self.status.clear();
     }
 
@@ -332,7 +362,8 @@ impl ChunkBuilder {
     /// in the module docs).
     pub fn to_dataframe(&self) -> anyhow::Result<DataFrame> {
         let n = self.len();
-        let mut cols: Vec<Column> = Vec::with_capacity(4 + self.factors.len() + 18);
+        let mut cols: Vec<Column> =
+            Vec::with_capacity(4 + self.factors.len() + METRIC_COLUMNS.len() + 1);
         cols.push(Column::new("run".into(), &self.run));
         cols.push(Column::new("cell".into(), &self.cell));
         cols.push(Column::new("replicate".into(), &self.replicate));
@@ -375,6 +406,15 @@ impl ChunkBuilder {
             "outside_linear_range".into(),
             &self.outside_linear_range,
         ));
+        cols.push(Column::new(
+            "axle_load_min_front".into(),
+            &self.axle_load_min_front,
+        ));
+        cols.push(Column::new(
+            "axle_load_min_rear".into(),
+            &self.axle_load_min_rear,
+        ));
+        cols.push(Column::new("axle_unload".into(), &self.axle_unload));
         cols.push(Column::new("speed_mean".into(), &self.speed_mean));
         cols.push(Column::new("speed_cov".into(), &self.speed_cov));
         let status: Vec<&str> = self.status.iter().map(String::as_str).collect();
@@ -718,6 +758,9 @@ pub(crate) mod fixtures {
             slosh_angle_roll_max: 0.1,
             slosh_angle_pitch_max: 0.02,
             outside_linear_range: lltr_max > 0.7,
+            axle_load_min_front: 1.0 - lltr_max,
+            axle_load_min_rear: 0.9 - lltr_max,
+            axle_unload: lltr_max > 0.75,
             speed_mean: 20.0,
             speed_cov: 0.01,
         }

@@ -13,7 +13,10 @@
 //! Every reduction runs in run order, so the summary is the same bits whatever the number
 //! of parts, their sizes or the order in which they were written.
 
-use crate::results::{LLTR_METRICS, part_paths, summary_path, write_parquet_atomic};
+use crate::results::{
+    AXLE_LOAD_METRICS, AXLE_STAT_SUFFIXES, LLTR_METRICS, STAT_SUFFIXES, part_paths, summary_path,
+    write_parquet_atomic,
+};
 use anyhow::{Context, Result, ensure};
 use polars::prelude::{AnyValue, Column, DataFrame, ParquetReader, SerReader};
 use std::fs::File;
@@ -22,47 +25,107 @@ use std::path::{Path, PathBuf};
 /// Largest number of runs of one cell whose values are held to find its quantiles directly.
 pub const HELD_VALUES: usize = 1 << 16;
 
-/// Histogram bins over [0, 1] (LLTR metrics lie in [0, 1]; others are clamped into the end
-/// bins, which keeps the bins ordered and the result exact).
+/// Histogram bins over a metric's [`Summarised::range`] (values outside it are clamped into
+/// the end bins, which keeps the bins ordered and the result exact).
 const BINS: usize = 1 << 16;
+
+/// A run column the summary gives statistics of.
+#[derive(Debug, Clone, Copy)]
+struct Summarised {
+    /// The run column.
+    name: &'static str,
+    /// The span of its histogram's bins: where nearly all its values lie.
+    range: (f64, f64),
+    /// Suffixes of its statistics; the last is its worst case (`max` or `min`).
+    suffixes: [&'static str; 6],
+    /// Whether the worst case is the smallest value (axle loads) rather than the largest.
+    worst_is_min: bool,
+}
+
+/// Every metric summarised, in column order: the LLTR metrics (in [0, 1]), then the axle-load
+/// minima (fractions of the static loads: 1 at rest, at most 0 for an axle that unloaded,
+/// above 1 only for an axle loaded over the whole run).
+fn summarised() -> Vec<Summarised> {
+    let lltr = LLTR_METRICS.iter().map(|&name| Summarised {
+        name,
+        range: (0.0, 1.0),
+        suffixes: STAT_SUFFIXES,
+        worst_is_min: false,
+    });
+    let axle = AXLE_LOAD_METRICS.iter().map(|&name| Summarised {
+        name,
+        range: (-2.0, 2.0),
+        suffixes: AXLE_STAT_SUFFIXES,
+        worst_is_min: true,
+    });
+    lltr.chain(axle).collect()
+}
 
 /// Quantiles reported, and their column suffixes.
 const QUANTILES: [(f64, &str); 3] = [(0.05, "p05"), (0.50, "p50"), (0.95, "p95")];
 
 /// Streaming statistics of one metric within one cell.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 struct MetricStats {
+    /// The span of the histogram's bins.
+    range: (f64, f64),
+    worst_is_min: bool,
     n: u64,
     sum: f64,
     /// Welford's running mean and sum of squared deviations, for the standard deviation.
     mean: f64,
     m2: f64,
-    max: f64,
+    /// The largest value, or the smallest where the worst case is the smallest.
+    worst: f64,
     /// All values, while there are at most [`HELD_VALUES`].
     values: Vec<f64>,
     /// Counts per bin, once there are more.
     histogram: Option<Vec<u32>>,
 }
 
-fn bin(v: f64) -> usize {
-    ((v * BINS as f64) as isize).clamp(0, BINS as isize - 1) as usize
+fn bin(v: f64, (lo, hi): (f64, f64)) -> usize {
+    (((v - lo) / (hi - lo) * BINS as f64) as isize).clamp(0, BINS as isize - 1) as usize
 }
 
 impl MetricStats {
+    fn new(metric: &Summarised) -> Self {
+        Self {
+            range: metric.range,
+            worst_is_min: metric.worst_is_min,
+            n: 0,
+            sum: 0.0,
+            mean: 0.0,
+            m2: 0.0,
+            worst: 0.0,
+            values: Vec::new(),
+            histogram: None,
+        }
+    }
+
+    /// The bin of `v`.
+    fn bin(&self, v: f64) -> usize {
+        bin(v, self.range)
+    }
+
     fn push(&mut self, v: f64) {
         self.n += 1;
         self.sum += v;
         let delta = v - self.mean;
         self.mean += delta / self.n as f64;
         self.m2 += delta * (v - self.mean);
-        self.max = if self.n == 1 { v } else { self.max.max(v) };
+        self.worst = match (self.n, self.worst_is_min) {
+            (1, _) => v,
+            (_, false) => self.worst.max(v),
+            (_, true) => self.worst.min(v),
+        };
+        let range = self.range;
         match &mut self.histogram {
-            Some(h) => h[bin(v)] += 1,
+            Some(h) => h[bin(v, range)] += 1,
             None if self.values.len() < HELD_VALUES => self.values.push(v),
             None => {
                 let mut h = vec![0u32; BINS];
                 for &x in self.values.iter().chain(std::iter::once(&v)) {
-                    h[bin(x)] += 1;
+                    h[bin(x, range)] += 1;
                 }
                 self.values = Vec::new();
                 self.histogram = Some(h);
@@ -104,7 +167,8 @@ impl MetricStats {
         out
     }
 
-    /// `[mean, std, p05, p50, p95, max]`, given the values at the needed ranks.
+    /// `[mean, std, p05, p50, p95, max]` (`min` last where the worst case is the smallest),
+    /// given the values at the needed ranks.
     fn finish(&self, at_rank: &dyn Fn(u64) -> f64) -> [Option<f64>; 6] {
         if self.n == 0 {
             return [None; 6];
@@ -123,7 +187,7 @@ impl MetricStats {
             Some(quantile(QUANTILES[0].0)),
             Some(quantile(QUANTILES[1].0)),
             Some(quantile(QUANTILES[2].0)),
-            Some(self.max),
+            Some(self.worst),
         ]
     }
 }
@@ -136,6 +200,7 @@ struct CellStats {
     n_failed: u64,
     exceed: u64,
     lift: u64,
+    unload: u64,
     outside: u64,
     metrics: Vec<MetricStats>,
     /// Parts (indices into the part list) holding this cell's runs.
@@ -148,16 +213,17 @@ struct Output {
     factors: Vec<Vec<AnyValue<'static>>>,
     n: Vec<u64>,
     stats: Vec<[Vec<Option<f64>>; 6]>,
-    p: [Vec<Option<f64>>; 3],
+    p: [Vec<Option<f64>>; 4],
     n_failed: Vec<u64>,
 }
 
 /// The columns a summary reads.
-fn columns(factor_names: &[String]) -> Vec<String> {
+fn columns(factor_names: &[String], metrics: &[Summarised]) -> Vec<String> {
     let mut c = vec!["cell".to_string()];
     c.extend(factor_names.iter().cloned());
-    c.extend(LLTR_METRICS.iter().map(|m| m.to_string()));
+    c.extend(metrics.iter().map(|m| m.name.to_string()));
     c.push("wheel_lift".into());
+    c.push("axle_unload".into());
     c.push("outside_linear_range".into());
     c
 }
@@ -179,18 +245,17 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
         "no completed result parts in {}",
         crate::results::runs_dir(dir).display()
     );
-    let columns = columns(factor_names);
+    let summarised = summarised();
+    let columns = columns(factor_names, &summarised);
     let second_pass: Vec<String> = std::iter::once("cell")
-        .chain(LLTR_METRICS)
+        .chain(summarised.iter().map(|m| m.name))
         .map(str::to_string)
         .collect();
     let mut out = Output {
         cells: Vec::new(),
         factors: vec![Vec::new(); factor_names.len()],
         n: Vec::new(),
-        stats: (0..LLTR_METRICS.len())
-            .map(|_| Default::default())
-            .collect(),
+        stats: (0..summarised.len()).map(|_| Default::default()).collect(),
         p: Default::default(),
         n_failed: Vec::new(),
     };
@@ -198,18 +263,19 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
     for (part_index, path) in parts.iter().enumerate() {
         let df = read_part(path, &columns)?;
         let cell = df.column("cell")?.u64()?.clone();
-        let metrics = LLTR_METRICS
+        let metrics = summarised
             .iter()
-            .map(|m| Ok(df.column(m)?.f64()?.clone()))
+            .map(|m| Ok(df.column(m.name)?.f64()?.clone()))
             .collect::<Result<Vec<_>>>()?;
         let lift = df.column("wheel_lift")?.bool()?.clone();
+        let unload = df.column("axle_unload")?.bool()?.clone();
         let outside = df.column("outside_linear_range")?.bool()?.clone();
         for row in 0..df.height() {
             let c = cell.get(row).context("a run without a cell")?;
             if current.as_ref().is_none_or(|s| s.cell != c) {
                 if let Some(done) = current.take() {
                     ensure!(done.cell < c, "{}: runs out of cell order", path.display());
-                    finish_cell(done, &parts, &second_pass, &mut out)?;
+                    finish_cell(done, &parts, &second_pass, &summarised, &mut out)?;
                 }
                 let factors = factor_names
                     .iter()
@@ -221,8 +287,9 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
                     n_failed: 0,
                     exceed: 0,
                     lift: 0,
+                    unload: 0,
                     outside: 0,
-                    metrics: vec![MetricStats::default(); LLTR_METRICS.len()],
+                    metrics: summarised.iter().map(MetricStats::new).collect(),
                     parts: (part_index, part_index),
                 });
             }
@@ -235,6 +302,7 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
             };
             s.exceed += (lltr_max > lltr_threshold) as u64;
             s.lift += lift.get(row).unwrap_or(false) as u64;
+            s.unload += unload.get(row).unwrap_or(false) as u64;
             s.outside += outside.get(row).unwrap_or(false) as u64;
             for (acc, values) in s.metrics.iter_mut().zip(&metrics) {
                 acc.push(
@@ -246,9 +314,9 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
         }
     }
     if let Some(done) = current {
-        finish_cell(done, &parts, &second_pass, &mut out)?;
+        finish_cell(done, &parts, &second_pass, &summarised, &mut out)?;
     }
-    build(out, factor_names)
+    build(out, factor_names, &summarised)
 }
 
 /// Completes a cell: its quantiles (with a second pass over its parts when it was too
@@ -257,6 +325,7 @@ fn finish_cell(
     s: CellStats,
     parts: &[PathBuf],
     columns: &[String],
+    summarised: &[Summarised],
     out: &mut Output,
 ) -> Result<()> {
     // Second pass, only for metrics in histogram mode: collect the values in the bins
@@ -277,17 +346,17 @@ fn finish_cell(
         for path in &parts[s.parts.0..=s.parts.1] {
             let df = read_part(path, columns)?;
             let cell = df.column("cell")?.u64()?.clone();
-            for (k, m) in LLTR_METRICS.iter().enumerate() {
+            for (k, m) in summarised.iter().enumerate() {
                 if wanted[k].is_empty() {
                     continue;
                 }
-                let values = df.column(m)?.f64()?.clone();
+                let values = df.column(m.name)?.f64()?.clone();
                 for row in 0..df.height() {
                     if cell.get(row) != Some(s.cell) {
                         continue;
                     }
                     if let Some(v) = values.get(row) {
-                        let b = bin(v);
+                        let b = s.metrics[k].bin(v);
                         if wanted[k].iter().any(|(_, wb, _)| *wb == b) {
                             in_bins[k].push((b, v));
                         }
@@ -328,31 +397,32 @@ fn finish_cell(
     let share = |count: u64| (n_ok > 0).then(|| count as f64 / n_ok as f64);
     out.p[0].push(share(s.exceed));
     out.p[1].push(share(s.lift));
-    out.p[2].push(share(s.outside));
+    out.p[2].push(share(s.unload));
+    out.p[3].push(share(s.outside));
     out.n_failed.push(s.n_failed);
     Ok(())
 }
 
-fn build(out: Output, factor_names: &[String]) -> Result<DataFrame> {
+fn build(out: Output, factor_names: &[String], summarised: &[Summarised]) -> Result<DataFrame> {
     let height = out.cells.len();
     let mut cols: Vec<Column> = vec![Column::new("cell".into(), out.cells)];
     for (name, values) in factor_names.iter().zip(&out.factors) {
         cols.push(Column::new(name.as_str().into(), values.as_slice()));
     }
     cols.push(Column::new("n".into(), out.n));
-    for (m, stats) in LLTR_METRICS.iter().zip(&out.stats) {
-        for ((_, suffix), values) in [(0.0, "mean"), (0.0, "std")]
-            .iter()
-            .chain(QUANTILES.iter())
-            .chain([(0.0, "max")].iter())
-            .zip(stats)
-        {
-            cols.push(Column::new(format!("{m}_{suffix}").into(), values));
+    for (m, stats) in summarised.iter().zip(&out.stats) {
+        for (suffix, values) in m.suffixes.iter().zip(stats) {
+            cols.push(Column::new(format!("{}_{suffix}", m.name).into(), values));
         }
     }
-    for (name, values) in ["p_exceed", "p_wheel_lift", "p_outside_linear_range"]
-        .iter()
-        .zip(&out.p)
+    for (name, values) in [
+        "p_exceed",
+        "p_wheel_lift",
+        "p_axle_unload",
+        "p_outside_linear_range",
+    ]
+    .iter()
+    .zip(&out.p)
     {
         cols.push(Column::new((*name).into(), values));
     }
@@ -364,9 +434,10 @@ fn build(out: Output, factor_names: &[String]) -> Result<DataFrame> {
 ///
 /// One row per cell, sorted by cell: `cell`, the factor columns, `n` (ok runs), for each
 /// LLTR metric `_mean, _std, _p05, _p50, _p95, _max` over the ok runs (std with ddof 1,
-/// null below two runs; quantiles by linear interpolation), `p_exceed` (share of ok runs
-/// with `lltr_max` above the threshold), `p_wheel_lift`, `p_outside_linear_range` and
-/// `n_failed`.
+/// null below two runs; quantiles by linear interpolation), for each axle-load minimum
+/// (`axle_load_min_front`, `axle_load_min_rear`) `_mean, _std, _p05, _p50, _p95, _min`,
+/// `p_exceed` (share of ok runs with `lltr_max` above the threshold), `p_wheel_lift`,
+/// `p_axle_unload`, `p_outside_linear_range` and `n_failed`.
 pub fn write_summary(
     dir: &Path,
     factor_names: &[String],
@@ -398,14 +469,17 @@ mod tests {
             &names[..4],
             ["cell", "tank.fill", "maneuver.speed_cov", "n"]
         );
-        assert_eq!(names.len(), 4 + 5 * 6 + 4);
+        assert_eq!(names.len(), 4 + 7 * 6 + 5);
         assert_eq!(names[4], "lltr_max_mean");
         assert_eq!(names[33], "lltr_rear_mean_max");
+        assert_eq!(names[34], "axle_load_min_front_mean");
+        assert_eq!(names[45], "axle_load_min_rear_min");
         assert_eq!(
-            &names[34..],
+            &names[46..],
             [
                 "p_exceed",
                 "p_wheel_lift",
+                "p_axle_unload",
                 "p_outside_linear_range",
                 "n_failed"
             ]
@@ -431,6 +505,14 @@ mod tests {
         close(f64_at(&s, "p_exceed", 0), 0.5);
         close(f64_at(&s, "p_wheel_lift", 0), 0.5);
         close(f64_at(&s, "p_outside_linear_range", 0), 0.25);
+        // Axle loads 1 - lltr_max (front) and 0.9 - lltr_max (rear), unloading above 0.75.
+        close(f64_at(&s, "axle_load_min_front_mean", 0), 0.5);
+        close(f64_at(&s, "axle_load_min_front_min", 0), 0.2);
+        close(f64_at(&s, "axle_load_min_rear_min", 0), 0.1);
+        close(f64_at(&s, "axle_load_min_rear_p05", 0), 0.9 - 0.77);
+        close(f64_at(&s, "axle_load_min_rear_p95", 0), 0.9 - 0.23);
+        close(f64_at(&s, "p_axle_unload", 0), 0.25);
+        close(f64_at(&s, "axle_load_min_front_min", 2), 0.7);
 
         // All-failed cell: a row with n = 0 and null statistics.
         assert_eq!(u64_at(&s, "cell", 1), Some(1));
@@ -504,30 +586,42 @@ mod tests {
     #[test]
     fn histogram_quantiles_equal_sorted_ones() {
         // More values than are held, so the two-pass path runs; compare with a full sort.
+        // Once for an LLTR metric, once for an axle-load minimum (whose values here also
+        // fall outside its bins' range, into the end bins).
         let n = HELD_VALUES + 12_345;
-        let values: Vec<f64> = (0..n)
+        let unit: Vec<f64> = (0..n)
             .map(|i| ((i as u64 * 2_654_435_761) % 1_000_003) as f64 / 1_000_003.0)
             .collect();
-        let mut m = MetricStats::default();
-        for &v in &values {
-            m.push(v);
+        let metrics = summarised();
+        for (metric, scale, offset) in [(&metrics[0], 1.0, 0.0), (&metrics[5], 5.0, -3.0)] {
+            let values: Vec<f64> = unit.iter().map(|u| u * scale + offset).collect();
+            let mut m = MetricStats::new(metric);
+            for &v in &values {
+                m.push(v);
+            }
+            assert!(m.histogram.is_some());
+            let wanted = m.rank_bins();
+            let mut in_bins: Vec<(usize, f64)> = values
+                .iter()
+                .filter(|v| wanted.iter().any(|(_, b, _)| *b == m.bin(**v)))
+                .map(|&v| (m.bin(v), v))
+                .collect();
+            in_bins.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            let lookup = |rank: u64| {
+                let (_, b, within) = *wanted.iter().find(|(r, _, _)| *r == rank).unwrap();
+                in_bins[in_bins.partition_point(|(bb, _)| *bb < b) + within as usize].1
+            };
+            let mut sorted = values.clone();
+            sorted.sort_by(f64::total_cmp);
+            let direct = m.finish(&|r| sorted[r as usize]);
+            let two_pass = m.finish(&lookup);
+            assert_eq!(direct, two_pass, "{}", metric.name);
+            let worst = if metric.worst_is_min {
+                sorted[0]
+            } else {
+                sorted[n - 1]
+            };
+            assert_eq!(direct[5], Some(worst), "{}", metric.name);
         }
-        assert!(m.histogram.is_some());
-        let wanted = m.rank_bins();
-        let mut in_bins: Vec<(usize, f64)> = values
-            .iter()
-            .filter(|v| wanted.iter().any(|(_, b, _)| *b == bin(**v)))
-            .map(|&v| (bin(v), v))
-            .collect();
-        in_bins.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        let lookup = |rank: u64| {
-            let (_, b, within) = *wanted.iter().find(|(r, _, _)| *r == rank).unwrap();
-            in_bins[in_bins.partition_point(|(bb, _)| *bb < b) + within as usize].1
-        };
-        let mut sorted = values.clone();
-        sorted.sort_by(f64::total_cmp);
-        let direct = m.finish(&|r| sorted[r as usize]);
-        let two_pass = m.finish(&lookup);
-        assert_eq!(direct, two_pass);
     }
 }
