@@ -1403,3 +1403,98 @@ fn batched_runs_equal_single_runs_simulated_alone() {
         }
     }
 }
+
+#[test]
+fn slosh_model_section_baffle_and_compartments_are_factors() {
+    let dir = tmp();
+    // A grid: the paper's pendulum against the tank's own modes.
+    let grid = write_study(
+        dir.path(),
+        "grid.toml",
+        &brake_in_turn_study(
+            "grid",
+            "[sweep]\n\"tank.slosh_model\" = [\"paper\", \"modal\"]\n\"tank.fill\" = [0.5, 0.7]",
+        )
+        // Braking from 5.2 s to the stop at 7.6 s, and 8 s after it.
+        .replace("duration = 8.0", "duration = 16.0"),
+    );
+    let out = dir.path().join("grid");
+    slosh(dir.path(), &["run", s(&grid), "--out", s(&out), "--quiet"]).expect_code(0);
+    let runs = read_runs(&out);
+    let models = strs(&runs, "tank.slosh_model");
+    assert_eq!(
+        models
+            .iter()
+            .map(|m| m.as_deref().unwrap())
+            .collect::<Vec<_>>(),
+        ["paper", "paper", "modal", "modal"]
+    );
+    let front = f64s(&runs, "axle_load_min_front");
+    let unload = runs.column("axle_unload").unwrap().bool().unwrap().clone();
+    // Half full, the whole liquid on the paper's 4 m pitch pendulum unloads the front axle
+    // after the stop; with the sloshing mass of the first longitudinal mode the axle keeps
+    // more of its load, at both fills.
+    assert!(front[0].unwrap() <= 0.0 && unload.get(0).unwrap());
+    for fill in 0..2 {
+        let (paper, modal) = (front[fill].unwrap(), front[2 + fill].unwrap());
+        assert!(
+            modal > paper + 0.1,
+            "fill {fill}: modal {modal}, paper {paper}"
+        );
+        assert!(!unload.get(2 + fill).unwrap(), "fill {fill}");
+    }
+
+    // A random design draws the named keys' levels and rounds the compartments.
+    let random = write_study(
+        dir.path(),
+        "random.toml",
+        &brake_in_turn_study(
+            "random",
+            "[tank]\nslosh_model = \"modal\"\nwidth = 2.6\nheight = 2.0\n\
+             [design]\nmethod = \"lhs\"\nsamples = 8\n[design.factors]\n\
+             \"tank.section\" = { levels = [\"circle\", \"ellipse\"] }\n\
+             \"tank.longitudinal_baffle\" = { levels = [false, true] }\n\
+             \"tank.compartments\" = { uniform = [0.5, 3.5] }\n\
+             \"tank.fill\" = { uniform = [0.3, 0.8] }",
+        ),
+    );
+    let out = dir.path().join("random");
+    slosh(
+        dir.path(),
+        &["run", s(&random), "--out", s(&out), "--quiet"],
+    )
+    .expect_code(0);
+    let runs = read_runs(&out);
+    for (key, levels) in [
+        ("tank.section", ["circle", "ellipse"]),
+        ("tank.longitudinal_baffle", ["false", "true"]),
+    ] {
+        let values = strs(&runs, key);
+        // Latin hypercube: each half of [0, 2] holds half of the 8 draws.
+        for level in levels {
+            let count = values
+                .iter()
+                .filter(|v| v.as_deref() == Some(level))
+                .count();
+            assert_eq!(count, 4, "{key} = {level}");
+        }
+    }
+    assert!(
+        strs(&runs, "status")
+            .iter()
+            .all(|v| v.as_deref() == Some("ok"))
+    );
+    // `slosh simulate` gives a run the metrics `slosh run` wrote for it.
+    let csv = dir.path().join("run5.csv");
+    let r = slosh(
+        dir.path(),
+        &["simulate", s(&random), "--run", "5", "--out", s(&csv)],
+    );
+    r.expect_code(0);
+    let lltr = f64s(&runs, "lltr_max")[5].unwrap();
+    assert!(
+        r.stdout.contains(&format!("max LLTR {lltr:.4}")),
+        "{}",
+        r.stdout
+    );
+}

@@ -918,3 +918,105 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn slosh_model_and_section_keys_are_checked() {
+    // Names that are not levels, in the [tank] table, a sweep and a random design.
+    bad_study(
+        &brake("", "[tank]\nslosh_model = \"pendulum\""),
+        &["tank.slosh_model", "pendulum", "paper, modal"],
+    );
+    bad_study(
+        &brake("", "[tank]\nsection = \"square\""),
+        &["tank.section", "square", "ellipse"],
+    );
+    bad_study(
+        &brake("", "[tank]\nlongitudinal_baffle = \"yes\""),
+        &["longitudinal_baffle"],
+    );
+    bad_study(
+        &brake("", "[sweep]\n\"tank.slosh_model\" = [\"paper\", \"exact\"]"),
+        &["tank.slosh_model", "exact"],
+    );
+    bad_study(
+        &brake("", "[sweep]\n\"tank.longitudinal_baffle\" = [true, 1]"),
+        &["tank.longitudinal_baffle"],
+    );
+    bad_study(
+        &brake(
+            "",
+            "[design]\nmethod = \"mc\"\nsamples = 4\n[design.factors]\n\"tank.section\" = { uniform = [0.0, 1.0] }",
+        ),
+        &["design.factors.\"tank.section\"", "levels"],
+    );
+    bad_study(
+        &brake(
+            "",
+            "[design]\nmethod = \"mc\"\nsamples = 4\n[design.factors]\n\"tank.slosh_model\" = { levels = [\"modal\", \"rigid\"] }",
+        ),
+        &["tank.slosh_model", "rigid"],
+    );
+    // Compartments: whole numbers from 1.
+    for n in ["0", "2.5", "-1", "1000"] {
+        bad_study(
+            &brake(
+                "",
+                &format!("[tank]\nslosh_model = \"modal\"\ncompartments = {n}"),
+            ),
+            &["tank.compartments", "whole number"],
+        );
+    }
+    bad_study(
+        &brake(
+            "",
+            "[tank]\nslosh_model = \"modal\"\n[sweep]\n\"tank.compartments\" = [1, 3, 1.5]",
+        ),
+        &["tank.compartments", "1.5"],
+    );
+    // Ellipse sizes.
+    bad_study(
+        &brake(
+            "",
+            "[tank]\nslosh_model = \"modal\"\nsection = \"ellipse\"\nwidth = -2.0",
+        ),
+        &["tank.width"],
+    );
+    bad_study(
+        &brake(
+            "",
+            "[tank]\nslosh_model = \"modal\"\nsection = \"ellipse\"\nheight = 5.0",
+        ),
+        &["tank.center_height", "section height"],
+    );
+    // The paper's pendulum is for one circular compartment without a baffle.
+    bad_study(
+        &brake(
+            "",
+            "[tank]\nsection = \"ellipse\"\nwidth = 2.6\nheight = 2.0",
+        ),
+        &["tank.section", "modal"],
+    );
+    bad_study(
+        &brake("", "[tank]\nlongitudinal_baffle = true"),
+        &["tank.longitudinal_baffle", "modal"],
+    );
+    bad_study(
+        &brake("", "[sweep]\n\"tank.compartments\" = [1, 3]"),
+        &["tank.compartments", "modal"],
+    );
+    // The liquid overrides belong to the paper's model.
+    bad_study(
+        &brake(
+            "",
+            "[tank]\nslosh_model = \"modal\"\npendulum_length_pitch = 4.0",
+        ),
+        &["tank.pendulum_length_pitch", "modal"],
+    );
+    bad_study(
+        &brake(
+            "",
+            "[tank]\nliquid_mass = 15000.0\n[sweep]\n\"tank.slosh_model\" = [\"paper\", \"modal\"]",
+        ),
+        &["tank.liquid_mass", "modal"],
+    );
+}

@@ -246,13 +246,14 @@ impl TankParams {
             ));
         }
         let c = positive("tank.center_height", self.center_height)?;
-        if c < self.diameter / 2.0 {
+        let half_height = self.section_size().1 / 2.0;
+        if c < half_height {
             return Err(ParamError::new(
                 "tank.center_height",
                 c,
                 format!(
-                    "at least the tank radius ({} m): the tank cannot reach below the ground",
-                    self.diameter / 2.0
+                    "at least half the tank's section height ({half_height} m): the tank cannot \
+                     reach below the ground"
                 ),
             ));
         }

@@ -5,7 +5,7 @@ use crate::error::UsageError;
 use crate::exec::{self, RunOptions, Worker};
 use crate::manifest::Manifest;
 use crate::shard::Shard;
-use crate::study::{Study, StudyError};
+use crate::study::{Study, StudyError, level_index};
 use crate::{plot, results, slurm};
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
@@ -356,7 +356,7 @@ fn cmd_check(path: &Path) -> Result<ExitCode> {
                 let levels: Vec<String> = seen
                     .iter()
                     .map(|v| match &f.labels {
-                        Some(l) => l[*v as usize].clone(),
+                        Some(l) => l[level_index(*v, l.len())].clone(),
                         None => format!("{v}"),
                     })
                     .collect();
@@ -646,7 +646,7 @@ fn describe_point(study: &Study, values: &[f64]) -> String {
         .iter()
         .zip(values)
         .map(|(f, v)| match &f.labels {
-            Some(l) => format!(", {} = {}", f.key, l[*v as usize]),
+            Some(l) => format!(", {} = {}", f.key, l[level_index(*v, l.len())]),
             None => format!(", {} = {v}", f.key),
         })
         .collect()

@@ -376,7 +376,10 @@ impl ChunkBuilder {
         {
             match labels {
                 Some(l) => {
-                    let names: Vec<&str> = values.iter().map(|&v| l[v as usize].as_str()).collect();
+                    let names: Vec<&str> = values
+                        .iter()
+                        .map(|&v| l[crate::study::level_index(v, l.len())].as_str())
+                        .collect();
                     cols.push(Column::new(name.as_str().into(), names));
                 }
                 None => cols.push(Column::new(name.as_str().into(), values)),

@@ -6,7 +6,8 @@ use crate::budget::Budget;
 use serde::Deserialize;
 use sha2::{Digest, Sha256};
 use slosh_core::{
-    Cargo, Preset, Scheme, Simulator, SolverSettings, TankParams, TankerModel, VehicleParams,
+    Cargo, Preset, Scheme, Section, Simulator, SloshModel, SolverSettings, TankParams, TankerModel,
+    VehicleParams,
 };
 use slosh_sampler::{
     Design, DesignSpec, Direction, Distribution, GridValues, Maneuver, ManeuverSpec, Method,
@@ -81,6 +82,12 @@ struct TankTable {
     cg_depth: Option<f64>,
     pendulum_length_roll: Option<f64>,
     pendulum_length_pitch: Option<f64>,
+    slosh_model: Option<String>,
+    section: Option<String>,
+    width: Option<f64>,
+    height: Option<f64>,
+    longitudinal_baffle: Option<bool>,
+    compartments: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -121,13 +128,56 @@ pub struct RunConfig {
     pub solver: SolverSettings,
     /// Manoeuvre as described (factors set into it).
     pub maneuver: ManeuverSpec,
+    /// The tank section as the study gives it (`tank.section`, `tank.width`, `tank.height`);
+    /// `tank.section` follows it.
+    pub section: SectionKeys,
 }
+
+/// The tank section as a study gives it: `tank.section = "circle" | "ellipse"` and the
+/// ellipse's `tank.width` and `tank.height`, each the tank's diameter unless given (a circle
+/// takes `tank.diameter` and ignores them, so that a sweep may switch between the two).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SectionKeys {
+    /// `tank.section = "ellipse"`.
+    pub ellipse: bool,
+    /// `tank.width`, m.
+    pub width: Option<f64>,
+    /// `tank.height`, m.
+    pub height: Option<f64>,
+}
+
+impl SectionKeys {
+    /// The section of a tank of diameter `diameter`.
+    pub fn section(&self, diameter: f64) -> Section {
+        if self.ellipse {
+            Section::Ellipse {
+                width: self.width.unwrap_or(diameter),
+                height: self.height.unwrap_or(diameter),
+            }
+        } else {
+            Section::Circle
+        }
+    }
+}
+
+/// The level of a categorical factor that a design value picks: a grid's values are the
+/// level indices, a random design's draws on `[0, levels]` are rounded down (each level
+/// equally likely).
+pub fn level_index(value: f64, levels: usize) -> usize {
+    (value as usize).min(levels.saturating_sub(1))
+}
+
+/// The most compartments a tank may be divided into.
+pub const MAX_COMPARTMENTS: f64 = 100.0;
 
 /// The keys whose values are names rather than numbers, and the names they take.
 const CATEGORICAL: &[(&str, &[&str])] = &[
     ("tank.cargo", &["sloshing", "rigid"]),
     ("solver.scheme", &Scheme::NAMES),
     ("maneuver.direction", &["left", "right"]),
+    ("tank.slosh_model", &SloshModel::NAMES),
+    ("tank.section", &["circle", "ellipse"]),
+    ("tank.longitudinal_baffle", &["false", "true"]),
 ];
 
 const VEHICLE_KEYS: &[&str] = &[
@@ -157,6 +207,9 @@ const TANK_KEYS: &[&str] = &[
     "cg_depth",
     "pendulum_length_roll",
     "pendulum_length_pitch",
+    "width",
+    "height",
+    "compartments",
 ];
 
 fn vehicle_field<'a>(v: &'a mut VehicleParams, key: &str) -> Option<&'a mut f64> {
@@ -178,7 +231,8 @@ fn vehicle_field<'a>(v: &'a mut VehicleParams, key: &str) -> Option<&'a mut f64>
     })
 }
 
-fn set_tank(t: &mut TankParams, key: &str, value: f64) -> bool {
+/// Sets a numeric tank key (the section's keys excepted: see [`RunConfig::set_number`]).
+fn set_tank(t: &mut TankParams, key: &str, value: f64) -> Result<bool, String> {
     let o = &mut t.overrides;
     match key {
         "diameter" => t.diameter = value,
@@ -191,9 +245,27 @@ fn set_tank(t: &mut TankParams, key: &str, value: f64) -> bool {
         "cg_depth" => o.cg_depth = Some(value),
         "pendulum_length_roll" => o.pendulum_length_roll = Some(value),
         "pendulum_length_pitch" => o.pendulum_length_pitch = Some(value),
-        _ => return false,
+        "compartments" => {
+            if !(value.fract() == 0.0 && (1.0..=MAX_COMPARTMENTS).contains(&value)) {
+                return Err(format!(
+                    "tank.compartments = {value}: expected a whole number of equal compartments \
+                     from 1 to {MAX_COMPARTMENTS}"
+                ));
+            }
+            t.compartments = value as u32;
+        }
+        _ => return Ok(false),
     }
-    true
+    Ok(true)
+}
+
+/// `"false"` or `"true"` as a boolean.
+fn parse_bool(name: &str) -> Option<bool> {
+    match name {
+        "false" => Some(false),
+        "true" => Some(true),
+        _ => None,
+    }
 }
 
 fn parse_cargo(name: &str) -> Option<Cargo> {
@@ -222,7 +294,15 @@ impl RunConfig {
             Some(("vehicle", k)) => vehicle_field(&mut self.vehicle, k)
                 .map(|f| *f = value)
                 .is_some(),
-            Some(("tank", k)) => set_tank(&mut self.tank, k, value),
+            Some(("tank", "width")) => {
+                self.section.width = Some(value);
+                true
+            }
+            Some(("tank", "height")) => {
+                self.section.height = Some(value);
+                true
+            }
+            Some(("tank", k)) => set_tank(&mut self.tank, k, value)?,
             Some(("solver", "dt")) => {
                 self.solver.dt = value;
                 true
@@ -237,13 +317,20 @@ impl RunConfig {
             _ => false,
         };
         if ok {
+            self.tank.section = self.section.section(self.tank.diameter);
             Ok(())
+        } else if CATEGORICAL.iter().any(|(k, _)| *k == key) {
+            Err(format!(
+                "{key}: takes a name, not a number (sweep its names, or draw them in a random \
+                 design with {{ levels = [..] }})"
+            ))
         } else {
             Err(format!("{key}: unknown parameter"))
         }
     }
 
-    /// Sets a categorical parameter (`tank.cargo`, `solver.scheme`, `maneuver.direction`).
+    /// Sets a categorical parameter (`tank.cargo`, `tank.slosh_model`, `tank.section`,
+    /// `tank.longitudinal_baffle`, `solver.scheme`, `maneuver.direction`).
     pub fn set_label(&mut self, key: &str, label: &str) -> Result<(), String> {
         let bad = || {
             let names = CATEGORICAL
@@ -255,6 +342,20 @@ impl RunConfig {
         };
         match key {
             "tank.cargo" => self.cargo = parse_cargo(label).ok_or_else(bad)?,
+            "tank.slosh_model" => {
+                self.tank.slosh_model = SloshModel::from_name(label).ok_or_else(bad)?
+            }
+            "tank.section" => {
+                self.section.ellipse = match label {
+                    "circle" => false,
+                    "ellipse" => true,
+                    _ => return Err(bad()),
+                };
+                self.tank.section = self.section.section(self.tank.diameter);
+            }
+            "tank.longitudinal_baffle" => {
+                self.tank.longitudinal_baffle = parse_bool(label).ok_or_else(bad)?
+            }
             "solver.scheme" => self.solver.scheme = Scheme::from_name(label).ok_or_else(bad)?,
             "maneuver.direction" => {
                 self.maneuver.direction = Some(match label {
@@ -284,6 +385,7 @@ impl RunConfig {
     pub fn same_plant(&self, other: &RunConfig) -> bool {
         self.vehicle == other.vehicle
             && self.tank == other.tank
+            && self.section == other.section
             && self.cargo == other.cargo
             && self.solver == other.solver
     }
@@ -368,6 +470,21 @@ pub fn check_name(name: &str) -> Result<(), String> {
     }
 }
 
+/// The level names of a categorical factor given as a list of names (or of booleans, for
+/// `tank.longitudinal_baffle`); `None` for anything else or an empty list.
+fn level_names(value: &toml::Value) -> Option<Vec<String>> {
+    let names: Option<Vec<String>> = value
+        .as_array()?
+        .iter()
+        .map(|v| match v {
+            toml::Value::String(s) => Some(s.clone()),
+            toml::Value::Boolean(b) => Some(b.to_string()),
+            _ => None,
+        })
+        .collect();
+    names.filter(|n| !n.is_empty())
+}
+
 /// Converts TOML integers to floats inside a value, so that `[1, 2]` and `[1.0, 2.0]`
 /// mean the same in a sweep.
 fn floats(v: &toml::Value) -> toml::Value {
@@ -449,9 +566,37 @@ impl Study {
             ("pendulum_length_pitch", t.pendulum_length_pitch),
         ] {
             if let Some(value) = value {
-                set_tank(&mut tank, key, value);
+                set_tank(&mut tank, key, value).map_err(err)?;
             }
         }
+        if let Some(n) = t.compartments {
+            set_tank(&mut tank, "compartments", n).map_err(err)?;
+        }
+        if let Some(name) = t.slosh_model.as_deref() {
+            tank.slosh_model = SloshModel::from_name(name).ok_or_else(|| {
+                err(format!(
+                    "tank.slosh_model = {name:?}: expected one of {}",
+                    SloshModel::NAMES.join(", ")
+                ))
+            })?;
+        }
+        if let Some(baffle) = t.longitudinal_baffle {
+            tank.longitudinal_baffle = baffle;
+        }
+        let section = SectionKeys {
+            ellipse: match t.section.as_deref() {
+                None | Some("circle") => false,
+                Some("ellipse") => true,
+                Some(name) => {
+                    return Err(err(format!(
+                        "tank.section = {name:?}: expected \"circle\" or \"ellipse\""
+                    )));
+                }
+            },
+            width: t.width,
+            height: t.height,
+        };
+        tank.section = section.section(tank.diameter);
         let cargo = match t.cargo.as_deref() {
             None => Cargo::Sloshing,
             Some(name) => parse_cargo(name).ok_or_else(|| {
@@ -484,6 +629,7 @@ impl Study {
             cargo,
             solver,
             maneuver: raw.maneuver.clone(),
+            section,
         };
 
         // The design: categorical sweep entries become level indices.
@@ -502,9 +648,7 @@ impl Study {
                 let mut factors = Vec::new();
                 for (key, value) in sweep {
                     if let Some((_, names)) = CATEGORICAL.iter().find(|(k, _)| k == key) {
-                        let labels: Option<Vec<String>> = value.as_array().and_then(|a| {
-                            a.iter().map(|v| v.as_str().map(str::to_owned)).collect()
-                        });
+                        let labels = level_names(value);
                         let labels = labels.filter(|l| !l.is_empty()).ok_or_else(|| {
                             err(format!(
                                 "sweep.\"{key}\" = {value}: expected a list of names from {}",
@@ -547,7 +691,42 @@ impl Study {
             }
             (None, Some(d)) => {
                 let mut dists = Vec::new();
+                let mut factors = Vec::new();
                 for (key, value) in &d.factors {
+                    if let Some((_, names)) = CATEGORICAL.iter().find(|(k, _)| k == key) {
+                        // A named parameter draws one of its levels, each equally likely: a
+                        // uniform draw on [0, levels], rounded down.
+                        let labels = value
+                            .as_table()
+                            .filter(|t| t.len() == 1)
+                            .and_then(|t| t.get("levels"))
+                            .and_then(level_names)
+                            .ok_or_else(|| {
+                                err(format!(
+                                    "design.factors.\"{key}\" = {value}: expected {{ levels = \
+                                     [..] }} with names from {}",
+                                    names.join(", ")
+                                ))
+                            })?;
+                        if let Some(l) = labels.iter().find(|l| !names.contains(&l.as_str())) {
+                            return Err(err(format!(
+                                "design.factors.\"{key}\" = {value}: {l:?} is not one of {}",
+                                names.join(", ")
+                            )));
+                        }
+                        dists.push((
+                            key.clone(),
+                            Distribution::Uniform {
+                                lo: 0.0,
+                                hi: labels.len() as f64,
+                            },
+                        ));
+                        factors.push(Factor {
+                            key: key.clone(),
+                            labels: Some(labels),
+                        });
+                        continue;
+                    }
                     let dist = Distribution::deserialize(floats(value)).map_err(
                         |e: toml::de::Error| {
                             err(format!(
@@ -559,14 +738,11 @@ impl Study {
                         },
                     )?;
                     dists.push((key.clone(), dist));
-                }
-                let factors = dists
-                    .iter()
-                    .map(|(k, _)| Factor {
-                        key: k.clone(),
+                    factors.push(Factor {
+                        key: key.clone(),
                         labels: None,
-                    })
-                    .collect();
+                    });
+                }
                 (
                     DesignSpec::Random {
                         method: d.method,
@@ -641,6 +817,16 @@ impl Study {
         Ok(study)
     }
 
+    /// The value a numeric factor sets: its design value, except that a random design's draws
+    /// of a whole-number key (`tank.compartments`) are rounded to the nearest whole number.
+    fn number(&self, key: &str, value: f64) -> f64 {
+        if key == "tank.compartments" && matches!(self.design_spec, DesignSpec::Random { .. }) {
+            value.round()
+        } else {
+            value
+        }
+    }
+
     /// The study file's folder (relative paths in the study are anchored here).
     pub fn dir(&self) -> PathBuf {
         self.path.parent().unwrap_or(Path::new(".")).to_path_buf()
@@ -662,8 +848,10 @@ impl Study {
     pub fn apply(&self, config: &mut RunConfig, factor_values: &[f64]) -> Result<(), String> {
         for (factor, &value) in self.factors.iter().zip(factor_values) {
             match &factor.labels {
-                Some(labels) => config.set_label(&factor.key, &labels[value as usize])?,
-                None => config.set_number(&factor.key, value)?,
+                Some(labels) => {
+                    config.set_label(&factor.key, &labels[level_index(value, labels.len())])?
+                }
+                None => config.set_number(&factor.key, self.number(&factor.key, value))?,
             }
         }
         Ok(())
@@ -700,11 +888,11 @@ impl Study {
             }
             (DesignSpec::Random { factors, .. }, _) => {
                 for (i, (key, dist)) in factors.iter().enumerate() {
-                    levels.push((
-                        i,
-                        format!("design.factors.\"{key}\""),
-                        distribution_ends(dist),
-                    ));
+                    let values = match &self.factors[i].labels {
+                        Some(labels) => (0..labels.len()).map(|l| l as f64).collect(),
+                        None => distribution_ends(dist),
+                    };
+                    levels.push((i, format!("design.factors.\"{key}\""), values));
                 }
             }
             _ => {}
@@ -715,12 +903,12 @@ impl Study {
                 let mut config = self.base.clone();
                 let shown = match &factor.labels {
                     Some(labels) => {
-                        let label = &labels[value as usize];
+                        let label = &labels[level_index(value, labels.len())];
                         config.set_label(&factor.key, label)?;
                         format!("{label:?}")
                     }
                     None => {
-                        config.set_number(&factor.key, value)?;
+                        config.set_number(&factor.key, self.number(&factor.key, value))?;
                         crate::budget::round_sig(value)
                     }
                 };
@@ -755,7 +943,7 @@ impl Study {
                     .iter()
                     .zip(&values)
                     .map(|(f, v)| match &f.labels {
-                        Some(l) => format!("{} = {:?}", f.key, l[*v as usize]),
+                        Some(l) => format!("{} = {:?}", f.key, l[level_index(*v, l.len())]),
                         None => format!("{} = {v}", f.key),
                     })
                     .collect::<Vec<_>>()
