@@ -43,6 +43,30 @@ const LLTR_METRICS: [&str; 5] = [
     "lltr_rear_mean",
 ];
 
+/// The static rollover threshold (rigid, sloshing; g) of the default tank, half full, on
+/// the default vehicle, as `slosh pendulum` gives it.
+fn default_srt(dir: &Path) -> (f64, f64) {
+    let r = slosh(
+        dir,
+        &[
+            "pendulum",
+            "--diameter",
+            "2.4",
+            "--length",
+            "6.6",
+            "--fill",
+            "0.5",
+            "--json",
+        ],
+    );
+    r.expect_code(0);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    (
+        v["srt_rigid"].as_f64().unwrap(),
+        v["srt_sloshing"].as_f64().unwrap(),
+    )
+}
+
 fn tmp() -> tempfile::TempDir {
     tempfile::tempdir().unwrap()
 }
@@ -274,6 +298,10 @@ lltr_threshold = 0.2
     // Manifest.
     let m = manifest(&out);
     assert_eq!(m["study"], "schema");
+    assert_eq!(m["slosh_model"], "paper");
+    let (rigid, sloshing) = default_srt(dir.path());
+    assert_eq!(m["static_rollover_threshold"]["rigid"], rigid);
+    assert_eq!(m["static_rollover_threshold"]["sloshing"], sloshing);
     let fp = m["fingerprint"].as_str().unwrap();
     assert!(
         fp.len() == 64 && fp.bytes().all(|b| b.is_ascii_hexdigit()),
@@ -996,6 +1024,13 @@ fn check_prints_the_design_and_warns_about_the_lagged_scheme() {
         "{}",
         r.stdout
     );
+    // The base tanker's static rollover threshold, as `slosh pendulum` gives it for the
+    // default tank on the default vehicle.
+    let (rigid, sloshing) = default_srt(dir.path());
+    let srt = format!(
+        "paper slosh model; static rollover threshold {rigid:.4} g rigid, {sloshing:.4} g sloshing"
+    );
+    assert!(r.stdout.contains(&srt), "{srt}: {}", r.stdout);
     assert_eq!(listing(dir.path()), before, "check created files");
 
     let clean = write_study(dir.path(), "clean.toml", &valid_study());
@@ -1151,9 +1186,25 @@ fn pendulum_prints_json_and_rejects_a_bad_fill() {
         "roll_pendulum_length",
         "pitch_frequency",
         "pitch_pendulum_length",
+        "model",
+        "roll_sloshing_mass",
+        "roll_fixed_mass",
+        "roll_fixed_mass_height",
+        "roll_hinge_height",
+        "pitch_sloshing_mass",
+        "pitch_fixed_mass",
+        "pitch_fixed_mass_height",
+        "pitch_hinge_height",
+        "depth_ratio",
+        "srt_rigid",
+        "srt_sloshing",
     ];
     expected.sort();
     assert_eq!(keys, expected);
+    // The paper's pendulum swings the whole liquid.
+    assert_eq!(v["model"], "paper");
+    assert_eq!(v["roll_sloshing_mass"], v["liquid_mass"]);
+    assert_eq!(v["pitch_fixed_mass"], 0.0);
     let f = |k: &str| v[k].as_f64().unwrap();
     assert!(
         (f("roll_frequency") - 0.5238).abs() < 1e-3,
@@ -1182,6 +1233,84 @@ fn pendulum_prints_json_and_rejects_a_bad_fill() {
     r.expect_code(2);
     assert!(r.stderr.contains("--fill 1.5"), "{}", r.stderr);
     assert!(r.stdout.is_empty());
+}
+
+#[test]
+fn pendulum_of_the_modal_model_gives_the_half_full_circle() {
+    let dir = tmp();
+    let r = slosh(
+        dir.path(),
+        &[
+            "pendulum",
+            "--model",
+            "modal",
+            "--diameter",
+            "2",
+            "--length",
+            "6",
+            "--fill",
+            "0.5",
+            "--json",
+        ],
+    );
+    r.expect_code(0);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let f = |k: &str| v[k].as_f64().unwrap();
+    assert_eq!(v["model"], "modal");
+    // Budiansky's half-full circle: w^2 R / g = 1.3557, m_1 / m_l = 0.5692, z_1 = 0.
+    let w = 2.0 * std::f64::consts::PI * f("roll_frequency");
+    let lambda = w * w * 1.0 / 9.81;
+    assert_eq!(format!("{lambda:.4}"), "1.3557", "{lambda}");
+    let fraction = f("roll_sloshing_mass") / f("liquid_mass");
+    assert_eq!(format!("{fraction:.4}"), "0.5692", "{fraction}");
+    assert!(
+        f("roll_hinge_height").abs() < 1e-9,
+        "{}",
+        f("roll_hinge_height")
+    );
+    // The fixed mass is the rest of the liquid; the depth ratio is h / D.
+    let rest = f("liquid_mass") - f("roll_sloshing_mass") - f("roll_fixed_mass");
+    assert!(rest.abs() < 1e-9 * f("liquid_mass"));
+    assert!((f("depth_ratio") - 0.5).abs() < 1e-12);
+    // The static rollover threshold: liquid cargo lowers it.
+    assert!(f("srt_sloshing") < f("srt_rigid") && f("srt_rigid") < 1.0);
+
+    // An ellipse with a baffle and three compartments: the table names all of them.
+    let r = slosh(
+        dir.path(),
+        &[
+            "pendulum",
+            "--model",
+            "modal",
+            "--section",
+            "ellipse",
+            "--width",
+            "2.6",
+            "--height",
+            "2.0",
+            "--length",
+            "6.6",
+            "--fill",
+            "0.6",
+            "--longitudinal-baffle",
+            "--compartments",
+            "3",
+        ],
+    );
+    r.expect_code(0);
+    for text in [
+        "ellipse 2.6 m x 2 m",
+        "3 compartment(s)",
+        "longitudinal baffle",
+        "modal",
+    ] {
+        assert!(r.stdout.contains(text), "{text}: {}", r.stdout);
+    }
+    assert!(
+        r.stdout.contains("static rollover threshold"),
+        "{}",
+        r.stdout
+    );
 }
 
 #[test]

@@ -470,6 +470,82 @@ fn bad_flags() {
 }
 
 #[test]
+fn pendulum_model_and_section_options_are_checked() {
+    let none = |_: &Path| {};
+    let base = ["pendulum", "--length", "6", "--fill", "0.5"];
+    for (extra, mentions) in [
+        (
+            &["--diameter", "2", "--model", "exact"][..],
+            &["--model", "paper, modal"][..],
+        ),
+        (
+            &["--diameter", "2", "--section", "square"],
+            &["--section", "ellipse"],
+        ),
+        (
+            &["--section", "ellipse", "--model", "modal", "--width", "2"],
+            &["--height"],
+        ),
+        (
+            &["--section", "circle", "--model", "modal"],
+            &["--diameter"],
+        ),
+        (
+            &["--diameter", "2", "--width", "2.5"],
+            &["--width", "ellipse"],
+        ),
+        (
+            &["--section", "ellipse", "--width", "2.6", "--height", "2"],
+            &["--section ellipse", "modal"],
+        ),
+        (
+            &[
+                "--model",
+                "modal",
+                "--section",
+                "ellipse",
+                "--width=-1",
+                "--height",
+                "2",
+            ],
+            &["--width"],
+        ),
+        (
+            &[
+                "--model",
+                "modal",
+                "--section",
+                "ellipse",
+                "--width",
+                "2",
+                "--height",
+                "9",
+            ],
+            &["--height 9", "centre height"],
+        ),
+        (
+            &["--diameter", "2", "--longitudinal-baffle"],
+            &["--longitudinal-baffle", "modal"],
+        ),
+        (
+            &["--diameter", "2", "--compartments", "3"],
+            &["--compartments", "modal"],
+        ),
+        (
+            &["--diameter", "2", "--model", "modal", "--compartments", "0"],
+            &["--compartments"],
+        ),
+        (
+            &["--diameter", "2", "--model", "modal", "--compartments=-2"],
+            &["--compartments"],
+        ),
+    ] {
+        let args: Vec<&str> = base.iter().chain(extra).copied().collect();
+        rejected(None, &none, &args, mentions);
+    }
+}
+
+#[test]
 fn out_folders_that_are_not_folders_of_this_study() {
     let study = brake("", "");
     let file = |dir: &Path| std::fs::write(dir.join("afile"), "mine").unwrap();

@@ -44,8 +44,23 @@ pub struct Manifest {
     pub scheme: String,
     /// Time step of the base configuration, s.
     pub dt: f64,
+    /// The slosh model of the base configuration (`paper` or `modal`).
+    #[serde(default)]
+    pub slosh_model: String,
+    /// The static rollover threshold of the base configuration's tanker, g.
+    #[serde(default)]
+    pub static_rollover_threshold: Option<StaticRolloverThreshold>,
     /// The last writer's timings.
     pub timings: Timings,
+}
+
+/// The steady lateral acceleration at which the first wheel lifts, g.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StaticRolloverThreshold {
+    /// With the cargo rigid.
+    pub rigid: f64,
+    /// With the liquid at its steady deflection.
+    pub sloshing: f64,
 }
 
 /// Timings of the last process that wrote to the directory.
@@ -90,6 +105,13 @@ impl Manifest {
             lltr_threshold: study.output.lltr_threshold,
             scheme: study.base.solver.scheme.as_str().to_string(),
             dt: study.base.solver.dt,
+            slosh_model: study.base.tank.slosh_model.as_str().to_string(),
+            static_rollover_threshold: study.static_rollover_threshold().map(|t| {
+                StaticRolloverThreshold {
+                    rigid: t.rigid,
+                    sloshing: t.sloshing,
+                }
+            }),
             timings: Timings {
                 shard: shard.to_string(),
                 threads,

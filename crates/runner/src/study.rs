@@ -6,8 +6,8 @@ use crate::budget::Budget;
 use serde::Deserialize;
 use sha2::{Digest, Sha256};
 use slosh_core::{
-    Cargo, Preset, Scheme, Section, Simulator, SloshModel, SolverSettings, TankParams, TankerModel,
-    VehicleParams,
+    Cargo, Preset, RolloverThreshold, Scheme, Section, Simulator, SloshModel, SolverSettings,
+    TankParams, TankerModel, VehicleParams,
 };
 use slosh_sampler::{
     Design, DesignSpec, Direction, Distribution, GridValues, Maneuver, ManeuverSpec, Method,
@@ -825,6 +825,16 @@ impl Study {
         } else {
             value
         }
+    }
+
+    /// The static rollover threshold (g) of the base configuration's tanker, with rigid and
+    /// with sloshing cargo (whatever the base's own cargo); `None` where the base tank has no
+    /// slosh model (which [`Study::parse`] has already refused).
+    pub fn static_rollover_threshold(&self) -> Option<RolloverThreshold> {
+        let base = &self.base;
+        TankerModel::new(&base.vehicle, &base.tank, Cargo::Sloshing)
+            .ok()
+            .map(|m| m.static_rollover_threshold())
     }
 
     /// The study file's folder (relative paths in the study are anchored here).
