@@ -103,7 +103,7 @@ struct SimulateArgs {
 #[derive(Debug, Args)]
 struct PendulumArgs {
     /// Tank diameter, m (a circle's; an ellipse takes --width and --height).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     diameter: Option<f64>,
     /// Tank length, m.
     #[arg(long)]
@@ -122,10 +122,10 @@ struct PendulumArgs {
     #[arg(long, default_value = "circle")]
     section: String,
     /// Width of an elliptic section, m.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     width: Option<f64>,
     /// Height of an elliptic section, m.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     height: Option<f64>,
     /// A full-height central longitudinal baffle (modal).
     #[arg(long)]
