@@ -11,7 +11,7 @@ use std::path::Path;
 use std::time::Duration;
 
 /// Columns of a run part after the factor columns.
-const METRICS: [&str; 18] = [
+const METRICS: [&str; 21] = [
     "lltr_max",
     "lltr_front_max",
     "lltr_rear_max",
@@ -27,6 +27,9 @@ const METRICS: [&str; 18] = [
     "slosh_angle_roll_max",
     "slosh_angle_pitch_max",
     "outside_linear_range",
+    "axle_load_min_front",
+    "axle_load_min_rear",
+    "axle_unload",
     "speed_mean",
     "speed_cov",
     "status",
@@ -39,6 +42,30 @@ const LLTR_METRICS: [&str; 5] = [
     "lltr_front_mean",
     "lltr_rear_mean",
 ];
+
+/// The static rollover threshold (rigid, sloshing; g) of the default tank, half full, on
+/// the default vehicle, as `slosh pendulum` gives it.
+fn default_srt(dir: &Path) -> (f64, f64) {
+    let r = slosh(
+        dir,
+        &[
+            "pendulum",
+            "--diameter",
+            "2.4",
+            "--length",
+            "6.6",
+            "--fill",
+            "0.5",
+            "--json",
+        ],
+    );
+    r.expect_code(0);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    (
+        v["srt_rigid"].as_f64().unwrap(),
+        v["srt_sloshing"].as_f64().unwrap(),
+    )
+}
 
 fn tmp() -> tempfile::TempDir {
     tempfile::tempdir().unwrap()
@@ -208,6 +235,11 @@ lltr_threshold = 0.2
             expected.push(format!("{m}_{st}"));
         }
     }
+    for m in ["axle_load_min_front", "axle_load_min_rear"] {
+        for st in ["mean", "std", "p05", "p50", "p95", "min"] {
+            expected.push(format!("{m}_{st}"));
+        }
+    }
     expected.extend(
         [
             "p_exceed",
@@ -216,6 +248,7 @@ lltr_threshold = 0.2
             "p_wheel_lift",
             "p_wheel_lift_lo",
             "p_wheel_lift_hi",
+            "p_axle_unload",
             "p_outside_linear_range",
             "n_failed",
         ]
@@ -251,10 +284,28 @@ lltr_threshold = 0.2
         }
         assert_eq!(f64s(&summary, "tank.fill")[cell], fills[2 * cell]);
     }
+    // Axle-load minima: fractions of the static loads, their worst case the smallest.
+    let (front, front_min) = (
+        f64s(&runs, "axle_load_min_front"),
+        f64s(&summary, "axle_load_min_front_min"),
+    );
+    let unload = runs.column("axle_unload").unwrap().bool().unwrap().clone();
+    let p_unload = f64s(&summary, "p_axle_unload");
+    for cell in 0..16 {
+        let (a, b) = (front[2 * cell].unwrap(), front[2 * cell + 1].unwrap());
+        assert!(a < 1.5 && b < 1.5, "cell {cell}: {a}, {b}");
+        assert_eq!(front_min[cell], Some(a.min(b)), "cell {cell}");
+        let unloads = (0..2).filter(|r| unload.get(2 * cell + r).unwrap()).count() as f64;
+        assert_eq!(p_unload[cell], Some(unloads / 2.0), "cell {cell}");
+    }
 
     // Manifest.
     let m = manifest(&out);
     assert_eq!(m["study"], "schema");
+    assert_eq!(m["slosh_model"], "paper");
+    let (rigid, sloshing) = default_srt(dir.path());
+    assert_eq!(m["static_rollover_threshold"]["rigid"], rigid);
+    assert_eq!(m["static_rollover_threshold"]["sloshing"], sloshing);
     let fp = m["fingerprint"].as_str().unwrap();
     assert!(
         fp.len() == 64 && fp.bytes().all(|b| b.is_ascii_hexdigit()),
@@ -977,6 +1028,13 @@ fn check_prints_the_design_and_warns_about_the_lagged_scheme() {
         "{}",
         r.stdout
     );
+    // The base tanker's static rollover threshold, as `slosh pendulum` gives it for the
+    // default tank on the default vehicle.
+    let (rigid, sloshing) = default_srt(dir.path());
+    let srt = format!(
+        "paper slosh model; static rollover threshold {rigid:.4} g rigid, {sloshing:.4} g sloshing"
+    );
+    assert!(r.stdout.contains(&srt), "{srt}: {}", r.stdout);
     assert_eq!(listing(dir.path()), before, "check created files");
 
     let clean = write_study(dir.path(), "clean.toml", &valid_study());
@@ -1132,9 +1190,25 @@ fn pendulum_prints_json_and_rejects_a_bad_fill() {
         "roll_pendulum_length",
         "pitch_frequency",
         "pitch_pendulum_length",
+        "model",
+        "roll_sloshing_mass",
+        "roll_fixed_mass",
+        "roll_fixed_mass_height",
+        "roll_hinge_height",
+        "pitch_sloshing_mass",
+        "pitch_fixed_mass",
+        "pitch_fixed_mass_height",
+        "pitch_hinge_height",
+        "depth_ratio",
+        "srt_rigid",
+        "srt_sloshing",
     ];
     expected.sort();
     assert_eq!(keys, expected);
+    // The paper's pendulum swings the whole liquid.
+    assert_eq!(v["model"], "paper");
+    assert_eq!(v["roll_sloshing_mass"], v["liquid_mass"]);
+    assert_eq!(v["pitch_fixed_mass"], 0.0);
     let f = |k: &str| v[k].as_f64().unwrap();
     assert!(
         (f("roll_frequency") - 0.5238).abs() < 1e-3,
@@ -1173,6 +1247,84 @@ fn three_factor_study() -> String {
          \"tank.fill\" = [0.4, 0.6]\n\"tank.cargo\" = [\"sloshing\", \"rigid\"]\n",
     )
     .replace("seed = 5\n", "seed = 5\nreplicates = 2\n")
+}
+
+#[test]
+fn pendulum_of_the_modal_model_gives_the_half_full_circle() {
+    let dir = tmp();
+    let r = slosh(
+        dir.path(),
+        &[
+            "pendulum",
+            "--model",
+            "modal",
+            "--diameter",
+            "2",
+            "--length",
+            "6",
+            "--fill",
+            "0.5",
+            "--json",
+        ],
+    );
+    r.expect_code(0);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let f = |k: &str| v[k].as_f64().unwrap();
+    assert_eq!(v["model"], "modal");
+    // Budiansky's half-full circle: w^2 R / g = 1.3557, m_1 / m_l = 0.5692, z_1 = 0.
+    let w = 2.0 * std::f64::consts::PI * f("roll_frequency");
+    let lambda = w * w * 1.0 / 9.81;
+    assert_eq!(format!("{lambda:.4}"), "1.3557", "{lambda}");
+    let fraction = f("roll_sloshing_mass") / f("liquid_mass");
+    assert_eq!(format!("{fraction:.4}"), "0.5692", "{fraction}");
+    assert!(
+        f("roll_hinge_height").abs() < 1e-9,
+        "{}",
+        f("roll_hinge_height")
+    );
+    // The fixed mass is the rest of the liquid; the depth ratio is h / D.
+    let rest = f("liquid_mass") - f("roll_sloshing_mass") - f("roll_fixed_mass");
+    assert!(rest.abs() < 1e-9 * f("liquid_mass"));
+    assert!((f("depth_ratio") - 0.5).abs() < 1e-12);
+    // The static rollover threshold: liquid cargo lowers it.
+    assert!(f("srt_sloshing") < f("srt_rigid") && f("srt_rigid") < 1.0);
+
+    // An ellipse with a baffle and three compartments: the table names all of them.
+    let r = slosh(
+        dir.path(),
+        &[
+            "pendulum",
+            "--model",
+            "modal",
+            "--section",
+            "ellipse",
+            "--width",
+            "2.6",
+            "--height",
+            "2.0",
+            "--length",
+            "6.6",
+            "--fill",
+            "0.6",
+            "--longitudinal-baffle",
+            "--compartments",
+            "3",
+        ],
+    );
+    r.expect_code(0);
+    for text in [
+        "ellipse 2.6 m x 2 m",
+        "3 compartment(s)",
+        "longitudinal baffle",
+        "modal",
+    ] {
+        assert!(r.stdout.contains(text), "{text}: {}", r.stdout);
+    }
+    assert!(
+        r.stdout.contains("static rollover threshold"),
+        "{}",
+        r.stdout
+    );
 }
 
 #[test]
@@ -1571,4 +1723,99 @@ fn batched_runs_equal_single_runs_simulated_alone() {
             );
         }
     }
+}
+
+#[test]
+fn slosh_model_section_baffle_and_compartments_are_factors() {
+    let dir = tmp();
+    // A grid: the paper's pendulum against the tank's own modes.
+    let grid = write_study(
+        dir.path(),
+        "grid.toml",
+        &brake_in_turn_study(
+            "grid",
+            "[sweep]\n\"tank.slosh_model\" = [\"paper\", \"modal\"]\n\"tank.fill\" = [0.5, 0.7]",
+        )
+        // Braking from 5.2 s to the stop at 7.6 s, and 8 s after it.
+        .replace("duration = 8.0", "duration = 16.0"),
+    );
+    let out = dir.path().join("grid");
+    slosh(dir.path(), &["run", s(&grid), "--out", s(&out), "--quiet"]).expect_code(0);
+    let runs = read_runs(&out);
+    let models = strs(&runs, "tank.slosh_model");
+    assert_eq!(
+        models
+            .iter()
+            .map(|m| m.as_deref().unwrap())
+            .collect::<Vec<_>>(),
+        ["paper", "paper", "modal", "modal"]
+    );
+    let front = f64s(&runs, "axle_load_min_front");
+    let unload = runs.column("axle_unload").unwrap().bool().unwrap().clone();
+    // Half full, the whole liquid on the paper's 4 m pitch pendulum unloads the front axle
+    // after the stop; with the sloshing mass of the first longitudinal mode the axle keeps
+    // more of its load, at both fills.
+    assert!(front[0].unwrap() <= 0.0 && unload.get(0).unwrap());
+    for fill in 0..2 {
+        let (paper, modal) = (front[fill].unwrap(), front[2 + fill].unwrap());
+        assert!(
+            modal > paper + 0.1,
+            "fill {fill}: modal {modal}, paper {paper}"
+        );
+        assert!(!unload.get(2 + fill).unwrap(), "fill {fill}");
+    }
+
+    // A random design draws the named keys' levels and rounds the compartments.
+    let random = write_study(
+        dir.path(),
+        "random.toml",
+        &brake_in_turn_study(
+            "random",
+            "[tank]\nslosh_model = \"modal\"\nwidth = 2.6\nheight = 2.0\n\
+             [design]\nmethod = \"lhs\"\nsamples = 8\n[design.factors]\n\
+             \"tank.section\" = { levels = [\"circle\", \"ellipse\"] }\n\
+             \"tank.longitudinal_baffle\" = { levels = [false, true] }\n\
+             \"tank.compartments\" = { uniform = [0.5, 3.5] }\n\
+             \"tank.fill\" = { uniform = [0.3, 0.8] }",
+        ),
+    );
+    let out = dir.path().join("random");
+    slosh(
+        dir.path(),
+        &["run", s(&random), "--out", s(&out), "--quiet"],
+    )
+    .expect_code(0);
+    let runs = read_runs(&out);
+    for (key, levels) in [
+        ("tank.section", ["circle", "ellipse"]),
+        ("tank.longitudinal_baffle", ["false", "true"]),
+    ] {
+        let values = strs(&runs, key);
+        // Latin hypercube: each half of [0, 2] holds half of the 8 draws.
+        for level in levels {
+            let count = values
+                .iter()
+                .filter(|v| v.as_deref() == Some(level))
+                .count();
+            assert_eq!(count, 4, "{key} = {level}");
+        }
+    }
+    assert!(
+        strs(&runs, "status")
+            .iter()
+            .all(|v| v.as_deref() == Some("ok"))
+    );
+    // `slosh simulate` gives a run the metrics `slosh run` wrote for it.
+    let csv = dir.path().join("run5.csv");
+    let r = slosh(
+        dir.path(),
+        &["simulate", s(&random), "--run", "5", "--out", s(&csv)],
+    );
+    r.expect_code(0);
+    let lltr = f64s(&runs, "lltr_max")[5].unwrap();
+    assert!(
+        r.stdout.contains(&format!("max LLTR {lltr:.4}")),
+        "{}",
+        r.stdout
+    );
 }
