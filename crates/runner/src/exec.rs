@@ -703,7 +703,8 @@ pub(crate) fn prepare_out_dir(study: &Study, out: &Path, resume: bool) -> Result
 }
 
 /// An existing directory may be resumed when its manifest is this study's, or when it holds
-/// nothing but lock files and an empty `runs/` (a writer that has just created it).
+/// nothing but lock files, an empty `runs/` (a writer that has just created it) and the
+/// `slurm/` folder of `slosh submit`.
 pub(crate) fn check_resumable(study: &Study, out: &Path) -> Result<()> {
     if Manifest::path(out).exists() {
         let old = Manifest::read(out)?;
@@ -723,7 +724,10 @@ pub(crate) fn check_resumable(study: &Study, out: &Path) -> Result<()> {
         .flatten()
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|name| {
+            // `slosh submit` writes its job scripts and logs under `slurm/` before the
+            // shards start, so that folder is the study's own too.
             let ours = crate::lock::is_lock_file(name)
+                || name == crate::shard::SLURM_SUBDIR
                 || (name == results::RUNS_DIR && dir_is_empty(&results::runs_dir(out)));
             !ours
         })

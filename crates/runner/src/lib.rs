@@ -5,10 +5,10 @@
 //!
 //! * [`error`], [`shard`], [`stats`]: the user errors (exit code 2), a study's split across
 //!   processes, and the confidence intervals of summary statistics;
+//! * [`results`]: the Parquet parts of every run, their columns and their atomic writes;
 //! * [`study`] with [`budget`]: study files, resolved and validated once, with their resource
 //!   estimates and step checks;
-//! * [`results`], then [`summary`]: the Parquet parts of every run, and the per-cell summary
-//!   built from them in bounded memory;
+//! * [`summary`]: the per-cell summary built from the parts in bounded memory;
 //! * [`manifest`], [`lock`]: what a results directory holds, and its one writer (per shard);
 //! * [`exec`]: parallel, resumable, sharded execution of a study;
 //! * [`plot`], [`show`], [`slurm`]: figures, the summary as a table, and Slurm job arrays;

@@ -59,6 +59,13 @@ pub const AXLE_LOAD_METRICS: [&str; 2] = ["axle_load_min_front", "axle_load_min_
 /// Suffixes of the statistics computed for each of [`AXLE_LOAD_METRICS`], in column order.
 pub const AXLE_STAT_SUFFIXES: [&str; 6] = ["mean", "std", "p05", "p50", "p95", "min"];
 
+/// The level of a categorical factor that a design value picks: a grid's values are the
+/// level indices, a random design's draws on `[0, levels]` are rounded down (each level
+/// equally likely).
+pub fn level_index(value: f64, levels: usize) -> usize {
+    (value as usize).min(levels.saturating_sub(1))
+}
+
 /// The metric columns of a run part, in order (between the factor columns and `status`).
 pub const METRIC_COLUMNS: [&str; 20] = [
     "lltr_max",
@@ -506,7 +513,7 @@ impl ChunkBuilder {
                 Some(l) => {
                     let names: Vec<&str> = values
                         .iter()
-                        .map(|&v| l[crate::study::level_index(v, l.len())].as_str())
+                        .map(|&v| l[level_index(v, l.len())].as_str())
                         .collect();
                     cols.push(Column::new(name.as_str().into(), names));
                 }

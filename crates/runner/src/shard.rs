@@ -42,3 +42,6 @@ impl std::fmt::Display for Shard {
         write!(f, "{}/{}", self.index, self.count)
     }
 }
+
+/// Name of the folder under the results directory that holds the scripts and job logs.
+pub const SLURM_SUBDIR: &str = "slurm";

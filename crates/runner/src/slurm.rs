@@ -27,8 +27,7 @@ use anyhow::{Context, anyhow, bail};
 /// call (see [`resolve_slosh_exe`]).
 pub const SLOSH_EXE_ENV: &str = "SLOSH_EXE";
 
-/// Name of the folder under the results directory that holds the scripts and job logs.
-pub const SLURM_SUBDIR: &str = "slurm";
+pub use crate::shard::SLURM_SUBDIR;
 /// File name of the array job script under `OUT_DIR/slurm/`.
 pub const ARRAY_SCRIPT: &str = "array.sbatch";
 /// File name of the merge job script under `OUT_DIR/slurm/`.

@@ -3,6 +3,7 @@
 //! runs. Every error names the file, the key and what was expected.
 
 use crate::budget::Budget;
+pub use crate::results::level_index;
 use serde::Deserialize;
 use sha2::{Digest, Sha256};
 use slosh_core::{
@@ -338,13 +339,6 @@ impl SectionKeys {
             Section::Circle
         }
     }
-}
-
-/// The level of a categorical factor that a design value picks: a grid's values are the
-/// level indices, a random design's draws on `[0, levels]` are rounded down (each level
-/// equally likely).
-pub fn level_index(value: f64, levels: usize) -> usize {
-    (value as usize).min(levels.saturating_sub(1))
 }
 
 /// The most compartments a tank may be divided into.

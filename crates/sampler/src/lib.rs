@@ -43,6 +43,7 @@
 pub mod analysis;
 pub mod design;
 pub mod error;
+pub mod factors;
 mod inputs;
 pub mod maneuver;
 mod march;

@@ -38,8 +38,8 @@ use rand_chacha::ChaCha8Rng;
 use crate::analysis::sensitivity::{
     AnalysisError, bounded, check_options, gather, resample_rng, sample_std,
 };
-use crate::design::{Dist, Distribution, check_keys};
 use crate::error::SamplerError;
+use crate::factors::{Dist, Distribution, check_keys};
 use crate::normal;
 use crate::seed::{hash2, rng_from_seed, run_seed};
 

@@ -104,8 +104,8 @@ use std::str::FromStr;
 use rand::RngCore;
 use rand_chacha::ChaCha8Rng;
 
-use crate::design::{Dist, Distribution, check_keys, sobol_scrambled_u32};
 use crate::error::SamplerError;
+use crate::factors::{Dist, Distribution, check_keys, sobol_scrambled_u32};
 use crate::normal;
 use crate::seed::{hash2, rng_from_seed, run_seed};
 
