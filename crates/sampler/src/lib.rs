@@ -4,6 +4,7 @@
 //! * [`path`]: straights and clothoid-transitioned curves, the built-in `paper-583m` road;
 //! * [`maneuver`]: brake-in-turn and winding-road manoeuvres filling [`InputBuffers`];
 //! * [`speed`]: constant, random (Matérn-3/2 process) and recorded speed profiles;
+//! * [`factors`]: the distributions of random factors, their inverse CDFs and key checks;
 //! * [`design`]: full-factorial, Monte-Carlo, Latin-hypercube and Sobol' designs, and the
 //!   Saltelli and Morris designs of [`analysis`] as study designs;
 //! * [`seed`]: the per-run ChaCha8 streams;
