@@ -220,7 +220,7 @@ struct Output {
 }
 
 /// The standard normal quantile of 0.975, `z` of a two-sided 95 % interval.
-pub const Z_95: f64 = 1.959_963_984_540_054;
+pub const Z_95: f64 = crate::stats::Z95;
 
 /// The Wilson score interval (95 %) of a binomial proportion: `k` successes in `n` trials.
 ///
@@ -236,26 +236,7 @@ pub const Z_95: f64 = 1.959_963_984_540_054;
 /// assert!((hi - 0.036_993_5).abs() < 1e-6);
 /// ```
 pub fn wilson_interval(k: u64, n: u64) -> Option<(f64, f64)> {
-    if n == 0 {
-        return None;
-    }
-    let (kf, nf) = (k as f64, n as f64);
-    let p = kf / nf;
-    let z2 = Z_95 * Z_95;
-    let denom = 1.0 + z2 / nf;
-    let center = (p + z2 / (2.0 * nf)) / denom;
-    let half = Z_95 * (p * (1.0 - p) / nf + z2 / (4.0 * nf * nf)).sqrt() / denom;
-    let lo = if k == 0 {
-        0.0
-    } else {
-        (center - half).max(0.0)
-    };
-    let hi = if k >= n {
-        1.0
-    } else {
-        (center + half).min(1.0)
-    };
-    Some((lo, hi))
+    crate::stats::wilson_interval(k, n, Z_95)
 }
 
 /// The columns a summary reads.
