@@ -166,8 +166,10 @@ pub const DEFAULT_RESAMPLES: usize = 1000;
 /// Default confidence level of a sensitivity analysis.
 pub const DEFAULT_CONFIDENCE: f64 = 0.95;
 
-/// The numeric run columns a sensitivity metric may read (booleans count as 0/1).
-pub const ANALYSIS_COLUMNS: [&str; 13] = [
+/// The numeric run columns a sensitivity metric may read (booleans count as 0/1): every
+/// metric column of a run that every successful run has (not the lift's time, distance and
+/// axle, nor the peak's axle name).
+pub const ANALYSIS_COLUMNS: [&str; 16] = [
     "lltr_max",
     "lltr_front_max",
     "lltr_rear_max",
@@ -179,6 +181,9 @@ pub const ANALYSIS_COLUMNS: [&str; 13] = [
     "slosh_angle_roll_max",
     "slosh_angle_pitch_max",
     "outside_linear_range",
+    "axle_load_min_front",
+    "axle_load_min_rear",
+    "axle_unload",
     "speed_mean",
     "speed_cov",
 ];
@@ -1530,4 +1535,28 @@ fn input_digests(
 /// line, without the source excerpt's trailing blank lines).
 fn toml_message(e: &toml::de::Error) -> String {
     e.to_string().trim_end().replace("\n\n", "\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::results::METRIC_COLUMNS;
+
+    /// The metrics the analyses may read are run columns, and every numeric or boolean metric
+    /// column of a run is one a sensitivity analysis can read: a column added to the runs
+    /// without being added here would be refused as "unknown".
+    #[test]
+    fn analysis_metrics_cover_the_run_columns() {
+        let not_for_analysis = ["peak_axle", "t_lift", "s_lift", "lift_axle"];
+        for c in METRIC_COLUMNS {
+            assert_eq!(
+                ANALYSIS_COLUMNS.contains(&c),
+                !not_for_analysis.contains(&c),
+                "{c}"
+            );
+        }
+        for c in ANALYSIS_COLUMNS.iter().chain(&SUBSET_METRICS) {
+            assert!(METRIC_COLUMNS.contains(c), "{c} is not a run column");
+        }
+    }
 }
