@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use polars::prelude::DataType;
+use polars::prelude::{DataFrame, DataType};
 use std::os::unix::fs::MetadataExt;
 use std::os::unix::process::ExitStatusExt;
 use std::path::Path;
@@ -1679,19 +1679,68 @@ fn batched_runs_equal_single_runs_simulated_alone() {
     slosh(dir.path(), &["run", s(&study), "--quiet"]).expect_code(0);
     let runs = read_runs(&dir.path().join("out"));
     assert_eq!(runs.height(), 20);
-    let order = u64s(&runs, "run");
-    for run in [0u64, 3, 4, 5, 7, 8, 9, 12, 15, 19] {
+    assert_rows_are_simulated_alone(
+        dir.path(),
+        &study,
+        &runs,
+        &[0, 3, 4, 5, 7, 8, 9, 12, 15, 19],
+    );
+}
+
+/// The same for random designs, where every run of a batch has its own plant and its own
+/// manoeuvre (fill, slosh model, vehicle, mean speed, speed COV and the road's radii, each
+/// drawn per run) and still shares the SIMD lanes; and for braking in a turn at random radii
+/// and fills, whose inputs are generated one by one and simulated in lanes.
+#[test]
+fn random_designs_run_in_lanes_equal_single_runs_simulated_alone() {
+    let dir = tmp();
+    let factors = "\"tank.fill\" = { uniform = [0.3, 0.8] }\n\
+                   \"tank.slosh_model\" = { levels = [\"paper\", \"modal\"] }\n\
+                   \"vehicle.chassis_mass\" = { uniform = [9000.0, 12000.0] }\n\
+                   \"maneuver.mean_speed_kmh\" = { uniform = [26.0, 34.0] }\n\
+                   \"maneuver.speed_cov\" = { uniform = [0.02, 0.12] }\n\
+                   \"maneuver.radius_scale\" = { uniform = [0.8, 1.25] }";
+    let design = format!("[design]\nmethod = \"mc\"\nsamples = 20\n\n[design.factors]\n{factors}");
+    let winding = winding_road_study("w", 1, "", 7)
+        .replace("replicates = 1\n", "")
+        .replace("[sweep]\n", &design);
+    let study = write_study(dir.path(), "w.toml", &winding);
+    slosh(dir.path(), &["run", s(&study), "--quiet"]).expect_code(0);
+    let runs = read_runs(&dir.path().join("out"));
+    assert_eq!(runs.height(), 20);
+    assert_rows_are_simulated_alone(dir.path(), &study, &runs, &[0, 1, 6, 7, 8, 13, 19]);
+
+    let brake = brake_in_turn_study(
+        "b",
+        "[design]\nmethod = \"lhs\"\nsamples = 12\n\n[design.factors]\n\
+         \"maneuver.radius\" = { uniform = [30.0, 300.0] }\n\
+         \"tank.fill\" = { uniform = [0.2, 0.9] }\n\n[output]\ndir = \"brake\"",
+    );
+    let study = write_study(dir.path(), "b.toml", &brake);
+    slosh(dir.path(), &["run", s(&study), "--quiet"]).expect_code(0);
+    let runs = read_runs(&dir.path().join("brake"));
+    assert_eq!(runs.height(), 12);
+    assert_rows_are_simulated_alone(dir.path(), &study, &runs, &[0, 5, 7, 11]);
+}
+
+/// Each of `which` (run numbers) has, in the rows `slosh run` wrote (`runs`), the LLTR
+/// maxima and peak distance that `slosh simulate --run` computes from its time history, to
+/// the last bit.
+fn assert_rows_are_simulated_alone(dir: &Path, study: &Path, runs: &DataFrame, which: &[u64]) {
+    let order = u64s(runs, "run");
+    for &run in which {
         let row = order.iter().position(|r| *r == run).unwrap();
-        let history = dir.path().join(format!("h{run}.parquet"));
+        let history = dir.join(format!("h{run}.parquet"));
         slosh(
-            dir.path(),
+            dir,
             &[
                 "simulate",
-                s(&study),
+                s(study),
                 "--run",
                 &run.to_string(),
                 "--out",
                 s(&history),
+                "--force",
             ],
         )
         .expect_code(0);
@@ -1715,7 +1764,7 @@ fn batched_runs_equal_single_runs_simulated_alone() {
             ("lltr_max", worst),
             ("s_peak", s_peak),
         ] {
-            let batched = f64s(&runs, column)[row].unwrap();
+            let batched = f64s(runs, column)[row].unwrap();
             assert_eq!(
                 batched.to_bits(),
                 single.to_bits(),

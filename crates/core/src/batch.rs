@@ -25,7 +25,6 @@
 
 use crate::error::SimError;
 use crate::input::{Breakpoint, Excitation};
-use crate::loads::LoadModel;
 use crate::run::{
     Axle, MetricsAccumulator, RunInProgress, RunMetrics, Simulator, SlowStep, WheelLift,
     check_breakpoints,
@@ -101,23 +100,38 @@ const BLOCK: usize = 64;
 /// `[component][lane]`.
 type Lanes<const L: usize> = [[f64; L]; 4];
 
-/// One plane's exact discretisation, as the lanes use it.
+/// One plane's exact discretisation in every lane, each lane with its own plant (a random
+/// design gives every run its own): `phi[i][j][l]` is `Phi[(i, j)]` of lane `l`. A lane's
+/// row is then one vector load where a shared plant's would be a broadcast, at the same cost.
 #[derive(Clone, Copy)]
-struct LaneKernel {
-    /// `Phi` by rows.
-    phi: [[f64; 4]; 4],
-    g1: [f64; 4],
-    g2: [f64; 4],
+struct LaneKernel<const L: usize> {
+    /// `Phi` by rows, by lane.
+    phi: [[[f64; L]; 4]; 4],
+    g1: [[f64; L]; 4],
+    g2: [[f64; L]; 4],
+    /// The same in every lane: a lane's step is the single run's, and that has its
+    /// first-order term or not.
     first_order: bool,
     /// Suspension moment `k theta + c theta'`.
+    stiffness: [f64; L],
+    damping: [f64; L],
+    /// 1 where the lane's cargo sloshes.
+    sloshing: [f64; L],
+}
+
+/// The parts of an exact stepper the lanes use; `None` for the lagged and RK4 schemes.
+struct ExactParts<'p> {
+    phi: &'p nalgebra::Matrix4<f64>,
+    g1: &'p Vector4<f64>,
+    g2: &'p Vector4<f64>,
+    first_order: bool,
     stiffness: f64,
     damping: f64,
     sloshing: bool,
 }
 
-impl LaneKernel {
-    /// The kernel of an exact stepper; `None` for the lagged and RK4 schemes.
-    fn of(stepper: &PlaneStepper) -> Option<Self> {
+impl<'p> ExactParts<'p> {
+    fn of(stepper: &'p PlaneStepper) -> Option<Self> {
         match stepper {
             PlaneStepper::Exact {
                 plane,
@@ -127,9 +141,9 @@ impl LaneKernel {
                 first_order,
                 ..
             } => Some(Self {
-                phi: std::array::from_fn(|i| std::array::from_fn(|j| phi[(i, j)])),
-                g1: std::array::from_fn(|i| g1[i]),
-                g2: std::array::from_fn(|i| g2[i]),
+                phi,
+                g1,
+                g2,
                 first_order: *first_order,
                 stiffness: plane.stiffness,
                 damping: plane.damping,
@@ -138,18 +152,44 @@ impl LaneKernel {
             _ => None,
         }
     }
+}
+
+impl<const L: usize> LaneKernel<L> {
+    /// The kernel of lane `l`'s exact stepper `steppers[l]`; `None` where a lane's scheme
+    /// has no exact step (lagged, RK4) or the lanes' schemes differ in their first-order
+    /// term.
+    fn of(steppers: [&PlaneStepper; L]) -> Option<Self> {
+        let parts: Vec<ExactParts<'_>> = steppers
+            .iter()
+            .map(|s| ExactParts::of(s))
+            .collect::<Option<_>>()?;
+        let first_order = parts[0].first_order;
+        if parts.iter().any(|p| p.first_order != first_order) {
+            return None;
+        }
+        Some(Self {
+            phi: std::array::from_fn(|i| std::array::from_fn(|j| lanes(|l| parts[l].phi[(i, j)]))),
+            g1: std::array::from_fn(|i| lanes(|l| parts[l].g1[i])),
+            g2: std::array::from_fn(|i| lanes(|l| parts[l].g2[i])),
+            first_order,
+            stiffness: lanes(|l| parts[l].stiffness),
+            damping: lanes(|l| parts[l].damping),
+            sloshing: lanes(|l| if parts[l].sloshing { 1.0 } else { 0.0 }),
+        })
+    }
 
     /// One step of every lane, with the input linear from `start` to `end`: each lane's
     /// rows are [`exact_row`], the single run's step.
     #[inline(always)]
-    fn step<const L: usize>(&self, y: &mut Lanes<L>, start: &[f64; L], end: &[f64; L]) {
+    fn step(&self, y: &mut Lanes<L>, start: &[f64; L], end: &[f64; L]) {
         let old = *y;
         let change: [f64; L] = lanes(|l| end[l] - start[l]);
         for (i, row) in self.phi.iter().enumerate() {
-            let g2 = self.first_order.then_some(self.g2[i]);
             y[i] = lanes(|l| {
                 let state = [old[0][l], old[1][l], old[2][l], old[3][l]];
-                exact_row(row, state, self.g1[i], g2, start[l], change[l])
+                let lane_row = [row[0][l], row[1][l], row[2][l], row[3][l]];
+                let g2 = self.first_order.then_some(self.g2[i][l]);
+                exact_row(&lane_row, state, self.g1[i][l], g2, start[l], change[l])
             });
         }
     }
@@ -161,12 +201,37 @@ fn lanes<const L: usize>(f: impl Fn(usize) -> f64) -> [f64; L] {
     std::array::from_fn(f)
 }
 
-/// Everything the lanes need: both planes and the load model.
+/// Everything the lanes need, lane by lane: both planes and the load model.
 #[derive(Clone, Copy)]
-struct LanePlant {
-    roll: LaneKernel,
-    pitch: LaneKernel,
-    loads: LoadModel,
+struct LanePlant<const L: usize> {
+    roll: LaneKernel<L>,
+    pitch: LaneKernel<L>,
+    /// [`LoadModel`](crate::loads::LoadModel)'s static axle loads and its force split (`1 / b`, `psi_f / T`,
+    /// `(1 - psi_f) / T`).
+    front_static: [f64; L],
+    rear_static: [f64; L],
+    inv_b: [f64; L],
+    front_share: [f64; L],
+    rear_share: [f64; L],
+}
+
+impl<const L: usize> LanePlant<L> {
+    /// The plant of lane `l` from `sims[l]`; `None` where the lanes cannot share a loop
+    /// (see [`LaneKernel::of`]).
+    fn of(sims: [&Simulator; L]) -> Option<Self> {
+        let roll = LaneKernel::of(sims.map(|s| &s.roll))?;
+        let pitch = LaneKernel::of(sims.map(|s| &s.pitch))?;
+        let factor = |k: usize| lanes(|l| sims[l].loads.factors()[k]);
+        Some(Self {
+            roll,
+            pitch,
+            front_static: lanes(|l| sims[l].loads.front_static),
+            rear_static: lanes(|l| sims[l].loads.rear_static),
+            inv_b: factor(0),
+            front_share: factor(1),
+            rear_share: factor(2),
+        })
+    }
 }
 
 /// The running metrics of every lane: the fields of the single-run accumulator, by lane.
@@ -224,27 +289,27 @@ impl<const L: usize> LaneMetrics<L> {
     /// written out here rather than called (calling `LoadModel::wheel_forces` per lane
     /// measured slower); `tests/batch.rs` holds both copies to the same bits.
     #[inline(always)]
-    fn add(&mut self, plant: &LanePlant, index: f64, roll: &Lanes<L>, pitch: &Lanes<L>) {
+    fn add(&mut self, plant: &LanePlant<L>, index: f64, roll: &Lanes<L>, pitch: &Lanes<L>) {
         use std::f64::consts::{FRAC_PI_2, PI};
-        let loads = &plant.loads;
-        let [inv_b, front_share, rear_share] = loads.factors();
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         for l in 0..L {
-            let roll_moment = plant.roll.stiffness * roll[2][l] + plant.roll.damping * roll[3][l];
-            let pitch_moment =
-                plant.pitch.stiffness * pitch[2][l] + plant.pitch.damping * pitch[3][l];
-            let slosh_roll = if plant.roll.sloshing {
+            let (r, p) = (&plant.roll, &plant.pitch);
+            let roll_moment = r.stiffness[l] * roll[2][l] + r.damping[l] * roll[3][l];
+            let pitch_moment = p.stiffness[l] * pitch[2][l] + p.damping[l] * pitch[3][l];
+            let slosh_roll = if r.sloshing[l] == 1.0 {
                 (roll[0][l] - roll[2][l]).abs()
             } else {
                 0.0
             };
-            let slosh_pitch = if plant.pitch.sloshing {
+            let slosh_pitch = if p.sloshing[l] == 1.0 {
                 (pitch[0][l] - pitch[2][l]).abs()
             } else {
                 0.0
             };
-            let front_axle = loads.front_static + pitch_moment * inv_b;
-            let rear_axle = loads.rear_static - pitch_moment * inv_b;
+            let inv_b = plant.inv_b[l];
+            let (front_share, rear_share) = (plant.front_share[l], plant.rear_share[l]);
+            let front_axle = plant.front_static[l] + pitch_moment * inv_b;
+            let rear_axle = plant.rear_static[l] - pitch_moment * inv_b;
             self.front_load_min[l] = self.front_load_min[l].min(front_axle);
             self.rear_load_min[l] = self.rear_load_min[l].min(rear_axle);
             let d_front = front_share * roll_moment;
@@ -309,7 +374,7 @@ struct LaneState<const L: usize> {
 /// (the samples, in lane order) and its pitch input likewise.
 #[inline(always)]
 fn advance_block<const L: usize>(
-    plant: &LanePlant,
+    plant: &LanePlant<L>,
     state: &mut LaneState<L>,
     roll_in: &[[f64; L]],
     pitch_in: &[[f64; L]],
@@ -351,7 +416,7 @@ pub fn recurrence_bound(
     roll: &[[f64; LANES]],
     pitch: &[[f64; LANES]],
 ) -> [[[f64; LANES]; 4]; 2] {
-    let kernel = |s: &PlaneStepper| LaneKernel::of(s).expect("an exact scheme");
+    let kernel = |s: &PlaneStepper| LaneKernel::of([s; LANES]).expect("an exact scheme");
     let kernels = [kernel(&sim.roll), kernel(&sim.pitch)];
     #[cfg(target_arch = "x86_64")]
     if VectorUnit::detect() == VectorUnit::Avx512 {
@@ -364,7 +429,7 @@ pub fn recurrence_bound(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,fma")]
 fn recurrence_avx512(
-    kernels: &[LaneKernel; 2],
+    kernels: &[LaneKernel<LANES>; 2],
     roll: &[[f64; LANES]],
     pitch: &[[f64; LANES]],
 ) -> [[[f64; LANES]; 4]; 2] {
@@ -373,7 +438,7 @@ fn recurrence_avx512(
 
 #[inline(always)]
 fn recurrence(
-    [roll_kernel, pitch_kernel]: &[LaneKernel; 2],
+    [roll_kernel, pitch_kernel]: &[LaneKernel<LANES>; 2],
     roll: &[[f64; LANES]],
     pitch: &[[f64; LANES]],
 ) -> [[[f64; LANES]; 4]; 2] {
@@ -465,8 +530,9 @@ fn overrides<'a>(sim: &Simulator, run: &mut RunInProgress<'a>, steps: usize) -> 
 /// }
 /// ```
 pub struct LaneFeed<'s, 'a> {
-    sim: &'s Simulator,
-    plant: LanePlant,
+    /// Each lane's simulator (the same one in every lane of a grid's batch).
+    sims: [&'s Simulator; LANES],
+    plant: LanePlant<LANES>,
     runs: [RunInProgress<'a>; LANES],
     overrides: [Vec<Override<'a>>; LANES],
     /// Each lane's next override, and the first step any of them is at.
@@ -494,21 +560,49 @@ impl Simulator {
     /// Whether this simulator's runs can be stepped in lanes: the exact schemes can, the
     /// lagged and RK4 schemes cannot.
     pub fn steps_in_lanes(&self) -> bool {
-        LaneKernel::of(&self.roll).is_some() && LaneKernel::of(&self.pitch).is_some()
+        ExactParts::of(&self.roll).is_some() && ExactParts::of(&self.pitch).is_some()
     }
 
-    /// [`LANES`] runs to be fed `samples` samples each (the shortest run's count), lane `l`
-    /// with the roll and pitch breakpoints `breakpoints[l]`; see [`LaneFeed`]. `None` where
-    /// the runs cannot be stepped in lanes: a scheme with no exact step (lagged, RK4), no
-    /// samples, or breakpoints that are not finite and in time order (which
-    /// [`Simulator::run`] reports).
+    /// [`LANES`] runs of this simulator to be fed `samples` samples each (the shortest
+    /// run's count), lane `l` with the roll and pitch breakpoints `breakpoints[l]`: the
+    /// [`LaneFeed::new`] of this simulator in every lane.
     pub fn lane_feed<'a>(
         &self,
         breakpoints: [[&'a [Breakpoint]; 2]; LANES],
         samples: usize,
     ) -> Option<LaneFeed<'_, 'a>> {
-        let (roll, pitch) = LaneKernel::of(&self.roll).zip(LaneKernel::of(&self.pitch))?;
-        if samples == 0
+        LaneFeed::new([self; LANES], breakpoints, samples)
+    }
+}
+
+/// Whether runs of `sims` can share the lanes of one [`LaneFeed`]: every one has an exact
+/// scheme, and all have the same step and the same scheme (a lane's step must be its single
+/// run's, and the lanes share their sample times).
+pub fn lanes_compatible(sims: &[&Simulator]) -> bool {
+    let Some(first) = sims.first() else {
+        return false;
+    };
+    let same = |s: &Simulator| {
+        s.settings.dt.to_bits() == first.settings.dt.to_bits()
+            && s.settings.scheme == first.settings.scheme
+    };
+    sims.iter().all(|s| s.steps_in_lanes() && same(s))
+}
+
+impl<'s, 'a> LaneFeed<'s, 'a> {
+    /// [`LANES`] runs to be fed `samples` samples each (the shortest run's count), lane `l`
+    /// simulated by `sims[l]` with the roll and pitch breakpoints `breakpoints[l]`. The
+    /// lanes' simulators may all differ (each run of a random design has its own plant), as
+    /// long as [`lanes_compatible`] holds. `None` where the runs cannot be stepped in
+    /// lanes: simulators that are not compatible, no samples, or breakpoints that are not
+    /// finite and in time order (which [`Simulator::run`] reports).
+    pub fn new(
+        sims: [&'s Simulator; LANES],
+        breakpoints: [[&'a [Breakpoint]; 2]; LANES],
+        samples: usize,
+    ) -> Option<Self> {
+        if !lanes_compatible(&sims)
+            || samples == 0
             || !breakpoints
                 .iter()
                 .flatten()
@@ -516,19 +610,16 @@ impl Simulator {
         {
             return None;
         }
+        let plant = LanePlant::of(sims)?;
         let steps = samples - 1;
         // The initial states follow from the first samples, when they arrive.
         let mut runs: [RunInProgress<'a>; LANES] =
-            std::array::from_fn(|l| self.start_at([0.0, 0.0], breakpoints[l]));
+            std::array::from_fn(|l| sims[l].start_at([0.0, 0.0], breakpoints[l]));
         let overrides: [Vec<Override<'a>>; LANES] =
-            std::array::from_fn(|l| overrides(self, &mut runs[l], steps));
+            std::array::from_fn(|l| overrides(sims[l], &mut runs[l], steps));
         let mut feed = LaneFeed {
-            sim: self,
-            plant: LanePlant {
-                roll,
-                pitch,
-                loads: self.loads,
-            },
+            sims,
+            plant,
             runs,
             overrides,
             next: [0; LANES],
@@ -572,8 +663,9 @@ impl<'a> LaneFeed<'_, 'a> {
     /// The first samples: every lane starts in equilibrium with them, as `run` does.
     fn begin(&mut self, roll: &[f64; LANES], pitch: &[f64; LANES]) {
         for (l, run) in self.runs.iter_mut().enumerate() {
-            run.roll = PlaneState::at(self.sim.roll_plane.equilibrium(roll[l]));
-            run.pitch = PlaneState::at(self.sim.pitch_plane.equilibrium(pitch[l]));
+            let sim = self.sims[l];
+            run.roll = PlaneState::at(sim.roll_plane.equilibrium(roll[l]));
+            run.pitch = PlaneState::at(sim.pitch_plane.equilibrium(pitch[l]));
         }
         let column = |y: [Vector4<f64>; LANES]| -> Lanes<LANES> {
             std::array::from_fn(|c| std::array::from_fn(|l| y[l][c]))
@@ -697,13 +789,13 @@ impl<'a> LaneFeed<'_, 'a> {
             };
             for (stepper, lanes_before, lanes_after, input) in [
                 (
-                    &self.sim.roll,
+                    &self.sims[l].roll,
                     &before.roll,
                     &mut state.roll,
                     o.roll.input(roll_samples.0[l], roll_samples.1[l]),
                 ),
                 (
-                    &self.sim.pitch,
+                    &self.sims[l].pitch,
                     &before.pitch,
                     &mut state.pitch,
                     o.pitch.input(pitch_samples.0[l], pitch_samples.1[l]),
@@ -761,7 +853,8 @@ impl<'a> LaneFeed<'_, 'a> {
         let run = &mut self.runs[l];
         run.roll.y = Vector4::from_fn(|c, _| self.state.roll[c][l]);
         run.pitch.y = Vector4::from_fn(|c, _| self.state.pitch[c][l]);
-        let dt = self.sim.settings.dt;
+        let sim = self.sims[l];
+        let dt = sim.settings.dt;
         let acc = &mut run.acc;
         acc.front_max = m.front_max[l];
         acc.rear_max = m.rear_max[l];
@@ -781,12 +874,8 @@ impl<'a> LaneFeed<'_, 'a> {
         acc.front_load_min = m.front_load_min[l];
         acc.rear_load_min = m.rear_load_min[l];
         let tail = self.samples - 1..n - 1;
-        Some(self.sim.continue_run(run, exc, tail, &mut ()).map(|()| {
-            std::mem::replace(&mut run.acc, MetricsAccumulator::new()).finish(
-                n,
-                dt,
-                &self.sim.loads,
-            )
+        Some(sim.continue_run(run, exc, tail, &mut ()).map(|()| {
+            std::mem::replace(&mut run.acc, MetricsAccumulator::new()).finish(n, dt, &sim.loads)
         }))
     }
 }
@@ -814,65 +903,112 @@ impl Simulator {
     /// }
     /// ```
     pub fn run_batch(&self, excitations: &[Excitation<'_>]) -> Vec<Result<RunMetrics, SimError>> {
-        let mut results = Vec::with_capacity(excitations.len());
-        for group in excitations.chunks(LANES) {
-            let lanes = (group.len() >= 2 && group.iter().all(|e| self.check_shape(e).is_ok()))
-                .then(|| self.run_lanes(group))
-                .flatten();
-            match lanes {
-                Some(lanes) => results.extend(lanes),
-                None => results.extend(group.iter().map(|e| self.run(e, &mut ()))),
-            }
-        }
-        results
+        run_batch_of(&vec![self; excitations.len()], excitations)
     }
+}
 
-    /// Runs `group` (2 to [`LANES`] excitations of valid shape) in lanes, fed from their
-    /// samples; a short group fills its spare lanes with copies of its last run, whose
-    /// results are dropped. `None` where the scheme has no lanes.
-    fn run_lanes(&self, group: &[Excitation<'_>]) -> Option<Vec<Result<RunMetrics, SimError>>> {
-        let lane = |l: usize| &group[l.min(group.len() - 1)];
-        let breakpoints =
-            std::array::from_fn(|l| [lane(l).roll.breakpoints, lane(l).pitch.breakpoints]);
-        let joint = (0..LANES)
-            .map(|l| lane(l).roll.samples.len())
-            .min()
-            .expect("lanes");
-        let mut feed = self.lane_feed(breakpoints, joint)?;
-        let mut roll = CacheAligned([[0.0; LANES]; BLOCK]);
-        let mut pitch = CacheAligned([[0.0; LANES]; BLOCK]);
-        for first in (0..joint).step_by(BLOCK) {
-            let count = BLOCK.min(joint - first);
-            // Lane by lane, so that each lane's samples are read in one sweep (the lanes'
-            // buffers may lie a multiple of the page size apart, and reading all of them
-            // row by row would then compete for the same cache sets).
-            for l in 0..LANES {
-                let rows = first..first + count;
-                let (roll_samples, pitch_samples) = (
-                    &lane(l).roll.samples[rows.clone()],
-                    &lane(l).pitch.samples[rows],
-                );
-                for (row, (r, p)) in roll
-                    .iter_mut()
-                    .zip(pitch.iter_mut())
-                    .zip(roll_samples.iter().zip(pitch_samples))
-                {
-                    (row.0[l], row.1[l]) = (*r, *p);
-                }
-            }
-            feed.feed(&roll[..count], &pitch[..count]);
-        }
-        Some(
-            group
+/// Runs many input histories, run `k` with its own simulator `sims[k]` (each run of a random
+/// design has a plant of its own), [`LANES`] at a time: each gets exactly the metrics (to the
+/// bit) and the errors that `sims[k].run` gives it. A group of runs whose simulators are not
+/// [`lanes_compatible`] (another step or scheme, or a scheme with no lanes) runs one by one.
+///
+/// ```
+/// use slosh_core::batch::run_batch_of;
+/// use slosh_core::{Cargo, Channel, Excitation, Preset, Simulator, SolverSettings, TankerModel};
+/// let (vehicle, mut tank) = Preset::Default.params();
+/// // Five fills, one plant each.
+/// let sims: Vec<Simulator> = (1..=5)
+///     .map(|k| {
+///         tank.fill = 0.15 * k as f64;
+///         let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+///         Simulator::new(&model, SolverSettings::default()).unwrap()
+///     })
+///     .collect();
+/// let (roll, pitch) = (vec![1.5; 801], vec![0.0; 801]);
+/// let exc = Excitation { dt: 0.005, roll: Channel::smooth(&roll), pitch: Channel::smooth(&pitch) };
+/// let plants: Vec<&Simulator> = sims.iter().collect();
+/// let batch = run_batch_of(&plants, &vec![exc; 5]);
+/// for (sim, metrics) in sims.iter().zip(&batch) {
+///     assert_eq!(metrics, &sim.run(&exc, &mut ()));
+/// }
+/// ```
+pub fn run_batch_of(
+    sims: &[&Simulator],
+    excitations: &[Excitation<'_>],
+) -> Vec<Result<RunMetrics, SimError>> {
+    assert_eq!(sims.len(), excitations.len(), "one simulator per run");
+    let mut results = Vec::with_capacity(excitations.len());
+    for (sims, group) in sims.chunks(LANES).zip(excitations.chunks(LANES)) {
+        let lanes = (group.len() >= 2
+            && lanes_compatible(sims)
+            && group
                 .iter()
-                .enumerate()
-                .map(|(l, exc)| {
-                    feed.finish_lane(l, exc)
-                        .unwrap_or_else(|| self.run(exc, &mut ()))
-                })
-                .collect(),
-        )
+                .zip(sims)
+                .all(|(e, sim)| sim.check_shape(e).is_ok()))
+        .then(|| run_lanes(sims, group))
+        .flatten();
+        match lanes {
+            Some(lanes) => results.extend(lanes),
+            None => results.extend(group.iter().zip(sims).map(|(e, sim)| sim.run(e, &mut ()))),
+        }
     }
+    results
+}
+
+/// Runs `group` (2 to [`LANES`] excitations of valid shape, run `k` with `sims[k]`) in lanes,
+/// fed from their samples; a short group fills its spare lanes with copies of its last run,
+/// whose results are dropped. `None` where the runs cannot share the lanes.
+fn run_lanes(
+    sims: &[&Simulator],
+    group: &[Excitation<'_>],
+) -> Option<Vec<Result<RunMetrics, SimError>>> {
+    let last = group.len() - 1;
+    let lane = |l: usize| &group[l.min(last)];
+    let breakpoints =
+        std::array::from_fn(|l| [lane(l).roll.breakpoints, lane(l).pitch.breakpoints]);
+    let joint = (0..LANES)
+        .map(|l| lane(l).roll.samples.len())
+        .min()
+        .expect("lanes");
+    let mut feed = LaneFeed::new(
+        std::array::from_fn(|l| sims[l.min(last)]),
+        breakpoints,
+        joint,
+    )?;
+    let mut roll = CacheAligned([[0.0; LANES]; BLOCK]);
+    let mut pitch = CacheAligned([[0.0; LANES]; BLOCK]);
+    for first in (0..joint).step_by(BLOCK) {
+        let count = BLOCK.min(joint - first);
+        // Lane by lane, so that each lane's samples are read in one sweep (the lanes'
+        // buffers may lie a multiple of the page size apart, and reading all of them
+        // row by row would then compete for the same cache sets).
+        for l in 0..LANES {
+            let rows = first..first + count;
+            let (roll_samples, pitch_samples) = (
+                &lane(l).roll.samples[rows.clone()],
+                &lane(l).pitch.samples[rows],
+            );
+            for (row, (r, p)) in roll
+                .iter_mut()
+                .zip(pitch.iter_mut())
+                .zip(roll_samples.iter().zip(pitch_samples))
+            {
+                (row.0[l], row.1[l]) = (*r, *p);
+            }
+        }
+        feed.feed(&roll[..count], &pitch[..count]);
+    }
+    Some(
+        group
+            .iter()
+            .zip(sims)
+            .enumerate()
+            .map(|(l, (exc, sim))| {
+                feed.finish_lane(l, exc)
+                    .unwrap_or_else(|| sim.run(exc, &mut ()))
+            })
+            .collect(),
+    )
 }
 
 fn axle(front: bool) -> Axle {

@@ -3,10 +3,10 @@
 //! and not others, split and unsplit kinks, every scheme, both cargoes, wheel lifts and
 //! diverging runs, axle unloading, and groups that do not fill the lanes.
 
-use slosh_core::batch::LANES;
+use slosh_core::batch::{LANES, lanes_compatible, run_batch_of};
 use slosh_core::{
-    Breakpoint, Cargo, Channel, Excitation, History, Preset, Scheme, Simulator, SolverSettings,
-    TankerModel,
+    Breakpoint, Cargo, Channel, Excitation, History, LiquidOverrides, Preset, Scheme, Simulator,
+    SloshModel, SolverSettings, TankerModel,
 };
 
 const DT: f64 = 0.005;
@@ -152,6 +152,83 @@ fn batched_runs_equal_single_runs_for_every_scheme_and_cargo() {
                 let sim = simulator(cargo, scheme, split_kinks);
                 assert_batch_equals_single(&sim, 2 * LANES + 3, 1.0);
             }
+        }
+    }
+}
+
+/// Run `k` of a random design's batch: a plant of its own (fill, slosh model, cargo, chassis
+/// mass and roll stiffness all differ from run to run).
+fn own_plant(k: usize, scheme: Scheme) -> Simulator {
+    let (mut vehicle, mut tank) = Preset::PaperTable1.params();
+    tank.fill = 0.25 + 0.031 * k as f64;
+    if k % 3 == 1 {
+        // The tank's own modes, which take no overrides of the liquid.
+        tank.slosh_model = SloshModel::Modal;
+        tank.overrides = LiquidOverrides::default();
+    }
+    vehicle.chassis_mass *= 1.0 + 0.03 * (k % 4) as f64;
+    vehicle.roll_stiffness *= 1.0 - 0.05 * (k % 5) as f64;
+    let cargo = if k % 7 == 5 {
+        Cargo::Rigid
+    } else {
+        Cargo::Sloshing
+    };
+    let model = TankerModel::new(&vehicle, &tank, cargo).unwrap();
+    let settings = SolverSettings {
+        scheme,
+        ..SolverSettings::default()
+    };
+    Simulator::new(&model, settings).unwrap()
+}
+
+/// Lanes with a plant each (a random design's batch) give every run the metrics of its own
+/// single run, bit for bit, with and without wheel lifts; simulators that cannot share lanes
+/// (another scheme in the group) fall back to single runs with the same results.
+#[test]
+fn lanes_with_a_plant_each_equal_single_runs() {
+    for gain in [1.0, 3.0] {
+        let count = 2 * LANES + 3;
+        let sims: Vec<Simulator> = (0..count)
+            .map(|k| {
+                let scheme = if gain > 1.0 && k == LANES + 2 {
+                    Scheme::Rk4
+                } else {
+                    Scheme::ExactFoh
+                };
+                own_plant(k, scheme)
+            })
+            .collect();
+        let plants: Vec<&Simulator> = sims.iter().collect();
+        assert!(lanes_compatible(&plants[..LANES]));
+        assert_eq!(lanes_compatible(&plants[LANES..2 * LANES]), gain == 1.0);
+        let all: Vec<Inputs> = (0..count).map(|k| inputs(k, gain)).collect();
+        let excitations: Vec<Excitation<'_>> = all.iter().map(Inputs::excitation).collect();
+        let batch = run_batch_of(&plants, &excitations);
+        let mut lifted = 0;
+        for (k, ((sim, exc), got)) in sims.iter().zip(&excitations).zip(&batch).enumerate() {
+            let want = sim.run(exc, &mut ());
+            lifted += usize::from(want.as_ref().is_ok_and(|m| m.wheel_lift.is_some()));
+            assert_eq!(
+                format!("{got:?}"),
+                format!("{want:?}"),
+                "run {k}, gain {gain}"
+            );
+            if let (Ok(g), Ok(w)) = (got, &want) {
+                for (a, b) in [
+                    (g.lltr_mean, w.lltr_mean),
+                    (g.lltr_front_mean, w.lltr_front_mean),
+                    (g.slosh_angle_pitch_max, w.slosh_angle_pitch_max),
+                    (g.axle_load_min_front, w.axle_load_min_front),
+                ] {
+                    assert_eq!(a.to_bits(), b.to_bits(), "run {k}, gain {gain}");
+                }
+            }
+        }
+        if gain > 1.0 {
+            assert!(
+                lifted > 0 && lifted < count,
+                "{lifted} of {count} runs lift a wheel"
+            );
         }
     }
 }

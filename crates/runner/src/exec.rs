@@ -19,8 +19,10 @@ use slosh_core::{Simulator, TankerModel};
 use slosh_sampler::normals::NormalInputs;
 use slosh_sampler::{
     InputBuffers, Maneuver, ManeuverSpec, PathMetrics, ProfileStats, RunPoint, rng_from_seed,
+    simulate_batch_of,
 };
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
@@ -278,15 +280,19 @@ pub struct Worker<'s> {
     study_dir: PathBuf,
     /// One per lane of a batch; the first also serves single runs.
     buffers: Vec<InputBuffers>,
-    plant: Option<(RunConfig, Simulator)>,
-    maneuver: Option<(ManeuverSpec, Maneuver)>,
+    /// Shared with the runs of a batch that wait for the rest of it.
+    plant: Option<(RunConfig, Arc<Simulator>)>,
+    maneuver: Option<(ManeuverSpec, Arc<Maneuver>)>,
 }
 
-/// A run that waits for the rest of its batch.
+/// A run that waits for the rest of its batch, with its own plant and manoeuvre (the runs
+/// of a random design each have theirs; a cell's replicates share them).
 struct Pending {
     /// Position in the batch.
     index: usize,
     seed: u64,
+    plant: Arc<Simulator>,
+    maneuver: Arc<Maneuver>,
 }
 
 impl<'s> Worker<'s> {
@@ -309,9 +315,9 @@ impl<'s> Worker<'s> {
         record(point, outcome)
     }
 
-    /// Runs consecutive runs of the design, generating the inputs of those that share a
-    /// plant and manoeuvre together ([`Maneuver::generate_batch`]) and stepping them together
-    /// ([`Simulator::run_batch`]); each record is the one [`Worker::run`] gives.
+    /// Runs consecutive runs of the design, generating and stepping them together in SIMD
+    /// lanes, each with its own plant and manoeuvre ([`simulate_batch_of`]); each record is
+    /// the one [`Worker::run`] gives.
     pub fn run_batch(&mut self, runs: std::ops::Range<u64>) -> Vec<RunRecord> {
         let points: Vec<RunPoint> = runs.clone().map(|r| self.study.design.point(r)).collect();
         match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -338,17 +344,18 @@ impl<'s> Worker<'s> {
                     continue;
                 }
             };
-            if !self.has_config(&config) {
-                // The runs waiting for a batch need the plant and manoeuvre they came with.
-                self.flush(&mut pending, &mut outcomes);
-            }
             if let Err(e) = self.prepare_config(&config) {
                 outcomes[index] = Some(Err(e));
                 continue;
             }
+            let (Some((_, plant)), Some((_, maneuver))) = (&self.plant, &self.maneuver) else {
+                unreachable!("prepared")
+            };
             pending.push(Pending {
                 index,
                 seed: point.seed,
+                plant: Arc::clone(plant),
+                maneuver: Arc::clone(maneuver),
             });
             if pending.len() == LANES {
                 self.flush(&mut pending, &mut outcomes);
@@ -362,7 +369,7 @@ impl<'s> Worker<'s> {
     }
 
     /// Generates and simulates the pending runs together (in `buffers[..pending.len()]`),
-    /// with the plant and manoeuvre last prepared.
+    /// each with the plant and manoeuvre it came with.
     fn flush(
         &mut self,
         pending: &mut Vec<Pending>,
@@ -371,14 +378,11 @@ impl<'s> Worker<'s> {
         if pending.is_empty() {
             return;
         }
-        let (_, maneuver) = self
-            .maneuver
-            .as_ref()
-            .expect("prepared with the pending runs");
-        let (_, sim) = self.plant.as_ref().expect("prepared with the pending runs");
+        let lanes: Vec<(&Maneuver, &Simulator)> =
+            pending.iter().map(|p| (&*p.maneuver, &*p.plant)).collect();
         let mut rngs: Vec<_> = pending.iter().map(|p| rng_from_seed(p.seed)).collect();
         let buffers = &mut self.buffers[..pending.len()];
-        let runs = maneuver.simulate_batch(sim, &mut rngs, buffers);
+        let runs = simulate_batch_of(&lanes, &mut rngs, buffers);
         for (p, run) in pending.iter().zip(runs) {
             outcomes[p.index] = Some(match run {
                 Ok(run) => run
@@ -389,15 +393,6 @@ impl<'s> Worker<'s> {
             });
         }
         pending.clear();
-    }
-
-    /// Whether the last plant and manoeuvre prepared are `config`'s.
-    fn has_config(&self, config: &RunConfig) -> bool {
-        self.has_plant(config)
-            && self
-                .maneuver
-                .as_ref()
-                .is_some_and(|(m, _)| *m == config.maneuver)
     }
 
     fn has_plant(&self, config: &RunConfig) -> bool {
@@ -412,7 +407,7 @@ impl<'s> Worker<'s> {
             let model = TankerModel::new(&config.vehicle, &config.tank, config.cargo)
                 .map_err(|e| e.to_string())?;
             let sim = Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;
-            self.plant = Some((config.clone(), sim));
+            self.plant = Some((config.clone(), Arc::new(sim)));
         }
         Ok(())
     }
@@ -429,7 +424,7 @@ impl<'s> Worker<'s> {
                 .maneuver
                 .build_in(&self.study_dir)
                 .map_err(|e| e.to_string())?;
-            self.maneuver = Some((config.maneuver.clone(), built));
+            self.maneuver = Some((config.maneuver.clone(), Arc::new(built)));
         }
         Ok(())
     }
@@ -562,7 +557,7 @@ impl<'s> Worker<'s> {
 
     /// The simulator prepared by the last [`Worker::prepare`].
     pub fn simulator(&self) -> Option<&Simulator> {
-        self.plant.as_ref().map(|(_, s)| s)
+        self.plant.as_ref().map(|(_, s)| &**s)
     }
 }
 

@@ -62,7 +62,7 @@ pub use error::SamplerError;
 pub use inputs::InputBuffers;
 pub use maneuver::{
     BrakeAtSpec, BrakeAtTime, BrakeInTurn, Maneuver, ManeuverKind, ManeuverSpec, PathMetrics,
-    SimulatedRun, WindingRoad,
+    SimulatedRun, WindingRoad, simulate_batch_of,
 };
 pub use path::{Direction, Path, SegmentSpec, TransitionSpec};
 pub use seed::{GENERATOR_NAME, rng_from_seed, run_seed};

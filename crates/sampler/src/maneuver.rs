@@ -49,6 +49,7 @@ use std::path::Path as FsPath;
 
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
+use slosh_core::batch::{lanes_compatible, run_batch_of};
 use slosh_core::{Breakpoint, Excitation, RunMetrics, SimError, Simulator};
 
 use crate::error::{SamplerError, non_negative, positive};
@@ -759,8 +760,9 @@ impl Maneuver {
                 .map(|(rng, out)| self.generate(dt, rng, out))
                 .collect();
         };
-        let (stats, ()) = with_drawn_profiles(path, r, rngs, outs, |profiles, outs| {
-            march_distance_lanes(path, profiles, dt, outs)
+        let roads = vec![(path, r); outs.len()];
+        let (stats, ()) = with_drawn_profiles(&roads, rngs, outs, |_, paths, profiles, outs| {
+            march_distance_lanes(paths, profiles, dt, outs)
         });
         stats
     }
@@ -800,42 +802,7 @@ impl Maneuver {
         rngs: &mut [ChaCha8Rng],
         outs: &mut [InputBuffers],
     ) -> Vec<Result<SimulatedRun, SamplerError>> {
-        assert_eq!(rngs.len(), outs.len(), "one generator per run");
-        let dt = sim.settings().dt;
-        let (stats, results) = match self.marched_in_lanes(dt, outs.len()) {
-            Some((path, r)) => with_drawn_profiles(path, r, rngs, outs, |profiles, outs| {
-                march_and_simulate_lanes(path, profiles, sim, outs)
-            }),
-            None => {
-                let stats: Vec<_> = rngs
-                    .iter_mut()
-                    .zip(outs.iter_mut())
-                    .map(|(rng, out)| self.generate(dt, rng, out))
-                    .collect();
-                let excitations: Vec<Excitation<'_>> = outs
-                    .iter()
-                    .zip(&stats)
-                    .filter(|(_, st)| st.is_ok())
-                    .map(|(out, _)| out.excitation())
-                    .collect();
-                let results = sim.run_batch(&excitations);
-                (stats, results)
-            }
-        };
-        // `results` holds the simulated runs, those whose profile was drawn, in order.
-        let mut results = results.into_iter();
-        stats
-            .into_iter()
-            .zip(outs.iter())
-            .map(|(stats, out)| {
-                let stats = stats?;
-                let outcome = results.next().expect("a result per drawn run");
-                Ok(SimulatedRun {
-                    stats,
-                    outcome: outcome.map(|m| PathMetrics::locate(m, out)),
-                })
-            })
-            .collect()
+        simulate_batch_of(&vec![(self, sim); outs.len()], rngs, outs)
     }
 
     /// The path and random profile of a winding road whose batches of `count` runs at
@@ -911,15 +878,15 @@ impl WindingRoad {
     }
 }
 
-/// Draws each run's random profile from its generator (into its buffer's scratch, to be
-/// kept for the next run) and hands those drawn, with their buffers, to `march`; returns
-/// every run's statistics, and what `march` returned.
+/// Draws run `k`'s random profile `roads[k].1` from its generator `rngs[k]` (into its
+/// buffer's scratch, to be kept for the next run) and hands those drawn, with their paths
+/// and buffers and their indices in `roads`, to `march`; returns every run's statistics, and
+/// what `march` returned.
 fn with_drawn_profiles<T>(
-    path: &Path,
-    r: &RandomProfile,
+    roads: &[(&Path, &RandomProfile)],
     rngs: &mut [ChaCha8Rng],
     outs: &mut [InputBuffers],
-    march: impl FnOnce(&[&Hermite], &mut [&mut InputBuffers]) -> T,
+    march: impl FnOnce(&[usize], &[&Path], &[&Hermite], &mut [&mut InputBuffers]) -> T,
 ) -> (Vec<Result<ProfileStats, SamplerError>>, T) {
     let mut profiles: Vec<Hermite> = outs
         .iter_mut()
@@ -928,24 +895,123 @@ fn with_drawn_profiles<T>(
     let stats: Vec<Result<ProfileStats, SamplerError>> = rngs
         .iter_mut()
         .zip(profiles.iter_mut())
-        .map(|(rng, profile)| r.draw(path.length(), rng, profile))
+        .zip(roads)
+        .map(|((rng, profile), (path, r))| r.draw(path.length(), rng, profile))
         .collect();
     let marched = {
-        let drawn: Vec<(&Hermite, &mut InputBuffers)> = profiles
-            .iter()
-            .zip(outs.iter_mut())
+        let drawn: Vec<usize> = (0..stats.len()).filter(|&k| stats[k].is_ok()).collect();
+        let lane_paths: Vec<&Path> = drawn.iter().map(|&k| roads[k].0).collect();
+        let lane_profiles: Vec<&Hermite> = drawn.iter().map(|&k| &profiles[k]).collect();
+        let mut lane_outs: Vec<&mut InputBuffers> = outs
+            .iter_mut()
             .zip(&stats)
             .filter(|(_, st)| st.is_ok())
-            .map(|(pair, _)| pair)
+            .map(|(out, _)| out)
             .collect();
-        let (lane_profiles, mut lane_outs): (Vec<&Hermite>, Vec<&mut InputBuffers>) =
-            drawn.into_iter().unzip();
-        march(&lane_profiles, &mut lane_outs)
+        march(&drawn, &lane_paths, &lane_profiles, &mut lane_outs)
     };
     for (out, profile) in outs.iter_mut().zip(profiles) {
         out.scratch.profile = profile;
     }
     (stats, marched)
+}
+
+/// Generates and simulates runs, run `k` with the manoeuvre and simulator `runs[k]`, drawn
+/// from `rngs[k]` in the working buffers `outs[k]`: each result is exactly what
+/// [`Maneuver::generate`] (at the simulator's `dt`) and [`Simulator::run`] give it. This is
+/// [`Maneuver::simulate_batch`] for runs that do not share a manoeuvre or a plant, as in a
+/// random design, where every run has its own: random speed profiles of winding roads, one
+/// road or several, are marched and simulated side by side in SIMD lanes; the inputs of other
+/// manoeuvres (braking in a turn, constant speeds, traces) are generated one by one and
+/// simulated in lanes. Runs whose simulators cannot share lanes (another `dt` or scheme, or a
+/// scheme with no lanes) run one by one.
+///
+/// ```
+/// use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
+/// use slosh_sampler::{
+///     InputBuffers, ManeuverKind, ManeuverSpec, PathMetrics, rng_from_seed, simulate_batch_of,
+/// };
+/// let (vehicle, mut tank) = Preset::PaperTable1.params();
+/// let mut runs = Vec::new();
+/// for k in 0..3 {
+///     // Each run its own fill and its own mean speed.
+///     tank.fill = 0.4 + 0.1 * k as f64;
+///     let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+///     let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
+///     let mut spec = ManeuverSpec::new(ManeuverKind::WindingRoad);
+///     spec.set_param("speed_cov", 0.1)?;
+///     spec.set_param("mean_speed_kmh", 28.0 + 2.0 * k as f64)?;
+///     runs.push((spec.build()?, sim));
+/// }
+/// let lanes: Vec<_> = runs.iter().map(|(m, s)| (m, s)).collect();
+/// let mut rngs: Vec<_> = (1..=3).map(rng_from_seed).collect();
+/// let mut buffers = vec![InputBuffers::default(); 3];
+/// let batch = simulate_batch_of(&lanes, &mut rngs, &mut buffers);
+/// // The last run again, on its own.
+/// let (road, sim) = &runs[2];
+/// let mut alone = InputBuffers::default();
+/// let stats = road.generate(0.005, &mut rng_from_seed(3), &mut alone)?;
+/// let metrics = sim.run(&alone.excitation(), &mut ()).unwrap();
+/// let last = batch[2].as_ref().unwrap();
+/// assert_eq!(last.stats, stats);
+/// assert_eq!(last.outcome.as_ref().unwrap(), &PathMetrics::locate(metrics, &alone));
+/// # Ok::<(), slosh_sampler::SamplerError>(())
+/// ```
+pub fn simulate_batch_of(
+    runs: &[(&Maneuver, &Simulator)],
+    rngs: &mut [ChaCha8Rng],
+    outs: &mut [InputBuffers],
+) -> Vec<Result<SimulatedRun, SamplerError>> {
+    assert!(
+        rngs.len() == outs.len() && runs.len() == outs.len(),
+        "one manoeuvre, simulator and generator per run"
+    );
+    let sims: Vec<&Simulator> = runs.iter().map(|(_, sim)| *sim).collect();
+    let marched: Option<Vec<(&Path, &RandomProfile)>> = lanes_compatible(&sims)
+        .then(|| {
+            runs.iter()
+                .map(|(m, sim)| m.marched_in_lanes(sim.settings().dt, outs.len()))
+                .collect()
+        })
+        .flatten();
+    // Which runs' inputs were generated (`Ok` statistics), and their results in order.
+    let (stats, results) = match marched {
+        Some(roads) => with_drawn_profiles(&roads, rngs, outs, |drawn, paths, profiles, outs| {
+            let lane_sims: Vec<&Simulator> = drawn.iter().map(|&k| sims[k]).collect();
+            march_and_simulate_lanes(paths, profiles, &lane_sims, outs)
+        }),
+        None => {
+            let stats: Vec<_> = rngs
+                .iter_mut()
+                .zip(outs.iter_mut())
+                .zip(runs)
+                .map(|((rng, out), (m, sim))| m.generate(sim.settings().dt, rng, out))
+                .collect();
+            let (excitations, lane_sims): (Vec<Excitation<'_>>, Vec<&Simulator>) = outs
+                .iter()
+                .zip(&stats)
+                .zip(&sims)
+                .filter(|((_, st), _)| st.is_ok())
+                .map(|((out, _), sim)| (out.excitation(), *sim))
+                .unzip();
+            let results = run_batch_of(&lane_sims, &excitations);
+            (stats, results)
+        }
+    };
+    // `results` holds the simulated runs, those whose inputs were generated, in order.
+    let mut results = results.into_iter();
+    stats
+        .into_iter()
+        .zip(outs.iter())
+        .map(|(stats, out)| {
+            let stats = stats?;
+            let outcome = results.next().expect("a result per generated run");
+            Ok(SimulatedRun {
+                stats,
+                outcome: outcome.map(|m| PathMetrics::locate(m, out)),
+            })
+        })
+        .collect()
 }
 
 /// A run's metrics, with the distances along the path at which its LLTR peaked and a wheel

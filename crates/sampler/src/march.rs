@@ -19,7 +19,7 @@
 //! Taylor coefficients use fused multiply-adds (`f64::mul_add`, rounded once on every
 //! machine), which is the same arithmetic whether or not the CPU has FMA instructions.
 
-use slosh_core::batch::{CacheAligned, LaneFeed, VectorUnit};
+use slosh_core::batch::{CacheAligned, LaneFeed, VectorUnit, lanes_compatible};
 use slosh_core::{Breakpoint, Channel, Excitation, RunMetrics, SimError, Simulator};
 
 use crate::inputs::{InputBuffers, last_index};
@@ -567,7 +567,8 @@ struct LaneRuns<'r, 'a, const L: usize> {
     plans: [&'r Plan; L],
     marchers: &'r mut [Marcher<'a>; L],
     dt: f64,
-    len: f64,
+    /// Each lane's path length (the lanes of a random design may drive different roads).
+    len: [f64; L],
 }
 
 /// Samples `0..samples` of every lane: [`Marcher::sample`] lane by lane, with the node
@@ -611,11 +612,11 @@ fn march_lanes<const L: usize>(
                     if failed(l, &s) {
                         let m = &mut runs.marchers[l];
                         m.s_prev = state.s_prev[l];
-                        s[l] = m.solve_distance(runs.profiles[l], runs.plans[l], t, len);
+                        s[l] = m.solve_distance(runs.profiles[l], runs.plans[l], t, len[l]);
                     }
                 }
             }
-            s = lanes(|l| s[l].min(len));
+            s = lanes(|l| s[l].min(len[l]));
         }
         if any::<L>(|l| (s[l] >= state.move_above[l]) | (s[l] < state.move_below[l])) {
             for (l, m) in runs.marchers.iter_mut().enumerate() {
@@ -714,11 +715,11 @@ fn march_lanes_dispatch(
     march_lanes(runs, state, out, samples)
 }
 
-/// Marches samples `0..joint` of every lane into `sink`, lane `l` driven with
-/// `profiles[l]` (spare lanes repeat the last profile), and returns the real lanes'
-/// marchers, each where its lane's march stands after them.
+/// Marches samples `0..joint` of every lane into `sink`, lane `l` driving `paths[l]` with
+/// `profiles[l]` (spare lanes repeat the last run), and returns the real lanes' marchers,
+/// each where its lane's march stands after them.
 fn march_joint<'a>(
-    path: &'a Path,
+    paths: &[&'a Path],
     profiles: &[&Hermite],
     plans: &[Plan],
     dt: f64,
@@ -729,15 +730,16 @@ fn march_joint<'a>(
     let lane = |l: usize| l.min(count - 1);
     let lane_profiles: [&Hermite; LANES] = std::array::from_fn(|l| profiles[lane(l)]);
     let lane_plans: [&Plan; LANES] = std::array::from_fn(|l| &plans[lane(l)]);
+    let lane_paths: [&Path; LANES] = std::array::from_fn(|l| paths[lane(l)]);
     let mut marchers: [Marcher<'_>; LANES] =
-        std::array::from_fn(|l| Marcher::new(path, lane_profiles[l], lane_plans[l]));
+        std::array::from_fn(|l| Marcher::new(lane_paths[l], lane_profiles[l], lane_plans[l]));
     let mut state = LaneMarch::new(&marchers, &lane_profiles, &lane_plans);
     let mut runs = LaneRuns {
         profiles: lane_profiles,
         plans: lane_plans,
         marchers: &mut marchers,
         dt,
-        len: path.length(),
+        len: lane_paths.map(Path::length),
     };
     march_lanes_dispatch(&mut runs, &mut state, sink, joint);
     for (l, m) in marchers.iter_mut().enumerate() {
@@ -746,18 +748,19 @@ fn march_joint<'a>(
     marchers
 }
 
-/// The plans of `profiles` (their buffers sized and their breakpoints set) and the number
-/// of samples they all have.
+/// The plans of `profiles` on `paths` (their buffers sized and their breakpoints set) and
+/// the number of samples they all have.
 fn plans(
-    path: &Path,
+    paths: &[&Path],
     profiles: &[&Hermite],
     dt: f64,
     outs: &mut [&mut InputBuffers],
 ) -> (Vec<Plan>, usize) {
     let plans: Vec<Plan> = profiles
         .iter()
+        .zip(paths)
         .zip(outs.iter_mut())
-        .map(|(p, out)| Plan::new(path, p, dt, out))
+        .map(|((p, path), out)| Plan::new(path, p, dt, out))
         .collect();
     let joint = plans.iter().map(|p| p.n_last + 1).min().expect("runs");
     (plans, joint)
@@ -774,26 +777,26 @@ fn by_lane<'o>(slices: impl Iterator<Item = &'o mut [f64]>) -> [&'o mut [f64]; L
         .unwrap_or_else(|_| unreachable!("a slice per lane"))
 }
 
-/// Marches up to [`LANES`] runs of `path`, run `k` driven with `profiles[k]` into `outs[k]`,
-/// with exactly the samples and breakpoints that [`march_distance`] gives each.
+/// Marches up to [`LANES`] runs, run `k` driving `paths[k]` with `profiles[k]` into
+/// `outs[k]`, with exactly the samples and breakpoints that [`march_distance`] gives each.
 pub(crate) fn march_distance_lanes(
-    path: &Path,
+    paths: &[&Path],
     profiles: &[&Hermite],
     dt: f64,
     outs: &mut [&mut InputBuffers],
 ) {
     let count = profiles.len();
     assert!(
-        count <= LANES && outs.len() == count,
-        "at most {LANES} runs, one buffer each"
+        count <= LANES && outs.len() == count && paths.len() == count,
+        "at most {LANES} runs, one path and one buffer each"
     );
     if count < 2 {
-        for (p, out) in profiles.iter().zip(outs.iter_mut()) {
+        for ((p, path), out) in profiles.iter().zip(paths).zip(outs.iter_mut()) {
             march_distance(path, p, dt, out);
         }
         return;
     }
-    let (plans, joint) = plans(path, profiles, dt, outs);
+    let (plans, joint) = plans(paths, profiles, dt, outs);
     let mut spares: [Vec<Vec<f64>>; 4] = std::array::from_fn(|_| spare(count, joint));
     let mut parts: Vec<Samples<'_>> = outs.iter_mut().map(|out| Samples::of(out)).collect();
     let mut marchers = {
@@ -813,7 +816,14 @@ pub(crate) fn march_distance_lanes(
             list.extend(spare.iter_mut().map(|b| &mut b[..]));
         }
         let buffers = slices.map(|list| by_lane(list.into_iter()));
-        march_joint(path, profiles, &plans, dt, joint, &mut WriteAll { buffers })
+        march_joint(
+            paths,
+            profiles,
+            &plans,
+            dt,
+            joint,
+            &mut WriteAll { buffers },
+        )
     };
     // Each run's samples past the shortest run's end.
     for (l, (p, samples)) in profiles.iter().zip(parts.iter_mut()).enumerate() {
@@ -824,50 +834,59 @@ pub(crate) fn march_distance_lanes(
     }
 }
 
-/// Marches up to [`LANES`] runs as [`march_distance_lanes`] does and simulates them with
-/// `sim` in lanes as their samples are marched, so that the inputs are used while they are
-/// still in the cache and only the distances are written out. Each result is the one
-/// `sim.run` gives the run's inputs, to the bit. Afterwards each buffer holds its run's
-/// distances and breakpoints; its other samples are working space.
+/// Marches up to [`LANES`] runs as [`march_distance_lanes`] does and simulates run `k` with
+/// `sims[k]` in lanes as their samples are marched, so that the inputs are used while they
+/// are still in the cache and only the distances are written out. Each result is the one
+/// `sims[k].run` gives the run's inputs, to the bit. Afterwards each buffer holds its run's
+/// distances and breakpoints; its other samples are working space. The runs' simulators
+/// must share their step (`dt`).
 pub(crate) fn march_and_simulate_lanes(
-    path: &Path,
+    paths: &[&Path],
     profiles: &[&Hermite],
-    sim: &Simulator,
+    sims: &[&Simulator],
     outs: &mut [&mut InputBuffers],
 ) -> Vec<Result<RunMetrics, SimError>> {
-    let dt = sim.settings().dt;
     let count = profiles.len();
     assert!(
-        count <= LANES && outs.len() == count,
-        "at most {LANES} runs, one buffer each"
+        count <= LANES && outs.len() == count && paths.len() == count && sims.len() == count,
+        "at most {LANES} runs, one path, simulator and buffer each"
     );
-    let alone = |p: &Hermite, out: &mut InputBuffers| {
-        march_distance(path, p, dt, out);
-        sim.run(&out.excitation(), &mut ())
+    let dt = sims[0].settings().dt;
+    assert!(
+        sims.iter()
+            .all(|s| s.settings().dt.to_bits() == dt.to_bits()),
+        "the lanes share their step"
+    );
+    let alone = |k: usize, out: &mut InputBuffers| {
+        march_distance(paths[k], profiles[k], dt, out);
+        sims[k].run(&out.excitation(), &mut ())
     };
     if count < 2 {
-        return profiles
-            .iter()
-            .zip(outs.iter_mut())
-            .map(|(p, out)| alone(p, out))
+        return outs
+            .iter_mut()
+            .enumerate()
+            .map(|(k, out)| alone(k, out))
             .collect();
     }
-    // Marched together, simulated one by one: for a scheme with no lanes, or (below) inputs
+    // Marched together, simulated one by one: for schemes with no lanes, or (below) inputs
     // that cannot go in lanes.
     let apart = |outs: &mut [&mut InputBuffers]| -> Vec<Result<RunMetrics, SimError>> {
-        march_distance_lanes(path, profiles, dt, outs);
+        march_distance_lanes(paths, profiles, dt, outs);
         outs.iter()
-            .map(|out| sim.run(&out.excitation(), &mut ()))
+            .zip(sims)
+            .map(|(out, sim)| sim.run(&out.excitation(), &mut ()))
             .collect()
     };
-    if !sim.steps_in_lanes() {
+    if !lanes_compatible(sims) {
         return apart(outs);
     }
-    let (plans, joint) = plans(path, profiles, dt, outs);
+    let (plans, joint) = plans(paths, profiles, dt, outs);
     let mut parts: Vec<(Samples<'_>, [&[Breakpoint]; 2])> =
         outs.iter_mut().map(|out| parts(out)).collect();
-    let breakpoints = std::array::from_fn(|l| parts[l.min(count - 1)].1);
-    let Some(mut feed) = sim.lane_feed(breakpoints, joint) else {
+    let lane = |l: usize| l.min(count - 1);
+    let breakpoints = std::array::from_fn(|l| parts[lane(l)].1);
+    let lane_sims = std::array::from_fn(|l| sims[lane(l)]);
+    let Some(mut feed) = LaneFeed::new(lane_sims, breakpoints, joint) else {
         // Breakpoints that are not finite or not in time order (`run` reports them).
         drop(parts);
         for (plan, out) in plans.into_iter().zip(outs.iter_mut()) {
@@ -887,7 +906,7 @@ pub(crate) fn march_and_simulate_lanes(
         s,
         last: [[0.0; LANES]; 2],
     };
-    let mut marchers = march_joint(path, profiles, &plans, dt, joint, &mut sink);
+    let mut marchers = march_joint(paths, profiles, &plans, dt, joint, &mut sink);
     let [last_roll, last_pitch] = sink.last;
     // Each run's samples past the shortest run's end, stepped by the single-run loop from
     // the last joint sample on.
@@ -914,11 +933,11 @@ pub(crate) fn march_and_simulate_lanes(
     plans
         .into_iter()
         .zip(outs.iter_mut())
-        .zip(profiles)
         .zip(results)
-        .map(|(((plan, out), p), result)| {
+        .enumerate()
+        .map(|(k, ((plan, out), result))| {
             plan.finish(out);
-            result.unwrap_or_else(|| alone(p, out))
+            result.unwrap_or_else(|| alone(k, out))
         })
         .collect()
 }

@@ -397,7 +397,13 @@ impl NormalInputs {
                 .filter(|(_, st)| st.is_ok())
                 .map(|(pair, _)| pair)
                 .unzip();
-            march_and_simulate_lanes(&w.path, &lane_profiles, sim, &mut lane_outs)
+            let count = lane_profiles.len();
+            march_and_simulate_lanes(
+                &vec![&w.path; count],
+                &lane_profiles,
+                &vec![sim; count],
+                &mut lane_outs,
+            )
         };
         for (out, profile) in outs.iter_mut().zip(profiles) {
             out.scratch.profile = profile;

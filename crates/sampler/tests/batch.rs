@@ -10,7 +10,7 @@ use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
 use slosh_sampler::maneuver::LANES;
 use slosh_sampler::{
     InputBuffers, Maneuver, ManeuverKind, ManeuverSpec, PathMetrics, SimulatedRun, rng_from_seed,
-    run_seed,
+    run_seed, simulate_batch_of,
 };
 
 fn winding(road: &str, cov: f64, correlation_length: f64) -> Maneuver {
@@ -186,4 +186,75 @@ fn a_run_that_diverges_in_its_lane_gets_the_single_run_error() {
         failed > 0 && failed < 4 * LANES,
         "{failed} of 32 runs failed"
     );
+}
+
+/// Run `k` of a random design's batch: its own road (radii scaled), mean speed, COV and
+/// correlation length, on its own plant (roll stiffness); every third on the tight road.
+fn own_run(k: usize) -> (Maneuver, Simulator) {
+    let mut spec = ManeuverSpec::new(ManeuverKind::WindingRoad);
+    spec.road = Some(
+        if k % 3 == 2 {
+            "paper-583m-tight"
+        } else {
+            "paper-583m"
+        }
+        .into(),
+    );
+    spec.set_param("radius_scale", 0.8 + 0.05 * k as f64)
+        .unwrap();
+    spec.set_param("mean_speed_kmh", 25.0 + 1.3 * k as f64)
+        .unwrap();
+    spec.set_param("speed_cov", 0.05 + 0.02 * (k % 5) as f64)
+        .unwrap();
+    spec.set_param("correlation_length", 20.0 + 7.0 * k as f64)
+        .unwrap();
+    let sim = simulator(0.8 + 0.03 * k as f64, Scheme::ExactFoh);
+    (spec.build().unwrap(), sim)
+}
+
+/// `simulate_batch_of` gives each run, with its own manoeuvre and simulator, exactly what
+/// `generate` and its simulator's `run` give it: batches of random profiles on different
+/// roads and plants (marched in lanes), and batches that mix in a constant speed, a zero
+/// COV, a brake-in-turn run or a scheme with no lanes (generated one by one).
+#[test]
+fn batches_with_a_manoeuvre_and_a_plant_per_run_equal_single_runs() {
+    let mut brake = ManeuverSpec::new(ManeuverKind::BrakeInTurn);
+    brake.set_param("radius", 40.0).unwrap();
+    let brake = brake.build().unwrap();
+    let zero_cov = winding("paper-583m", 0.0, 50.0);
+    for mix in 0..4 {
+        for count in [2, 5, LANES] {
+            let mut runs: Vec<(Maneuver, Simulator)> = (0..count).map(own_run).collect();
+            match mix {
+                1 => runs[count / 2].0 = zero_cov.clone(),
+                2 => runs[1].0 = brake.clone(),
+                3 => runs[0].1 = simulator(1.0, Scheme::Rk4),
+                _ => {}
+            }
+            let lanes: Vec<(&Maneuver, &Simulator)> = runs.iter().map(|(m, s)| (m, s)).collect();
+            let seeds: Vec<u64> = (0..count as u64).map(|k| run_seed(9, k)).collect();
+            let mut rngs: Vec<_> = seeds.iter().map(|&s| rng_from_seed(s)).collect();
+            let mut batch: Vec<InputBuffers> =
+                (0..count).map(|_| InputBuffers::default()).collect();
+            let got = simulate_batch_of(&lanes, &mut rngs, &mut batch);
+            for (k, ((&seed, (maneuver, sim)), got)) in
+                seeds.iter().zip(&runs).zip(&got).enumerate()
+            {
+                let mut inputs = InputBuffers::default();
+                let want = maneuver
+                    .generate(sim.settings().dt, &mut rng_from_seed(seed), &mut inputs)
+                    .map(|stats| SimulatedRun {
+                        stats,
+                        outcome: sim
+                            .run(&inputs.excitation(), &mut ())
+                            .map(|m| PathMetrics::locate(m, &inputs)),
+                    });
+                assert_eq!(
+                    format!("{got:?}"),
+                    format!("{want:?}"),
+                    "mix {mix}, run {k} of {count}"
+                );
+            }
+        }
+    }
 }
