@@ -25,11 +25,12 @@
 
 use crate::error::SimError;
 use crate::input::{Breakpoint, Excitation};
+use crate::loads::axle_lltrs;
 use crate::run::{
     Axle, MetricsAccumulator, RunInProgress, RunMetrics, Simulator, SlowStep, WheelLift,
     check_breakpoints,
 };
-use crate::stepper::{PlaneState, PlaneStepper, exact_row};
+use crate::stepper::{PlaneState, PlaneStepper};
 use crate::vehicle::Cargo;
 use nalgebra::Vector4;
 
@@ -104,6 +105,7 @@ type Lanes<const L: usize> = [[f64; L]; 4];
 /// design gives every run its own): `phi[i][j][l]` is `Phi[(i, j)]` of lane `l`. A lane's
 /// row is then one vector load where a shared plant's would be a broadcast, at the same cost.
 #[derive(Clone, Copy)]
+#[repr(C, align(64))]
 struct LaneKernel<const L: usize> {
     /// `Phi` by rows, by lane.
     phi: [[[f64; L]; 4]; 4],
@@ -179,18 +181,32 @@ impl<const L: usize> LaneKernel<L> {
     }
 
     /// One step of every lane, with the input linear from `start` to `end`: each lane's
-    /// rows are [`exact_row`], the single run's step.
+    /// rows are `exact_row`, the single run's step.
     #[inline(always)]
     fn step(&self, y: &mut Lanes<L>, start: &[f64; L], end: &[f64; L]) {
         let old = *y;
         let change: [f64; L] = lanes(|l| end[l] - start[l]);
         for (i, row) in self.phi.iter().enumerate() {
-            y[i] = lanes(|l| {
-                let state = [old[0][l], old[1][l], old[2][l], old[3][l]];
-                let lane_row = [row[0][l], row[1][l], row[2][l], row[3][l]];
-                let g2 = self.first_order.then_some(self.g2[i][l]);
-                exact_row(&lane_row, state, self.g1[i][l], g2, start[l], change[l])
-            });
+            // `exact_row` written out over the lanes (the same operations in the same
+            // order): building each lane's row as an array and calling it made the compiler
+            // vectorise along the row, with shuffles, instead of along the lanes.
+            let (g1, g2) = (&self.g1[i], &self.g2[i]);
+            y[i] = if self.first_order {
+                lanes(|l| {
+                    let mut acc = row[0][l].mul_add(old[0][l], row[1][l] * old[1][l]);
+                    acc = row[2][l].mul_add(old[2][l], acc);
+                    acc = row[3][l].mul_add(old[3][l], acc);
+                    acc = g1[l].mul_add(start[l], acc);
+                    g2[l].mul_add(change[l], acc)
+                })
+            } else {
+                lanes(|l| {
+                    let mut acc = row[0][l].mul_add(old[0][l], row[1][l] * old[1][l]);
+                    acc = row[2][l].mul_add(old[2][l], acc);
+                    acc = row[3][l].mul_add(old[3][l], acc);
+                    g1[l].mul_add(start[l], acc)
+                })
+            };
         }
     }
 }
@@ -203,6 +219,7 @@ fn lanes<const L: usize>(f: impl Fn(usize) -> f64) -> [f64; L] {
 
 /// Everything the lanes need, lane by lane: both planes and the load model.
 #[derive(Clone, Copy)]
+#[repr(C, align(64))]
 struct LanePlant<const L: usize> {
     roll: LaneKernel<L>,
     pitch: LaneKernel<L>,
@@ -285,7 +302,7 @@ impl<const L: usize> LaneMetrics<L> {
     }
 
     /// Adds sample `index` of every lane: the single run's `sample_values`, wheel forces,
-    /// `axle_lltr` and accumulation, and its divergence test, lane by lane. The formulas are
+    /// `axle_lltrs` and accumulation, and its divergence test, lane by lane. The formulas are
     /// written out here rather than called (calling `LoadModel::wheel_forces` per lane
     /// measured slower); `tests/batch.rs` holds both copies to the same bits.
     #[inline(always)]
@@ -310,21 +327,16 @@ impl<const L: usize> LaneMetrics<L> {
             let (front_share, rear_share) = (plant.front_share[l], plant.rear_share[l]);
             let front_axle = plant.front_static[l] + pitch_moment * inv_b;
             let rear_axle = plant.rear_static[l] - pitch_moment * inv_b;
-            self.front_load_min[l] = self.front_load_min[l].min(front_axle);
-            self.rear_load_min[l] = self.rear_load_min[l].min(rear_axle);
+            self.front_load_min[l] = running_min(self.front_load_min[l], front_axle);
+            self.rear_load_min[l] = running_min(self.rear_load_min[l], rear_axle);
             let d_front = front_share * roll_moment;
             let d_rear = rear_share * roll_moment;
             let (fl, fr) = (0.5 * front_axle - d_front, 0.5 * front_axle + d_front);
             let (rl, rr) = (0.5 * rear_axle - d_rear, 0.5 * rear_axle + d_rear);
-            let front_lift = !(fl > 0.0 && fr > 0.0);
-            let rear_lift = !(rl > 0.0 && rr > 0.0);
-            let front_ratio = (fl - fr).abs() / (fl + fr);
-            let rear_ratio = (rl - rr).abs() / (rl + rr);
-            let front = if front_lift { 1.0 } else { front_ratio };
-            let rear = if rear_lift { 1.0 } else { rear_ratio };
-            self.front_max[l] = self.front_max[l].max(front);
-            self.rear_max[l] = self.rear_max[l].max(rear);
-            let worst = front.max(rear);
+            let ([front, rear], [front_lift, rear_lift]) = axle_lltrs([fl, fr, rl, rr]);
+            self.front_max[l] = running_max(self.front_max[l], front);
+            self.rear_max[l] = running_max(self.rear_max[l], rear);
+            let worst = running_max(front, rear);
             let better = worst > self.best[l];
             self.best[l] = if better { worst } else { self.best[l] };
             self.peak_index[l] = if better { index } else { self.peak_index[l] };
@@ -348,8 +360,8 @@ impl<const L: usize> LaneMetrics<L> {
             } else {
                 self.lift_front[l]
             };
-            self.slosh_roll[l] = self.slosh_roll[l].max(slosh_roll);
-            self.slosh_pitch[l] = self.slosh_pitch[l].max(slosh_pitch);
+            self.slosh_roll[l] = running_max(self.slosh_roll[l], slosh_roll);
+            self.slosh_pitch[l] = running_max(self.slosh_pitch[l], slosh_pitch);
             let bounded = roll[2][l].abs() <= FRAC_PI_2
                 && roll[0][l].abs() <= PI
                 && pitch[2][l].abs() <= FRAC_PI_2
@@ -357,6 +369,21 @@ impl<const L: usize> LaneMetrics<L> {
             self.in_bounds[l] = if bounded { self.in_bounds[l] } else { 0.0 };
         }
     }
+}
+
+/// `m.max(x)` where `m` is not NaN (a running maximum, which starts from a number): one
+/// compare and selection, a single `vmaxpd`, where `f64::max` adds a test for NaN. A NaN `x`
+/// leaves `m`, as `f64::max` does. (A lane whose state or inputs are not finite is rerun
+/// alone in any case.)
+#[inline(always)]
+fn running_max(m: f64, x: f64) -> f64 {
+    if x > m { x } else { m }
+}
+
+/// `m.min(x)` where `m` is not NaN, as [`running_max`].
+#[inline(always)]
+fn running_min(m: f64, x: f64) -> f64 {
+    if x < m { x } else { m }
 }
 
 /// The lanes' states and metrics, each row on a cache line of its own (the loop loads and

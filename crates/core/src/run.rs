@@ -3,7 +3,7 @@
 
 use crate::error::{ParamError, Plane, SimError, positive};
 use crate::input::{Breakpoint, Excitation};
-use crate::loads::{LoadModel, WheelForces, axle_lltr};
+use crate::loads::{LoadModel, WheelForces, axle_lltrs};
 use crate::model::TankerModel;
 use crate::plane::LinearPlane;
 use crate::stepper::{PlaneState, PlaneStepper, Scheme, StepInput, lagged_amplification_factor};
@@ -650,8 +650,7 @@ impl MetricsAccumulator {
         let [front_axle, rear_axle] = loads.axle_loads(pitch_moment);
         self.front_load_min = self.front_load_min.min(front_axle);
         self.rear_load_min = self.rear_load_min.min(rear_axle);
-        let (front, front_lift) = axle_lltr(forces[0], forces[1]);
-        let (rear, rear_lift) = axle_lltr(forces[2], forces[3]);
+        let ([front, rear], [front_lift, rear_lift]) = axle_lltrs(forces);
         self.front_max = self.front_max.max(front);
         self.rear_max = self.rear_max.max(rear);
         let worst = front.max(rear);

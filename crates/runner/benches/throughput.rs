@@ -22,6 +22,16 @@
 //!   the other;
 //! * `batch/bound`: the bare recurrence of 8 runs in lanes on inputs already in lane order
 //!   (`slosh_core::batch::recurrence_bound`), which no batched run can beat;
+//! * `batch/winding_road_random_plants`: 8 runs of a random design, each with a plant of its
+//!   own (fill, chassis mass) and a manoeuvre of its own (mean speed, road radii): the lanes
+//!   carry their own transition matrices, inputs and breakpoints (`simulate_batch_of`; the
+//!   plants and manoeuvres built beforehand, as `setup/...` measures);
+//! * `batch/brake_in_turn` and `batch/brake_in_turn_random_radii`: 8 brake-in-turn runs of
+//!   one radius, and of 8 radii (inputs generated one by one, simulated in lanes);
+//! * `setup/{plant,plant_modal,winding_road,brake_in_turn}`: what a run of a random design
+//!   builds for itself before it is simulated: its plant (`TankerModel::new` and
+//!   `Simulator::new`, the discretisation of both planes; `plant_modal` with the tank's own
+//!   modes, looked up in the fill table built once per geometry) and its manoeuvre;
 //! * `placement/winding_road/P`: `batch/winding_road` with the stack `P` bytes deeper. The
 //!   spread of these medians is how much a batch's speed depends on where its stack frames
 //!   fall, which differs from one call depth to another and from one thread to another.
@@ -32,7 +42,10 @@ use rand_chacha::ChaCha8Rng;
 use slosh_core::batch::{CacheAligned, LANES, recurrence_bound};
 use slosh_core::stepper::{PlaneState, PlaneStepper, Scheme, StepInput, discretise};
 use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
-use slosh_sampler::{InputBuffers, Maneuver, ManeuverKind, ManeuverSpec, rng_from_seed};
+use slosh_core::{LiquidOverrides, SloshModel};
+use slosh_sampler::{
+    InputBuffers, Maneuver, ManeuverKind, ManeuverSpec, rng_from_seed, simulate_batch_of,
+};
 use std::hint::black_box;
 
 fn model() -> TankerModel {
@@ -40,19 +53,42 @@ fn model() -> TankerModel {
     TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap()
 }
 
-fn winding_road() -> Maneuver {
+fn winding_road_spec(mean_speed_kmh: f64, radius_scale: f64) -> ManeuverSpec {
     let mut spec = ManeuverSpec::new(ManeuverKind::WindingRoad);
     spec.road = Some("paper-583m".into());
-    spec.set_param("mean_speed_kmh", 30.64).unwrap();
+    spec.set_param("mean_speed_kmh", mean_speed_kmh).unwrap();
     spec.set_param("speed_cov", 0.1249).unwrap();
     spec.set_param("correlation_length", 50.0).unwrap();
+    spec.set_param("radius_scale", radius_scale).unwrap();
+    spec
+}
+
+fn winding_road() -> Maneuver {
+    winding_road_spec(30.64, 1.0).build().unwrap()
+}
+
+fn brake_in_turn_at(radius: f64) -> Maneuver {
+    let mut spec = ManeuverSpec::new(ManeuverKind::BrakeInTurn);
+    spec.set_param("radius", radius).unwrap();
     spec.build().unwrap()
 }
 
 fn brake_in_turn() -> Maneuver {
-    let mut spec = ManeuverSpec::new(ManeuverKind::BrakeInTurn);
-    spec.set_param("radius", 50.0).unwrap();
-    spec.build().unwrap()
+    brake_in_turn_at(50.0)
+}
+
+/// The paper's tanker at `fill`, with its chassis mass scaled by `mass`; with the tank's own
+/// sloshing modes if `modal`.
+fn plant(fill: f64, mass: f64, modal: bool) -> Simulator {
+    let (mut vehicle, mut tank) = Preset::PaperTable1.params();
+    tank.fill = fill;
+    vehicle.chassis_mass *= mass;
+    if modal {
+        tank.slosh_model = SloshModel::Modal;
+        tank.overrides = LiquidOverrides::default();
+    }
+    let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+    Simulator::new(&model, SolverSettings::default()).unwrap()
 }
 
 /// One step as runs take it: with FMA instructions where the CPU has them (the step's
@@ -245,6 +281,85 @@ fn batches(c: &mut Criterion) {
     g.finish();
 }
 
+/// Batches whose runs each have their own plant or manoeuvre, as a random design's do.
+fn random_batches(c: &mut Criterion) {
+    let mut g = c.benchmark_group("batch");
+    g.throughput(Throughput::Elements(LANES as u64));
+    let mut buffers: Vec<InputBuffers> = (0..LANES).map(|_| InputBuffers::default()).collect();
+    // Fill 0.3-0.8, chassis mass +-10 %, mean speed 26-34 km/h, radii scaled 0.8-1.25.
+    let u = |l: usize, k: f64| ((l as f64 + 0.5) * k).fract();
+    let sims: Vec<Simulator> = (0..LANES)
+        .map(|l| plant(0.3 + 0.5 * u(l, 0.618), 0.9 + 0.2 * u(l, 0.414), false))
+        .collect();
+    let roads: Vec<Maneuver> = (0..LANES)
+        .map(|l| {
+            winding_road_spec(26.0 + 8.0 * u(l, 0.732), 0.8 + 0.45 * u(l, 0.236))
+                .build()
+                .unwrap()
+        })
+        .collect();
+    let lanes: Vec<(&Maneuver, &Simulator)> = roads.iter().zip(&sims).collect();
+    let mut seed = 0u64;
+    g.bench_function("winding_road_random_plants", |b| {
+        b.iter(|| {
+            let mut rngs = next_lane_rngs(&mut seed);
+            black_box(simulate_batch_of(&lanes, &mut rngs, &mut buffers))
+        })
+    });
+    let sim = Simulator::new(&model(), SolverSettings::default()).unwrap();
+    let brake = brake_in_turn();
+    g.bench_function("brake_in_turn", |b| {
+        b.iter(|| {
+            let mut rngs = next_lane_rngs(&mut seed);
+            black_box(brake.simulate_batch(&sim, &mut rngs, &mut buffers))
+        })
+    });
+    let radii: Vec<Maneuver> = (0..LANES)
+        .map(|l| brake_in_turn_at(30.0 + 270.0 * u(l, 0.618)))
+        .collect();
+    let lanes: Vec<(&Maneuver, &Simulator)> = radii.iter().map(|m| (m, &sim)).collect();
+    g.bench_function("brake_in_turn_random_radii", |b| {
+        b.iter(|| {
+            let mut rngs = next_lane_rngs(&mut seed);
+            black_box(simulate_batch_of(&lanes, &mut rngs, &mut buffers))
+        })
+    });
+    g.finish();
+}
+
+/// What a run of a random design builds for itself before it is simulated.
+fn setup(c: &mut Criterion) {
+    let mut g = c.benchmark_group("setup");
+    let mut fill = 0.3;
+    let mut next_fill = || {
+        fill = if fill > 0.8 { 0.3 } else { fill + 0.0137 };
+        fill
+    };
+    g.bench_function("plant", |b| {
+        b.iter(|| black_box(plant(next_fill(), 1.0, false)))
+    });
+    // The fill table of the modal geometry is built once (outside the measurement).
+    black_box(plant(0.5, 1.0, true));
+    g.bench_function("plant_modal", |b| {
+        b.iter(|| black_box(plant(next_fill(), 1.0, true)))
+    });
+    let mut speed = 25.0;
+    g.bench_function("winding_road", |b| {
+        b.iter(|| {
+            speed = if speed > 35.0 { 25.0 } else { speed + 0.37 };
+            black_box(winding_road_spec(speed, 1.0).build().unwrap())
+        })
+    });
+    let mut radius = 30.0;
+    g.bench_function("brake_in_turn", |b| {
+        b.iter(|| {
+            radius = if radius > 300.0 { 30.0 } else { radius + 7.3 };
+            black_box(brake_in_turn_at(radius))
+        })
+    });
+    g.finish();
+}
+
 /// Aligned rows as plain rows.
 fn as_rows(rows: &[CacheAligned<[f64; LANES]>]) -> &[[f64; LANES]] {
     const _: () = assert!(size_of::<CacheAligned<[f64; LANES]>>() == size_of::<[f64; LANES]>());
@@ -261,5 +376,13 @@ fn placed<const PAD: usize, R>(f: &mut dyn FnMut() -> R) -> R {
     f()
 }
 
-criterion_group!(benches, plane_step, runs, bound, batches);
+criterion_group!(
+    benches,
+    plane_step,
+    runs,
+    bound,
+    batches,
+    random_batches,
+    setup
+);
 criterion_main!(benches);
