@@ -186,27 +186,23 @@ impl<const L: usize> LaneKernel<L> {
     fn step(&self, y: &mut Lanes<L>, start: &[f64; L], end: &[f64; L]) {
         let old = *y;
         let change: [f64; L] = lanes(|l| end[l] - start[l]);
+        // `exact_row` written out over the lanes (the same operations in the same order),
+        // as plain loops over the lanes: building each lane's row as an array and calling it
+        // made the compiler vectorise along the row, with shuffles, instead of the lanes.
         for (i, row) in self.phi.iter().enumerate() {
-            // `exact_row` written out over the lanes (the same operations in the same
-            // order): building each lane's row as an array and calling it made the compiler
-            // vectorise along the row, with shuffles, instead of along the lanes.
-            let (g1, g2) = (&self.g1[i], &self.g2[i]);
-            y[i] = if self.first_order {
-                lanes(|l| {
-                    let mut acc = row[0][l].mul_add(old[0][l], row[1][l] * old[1][l]);
-                    acc = row[2][l].mul_add(old[2][l], acc);
-                    acc = row[3][l].mul_add(old[3][l], acc);
-                    acc = g1[l].mul_add(start[l], acc);
-                    g2[l].mul_add(change[l], acc)
-                })
-            } else {
-                lanes(|l| {
-                    let mut acc = row[0][l].mul_add(old[0][l], row[1][l] * old[1][l]);
-                    acc = row[2][l].mul_add(old[2][l], acc);
-                    acc = row[3][l].mul_add(old[3][l], acc);
-                    g1[l].mul_add(start[l], acc)
-                })
-            };
+            let mut acc = [0.0; L];
+            for l in 0..L {
+                let mut a = row[0][l].mul_add(old[0][l], row[1][l] * old[1][l]);
+                a = row[2][l].mul_add(old[2][l], a);
+                a = row[3][l].mul_add(old[3][l], a);
+                acc[l] = self.g1[i][l].mul_add(start[l], a);
+            }
+            if self.first_order {
+                for l in 0..L {
+                    acc[l] = self.g2[i][l].mul_add(change[l], acc[l]);
+                }
+            }
+            y[i] = acc;
         }
     }
 }

@@ -107,37 +107,12 @@ pub fn axle_lltr(left: f64, right: f64) -> (f64, bool) {
     }
 }
 
-/// `1 / x` for a positive, normal `x`, to within one unit in the last place, from fused
-/// multiply-adds alone: a first guess from the bits of `x` (relative error below 5.1 %),
-/// then four Newton steps `y + y (1 - x y)`, each of which squares the error (5.1e-2,
-/// 2.6e-3, 6.5e-6, 4.2e-11, then below the last place).
-///
-/// Hand-written, not `1.0 / x`, because runs take one at every step, and the vector
-/// division was the costliest instruction of a step; fused multiply-adds are rounded the
-/// same on every machine, so the lanes' loops give the same bits whatever the CPU.
-///
-/// ```
-/// use slosh_core::loads::reciprocal;
-/// for x in [1.0, 3.0, 0.1, 2.5e10, 7.3e-5] {
-///     assert!((reciprocal(x) - 1.0 / x).abs() <= f64::EPSILON / x);
-/// }
-/// ```
-#[inline(always)]
-pub fn reciprocal(x: f64) -> f64 {
-    let mut y = f64::from_bits(0x7FDE_6238_DA3C_2116_u64.wrapping_sub(x.to_bits()));
-    for _ in 0..4 {
-        let e = (-x).mul_add(y, 1.0);
-        y = y.mul_add(e, y);
-    }
-    y
-}
-
 /// The LLTR of both axles from the four wheel forces (`[FL, FR, RL, RR]`), and whether a
-/// wheel of each has lifted: [`axle_lltr`] of each axle, computed without a division. A run
-/// evaluates this at every step, and the two divisions were the costliest operations of a
-/// step. One [`reciprocal`] `1 / (S_f S_r)` gives both (`S_r / (S_f S_r)` and `S_f / (S_f
-/// S_r)`, with the axle sums `S = F_L + F_R`). Each ratio is within a few units in the last
-/// place of `axle_lltr`'s (tested), and at most 1.
+/// wheel of each has lifted: [`axle_lltr`] of each axle, computed with one division for the
+/// two rather than one each. A run evaluates this at every step, and the vector divisions
+/// were the costliest instructions of a step: `1 / (S_f S_r)` gives both reciprocals
+/// (`S_r / (S_f S_r)` and `S_f / (S_f S_r)`, with the axle sums `S = F_L + F_R`). Each ratio
+/// is within a few units in the last place of `axle_lltr`'s (tested), and at most 1.
 ///
 /// ```
 /// use slosh_core::loads::{axle_lltr, axle_lltrs};
@@ -155,7 +130,7 @@ pub fn axle_lltrs([fl, fr, rl, rr]: WheelForces) -> ([f64; 2], [bool; 2]) {
     // lanes' loop computes exactly this for 8 runs at once.
     let front_sum = if front_lift { 1.0 } else { fl + fr };
     let rear_sum = if rear_lift { 1.0 } else { rl + rr };
-    let inv = reciprocal(front_sum * rear_sum);
+    let inv = 1.0 / (front_sum * rear_sum);
     // At most 1 (`f64::min(r, 1.0)`, as a selection).
     let at_most_one = |r: f64| if r < 1.0 { r } else { 1.0 };
     let front_ratio = at_most_one((fl - fr).abs() * rear_sum * inv);
@@ -175,23 +150,10 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
-        /// The reciprocal is within one unit in the last place of the division, over the
-        /// range of axle-load products and beyond.
-        #[test]
-        fn reciprocal_is_within_one_ulp_of_the_division(
-            mantissa in 1.0..2.0_f64,
-            exponent in -60..80_i32,
-        ) {
-            let x = mantissa * 2f64.powi(exponent);
-            let want = 1.0 / x;
-            let ulp = f64::from_bits(want.to_bits() + 1) - want;
-            prop_assert!((reciprocal(x) - want).abs() <= ulp, "{} against {}", reciprocal(x), want);
-        }
-
-        /// Both axles from one reciprocal give each axle's LLTR to within 8 units in the last
+        /// One division for both axles gives each axle's LLTR to within 8 units in the last
         /// place of its own division, the same lift flags, and never more than 1.
         #[test]
-        fn both_axles_from_one_reciprocal_equal_each_alone(
+        fn both_axles_with_one_division_equal_each_alone(
             forces in prop::array::uniform4(prop_oneof![
                 -1e5..1e5_f64,
                 1e-3..1.0_f64,
