@@ -164,12 +164,7 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
                 break;
             }
             let runs = chunk_runs(c);
-            // Batches of consecutive runs, stepped together in SIMD lanes.
-            let batches: Vec<std::ops::Range<u64>> = runs
-                .clone()
-                .step_by(LANES)
-                .map(|b| b..(b + LANES as u64).min(runs.end))
-                .collect();
+            let batches = lane_batches(study, runs, &pool, &worker);
             // Every thread claims the next batch in turn and computes it from the same call
             // depth, so that every batch has its stack frames in the same place. (A
             // work-stealing split runs each piece at a depth of its own, and the lanes'
@@ -184,7 +179,7 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
                     let Some(batch) = batches.get(b) else {
                         break mine;
                     };
-                    let r = worker.run_batch(batch.clone());
+                    let r = worker.run_batch(batch);
                     progress.inc(r.len() as u64);
                     mine.push((b, r));
                 }
@@ -192,7 +187,8 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
             let mut in_order: Vec<(usize, Vec<RunRecord>)> =
                 computed_by_thread.into_iter().flatten().collect();
             in_order.sort_unstable_by_key(|(b, _)| *b);
-            let records: Vec<RunRecord> = in_order.into_iter().flat_map(|(_, r)| r).collect();
+            let mut records: Vec<RunRecord> = in_order.into_iter().flat_map(|(_, r)| r).collect();
+            records.sort_by_key(|r| r.run);
             failed_now += records.iter().filter(|r| r.outcome.is_err()).count() as u64;
             computed += records.len() as u64;
             if parts.send((c, records)).is_err() {
@@ -273,6 +269,40 @@ fn progress_bar(enabled: bool, total: u64) -> ProgressBar {
     bar
 }
 
+/// The batches of a chunk's runs that are stepped together in SIMD lanes, [`LANES`] runs
+/// each. The runs of a grid cell share a plant and a manoeuvre, so a grid's batches are
+/// consecutive runs. A random design's runs each have their own, and runs of different
+/// lengths share the lanes only as far as the shortest (each run's remaining samples are
+/// stepped alone, several times slower): its batches are runs of similar expected duration
+/// ([`Maneuver::expected_duration`]), found in parallel on the workers. Which runs share a
+/// batch does not change any run's results, which equal its single run's to the bit.
+fn lane_batches<'w>(
+    study: &Study,
+    runs: std::ops::Range<u64>,
+    pool: &rayon::ThreadPool,
+    worker: &(dyn Fn() -> std::sync::MutexGuard<'w, Worker<'w>> + Sync),
+) -> Vec<Vec<u64>> {
+    use rayon::prelude::*;
+    let mut order: Vec<u64> = runs.clone().collect();
+    let random = study.design.n_cells() > 1 && study.design.grid_levels().is_none();
+    if random {
+        let durations: Vec<f64> = pool.install(|| {
+            runs.into_par_iter()
+                .map(|r| worker().expected_duration(r))
+                .collect()
+        });
+        let first = order[0];
+        order.sort_by(|a, b| {
+            let (da, db) = (
+                durations[(a - first) as usize],
+                durations[(b - first) as usize],
+            );
+            da.total_cmp(&db).then(a.cmp(b))
+        });
+    }
+    order.chunks(LANES).map(<[u64]>::to_vec).collect()
+}
+
 /// Per-thread scratch: input buffers for a batch of runs, and the last plant and manoeuvre
 /// built, reused while consecutive runs share them (replicates of a cell always do).
 pub struct Worker<'s> {
@@ -315,11 +345,11 @@ impl<'s> Worker<'s> {
         record(point, outcome)
     }
 
-    /// Runs consecutive runs of the design, generating and stepping them together in SIMD
-    /// lanes, each with its own plant and manoeuvre ([`simulate_batch_of`]); each record is
-    /// the one [`Worker::run`] gives.
-    pub fn run_batch(&mut self, runs: std::ops::Range<u64>) -> Vec<RunRecord> {
-        let points: Vec<RunPoint> = runs.clone().map(|r| self.study.design.point(r)).collect();
+    /// Runs runs of the design (up to [`LANES`] of them), generating and stepping them
+    /// together in SIMD lanes, each with its own plant and manoeuvre ([`simulate_batch_of`]);
+    /// each record is the one [`Worker::run`] gives.
+    pub fn run_batch(&mut self, runs: &[u64]) -> Vec<RunRecord> {
+        let points: Vec<RunPoint> = runs.iter().map(|&r| self.study.design.point(r)).collect();
         match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             self.simulate_batch(&points)
         })) {
@@ -329,7 +359,7 @@ impl<'s> Worker<'s> {
                 .map(|(p, o)| record(p, o))
                 .collect(),
             // Find the run that panicked, and record it alone.
-            Err(_) => runs.map(|r| self.run(r)).collect(),
+            Err(_) => runs.iter().map(|&r| self.run(r)).collect(),
         }
     }
 
@@ -415,6 +445,25 @@ impl<'s> Worker<'s> {
     /// Builds the plant and the manoeuvre of `config` unless the last ones built are its.
     fn prepare_config(&mut self, config: &RunConfig) -> Result<(), String> {
         self.prepare_plant(config)?;
+        self.prepare_maneuver(config)
+    }
+
+    /// About how long run `run` lasts ([`Maneuver::expected_duration`]); infinity for a run
+    /// whose configuration or manoeuvre is not valid (it fails on its own in any case).
+    pub fn expected_duration(&mut self, run: u64) -> f64 {
+        let point = self.study.design.point(run);
+        let prepared = self
+            .study
+            .config_for(&point.factors)
+            .and_then(|config| self.prepare_maneuver(&config));
+        match (prepared, &self.maneuver) {
+            (Ok(()), Some((_, m))) => m.expected_duration(),
+            _ => f64::INFINITY,
+        }
+    }
+
+    /// Builds the manoeuvre of `config` unless the last one built is its.
+    fn prepare_maneuver(&mut self, config: &RunConfig) -> Result<(), String> {
         if self
             .maneuver
             .as_ref()

@@ -172,9 +172,6 @@ const ALL_KEYS: &[&str] = &[
 const WINDING_KEYS: &[&str] = ALL_KEYS.split_at(6).0;
 const BRAKE_KEYS: &[&str] = ALL_KEYS.split_at(6).1;
 
-/// Keys of one manoeuvre kind with the values given for them.
-type KeyList<'a> = Vec<(&'a str, Option<String>)>;
-
 fn show<T: std::fmt::Debug>(v: &T) -> String {
     format!("{v:?}")
 }
@@ -271,59 +268,83 @@ impl ManeuverSpec {
 
     /// Validates the spec; CSV traces are read relative to `base_dir` (the study's folder).
     pub fn build_in(&self, base_dir: &FsPath) -> Result<Maneuver, SamplerError> {
-        // Only the other kind's keys matter here: this kind's are checked when built.
-        let (_own, other): (KeyList, KeyList) = {
-            let winding = vec![
-                ("road", self.road.as_ref().map(show)),
-                (
-                    "segments",
-                    self.segments
-                        .as_ref()
-                        .map(|s| format!("[{} segments]", s.len())),
-                ),
-                ("radius_scale", self.radius_scale.map(|v| v.to_string())),
-                ("mean_speed", self.mean_speed.map(|v| v.to_string())),
-                ("mean_speed_kmh", self.mean_speed_kmh.map(|v| v.to_string())),
-                ("speed_cov", self.speed_cov.map(|v| v.to_string())),
-                (
-                    "correlation_length",
-                    self.correlation_length.map(|v| v.to_string()),
-                ),
-                ("v_min_fraction", self.v_min_fraction.map(|v| v.to_string())),
-                ("speed_profile", self.speed_profile.as_ref().map(show)),
-            ];
-            let brake = vec![
-                ("initial_speed", self.initial_speed.map(|v| v.to_string())),
-                (
-                    "initial_speed_kmh",
-                    self.initial_speed_kmh.map(|v| v.to_string()),
-                ),
-                ("deceleration", self.deceleration.map(|v| v.to_string())),
-                ("radius", self.radius.map(|v| v.to_string())),
-                ("direction", self.direction.as_ref().map(show)),
-                ("lead_in", self.lead_in.map(|v| v.to_string())),
-                (
-                    "transition",
-                    self.transition.as_ref().map(|t| t.to_string()),
-                ),
-                ("brake_at", self.brake_at.as_ref().map(|b| b.to_string())),
-                ("duration", self.duration.map(|v| v.to_string())),
-            ];
-            match self.kind {
-                ManeuverKind::BrakeInTurn => (brake, winding),
-                ManeuverKind::WindingRoad => (winding, brake),
-            }
+        // Only the other kind's keys matter here: this kind's are checked when built. (Their
+        // values are formatted only for the error: a random design builds a manoeuvre per
+        // run.)
+        let winding = [
+            ("road", self.road.is_some()),
+            ("segments", self.segments.is_some()),
+            ("radius_scale", self.radius_scale.is_some()),
+            ("mean_speed", self.mean_speed.is_some()),
+            ("mean_speed_kmh", self.mean_speed_kmh.is_some()),
+            ("speed_cov", self.speed_cov.is_some()),
+            ("correlation_length", self.correlation_length.is_some()),
+            ("v_min_fraction", self.v_min_fraction.is_some()),
+            ("speed_profile", self.speed_profile.is_some()),
+        ];
+        let brake = [
+            ("initial_speed", self.initial_speed.is_some()),
+            ("initial_speed_kmh", self.initial_speed_kmh.is_some()),
+            ("deceleration", self.deceleration.is_some()),
+            ("radius", self.radius.is_some()),
+            ("direction", self.direction.is_some()),
+            ("lead_in", self.lead_in.is_some()),
+            ("transition", self.transition.is_some()),
+            ("brake_at", self.brake_at.is_some()),
+            ("duration", self.duration.is_some()),
+        ];
+        let other: &[(&str, bool)] = match self.kind {
+            ManeuverKind::BrakeInTurn => &winding,
+            ManeuverKind::WindingRoad => &brake,
         };
-        if let Some((k, Some(v))) = other.into_iter().find(|(_, v)| v.is_some()) {
+        if let Some((k, _)) = other.iter().find(|(_, set)| *set) {
             return Err(SamplerError::UnknownKey {
                 key: format!("maneuver.{k}"),
-                value: v,
+                value: self.shown_value(k),
                 hint: format!("; not a key of a {} manoeuvre", self.kind.as_str()),
             });
         }
         match self.kind {
             ManeuverKind::BrakeInTurn => self.build_brake().map(Maneuver::BrakeInTurn),
             ManeuverKind::WindingRoad => self.build_winding(base_dir).map(Maneuver::WindingRoad),
+        }
+    }
+
+    /// The value of the set key `key`, as an error shows it.
+    fn shown_value(&self, key: &str) -> String {
+        let number = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+        match key {
+            "road" => self.road.as_ref().map(show).unwrap_or_default(),
+            "segments" => self
+                .segments
+                .as_ref()
+                .map(|s| format!("[{} segments]", s.len()))
+                .unwrap_or_default(),
+            "radius_scale" => number(self.radius_scale),
+            "mean_speed" => number(self.mean_speed),
+            "mean_speed_kmh" => number(self.mean_speed_kmh),
+            "speed_cov" => number(self.speed_cov),
+            "correlation_length" => number(self.correlation_length),
+            "v_min_fraction" => number(self.v_min_fraction),
+            "speed_profile" => self.speed_profile.as_ref().map(show).unwrap_or_default(),
+            "initial_speed" => number(self.initial_speed),
+            "initial_speed_kmh" => number(self.initial_speed_kmh),
+            "deceleration" => number(self.deceleration),
+            "radius" => number(self.radius),
+            "direction" => self.direction.as_ref().map(show).unwrap_or_default(),
+            "lead_in" => number(self.lead_in),
+            "transition" => self
+                .transition
+                .as_ref()
+                .map(|t| t.to_string())
+                .unwrap_or_default(),
+            "brake_at" => self
+                .brake_at
+                .as_ref()
+                .map(|b| b.to_string())
+                .unwrap_or_default(),
+            "duration" => number(self.duration),
+            _ => String::new(),
         }
     }
 
@@ -814,6 +835,17 @@ impl Maneuver {
                 profile: SpeedProfile::Random(r),
             }) if r.cov > 0.0 && dt.is_finite() && dt > 0.0 && count <= LANES => Some((path, r)),
             _ => None,
+        }
+    }
+
+    /// About how long a run lasts, s: a brake-in-turn run's duration, or a winding road's
+    /// length over its mean speed (a random profile's runs differ around it). Runs of
+    /// similar durations fill the SIMD lanes best, since the lanes step together only as
+    /// far as the shortest run of a batch.
+    pub fn expected_duration(&self) -> f64 {
+        match self {
+            Maneuver::BrakeInTurn(b) => b.duration,
+            Maneuver::WindingRoad(w) => w.path.length() / w.profile.reference_speed(),
         }
     }
 
