@@ -121,6 +121,7 @@ fn reduced_report_is_complete() {
         "fig7_brake_R28.7_B_tenth.png",
         "fig12_winding_cov12.49_B_tenth.png",
         "fig13_cov_A_printed.png",
+        "modal_fill.png",
     ] {
         assert!(links.iter().any(|l| l == name), "{name} is not linked");
     }
@@ -131,6 +132,7 @@ fn reduced_report_is_complete() {
         "paper-cov",
         "paper-damping",
         "paper-lagged",
+        "paper-modal",
     ] {
         assert!(
             Path::new(&out.join(study).join("summary.parquet")).exists(),

@@ -14,8 +14,9 @@
 //!
 //! The module reads in the order of the report: the paper's values (`values.rs`), the
 //! sections (`brake.rs`, `winding.rs`, `cov.rs`), the claim table (`claims.rs`), slosh damping
-//! (`damping.rs`), the lagged scheme (`lagged.rs`), the independent checks (`checks.rs`) and
-//! the report writer with the assumptions (`report.rs`); `frames.rs` and `trace.rs` serve them all.
+//! (`damping.rs`), the modal slosh model on the brake in turn (`modal.rs`), the lagged scheme
+//! (`lagged.rs`), the independent checks (`checks.rs`) and the report writer with the
+//! assumptions (`report.rs`); `frames.rs` and `trace.rs` serve them all.
 
 // Readings are indexed 0 = A, 1 = B (and radii / COV levels 0..3) throughout.
 #![allow(clippy::needless_range_loop)]
@@ -27,6 +28,7 @@ mod cov;
 mod damping;
 mod frames;
 mod lagged;
+mod modal;
 mod out_dir;
 mod report;
 mod trace;
@@ -40,6 +42,7 @@ use cov::*;
 use damping::*;
 use frames::*;
 use lagged::*;
+use modal::*;
 use report::*;
 use trace::*;
 pub use values::*;
@@ -64,7 +67,8 @@ pub(super) const WINDING: &str = "paper-winding";
 pub(super) const COV: &str = "paper-cov";
 pub(super) const DAMPING: &str = "paper-damping";
 pub(super) const LAGGED: &str = "paper-lagged";
-pub(super) const NEEDED: [&str; 5] = [BRAKE, WINDING, COV, DAMPING, LAGGED];
+pub(super) const MODAL: &str = "paper-modal";
+pub(super) const NEEDED: [&str; 6] = [BRAKE, WINDING, COV, DAMPING, MODAL, LAGGED];
 
 /// Arguments of `slosh paper`.
 #[derive(Debug, Args)]
@@ -214,6 +218,7 @@ pub fn cmd_paper(args: PaperArgs) -> Result<ExitCode> {
         &args.out,
         &mut r,
     )?;
+    modal_section(get(BRAKE), get(MODAL), &args.out, &mut r)?;
     lagged_section(get(LAGGED), &args.out, &mut r)?;
     budiansky_section(get(BRAKE), &mut r)?;
     anchor_section(get(BRAKE), &mut r)?;
