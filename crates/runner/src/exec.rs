@@ -164,7 +164,7 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
                 break;
             }
             let runs = chunk_runs(c);
-            let batches = lane_batches(study, runs, &pool, &worker);
+            let batches = lane_batches(study, runs, &pool);
             // Every thread claims the next batch in turn and computes it from the same call
             // depth, so that every batch has its stack frames in the same place. (A
             // work-stealing split runs each piece at a depth of its own, and the lanes'
@@ -273,24 +273,25 @@ fn progress_bar(enabled: bool, total: u64) -> ProgressBar {
 /// each. The runs of a grid cell share a plant and a manoeuvre, so a grid's batches are
 /// consecutive runs. A random design's runs each have their own, and runs of different
 /// lengths share the lanes only as far as the shortest (each run's remaining samples are
-/// stepped alone, several times slower): its batches are runs of similar expected duration
-/// ([`Maneuver::expected_duration`]), found in parallel on the workers. Which runs share a
-/// batch does not change any run's results, which equal its single run's to the bit.
-fn lane_batches<'w>(
+/// stepped alone, several times slower): its batches are runs of similar lengths
+/// ([`ManeuverSpec::length_key`]). Which runs share a batch does not change any run's
+/// results, which equal its single run's to the bit.
+fn lane_batches(
     study: &Study,
     runs: std::ops::Range<u64>,
     pool: &rayon::ThreadPool,
-    worker: &(dyn Fn() -> std::sync::MutexGuard<'w, Worker<'w>> + Sync),
 ) -> Vec<Vec<u64>> {
     use rayon::prelude::*;
-    let mut order: Vec<u64> = runs.clone().collect();
+    let mut order: Vec<u64> = runs.collect();
     let random = study.design.n_cells() > 1 && study.design.grid_levels().is_none();
     if random {
-        let durations: Vec<f64> = pool.install(|| {
-            runs.into_par_iter()
-                .map(|r| worker().expected_duration(r))
-                .collect()
-        });
+        let length = |run: u64| {
+            let point = study.design.point(run);
+            study
+                .config_for(&point.factors)
+                .map_or(f64::INFINITY, |config| config.maneuver.length_key())
+        };
+        let durations: Vec<f64> = pool.install(|| order.par_iter().map(|&r| length(r)).collect());
         let first = order[0];
         order.sort_by(|a, b| {
             let (da, db) = (
@@ -446,20 +447,6 @@ impl<'s> Worker<'s> {
     fn prepare_config(&mut self, config: &RunConfig) -> Result<(), String> {
         self.prepare_plant(config)?;
         self.prepare_maneuver(config)
-    }
-
-    /// About how long run `run` lasts ([`Maneuver::expected_duration`]); infinity for a run
-    /// whose configuration or manoeuvre is not valid (it fails on its own in any case).
-    pub fn expected_duration(&mut self, run: u64) -> f64 {
-        let point = self.study.design.point(run);
-        let prepared = self
-            .study
-            .config_for(&point.factors)
-            .and_then(|config| self.prepare_maneuver(&config));
-        match (prepared, &self.maneuver) {
-            (Ok(()), Some((_, m))) => m.expected_duration(),
-            _ => f64::INFINITY,
-        }
     }
 
     /// Builds the manoeuvre of `config` unless the last one built is its.

@@ -348,6 +348,31 @@ impl ManeuverSpec {
         }
     }
 
+    /// A number that grows with how long a run of this manoeuvre lasts, found without
+    /// building it: a brake-in-turn run's duration, s, or one over a winding road's mean
+    /// speed (s/m: for one road, proportional to the run's length). Runs of similar lengths
+    /// fill the SIMD lanes best, since the lanes of a batch step together only as far as its
+    /// shortest run; a random design's runs are grouped by this key. Speeds given by a trace
+    /// or not valid give 0 (the run fails on its own if the spec is not valid).
+    pub fn length_key(&self) -> f64 {
+        match self.kind {
+            ManeuverKind::BrakeInTurn => self.duration.unwrap_or(DEFAULT_DURATION),
+            ManeuverKind::WindingRoad => {
+                let speed = match (self.mean_speed, self.mean_speed_kmh) {
+                    (Some(v), None) => v,
+                    (None, Some(v)) => v / 3.6,
+                    (None, None) => DEFAULT_MEAN_SPEED,
+                    (Some(_), Some(_)) => return 0.0,
+                };
+                if speed > 0.0 && self.speed_profile.is_none() {
+                    1.0 / speed
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
     fn build_brake(&self) -> Result<BrakeInTurn, SamplerError> {
         let v0 = speed_key(
             "maneuver.initial_speed",
@@ -835,17 +860,6 @@ impl Maneuver {
                 profile: SpeedProfile::Random(r),
             }) if r.cov > 0.0 && dt.is_finite() && dt > 0.0 && count <= LANES => Some((path, r)),
             _ => None,
-        }
-    }
-
-    /// About how long a run lasts, s: a brake-in-turn run's duration, or a winding road's
-    /// length over its mean speed (a random profile's runs differ around it). Runs of
-    /// similar durations fill the SIMD lanes best, since the lanes step together only as
-    /// far as the shortest run of a batch.
-    pub fn expected_duration(&self) -> f64 {
-        match self {
-            Maneuver::BrakeInTurn(b) => b.duration,
-            Maneuver::WindingRoad(w) => w.path.length() / w.profile.reference_speed(),
         }
     }
 
