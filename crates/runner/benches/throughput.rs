@@ -286,14 +286,17 @@ fn random_batches(c: &mut Criterion) {
     let mut g = c.benchmark_group("batch");
     g.throughput(Throughput::Elements(LANES as u64));
     let mut buffers: Vec<InputBuffers> = (0..LANES).map(|_| InputBuffers::default()).collect();
-    // Fill 0.3-0.8, chassis mass +-10 %, mean speed 26-34 km/h, radii scaled 0.8-1.25.
+    // Fill 0.3-0.8, chassis mass +-10 %, radii scaled 0.8-1.25 (which keeps the road's
+    // length), and mean speeds 0.01 km/h apart: `slosh run` batches a random design's runs
+    // of similar lengths together, and 8 neighbours among a part's 4096 runs drawn over
+    // 25-35 km/h lie about that close.
     let u = |l: usize, k: f64| ((l as f64 + 0.5) * k).fract();
     let sims: Vec<Simulator> = (0..LANES)
         .map(|l| plant(0.3 + 0.5 * u(l, 0.618), 0.9 + 0.2 * u(l, 0.414), false))
         .collect();
     let roads: Vec<Maneuver> = (0..LANES)
         .map(|l| {
-            winding_road_spec(26.0 + 8.0 * u(l, 0.732), 0.8 + 0.45 * u(l, 0.236))
+            winding_road_spec(30.64 + 0.01 * l as f64, 0.8 + 0.45 * u(l, 0.236))
                 .build()
                 .unwrap()
         })
