@@ -102,6 +102,23 @@ fn simulator(stiffness: f64, scheme: Scheme) -> Simulator {
     Simulator::new(&model, settings).unwrap()
 }
 
+/// The run seeded `seed` generated and simulated on its own: what a batch must give it.
+fn alone(
+    maneuver: &Maneuver,
+    sim: &Simulator,
+    seed: u64,
+) -> Result<SimulatedRun, slosh_sampler::SamplerError> {
+    let mut inputs = InputBuffers::default();
+    maneuver
+        .generate(sim.settings().dt, &mut rng_from_seed(seed), &mut inputs)
+        .map(|stats| SimulatedRun {
+            stats,
+            outcome: sim
+                .run(&inputs.excitation(), &mut ())
+                .map(|m| PathMetrics::locate(m, &inputs)),
+        })
+}
+
 /// `Maneuver::simulate_batch` gives each of `count` runs (seeded like a study's runs
 /// `first..`) exactly what `generate` and `Simulator::run` give it: its profile's
 /// statistics, metrics, distances of the peak and the wheel lift, or its error. Returns how
@@ -119,16 +136,7 @@ fn assert_simulated_batch_equals_single(
     assert_eq!(got.len(), count);
     let mut failed = 0;
     for (k, (&seed, got)) in seeds.iter().zip(&got).enumerate() {
-        let mut inputs = InputBuffers::default();
-        let dt = sim.settings().dt;
-        let want = maneuver
-            .generate(dt, &mut rng_from_seed(seed), &mut inputs)
-            .map(|stats| SimulatedRun {
-                stats,
-                outcome: sim
-                    .run(&inputs.excitation(), &mut ())
-                    .map(|m| PathMetrics::locate(m, &inputs)),
-            });
+        let want = alone(maneuver, sim, seed);
         // Debug output shows every float to the last bit (and NaN as NaN).
         assert_eq!(
             format!("{got:?}"),
@@ -240,15 +248,7 @@ fn batches_with_a_manoeuvre_and_a_plant_per_run_equal_single_runs() {
             for (k, ((&seed, (maneuver, sim)), got)) in
                 seeds.iter().zip(&runs).zip(&got).enumerate()
             {
-                let mut inputs = InputBuffers::default();
-                let want = maneuver
-                    .generate(sim.settings().dt, &mut rng_from_seed(seed), &mut inputs)
-                    .map(|stats| SimulatedRun {
-                        stats,
-                        outcome: sim
-                            .run(&inputs.excitation(), &mut ())
-                            .map(|m| PathMetrics::locate(m, &inputs)),
-                    });
+                let want = alone(maneuver, sim, seed);
                 assert_eq!(
                     format!("{got:?}"),
                     format!("{want:?}"),
