@@ -158,17 +158,15 @@ impl<'p> ExactParts<'p> {
 
 impl<const L: usize> LaneKernel<L> {
     /// The kernel of lane `l`'s exact stepper `steppers[l]`; `None` where a lane's scheme
-    /// has no exact step (lagged, RK4) or the lanes' schemes differ in their first-order
-    /// term.
+    /// has no exact step (lagged, RK4). The steppers share their scheme
+    /// ([`lanes_compatible`]), so their first-order term too.
     fn of(steppers: [&PlaneStepper; L]) -> Option<Self> {
         let parts: Vec<ExactParts<'_>> = steppers
             .iter()
             .map(|s| ExactParts::of(s))
             .collect::<Option<_>>()?;
         let first_order = parts[0].first_order;
-        if parts.iter().any(|p| p.first_order != first_order) {
-            return None;
-        }
+        debug_assert!(parts.iter().all(|p| p.first_order == first_order));
         Some(Self {
             phi: std::array::from_fn(|i| std::array::from_fn(|j| lanes(|l| parts[l].phi[(i, j)]))),
             g1: std::array::from_fn(|i| lanes(|l| parts[l].g1[i])),

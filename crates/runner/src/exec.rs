@@ -171,7 +171,7 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
             // loops once ran up to 1.5x slower at some placements than at others: see the
             // `placement` benchmark.)
             let next = AtomicUsize::new(0);
-            let computed_by_thread: Vec<Vec<(usize, Vec<RunRecord>)>> = pool.broadcast(|_| {
+            let computed_by_thread: Vec<Vec<RunRecord>> = pool.broadcast(|_| {
                 let mut worker = worker();
                 let mut mine = Vec::new();
                 loop {
@@ -181,14 +181,12 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
                     };
                     let r = worker.run_batch(batch);
                     progress.inc(r.len() as u64);
-                    mine.push((b, r));
+                    mine.extend(r);
                 }
             });
-            let mut in_order: Vec<(usize, Vec<RunRecord>)> =
-                computed_by_thread.into_iter().flatten().collect();
-            in_order.sort_unstable_by_key(|(b, _)| *b);
-            let mut records: Vec<RunRecord> = in_order.into_iter().flat_map(|(_, r)| r).collect();
-            records.sort_by_key(|r| r.run);
+            // In run order (a random design's batches are not consecutive runs).
+            let mut records: Vec<RunRecord> = computed_by_thread.into_iter().flatten().collect();
+            records.sort_unstable_by_key(|r| r.run);
             failed_now += records.iter().filter(|r| r.outcome.is_err()).count() as u64;
             computed += records.len() as u64;
             if parts.send((c, records)).is_err() {
@@ -282,25 +280,21 @@ fn lane_batches(
     pool: &rayon::ThreadPool,
 ) -> Vec<Vec<u64>> {
     use rayon::prelude::*;
-    let mut order: Vec<u64> = runs.collect();
     let random = study.design.n_cells() > 1 && study.design.grid_levels().is_none();
-    if random {
+    let order: Vec<u64> = if random {
         let length = |run: u64| {
             let point = study.design.point(run);
             study
                 .config_for(&point.factors)
                 .map_or(f64::INFINITY, |config| config.maneuver.length_key())
         };
-        let durations: Vec<f64> = pool.install(|| order.par_iter().map(|&r| length(r)).collect());
-        let first = order[0];
-        order.sort_by(|a, b| {
-            let (da, db) = (
-                durations[(a - first) as usize],
-                durations[(b - first) as usize],
-            );
-            da.total_cmp(&db).then(a.cmp(b))
-        });
-    }
+        let mut keyed: Vec<(f64, u64)> =
+            pool.install(|| runs.into_par_iter().map(|r| (length(r), r)).collect());
+        keyed.sort_by(|(ka, a), (kb, b)| ka.total_cmp(kb).then(a.cmp(b)));
+        keyed.into_iter().map(|(_, r)| r).collect()
+    } else {
+        runs.collect()
+    };
     order.chunks(LANES).map(<[u64]>::to_vec).collect()
 }
 
@@ -446,11 +440,6 @@ impl<'s> Worker<'s> {
     /// Builds the plant and the manoeuvre of `config` unless the last ones built are its.
     fn prepare_config(&mut self, config: &RunConfig) -> Result<(), String> {
         self.prepare_plant(config)?;
-        self.prepare_maneuver(config)
-    }
-
-    /// Builds the manoeuvre of `config` unless the last one built is its.
-    fn prepare_maneuver(&mut self, config: &RunConfig) -> Result<(), String> {
         if self
             .maneuver
             .as_ref()

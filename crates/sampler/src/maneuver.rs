@@ -1044,11 +1044,21 @@ pub fn simulate_batch_of(
             (stats, results)
         }
     };
-    // `results` holds the simulated runs, those whose inputs were generated, in order.
+    simulated_runs(stats, outs, results)
+}
+
+/// Each run's statistics (its error if its inputs could not be generated) with its result
+/// located on its path: `results` holds the results of the runs whose inputs were generated,
+/// in order, and `outs` every run's buffers.
+pub(crate) fn simulated_runs(
+    stats: Vec<Result<ProfileStats, SamplerError>>,
+    outs: &[InputBuffers],
+    results: Vec<Result<RunMetrics, SimError>>,
+) -> Vec<Result<SimulatedRun, SamplerError>> {
     let mut results = results.into_iter();
     stats
         .into_iter()
-        .zip(outs.iter())
+        .zip(outs)
         .map(|(stats, out)| {
             let stats = stats?;
             let outcome = results.next().expect("a result per generated run");

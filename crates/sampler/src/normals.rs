@@ -74,7 +74,9 @@ use rand_distr::StandardNormal;
 use crate::design::{Distribution, FactorDistribution};
 use crate::error::SamplerError;
 use crate::inputs::InputBuffers;
-use crate::maneuver::{Maneuver, ManeuverSpec, PathMetrics, SimulatedRun, WindingRoad};
+use crate::maneuver::{
+    Maneuver, ManeuverSpec, PathMetrics, SimulatedRun, WindingRoad, simulated_runs,
+};
 use crate::march::{LANES, march_and_simulate_lanes};
 use crate::normal;
 use crate::seed::rng_from_seed;
@@ -408,19 +410,7 @@ impl NormalInputs {
         for (out, profile) in outs.iter_mut().zip(profiles) {
             out.scratch.profile = profile;
         }
-        let mut marched = marched.into_iter();
-        stats
-            .into_iter()
-            .zip(outs.iter())
-            .map(|(stats, out)| {
-                let stats = stats?;
-                let outcome = marched.next().expect("a result per mapped run");
-                Ok(SimulatedRun {
-                    stats,
-                    outcome: outcome.map(|m| PathMetrics::locate(m, out)),
-                })
-            })
-            .collect()
+        simulated_runs(stats, outs, marched)
     }
 
     fn check_len(&self, u: &[f64]) {
