@@ -533,46 +533,74 @@ impl<'s> Worker<'s> {
     }
 
     /// Runs the runs whose randomness is `us[k]` (up to [`LANES`]), each giving exactly what
-    /// [`Worker::run_normals`] gives it. In a study without factors they share the plant and
-    /// the manoeuvre, and their speed profiles are marched and simulated side by side in SIMD
-    /// lanes ([`NormalInputs::simulate_batch`]); otherwise they run one at a time.
+    /// [`Worker::run_normals`] gives it. Each run has its own plant and manoeuvre (those of
+    /// its factor values; in a study without factors they share the study's), and their
+    /// speed profiles are marched and simulated side by side in SIMD lanes
+    /// ([`NormalInputs::simulate_batch_of`]).
     pub fn run_normals_batch(
         &mut self,
         inputs: &NormalInputs,
         us: &[&[f64]],
     ) -> Vec<(Vec<f64>, Result<RunMetricsRow, String>)> {
         let singles = |w: &mut Self| us.iter().map(|u| w.run_normals(inputs, u)).collect();
-        if !inputs.factor_names().is_empty() || us.is_empty() || us.len() > LANES {
+        if us.is_empty() || us.len() > LANES {
             return singles(self);
         }
         let batched = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            let config = self.study.base.clone();
-            self.prepare_plant(&config)?;
-            let maneuver = inputs.maneuver(us[0]).map_err(|e| e.to_string())?;
-            let (_, sim) = self.plant.as_ref().expect("prepared");
-            let buffers = &mut self.buffers[..us.len()];
-            Ok::<_, String>(
-                inputs
-                    .simulate_batch(&maneuver, us, sim, buffers)
-                    .into_iter()
-                    .map(|run| {
-                        let outcome = match run {
-                            Ok(run) => run
-                                .outcome
-                                .map(|m| metrics_row(&m, &run.stats))
-                                .map_err(|e| e.to_string()),
-                            Err(e) => Err(e.to_string()),
-                        };
-                        (Vec::new(), outcome)
-                    })
-                    .collect::<Vec<_>>(),
-            )
+            self.simulate_normals_batch(inputs, us)
         }));
         match batched {
-            Ok(Ok(runs)) => runs,
-            // A plant that cannot be built, or a panic: find the run, each on its own.
-            _ => singles(self),
+            Ok(runs) => runs,
+            // A panic: find the run, each on its own.
+            Err(_) => singles(self),
         }
+    }
+
+    fn simulate_normals_batch(
+        &mut self,
+        inputs: &NormalInputs,
+        us: &[&[f64]],
+    ) -> Vec<(Vec<f64>, Result<RunMetricsRow, String>)> {
+        let values: Vec<Vec<f64>> = us.iter().map(|u| inputs.factor_values(u)).collect();
+        let mut outcomes: Vec<Option<Result<RunMetricsRow, String>>> = vec![None; us.len()];
+        // Without factors the runs share the study's manoeuvre, built once.
+        let build = |u: &[f64]| inputs.maneuver(u).map(Arc::new).map_err(|e| e.to_string());
+        let shared = inputs.factor_names().is_empty().then(|| build(us[0]));
+        let mut lanes: Vec<(usize, Arc<Simulator>, Arc<Maneuver>)> = Vec::with_capacity(LANES);
+        for (k, u) in us.iter().enumerate() {
+            // The steps and errors of `prepare_normals`, in its order.
+            let prepared = self
+                .study
+                .config_for(&values[k])
+                .and_then(|config| self.prepare_plant(&config))
+                .and_then(|()| shared.clone().unwrap_or_else(|| build(u)));
+            match prepared {
+                Ok(maneuver) => {
+                    let (_, plant) = self.plant.as_ref().expect("prepared");
+                    lanes.push((k, Arc::clone(plant), maneuver));
+                }
+                Err(e) => outcomes[k] = Some(Err(e)),
+            }
+        }
+        let runs: Vec<(&Maneuver, &Simulator)> =
+            lanes.iter().map(|(_, sim, m)| (&**m, &**sim)).collect();
+        let lane_us: Vec<&[f64]> = lanes.iter().map(|(k, _, _)| us[*k]).collect();
+        let buffers = &mut self.buffers[..lanes.len()];
+        let simulated = inputs.simulate_batch_of(&runs, &lane_us, buffers);
+        for ((k, _, _), run) in lanes.iter().zip(simulated) {
+            outcomes[*k] = Some(match run {
+                Ok(run) => run
+                    .outcome
+                    .map(|m| metrics_row(&m, &run.stats))
+                    .map_err(|e| e.to_string()),
+                Err(e) => Err(e.to_string()),
+            });
+        }
+        values
+            .into_iter()
+            .zip(outcomes)
+            .map(|(v, o)| (v, o.expect("every run has an outcome")))
+            .collect()
     }
 
     /// The inputs prepared by the last [`Worker::prepare`].

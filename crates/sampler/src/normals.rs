@@ -74,14 +74,14 @@ use rand_distr::StandardNormal;
 use crate::design::{Distribution, FactorDistribution};
 use crate::error::SamplerError;
 use crate::inputs::InputBuffers;
-use crate::maneuver::{
-    Maneuver, ManeuverSpec, PathMetrics, SimulatedRun, WindingRoad, simulated_runs,
-};
+use crate::maneuver::{Maneuver, ManeuverSpec, SimulatedRun, WindingRoad, simulated_runs};
 use crate::march::{LANES, march_and_simulate_lanes};
 use crate::normal;
+use crate::path::Path;
 use crate::seed::rng_from_seed;
 use crate::speed::{Hermite, ProfileStats, RandomProfile, SpeedProfile};
-use slosh_core::Simulator;
+use slosh_core::batch::{lanes_compatible, run_batch_of};
+use slosh_core::{Excitation, Simulator};
 
 /// The factor normal (in standard deviations) at which [`NormalInputs::new`] probes each
 /// factor for the size of the speed grid.
@@ -325,11 +325,9 @@ impl NormalInputs {
 
     /// Generates and simulates the runs whose randomness is `us[k]`, in the working buffers
     /// `outs[k]`, on a manoeuvre that [`maneuver`](Self::maneuver) gives for every one of
-    /// them (a layout without manoeuvre factors, or runs that share their values): each
-    /// result is exactly what [`generate_on`](Self::generate_on) (at the simulator's `dt`)
-    /// and [`Simulator::run`] give it, but up to [`LANES`] random profiles are marched and
-    /// simulated side by side in SIMD lanes, as [`Maneuver::simulate_batch`] does for drawn
-    /// profiles. A `u` outside the support gives [`SamplerError::OutsideSupport`].
+    /// them (a layout without manoeuvre factors, or runs that share their values): see
+    /// [`simulate_batch_of`](Self::simulate_batch_of), of which this is the case of one
+    /// manoeuvre and one simulator for all the runs.
     ///
     /// # Panics
     /// If `us` and `outs` differ in length, hold more than [`LANES`] runs, or a `u` has
@@ -341,76 +339,91 @@ impl NormalInputs {
         sim: &Simulator,
         outs: &mut [InputBuffers],
     ) -> Vec<Result<SimulatedRun, SamplerError>> {
-        assert_eq!(us.len(), outs.len(), "one buffer per run");
+        self.simulate_batch_of(&vec![(maneuver, sim); us.len()], us, outs)
+    }
+
+    /// Generates and simulates the runs whose randomness is `us[k]`, run `k` on the
+    /// manoeuvre and simulator `runs[k]` (the manoeuvre that [`maneuver`](Self::maneuver)
+    /// gives for `us[k]`, the plant of its factor values), in the working buffers `outs[k]`.
+    /// Each result is exactly what [`generate_on`](Self::generate_on) (at the simulator's
+    /// `dt`) and [`Simulator::run`] give it, but up to [`LANES`] random profiles, on one road
+    /// or several, are marched and simulated side by side in SIMD lanes, each lane with its
+    /// own plant, as [`simulate_batch_of`](crate::simulate_batch_of) does for drawn profiles.
+    /// Runs without a random profile, or whose simulators cannot share lanes, are generated
+    /// one by one (and simulated in lanes where they can be). A `u` outside the support gives
+    /// [`SamplerError::OutsideSupport`].
+    ///
+    /// # Panics
+    /// If `runs`, `us` and `outs` differ in length, hold more than [`LANES`] runs, or a `u`
+    /// has another length than [`len`](Self::len).
+    pub fn simulate_batch_of(
+        &self,
+        runs: &[(&Maneuver, &Simulator)],
+        us: &[&[f64]],
+        outs: &mut [InputBuffers],
+    ) -> Vec<Result<SimulatedRun, SamplerError>> {
+        assert!(
+            us.len() == outs.len() && runs.len() == outs.len(),
+            "one manoeuvre, simulator and buffer per run"
+        );
         assert!(us.len() <= LANES, "at most {LANES} runs in a batch");
         for u in us {
             self.check_len(u);
         }
-        let dt = sim.settings().dt;
-        let Some((road, r)) = random_profile(maneuver) else {
-            // Nothing random in the manoeuvre: one run at a time.
-            return us
+        let sims: Vec<&Simulator> = runs.iter().map(|(_, sim)| *sim).collect();
+        let marched =
+            lanes_compatible(&sims) && runs.iter().all(|(m, _)| random_profile(m).is_some());
+        if !marched {
+            let stats: Vec<_> = us
                 .iter()
                 .zip(outs.iter_mut())
-                .map(|(u, out)| {
-                    let stats = self.generate_on(maneuver, u, dt, out)?;
-                    let outcome = sim
-                        .run(&out.excitation(), &mut ())
-                        .map(|m| PathMetrics::locate(m, out));
-                    Ok(SimulatedRun { stats, outcome })
-                })
+                .zip(runs)
+                .map(|((u, out), (m, sim))| self.generate_on(m, u, sim.settings().dt, out))
                 .collect();
-        };
-        let Maneuver::WindingRoad(w) = maneuver else {
-            unreachable!("random profiles belong to winding roads")
-        };
-        let need = r.noise_len(road);
+            let (excitations, lane_sims): (Vec<Excitation<'_>>, Vec<&Simulator>) = outs
+                .iter()
+                .zip(&stats)
+                .zip(&sims)
+                .filter(|((_, st), _)| st.is_ok())
+                .map(|((out, _), sim)| (out.excitation(), *sim))
+                .unzip();
+            let results = run_batch_of(&lane_sims, &excitations);
+            return simulated_runs(stats, outs, results);
+        }
         let mut profiles: Vec<Hermite> = outs
             .iter_mut()
             .map(|out| std::mem::take(&mut out.scratch.profile))
             .collect();
         let stats: Vec<Result<ProfileStats, SamplerError>> = us
             .iter()
+            .zip(runs)
             .zip(profiles.iter_mut())
-            .map(|(u, prof)| {
-                if need > self.profile_len {
-                    return Err(SamplerError::invalid(
-                        "design.factors",
-                        format!("{:?} = {:?}", self.names, self.factor_values(u)),
-                        format!(
-                            "factor values whose speed grid fits the {} noise normals (this \
-                             run needs {need})",
-                            self.profile_len
-                        ),
-                    ));
-                }
-                r.profile_from_normals(road, &u[..need], prof)
-                    .ok_or_else(|| SamplerError::OutsideSupport {
-                        v_min: r.v_min(),
-                        min_speed: prof.min_value(),
-                    })
+            .map(|((u, (m, _)), prof)| match self.profile_of(m, u, prof)? {
+                Profiled::Inside(stats) => Ok(stats),
+                Profiled::Outside(v_min) => Err(SamplerError::OutsideSupport {
+                    v_min,
+                    min_speed: prof.min_value(),
+                }),
+                Profiled::NotRandom => unreachable!("every run has a random profile"),
             })
             .collect();
-        let marched = {
-            let (lane_profiles, mut lane_outs): (Vec<&Hermite>, Vec<&mut InputBuffers>) = profiles
-                .iter()
-                .zip(outs.iter_mut())
+        let results = {
+            let lanes = (0..runs.len()).filter(|&k| stats[k].is_ok());
+            let lane_paths: Vec<&Path> = lanes.clone().map(|k| runs[k].0.path()).collect();
+            let lane_profiles: Vec<&Hermite> = lanes.clone().map(|k| &profiles[k]).collect();
+            let lane_sims: Vec<&Simulator> = lanes.map(|k| sims[k]).collect();
+            let mut lane_outs: Vec<&mut InputBuffers> = outs
+                .iter_mut()
                 .zip(&stats)
                 .filter(|(_, st)| st.is_ok())
-                .map(|(pair, _)| pair)
-                .unzip();
-            let count = lane_profiles.len();
-            march_and_simulate_lanes(
-                &vec![&w.path; count],
-                &lane_profiles,
-                &vec![sim; count],
-                &mut lane_outs,
-            )
+                .map(|(out, _)| out)
+                .collect();
+            march_and_simulate_lanes(&lane_paths, &lane_profiles, &lane_sims, &mut lane_outs)
         };
         for (out, profile) in outs.iter_mut().zip(profiles) {
             out.scratch.profile = profile;
         }
-        simulated_runs(stats, outs, marched)
+        simulated_runs(stats, outs, results)
     }
 
     fn check_len(&self, u: &[f64]) {

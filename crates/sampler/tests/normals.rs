@@ -320,3 +320,88 @@ fn simulate_batch_equals_runs_generated_and_simulated_alone() {
         }
     }
 }
+
+/// `simulate_batch_of` gives each run, with its own manoeuvre (factors on the mean speed, the
+/// speed COV and the road's radii, so profiles of different lengths share the lanes) and its own plant (a fill
+/// per run), exactly what `generate_on` and `Simulator::run` give it alone; a run outside the
+/// support and a batch with a run that has no lanes (the RK4 scheme) included.
+#[test]
+fn simulate_batch_of_equals_runs_with_their_own_manoeuvre_and_plant_alone() {
+    use slosh_core::{Cargo, Preset, Scheme, Simulator, SolverSettings, TankerModel};
+    use slosh_sampler::PathMetrics;
+    let factors = [
+        (
+            "maneuver.mean_speed_kmh".to_string(),
+            Distribution::Uniform { lo: 26.0, hi: 34.0 },
+        ),
+        (
+            "maneuver.speed_cov".to_string(),
+            Distribution::Uniform { lo: 0.1, hi: 0.3 },
+        ),
+        (
+            "maneuver.radius_scale".to_string(),
+            Distribution::Uniform { lo: 0.8, hi: 1.2 },
+        ),
+    ];
+    let inputs = NormalInputs::new(&winding(0.2, 0.55), Path::new("."), &factors).unwrap();
+    let (vehicle, tank) = Preset::PaperTable1.params();
+    let mut us: Vec<Vec<f64>> = Vec::new();
+    let mut outside = 0;
+    for run in 0..60 {
+        let mut u = Vec::new();
+        draw_normals(&mut rng_from_seed(run_seed(5, run)), inputs.len(), &mut u);
+        let inside = inputs.in_support(&u).unwrap();
+        if inside || outside == 0 {
+            outside += usize::from(!inside);
+            us.push(u);
+        }
+        if us.len() == 8 && outside == 1 {
+            break;
+        }
+    }
+    assert_eq!((us.len(), outside), (8, 1), "a batch with one run outside");
+    let maneuvers: Vec<_> = us.iter().map(|u| inputs.maneuver(u).unwrap()).collect();
+    let plant = |k: usize, scheme: Scheme| {
+        let mut tank = tank.clone();
+        tank.fill = 0.35 + 0.05 * k as f64;
+        let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+        let settings = SolverSettings {
+            scheme,
+            ..SolverSettings::default()
+        };
+        Simulator::new(&model, settings).unwrap()
+    };
+    let exact: Vec<Simulator> = (0..us.len()).map(|k| plant(k, Scheme::ExactFoh)).collect();
+    let mut mixed = exact.clone();
+    mixed[3] = plant(3, Scheme::Rk4);
+    let views: Vec<&[f64]> = us.iter().map(Vec::as_slice).collect();
+    let mut alone = InputBuffers::default();
+    for sims in [&exact, &mixed] {
+        let runs: Vec<_> = maneuvers.iter().zip(sims.iter()).collect();
+        let mut buffers = vec![InputBuffers::default(); us.len()];
+        let batch = inputs.simulate_batch_of(&runs, &views, &mut buffers);
+        for (((u, m), sim), got) in us.iter().zip(&maneuvers).zip(sims.iter()).zip(&batch) {
+            match inputs.generate_on(m, u, sim.settings().dt, &mut alone) {
+                Ok(stats) => {
+                    let got = got.as_ref().unwrap();
+                    assert_eq!(got.stats, stats);
+                    let metrics = sim.run(&alone.excitation(), &mut ()).unwrap();
+                    assert_eq!(
+                        got.outcome.as_ref().unwrap(),
+                        &PathMetrics::locate(metrics, &alone)
+                    );
+                }
+                Err(e) => {
+                    assert!(matches!(e, SamplerError::OutsideSupport { .. }), "{e}");
+                    assert!(matches!(got, Err(SamplerError::OutsideSupport { .. })));
+                }
+            }
+        }
+    }
+    // The lanes held runs of different lengths.
+    let lengths: Vec<f64> = maneuvers.iter().map(|m| m.reference_speed()).collect();
+    assert!(
+        lengths.iter().any(|&v| (v - lengths[0]).abs() > 0.3),
+        "{lengths:?}"
+    );
+}

@@ -46,20 +46,21 @@ pub struct FillTable {
 }
 
 impl FillTable {
-    /// Solves the modes at the [`NODES`] Chebyshev nodes (well under a second).
+    /// Solves the modes at the [`NODES`] Chebyshev nodes (well under a second; the nodes are
+    /// solved on all the machine's cores, see [`solve_nodes`]).
     pub fn new(geometry: ModalGeometry) -> Result<Self, ModalError> {
         let beta = (
             segment_angle(FILL_RANGE.0) / 2.0,
             segment_angle(FILL_RANGE.1) / 2.0,
         );
         let b = geometry.half_height;
+        let fills: [f64; NODES] = std::array::from_fn(|j| {
+            let beta_j = 0.5 * (beta.0 + beta.1) + 0.5 * (beta.1 - beta.0) * node(j);
+            (2.0 * beta_j - (2.0 * beta_j).sin()) / (2.0 * std::f64::consts::PI)
+        });
         let mut values = [[0.0; NODES]; 6];
-        #[allow(clippy::needless_range_loop)] // j indexes the nodes and every row alike
-        for j in 0..NODES {
-            let x = node(j);
-            let beta_j = 0.5 * (beta.0 + beta.1) + 0.5 * (beta.1 - beta.0) * x;
-            let fill = (2.0 * beta_j - (2.0 * beta_j).sin()) / (2.0 * std::f64::consts::PI);
-            let modes = solve(&geometry, fill)?;
+        for (j, modes) in solve_nodes(&geometry, &fills).into_iter().enumerate() {
+            let modes = modes?;
             for (k, mode) in [modes.roll, modes.pitch].iter().enumerate() {
                 values[3 * k][j] = (mode.lambda * b).ln();
                 values[3 * k + 1][j] = mode.mass_fraction;
@@ -115,6 +116,43 @@ impl FillTable {
             pitch: plane(1),
         })
     }
+}
+
+/// The modes at each of `fills`, in order, solved on up to all the machine's cores (each
+/// solve is independent and deterministic, so the results do not depend on the split).
+///
+/// Scoped OS threads rather than rayon: a table is built on first use, often inside a
+/// rayon worker of `slosh run` while other workers wait for the same table in
+/// [`fill_table`]; a rayon join there could run, on the building thread, another job that
+/// waits for this very table. The waiting workers leave their cores idle, which these
+/// threads take.
+fn solve_nodes(geometry: &ModalGeometry, fills: &[f64]) -> Vec<Result<ModalFill, ModalError>> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, usize::from)
+        .min(fills.len());
+    if threads <= 1 {
+        return fills.iter().map(|&f| solve(geometry, f)).collect();
+    }
+    // Thread t solves nodes t, t + threads, ...: neighbouring nodes cost about the same.
+    let strided: Vec<Vec<(usize, Result<ModalFill, ModalError>)>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                scope.spawn(move || {
+                    (t..fills.len())
+                        .step_by(threads)
+                        .map(|j| (j, solve(geometry, fills[j])))
+                        .collect()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect()
+    });
+    let mut solved: Vec<_> = strided.into_iter().flatten().collect();
+    solved.sort_by_key(|(j, _)| *j);
+    solved.into_iter().map(|(_, m)| m).collect()
 }
 
 /// Chebyshev node `j` (first kind) on [-1, 1].

@@ -180,6 +180,7 @@ pub fn run_subset(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result
         .map(|_| Mutex::new(Worker::new(study)))
         .collect();
     let mut evaluator = Evaluator {
+        study,
         inputs: &inputs,
         pool: &pool,
         workers: &workers,
@@ -323,8 +324,39 @@ pub fn run_subset(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result
     })
 }
 
+/// The order in which `batch`'s candidates fill the SIMD lanes: as given in a study without
+/// factors (every run lasts about as long), and by the length of the run's manoeuvre
+/// otherwise ([`slosh_sampler::ManeuverSpec::length_key`]; a factor such as the mean speed
+/// makes runs of different lengths, and the lanes of a batch step together only as far as
+/// its shortest run). Which runs share a batch changes no run's results.
+fn lane_order(
+    study: &Study,
+    inputs: &NormalInputs,
+    batch: &[Candidate<'_>],
+    pool: &rayon::ThreadPool,
+) -> Vec<usize> {
+    if inputs.factor_names().is_empty() {
+        return (0..batch.len()).collect();
+    }
+    let length = |c: &Candidate<'_>| {
+        study
+            .config_for(&inputs.factor_values(c.u))
+            .map_or(f64::INFINITY, |config| config.maneuver.length_key())
+    };
+    let mut keyed: Vec<(f64, usize)> = pool.install(|| {
+        batch
+            .par_iter()
+            .enumerate()
+            .map(|(k, c)| (length(c), k))
+            .collect()
+    });
+    keyed.sort_by(|(ka, a), (kb, b)| ka.total_cmp(kb).then(a.cmp(b)));
+    keyed.into_iter().map(|(_, k)| k).collect()
+}
+
 /// The limit state of a study: runs computed across the pool, `Y` read from their metrics.
 struct Evaluator<'a, 's> {
+    study: &'s Study,
     inputs: &'a NormalInputs,
     pool: &'a rayon::ThreadPool,
     workers: &'a [Mutex<Worker<'s>>],
@@ -336,17 +368,18 @@ struct Evaluator<'a, 's> {
 
 impl LimitState for Evaluator<'_, '_> {
     fn evaluate(&mut self, batch: &[Candidate<'_>]) -> Result<Vec<f64>, BoxError> {
-        let (inputs, workers) = (self.inputs, self.workers);
-        // Runs of 8 consecutive candidates share a worker and its SIMD lanes.
-        let outcomes: Vec<(Vec<f64>, Result<RunMetricsRow, String>)> = self.pool.install(|| {
-            batch
+        let (study, inputs, workers) = (self.study, self.inputs, self.workers);
+        let order = lane_order(study, inputs, batch, self.pool);
+        // Runs of 8 candidates of similar lengths share a worker and its SIMD lanes.
+        let computed: Vec<(Vec<f64>, Result<RunMetricsRow, String>)> = self.pool.install(|| {
+            order
                 .par_chunks(LANES)
                 .map(|chunk| {
                     let thread = rayon::current_thread_index().expect("called on the pool");
                     let mut worker = workers[thread]
                         .lock()
                         .unwrap_or_else(|poisoned| poisoned.into_inner());
-                    let us: Vec<&[f64]> = chunk.iter().map(|c| c.u).collect();
+                    let us: Vec<&[f64]> = chunk.iter().map(|&k| batch[k].u).collect();
                     worker.run_normals_batch(inputs, &us)
                 })
                 .collect::<Vec<_>>()
@@ -354,6 +387,15 @@ impl LimitState for Evaluator<'_, '_> {
                 .flatten()
                 .collect()
         });
+        // Back in the candidates' order.
+        let mut outcomes: Vec<Option<(Vec<f64>, Result<RunMetricsRow, String>)>> =
+            vec![None; batch.len()];
+        for (&k, outcome) in order.iter().zip(computed) {
+            outcomes[k] = Some(outcome);
+        }
+        let outcomes = outcomes
+            .into_iter()
+            .map(|o| o.expect("every candidate run"));
         let mut ys = Vec::with_capacity(batch.len());
         for (c, (factors, outcome)) in batch.iter().zip(outcomes) {
             match &outcome {
