@@ -298,6 +298,10 @@ fn lane_batches(
     order.chunks(LANES).map(<[u64]>::to_vec).collect()
 }
 
+/// A subset study's run: its factor values (in the study's factor order) and its metrics,
+/// or its error.
+pub type NormalsRun = (Vec<f64>, Result<RunMetricsRow, String>);
+
 /// Per-thread scratch: input buffers for a batch of runs, and the last plant and manoeuvre
 /// built, reused while consecutive runs share them (replicates of a cell always do).
 pub struct Worker<'s> {
@@ -508,11 +512,7 @@ impl<'s> Worker<'s> {
 
     /// Runs the run whose randomness is `u` (see [`Worker::prepare_normals`]): its factor
     /// values and its metrics, or the error (a failure is returned, never raised).
-    pub fn run_normals(
-        &mut self,
-        inputs: &NormalInputs,
-        u: &[f64],
-    ) -> (Vec<f64>, Result<RunMetricsRow, String>) {
+    pub fn run_normals(&mut self, inputs: &NormalInputs, u: &[f64]) -> NormalsRun {
         let mut values = Vec::new();
         let outcome = catch_panic(|| {
             let (v, stats) = self.prepare_normals(inputs, u)?;
@@ -537,11 +537,7 @@ impl<'s> Worker<'s> {
     /// its factor values; in a study without factors they share the study's), and their
     /// speed profiles are marched and simulated side by side in SIMD lanes
     /// ([`NormalInputs::simulate_batch_of`]).
-    pub fn run_normals_batch(
-        &mut self,
-        inputs: &NormalInputs,
-        us: &[&[f64]],
-    ) -> Vec<(Vec<f64>, Result<RunMetricsRow, String>)> {
+    pub fn run_normals_batch(&mut self, inputs: &NormalInputs, us: &[&[f64]]) -> Vec<NormalsRun> {
         let singles = |w: &mut Self| us.iter().map(|u| w.run_normals(inputs, u)).collect();
         if us.is_empty() || us.len() > LANES {
             return singles(self);
@@ -556,11 +552,7 @@ impl<'s> Worker<'s> {
         }
     }
 
-    fn simulate_normals_batch(
-        &mut self,
-        inputs: &NormalInputs,
-        us: &[&[f64]],
-    ) -> Vec<(Vec<f64>, Result<RunMetricsRow, String>)> {
+    fn simulate_normals_batch(&mut self, inputs: &NormalInputs, us: &[&[f64]]) -> Vec<NormalsRun> {
         let values: Vec<Vec<f64>> = us.iter().map(|u| inputs.factor_values(u)).collect();
         let mut outcomes: Vec<Option<Result<RunMetricsRow, String>>> = vec![None; us.len()];
         // Without factors the runs share the study's manoeuvre, built once.

@@ -362,7 +362,7 @@ fn simulate_batch_of_equals_runs_with_their_own_manoeuvre_and_plant_alone() {
     assert_eq!((us.len(), outside), (8, 1), "a batch with one run outside");
     let maneuvers: Vec<_> = us.iter().map(|u| inputs.maneuver(u).unwrap()).collect();
     let plant = |k: usize, scheme: Scheme| {
-        let mut tank = tank.clone();
+        let mut tank = tank;
         tank.fill = 0.35 + 0.05 * k as f64;
         let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
         let settings = SolverSettings {

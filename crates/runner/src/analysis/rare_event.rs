@@ -44,7 +44,7 @@
 //! * interrupted (Ctrl-C, checked between levels): exit code 130, resume with `--resume`.
 
 use crate::error::UsageError;
-use crate::exec::{RunOptions, Worker, catch_panic};
+use crate::exec::{NormalsRun, RunOptions, Worker, catch_panic};
 use crate::lock::{Writer, WriterLock};
 use crate::manifest::Manifest;
 use crate::plot::{FIGURE_HEIGHT, FIGURE_WIDTH, FONT, draw_err};
@@ -371,7 +371,7 @@ impl LimitState for Evaluator<'_, '_> {
         let (study, inputs, workers) = (self.study, self.inputs, self.workers);
         let order = lane_order(study, inputs, batch, self.pool);
         // Runs of 8 candidates of similar lengths share a worker and its SIMD lanes.
-        let computed: Vec<(Vec<f64>, Result<RunMetricsRow, String>)> = self.pool.install(|| {
+        let computed: Vec<NormalsRun> = self.pool.install(|| {
             order
                 .par_chunks(LANES)
                 .map(|chunk| {
@@ -388,8 +388,7 @@ impl LimitState for Evaluator<'_, '_> {
                 .collect()
         });
         // Back in the candidates' order.
-        let mut outcomes: Vec<Option<(Vec<f64>, Result<RunMetricsRow, String>)>> =
-            vec![None; batch.len()];
+        let mut outcomes: Vec<Option<NormalsRun>> = vec![None; batch.len()];
         for (&k, outcome) in order.iter().zip(computed) {
             outcomes[k] = Some(outcome);
         }
