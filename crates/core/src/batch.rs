@@ -182,6 +182,18 @@ impl<const L: usize> LaneKernel<L> {
     /// rows are `exact_row`, the single run's step.
     #[inline(always)]
     fn step(&self, y: &mut Lanes<L>, start: &[f64; L], end: &[f64; L]) {
+        if self.first_order {
+            self.step_of::<true>(y, start, end)
+        } else {
+            self.step_of::<false>(y, start, end)
+        }
+    }
+
+    /// [`Self::step`] with its first-order term (`FIRST_ORDER`, the kernel's
+    /// `first_order`) known when compiled: a block's loop tests it once, not at every row.
+    #[inline(always)]
+    fn step_of<const FIRST_ORDER: bool>(&self, y: &mut Lanes<L>, start: &[f64; L], end: &[f64; L]) {
+        debug_assert_eq!(FIRST_ORDER, self.first_order);
         let old = *y;
         let change: [f64; L] = lanes(|l| end[l] - start[l]);
         // `exact_row` written out over the lanes (the same operations in the same order),
@@ -195,7 +207,7 @@ impl<const L: usize> LaneKernel<L> {
                 a = row[3][l].mul_add(old[3][l], a);
                 acc[l] = self.g1[i][l].mul_add(start[l], a);
             }
-            if self.first_order {
+            if FIRST_ORDER {
                 for l in 0..L {
                     acc[l] = self.g2[i][l].mul_add(change[l], acc[l]);
                 }
@@ -217,11 +229,11 @@ fn lanes<const L: usize>(f: impl Fn(usize) -> f64) -> [f64; L] {
 struct LanePlant<const L: usize> {
     roll: LaneKernel<L>,
     pitch: LaneKernel<L>,
-    /// [`LoadModel`](crate::loads::LoadModel)'s static axle loads and its force split (`1 / b`, `psi_f / T`,
-    /// `(1 - psi_f) / T`).
-    front_static: [f64; L],
-    rear_static: [f64; L],
-    inv_b: [f64; L],
+    /// [`LoadModel::halves_and_transfers`]' constants: half the static axle loads, `1 / 2b`,
+    /// `psi_f / T` and `(1 - psi_f) / T`.
+    half_front_static: [f64; L],
+    half_rear_static: [f64; L],
+    half_inv_b: [f64; L],
     front_share: [f64; L],
     rear_share: [f64; L],
 }
@@ -236,9 +248,9 @@ impl<const L: usize> LanePlant<L> {
         Some(Self {
             roll,
             pitch,
-            front_static: lanes(|l| sims[l].loads.front_static),
-            rear_static: lanes(|l| sims[l].loads.rear_static),
-            inv_b: factor(0),
+            half_front_static: lanes(|l| 0.5 * sims[l].loads.front_static),
+            half_rear_static: lanes(|l| 0.5 * sims[l].loads.rear_static),
+            half_inv_b: lanes(|l| 0.5 * sims[l].loads.factors()[0]),
             front_share: factor(1),
             rear_share: factor(2),
         })
@@ -266,10 +278,10 @@ struct LaneMetrics<const L: usize> {
     lift_front: [f64; L],
     slosh_roll: [f64; L],
     slosh_pitch: [f64; L],
-    /// Smallest total front and rear axle loads so far, N (divided by the static loads once,
-    /// when the lane is finished).
-    front_load_min: [f64; L],
-    rear_load_min: [f64; L],
+    /// Smallest halves of the front and rear axle loads so far, N (doubled and divided by
+    /// the static loads once, when the lane is finished).
+    front_half_min: [f64; L],
+    rear_half_min: [f64; L],
     /// 1 while every state so far was inside the divergence bounds.
     in_bounds: [f64; L],
 }
@@ -289,8 +301,8 @@ impl<const L: usize> LaneMetrics<L> {
             lift_front: [1.0; L],
             slosh_roll: [0.0; L],
             slosh_pitch: [0.0; L],
-            front_load_min: [f64::INFINITY; L],
-            rear_load_min: [f64::INFINITY; L],
+            front_half_min: [f64::INFINITY; L],
+            rear_half_min: [f64::INFINITY; L],
             in_bounds: [1.0; L],
         }
     }
@@ -317,17 +329,15 @@ impl<const L: usize> LaneMetrics<L> {
             } else {
                 0.0
             };
-            let inv_b = plant.inv_b[l];
-            let (front_share, rear_share) = (plant.front_share[l], plant.rear_share[l]);
-            let front_axle = plant.front_static[l] + pitch_moment * inv_b;
-            let rear_axle = plant.rear_static[l] - pitch_moment * inv_b;
-            self.front_load_min[l] = running_min(self.front_load_min[l], front_axle);
-            self.rear_load_min[l] = running_min(self.rear_load_min[l], rear_axle);
-            let d_front = front_share * roll_moment;
-            let d_rear = rear_share * roll_moment;
-            let (fl, fr) = (0.5 * front_axle - d_front, 0.5 * front_axle + d_front);
-            let (rl, rr) = (0.5 * rear_axle - d_rear, 0.5 * rear_axle + d_rear);
-            let ([front, rear], [front_lift, rear_lift]) = axle_lltrs([fl, fr, rl, rr]);
+            let half_inv_b = plant.half_inv_b[l];
+            let front_half = plant.half_front_static[l] + pitch_moment * half_inv_b;
+            let rear_half = plant.half_rear_static[l] - pitch_moment * half_inv_b;
+            self.front_half_min[l] = running_min(self.front_half_min[l], front_half);
+            self.rear_half_min[l] = running_min(self.rear_half_min[l], rear_half);
+            let d_front = plant.front_share[l] * roll_moment;
+            let d_rear = plant.rear_share[l] * roll_moment;
+            let ([front, rear], [front_lift, rear_lift]) =
+                axle_lltrs([front_half, rear_half], [d_front, d_rear]);
             self.front_max[l] = running_max(self.front_max[l], front);
             self.rear_max[l] = running_max(self.rear_max[l], rear);
             let worst = running_max(front, rear);
@@ -402,13 +412,33 @@ fn advance_block<const L: usize>(
     first: usize,
     steps: usize,
 ) {
+    // The planes share their scheme ([`lanes_compatible`]), so their first-order term.
+    if plant.roll.first_order {
+        advance_block_of::<L, true>(plant, state, roll_in, pitch_in, first, steps)
+    } else {
+        advance_block_of::<L, false>(plant, state, roll_in, pitch_in, first, steps)
+    }
+}
+
+/// [`advance_block`] with the planes' first-order term known when compiled.
+#[inline(always)]
+fn advance_block_of<const L: usize, const FIRST_ORDER: bool>(
+    plant: &LanePlant<L>,
+    state: &mut LaneState<L>,
+    roll_in: &[[f64; L]],
+    pitch_in: &[[f64; L]],
+    first: usize,
+    steps: usize,
+) {
+    // One bounds check for the block rather than two per step and plane.
+    let (roll_in, pitch_in) = (&roll_in[..=steps], &pitch_in[..=steps]);
     for j in 0..steps {
         plant
             .roll
-            .step(&mut state.roll, &roll_in[j], &roll_in[j + 1]);
+            .step_of::<FIRST_ORDER>(&mut state.roll, &roll_in[j], &roll_in[j + 1]);
         plant
             .pitch
-            .step(&mut state.pitch, &pitch_in[j], &pitch_in[j + 1]);
+            .step_of::<FIRST_ORDER>(&mut state.pitch, &pitch_in[j], &pitch_in[j + 1]);
         state
             .metrics
             .add(plant, (first + j + 1) as f64, &state.roll, &state.pitch);
@@ -892,8 +922,8 @@ impl<'a> LaneFeed<'_, 'a> {
         });
         acc.slosh_roll = m.slosh_roll[l];
         acc.slosh_pitch = m.slosh_pitch[l];
-        acc.front_load_min = m.front_load_min[l];
-        acc.rear_load_min = m.rear_load_min[l];
+        acc.front_half_min = m.front_half_min[l];
+        acc.rear_half_min = m.rear_half_min[l];
         let tail = self.samples - 1..n - 1;
         Some(sim.continue_run(run, exc, tail, &mut ()).map(|()| {
             std::mem::replace(&mut run.acc, MetricsAccumulator::new()).finish(n, dt, &sim.loads)
@@ -1077,8 +1107,8 @@ mod tests {
                 m.lift_front,
                 m.slosh_roll,
                 m.slosh_pitch,
-                m.front_load_min,
-                m.rear_load_min,
+                m.front_half_min,
+                m.rear_half_min,
                 m.in_bounds,
             ];
             let bits: Vec<u64> = s

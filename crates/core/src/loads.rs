@@ -69,20 +69,35 @@ impl LoadModel {
         ]
     }
 
+    /// Half of each axle's total load, `[W_f + M_p / b, W_r - M_p / b] / 2`, and each
+    /// axle's side-to-side transfer `[psi_f, 1 - psi_f] M_r / T`, N, under the roll moment
+    /// `m_roll` and the pitch moment `m_pitch`: the left wheel of an axle carries `h - d`
+    /// and the right `h + d` ([`Self::wheel_forces`]). Each half load is exactly half of
+    /// [`Self::axle_loads`]' (the factors are halved, and halving is exact).
+    #[inline(always)]
+    pub fn halves_and_transfers(&self, m_roll: f64, m_pitch: f64) -> ([f64; 2], [f64; 2]) {
+        let [_, front_share, rear_share] = self.factors;
+        let half_inv_b = 0.5 * self.factors[0];
+        (
+            [
+                0.5 * self.front_static + m_pitch * half_inv_b,
+                0.5 * self.rear_static - m_pitch * half_inv_b,
+            ],
+            [front_share * m_roll, rear_share * m_roll],
+        )
+    }
+
     /// Wheel forces from the roll moment `m_roll` (positive: leaning right, i.e. to the
     /// outside of a left turn) and the pitch moment `m_pitch` (positive: nose down).
     #[inline]
     pub fn wheel_forces(&self, m_roll: f64, m_pitch: f64) -> WheelForces {
-        let [_, front_share, rear_share] = self.factors;
-        let [front, rear] = self.axle_loads(m_pitch);
         // Half of each axle's lateral transfer D = 2 psi M_r / T goes to each side.
-        let d_front = front_share * m_roll;
-        let d_rear = rear_share * m_roll;
+        let ([front, rear], [d_front, d_rear]) = self.halves_and_transfers(m_roll, m_pitch);
         [
-            0.5 * front - d_front,
-            0.5 * front + d_front,
-            0.5 * rear - d_rear,
-            0.5 * rear + d_rear,
+            front - d_front,
+            front + d_front,
+            rear - d_rear,
+            rear + d_rear,
         ]
     }
 }
@@ -107,34 +122,49 @@ pub fn axle_lltr(left: f64, right: f64) -> (f64, bool) {
     }
 }
 
-/// The LLTR of both axles from the four wheel forces (`[FL, FR, RL, RR]`), and whether a
-/// wheel of each has lifted: [`axle_lltr`] of each axle, computed with one division for the
-/// two rather than one each. A run evaluates this at every step, and the vector divisions
-/// were the costliest instructions of a step: `1 / (S_f S_r)` gives both reciprocals
-/// (`S_r / (S_f S_r)` and `S_f / (S_f S_r)`, with the axle sums `S = F_L + F_R`). Each ratio
-/// is within a few units in the last place of `axle_lltr`'s (tested), and at most 1.
+/// The LLTR of both axles, and whether a wheel of each has lifted, from each axle's half
+/// load `h` and side-to-side transfer `d` ([`LoadModel::halves_and_transfers`]; the wheels
+/// carry `h - d` and `h + d`): [`axle_lltr`] of each axle, in the form a run evaluates at
+/// every step.
+///
+/// - The LLTR is `|d| / h`, which equals `|F_L - F_R| / (F_L + F_R)` but takes `|d|` as it
+///   is rather than from the difference of two nearly equal forces, and costs fewer
+///   operations.
+/// - A wheel has lifted when `h <= |d|`: the same test as `F_L > 0 && F_R > 0` on the forces
+///   `h - d` and `h + d` (the sign of a difference of two doubles is exact).
+/// - One division serves both axles: `1 / (h_f h_r)` gives both reciprocals. The vector
+///   divisions used to be the costliest instructions of a step.
+///
+/// Each ratio is within a few units in the last place of `|d| / h` (tested), and at most 1.
 ///
 /// ```
 /// use slosh_core::loads::{axle_lltr, axle_lltrs};
-/// let ([front, rear], lifts) = axle_lltrs([30e3, 10e3, 42e3, 38e3]);
-/// assert!((front - 0.5).abs() < 1e-15 && (rear - axle_lltr(42e3, 38e3).0).abs() < 1e-15);
+/// // Wheels of 10 and 30 kN in front, 38 and 42 kN behind.
+/// let ([front, rear], lifts) = axle_lltrs([20e3, 40e3], [10e3, 2e3]);
+/// assert!((front - 0.5).abs() < 1e-15 && (rear - axle_lltr(38e3, 42e3).0).abs() < 1e-15);
 /// assert_eq!(lifts, [false, false]);
-/// assert_eq!(axle_lltrs([-1.0, 5e3, 42e3, 38e3]).1, [true, false]);
+/// // A wheel at zero load has lifted: the axle's LLTR is 1.
+/// assert_eq!(axle_lltrs([20e3, 40e3], [-20e3, 2e3]), ([1.0, rear], [true, false]));
 /// ```
 #[inline(always)]
-pub fn axle_lltrs([fl, fr, rl, rr]: WheelForces) -> ([f64; 2], [bool; 2]) {
-    let front_lift = !(fl > 0.0 && fr > 0.0);
-    let rear_lift = !(rl > 0.0 && rr > 0.0);
-    // An axle with a lifted wheel takes 1, and its sum (meaningless then) is replaced by 1
-    // so that it cannot spoil the other axle's reciprocal. Selections, not branches: the
-    // lanes' loop computes exactly this for 8 runs at once.
-    let front_sum = if front_lift { 1.0 } else { fl + fr };
-    let rear_sum = if rear_lift { 1.0 } else { rl + rr };
-    let inv = 1.0 / (front_sum * rear_sum);
+pub fn axle_lltrs(
+    [front_half, rear_half]: [f64; 2],
+    [front_transfer, rear_transfer]: [f64; 2],
+) -> ([f64; 2], [bool; 2]) {
+    let (front_d, rear_d) = (front_transfer.abs(), rear_transfer.abs());
+    // Negated so that a NaN counts as a lift, as `!(F_L > 0 && F_R > 0)` does.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    let [front_lift, rear_lift] = [!(front_half > front_d), !(rear_half > rear_d)];
+    // An axle with a lifted wheel takes 1, and its half load (meaningless then) is replaced
+    // by 1 so that it cannot spoil the other axle's reciprocal. Selections, not branches:
+    // the lanes' loop computes exactly this for 8 runs at once.
+    let front_h = if front_lift { 1.0 } else { front_half };
+    let rear_h = if rear_lift { 1.0 } else { rear_half };
+    let inv = 1.0 / (front_h * rear_h);
     // At most 1 (`f64::min(r, 1.0)`, as a selection).
     let at_most_one = |r: f64| if r < 1.0 { r } else { 1.0 };
-    let front_ratio = at_most_one((fl - fr).abs() * rear_sum * inv);
-    let rear_ratio = at_most_one((rl - rr).abs() * front_sum * inv);
+    let front_ratio = at_most_one(front_d * rear_h * inv);
+    let rear_ratio = at_most_one(rear_d * front_h * inv);
     (
         [
             if front_lift { 1.0 } else { front_ratio },
@@ -150,26 +180,66 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
-        /// One division for both axles gives each axle's LLTR to within 8 units in the last
-        /// place of its own division, the same lift flags, and never more than 1.
+        /// Both axles with one division: each LLTR within 4 units in the last place of its
+        /// own division `|d| / h`, within rounding of `axle_lltr` on the wheel forces, the
+        /// same lift flags as `axle_lltr`, and never more than 1.
         #[test]
         fn both_axles_with_one_division_equal_each_alone(
-            forces in prop::array::uniform4(prop_oneof![
+            halves in prop::array::uniform2(prop_oneof![
                 -1e5..1e5_f64,
                 1e-3..1.0_f64,
                 1e4..2e5_f64,
-            ])
+            ]),
+            transfers in prop::array::uniform2(prop_oneof![
+                -1e5..1e5_f64,
+                -1.0..1.0_f64,
+                -2e5..2e5_f64,
+            ]),
         ) {
-            let (ratios, lifts) = axle_lltrs(forces);
+            let (ratios, lifts) = axle_lltrs(halves, transfers);
             for (axle, (ratio, lift)) in ratios.iter().zip(lifts).enumerate() {
-                let (alone, lift_alone) = axle_lltr(forces[2 * axle], forces[2 * axle + 1]);
+                let (h, d) = (halves[axle], transfers[axle]);
+                let (alone, lift_alone) = axle_lltr(h - d, h + d);
                 prop_assert_eq!(lift, lift_alone);
                 prop_assert!(*ratio <= 1.0 && *ratio >= 0.0);
-                prop_assert!(
-                    (ratio - alone).abs() <= 8.0 * f64::EPSILON * alone,
-                    "axle {}: {} against {}", axle, ratio, alone
-                );
+                if !lift {
+                    let exact = d.abs() / h;
+                    prop_assert!(
+                        (ratio - exact).abs() <= 4.0 * f64::EPSILON * exact,
+                        "axle {}: {} against {}", axle, ratio, exact
+                    );
+                    // The wheel forces' form loses |d| / h's digits to the difference
+                    // F_L - F_R when |d| << h: it agrees within that rounding.
+                    prop_assert!(
+                        (ratio - alone).abs() <= 8.0 * f64::EPSILON * (h + d.abs()) / h,
+                        "axle {}: {} against {}", axle, ratio, alone
+                    );
+                } else {
+                    prop_assert_eq!(*ratio, 1.0);
+                }
             }
+        }
+    }
+
+    /// Half loads and transfers are exactly the wheel forces' halves and differences.
+    #[test]
+    fn halves_are_half_the_axle_loads() {
+        let (vehicle, tank) = crate::Preset::PaperTable1.params();
+        let model = crate::TankerModel::new(&vehicle, &tank, crate::Cargo::Sloshing).unwrap();
+        let loads = model.loads;
+        for (m_roll, m_pitch) in [(0.0, 0.0), (3.7e4, -2.1e5), (-1.3e5, 8.9e4)] {
+            let ([hf, hr], [df, dr]) = loads.halves_and_transfers(m_roll, m_pitch);
+            let [front, rear] = loads.axle_loads(m_pitch);
+            assert_eq!((2.0 * hf, 2.0 * hr), (front, rear));
+            assert_eq!(
+                loads.wheel_forces(m_roll, m_pitch),
+                [
+                    0.5 * front - df,
+                    0.5 * front + df,
+                    0.5 * rear - dr,
+                    0.5 * rear + dr
+                ]
+            );
         }
     }
 }

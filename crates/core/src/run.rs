@@ -587,8 +587,8 @@ pub(crate) struct MetricsAccumulator {
     pub(crate) slosh_roll: f64,
     pub(crate) slosh_pitch: f64,
     /// Smallest total front and rear axle loads so far, N.
-    pub(crate) front_load_min: f64,
-    pub(crate) rear_load_min: f64,
+    pub(crate) front_half_min: f64,
+    pub(crate) rear_half_min: f64,
 }
 
 impl MetricsAccumulator {
@@ -605,8 +605,8 @@ impl MetricsAccumulator {
             lift: None,
             slosh_roll: 0.0,
             slosh_pitch: 0.0,
-            front_load_min: f64::INFINITY,
-            rear_load_min: f64::INFINITY,
+            front_half_min: f64::INFINITY,
+            rear_half_min: f64::INFINITY,
         }
     }
 
@@ -646,11 +646,17 @@ impl MetricsAccumulator {
         values: [f64; 4],
     ) -> (WheelForces, f64, f64) {
         let [roll_moment, pitch_moment, slosh_roll, slosh_pitch] = values;
-        let forces = loads.wheel_forces(roll_moment, pitch_moment);
-        let [front_axle, rear_axle] = loads.axle_loads(pitch_moment);
-        self.front_load_min = self.front_load_min.min(front_axle);
-        self.rear_load_min = self.rear_load_min.min(rear_axle);
-        let ([front, rear], [front_lift, rear_lift]) = axle_lltrs(forces);
+        let (halves, transfers) = loads.halves_and_transfers(roll_moment, pitch_moment);
+        let ([front_half, rear_half], [d_front, d_rear]) = (halves, transfers);
+        let forces = [
+            front_half - d_front,
+            front_half + d_front,
+            rear_half - d_rear,
+            rear_half + d_rear,
+        ];
+        self.front_half_min = self.front_half_min.min(front_half);
+        self.rear_half_min = self.rear_half_min.min(rear_half);
+        let ([front, rear], [front_lift, rear_lift]) = axle_lltrs(halves, transfers);
         self.front_max = self.front_max.max(front);
         self.rear_max = self.rear_max.max(rear);
         let worst = front.max(rear);
@@ -697,9 +703,10 @@ impl MetricsAccumulator {
             slosh_angle_roll_max: self.slosh_roll,
             slosh_angle_pitch_max: self.slosh_pitch,
             outside_linear_range: self.slosh_roll.max(self.slosh_pitch) > LINEAR_RANGE_LIMIT,
-            axle_load_min_front: self.front_load_min / loads.front_static,
-            axle_load_min_rear: self.rear_load_min / loads.rear_static,
-            axle_unload: self.front_load_min <= 0.0 || self.rear_load_min <= 0.0,
+            // Twice the half loads: exactly the axle loads' minima.
+            axle_load_min_front: 2.0 * self.front_half_min / loads.front_static,
+            axle_load_min_rear: 2.0 * self.rear_half_min / loads.rear_static,
+            axle_unload: self.front_half_min <= 0.0 || self.rear_half_min <= 0.0,
         }
     }
 }
