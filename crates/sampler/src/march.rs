@@ -589,6 +589,11 @@ fn march_lanes<const L: usize>(
         let t = n as f64 * dt;
         if any::<L>(|l| t >= state.next_node_t[l]) {
             for l in 0..L {
+                // Only a lane at or past its next node moves (`enter_interval`'s own test);
+                // the others' marchers are brought up to date at the end of the march.
+                if t < state.next_node_t[l] {
+                    continue;
+                }
                 let m = &mut runs.marchers[l];
                 state.store(l, m);
                 if m.enter_interval(runs.profiles[l], runs.plans[l], t) {
