@@ -1868,3 +1868,26 @@ fn slosh_model_section_baffle_and_compartments_are_factors() {
         r.stdout
     );
 }
+
+/// Output into a closed pipe (`slosh show DIR | head`) ends the command quietly, as it ends
+/// any Unix filter, rather than with a panic: the pipe's read end is closed before the
+/// command starts, so its first line meets a closed pipe.
+#[test]
+fn a_closed_pipe_ends_the_command_without_a_panic() {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = std::process::Command::new(SLOSH)
+        .args(["check", "studies/example.toml"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(writer)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(
+        out.status.signal(),
+        Some(13),
+        "ended by SIGPIPE: {:?}",
+        out.status
+    );
+}
