@@ -1033,18 +1033,28 @@ pub fn simulate_batch_of(
                 .zip(runs)
                 .map(|((rng, out), (m, sim))| m.generate(sim.settings().dt, rng, out))
                 .collect();
-            let (excitations, lane_sims): (Vec<Excitation<'_>>, Vec<&Simulator>) = outs
-                .iter()
-                .zip(&stats)
-                .zip(&sims)
-                .filter(|((_, st), _)| st.is_ok())
-                .map(|((out, _), sim)| (out.excitation(), *sim))
-                .unzip();
-            let results = run_batch_of(&lane_sims, &excitations);
+            let results = simulate_generated(&stats, outs, &sims);
             (stats, results)
         }
     };
     simulated_runs(stats, outs, results)
+}
+
+/// The results of the runs whose inputs were generated (`Ok` in `stats`) into `outs`, run `k`
+/// by `sims[k]`, in order: simulated in SIMD lanes where the simulators can share them.
+pub(crate) fn simulate_generated(
+    stats: &[Result<ProfileStats, SamplerError>],
+    outs: &[InputBuffers],
+    sims: &[&Simulator],
+) -> Vec<Result<RunMetrics, SimError>> {
+    let (excitations, lane_sims): (Vec<Excitation<'_>>, Vec<&Simulator>) = outs
+        .iter()
+        .zip(stats)
+        .zip(sims)
+        .filter(|((_, st), _)| st.is_ok())
+        .map(|((out, _), sim)| (out.excitation(), *sim))
+        .unzip();
+    run_batch_of(&lane_sims, &excitations)
 }
 
 /// Each run's statistics (its error if its inputs could not be generated) with its result

@@ -74,14 +74,16 @@ use rand_distr::StandardNormal;
 use crate::design::{Distribution, FactorDistribution};
 use crate::error::SamplerError;
 use crate::inputs::InputBuffers;
-use crate::maneuver::{Maneuver, ManeuverSpec, SimulatedRun, WindingRoad, simulated_runs};
+use crate::maneuver::{
+    Maneuver, ManeuverSpec, SimulatedRun, WindingRoad, simulate_generated, simulated_runs,
+};
 use crate::march::{LANES, march_and_simulate_lanes};
 use crate::normal;
 use crate::path::Path;
 use crate::seed::rng_from_seed;
 use crate::speed::{Hermite, ProfileStats, RandomProfile, SpeedProfile};
-use slosh_core::batch::{lanes_compatible, run_batch_of};
-use slosh_core::{Excitation, Simulator};
+use slosh_core::Simulator;
+use slosh_core::batch::lanes_compatible;
 
 /// The factor normal (in standard deviations) at which [`NormalInputs::new`] probes each
 /// factor for the size of the speed grid.
@@ -380,14 +382,7 @@ impl NormalInputs {
                 .zip(runs)
                 .map(|((u, out), (m, sim))| self.generate_on(m, u, sim.settings().dt, out))
                 .collect();
-            let (excitations, lane_sims): (Vec<Excitation<'_>>, Vec<&Simulator>) = outs
-                .iter()
-                .zip(&stats)
-                .zip(&sims)
-                .filter(|((_, st), _)| st.is_ok())
-                .map(|((out, _), sim)| (out.excitation(), *sim))
-                .unzip();
-            let results = run_batch_of(&lane_sims, &excitations);
+            let results = simulate_generated(&stats, outs, &sims);
             return simulated_runs(stats, outs, results);
         }
         let mut profiles: Vec<Hermite> = outs
