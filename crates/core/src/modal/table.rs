@@ -47,7 +47,7 @@ pub struct FillTable {
 
 impl FillTable {
     /// Solves the modes at the [`NODES`] Chebyshev nodes (well under a second; the nodes are
-    /// solved on all the machine's cores, see [`solve_nodes`]).
+    /// solved on the calling pool's threads, see [`solve_nodes`]).
     pub fn new(geometry: ModalGeometry) -> Result<Self, ModalError> {
         let beta = (
             segment_angle(FILL_RANGE.0) / 2.0,
@@ -118,18 +118,17 @@ impl FillTable {
     }
 }
 
-/// The modes at each of `fills`, in order, solved on up to all the machine's cores (each
-/// solve is independent and deterministic, so the results do not depend on the split).
+/// The modes at each of `fills`, in order, solved on as many threads as the calling rayon
+/// pool has (`slosh run --threads N`; outside a pool, the global pool's, one per core).
+/// Each solve is independent and deterministic, so the results do not depend on the split.
 ///
-/// Scoped OS threads rather than rayon: a table is built on first use, often inside a
-/// rayon worker of `slosh run` while other workers wait for the same table in
+/// Scoped OS threads rather than rayon's own jobs: a table is built on first use, often
+/// inside a rayon worker of `slosh run` while other workers wait for the same table in
 /// [`fill_table`]; a rayon join there could run, on the building thread, another job that
 /// waits for this very table. The waiting workers leave their cores idle, which these
 /// threads take.
 fn solve_nodes(geometry: &ModalGeometry, fills: &[f64]) -> Vec<Result<ModalFill, ModalError>> {
-    let threads = std::thread::available_parallelism()
-        .map_or(1, usize::from)
-        .min(fills.len());
+    let threads = rayon::current_num_threads().min(fills.len());
     if threads <= 1 {
         return fills.iter().map(|&f| solve(geometry, f)).collect();
     }
