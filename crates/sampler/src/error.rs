@@ -105,26 +105,35 @@ impl SamplerError {
     }
 }
 
-/// Checks that `value` is finite and strictly positive.
-pub(crate) fn positive(key: &str, value: f64, what: &str) -> Result<f64, SamplerError> {
+/// Checks that `value` is finite and strictly positive. `key` is formatted only for the
+/// error (random designs build roads and manoeuvres for every run).
+pub(crate) fn positive(
+    key: impl std::fmt::Display,
+    value: f64,
+    what: &str,
+) -> Result<f64, SamplerError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
         Err(SamplerError::invalid(
-            key,
+            key.to_string(),
             value,
             format!("a positive number of {what}"),
         ))
     }
 }
 
-/// Checks that `value` is finite and not negative.
-pub(crate) fn non_negative(key: &str, value: f64, what: &str) -> Result<f64, SamplerError> {
+/// Checks that `value` is finite and not negative (`key` formatted only for the error).
+pub(crate) fn non_negative(
+    key: impl std::fmt::Display,
+    value: f64,
+    what: &str,
+) -> Result<f64, SamplerError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {
         Err(SamplerError::invalid(
-            key,
+            key.to_string(),
             value,
             format!("a non-negative number of {what}"),
         ))

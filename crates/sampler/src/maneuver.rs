@@ -614,7 +614,7 @@ fn speed_key(
 ) -> Result<f64, SamplerError> {
     match (ms, kmh) {
         (Some(v), None) => positive(key, v, "m/s"),
-        (None, Some(v)) => Ok(positive(&format!("{key}_kmh"), v, "km/h")? / 3.6),
+        (None, Some(v)) => Ok(positive(format_args!("{key}_kmh"), v, "km/h")? / 3.6),
         (None, None) => Ok(default),
         (Some(v), Some(_)) => Err(SamplerError::Conflict {
             key: key.into(),

@@ -108,8 +108,14 @@ impl std::fmt::Display for TransitionSpec {
 }
 
 impl TransitionSpec {
-    /// The length in metres for a curve of radius `radius` driven at `speed`.
-    pub fn resolve(&self, key: &str, radius: f64, speed: f64) -> Result<f64, SamplerError> {
+    /// The length in metres for a curve of radius `radius` driven at `speed`; `key` (the study
+    /// key, for an error) is formatted only for the error.
+    pub fn resolve(
+        &self,
+        key: impl std::fmt::Display,
+        radius: f64,
+        speed: f64,
+    ) -> Result<f64, SamplerError> {
         match self {
             TransitionSpec::Metres(m) => non_negative(key, *m, "metres (or \"auto\")"),
             TransitionSpec::Word(w) if w == "auto" => {
@@ -118,14 +124,14 @@ impl TransitionSpec {
                     Ok(l)
                 } else {
                     Err(SamplerError::invalid(
-                        key,
+                        key.to_string(),
                         self,
                         "a length that \"auto\" can compute (positive speed and radius)",
                     ))
                 }
             }
             TransitionSpec::Word(_) => Err(SamplerError::invalid(
-                key,
+                key.to_string(),
                 self,
                 "a non-negative number of metres or \"auto\"",
             )),
@@ -281,6 +287,25 @@ pub struct Path {
     curves: Vec<CurveInfo>,
 }
 
+/// The study key of segment `index` of `key` (`key[index]`, or `key[index].field`): formatted
+/// only for an error message, since a random design builds a road for every run.
+#[derive(Clone, Copy)]
+struct SegmentKey<'a> {
+    key: &'a str,
+    index: usize,
+    field: &'static str,
+}
+
+impl std::fmt::Display for SegmentKey<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}[{}]", self.key, self.index)?;
+        if !self.field.is_empty() {
+            write!(f, ".{}", self.field)?;
+        }
+        Ok(())
+    }
+}
+
 impl Path {
     /// Builds a path from segments. `key` is the study key the segments came from (for
     /// errors), `speed` the reference speed used by `"auto"` transitions and `radius_scale`
@@ -291,10 +316,20 @@ impl Path {
         radius_scale: f64,
         key: &str,
     ) -> Result<Path, SamplerError> {
-        positive(&format!("{key}.radius_scale"), radius_scale, "(a factor)")?;
+        positive(
+            format_args!("{key}.radius_scale"),
+            radius_scale,
+            "(a factor)",
+        )?;
         let mut b = PathBuilder::default();
         for (i, seg) in segments.iter().enumerate() {
-            let k = format!("{key}[{i}]");
+            // The segment's keys, formatted only for an error.
+            let k = SegmentKey {
+                key,
+                index: i,
+                field: "",
+            };
+            let at = |field| SegmentKey { field, ..k };
             match (seg.straight, seg.radius) {
                 (Some(len), None) => {
                     let extra = [
@@ -313,32 +348,30 @@ impl Path {
                             other: format!("{k}.{name} (a straight has only a length)"),
                         });
                     }
-                    b.straight(positive(&format!("{k}.straight"), len, "metres")?);
+                    b.straight(positive(at("straight"), len, "metres")?);
                 }
                 (None, Some(r)) => {
-                    let r = positive(&format!("{k}.radius"), r, "metres")? * radius_scale;
+                    let r = positive(at("radius"), r, "metres")? * radius_scale;
                     let dir = seg.direction.unwrap_or_default();
                     let default_t = seg.transition.clone().unwrap_or_default();
                     let t_in = seg.transition_in.as_ref().unwrap_or(&default_t);
                     let t_out = seg.transition_out.as_ref().unwrap_or(&default_t);
-                    let key_in = if seg.transition_in.is_some() {
-                        format!("{k}.transition_in")
+                    let key_in = at(if seg.transition_in.is_some() {
+                        "transition_in"
                     } else {
-                        format!("{k}.transition")
-                    };
-                    let key_out = if seg.transition_out.is_some() {
-                        format!("{k}.transition_out")
+                        "transition"
+                    });
+                    let key_out = at(if seg.transition_out.is_some() {
+                        "transition_out"
                     } else {
-                        format!("{k}.transition")
-                    };
-                    let lt_in = t_in.resolve(&key_in, r, speed)?;
-                    let lt_out = t_out.resolve(&key_out, r, speed)?;
+                        "transition"
+                    });
+                    let lt_in = t_in.resolve(key_in, r, speed)?;
+                    let lt_out = t_out.resolve(key_out, r, speed)?;
                     let arc = match (seg.arc_length, seg.angle_deg, seg.angle) {
-                        (Some(l), None, None) => {
-                            non_negative(&format!("{k}.arc_length"), l, "metres")?
-                        }
+                        (Some(l), None, None) => non_negative(at("arc_length"), l, "metres")?,
                         (None, Some(deg), None) => arc_from_angle(
-                            &format!("{k}.angle_deg"),
+                            at("angle_deg"),
                             deg,
                             deg.to_radians(),
                             r,
@@ -346,7 +379,7 @@ impl Path {
                             lt_out,
                         )?,
                         (None, None, Some(rad)) => {
-                            arc_from_angle(&format!("{k}.angle"), rad, rad, r, lt_in, lt_out)?
+                            arc_from_angle(at("angle"), rad, rad, r, lt_in, lt_out)?
                         }
                         (None, None, None) => {
                             return Err(SamplerError::missing(
@@ -380,7 +413,7 @@ impl Path {
                 }
                 (None, None) => {
                     return Err(SamplerError::missing(
-                        k,
+                        k.to_string(),
                         "a segment with either `straight = <m>` or `radius = <m>`",
                     ));
                 }
@@ -516,7 +549,7 @@ impl PathCursor<'_> {
 }
 
 fn arc_from_angle(
-    key: &str,
+    key: impl std::fmt::Display,
     shown: f64,
     theta: f64,
     r: f64,
@@ -525,7 +558,7 @@ fn arc_from_angle(
 ) -> Result<f64, SamplerError> {
     if !(theta.is_finite() && theta > 0.0) {
         return Err(SamplerError::invalid(
-            key,
+            key.to_string(),
             shown,
             "a positive deflection angle",
         ));
@@ -533,7 +566,7 @@ fn arc_from_angle(
     let arc = theta * r - 0.5 * (lt_in + lt_out);
     if arc < 0.0 {
         return Err(SamplerError::invalid(
-            key,
+            key.to_string(),
             shown,
             format!(
                 "a deflection of at least the transitions' own {:.4} rad at this radius",
