@@ -245,12 +245,13 @@ impl<const L: usize> LanePlant<L> {
         let roll = LaneKernel::of(sims.map(|s| &s.roll))?;
         let pitch = LaneKernel::of(sims.map(|s| &s.pitch))?;
         let factor = |k: usize| lanes(|l| sims[l].loads.factors()[k]);
+        let half = |k: usize| lanes(|l| sims[l].loads.halves()[k]);
         Some(Self {
             roll,
             pitch,
-            half_front_static: lanes(|l| 0.5 * sims[l].loads.front_static),
-            half_rear_static: lanes(|l| 0.5 * sims[l].loads.rear_static),
-            half_inv_b: lanes(|l| 0.5 * sims[l].loads.factors()[0]),
+            half_front_static: half(0),
+            half_rear_static: half(1),
+            half_inv_b: half(2),
             front_share: factor(1),
             rear_share: factor(2),
         })

@@ -17,6 +17,9 @@ pub struct LoadModel {
     pub front_roll_share: f64,
     /// `1 / b`, `psi_f / T` and `(1 - psi_f) / T`: the per-step force split multiplies.
     factors: [f64; 3],
+    /// `W_f / 2`, `W_r / 2` and `1 / 2b`: the per-step half axle loads' constants
+    /// ([`Self::halves_and_transfers`]).
+    halves: [f64; 3],
 }
 
 /// The four suspension forces, N, in the order front-left, front-right, rear-left, rear-right.
@@ -27,17 +30,19 @@ impl LoadModel {
     pub fn new(vehicle: &VehicleParams, liquid_mass: f64) -> Self {
         let weight = (vehicle.chassis_mass + liquid_mass) * vehicle.gravity;
         let psi = vehicle.front_roll_stiffness_share;
+        let (front_static, rear_static) = (
+            vehicle.front_load_share * weight,
+            (1.0 - vehicle.front_load_share) * weight,
+        );
+        let inv_b = 1.0 / vehicle.wheelbase;
         Self {
-            front_static: vehicle.front_load_share * weight,
-            rear_static: (1.0 - vehicle.front_load_share) * weight,
+            front_static,
+            rear_static,
             wheelbase: vehicle.wheelbase,
             track: vehicle.track,
             front_roll_share: psi,
-            factors: [
-                1.0 / vehicle.wheelbase,
-                psi / vehicle.track,
-                (1.0 - psi) / vehicle.track,
-            ],
+            factors: [inv_b, psi / vehicle.track, (1.0 - psi) / vehicle.track],
+            halves: [0.5 * front_static, 0.5 * rear_static, 0.5 * inv_b],
         }
     }
 
@@ -45,6 +50,12 @@ impl LoadModel {
     #[inline]
     pub(crate) fn factors(&self) -> [f64; 3] {
         self.factors
+    }
+
+    /// `[W_f / 2, W_r / 2, 1 / 2b]`, as [`Self::halves_and_transfers`] uses them.
+    #[inline]
+    pub(crate) fn halves(&self) -> [f64; 3] {
+        self.halves
     }
 
     /// Total front and rear axle loads `[W_f + M_p / b, W_r - M_p / b]`, N, under the pitch
@@ -77,11 +88,11 @@ impl LoadModel {
     #[inline(always)]
     pub fn halves_and_transfers(&self, m_roll: f64, m_pitch: f64) -> ([f64; 2], [f64; 2]) {
         let [_, front_share, rear_share] = self.factors;
-        let half_inv_b = 0.5 * self.factors[0];
+        let [half_front, half_rear, half_inv_b] = self.halves;
         (
             [
-                0.5 * self.front_static + m_pitch * half_inv_b,
-                0.5 * self.rear_static - m_pitch * half_inv_b,
+                half_front + m_pitch * half_inv_b,
+                half_rear - m_pitch * half_inv_b,
             ],
             [front_share * m_roll, rear_share * m_roll],
         )
