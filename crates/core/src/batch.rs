@@ -25,7 +25,7 @@
 
 use crate::error::SimError;
 use crate::input::{Breakpoint, Excitation};
-use crate::loads::axle_lltrs;
+use crate::loads::axle_lltrs_of_magnitudes;
 use crate::run::{
     Axle, MetricsAccumulator, RunInProgress, RunMetrics, Simulator, SlowStep, WheelLift,
     check_breakpoints,
@@ -230,7 +230,7 @@ struct LanePlant<const L: usize> {
     roll: LaneKernel<L>,
     pitch: LaneKernel<L>,
     /// [`LoadModel::halves_and_transfers`]' constants: half the static axle loads, `1 / 2b`,
-    /// `psi_f / T` and `(1 - psi_f) / T`.
+    /// `|psi_f / T|` and `|(1 - psi_f) / T|`.
     half_front_static: [f64; L],
     half_rear_static: [f64; L],
     half_inv_b: [f64; L],
@@ -244,7 +244,8 @@ impl<const L: usize> LanePlant<L> {
     fn of(sims: [&Simulator; L]) -> Option<Self> {
         let roll = LaneKernel::of(sims.map(|s| &s.roll))?;
         let pitch = LaneKernel::of(sims.map(|s| &s.pitch))?;
-        let factor = |k: usize| lanes(|l| sims[l].loads.factors()[k]);
+        // The shares' magnitudes: the lanes need only the transfers' (see `LaneMetrics::add`).
+        let share = |k: usize| lanes(|l| sims[l].loads.factors()[k].abs());
         let half = |k: usize| lanes(|l| sims[l].loads.halves()[k]);
         Some(Self {
             roll,
@@ -252,8 +253,8 @@ impl<const L: usize> LanePlant<L> {
             half_front_static: half(0),
             half_rear_static: half(1),
             half_inv_b: half(2),
-            front_share: factor(1),
-            rear_share: factor(2),
+            front_share: share(1),
+            rear_share: share(2),
         })
     }
 }
@@ -266,25 +267,36 @@ impl<const L: usize> LanePlant<L> {
 struct LaneMetrics<const L: usize> {
     front_max: [f64; L],
     rear_max: [f64; L],
-    best: [f64; L],
-    peak_index: [f64; L],
-    /// 1 where the peak was on the front axle.
-    peak_front: [f64; L],
+    /// The first sample index at which each axle's LLTR reached its maximum so far. The
+    /// single run's peak (the first sample at which `max(front, rear)` reached its maximum,
+    /// on the front axle where both are equal there) follows from these and the maxima
+    /// ([`LaneMetrics::peak`]); tracking it directly took a comparison of the two axles
+    /// and two more selections at every step.
+    front_peak_index: [f64; L],
+    rear_peak_index: [f64; L],
     sum_front: [f64; L],
     sum_rear: [f64; L],
     sum_max: [f64; L],
-    /// Index of the first wheel lift, infinity while none.
-    lift_index: [f64; L],
-    /// 1 where the first lift was on the front axle.
-    lift_front: [f64; L],
+    /// Index of the first wheel lift on the front and on the rear axle, infinity while
+    /// none: the run's first lift is the smaller, on the front axle where both are equal
+    /// (the single run's order). A running minimum of the sample index, two operations a
+    /// step where tracking the first lift itself took about ten.
+    front_lift_index: [f64; L],
+    rear_lift_index: [f64; L],
     slosh_roll: [f64; L],
     slosh_pitch: [f64; L],
     /// Smallest halves of the front and rear axle loads so far, N (doubled and divided by
     /// the static loads once, when the lane is finished).
     front_half_min: [f64; L],
     rear_half_min: [f64; L],
-    /// 1 while every state so far was inside the divergence bounds.
-    in_bounds: [f64; L],
+    /// The largest `|theta|` and `|phi|` of either plane after any step so far, rad. The
+    /// lane stayed inside the divergence bounds (`|theta| <= pi/2`, `|phi| <= pi`, tested
+    /// after every step of a single run) if these are inside them and its state is still
+    /// finite: a NaN, which a running maximum passes over, spreads to every component of
+    /// the state at the next step (`0 * NaN` is NaN) and stays there. Testing the bounds
+    /// once, at the end, takes half the operations of testing them at every step.
+    theta_abs_max: [f64; L],
+    phi_abs_max: [f64; L],
 }
 
 impl<const L: usize> LaneMetrics<L> {
@@ -292,20 +304,55 @@ impl<const L: usize> LaneMetrics<L> {
         Self {
             front_max: [0.0; L],
             rear_max: [0.0; L],
-            best: [-1.0; L],
-            peak_index: [0.0; L],
-            peak_front: [1.0; L],
+            front_peak_index: [0.0; L],
+            rear_peak_index: [0.0; L],
             sum_front: [0.0; L],
             sum_rear: [0.0; L],
             sum_max: [0.0; L],
-            lift_index: [f64::INFINITY; L],
-            lift_front: [1.0; L],
+            front_lift_index: [f64::INFINITY; L],
+            rear_lift_index: [f64::INFINITY; L],
             slosh_roll: [0.0; L],
             slosh_pitch: [0.0; L],
             front_half_min: [f64::INFINITY; L],
             rear_half_min: [f64::INFINITY; L],
-            in_bounds: [1.0; L],
+            theta_abs_max: [0.0; L],
+            phi_abs_max: [0.0; L],
         }
+    }
+
+    /// Whether lane `l` stayed inside the divergence bounds after every step so far, given
+    /// its current state (see `theta_abs_max`).
+    fn in_bounds(&self, l: usize, roll: &Lanes<L>, pitch: &Lanes<L>) -> bool {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        self.theta_abs_max[l] <= FRAC_PI_2
+            && self.phi_abs_max[l] <= PI
+            && roll.iter().chain(pitch).all(|c| c[l].is_finite())
+    }
+
+    /// Lane `l`'s largest `max(front, rear)`, the first sample index at which it was
+    /// reached, and the axle it was on, as the single run records them. Every LLTR is at
+    /// least 0 (a lane whose LLTR is NaN is rerun alone), so the maxima, which start at 0,
+    /// are the single run's, whose `best` starts at -1 so that the first sample sets it.
+    /// - An axle whose maximum is the larger reached the run's maximum first at its own
+    ///   peak index: the other axle never came as high.
+    /// - Where the maxima are equal, the run's peak is the earlier of the two indices, on
+    ///   the front axle where they are the same sample (the single run's `front >= rear`).
+    fn peak(&self, l: usize) -> (f64, usize, Axle) {
+        let (front, rear) = (self.front_max[l], self.rear_max[l]);
+        let (front_index, rear_index) = (self.front_peak_index[l], self.rear_peak_index[l]);
+        let on_front = front > rear || (front == rear && front_index <= rear_index);
+        if on_front {
+            (front, front_index as usize, Axle::Front)
+        } else {
+            (rear, rear_index as usize, Axle::Rear)
+        }
+    }
+
+    /// Lane `l`'s first wheel lift, as the single run records it.
+    fn first_lift(&self, l: usize) -> Option<(usize, Axle)> {
+        let (front, rear) = (self.front_lift_index[l], self.rear_lift_index[l]);
+        let index = front.min(rear);
+        (index != f64::INFINITY).then(|| (index as usize, axle(front <= rear)))
     }
 
     /// Adds sample `index` of every lane: the single run's `sample_values`, wheel forces,
@@ -314,8 +361,6 @@ impl<const L: usize> LaneMetrics<L> {
     /// measured slower); `tests/batch.rs` holds both copies to the same bits.
     #[inline(always)]
     fn add(&mut self, plant: &LanePlant<L>, index: f64, roll: &Lanes<L>, pitch: &Lanes<L>) {
-        use std::f64::consts::{FRAC_PI_2, PI};
-        let flag = |b: bool| if b { 1.0 } else { 0.0 };
         for l in 0..L {
             let (r, p) = (&plant.roll, &plant.pitch);
             let roll_moment = r.stiffness[l] * roll[2][l] + r.damping[l] * roll[3][l];
@@ -335,43 +380,40 @@ impl<const L: usize> LaneMetrics<L> {
             let rear_half = plant.half_rear_static[l] - pitch_moment * half_inv_b;
             self.front_half_min[l] = running_min(self.front_half_min[l], front_half);
             self.rear_half_min[l] = running_min(self.rear_half_min[l], rear_half);
-            let d_front = plant.front_share[l] * roll_moment;
-            let d_rear = plant.rear_share[l] * roll_moment;
-            let ([front, rear], [front_lift, rear_lift]) =
-                axle_lltrs([front_half, rear_half], [d_front, d_rear]);
+            // Only the transfers' magnitudes matter here: `|s M| = |s| |M|` exactly, so one
+            // `abs` serves both axles (the shares are held as magnitudes).
+            let moment = roll_moment.abs();
+            let ([front, rear], [front_lift, rear_lift]) = axle_lltrs_of_magnitudes(
+                [front_half, rear_half],
+                [plant.front_share[l] * moment, plant.rear_share[l] * moment],
+            );
+            let front_higher = front > self.front_max[l];
+            let rear_higher = rear > self.rear_max[l];
+            self.front_peak_index[l] = if front_higher {
+                index
+            } else {
+                self.front_peak_index[l]
+            };
+            self.rear_peak_index[l] = if rear_higher {
+                index
+            } else {
+                self.rear_peak_index[l]
+            };
             self.front_max[l] = running_max(self.front_max[l], front);
             self.rear_max[l] = running_max(self.rear_max[l], rear);
             let worst = running_max(front, rear);
-            let better = worst > self.best[l];
-            self.best[l] = if better { worst } else { self.best[l] };
-            self.peak_index[l] = if better { index } else { self.peak_index[l] };
-            let front_peak = flag(front >= rear);
-            self.peak_front[l] = if better {
-                front_peak
-            } else {
-                self.peak_front[l]
-            };
             self.sum_front[l] += front;
             self.sum_rear[l] += rear;
             self.sum_max[l] += worst;
-            let first_lift = self.lift_index[l] == f64::INFINITY && (front_lift || rear_lift);
-            self.lift_index[l] = if first_lift {
-                index
-            } else {
-                self.lift_index[l]
-            };
-            self.lift_front[l] = if first_lift {
-                flag(front_lift)
-            } else {
-                self.lift_front[l]
-            };
+            let lift_at = |lift: bool| if lift { index } else { f64::INFINITY };
+            self.front_lift_index[l] = running_min(self.front_lift_index[l], lift_at(front_lift));
+            self.rear_lift_index[l] = running_min(self.rear_lift_index[l], lift_at(rear_lift));
             self.slosh_roll[l] = running_max(self.slosh_roll[l], slosh_roll);
             self.slosh_pitch[l] = running_max(self.slosh_pitch[l], slosh_pitch);
-            let bounded = roll[2][l].abs() <= FRAC_PI_2
-                && roll[0][l].abs() <= PI
-                && pitch[2][l].abs() <= FRAC_PI_2
-                && pitch[0][l].abs() <= PI;
-            self.in_bounds[l] = if bounded { self.in_bounds[l] } else { 0.0 };
+            let theta = running_max(roll[2][l].abs(), pitch[2][l].abs());
+            let phi = running_max(roll[0][l].abs(), pitch[0][l].abs());
+            self.theta_abs_max[l] = running_max(self.theta_abs_max[l], theta);
+            self.phi_abs_max[l] = running_max(self.phi_abs_max[l], phi);
         }
     }
 }
@@ -402,12 +444,15 @@ struct LaneState<const L: usize> {
 }
 
 /// Steps `0..steps` of a block; step `j` takes every lane from sample `first + j` to
-/// `first + j + 1`, with its roll input linear from `roll_in[j][l]` to `roll_in[j + 1][l]`
-/// (the samples, in lane order) and its pitch input likewise.
+/// `first + j + 1`, with its roll input linear from the row before `roll_in[j]` to
+/// `roll_in[j]` (the samples, in lane order; the row before `roll_in[0]` is `before[0]`) and
+/// its pitch input likewise. The step's first row is carried from one step to the next in
+/// registers, so the block's rows are read where the producer left them, not copied first.
 #[inline(always)]
 fn advance_block<const L: usize>(
     plant: &LanePlant<L>,
     state: &mut LaneState<L>,
+    before: [[f64; L]; 2],
     roll_in: &[[f64; L]],
     pitch_in: &[[f64; L]],
     first: usize,
@@ -415,9 +460,9 @@ fn advance_block<const L: usize>(
 ) {
     // The planes share their scheme ([`lanes_compatible`]), so their first-order term.
     if plant.roll.first_order {
-        advance_block_of::<L, true>(plant, state, roll_in, pitch_in, first, steps)
+        advance_block_of::<L, true>(plant, state, before, roll_in, pitch_in, first, steps)
     } else {
-        advance_block_of::<L, false>(plant, state, roll_in, pitch_in, first, steps)
+        advance_block_of::<L, false>(plant, state, before, roll_in, pitch_in, first, steps)
     }
 }
 
@@ -426,23 +471,27 @@ fn advance_block<const L: usize>(
 fn advance_block_of<const L: usize, const FIRST_ORDER: bool>(
     plant: &LanePlant<L>,
     state: &mut LaneState<L>,
+    [mut roll_start, mut pitch_start]: [[f64; L]; 2],
     roll_in: &[[f64; L]],
     pitch_in: &[[f64; L]],
     first: usize,
     steps: usize,
 ) {
     // One bounds check for the block rather than two per step and plane.
-    let (roll_in, pitch_in) = (&roll_in[..=steps], &pitch_in[..=steps]);
-    for j in 0..steps {
+    let (roll_in, pitch_in) = (&roll_in[..steps], &pitch_in[..steps]);
+    // The sample index as a float, counted rather than converted at every step (exact below
+    // 2^53).
+    let mut index = first as f64;
+    for (roll_end, pitch_end) in roll_in.iter().zip(pitch_in) {
         plant
             .roll
-            .step_of::<FIRST_ORDER>(&mut state.roll, &roll_in[j], &roll_in[j + 1]);
+            .step_of::<FIRST_ORDER>(&mut state.roll, &roll_start, roll_end);
         plant
             .pitch
-            .step_of::<FIRST_ORDER>(&mut state.pitch, &pitch_in[j], &pitch_in[j + 1]);
-        state
-            .metrics
-            .add(plant, (first + j + 1) as f64, &state.roll, &state.pitch);
+            .step_of::<FIRST_ORDER>(&mut state.pitch, &pitch_start, pitch_end);
+        index += 1.0;
+        state.metrics.add(plant, index, &state.roll, &state.pitch);
+        (roll_start, pitch_start) = (*roll_end, *pitch_end);
     }
 }
 
@@ -591,8 +640,10 @@ pub struct LaneFeed<'s, 'a> {
     next: [usize; LANES],
     override_at: usize,
     state: LaneState<LANES>,
-    /// The sum of `0 * v` over each lane's samples `v` fed so far: zero while they are all
-    /// finite, NaN from the first that is not on (a sum that vectorises, unlike a test).
+    /// The sum of each lane's samples fed so far: finite while they are all finite, and
+    /// infinite or NaN from the first that is not on (a sum that vectorises, unlike a test).
+    /// Finite samples whose sum overflows only send the lane to be rerun alone, which tests
+    /// its samples one by one.
     non_finite: [f64; LANES],
     /// The vector unit the lanes' blocks are stepped on.
     unit: VectorUnit,
@@ -729,9 +780,10 @@ impl<'a> LaneFeed<'_, 'a> {
             .metrics
             .add(&self.plant, 0.0, &state.roll, &state.pitch);
         // `run` tests the bounds after each step, not at the initial state.
-        state.metrics.in_bounds = [1.0; LANES];
+        state.metrics.theta_abs_max = [0.0; LANES];
+        state.metrics.phi_abs_max = [0.0; LANES];
         for l in 0..LANES {
-            self.non_finite[l] += 0.0 * roll[l] + 0.0 * pitch[l];
+            self.non_finite[l] += roll[l] + pitch[l];
         }
         self.last = [*roll, *pitch];
         self.fed = 1;
@@ -766,47 +818,51 @@ impl<'a> LaneFeed<'_, 'a> {
     /// [`Self::feed_block`]: plain steps in blocks, override steps one by one.
     #[inline(always)]
     fn feed_block_here(&mut self, roll: &[[f64; LANES]], pitch: &[[f64; LANES]]) {
+        // A cache-line aligned local puts this frame, and the slots the compiler spills
+        // vector registers to, on cache-line boundaries: a spill across two lines costs a
+        // split load or store at every step, and where the frame fell used to depend on the
+        // call depth (docs/performance.md, "Why two threads used to give 1.74x").
+        let mut align_frame = CacheAligned([0.0; LANES]);
+        std::hint::black_box(&mut align_frame);
         let count = roll.len();
-        // The block's rows in this frame: being cache-line aligned, they also put the frame,
-        // and the slots the compiler spills vector registers to, on cache-line boundaries
-        // (a spill across two lines costs a split load or store at every step).
-        let mut roll_in = CacheAligned([[0.0; LANES]; BLOCK + 1]);
-        let mut pitch_in = CacheAligned([[0.0; LANES]; BLOCK + 1]);
-        [roll_in[0], pitch_in[0]] = self.last;
-        for (k, (r, p)) in roll.iter().zip(pitch).enumerate() {
-            (roll_in[k + 1], pitch_in[k + 1]) = (*r, *p);
+        let pitch = &pitch[..count];
+        for (r, p) in roll.iter().zip(pitch) {
             for l in 0..LANES {
-                self.non_finite[l] += 0.0 * r[l] + 0.0 * p[l];
+                self.non_finite[l] += r[l] + p[l];
             }
         }
-        // Step `first + j` goes from row `j` to row `j + 1`.
+        // Step `first + j` goes from the row before `roll[j]` (`self.last` for `j = 0`) to
+        // `roll[j]`.
         let first = self.fed - 1;
         let end = first + count;
+        let row_before = |j: usize, last: [f64; LANES], rows: &[[f64; LANES]]| {
+            if j == 0 { last } else { rows[j - 1] }
+        };
         let mut i = first;
         while i < end {
             let stop = end.min(self.override_at);
+            let j = i - first;
+            let before = [
+                row_before(j, self.last[0], roll),
+                row_before(j, self.last[1], pitch),
+            ];
             if stop > i {
-                let j = i - first;
                 advance_block(
                     &self.plant,
                     &mut self.state,
-                    &roll_in[j..],
-                    &pitch_in[j..],
+                    before,
+                    &roll[j..],
+                    &pitch[j..],
                     i,
                     stop - i,
                 );
                 i = stop;
             } else {
-                let j = i - first;
-                self.override_step(
-                    i,
-                    (roll_in[j], roll_in[j + 1]),
-                    (pitch_in[j], pitch_in[j + 1]),
-                );
+                self.override_step(i, (before[0], roll[j]), (before[1], pitch[j]));
                 i += 1;
             }
         }
-        self.last = [roll_in[count], pitch_in[count]];
+        self.last = [roll[count - 1], pitch[count - 1]];
         self.fed += count;
     }
 
@@ -899,7 +955,10 @@ impl<'a> LaneFeed<'_, 'a> {
             .iter()
             .all(|samples| samples[self.samples..].iter().all(|v| v.is_finite()));
         let m = &self.state.metrics;
-        if m.in_bounds[l] == 0.0 || self.non_finite[l] != 0.0 || !tails_finite {
+        if !m.in_bounds(l, &self.state.roll, &self.state.pitch)
+            || !self.non_finite[l].is_finite()
+            || !tails_finite
+        {
             return None;
         }
         let run = &mut self.runs[l];
@@ -910,16 +969,14 @@ impl<'a> LaneFeed<'_, 'a> {
         let acc = &mut run.acc;
         acc.front_max = m.front_max[l];
         acc.rear_max = m.rear_max[l];
-        acc.best = m.best[l];
-        acc.peak_index = m.peak_index[l] as usize;
-        acc.peak_axle = axle(m.peak_front[l] == 1.0);
+        (acc.best, acc.peak_index, acc.peak_axle) = m.peak(l);
         acc.sum_front = m.sum_front[l];
         acc.sum_rear = m.sum_rear[l];
         acc.sum_max = m.sum_max[l];
-        acc.lift = (m.lift_index[l] != f64::INFINITY).then(|| WheelLift {
-            index: m.lift_index[l] as usize,
-            time: m.lift_index[l] * dt,
-            axle: axle(m.lift_front[l] == 1.0),
+        acc.lift = m.first_lift(l).map(|(index, axle)| WheelLift {
+            index,
+            time: index as f64 * dt,
+            axle,
         });
         acc.slosh_roll = m.slosh_roll[l];
         acc.slosh_pitch = m.slosh_pitch[l];
@@ -1072,6 +1129,24 @@ mod tests {
     use super::*;
     use crate::{Cargo, Preset, SolverSettings, TankerModel};
 
+    /// The divergence bounds hold for a lane whose largest angles are inside them and whose
+    /// state is finite: a NaN, which the running maxima pass over, fails the lane.
+    #[test]
+    fn a_lane_is_in_bounds_with_its_angles_inside_and_its_state_finite() {
+        let mut m = LaneMetrics::<LANES>::new();
+        m.theta_abs_max = [1.5; LANES];
+        m.phi_abs_max = [3.1; LANES];
+        m.theta_abs_max[1] = 1.6;
+        m.phi_abs_max[2] = 3.2;
+        let roll = [[0.1; LANES]; 4];
+        let mut pitch = [[0.1; LANES]; 4];
+        pitch[1][3] = f64::NAN;
+        pitch[3][4] = f64::INFINITY;
+        let inside: Vec<bool> = (0..LANES).map(|l| m.in_bounds(l, &roll, &pitch)).collect();
+        assert_eq!(inside[..5], [true, false, false, false, false]);
+        assert!(inside[5..].iter().all(|&b| b));
+    }
+
     /// Every compiled variant of the lanes' blocks (AVX-512, AVX2, baseline) gives the same
     /// states and metrics to the last bit, so results do not depend on the CPU.
     #[test]
@@ -1098,19 +1173,19 @@ mod tests {
             let fields = [
                 m.front_max,
                 m.rear_max,
-                m.best,
-                m.peak_index,
-                m.peak_front,
+                m.front_peak_index,
+                m.rear_peak_index,
                 m.sum_front,
                 m.sum_rear,
                 m.sum_max,
-                m.lift_index,
-                m.lift_front,
+                m.front_lift_index,
+                m.rear_lift_index,
                 m.slosh_roll,
                 m.slosh_pitch,
                 m.front_half_min,
                 m.rear_half_min,
-                m.in_bounds,
+                m.theta_abs_max,
+                m.phi_abs_max,
             ];
             let bits: Vec<u64> = s
                 .roll
@@ -1120,7 +1195,9 @@ mod tests {
                 .flatten()
                 .map(|v| v.to_bits())
                 .collect();
-            (bits, m.lift_index)
+            let lifts: [f64; LANES] =
+                std::array::from_fn(|l| m.front_lift_index[l].min(m.rear_lift_index[l]));
+            (bits, lifts)
         };
         let (baseline, lifts) = run(VectorUnit::Baseline);
         let lifted = lifts.iter().filter(|i| i.is_finite()).count();

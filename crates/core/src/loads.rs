@@ -159,10 +159,25 @@ pub fn axle_lltr(left: f64, right: f64) -> (f64, bool) {
 /// ```
 #[inline(always)]
 pub fn axle_lltrs(
-    [front_half, rear_half]: [f64; 2],
+    halves: [f64; 2],
     [front_transfer, rear_transfer]: [f64; 2],
 ) -> ([f64; 2], [bool; 2]) {
-    let (front_d, rear_d) = (front_transfer.abs(), rear_transfer.abs());
+    axle_lltrs_of_magnitudes(halves, [front_transfer.abs(), rear_transfer.abs()])
+}
+
+/// [`axle_lltrs`] from the transfers' magnitudes `|d|`, for a caller that has them without
+/// the signs (the SIMD lanes take one `abs` of the roll moment for both axles).
+///
+/// ```
+/// use slosh_core::loads::{axle_lltrs, axle_lltrs_of_magnitudes};
+/// let halves = [20e3, 40e3];
+/// assert_eq!(axle_lltrs_of_magnitudes(halves, [10e3, 2e3]), axle_lltrs(halves, [-10e3, 2e3]));
+/// ```
+#[inline(always)]
+pub fn axle_lltrs_of_magnitudes(
+    [front_half, rear_half]: [f64; 2],
+    [front_d, rear_d]: [f64; 2],
+) -> ([f64; 2], [bool; 2]) {
     // Negated so that a NaN counts as a lift, as `!(F_L > 0 && F_R > 0)` does.
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     let [front_lift, rear_lift] = [!(front_half > front_d), !(rear_half > rear_d)];

@@ -366,3 +366,84 @@ fn batched_runs_with_axle_unloading_equal_single_runs() {
         assert_eq!(format!("{got:?}"), format!("{want:?}"), "run {k}");
     }
 }
+
+/// Lane `k` of a set where both axles reach an LLTR of 1: a turn that builds up over a second
+/// and eases off, while braking (the rear axle unloads and lifts first) or accelerating (the
+/// front lifts first); the last lane brakes at the level (found by a scan) at which both
+/// axles lift at the same sample.
+fn saturating(k: usize) -> Inputs {
+    let last = k == LANES - 1;
+    let (amp, n) = if last {
+        (5.0, 1200)
+    } else {
+        (5.0 + 0.8 * k as f64, 1200 + 17 * k)
+    };
+    let pitch_level = match k {
+        _ if last => 1.325,
+        _ if k.is_multiple_of(2) => 3.0,
+        _ => -3.0,
+    };
+    let roll: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 * DT;
+            amp * (std::f64::consts::PI * t / 3.0).sin().max(0.0).powi(2)
+        })
+        .collect();
+    Inputs {
+        pitch: vec![pitch_level; n],
+        roll,
+        roll_bps: Vec::new(),
+        pitch_bps: Vec::new(),
+    }
+}
+
+/// Where both axles reach the same maximum (an LLTR of 1), the run's peak is the first sample
+/// at which either reached it, on the front axle where both did at once; the first wheel lift
+/// likewise. Lanes track each axle's first maximum and first lift and settle the run's at
+/// the end: these cases hold them to the single run's, bit for bit.
+#[test]
+fn peaks_and_lifts_shared_by_both_axles_equal_single_runs() {
+    let sim = simulator(Cargo::Sloshing, Scheme::ExactFoh, false);
+    let all: Vec<Inputs> = (0..LANES).map(saturating).collect();
+    let excitations: Vec<Excitation<'_>> = all.iter().map(Inputs::excitation).collect();
+    let single: Vec<_> = excitations
+        .iter()
+        .map(|e| sim.run(e, &mut ()).unwrap())
+        .collect();
+    // The first sample at which each axle's LLTR is 1, lane by lane.
+    let firsts: Vec<[usize; 2]> = excitations
+        .iter()
+        .map(|e| {
+            let mut history = History::default();
+            sim.run(e, &mut history).unwrap();
+            let first = |lltr: fn(&slosh_core::StepOutput) -> f64| {
+                history.samples.iter().position(|s| lltr(s) == 1.0).unwrap()
+            };
+            [first(|s| s.lltr_front), first(|s| s.lltr_rear)]
+        })
+        .collect();
+    for (m, [front, rear]) in single.iter().zip(&firsts) {
+        assert!(m.lltr_front_max == 1.0 && m.lltr_rear_max == 1.0);
+        assert_eq!(m.peak_index, *front.min(rear));
+    }
+    assert!(
+        firsts.iter().any(|[f, r]| f < r),
+        "a lane where the front lifts first"
+    );
+    assert!(
+        firsts.iter().any(|[f, r]| f > r),
+        "a lane where the rear lifts first"
+    );
+    assert!(
+        firsts.iter().any(|[f, r]| f == r),
+        "a lane where both lift at once"
+    );
+    let batch = sim.run_batch(&excitations);
+    for (k, (got, want)) in batch.iter().zip(&single).enumerate() {
+        assert_eq!(
+            format!("{:?}", got.as_ref().unwrap()),
+            format!("{want:?}"),
+            "run {k}"
+        );
+    }
+}

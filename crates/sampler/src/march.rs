@@ -386,11 +386,11 @@ fn any<const L: usize>(f: impl Fn(usize) -> bool) -> bool {
 #[derive(Clone, Copy)]
 #[repr(C, align(64))]
 struct LaneMarch<const L: usize> {
-    /// The anchor: `t0`, `s0`, its coefficients, and 1 if it has them (positive speed).
+    /// The anchor: `t0`, `s0` and its coefficients, NaN where it has none (the speed is not
+    /// positive there): the Taylor step then gives NaN, which fails the window's test.
     t0: [f64; L],
     s0: [f64; L],
     c: [[f64; L]; 5],
-    has_c: [f64; L],
     s_prev: [f64; L],
     /// The profile interval: its ends, the time of the node that ends it (infinity for the
     /// last), and its cubic.
@@ -407,6 +407,12 @@ struct LaneMarch<const L: usize> {
     piece_slope: [f64; L],
     move_above: [f64; L],
     move_below: [f64; L],
+    /// The distances a sample's Taylor step may give for the sample to take the fast path:
+    /// inside the profile interval (`x0 <= s <= x1`, else the step failed) and inside the
+    /// path piece (`move_below <= s < move_above`, else the cursor moves). One test of every
+    /// lane against this window replaces the two tests, and a lane outside it takes both.
+    window_lo: [f64; L],
+    window_hi: [f64; L],
 }
 
 impl<const L: usize> LaneMarch<L> {
@@ -416,7 +422,6 @@ impl<const L: usize> LaneMarch<L> {
             t0: [0.0; L],
             s0: [0.0; L],
             c: [[0.0; L]; 5],
-            has_c: [0.0; L],
             s_prev: [0.0; L],
             x0: [0.0; L],
             x1: [0.0; L],
@@ -429,6 +434,8 @@ impl<const L: usize> LaneMarch<L> {
             piece_slope: [0.0; L],
             move_above: [0.0; L],
             move_below: [0.0; L],
+            window_lo: [0.0; L],
+            window_hi: [0.0; L],
         };
         for (l, m) in marchers.iter().enumerate() {
             state.load_interval(l, m, profiles[l], plans[l]);
@@ -451,6 +458,14 @@ impl<const L: usize> LaneMarch<L> {
         for (k, coefficient) in plan.poly[i].iter().enumerate() {
             self.poly[k][l] = *coefficient;
         }
+        self.update_window(l);
+    }
+
+    /// Lane `l`'s window from its interval and path piece: `s < move_above` is
+    /// `s <= move_above.next_down()`, so both ends of the window are inclusive.
+    fn update_window(&mut self, l: usize) {
+        self.window_lo[l] = self.x0[l].max(self.move_below[l]);
+        self.window_hi[l] = self.x1[l].min(self.move_above[l].next_down());
     }
 
     /// Loads lane `l`'s anchor from its marcher.
@@ -461,7 +476,6 @@ impl<const L: usize> LaneMarch<L> {
         for (k, coefficient) in c.iter().enumerate() {
             self.c[k][l] = *coefficient;
         }
-        self.has_c[l] = if m.anchor.c.is_some() { 1.0 } else { 0.0 };
         self.s_prev[l] = m.s_prev;
     }
 
@@ -485,6 +499,7 @@ impl<const L: usize> LaneMarch<L> {
         } else {
             f64::NEG_INFINITY
         };
+        self.update_window(l);
     }
 
     /// Hands lane `l`'s anchor and last sample back to its marcher.
@@ -492,7 +507,7 @@ impl<const L: usize> LaneMarch<L> {
         m.anchor = TaylorAnchor {
             s0: self.s0[l],
             t0: self.t0[l],
-            c: (self.has_c[l] == 1.0).then(|| std::array::from_fn(|k| self.c[k][l])),
+            c: (!self.c[0][l].is_nan()).then(|| std::array::from_fn(|k| self.c[k][l])),
         };
         m.s_prev = self.s_prev[l];
     }
@@ -535,6 +550,8 @@ struct WriteAll<'o, const L: usize> {
 }
 
 impl<const L: usize> LaneSink<L> for WriteAll<'_, L> {
+    // Inlined into each vector unit's march, so that the transposition is compiled for it.
+    #[inline(always)]
     fn take(&mut self, staged: &Staged<L>, first: usize, count: usize) {
         for (buffers, rows) in self.buffers.iter_mut().zip(staged.iter()) {
             write_lanes(buffers, rows, first, count);
@@ -553,6 +570,7 @@ struct Simulate<'f, 's, 'a, 'o> {
 }
 
 impl LaneSink<LANES> for Simulate<'_, '_, '_, '_> {
+    #[inline(always)]
     fn take(&mut self, staged: &Staged<LANES>, first: usize, count: usize) {
         write_lanes(&mut self.s, &staged[0], first, count);
         let [_, _, roll, pitch] = &staged.0;
@@ -577,16 +595,19 @@ struct LaneRuns<'r, 'a, const L: usize> {
 // Each lane loop reads and writes several arrays at the lane's index.
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
-fn march_lanes<const L: usize>(
+fn march_lanes<const L: usize, S: LaneSink<L>>(
     runs: &mut LaneRuns<'_, '_, L>,
     state: &mut LaneMarch<L>,
-    out: &mut dyn LaneSink<L>,
+    out: &mut S,
     samples: usize,
 ) {
     let (dt, len) = (runs.dt, runs.len);
     let mut staged: Staged<L> = CacheAligned([[[0.0; L]; STAGED]; 4]);
+    // `n` as a float, counted rather than converted at every sample (exact below 2^53).
+    let mut sample_number = -1.0;
     for n in 0..samples {
-        let t = n as f64 * dt;
+        sample_number += 1.0;
+        let t = sample_number * dt;
         if any::<L>(|l| t >= state.next_node_t[l]) {
             for l in 0..L {
                 // Only a lane at or past its next node moves (`enter_interval`'s own test);
@@ -603,27 +624,34 @@ fn march_lanes<const L: usize>(
             }
         }
         let mut s: [f64; L] = [0.0; L];
+        // Whether a lane may have left its path piece: at the first sample, and where a lane
+        // left its window (inside it, a sample is inside the piece, clamped to the road's end
+        // or not).
+        let mut check_piece = n == 0;
         if n > 0 {
             s = lanes(|l| {
                 let c = std::array::from_fn(|k| state.c[k][l]);
                 taylor_distance(state.s0[l], &c, t - state.t0[l])
             });
             // `&` rather than `&&` throughout: tests of every lane at once, without branches.
-            let failed = |l: usize, s: &[f64; L]| {
-                !((state.has_c[l] == 1.0) & (s[l] >= state.x0[l]) & (s[l] <= state.x1[l]))
+            let inside = |l: usize, s: &[f64; L], lo: &[f64; L], hi: &[f64; L]| {
+                (s[l] >= lo[l]) & (s[l] <= hi[l])
             };
-            if any::<L>(|l| failed(l, &s)) {
+            if any::<L>(|l| !inside(l, &s, &state.window_lo, &state.window_hi)) {
                 for l in 0..L {
-                    if failed(l, &s) {
+                    // A step that failed: NaN (no coefficients) or outside the interval.
+                    if !inside(l, &s, &state.x0, &state.x1) {
                         let m = &mut runs.marchers[l];
                         m.s_prev = state.s_prev[l];
                         s[l] = m.solve_distance(runs.profiles[l], runs.plans[l], t, len[l]);
                     }
                 }
+                check_piece = true;
             }
             s = lanes(|l| s[l].min(len[l]));
         }
-        if any::<L>(|l| (s[l] >= state.move_above[l]) | (s[l] < state.move_below[l])) {
+        if check_piece && any::<L>(|l| (s[l] >= state.move_above[l]) | (s[l] < state.move_below[l]))
+        {
             for (l, m) in runs.marchers.iter_mut().enumerate() {
                 m.cursor.kappa(s[l]);
                 state.load_piece(l, m);
@@ -665,7 +693,9 @@ fn march_lanes<const L: usize>(
                 for (k, coefficient) in c.iter().enumerate() {
                     state.c[k][l] = *coefficient;
                 }
-                state.has_c[l] = if speed > 0.0 { 1.0 } else { 0.0 };
+                // No coefficients where the speed is not positive (the single march's
+                // `None`): NaN makes the next Taylor step fail.
+                state.c[0][l] = if speed > 0.0 { c[0] } else { f64::NAN };
             }
         }
         let row = n % STAGED;
@@ -680,10 +710,10 @@ fn march_lanes<const L: usize>(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,fma")]
-fn march_lanes_avx512(
+fn march_lanes_avx512<S: LaneSink<LANES>>(
     runs: &mut LaneRuns<'_, '_, LANES>,
     state: &mut LaneMarch<LANES>,
-    out: &mut dyn LaneSink<LANES>,
+    out: &mut S,
     samples: usize,
 ) {
     march_lanes(runs, state, out, samples)
@@ -691,10 +721,10 @@ fn march_lanes_avx512(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn march_lanes_avx2(
+fn march_lanes_avx2<S: LaneSink<LANES>>(
     runs: &mut LaneRuns<'_, '_, LANES>,
     state: &mut LaneMarch<LANES>,
-    out: &mut dyn LaneSink<LANES>,
+    out: &mut S,
     samples: usize,
 ) {
     march_lanes(runs, state, out, samples)
@@ -703,10 +733,10 @@ fn march_lanes_avx2(
 /// [`march_lanes`] compiled for the widest vector unit this CPU has; the samples do not
 /// depend on which one runs (each computes the same operations, and `mul_add` is a fused
 /// multiply-add in every variant: an instruction, or the C library's `fma`).
-fn march_lanes_dispatch(
+fn march_lanes_dispatch<S: LaneSink<LANES>>(
     runs: &mut LaneRuns<'_, '_, LANES>,
     state: &mut LaneMarch<LANES>,
-    out: &mut dyn LaneSink<LANES>,
+    out: &mut S,
     samples: usize,
 ) {
     match VectorUnit::detect() {
@@ -723,13 +753,13 @@ fn march_lanes_dispatch(
 /// Marches samples `0..joint` of every lane into `sink`, lane `l` driving `paths[l]` with
 /// `profiles[l]` (spare lanes repeat the last run), and returns the real lanes' marchers,
 /// each where its lane's march stands after them.
-fn march_joint<'a>(
+fn march_joint<'a, S: LaneSink<LANES>>(
     paths: &[&'a Path],
     profiles: &[&Hermite],
     plans: &[Plan],
     dt: f64,
     joint: usize,
-    sink: &mut dyn LaneSink<LANES>,
+    sink: &mut S,
 ) -> [Marcher<'a>; LANES] {
     let count = profiles.len();
     let lane = |l: usize| l.min(count - 1);

@@ -223,6 +223,25 @@ impl Hermite {
         m
     }
 
+    /// Whether the curve stays at or above `floor`: `self.min_value() >= floor`, found
+    /// without the exact minimum of an interval where a bound settles it. On an interval the
+    /// cubic lies within the convex hull of its Bezier control points `y0`, `y0 + m0 h / 3`,
+    /// `y1 - m1 h / 3` and `y1`, so an interval whose control points are all at or above the
+    /// floor stays above it; only the others need the minimum (a random profile draws one
+    /// curve per run and tests it). The answer is the minimum's but where the curve's
+    /// minimum lies within rounding of the floor, and a curve with a NaN fails.
+    pub fn stays_at_or_above(&self, floor: f64) -> bool {
+        (0..self.x.len() - 1).all(|i| {
+            let third = (self.x[i + 1] - self.x[i]) / 3.0;
+            let (y0, y1) = (self.y[i], self.y[i + 1]);
+            let hull_low = y0
+                .min(y1)
+                .min(y0 + self.dy[i] * third)
+                .min(y1 - self.dy[i + 1] * third);
+            hull_low >= floor || self.interval_min(i) >= floor
+        })
+    }
+
     /// Smallest value over the whole curve.
     pub fn min_value(&self) -> f64 {
         (0..self.x.len() - 1)
@@ -485,7 +504,7 @@ impl RandomProfile {
             *z = self.mean * (1.0 + self.cov * zs);
             *dz = self.mean * self.cov * (*dz / sd);
         }
-        out.min_value() >= self.v_min()
+        out.stays_at_or_above(self.v_min())
     }
 }
 
@@ -735,6 +754,30 @@ mod tests {
         assert!((h.integral_on(1, 3.0) - sum).abs() < 1e-7);
         // PCHIP stays within the data.
         assert!(h.min_value() >= 1.0 - 1e-15);
+    }
+
+    proptest::proptest! {
+        /// The hull test gives `min_value() >= floor` for Hermite curves with free slopes
+        /// (which dip below their end values) and floors at, near and away from the minimum.
+        #[test]
+        fn staying_above_a_floor_is_the_minimum_against_it(
+            nodes in proptest::collection::vec((0.1f64..3.0, 0.0f64..10.0, -20.0f64..20.0), 2..12),
+            offset in -0.5f64..0.5,
+            at_the_minimum in proptest::bool::ANY,
+        ) {
+            let mut x = vec![0.0];
+            for (step, _, _) in &nodes[1..] {
+                x.push(x.last().unwrap() + step);
+            }
+            let curve = Hermite {
+                x,
+                y: nodes.iter().map(|n| n.1).collect(),
+                dy: nodes.iter().map(|n| n.2).collect(),
+            };
+            let min = curve.min_value();
+            let floor = if at_the_minimum { min } else { min + offset };
+            proptest::prop_assert_eq!(curve.stays_at_or_above(floor), min >= floor);
+        }
     }
 
     #[test]
