@@ -282,13 +282,27 @@ fn out_dir(study: &Study, out: Option<PathBuf>) -> PathBuf {
 /// `slosh run` ends with the summary table when the design has at most this many cells.
 const SHOW_AFTER_RUN_CELLS: u64 = 20;
 
+/// A pool of `threads` threads (default: one per core), for the parallel work of a command
+/// before it starts its own pool.
+fn threads_pool(threads: Option<u32>) -> Result<rayon::ThreadPool> {
+    let threads = threads.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |t| t as usize,
+    );
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("starting the worker threads")
+}
+
 fn cmd_run(a: RunArgs) -> Result<ExitCode> {
     // Everything is validated before the results directory is touched.
     let shard: Shard = match &a.shard {
         Some(s) => s.parse().map_err(UsageError)?,
         None => Shard::ALL,
     };
-    let study = Study::load(&a.study)?;
+    // Loading checks every cell of the design, in parallel: on the study's threads.
+    let study = threads_pool(a.threads)?.install(|| Study::load(&a.study))?;
     if study.subset.is_some() && a.shard.is_some() {
         return Err(UsageError(format!(
             "--shard: {} is a subset study (design.method = \"subset\"), which runs a level \

@@ -1269,10 +1269,32 @@ impl Study {
 
     /// Checks every grid cell (or every random point, for up to a million points) before
     /// anything runs, so that a bad level is a study error rather than a night of failures.
+    /// A random design builds a plant for every point, so the points are checked in
+    /// parallel (on the calling rayon pool: `slosh run` loads its study on the pool of its
+    /// `--threads`), in blocks of consecutive cells; the error is the first failing cell's,
+    /// in cell order, as a check one cell after the other would give.
     fn validate_cells(&self, study_dir: &Path) -> Result<(), String> {
+        use rayon::prelude::*;
+        /// Cells checked one after the other by a thread (a few ms of work).
+        const BLOCK: u64 = 512;
         let n = self.design.n_cells().min(1_000_000);
+        (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|b| self.validate_cell_range(study_dir, b * BLOCK..((b + 1) * BLOCK).min(n)))
+            .find_first(Result::is_err)
+            .unwrap_or(Ok(()))
+    }
+
+    /// [`Self::validate_cells`] of `cells`, in order: a cell whose configuration is the one
+    /// before's (a grid cell's replicates, a random design's repeated levels) is not built
+    /// again.
+    fn validate_cell_range(
+        &self,
+        study_dir: &Path,
+        cells: std::ops::Range<u64>,
+    ) -> Result<(), String> {
         let mut last: Option<RunConfig> = None;
-        for cell in 0..n {
+        for cell in cells {
             let values = self.design.cell_factors(cell);
             let config = self.config_for(&values)?;
             if last.as_ref().is_some_and(|l| l == &config) {

@@ -349,8 +349,9 @@ impl ManeuverSpec {
     }
 
     /// A number that grows with how long a run of this manoeuvre lasts, found without
-    /// building it: a brake-in-turn run's duration, s, or one over a winding road's mean
-    /// speed (s/m: for one road, proportional to the run's length). Runs of similar lengths
+    /// building it: a brake-in-turn run's duration, s, or `(1 + cov^2) / v` for a winding
+    /// road at mean speed `v` with a speed COV `cov` (s/m: for one road, about proportional
+    /// to the run's length). Runs of similar lengths
     /// fill the SIMD lanes best, since the lanes of a batch step together only as far as its
     /// shortest run; a random design's runs are grouped by this key. Speeds given by a trace
     /// or not valid give 0 (the run fails on its own if the spec is not valid).
@@ -364,8 +365,13 @@ impl ManeuverSpec {
                     (None, None) => DEFAULT_MEAN_SPEED,
                     (Some(_), Some(_)) => return 0.0,
                 };
+                // A random profile is standardised to its mean speed and COV, so its run
+                // lasts `integral ds / v`, about `(L / v) (1 + cov^2)` (the mean of
+                // `1 / (1 + cov z)` over a standardised `z`): the COV matters as much as a
+                // few per cent of mean speed.
+                let cov = self.speed_cov.filter(|c| c.is_finite()).unwrap_or(0.0);
                 if speed > 0.0 && self.speed_profile.is_none() {
-                    1.0 / speed
+                    cov.mul_add(cov, 1.0) / speed
                 } else {
                     0.0
                 }
