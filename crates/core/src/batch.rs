@@ -94,8 +94,9 @@ impl VectorUnit {
     }
 }
 
-/// Steps per block of the fast loop: the block's inputs are gathered into lane order first
-/// (2 x 65 x 8 values, 8 KiB).
+/// Steps per block of the fast loop: [`Simulator::run_batch`] gathers each block's inputs into
+/// lane order first (2 x 64 x 8 values, 8 KiB), and the feed steps a block between overrides
+/// in one loop.
 const BLOCK: usize = 64;
 
 /// `[component][lane]`.
@@ -356,7 +357,7 @@ impl<const L: usize> LaneMetrics<L> {
     }
 
     /// Adds sample `index` of every lane: the single run's `sample_values`, wheel forces,
-    /// `axle_lltrs` and accumulation, and its divergence test, lane by lane. The formulas are
+    /// `axle_lltrs` and accumulation, and the maxima its divergence test needs, lane by lane. The formulas are
     /// written out here rather than called (calling `LoadModel::wheel_forces` per lane
     /// measured slower); `tests/batch.rs` holds both copies to the same bits.
     #[inline(always)]
@@ -644,7 +645,7 @@ pub struct LaneFeed<'s, 'a> {
     /// infinite or NaN from the first that is not on (a sum that vectorises, unlike a test).
     /// Finite samples whose sum overflows only send the lane to be rerun alone, which tests
     /// its samples one by one.
-    non_finite: [f64; LANES],
+    samples_sum: [f64; LANES],
     /// The vector unit the lanes' blocks are stepped on.
     unit: VectorUnit,
     /// Samples fed so far, and how many every lane will be fed.
@@ -732,7 +733,7 @@ impl<'s, 'a> LaneFeed<'s, 'a> {
                 pitch: [[0.0; LANES]; 4],
                 metrics: LaneMetrics::new(),
             },
-            non_finite: [0.0; LANES],
+            samples_sum: [0.0; LANES],
             unit: VectorUnit::detect(),
             fed: 0,
             samples,
@@ -783,7 +784,7 @@ impl<'a> LaneFeed<'_, 'a> {
         state.metrics.theta_abs_max = [0.0; LANES];
         state.metrics.phi_abs_max = [0.0; LANES];
         for l in 0..LANES {
-            self.non_finite[l] += roll[l] + pitch[l];
+            self.samples_sum[l] += roll[l] + pitch[l];
         }
         self.last = [*roll, *pitch];
         self.fed = 1;
@@ -828,7 +829,7 @@ impl<'a> LaneFeed<'_, 'a> {
         let pitch = &pitch[..count];
         for (r, p) in roll.iter().zip(pitch) {
             for l in 0..LANES {
-                self.non_finite[l] += r[l] + p[l];
+                self.samples_sum[l] += r[l] + p[l];
             }
         }
         // Step `first + j` goes from the row before `roll[j]` (`self.last` for `j = 0`) to
@@ -956,7 +957,7 @@ impl<'a> LaneFeed<'_, 'a> {
             .all(|samples| samples[self.samples..].iter().all(|v| v.is_finite()));
         let m = &self.state.metrics;
         if !m.in_bounds(l, &self.state.roll, &self.state.pitch)
-            || !self.non_finite[l].is_finite()
+            || !self.samples_sum[l].is_finite()
             || !tails_finite
         {
             return None;
