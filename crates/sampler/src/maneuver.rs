@@ -351,10 +351,10 @@ impl ManeuverSpec {
     /// A number that grows with how long a run of this manoeuvre lasts, found without
     /// building it: a brake-in-turn run's duration, s, or `(1 + cov^2) / v` for a winding
     /// road at mean speed `v` with a speed COV `cov` (s/m: for one road, about proportional
-    /// to the run's length). Runs of similar lengths
-    /// fill the SIMD lanes best, since the lanes of a batch step together only as far as its
-    /// shortest run; a random design's runs are grouped by this key. Speeds given by a trace
-    /// or not valid give 0 (the run fails on its own if the spec is not valid).
+    /// to the run's length). Runs of similar lengths fill the SIMD lanes best, since the
+    /// lanes of a batch step together only as far as its shortest run; a random design's
+    /// runs are grouped by this key. Speeds given by a trace or not valid give 0 (the run
+    /// fails on its own if the spec is not valid).
     pub fn length_key(&self) -> f64 {
         match self.kind {
             ManeuverKind::BrakeInTurn => self.duration.unwrap_or(DEFAULT_DURATION),
