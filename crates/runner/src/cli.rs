@@ -282,13 +282,11 @@ fn out_dir(study: &Study, out: Option<PathBuf>) -> PathBuf {
 /// `slosh run` ends with the summary table when the design has at most this many cells.
 const SHOW_AFTER_RUN_CELLS: u64 = 20;
 
-/// A pool of `threads` threads (default: one per core), for the parallel work of a command
-/// before it starts its own pool.
+/// A pool of `threads` threads, at most one per core (default: one per core), for the
+/// parallel work of a command before it starts its own pool.
 fn threads_pool(threads: Option<u32>) -> Result<rayon::ThreadPool> {
-    let threads = threads.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        |t| t as usize,
-    );
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = threads.map_or(cores, |t| (t as usize).min(cores));
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
