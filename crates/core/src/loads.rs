@@ -102,15 +102,22 @@ impl LoadModel {
     /// outside of a left turn) and the pitch moment `m_pitch` (positive: nose down).
     #[inline]
     pub fn wheel_forces(&self, m_roll: f64, m_pitch: f64) -> WheelForces {
-        // Half of each axle's lateral transfer D = 2 psi M_r / T goes to each side.
-        let ([front, rear], [d_front, d_rear]) = self.halves_and_transfers(m_roll, m_pitch);
-        [
-            front - d_front,
-            front + d_front,
-            rear - d_rear,
-            rear + d_rear,
-        ]
+        let (halves, transfers) = self.halves_and_transfers(m_roll, m_pitch);
+        wheel_forces_of(halves, transfers)
     }
+}
+
+/// The wheel forces `[h_f - d_f, h_f + d_f, h_r - d_r, h_r + d_r]` of each axle's half load
+/// `h` and side-to-side transfer `d` ([`LoadModel::halves_and_transfers`]): half of each
+/// axle's lateral transfer `D = 2 psi M_r / T` goes to each side.
+#[inline(always)]
+pub(crate) fn wheel_forces_of([front, rear]: [f64; 2], [d_front, d_rear]: [f64; 2]) -> WheelForces {
+    [
+        front - d_front,
+        front + d_front,
+        rear - d_rear,
+        rear + d_rear,
+    ]
 }
 
 /// LLTR of one axle from its left and right forces, and whether a wheel has lifted.

@@ -3,7 +3,7 @@
 
 use crate::error::{ParamError, Plane, SimError, positive};
 use crate::input::{Breakpoint, Excitation};
-use crate::loads::{LoadModel, WheelForces, axle_lltrs};
+use crate::loads::{LoadModel, WheelForces, axle_lltrs, wheel_forces_of};
 use crate::model::TankerModel;
 use crate::plane::LinearPlane;
 use crate::stepper::{PlaneState, PlaneStepper, Scheme, StepInput, lagged_amplification_factor};
@@ -586,7 +586,8 @@ pub(crate) struct MetricsAccumulator {
     pub(crate) lift: Option<WheelLift>,
     pub(crate) slosh_roll: f64,
     pub(crate) slosh_pitch: f64,
-    /// Smallest total front and rear axle loads so far, N.
+    /// Smallest halves of the front and rear axle loads so far, N (doubled when the run is
+    /// finished).
     pub(crate) front_half_min: f64,
     pub(crate) rear_half_min: f64,
 }
@@ -647,13 +648,8 @@ impl MetricsAccumulator {
     ) -> (WheelForces, f64, f64) {
         let [roll_moment, pitch_moment, slosh_roll, slosh_pitch] = values;
         let (halves, transfers) = loads.halves_and_transfers(roll_moment, pitch_moment);
-        let ([front_half, rear_half], [d_front, d_rear]) = (halves, transfers);
-        let forces = [
-            front_half - d_front,
-            front_half + d_front,
-            rear_half - d_rear,
-            rear_half + d_rear,
-        ];
+        let [front_half, rear_half] = halves;
+        let forces = wheel_forces_of(halves, transfers);
         self.front_half_min = self.front_half_min.min(front_half);
         self.rear_half_min = self.rear_half_min.min(rear_half);
         let ([front, rear], [front_lift, rear_lift]) = axle_lltrs(halves, transfers);
