@@ -1,0 +1,270 @@
+//! `slosh check`: the design, estimates and warnings of a study, writing nothing.
+
+use super::{human_duration, round_2};
+use crate::budget::{human_bytes, round_sig};
+use crate::error::UsageError;
+use crate::exec::{self, Worker};
+use crate::study::{Study, level_index};
+use anyhow::Result;
+use slosh_core::{Cargo, Scheme, TankerModel, lagged_amplification_factors};
+use std::path::Path;
+use std::process::ExitCode;
+use std::time::Instant;
+
+pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
+    let study = Study::load(path)?;
+    let d = &study.design;
+    println!("study {} ({})", study.name, path.display());
+    if let Some(desc) = &study.description {
+        println!("  {}", desc.trim());
+    }
+    let base = &study.base;
+    println!(
+        "  cargo {}, scheme {}, dt {} s, fill {}, maneuver {}",
+        base.cargo.as_str(),
+        base.solver.scheme.as_str(),
+        round_sig(base.solver.dt),
+        round_sig(base.tank.fill),
+        base.maneuver.kind.as_str()
+    );
+    if let Some(srt) = study.static_rollover_threshold() {
+        println!(
+            "  {} slosh model; static rollover threshold {:.4} g rigid, {:.4} g sloshing",
+            base.tank.slosh_model.as_str(),
+            srt.rigid,
+            srt.sloshing
+        );
+    }
+    if study.factors.is_empty() {
+        println!("  no factors: one cell");
+    }
+    if let Some(s) = &study.subset {
+        let inputs = study.normal_inputs().map_err(UsageError)?;
+        println!(
+            "  subset simulation of P({} >= {}): {} runs per level, p0 {}, at most {} levels; \
+             {} standard normals per run ({} of speed noise)",
+            s.metric,
+            s.threshold,
+            s.settings.samples_per_level,
+            s.settings.p0,
+            s.settings.max_levels,
+            inputs.len(),
+            inputs.profile_len()
+        );
+        println!(
+            "  about {} runs per factor of {} in probability after level 0",
+            (s.settings.samples_per_level as f64 * (1.0 - s.settings.p0)).round(),
+            round_sig(1.0 / s.settings.p0)
+        );
+    }
+    match &study.design_spec {
+        slosh_sampler::DesignSpec::Random {
+            method,
+            samples,
+            factors,
+        } => {
+            let method = format!("{method:?}").to_lowercase();
+            println!("  random design: {method}, {samples} point(s)");
+            for ((key, dist), factor) in factors.iter().zip(&study.factors) {
+                match &factor.labels {
+                    Some(levels) => println!(
+                        "  factor {key}: one of {}, each equally likely",
+                        levels.join(", ")
+                    ),
+                    None => println!("  factor {key}: {dist}"),
+                }
+            }
+        }
+        slosh_sampler::DesignSpec::Saltelli(spec) => {
+            let dim = spec.factors.len() as u64;
+            let (k, formula) = if spec.second_order {
+                (2 * dim + 2, "N (2D+2)")
+            } else {
+                (dim + 2, "N (D+2)")
+            };
+            println!(
+                "  saltelli design: N = {} base points, D = {dim} factors, R = {} scramble(s){}: \
+                 {formula} x R = {} x {k} x {} = {} runs",
+                spec.samples,
+                spec.scrambles,
+                if spec.second_order {
+                    ", second order"
+                } else {
+                    ""
+                },
+                spec.samples,
+                spec.scrambles,
+                d.n_runs()
+            );
+            for (key, dist) in &spec.factors {
+                println!("  factor {key}: {dist}");
+            }
+        }
+        slosh_sampler::DesignSpec::Morris(spec) => {
+            let dim = spec.factors.len() as u64;
+            println!(
+                "  morris design: r = {} trajectories on {} levels, D = {dim} factors: \
+                 r (D+1) = {} runs",
+                spec.trajectories,
+                spec.levels,
+                d.n_runs()
+            );
+            for (key, dist) in &spec.factors {
+                println!("  factor {key}: {dist}");
+            }
+        }
+        _ => {
+            for (i, f) in study.factors.iter().enumerate() {
+                let mut seen: Vec<f64> = Vec::new();
+                for c in 0..d.n_cells().min(100_000) {
+                    let v = d.cell_factors(c)[i];
+                    if !seen.contains(&v) {
+                        seen.push(v);
+                    }
+                }
+                let levels: Vec<String> = seen
+                    .iter()
+                    .map(|v| match &f.labels {
+                        Some(l) => l[level_index(*v, l.len())].clone(),
+                        None => round_sig(*v),
+                    })
+                    .collect();
+                println!(
+                    "  factor {}: {} level(s): {}",
+                    f.key,
+                    levels.len(),
+                    levels.join(", ")
+                );
+            }
+        }
+    }
+    let runs = d.n_runs();
+    let chunks = runs.div_ceil(study.output.chunk_size);
+    if study.subset.is_none() {
+        println!(
+            "  {} cell(s) x {} replicate(s) = {} run(s), in {} part(s) of up to {} runs",
+            d.n_cells(),
+            d.replicates(),
+            runs,
+            chunks,
+            study.output.chunk_size
+        );
+    }
+    println!("  output: {}", study.output.dir.display());
+    if let Some(an) = &study.analysis {
+        let metrics: Vec<String> = an.metrics.iter().map(|m| format!("\"{m}\"")).collect();
+        println!(
+            "  analysis: metrics {}, {} bootstrap resamples, confidence {}",
+            metrics.join(", "),
+            an.resamples,
+            an.confidence
+        );
+    }
+    let b = &study.budget;
+    println!(
+        "  per run: {} s simulated, {} samples{}; memory: {} of inputs per thread, {} per \
+         part, {} for the summary",
+        round_sig(b.run_seconds),
+        b.samples_per_run,
+        if b.rk4_steps_per_run > 0.0 {
+            format!(", {:.3e} RK4 steps", b.rk4_steps_per_run)
+        } else {
+            String::new()
+        },
+        human_bytes(b.input_bytes_per_thread),
+        human_bytes(b.chunk_bytes),
+        human_bytes(b.summary_bytes)
+    );
+
+    // Time a few runs to estimate the whole.
+    let mut worker = Worker::new(&study);
+    let sample: Vec<u64> = if d.place(0).is_some() {
+        // A sensitivity design's neighbouring runs share most factors (and often a plant):
+        // time runs spread over the whole design, as the study will meet them.
+        let n = d.n_runs().min(8);
+        (0..n).map(|k| k * d.n_runs() / n).collect()
+    } else {
+        (0..d.n_cells().min(3))
+            .map(|c| c * d.replicates())
+            .collect()
+    };
+    let t0 = Instant::now();
+    let mut failed = Vec::new();
+    for &r in &sample {
+        if let Err(e) = worker.run(r).outcome {
+            failed.push(format!("run {r} fails: {e}"));
+        }
+    }
+    let per_run = t0.elapsed().as_secs_f64() / sample.len().max(1) as f64;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let total = per_run * runs as f64 / threads as f64;
+    println!(
+        "  estimated run time: {}{} on {threads} threads ({} ms per run, from {} sample \
+         run(s))",
+        human_duration(total),
+        if study.subset.is_some() {
+            " per level"
+        } else {
+            ""
+        },
+        round_sig(round_2(per_run * 1e3)),
+        sample.len()
+    );
+    let (part_bytes, summary_bytes) =
+        crate::budget::output_bytes(runs, d.n_cells(), study.output.chunk_size);
+    println!(
+        "  in all: {runs} run(s), about {} on {threads} threads, about {} on disk ({} of \
+         parts, {} of summary)",
+        human_duration(total),
+        human_bytes(round_2(part_bytes + summary_bytes)),
+        human_bytes(round_2(part_bytes)),
+        human_bytes(round_2(summary_bytes))
+    );
+
+    let mut warnings = failed;
+    warnings.extend(study.warnings.iter().cloned());
+    if let Some(w) = exec::describe_out_dir(&study.output.dir) {
+        warnings.push(w);
+    }
+    let mut plants_checked = 0;
+    for c in 0..d.n_cells().min(1000) {
+        let Ok(config) = study.config_for(&d.cell_factors(c)) else {
+            continue;
+        };
+        if config.solver.scheme != Scheme::PaperLagged {
+            continue;
+        }
+        plants_checked += 1;
+        if let Ok(model) = TankerModel::new(&config.vehicle, &config.tank, config.cargo) {
+            let (r, p) = lagged_amplification_factors(&model, config.solver.dt);
+            if r > 1.0 || p > 1.0 {
+                warnings.push(format!(
+                    "cell {c}: the paper-lagged scheme's amplification factor is {r:.4} (roll), \
+                     {p:.4} (pitch) at dt = {} s: above 1 every run will diverge; use exact-foh",
+                    config.solver.dt
+                ));
+                if warnings.len() > 5 {
+                    break;
+                }
+            }
+        }
+        if plants_checked > 50 {
+            break;
+        }
+    }
+    if base.solver.scheme == Scheme::ExactZoh {
+        warnings.push("exact-zoh holds inputs constant over a step: first order in dt".into());
+    }
+    if base.cargo == Cargo::Sloshing && base.solver.scheme == Scheme::Rk4 {
+        warnings.push("rk4 integrates the nonlinear equations: much slower than exact-foh".into());
+    }
+    if warnings.is_empty() {
+        println!("no warnings");
+    } else {
+        println!("warnings:");
+        for w in warnings {
+            println!("  - {w}");
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

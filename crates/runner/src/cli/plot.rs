@@ -1,0 +1,269 @@
+//! `slosh plot`: the summary of a results directory as lines with bands or a heat map.
+
+use super::check_new_file;
+use crate::error::UsageError;
+use crate::exec::{self};
+use crate::manifest::Manifest;
+use crate::{budget, plot, show};
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  slosh plot results/example\n  slosh plot results/radius-sensitivity --x maneuver.radius --by tank.cargo --at tank.fill=0.5\n  slosh plot results/radius-sensitivity --heatmap tank.fill --at tank.cargo=sloshing --stat p_wheel_lift --out map.svg"
+)]
+pub(super) struct PlotArgs {
+    /// A results directory.
+    dir: PathBuf,
+    /// The factor on the horizontal axis (default: the first numeric factor).
+    #[arg(long)]
+    x: Option<String>,
+    /// The summary metric drawn: lltr_max, lltr_front_max, lltr_rear_max, lltr_front_mean
+    /// or lltr_rear_mean.
+    #[arg(long, default_value = "lltr_max")]
+    metric: String,
+    /// One line per level of this factor, with a legend (default: one line per combination
+    /// of the factors other than --x).
+    #[arg(long, value_name = "KEY")]
+    by: Option<String>,
+    /// Draw a map over --x and this factor of one statistic (--stat) instead of lines.
+    #[arg(long, value_name = "KEY2")]
+    heatmap: Option<String>,
+    /// The statistic of a heat map: mean, std, p05, p50, p95, max (of --metric),
+    /// p_exceed, p_wheel_lift, p_outside_linear_range or n_failed.
+    #[arg(long, default_value = "mean")]
+    stat: String,
+    /// Keep only the cells where factor KEY has the level VALUE (repeatable).
+    #[arg(long, value_name = "KEY=VALUE")]
+    at: Vec<String>,
+    /// Output file: .png or .svg (default: DIR/summary.png).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
+    exec::require_results_dir(&a.dir)?;
+    let manifest = Manifest::read(&a.dir)?;
+    let names = manifest.factor_names();
+    if names.is_empty() {
+        return Err(UsageError(format!(
+            "{}: the study has no factors, so there is nothing to plot against",
+            a.dir.display()
+        ))
+        .into());
+    }
+    show::check_metric("--metric", &a.metric)?;
+    let factor = |option: &str, key: &str| -> Result<&crate::study::Factor> {
+        manifest
+            .factors
+            .iter()
+            .find(|f| f.key == key)
+            .ok_or_else(|| {
+                UsageError(format!(
+                    "{option} {key}: expected one of the study's factors: {}",
+                    names.join(", ")
+                ))
+                .into()
+            })
+    };
+    let x = match &a.x {
+        Some(x) => factor("--x", x)?,
+        None => manifest
+            .factors
+            .iter()
+            .find(|f| f.labels.is_none() && Some(&f.key) != a.heatmap.as_ref())
+            .unwrap_or(&manifest.factors[0]),
+    };
+    let by = a.by.as_deref().map(|k| factor("--by", k)).transpose()?;
+    let second = a
+        .heatmap
+        .as_deref()
+        .map(|k| factor("--heatmap", k))
+        .transpose()?;
+    for (option, f) in [("--by", by), ("--heatmap", second)] {
+        if let Some(f) = f
+            && f.key == x.key
+        {
+            return Err(UsageError(format!(
+                "{option} {}: the same factor as --x; expected another of: {}",
+                f.key,
+                names.join(", ")
+            ))
+            .into());
+        }
+    }
+    if by.is_some() && second.is_some() {
+        return Err(UsageError(
+            "--by and --heatmap: expected one of them (a heat map has no lines)".into(),
+        )
+        .into());
+    }
+    let stat_column = if [
+        "p_exceed",
+        "p_wheel_lift",
+        "p_outside_linear_range",
+        "n_failed",
+    ]
+    .contains(&a.stat.as_str())
+    {
+        a.stat.clone()
+    } else if crate::results::STAT_SUFFIXES.contains(&a.stat.as_str()) {
+        format!("{}_{}", a.metric, a.stat)
+    } else {
+        return Err(UsageError(format!(
+            "--stat {}: expected one of {}, p_exceed, p_wheel_lift, p_outside_linear_range, \
+             n_failed",
+            a.stat,
+            crate::results::STAT_SUFFIXES.join(", ")
+        ))
+        .into());
+    };
+    let out = a.out.unwrap_or_else(|| a.dir.join("summary.png"));
+    if plot::Format::of(&out).is_none() {
+        return Err(UsageError(format!(
+            "--out {}: expected a file name ending in .png or .svg",
+            out.display()
+        ))
+        .into());
+    }
+    check_new_file("--out", &out, true)?;
+    let (summary, source) = show::current_summary(&a.dir, &manifest)?;
+    let texts: Vec<(String, Vec<String>)> = names
+        .iter()
+        .map(|k| Ok((k.clone(), plot::factor_texts(&summary, k)?)))
+        .collect::<Result<_>>()?;
+    let levels = |key: &str| -> Vec<String> {
+        let mut seen: Vec<String> = Vec::new();
+        for t in &texts.iter().find(|(k, _)| k == key).expect("a factor").1 {
+            if !seen.contains(t) {
+                seen.push(t.clone());
+            }
+        }
+        seen
+    };
+    // --at KEY=VALUE: keep the rows at that level (compared as printed: names, or numbers
+    // to four significant digits).
+    let mut fixed: Vec<String> = Vec::new();
+    let mut rows: Vec<usize> = (0..summary.height()).collect();
+    for at in &a.at {
+        let Some((key, value)) = at.split_once('=') else {
+            return Err(UsageError(format!("--at {at}: expected KEY=VALUE")).into());
+        };
+        let f = factor("--at", key.trim())?;
+        let value = value.trim();
+        let shown = match value.parse::<f64>() {
+            Ok(v) if f.labels.is_none() => budget::round_sig(v),
+            _ => value.to_string(),
+        };
+        let column = &texts.iter().find(|(k, _)| *k == f.key).expect("a factor").1;
+        if !column.contains(&shown) {
+            return Err(UsageError(format!(
+                "--at {at}: {} has no level {value}; its levels are {}",
+                f.key,
+                levels(&f.key).join(", ")
+            ))
+            .into());
+        }
+        rows.retain(|&r| column[r] == shown);
+        fixed.push(f.key.clone());
+    }
+    let used: Vec<&str> = [Some(x), by, second]
+        .into_iter()
+        .flatten()
+        .map(|f| f.key.as_str())
+        .chain(fixed.iter().map(String::as_str))
+        .collect();
+    let free: Vec<String> = names
+        .iter()
+        .filter(|k| !used.contains(&k.as_str()) && levels(k).len() > 1)
+        .cloned()
+        .collect();
+    if (by.is_some() || second.is_some()) && !free.is_empty() {
+        let f = &free[0];
+        return Err(UsageError(format!(
+            "{}: the study also varies {f} ({}): fix it with --at {f}=VALUE",
+            if by.is_some() { "--by" } else { "--heatmap" },
+            levels(f).join(", ")
+        ))
+        .into());
+    }
+    let at_text: Vec<String> = fixed
+        .iter()
+        .map(|k| {
+            format!(
+                "{k} = {}",
+                texts.iter().find(|(n, _)| n == k).unwrap().1[rows[0]]
+            )
+        })
+        .collect();
+    let runs_per_cell = {
+        let n = plot::f64_column(&summary, "n")?;
+        let (lo, hi) = rows
+            .iter()
+            .map(|&r| n[r])
+            .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+        if lo == hi {
+            format!("{lo} run{} per cell", if lo == 1.0 { "" } else { "s" })
+        } else {
+            format!("{lo}-{hi} runs per cell")
+        }
+    };
+    let mut title = format!("{}: ", manifest.study);
+    let x_axis = plot::Axis::of(x);
+    if let Some(y) = second {
+        title += &format!("{stat_column} over {} and {}", x.key, y.key);
+        let mut notes = at_text.clone();
+        notes.push(runs_per_cell);
+        title += &format!(" ({})", notes.join(", "));
+        let y_axis = plot::Axis::of(y);
+        let xs = x_axis.values(&summary)?;
+        let ys = y_axis.values(&summary)?;
+        let vs = plot::f64_column(&summary, &stat_column)?;
+        let map = plot::Heatmap {
+            title,
+            x: x_axis,
+            y: y_axis,
+            value_label: stat_label(&stat_column),
+            cells: rows.iter().map(|&r| (xs[r], ys[r], vs[r])).collect(),
+        };
+        plot::plot_heatmap(&out, &map)?;
+    } else {
+        let by_keys: Vec<String> = match by {
+            Some(f) => vec![f.key.clone()],
+            None => free.clone(),
+        };
+        title += &format!("{} against {}", a.metric, x.key);
+        let mut notes = at_text.clone();
+        notes.push(runs_per_cell);
+        title += &format!(" ({})", notes.join(", "));
+        let lines = plot::summary_lines(&summary, &rows, &x_axis, &by_keys, &a.metric)?;
+        let fig = plot::SummaryFigure {
+            title,
+            x: x_axis,
+            metric_label: stat_label(&a.metric),
+            exceed_label: format!(
+                "P(lltr_max > {})",
+                budget::round_sig(manifest.lltr_threshold)
+            ),
+            lines,
+        };
+        plot::plot_summary_figure(&out, &fig)?;
+    }
+    if let show::Source::Parts { parts, of } = source {
+        eprintln!("drawn from the {parts} of {of} part(s) written so far");
+    }
+    println!("{}", out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// An axis or colour-bar title for a summary column, with its unit.
+fn stat_label(column: &str) -> String {
+    if column == "n_failed" {
+        "n_failed (runs)".into()
+    } else {
+        // LLTR and probabilities are ratios.
+        format!("{column} (-)")
+    }
+}

@@ -1,0 +1,68 @@
+//! `slosh submit`: a study as a Slurm job array plus a merge job.
+
+use super::out_dir;
+use crate::error::UsageError;
+use crate::slurm;
+use crate::study::Study;
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Debug, Args)]
+pub(super) struct SubmitArgs {
+    /// The study file (TOML).
+    study: PathBuf,
+    /// Number of array tasks (shards).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    shards: u32,
+    /// Results directory (default: the study's `[output] dir`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Slurm partition.
+    #[arg(long)]
+    partition: Option<String>,
+    /// Time limit of each array task.
+    #[arg(long, value_name = "[D-]HH:MM:SS")]
+    time: Option<String>,
+    /// CPUs (worker threads) per array task.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    cpus_per_task: Option<u32>,
+    /// Print the scripts instead of submitting them.
+    #[arg(long)]
+    dry_run: bool,
+}
+
+pub(super) fn cmd_submit(a: SubmitArgs) -> Result<ExitCode> {
+    let study = Study::load(&a.study)?;
+    if study.subset.is_some() {
+        return Err(UsageError(format!(
+            "{}: design.method = \"subset\" runs a level at a time and is not sharded; \
+             expected slosh run (with --threads) instead of slosh submit",
+            a.study.display()
+        ))
+        .into());
+    }
+    let out = out_dir(&study, a.out);
+    let options = slurm::SubmitOptions {
+        study: slurm::absolute(&a.study)?,
+        out_dir: slurm::absolute(&out)?,
+        slosh_exe: slurm::resolve_slosh_exe()?,
+        shards: a.shards,
+        partition: a.partition,
+        time: a.time,
+        cpus_per_task: a.cpus_per_task,
+        job_name: slurm::default_job_name(&study.name),
+    };
+    options.validate().map_err(UsageError)?;
+    if a.dry_run {
+        print!("{}", slurm::render_dry_run(&options));
+        return Ok(ExitCode::SUCCESS);
+    }
+    let (array_id, merge_id) = slurm::submit(&options)?;
+    print!(
+        "{}",
+        slurm::submitted_message(&options, &array_id, &merge_id)
+    );
+    Ok(ExitCode::SUCCESS)
+}

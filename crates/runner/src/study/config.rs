@@ -1,0 +1,277 @@
+//! One run's configuration ([`RunConfig`]) and the dotted keys that set it: the base
+//! configuration of a study with a design point's factor values applied.
+
+use slosh_core::{
+    Cargo, Scheme, Section, SloshModel, SolverSettings, TankParams, TankerModel, VehicleParams,
+};
+use slosh_sampler::{Direction, Maneuver, ManeuverSpec};
+use std::path::Path;
+
+/// Everything one run needs to know about its configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunConfig {
+    /// Vehicle parameters.
+    pub vehicle: VehicleParams,
+    /// Tank parameters.
+    pub tank: TankParams,
+    /// Cargo model.
+    pub cargo: Cargo,
+    /// Solver settings.
+    pub solver: SolverSettings,
+    /// Manoeuvre as described (factors set into it).
+    pub maneuver: ManeuverSpec,
+    /// The tank section as the study gives it (`tank.section`, `tank.width`, `tank.height`);
+    /// `tank.section` follows it.
+    pub section: SectionKeys,
+}
+
+/// The tank section as a study gives it: `tank.section = "circle" | "ellipse"` and the
+/// ellipse's `tank.width` and `tank.height`, each the tank's diameter unless given (a circle
+/// takes `tank.diameter` and ignores them, so that a sweep may switch between the two).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SectionKeys {
+    /// `tank.section = "ellipse"`.
+    pub ellipse: bool,
+    /// `tank.width`, m.
+    pub width: Option<f64>,
+    /// `tank.height`, m.
+    pub height: Option<f64>,
+}
+
+impl SectionKeys {
+    /// The section of a tank of diameter `diameter`.
+    pub fn section(&self, diameter: f64) -> Section {
+        if self.ellipse {
+            Section::Ellipse {
+                width: self.width.unwrap_or(diameter),
+                height: self.height.unwrap_or(diameter),
+            }
+        } else {
+            Section::Circle
+        }
+    }
+}
+
+/// The most compartments a tank may be divided into.
+pub const MAX_COMPARTMENTS: f64 = 100.0;
+
+/// The keys whose values are names rather than numbers, and the names they take.
+pub(super) const CATEGORICAL: &[(&str, &[&str])] = &[
+    ("tank.cargo", &["sloshing", "rigid"]),
+    ("solver.scheme", &Scheme::NAMES),
+    ("maneuver.direction", &["left", "right"]),
+    ("tank.slosh_model", &SloshModel::NAMES),
+    ("tank.section", &["circle", "ellipse"]),
+    ("tank.longitudinal_baffle", &["false", "true"]),
+];
+
+pub(super) const VEHICLE_KEYS: &[&str] = &[
+    "chassis_mass",
+    "chassis_inertia_roll",
+    "chassis_inertia_pitch",
+    "chassis_cg_height",
+    "track",
+    "wheelbase",
+    "roll_stiffness",
+    "pitch_stiffness",
+    "roll_damping",
+    "pitch_damping",
+    "front_load_share",
+    "front_roll_stiffness_share",
+    "gravity",
+];
+
+pub(super) const TANK_KEYS: &[&str] = &[
+    "diameter",
+    "length",
+    "center_height",
+    "density",
+    "fill",
+    "slosh_damping_ratio",
+    "liquid_mass",
+    "cg_depth",
+    "pendulum_length_roll",
+    "pendulum_length_pitch",
+    "width",
+    "height",
+    "compartments",
+];
+
+pub(super) fn vehicle_field<'a>(v: &'a mut VehicleParams, key: &str) -> Option<&'a mut f64> {
+    Some(match key {
+        "chassis_mass" => &mut v.chassis_mass,
+        "chassis_inertia_roll" => &mut v.chassis_inertia_roll,
+        "chassis_inertia_pitch" => &mut v.chassis_inertia_pitch,
+        "chassis_cg_height" => &mut v.chassis_cg_height,
+        "track" => &mut v.track,
+        "wheelbase" => &mut v.wheelbase,
+        "roll_stiffness" => &mut v.roll_stiffness,
+        "pitch_stiffness" => &mut v.pitch_stiffness,
+        "roll_damping" => &mut v.roll_damping,
+        "pitch_damping" => &mut v.pitch_damping,
+        "front_load_share" => &mut v.front_load_share,
+        "front_roll_stiffness_share" => &mut v.front_roll_stiffness_share,
+        "gravity" => &mut v.gravity,
+        _ => return None,
+    })
+}
+
+/// Sets a numeric tank key (the section's keys excepted: see [`RunConfig::set_number`]).
+pub(super) fn set_tank(t: &mut TankParams, key: &str, value: f64) -> Result<bool, String> {
+    let o = &mut t.overrides;
+    match key {
+        "diameter" => t.diameter = value,
+        "length" => t.length = value,
+        "center_height" => t.center_height = value,
+        "density" => t.density = value,
+        "fill" => t.fill = value,
+        "slosh_damping_ratio" => t.slosh_damping_ratio = value,
+        "liquid_mass" => o.liquid_mass = Some(value),
+        "cg_depth" => o.cg_depth = Some(value),
+        "pendulum_length_roll" => o.pendulum_length_roll = Some(value),
+        "pendulum_length_pitch" => o.pendulum_length_pitch = Some(value),
+        "compartments" => {
+            if !(value.fract() == 0.0 && (1.0..=MAX_COMPARTMENTS).contains(&value)) {
+                return Err(format!(
+                    "tank.compartments = {value}: expected a whole number of equal compartments \
+                     from 1 to {MAX_COMPARTMENTS}"
+                ));
+            }
+            t.compartments = value as u32;
+        }
+        _ => return Ok(false),
+    }
+    Ok(true)
+}
+
+/// `"false"` or `"true"` as a boolean.
+pub(super) fn parse_bool(name: &str) -> Option<bool> {
+    match name {
+        "false" => Some(false),
+        "true" => Some(true),
+        _ => None,
+    }
+}
+
+pub(super) fn parse_cargo(name: &str) -> Option<Cargo> {
+    match name {
+        "sloshing" => Some(Cargo::Sloshing),
+        "rigid" => Some(Cargo::Rigid),
+        _ => None,
+    }
+}
+
+impl RunConfig {
+    /// Whether `key` is a numeric parameter that a factor can set.
+    pub fn is_numeric_key(&self, key: &str) -> bool {
+        match key.split_once('.') {
+            Some(("vehicle", k)) => VEHICLE_KEYS.contains(&k),
+            Some(("tank", k)) => TANK_KEYS.contains(&k),
+            Some(("solver", k)) => k == "dt" || k == "rk4_max_step",
+            Some(("maneuver", k)) => self.maneuver.accepts_param(k),
+            _ => false,
+        }
+    }
+
+    /// Sets a numeric parameter by its dotted key.
+    pub fn set_number(&mut self, key: &str, value: f64) -> Result<(), String> {
+        let ok = match key.split_once('.') {
+            Some(("vehicle", k)) => vehicle_field(&mut self.vehicle, k)
+                .map(|f| *f = value)
+                .is_some(),
+            Some(("tank", "width")) => {
+                self.section.width = Some(value);
+                true
+            }
+            Some(("tank", "height")) => {
+                self.section.height = Some(value);
+                true
+            }
+            Some(("tank", k)) => set_tank(&mut self.tank, k, value)?,
+            Some(("solver", "dt")) => {
+                self.solver.dt = value;
+                true
+            }
+            Some(("solver", "rk4_max_step")) => {
+                self.solver.rk4_max_step = value;
+                true
+            }
+            Some(("maneuver", k)) => {
+                return self.maneuver.set_param(k, value).map_err(|e| e.to_string());
+            }
+            _ => false,
+        };
+        if ok {
+            self.tank.section = self.section.section(self.tank.diameter);
+            Ok(())
+        } else if CATEGORICAL.iter().any(|(k, _)| *k == key) {
+            Err(format!(
+                "{key}: takes a name, not a number (sweep its names, or draw them in a random \
+                 design with {{ levels = [..] }})"
+            ))
+        } else {
+            Err(format!("{key}: unknown parameter"))
+        }
+    }
+
+    /// Sets a categorical parameter (`tank.cargo`, `tank.slosh_model`, `tank.section`,
+    /// `tank.longitudinal_baffle`, `solver.scheme`, `maneuver.direction`).
+    pub fn set_label(&mut self, key: &str, label: &str) -> Result<(), String> {
+        let bad = || {
+            let names = CATEGORICAL
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, n)| n.join(", "))
+                .unwrap_or_default();
+            format!("{key} = {label:?}: expected one of {names}")
+        };
+        match key {
+            "tank.cargo" => self.cargo = parse_cargo(label).ok_or_else(bad)?,
+            "tank.slosh_model" => {
+                self.tank.slosh_model = SloshModel::from_name(label).ok_or_else(bad)?
+            }
+            "tank.section" => {
+                self.section.ellipse = match label {
+                    "circle" => false,
+                    "ellipse" => true,
+                    _ => return Err(bad()),
+                };
+                self.tank.section = self.section.section(self.tank.diameter);
+            }
+            "tank.longitudinal_baffle" => {
+                self.tank.longitudinal_baffle = parse_bool(label).ok_or_else(bad)?
+            }
+            "solver.scheme" => self.solver.scheme = Scheme::from_name(label).ok_or_else(bad)?,
+            "maneuver.direction" => {
+                self.maneuver.direction = Some(match label {
+                    "left" => Direction::Left,
+                    "right" => Direction::Right,
+                    _ => return Err(bad()),
+                })
+            }
+            _ => return Err(format!("{key}: not a parameter that takes a name")),
+        }
+        Ok(())
+    }
+
+    /// Builds the plant and the manoeuvre (validating both).
+    pub fn build(&self, study_dir: &Path) -> Result<(TankerModel, Maneuver), String> {
+        let model =
+            TankerModel::new(&self.vehicle, &self.tank, self.cargo).map_err(|e| e.to_string())?;
+        let maneuver = self
+            .maneuver
+            .build_in(study_dir)
+            .map_err(|e| e.to_string())?;
+        Ok((model, maneuver))
+    }
+
+    /// The part of the configuration that fixes the discretised plant: runs that agree on it
+    /// share one [`Simulator`].
+    pub fn same_plant(&self, other: &RunConfig) -> bool {
+        self.vehicle == other.vehicle
+            && self.tank == other.tank
+            && self.section == other.section
+            && self.cargo == other.cargo
+            && self.solver == other.solver
+    }
+}

@@ -1,0 +1,343 @@
+//! Analyses: sensitivity designs and `analyze`, subset studies, checked before they run.
+
+use crate::common::*;
+use crate::support::*;
+use std::path::Path;
+
+/// A sensitivity design over fill and radius with `design` keys and `extra` tables.
+fn sensitivity(method: &str, design: &str, extra: &str) -> String {
+    brake(
+        "",
+        &format!(
+            "[design]\nmethod = \"{method}\"\n{design}\n[design.factors]\n\
+             \"tank.fill\" = {{ uniform = [0.3, 0.9] }}\n\
+             \"maneuver.radius\" = {{ uniform = [40.0, 100.0] }}\n{extra}"
+        ),
+    )
+}
+
+#[test]
+fn sensitivity_designs_and_analyses_are_checked() {
+    // N not a power of two, or past the generator; scrambles, trajectories, levels.
+    bad_study(
+        &sensitivity("saltelli", "samples = 100", ""),
+        &["design.samples = 100", "power of two", "64 or 128"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 131072", ""),
+        &["design.samples", "65536"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 65536\nscrambles = 9", ""),
+        &["design.samples", "2359296 runs", "fewer samples"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 64\nscrambles = 0", ""),
+        &["design.scrambles"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "", ""),
+        &["design.samples", "missing"],
+    );
+    bad_study(
+        &sensitivity("morris", "trajectories = 1", ""),
+        &["design.trajectories"],
+    );
+    bad_study(
+        &sensitivity("morris", "trajectories = 10\nlevels = 5", ""),
+        &["design.levels"],
+    );
+    // Keys of one method given to another.
+    bad_study(
+        &sensitivity("morris", "trajectories = 10\nsecond_order = true", ""),
+        &["design.second_order", "morris"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 64\nlevels = 4", ""),
+        &["design.levels", "saltelli"],
+    );
+    bad_study(
+        &sensitivity("lhs", "samples = 64\nscrambles = 2", ""),
+        &["design.scrambles", "lhs"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 64\ntrajectories = 3", ""),
+        &["design.trajectories"],
+    );
+    // A factor without a distribution, an unbounded one for Morris, none at all.
+    bad_study(
+        &brake(
+            "",
+            "[design]\nmethod = \"saltelli\"\nsamples = 64\n[design.factors]\n\"tank.fill\" = {}",
+        ),
+        &["design.factors.\"tank.fill\"", "uniform"],
+    );
+    bad_study(
+        &brake(
+            "",
+            "[design]\nmethod = \"saltelli\"\nsamples = 64\n[design.factors]\n\"tank.fill\" = 0.5",
+        ),
+        &["design.factors.\"tank.fill\""],
+    );
+    bad_study(
+        &brake("", "[design]\nmethod = \"saltelli\"\nsamples = 64"),
+        &["design.factors"],
+    );
+    bad_study(
+        &brake(
+            "",
+            "[design]\nmethod = \"morris\"\ntrajectories = 4\n[design.factors]\n\"tank.fill\" = { normal = [0.5, 0.1] }",
+        ),
+        &["design.factors.\"tank.fill\"", "bounded"],
+    );
+    // Every factor range is checked before anything runs.
+    bad_study(
+        &brake(
+            "",
+            "[design]\nmethod = \"saltelli\"\nsamples = 64\n[design.factors]\n\"tank.fill\" = { uniform = [0.3, 1.2] }",
+        ),
+        &["tank.fill", "1.2"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 64", "")
+            .replace("seed = 5", "seed = 5\nreplicates = 2"),
+        &["replicates", "saltelli"],
+    );
+    // Unknown metrics, malformed indicators, bad options, [analysis] without such a design.
+    for (metrics, mention) in [
+        ("[\"lltr_maxx\"]", "lltr_maxx"),
+        ("[\"lltr_max => 0.6\"]", "=>"),
+        ("[\"lltr_max >= \"]", "lltr_max >= "),
+        ("[\"status\"]", "status"),
+        ("[]", "at least one metric"),
+        ("[\"lltr_max\", \"lltr_max\"]", "twice"),
+    ] {
+        bad_study(
+            &sensitivity(
+                "saltelli",
+                "samples = 64",
+                &format!("[analysis]\nmetrics = {metrics}"),
+            ),
+            &["analysis.metrics", mention],
+        );
+    }
+    bad_study(
+        &sensitivity("saltelli", "samples = 64", "[analysis]\nconfidence = 1.0"),
+        &["analysis.confidence"],
+    );
+    bad_study(
+        &sensitivity("saltelli", "samples = 64", "[analysis]\nresamples = 1"),
+        &["analysis.resamples"],
+    );
+    bad_study(
+        &sensitivity(
+            "saltelli",
+            "samples = 64",
+            "[analysis]\nmetric = [\"lltr_max\"]",
+        ),
+        &["metric"],
+    );
+    bad_study(
+        &sensitivity(
+            "lhs",
+            "samples = 64",
+            "[analysis]\nmetrics = [\"lltr_max\"]",
+        ),
+        &["[analysis]", "saltelli"],
+    );
+}
+
+#[test]
+fn analyze_refuses_bad_options_and_folders_it_cannot_analyse() {
+    let none = |_: &Path| {};
+    rejected(None, &none, &["analyze", "{dir}/nothing"], &["nothing"]);
+    // A results folder of a grid study: nothing to analyse.
+    rejected(
+        None,
+        &|dir: &Path| results_folder(dir, "grid"),
+        &["analyze", "{dir}/res"],
+        &["not the results of a sensitivity study"],
+    );
+    let sens = |dir: &Path| {
+        let study = dir.join("sens.toml");
+        std::fs::write(&study, sensitivity("saltelli", "samples = 16", "")).unwrap();
+        let r = slosh(
+            dir,
+            &["run", s(&study), "--out", s(&dir.join("res")), "--quiet"],
+        );
+        r.expect_code(0);
+    };
+    for (args, mention) in [
+        (&["--metric", "lltr_max >> 1"][..], "--metric"),
+        (&["--metric", "nope"][..], "nope"),
+        (&["--confidence", "0"][..], "--confidence"),
+        (&["--resamples", "1"][..], "--resamples"),
+        (&["--resamples=-3"][..], "--resamples"),
+    ] {
+        let mut argv = vec!["analyze", "{dir}/res"];
+        argv.extend_from_slice(args);
+        rejected(None, &sens, &argv, &[mention]);
+    }
+    // A shard that has not run: the missing runs are named.
+    let half = |dir: &Path| {
+        let study = dir.join("sens.toml");
+        std::fs::write(
+            &study,
+            sensitivity("saltelli", "samples = 16", "[output]\nchunk_size = 8"),
+        )
+        .unwrap();
+        let r = slosh(
+            dir,
+            &[
+                "run",
+                s(&study),
+                "--out",
+                s(&dir.join("res")),
+                "--shard",
+                "1/2",
+                "--quiet",
+            ],
+        );
+        r.expect_code(0);
+    };
+    rejected(
+        None,
+        &half,
+        &["analyze", "{dir}/res"],
+        &["missing", "shard"],
+    );
+}
+
+/// A winding road with a random speed profile and `[design]` of `method = "subset"` with
+/// `keys` (and `lltr_max >= 0.3` unless `keys` says otherwise).
+fn subset_study(keys: &str) -> String {
+    let threshold = if keys.contains("threshold") {
+        ""
+    } else {
+        "threshold = 0.3\n"
+    };
+    let n = if keys.contains("samples_per_level") {
+        ""
+    } else {
+        "samples_per_level = 20\n"
+    };
+    winding(
+        "speed_cov = 0.1\ncorrelation_length = 50.0",
+        &format!("[design]\nmethod = \"subset\"\n{n}{threshold}{keys}"),
+    )
+}
+
+#[test]
+fn subset_designs_are_checked_before_they_run() {
+    // Nothing random: a brake-in-turn, or a winding road at constant speed.
+    bad_study(
+        &brake("", "[design]\nmethod = \"subset\"\nthreshold = 0.5"),
+        &["design.method", "random"],
+    );
+    bad_study(
+        &winding("", "[design]\nmethod = \"subset\"\nthreshold = 0.5"),
+        &["design.method", "random"],
+    );
+    for p0 in ["0.0", "0.7", "-0.1", "1.0"] {
+        bad_study(
+            &subset_study(&format!("p0 = {p0}")),
+            &["design.p0", "(0, 0.5]"],
+        );
+    }
+    // A metric that is not a number of every run, or no run column at all.
+    for metric in ["peak_axle", "wheel_lift", "status", "t_lift", "lltr"] {
+        bad_study(
+            &subset_study(&format!("metric = \"{metric}\"")),
+            &["design.metric", metric, "lltr_max"],
+        );
+    }
+    bad_study(&subset_study("threshold = nan"), &["design.threshold"]);
+    bad_study(
+        &winding(
+            "speed_cov = 0.1",
+            "[design]\nmethod = \"subset\"\nsamples_per_level = 20",
+        ),
+        &["design.threshold", "missing"],
+    );
+    for n in ["4", "1", "0"] {
+        bad_study(
+            &subset_study(&format!("samples_per_level = {n}")),
+            &["design.samples_per_level"],
+        );
+    }
+    bad_study(&subset_study("max_levels = 0"), &["design.max_levels"]);
+    bad_study(
+        &subset_study("samples = 10"),
+        &["design.samples", "samples_per_level"],
+    );
+    bad_study(
+        &(subset_study("") + "\n").replace("seed = 3\n", "seed = 3\nreplicates = 2\n"),
+        &["replicates"],
+    );
+    // Subset keys belong to the subset method only.
+    bad_study(
+        &brake(
+            "",
+            "[design]\nmethod = \"mc\"\nsamples = 10\nthreshold = 0.5\n[design.factors]\n\
+             \"tank.fill\" = { uniform = [0.3, 0.6] }",
+        ),
+        &["design.threshold", "subset"],
+    );
+    bad_study(
+        &subset_study("[design.factors]\n\"tank.fill\" = { uniform = [0.6, 0.3] }"),
+        &["tank.fill"],
+    );
+    // A subset study is not sharded.
+    let none = |_: &Path| {};
+    for shard in ["1/2", "1/1"] {
+        rejected(
+            Some(&subset_study("")),
+            &none,
+            &["run", "{study}", "--out", "{dir}/out", "--shard", shard],
+            &["--shard", "subset"],
+        );
+    }
+    rejected(
+        Some(&subset_study("")),
+        &none,
+        &["submit", "{study}", "--shards", "2", "--dry-run"],
+        &["subset", "slosh run"],
+    );
+}
+
+/// A threshold the metric never reaches is reported after the level that shows it, with
+/// exit code 2, the highest threshold reached, and the runs so far kept.
+#[test]
+fn a_threshold_the_metric_never_reaches_is_reported_after_level_0() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    // LLTR is at most 1: with radii ten times smaller at a speed COV of 12.49 % every run
+    // lifts a wheel (LLTR 1), so level 0 ties at 1 and cannot get closer to 1.5.
+    let text = winding(
+        "mean_speed_kmh = 30.64\nspeed_cov = 0.1249\ncorrelation_length = 50.0\n\
+         v_min_fraction = 0.2\nradius_scale = 0.1",
+        "[design]\nmethod = \"subset\"\nsamples_per_level = 20\nthreshold = 1.5",
+    );
+    let study = write_study(dir, "s.toml", &text);
+    let r = slosh(dir, &["run", s(&study), "--out", "out", "--quiet"]);
+    assert_eq!(r.code, Some(2), "{}\n{}", r.stdout, r.stderr);
+    for m in ["design.threshold = 1.5", "level 0 stalled", "s.toml"] {
+        assert!(r.stderr.contains(m), "{m}: {}", r.stderr);
+    }
+    assert!(!r.stderr.contains("panicked"));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/rare_event.json")).unwrap())
+            .unwrap();
+    assert_eq!(v["status"], "stalled");
+    assert_eq!(v["reached"], 1.0);
+    assert!(v.get("probability").is_none());
+    assert_eq!(v["runs"], 20);
+    assert_eq!(part_names(&dir.join("out")), ["part-000000.parquet"]);
+    // Resuming reports the same without running anything.
+    let again = slosh(
+        dir,
+        &["run", s(&study), "--out", "out", "--resume", "--quiet"],
+    );
+    assert_eq!(again.code, Some(2));
+    assert!(again.stderr.contains("level 0 stalled"), "{}", again.stderr);
+}

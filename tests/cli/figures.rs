@@ -1,0 +1,288 @@
+//! Figures and tables: `plot` and `show`, their options and what they refuse.
+
+use crate::common::*;
+use crate::support::*;
+use std::path::Path;
+
+#[test]
+fn plot_draws_every_variant_at_the_figure_size() {
+    let dir = tmp();
+    let study = write_study(dir.path(), "p.toml", &three_factor_study());
+    let out = dir.path().join("res");
+    slosh(dir.path(), &["run", s(&study), "--out", s(&out), "--quiet"]).expect_code(0);
+    // The spacing of the levels is recorded in the manifest, for the log axis.
+    let factors = manifest(&out)["factors"].clone();
+    assert_eq!(factors[0]["log_spaced"], true, "{factors}");
+    assert!(factors[1].get("log_spaced").is_none(), "{factors}");
+
+    let r = slosh(dir.path(), &["plot", s(&out)]);
+    r.expect_code(0);
+    assert_eq!(png_size(&out.join("summary.png")), (1200, 800));
+    assert!(r.stdout.contains("summary.png"), "{}", r.stdout);
+    let variants: [(&str, &[&str]); 8] = [
+        ("lines.png", &["--x", "maneuver.radius"]),
+        ("lines.svg", &["--x", "maneuver.radius"]),
+        (
+            "by.png",
+            &[
+                "--by",
+                "tank.cargo",
+                "--at",
+                "tank.fill=0.6",
+                "--metric",
+                "lltr_rear_max",
+            ],
+        ),
+        ("by.svg", &["--by", "tank.fill", "--at", "tank.cargo=rigid"]),
+        (
+            "cargo.png",
+            &[
+                "--x",
+                "tank.cargo",
+                "--by",
+                "tank.fill",
+                "--at",
+                "maneuver.radius=60",
+            ],
+        ),
+        (
+            "heat.png",
+            &[
+                "--heatmap",
+                "tank.fill",
+                "--at",
+                "tank.cargo=sloshing",
+                "--stat",
+                "p_wheel_lift",
+            ],
+        ),
+        (
+            "heat.svg",
+            &[
+                "--x",
+                "tank.fill",
+                "--heatmap",
+                "maneuver.radius",
+                "--at",
+                "tank.cargo=rigid",
+            ],
+        ),
+        (
+            "cargo-heat.png",
+            &[
+                "--x",
+                "tank.cargo",
+                "--heatmap",
+                "tank.fill",
+                "--at",
+                "maneuver.radius=30",
+                "--stat",
+                "max",
+            ],
+        ),
+    ];
+    for (name, args) in variants {
+        let file = dir.path().join(name);
+        let mut argv = vec!["plot", s(&out), "--out", s(&file)];
+        argv.extend_from_slice(args);
+        let r = slosh(dir.path(), &argv);
+        r.expect_code(0);
+        let size = if name.ends_with(".svg") {
+            svg_size(&file)
+        } else {
+            png_size(&file)
+        };
+        assert_eq!(size, (1200, 800), "{name}: {args:?}");
+    }
+    for (args, mention) in [
+        (&["--x", "tank.colour"][..], "tank.colour"),
+        (&["--by", "tank.cargo"][..], "--at tank.fill"),
+        (&["--heatmap", "tank.fill"][..], "--at tank.cargo"),
+        (&["--at", "tank.fill=0.5"][..], "0.4, 0.6"),
+        (&["--metric", "lltr_min"][..], "lltr_front_max"),
+        (&["--out", "fig.jpg"][..], ".svg"),
+    ] {
+        let mut argv = vec!["plot", s(&out)];
+        argv.extend_from_slice(args);
+        let r = slosh(dir.path(), &argv);
+        r.expect_code(2);
+        assert!(r.stderr.contains(mention), "{args:?}: {}", r.stderr);
+    }
+    slosh(dir.path(), &["plot", s(dir.path())]).expect_code(2);
+}
+
+#[test]
+fn show_prints_the_cells_also_from_the_parts_of_a_running_study() {
+    let dir = tmp();
+    let study = write_study(dir.path(), "p.toml", &three_factor_study());
+    let out = dir.path().join("res");
+    // At most 20 cells: `run` ends with the table.
+    let r = slosh(dir.path(), &["run", s(&study), "--out", s(&out)]);
+    r.expect_code(0);
+    let header = "maneuver.radius  tank.fill  tank.cargo  n  lltr_max_mean  lltr_max_p05  \
+                  lltr_max_p95  lltr_max_max  p_wheel_lift  n_failed";
+    assert!(r.stdout.contains(header), "{}", r.stdout);
+    assert!(
+        !slosh(
+            dir.path(),
+            &[
+                "run",
+                s(&study),
+                "--out",
+                s(&dir.path().join("q")),
+                "--quiet"
+            ]
+        )
+        .stdout
+        .contains("lltr_max_mean")
+    );
+
+    let shown = slosh(dir.path(), &["show", s(&out)]);
+    shown.expect_code(0);
+    let lines: Vec<&str> = shown.stdout.lines().collect();
+    assert_eq!(lines[0], header);
+    assert_eq!(lines.len(), 13, "{}", shown.stdout);
+    // Names as the study writes them, numbers rounded for people (60, not 60.00000000000001).
+    assert!(
+        lines[1].starts_with("             30        0.4  sloshing    2"),
+        "{}",
+        lines[1]
+    );
+    assert!(
+        lines.iter().any(|l| l.trim_start().starts_with("60 ")),
+        "{}",
+        shown.stdout
+    );
+
+    // CSV: every digit, the same numbers as summary.parquet.
+    let csv = slosh(
+        dir.path(),
+        &["show", s(&out), "--csv", "--by", "tank.cargo"],
+    );
+    csv.expect_code(0);
+    let rows: Vec<Vec<&str>> = csv.stdout.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(
+        rows[0][..4],
+        ["tank.cargo", "maneuver.radius", "tank.fill", "n"]
+    );
+    assert!(rows[1..7].iter().all(|r| r[0] == "sloshing"));
+    assert!(rows[7..].iter().all(|r| r[0] == "rigid"));
+    let summary = read_parquet(&out.join("summary.parquet"));
+    let means = f64s(&summary, "lltr_max_mean");
+    let shown_means: Vec<f64> = rows[1..].iter().map(|r| r[4].parse().unwrap()).collect();
+    let mut expected: Vec<f64> = means.iter().map(|m| m.unwrap()).collect();
+    // Cells alternate sloshing/rigid in cell order; grouped, the sloshing ones come first.
+    let (slosh_cells, rigid): (Vec<_>, Vec<_>) = expected
+        .drain(..)
+        .enumerate()
+        .partition(|(i, _)| i % 2 == 0);
+    let expected: Vec<f64> = slosh_cells
+        .into_iter()
+        .chain(rigid)
+        .map(|(_, m)| m)
+        .collect();
+    assert_eq!(shown_means, expected);
+
+    // While a study runs (here: its summary is missing or older than a part), `show` works
+    // from the parts written so far and writes nothing.
+    std::fs::remove_file(out.join("summary.parquet")).unwrap();
+    let before = snapshot(&out);
+    let partial = slosh(dir.path(), &["show", s(&out), "--metric", "lltr_front_max"]);
+    partial.expect_code(0);
+    assert!(
+        partial.stdout.contains("lltr_front_max_p95"),
+        "{}",
+        partial.stdout
+    );
+    assert!(
+        partial.stderr.contains("part(s) written so far"),
+        "{}",
+        partial.stderr
+    );
+    assert_eq!(snapshot(&out), before, "show wrote into the results folder");
+    slosh(
+        dir.path(),
+        &["plot", s(&out), "--out", s(&dir.path().join("partial.png"))],
+    )
+    .expect_code(0);
+
+    for (args, mention) in [
+        (&["--by", "tank.colour"][..], "tank.colour"),
+        (&["--metric", "nope"][..], "lltr_max"),
+    ] {
+        let mut argv = vec!["show", s(&out)];
+        argv.extend_from_slice(args);
+        let r = slosh(dir.path(), &argv);
+        r.expect_code(2);
+        assert!(r.stderr.contains(mention), "{args:?}: {}", r.stderr);
+    }
+    slosh(dir.path(), &["show", s(dir.path())]).expect_code(2);
+}
+
+#[test]
+fn bad_plot_and_show_options_write_nothing() {
+    let folder = |d: &Path| results_folder(d, "t");
+    for (args, mentions) in [
+        (
+            &["plot", "{dir}/res", "--metric", "lltr"][..],
+            &["--metric", "lltr_max"][..],
+        ),
+        (
+            &["plot", "{dir}/res", "--x", "tank.fill"],
+            &["--x", "maneuver.deceleration"],
+        ),
+        (
+            &["plot", "{dir}/res", "--by", "maneuver.deceleration"],
+            &["--by", "same factor"],
+        ),
+        (
+            &["plot", "{dir}/res", "--heatmap", "tank.cargo"],
+            &["--heatmap", "tank.cargo"],
+        ),
+        (
+            &["plot", "{dir}/res", "--stat", "median"],
+            &["--stat", "p50"],
+        ),
+        (
+            &["plot", "{dir}/res", "--at", "maneuver.deceleration"],
+            &["--at", "KEY=VALUE"],
+        ),
+        (
+            &["plot", "{dir}/res", "--at", "maneuver.deceleration=9"],
+            &["--at", "3, 3.5"],
+        ),
+        (
+            &["plot", "{dir}/res", "--out", "{dir}/fig.pdf"],
+            &["--out", ".png or .svg"],
+        ),
+        (
+            &["show", "{dir}/res", "--metric", "speed_cov"],
+            &["--metric", "lltr_max"],
+        ),
+        (
+            &["show", "{dir}/res", "--by", "tank.fill"],
+            &["--by", "maneuver.deceleration"],
+        ),
+        (&["show", "{dir}"], &["not a results directory"]),
+    ] {
+        rejected(None, &folder, args, mentions);
+    }
+    // A results folder whose run has not written a part yet.
+    let empty = |d: &Path| {
+        results_folder(d, "t");
+        std::fs::remove_dir_all(d.join("res/runs")).unwrap();
+        std::fs::remove_file(d.join("res/summary.parquet")).unwrap();
+    };
+    rejected(
+        None,
+        &empty,
+        &["show", "{dir}/res"],
+        &["no runs written yet"],
+    );
+    rejected(
+        None,
+        &empty,
+        &["plot", "{dir}/res"],
+        &["no runs written yet"],
+    );
+}
