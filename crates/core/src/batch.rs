@@ -26,6 +26,7 @@
 use crate::error::SimError;
 use crate::input::{Breakpoint, Excitation};
 use crate::loads::axle_lltrs_of_magnitudes;
+use crate::plant::{Inputs, PlanarState, Plant};
 use crate::run::{
     Axle, MetricsAccumulator, RunInProgress, RunMetrics, Simulator, SlowStep, WheelLift,
     check_breakpoints,
@@ -64,35 +65,14 @@ impl<T> std::ops::DerefMut for CacheAligned<T> {
     }
 }
 
-/// The vector unit the lanes' loops run on: the widest this CPU has, with FMA (each loop is
-/// compiled for all three, and all three give the same bits).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum VectorUnit {
-    /// AVX-512F and FMA: a lane's value per 512-bit register element.
-    Avx512,
-    /// AVX2 and FMA.
-    Avx2,
-    /// The target's baseline (SSE2 on x86-64); `mul_add` calls the C library's `fma`.
-    Baseline,
-}
-
-impl VectorUnit {
-    /// The widest unit this CPU has (the detection is cached by the standard library).
-    #[inline]
-    pub fn detect() -> Self {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::is_x86_feature_detected as has;
-            if has!("fma") && has!("avx512f") {
-                return VectorUnit::Avx512;
-            }
-            if has!("fma") && has!("avx2") {
-                return VectorUnit::Avx2;
-            }
-        }
-        VectorUnit::Baseline
+impl CacheAligned<[f64; LANES]> {
+    /// Aligned rows as plain rows, without a copy (a row is exactly one cache line).
+    pub fn rows(rows: &[Self]) -> &[[f64; LANES]] {
+        crate::dispatch::unaligned_view(rows)
     }
 }
+
+pub use crate::dispatch::VectorUnit;
 
 /// Steps per block of the fast loop: [`Simulator::run_batch`] gathers each block's inputs into
 /// lane order first (2 x 64 x 8 values, 8 KiB), and the feed steps a block between overrides
@@ -243,8 +223,8 @@ impl<const L: usize> LanePlant<L> {
     /// The plant of lane `l` from `sims[l]`; `None` where the lanes cannot share a loop
     /// (see [`LaneKernel::of`]).
     fn of(sims: [&Simulator; L]) -> Option<Self> {
-        let roll = LaneKernel::of(sims.map(|s| &s.roll))?;
-        let pitch = LaneKernel::of(sims.map(|s| &s.pitch))?;
+        let roll = LaneKernel::of(sims.map(|s| &s.stepper.roll))?;
+        let pitch = LaneKernel::of(sims.map(|s| &s.stepper.pitch))?;
         // The shares' magnitudes: the lanes need only the transfers' (see `LaneMetrics::add`).
         let share = |k: usize| lanes(|l| sims[l].loads.factors()[k].abs());
         let half = |k: usize| lanes(|l| sims[l].loads.halves()[k]);
@@ -519,23 +499,15 @@ pub fn recurrence_bound(
     pitch: &[[f64; LANES]],
 ) -> [[[f64; LANES]; 4]; 2] {
     let kernel = |s: &PlaneStepper| LaneKernel::of([s; LANES]).expect("an exact scheme");
-    let kernels = [kernel(&sim.roll), kernel(&sim.pitch)];
-    #[cfg(target_arch = "x86_64")]
-    if VectorUnit::detect() == VectorUnit::Avx512 {
-        // SAFETY: `detect` found the features this variant is compiled for.
-        return unsafe { recurrence_avx512(&kernels, roll, pitch) };
-    }
-    recurrence(&kernels, roll, pitch)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,fma")]
-fn recurrence_avx512(
-    kernels: &[LaneKernel<LANES>; 2],
-    roll: &[[f64; LANES]],
-    pitch: &[[f64; LANES]],
-) -> [[[f64; LANES]; 4]; 2] {
-    recurrence(kernels, roll, pitch)
+    let kernels = [kernel(&sim.stepper.roll), kernel(&sim.stepper.pitch)];
+    let unit = match VectorUnit::detect() {
+        VectorUnit::Avx512 => VectorUnit::Avx512,
+        _ => VectorUnit::Baseline,
+    };
+    unit.run(
+        #[inline(always)]
+        || recurrence(&kernels, roll, pitch),
+    )
 }
 
 #[inline(always)]
@@ -570,9 +542,13 @@ struct Override<'a> {
 /// cursors through the steps that reach one (which leaves them where the single run's are
 /// at the end of `steps`). Most breakpoints of a winding road are kinks inside a step,
 /// which change nothing there and give no override.
-fn overrides<'a>(sim: &Simulator, run: &mut RunInProgress<'a>, steps: usize) -> Vec<Override<'a>> {
+fn overrides<'a>(
+    sim: &Simulator,
+    run: &mut RunInProgress<'a, PlanarState>,
+    steps: usize,
+) -> Vec<Override<'a>> {
     let mut list = Vec::new();
-    let slow = |run: &RunInProgress<'_>, i: usize| {
+    let slow = |run: &RunInProgress<'_, PlanarState>, i: usize| {
         run.roll_cursor
             .first_slow_step(i)
             .min(run.pitch_cursor.first_slow_step(i))
@@ -582,8 +558,8 @@ fn overrides<'a>(sim: &Simulator, run: &mut RunInProgress<'a>, steps: usize) -> 
         let roll = run.roll_cursor.step_ahead(i);
         let pitch = run.pitch_cursor.step_ahead(i);
         // Whether a step splits depends on its interior breakpoints alone.
-        let split =
-            sim.roll.splits(&roll.input(0.0, 0.0)) || sim.pitch.splits(&pitch.input(0.0, 0.0));
+        let split = sim.stepper.roll.splits(&roll.input(0.0, 0.0))
+            || sim.stepper.pitch.splits(&pitch.input(0.0, 0.0));
         let sets_an_end = |s: &SlowStep<'_>| s.start.is_some() || s.end.is_some();
         if split || sets_an_end(&roll) || sets_an_end(&pitch) {
             list.push(Override {
@@ -635,7 +611,7 @@ pub struct LaneFeed<'s, 'a> {
     /// Each lane's simulator (the same one in every lane of a grid's batch).
     sims: [&'s Simulator; LANES],
     plant: LanePlant<LANES>,
-    runs: [RunInProgress<'a>; LANES],
+    runs: [RunInProgress<'a, PlanarState>; LANES],
     overrides: [Vec<Override<'a>>; LANES],
     /// Each lane's next override, and the first step any of them is at.
     next: [usize; LANES],
@@ -664,7 +640,8 @@ impl Simulator {
     /// Whether this simulator's runs can be stepped in lanes: the exact schemes can, the
     /// lagged and RK4 schemes cannot.
     pub fn steps_in_lanes(&self) -> bool {
-        ExactParts::of(&self.roll).is_some() && ExactParts::of(&self.pitch).is_some()
+        ExactParts::of(&self.stepper.roll).is_some()
+            && ExactParts::of(&self.stepper.pitch).is_some()
     }
 
     /// [`LANES`] runs of this simulator to be fed `samples` samples each (the shortest
@@ -717,7 +694,7 @@ impl<'s, 'a> LaneFeed<'s, 'a> {
         let plant = LanePlant::of(sims)?;
         let steps = samples - 1;
         // The initial states follow from the first samples, when they arrive.
-        let mut runs: [RunInProgress<'a>; LANES] =
+        let mut runs: [RunInProgress<'a, PlanarState>; LANES] =
             std::array::from_fn(|l| sims[l].start_at([0.0, 0.0], breakpoints[l]));
         let overrides: [Vec<Override<'a>>; LANES] =
             std::array::from_fn(|l| overrides(sims[l], &mut runs[l], steps));
@@ -768,15 +745,17 @@ impl<'a> LaneFeed<'_, 'a> {
     fn begin(&mut self, roll: &[f64; LANES], pitch: &[f64; LANES]) {
         for (l, run) in self.runs.iter_mut().enumerate() {
             let sim = self.sims[l];
-            run.roll = PlaneState::at(sim.roll_plane.equilibrium(roll[l]));
-            run.pitch = PlaneState::at(sim.pitch_plane.equilibrium(pitch[l]));
+            run.state = sim.plant.rest(Inputs {
+                roll: roll[l],
+                pitch: pitch[l],
+            });
         }
         let column = |y: [Vector4<f64>; LANES]| -> Lanes<LANES> {
             std::array::from_fn(|c| std::array::from_fn(|l| y[l][c]))
         };
         let state = &mut self.state;
-        state.roll = column(std::array::from_fn(|l| self.runs[l].roll.y));
-        state.pitch = column(std::array::from_fn(|l| self.runs[l].pitch.y));
+        state.roll = column(std::array::from_fn(|l| self.runs[l].state.roll.y));
+        state.pitch = column(std::array::from_fn(|l| self.runs[l].state.pitch.y));
         state
             .metrics
             .add(&self.plant, 0.0, &state.roll, &state.pitch);
@@ -794,26 +773,10 @@ impl<'a> LaneFeed<'_, 'a> {
     /// give the same bits: each computes the same operations, and `mul_add` is a fused
     /// multiply-add in every variant, an instruction or the C library's `fma`).
     fn feed_block(&mut self, roll: &[[f64; LANES]], pitch: &[[f64; LANES]]) {
-        match self.unit {
-            // SAFETY (both): `detect` found the features these variants are compiled for.
-            #[cfg(target_arch = "x86_64")]
-            VectorUnit::Avx512 => unsafe { self.feed_block_avx512(roll, pitch) },
-            #[cfg(target_arch = "x86_64")]
-            VectorUnit::Avx2 => unsafe { self.feed_block_avx2(roll, pitch) },
-            _ => self.feed_block_here(roll, pitch),
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,fma")]
-    fn feed_block_avx512(&mut self, roll: &[[f64; LANES]], pitch: &[[f64; LANES]]) {
-        self.feed_block_here(roll, pitch)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn feed_block_avx2(&mut self, roll: &[[f64; LANES]], pitch: &[[f64; LANES]]) {
-        self.feed_block_here(roll, pitch)
+        self.unit.run(
+            #[inline(always)]
+            || self.feed_block_here(roll, pitch),
+        )
     }
 
     /// [`Self::feed_block`]: plain steps in blocks, override steps one by one.
@@ -898,13 +861,13 @@ impl<'a> LaneFeed<'_, 'a> {
             };
             for (stepper, lanes_before, lanes_after, input) in [
                 (
-                    &self.sims[l].roll,
+                    &self.sims[l].stepper.roll,
                     &before.roll,
                     &mut state.roll,
                     o.roll.input(roll_samples.0[l], roll_samples.1[l]),
                 ),
                 (
-                    &self.sims[l].pitch,
+                    &self.sims[l].stepper.pitch,
                     &before.pitch,
                     &mut state.pitch,
                     o.pitch.input(pitch_samples.0[l], pitch_samples.1[l]),
@@ -963,8 +926,8 @@ impl<'a> LaneFeed<'_, 'a> {
             return None;
         }
         let run = &mut self.runs[l];
-        run.roll.y = Vector4::from_fn(|c, _| self.state.roll[c][l]);
-        run.pitch.y = Vector4::from_fn(|c, _| self.state.pitch[c][l]);
+        run.state.roll.y = Vector4::from_fn(|c, _| self.state.roll[c][l]);
+        run.state.pitch.y = Vector4::from_fn(|c, _| self.state.pitch[c][l]);
         let sim = self.sims[l];
         let dt = sim.settings.dt;
         let acc = &mut run.acc;

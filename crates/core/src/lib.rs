@@ -17,7 +17,10 @@
 //! * [`stepper`]: exact (first/zero-order hold), paper-lagged and RK4 steppers;
 //! * [`loads`]: wheel forces and LLTR;
 //! * [`run`]: a run over an input history, per-step outputs and per-run metrics;
-//! * [`batch`]: many runs of one simulator stepped together in SIMD lanes.
+//! * [`plant`]: the plant interface (equations apart from steppers) and the generic run loop's
+//!   traits;
+//! * [`batch`]: many runs of one simulator stepped together in SIMD lanes;
+//! * [`dispatch`]: the one place where CPU features are chosen at run time.
 //!
 //! ```
 //! use slosh_core::{Cargo, Channel, Excitation, Preset, Simulator, SolverSettings, TankerModel};
@@ -38,13 +41,17 @@
 #![deny(missing_docs)]
 
 pub mod batch;
+pub mod dispatch;
 pub mod error;
+pub mod geometry;
 pub mod input;
 pub mod loads;
 pub mod modal;
 pub mod model;
 pub mod plane;
+pub mod plant;
 pub mod run;
+mod segment;
 pub mod stepper;
 pub mod tank;
 pub mod vehicle;

@@ -5,8 +5,11 @@ use crate::error::{ParamError, Plane, SimError, positive};
 use crate::input::{Breakpoint, Excitation};
 use crate::loads::{LoadModel, WheelForces, axle_lltrs, wheel_forces_of};
 use crate::model::TankerModel;
-use crate::plane::LinearPlane;
-use crate::stepper::{PlaneState, PlaneStepper, Scheme, StepInput, lagged_amplification_factor};
+use crate::plant::{
+    Inputs, Observation, PlanarPlant, PlanarState, PlanarStepper, PlaneView, Plant, StepInputs,
+    Stepper,
+};
+use crate::stepper::{PlaneStepper, Scheme, StepInput, lagged_amplification_factor};
 use nalgebra::Vector4;
 
 /// Relative slosh angle (rad) beyond which the linear model is not trusted.
@@ -185,10 +188,8 @@ pub struct RunMetrics {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Simulator {
     pub(crate) settings: SolverSettings,
-    pub(crate) roll_plane: LinearPlane,
-    pub(crate) pitch_plane: LinearPlane,
-    pub(crate) roll: PlaneStepper,
-    pub(crate) pitch: PlaneStepper,
+    pub(crate) plant: PlanarPlant,
+    pub(crate) stepper: PlanarStepper,
     pub(crate) loads: LoadModel,
     hint: String,
 }
@@ -198,7 +199,6 @@ impl Simulator {
     pub fn new(model: &TankerModel, settings: SolverSettings) -> Result<Self, ParamError> {
         positive("solver.dt", settings.dt)?;
         positive("solver.rk4_max_step", settings.rk4_max_step)?;
-        let (roll_plane, pitch_plane) = model.linear_planes();
         let stepper = |p| {
             PlaneStepper::new(
                 p,
@@ -221,10 +221,11 @@ impl Simulator {
         };
         Ok(Self {
             settings,
-            roll_plane,
-            pitch_plane,
-            roll: stepper(&model.roll),
-            pitch: stepper(&model.pitch),
+            plant: PlanarPlant::of(model),
+            stepper: PlanarStepper {
+                roll: stepper(&model.roll),
+                pitch: stepper(&model.pitch),
+            },
             loads: model.loads,
             hint,
         })
@@ -235,7 +236,17 @@ impl Simulator {
         &self.settings
     }
 
-    /// Runs one input history. The planes start in equilibrium with the first samples.
+    /// The plant this simulator steps.
+    pub fn plant(&self) -> &PlanarPlant {
+        &self.plant
+    }
+
+    /// The stepper it steps the plant with.
+    pub fn stepper(&self) -> &PlanarStepper {
+        &self.stepper
+    }
+
+    /// Runs one input history. The plant starts at rest with the first samples.
     ///
     /// `sink` receives every sample; pass `&mut ()` to keep only the metrics.
     pub fn run<S: StepSink>(
@@ -247,125 +258,65 @@ impl Simulator {
         self.check(exc)?;
         let mut run = self.start(exc);
         run.acc
-            .sample(self, 0, 0.0, &run.roll.y, &run.pitch.y, sink);
+            .sample(&self.plant, &self.loads, 0, 0.0, &run.state, sink);
         self.continue_run(&mut run, exc, 0..n - 1, sink)?;
         Ok(run.acc.finish(n, self.settings.dt, &self.loads))
     }
 
     /// A run of `exc` at its initial state, before its first sample is recorded.
-    pub(crate) fn start<'a>(&self, exc: &Excitation<'a>) -> RunInProgress<'a> {
+    pub(crate) fn start<'a>(&self, exc: &Excitation<'a>) -> RunInProgress<'a, PlanarState> {
         self.start_at(
             [exc.roll.samples[0], exc.pitch.samples[0]],
             [exc.roll.breakpoints, exc.pitch.breakpoints],
         )
     }
 
-    /// A run at equilibrium with its first samples `[roll, pitch]`, with its channels'
+    /// A run at rest with its first samples `[roll, pitch]`, with its channels'
     /// breakpoints, before its first sample is recorded.
     pub(crate) fn start_at<'a>(
         &self,
         [roll, pitch]: [f64; 2],
-        [roll_breakpoints, pitch_breakpoints]: [&'a [Breakpoint]; 2],
-    ) -> RunInProgress<'a> {
-        let dt = self.settings.dt;
-        RunInProgress {
-            roll: PlaneState::at(self.roll_plane.equilibrium(roll)),
-            pitch: PlaneState::at(self.pitch_plane.equilibrium(pitch)),
-            roll_cursor: BreakpointCursor::new(roll_breakpoints, dt),
-            pitch_cursor: BreakpointCursor::new(pitch_breakpoints, dt),
-            acc: MetricsAccumulator::new(),
-        }
+        breakpoints: [&'a [Breakpoint]; 2],
+    ) -> RunInProgress<'a, PlanarState> {
+        RunInProgress::at_rest(
+            &self.plant,
+            Inputs { roll, pitch },
+            breakpoints,
+            self.settings.dt,
+        )
     }
 
     /// Takes `run` over `steps` of `exc` (step `i` goes from sample `i` to `i + 1`; the
     /// run's cursors walk `exc`'s breakpoints), recording each new sample.
     pub(crate) fn continue_run<S: StepSink>(
         &self,
-        run: &mut RunInProgress<'_>,
+        run: &mut RunInProgress<'_, PlanarState>,
         exc: &Excitation<'_>,
         steps: std::ops::Range<usize>,
         sink: &mut S,
     ) -> Result<(), SimError> {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU has just been found to support FMA.
-            return unsafe { self.continue_run_fma(run, exc, steps, sink) };
-        }
-        self.continue_run_here(run, exc, steps, sink)
-    }
-
-    /// [`Self::continue_run`] with the steps' `mul_add`s as FMA instructions (the same
-    /// results as the C library's `fma`, which the baseline build calls, only faster).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "fma")]
-    fn continue_run_fma<S: StepSink>(
-        &self,
-        run: &mut RunInProgress<'_>,
-        exc: &Excitation<'_>,
-        steps: std::ops::Range<usize>,
-        sink: &mut S,
-    ) -> Result<(), SimError> {
-        self.continue_run_here(run, exc, steps, sink)
-    }
-
-    #[inline(always)]
-    fn continue_run_here<S: StepSink>(
-        &self,
-        run: &mut RunInProgress<'_>,
-        exc: &Excitation<'_>,
-        steps: std::ops::Range<usize>,
-        sink: &mut S,
-    ) -> Result<(), SimError> {
-        let dt = self.settings.dt;
-        let (roll, pitch) = (exc.roll.samples, exc.pitch.samples);
-        for i in steps {
-            let t0 = i as f64 * dt;
-            self.roll
-                .advance(&mut run.roll, &run.roll_cursor.step(i, roll));
-            self.pitch
-                .advance(&mut run.pitch, &run.pitch_cursor.step(i, pitch));
-            self.check_bounds(&run.roll.y, &run.pitch.y, t0 + dt)?;
-            let t1 = (i + 1) as f64 * dt;
-            run.acc
-                .sample(self, i + 1, t1, &run.roll.y, &run.pitch.y, sink);
-        }
-        Ok(())
-    }
-
-    /// What the metrics need of one sample: roll and pitch moments and the two slosh
-    /// angles' magnitudes.
-    #[inline(always)]
-    pub(crate) fn sample_values(&self, roll: &Vector4<f64>, pitch: &Vector4<f64>) -> [f64; 4] {
-        [
-            self.roll_plane.suspension_moment(roll),
-            self.pitch_plane.suspension_moment(pitch),
-            self.roll_plane.slosh_angle(roll).abs(),
-            self.pitch_plane.slosh_angle(pitch).abs(),
-        ]
-    }
-
-    /// The divergence check after a step ending at `time`.
-    #[inline(always)]
-    fn check_bounds(
-        &self,
-        roll: &Vector4<f64>,
-        pitch: &Vector4<f64>,
-        time: f64,
-    ) -> Result<(), SimError> {
-        for (state, plane) in [(roll, Plane::Roll), (pitch, Plane::Pitch)] {
-            // NaN fails both comparisons, so it is caught here too.
-            if !(state[2].abs() <= std::f64::consts::FRAC_PI_2
-                && state[0].abs() <= std::f64::consts::PI)
-            {
-                return Err(SimError::Diverged {
-                    time,
-                    plane,
-                    scheme: self.settings.scheme.as_str(),
-                    hint: self.hint.clone(),
-                });
-            }
-        }
-        Ok(())
+        // The steps' `mul_add`s as FMA instructions where the CPU has them: the same results
+        // as the C library's `fma`, which the baseline build calls, only faster.
+        crate::dispatch::fused(
+            #[inline(always)]
+            || {
+                run_plant(
+                    &self.plant,
+                    &self.stepper,
+                    &self.loads,
+                    run,
+                    exc,
+                    steps,
+                    sink,
+                )
+            },
+        )
+        .map_err(|(time, plane)| SimError::Diverged {
+            time,
+            plane,
+            scheme: self.settings.scheme.as_str(),
+            hint: self.hint.clone(),
+        })
     }
 
     pub(crate) fn check(&self, exc: &Excitation<'_>) -> Result<(), SimError> {
@@ -428,14 +379,65 @@ pub fn lagged_amplification_factors(model: &TankerModel, dt: f64) -> (f64, f64) 
     )
 }
 
-/// A run part-way through: both planes' states, where each channel's breakpoints stand,
-/// and the metrics so far.
-pub(crate) struct RunInProgress<'a> {
-    pub(crate) roll: PlaneState,
-    pub(crate) pitch: PlaneState,
+/// A run part-way through: the plant's state, where each channel's breakpoints stand, and
+/// the metrics so far.
+pub(crate) struct RunInProgress<'a, State> {
+    pub(crate) state: State,
     pub(crate) roll_cursor: BreakpointCursor<'a>,
     pub(crate) pitch_cursor: BreakpointCursor<'a>,
     pub(crate) acc: MetricsAccumulator,
+}
+
+impl<'a, State> RunInProgress<'a, State> {
+    /// A run of `plant` at rest under `inputs`, with its channels' breakpoints `[roll,
+    /// pitch]` at sample step `dt`, before its first sample is recorded.
+    pub(crate) fn at_rest<P: Plant<State = State>>(
+        plant: &P,
+        inputs: Inputs,
+        [roll_breakpoints, pitch_breakpoints]: [&'a [Breakpoint]; 2],
+        dt: f64,
+    ) -> Self {
+        Self {
+            state: plant.rest(inputs),
+            roll_cursor: BreakpointCursor::new(roll_breakpoints, dt),
+            pitch_cursor: BreakpointCursor::new(pitch_breakpoints, dt),
+            acc: MetricsAccumulator::new(),
+        }
+    }
+}
+
+/// The one run loop: takes `run` of `plant` over `steps` of `exc` with `stepper` (step `i`
+/// from sample `i` to `i + 1`; the run's cursors walk `exc`'s breakpoints), records each new
+/// sample's loads and metrics, and stops at the first state outside the plant's domain,
+/// giving its time and plane.
+#[inline(always)]
+pub(crate) fn run_plant<P: Plant, St: Stepper<P>, S: StepSink>(
+    plant: &P,
+    stepper: &St,
+    loads: &LoadModel,
+    run: &mut RunInProgress<'_, P::State>,
+    exc: &Excitation<'_>,
+    steps: std::ops::Range<usize>,
+    sink: &mut S,
+) -> Result<(), (f64, Plane)>
+where
+    P::State: PlaneView,
+{
+    let dt = exc.dt;
+    let (roll, pitch) = (exc.roll.samples, exc.pitch.samples);
+    for i in steps {
+        let inputs = StepInputs {
+            roll: run.roll_cursor.step(i, roll),
+            pitch: run.pitch_cursor.step(i, pitch),
+        };
+        stepper.advance(plant, &mut run.state, &inputs);
+        let t1 = (i + 1) as f64 * dt;
+        if let Some(plane) = plant.diverged(&run.state) {
+            return Err((i as f64 * dt + dt, plane));
+        }
+        run.acc.sample(plant, loads, i + 1, t1, &run.state, sink);
+    }
+    Ok(())
 }
 
 /// Walks a channel's breakpoints forward, step by step. It holds the breakpoints alone, so
@@ -612,41 +614,49 @@ impl MetricsAccumulator {
     }
 
     #[inline(always)]
-    fn sample<S: StepSink>(
+    pub(crate) fn sample<P: Plant, S: StepSink>(
         &mut self,
-        sim: &Simulator,
+        plant: &P,
+        loads: &LoadModel,
         index: usize,
         t: f64,
-        roll: &Vector4<f64>,
-        pitch: &Vector4<f64>,
+        state: &P::State,
         sink: &mut S,
-    ) {
-        let values = sim.sample_values(roll, pitch);
-        let (forces, front, rear) = self.add(&sim.loads, index, t, values);
+    ) where
+        P::State: PlaneView,
+    {
+        let o = plant.observe(state);
+        let (forces, front, rear) = self.add(loads, index, t, o);
+        let (roll, pitch) = state.planes();
         sink.record(&StepOutput {
             index,
             t,
-            roll: *roll,
-            pitch: *pitch,
-            roll_moment: values[0],
-            pitch_moment: values[1],
+            roll,
+            pitch,
+            roll_moment: o.roll_moment,
+            pitch_moment: o.pitch_moment,
             forces,
             lltr_front: front,
             lltr_rear: rear,
         });
     }
 
-    /// Adds one sample, given its moments and slosh-angle magnitudes
-    /// ([`Simulator::sample_values`]); returns its forces and LLTR.
+    /// Adds one sample, given what the metrics read of its state; returns its forces and
+    /// LLTR.
     #[inline(always)]
     fn add(
         &mut self,
         loads: &LoadModel,
         index: usize,
         t: f64,
-        values: [f64; 4],
+        o: Observation,
     ) -> (WheelForces, f64, f64) {
-        let [roll_moment, pitch_moment, slosh_roll, slosh_pitch] = values;
+        let Observation {
+            roll_moment,
+            pitch_moment,
+            slosh_roll,
+            slosh_pitch,
+        } = o;
         let (halves, transfers) = loads.halves_and_transfers(roll_moment, pitch_moment);
         let [front_half, rear_half] = halves;
         let forces = wheel_forces_of(halves, transfers);

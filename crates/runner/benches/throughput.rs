@@ -94,18 +94,10 @@ fn plant(fill: f64, mass: f64, modal: bool) -> Simulator {
 /// One step as runs take it: with FMA instructions where the CPU has them (the step's
 /// `mul_add`s are calls to the C library's `fma` in code built for baseline x86-64).
 fn step(stepper: &PlaneStepper, state: &mut PlaneState, input: &StepInput<'_>) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        #[target_feature(enable = "fma")]
-        fn with_fma(stepper: &PlaneStepper, state: &mut PlaneState, input: &StepInput<'_>) {
-            stepper.advance(state, input)
-        }
-        if std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU has just been found to support FMA.
-            return unsafe { with_fma(stepper, state, input) };
-        }
-    }
-    stepper.advance(state, input)
+    slosh_core::dispatch::fused(
+        #[inline(always)]
+        || stepper.advance(state, input),
+    )
 }
 
 fn plane_step(c: &mut Criterion) {
@@ -252,7 +244,7 @@ fn batches(c: &mut Criterion) {
             .collect()
     };
     let (roll, pitch) = (rows(|b| &b.a_roll), rows(|b| &b.a_pitch));
-    let (roll, pitch) = (as_rows(&roll), as_rows(&pitch));
+    let (roll, pitch) = (CacheAligned::rows(&roll), CacheAligned::rows(&pitch));
     g.bench_function("bound", |b| {
         b.iter(|| black_box(recurrence_bound(&sim, black_box(roll), black_box(pitch))))
     });
@@ -361,14 +353,6 @@ fn setup(c: &mut Criterion) {
         })
     });
     g.finish();
-}
-
-/// Aligned rows as plain rows.
-fn as_rows(rows: &[CacheAligned<[f64; LANES]>]) -> &[[f64; LANES]] {
-    const _: () = assert!(size_of::<CacheAligned<[f64; LANES]>>() == size_of::<[f64; LANES]>());
-    // SAFETY: `CacheAligned` is `repr(C)` around its one field, of the same size (checked
-    // above), so the slices have the same layout, element for element.
-    unsafe { std::slice::from_raw_parts(rows.as_ptr().cast(), rows.len()) }
 }
 
 /// Calls `f` with the stack `PAD` bytes (rounded up to 16) deeper than with `PAD = 0`.

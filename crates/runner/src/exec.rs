@@ -274,29 +274,45 @@ fn progress_bar(enabled: bool, total: u64) -> ProgressBar {
 /// stepped alone, several times slower): its batches are runs of similar lengths
 /// ([`ManeuverSpec::length_key`]). Which runs share a batch does not change any run's
 /// results, which equal its single run's to the bit.
-fn lane_batches(
-    study: &Study,
-    runs: std::ops::Range<u64>,
-    pool: &rayon::ThreadPool,
-) -> Vec<Vec<u64>> {
+fn lane_batches(study: &Study, runs: std::ops::Range<u64>, pool: &rayon::ThreadPool) -> Vec<Batch> {
     use rayon::prelude::*;
     let random = study.design.n_cells() > 1 && study.design.grid_levels().is_none();
-    let order: Vec<u64> = if random {
-        let length = |run: u64| {
-            let point = study.design.point(run);
-            study
-                .config_for(&point.factors)
-                .map_or(f64::INFINITY, |config| config.maneuver.length_key())
-        };
-        let mut keyed: Vec<(f64, u64)> =
-            pool.install(|| runs.into_par_iter().map(|r| (length(r), r)).collect());
-        keyed.sort_by(|(ka, a), (kb, b)| ka.total_cmp(kb).then(a.cmp(b)));
-        keyed.into_iter().map(|(_, r)| r).collect()
-    } else {
-        runs.collect()
+    if !random {
+        let runs: Vec<u64> = runs.collect();
+        return runs
+            .chunks(LANES)
+            .map(|b| b.iter().map(|&run| (run, None)).collect())
+            .collect();
+    }
+    // A random design's runs each resolve their configuration here, once: for the length
+    // key, then for the run itself.
+    let resolve = |run: u64| {
+        let config = study.config_for(&study.design.point(run).factors);
+        let key = config
+            .as_ref()
+            .map_or(f64::INFINITY, |c| c.maneuver.length_key());
+        (key, run, config)
     };
-    order.chunks(LANES).map(<[u64]>::to_vec).collect()
+    let mut keyed: Vec<(f64, u64, Result<RunConfig, String>)> =
+        pool.install(|| runs.into_par_iter().map(resolve).collect());
+    keyed.sort_by(|(ka, a, _), (kb, b, _)| ka.total_cmp(kb).then(a.cmp(b)));
+    let mut batches = Vec::with_capacity(keyed.len().div_ceil(LANES));
+    let mut batch = Vec::with_capacity(LANES);
+    for (_, run, config) in keyed {
+        batch.push((run, Some(config)));
+        if batch.len() == LANES {
+            batches.push(std::mem::replace(&mut batch, Vec::with_capacity(LANES)));
+        }
+    }
+    if !batch.is_empty() {
+        batches.push(batch);
+    }
+    batches
 }
+
+/// Up to [`LANES`] runs stepped together, each with its configuration when it was already
+/// resolved (a random design's, by [`lane_batches`]).
+pub type Batch = Vec<(u64, Option<Result<RunConfig, String>>)>;
 
 /// A subset study's run: its factor values (in the study's factor order) and its metrics,
 /// or its error.
@@ -347,10 +363,16 @@ impl<'s> Worker<'s> {
     /// Runs runs of the design (up to [`LANES`] of them), generating and stepping them
     /// together in SIMD lanes, each with its own plant and manoeuvre ([`simulate_batch_of`]);
     /// each record is the one [`Worker::run`] gives.
-    pub fn run_batch(&mut self, runs: &[u64]) -> Vec<RunRecord> {
-        let points: Vec<RunPoint> = runs.iter().map(|&r| self.study.design.point(r)).collect();
+    pub fn run_batch(
+        &mut self,
+        batch: &[(u64, Option<Result<RunConfig, String>>)],
+    ) -> Vec<RunRecord> {
+        let points: Vec<RunPoint> = batch
+            .iter()
+            .map(|(r, _)| self.study.design.point(*r))
+            .collect();
         match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            self.simulate_batch(&points)
+            self.simulate_batch(&points, batch)
         })) {
             Ok(outcomes) => points
                 .into_iter()
@@ -358,15 +380,23 @@ impl<'s> Worker<'s> {
                 .map(|(p, o)| record(p, o))
                 .collect(),
             // Find the run that panicked, and record it alone.
-            Err(_) => runs.iter().map(|&r| self.run(r)).collect(),
+            Err(_) => batch.iter().map(|&(r, _)| self.run(r)).collect(),
         }
     }
 
-    fn simulate_batch(&mut self, points: &[RunPoint]) -> Vec<Result<RunMetricsRow, String>> {
+    fn simulate_batch(
+        &mut self,
+        points: &[RunPoint],
+        batch: &[(u64, Option<Result<RunConfig, String>>)],
+    ) -> Vec<Result<RunMetricsRow, String>> {
         let mut outcomes: Vec<Option<Result<RunMetricsRow, String>>> = vec![None; points.len()];
         let mut pending: Vec<Pending> = Vec::with_capacity(LANES);
-        for (index, point) in points.iter().enumerate() {
-            let config = match self.study.config_for(&point.factors) {
+        for (index, (point, (_, resolved))) in points.iter().zip(batch).enumerate() {
+            let config = match resolved {
+                Some(config) => config.clone(),
+                None => self.study.config_for(&point.factors),
+            };
+            let config = match config {
                 Ok(config) => config,
                 Err(e) => {
                     outcomes[index] = Some(Err(e));

@@ -316,21 +316,13 @@ impl<'a> Marcher<'a> {
     }
 
     /// Samples `from..=n_last` into `out`.
+    /// With its `mul_add`s as FMA instructions where the CPU has them (the same results as
+    /// the C library's `fma`, which the baseline build calls, only faster).
     fn march(&mut self, p: &Hermite, plan: &Plan, from: usize, dt: f64, out: &mut Samples<'_>) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU has just been found to support FMA.
-            return unsafe { self.march_fma(p, plan, from, dt, out) };
-        }
-        self.march_here(p, plan, from, dt, out)
-    }
-
-    /// [`Self::march`] with its `mul_add`s as FMA instructions (the same results as the C
-    /// library's `fma`, which the baseline build calls, only faster).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "fma")]
-    fn march_fma(&mut self, p: &Hermite, plan: &Plan, from: usize, dt: f64, out: &mut Samples<'_>) {
-        self.march_here(p, plan, from, dt, out)
+        slosh_core::dispatch::fused(
+            #[inline(always)]
+            || self.march_here(p, plan, from, dt, out),
+        )
     }
 
     #[inline(always)]
@@ -708,28 +700,6 @@ fn march_lanes<const L: usize, S: LaneSink<L>>(
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,fma")]
-fn march_lanes_avx512<S: LaneSink<LANES>>(
-    runs: &mut LaneRuns<'_, '_, LANES>,
-    state: &mut LaneMarch<LANES>,
-    out: &mut S,
-    samples: usize,
-) {
-    march_lanes(runs, state, out, samples)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn march_lanes_avx2<S: LaneSink<LANES>>(
-    runs: &mut LaneRuns<'_, '_, LANES>,
-    state: &mut LaneMarch<LANES>,
-    out: &mut S,
-    samples: usize,
-) {
-    march_lanes(runs, state, out, samples)
-}
-
 /// [`march_lanes`] compiled for the widest vector unit this CPU has; the samples do not
 /// depend on which one runs (each computes the same operations, and `mul_add` is a fused
 /// multiply-add in every variant: an instruction, or the C library's `fma`).
@@ -739,15 +709,10 @@ fn march_lanes_dispatch<S: LaneSink<LANES>>(
     out: &mut S,
     samples: usize,
 ) {
-    match VectorUnit::detect() {
-        // SAFETY (both): `detect` found the features these variants are compiled for.
-        #[cfg(target_arch = "x86_64")]
-        VectorUnit::Avx512 => unsafe { return march_lanes_avx512(runs, state, out, samples) },
-        #[cfg(target_arch = "x86_64")]
-        VectorUnit::Avx2 => unsafe { return march_lanes_avx2(runs, state, out, samples) },
-        _ => {}
-    }
-    march_lanes(runs, state, out, samples)
+    VectorUnit::detect().run(
+        #[inline(always)]
+        || march_lanes(runs, state, out, samples),
+    )
 }
 
 /// Marches samples `0..joint` of every lane into `sink`, lane `l` driving `paths[l]` with

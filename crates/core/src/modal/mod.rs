@@ -27,7 +27,7 @@ mod fem;
 pub mod table;
 
 use crate::error::{ParamError, Plane, in_open_unit, positive};
-use crate::tank::segment_angle;
+use crate::segment::segment_angle;
 use fem::{ModeIntegrals, Problem, Resolution, SectionMap, SolveFailure};
 use std::f64::consts::PI;
 use thiserror::Error;

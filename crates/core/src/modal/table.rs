@@ -16,7 +16,7 @@
 
 use super::{ModalError, ModalFill, ModalGeometry, ModalPlane, solve};
 use crate::error::in_open_unit;
-use crate::tank::segment_angle;
+use crate::segment::segment_angle;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 

@@ -1,0 +1,277 @@
+//! One harness of known answers, run for every plant and every stepper through the plant
+//! interface (`slosh_core::plant`): a plant added to the crate is added to [`plants`] and
+//! must pass the same checks.
+//!
+//! * at rest under constant inputs its state does not move (the rest state is a stationary
+//!   point of its equations);
+//! * from rest, under a constant input held long enough, each stepper settles on the rest
+//!   state of that input (the steady state is the plant's own);
+//! * its own stepper and the generic RK4 on its equations agree on a small-amplitude
+//!   manoeuvre with a jump (two independent integrators);
+//! * the generic RK4 converges at fourth order on it;
+//! * the loads read of its state: the suspension moments at rest are those of the rest
+//!   state, and turning or braking harder loads the plant more.
+
+use slosh_core::input::Breakpoint;
+use slosh_core::plant::{Inputs, PlanarPlant, PlanarState, Plant, Rk4, StepInputs, Stepper};
+use slosh_core::stepper::StepInput;
+use slosh_core::{
+    Cargo, Preset, Scheme, Simulator, SolverSettings, TankParams, TankerModel, tank::SloshModel,
+};
+
+/// Every plant of the crate, with the steppers it runs with.
+fn plants() -> Vec<(String, TankerModel)> {
+    let (vehicle, tank) = Preset::Default.params();
+    let modal = TankParams {
+        slosh_model: SloshModel::Modal,
+        ..tank
+    };
+    let mut out = Vec::new();
+    for (name, t) in [("paper", tank), ("modal", modal)] {
+        for cargo in [Cargo::Sloshing, Cargo::Rigid] {
+            out.push((
+                format!("{name} planes, {} cargo", cargo.as_str()),
+                TankerModel::new(&vehicle, &t, cargo).unwrap(),
+            ));
+        }
+    }
+    out
+}
+
+/// The schemes the planar plant steps with (the lagged scheme is unstable for these
+/// vehicles by design, and is checked by its own tests).
+const SCHEMES: [Scheme; 3] = [Scheme::ExactFoh, Scheme::ExactZoh, Scheme::Rk4];
+
+fn stepper_of(model: &TankerModel, scheme: Scheme, dt: f64) -> slosh_core::plant::PlanarStepper {
+    let settings = SolverSettings {
+        scheme,
+        dt,
+        ..SolverSettings::default()
+    };
+    let sim = Simulator::new(model, settings).unwrap();
+    sim.stepper().clone()
+}
+
+/// Steps `plant` from rest over `n` steps of the inputs `u(t)` (with `jumps` in the pitch
+/// channel), and returns the state after each step.
+fn trajectory<S: Stepper<PlanarPlant>>(
+    plant: &PlanarPlant,
+    stepper: &S,
+    dt: f64,
+    n: usize,
+    u: impl Fn(f64) -> Inputs,
+    jumps: &[Breakpoint],
+) -> Vec<PlanarState> {
+    let mut state = plant.rest(u(0.0));
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let (t0, t1) = (i as f64 * dt, (i + 1) as f64 * dt);
+        let interior: Vec<Breakpoint> = jumps
+            .iter()
+            .filter(|b| b.t > t0 && b.t < t1)
+            .copied()
+            .collect();
+        let (a, b) = (u(t0), u(t1));
+        let pitch_end = if interior.is_empty() {
+            b.pitch
+        } else {
+            u(t1).pitch
+        };
+        let inputs = StepInputs {
+            roll: StepInput {
+                t0,
+                start: a.roll,
+                end: b.roll,
+                interior: &[],
+            },
+            pitch: StepInput {
+                t0,
+                start: a.pitch,
+                end: pitch_end,
+                interior: &interior,
+            },
+        };
+        stepper.advance(plant, &mut state, &inputs);
+        out.push(state);
+    }
+    out
+}
+
+fn distance(a: &PlanarState, b: &PlanarState) -> f64 {
+    (a.roll.y - b.roll.y)
+        .amax()
+        .max((a.pitch.y - b.pitch.y).amax())
+}
+
+fn size(a: &PlanarState) -> f64 {
+    a.roll.y.amax().max(a.pitch.y.amax())
+}
+
+#[test]
+fn at_rest_the_state_does_not_move() {
+    for (name, model) in plants() {
+        let plant = PlanarPlant::of(&model);
+        for u in [
+            Inputs::default(),
+            Inputs {
+                roll: 0.05,
+                pitch: 0.0,
+            },
+            Inputs {
+                roll: 0.0,
+                pitch: 0.05,
+            },
+        ] {
+            // The planar plant's rest state is its linear planes' (`K q = F a`): its
+            // nonlinear rate there is of third order in the angles (`tan` against `sin`).
+            let rest = plant.rest(u);
+            let rate = plant.derivative(&rest, u);
+            let angle = size(&rest);
+            let cubic = 1e-9 + 100.0 * angle.powi(3);
+            assert!(
+                size(&rate) <= cubic,
+                "{name} at {u:?}: rate {rate:?} at rest {rest:?}"
+            );
+            for scheme in SCHEMES {
+                let stepper = stepper_of(&model, scheme, 0.005);
+                let states = trajectory(&plant, &stepper, 0.005, 200, |_| u, &[]);
+                let moved = distance(states.last().unwrap(), &rest);
+                // The transition matrix keeps the linear rest state to rounding.
+                let allowed = if scheme == Scheme::Rk4 { cubic } else { 1e-14 };
+                assert!(
+                    moved <= allowed,
+                    "{name}, {scheme:?} at {u:?}: moved {moved:e} from rest"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_held_input_settles_on_its_rest_state() {
+    for (name, model) in plants() {
+        let plant = PlanarPlant::of(&model);
+        // Small, so that the nonlinear RK4's steady state is the linear one to 1e-6.
+        let held = Inputs {
+            roll: 0.02,
+            pitch: 0.03,
+        };
+        let target = plant.rest(held);
+        for scheme in SCHEMES {
+            let stepper = stepper_of(&model, scheme, 0.005);
+            // From rest at zero input, the input held from the first step: 400 s lets the
+            // slosh mode (damping ratio 0.02, 0.25 Hz) die out to below 1e-5.
+            let states = trajectory(&plant, &stepper, 0.005, 80_000, |_| held, &[]);
+            let end = states.last().unwrap();
+            let off = distance(end, &target) / size(&target);
+            assert!(off < 1e-4, "{name}, {scheme:?}: {off:e} off its rest state");
+            let o = plant.observe(end);
+            let r = plant.observe(&target);
+            assert!(
+                ((o.roll_moment - r.roll_moment) / r.roll_moment).abs() < 1e-4
+                    && ((o.pitch_moment - r.pitch_moment) / r.pitch_moment).abs() < 1e-4,
+                "{name}, {scheme:?}: moments {o:?} against {r:?}"
+            );
+        }
+    }
+}
+
+/// A small brake in a turn: a lateral ramp and a braking jump inside a step.
+fn manoeuvre(t: f64) -> Inputs {
+    Inputs {
+        roll: 0.01 * (t / 2.0).min(1.0),
+        pitch: if t >= 1.0025 { 0.01 } else { 0.0 },
+    }
+}
+
+const JUMP: [Breakpoint; 1] = [Breakpoint {
+    t: 1.0025,
+    before: 0.0,
+    after: 0.01,
+}];
+
+#[test]
+fn own_stepper_and_generic_rk4_agree() {
+    for (name, model) in plants() {
+        let plant = PlanarPlant::of(&model);
+        let dt = 0.005;
+        let reference = trajectory(
+            &plant,
+            &Rk4 {
+                dt,
+                max_step: dt / 16.0,
+            },
+            dt,
+            1200,
+            manoeuvre,
+            &JUMP,
+        );
+        let scale = reference.iter().map(size).fold(0.0, f64::max);
+        for (scheme, tolerance) in [(Scheme::ExactFoh, 1e-3), (Scheme::Rk4, 1e-6)] {
+            let stepper = stepper_of(&model, scheme, dt);
+            let states = trajectory(&plant, &stepper, dt, 1200, manoeuvre, &JUMP);
+            let worst = states
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| distance(a, b))
+                .fold(0.0, f64::max);
+            assert!(
+                worst <= tolerance * scale,
+                "{name}, {scheme:?}: {worst:e} from the generic RK4 (scale {scale:e})"
+            );
+        }
+    }
+}
+
+#[test]
+fn generic_rk4_converges_at_fourth_order() {
+    for (name, model) in plants() {
+        let plant = PlanarPlant::of(&model);
+        let dt = 0.01;
+        let end = |max_step: f64| {
+            *trajectory(&plant, &Rk4 { dt, max_step }, dt, 300, manoeuvre, &JUMP)
+                .last()
+                .unwrap()
+        };
+        let fine = end(dt / 64.0);
+        let errors: Vec<f64> = [dt / 2.0, dt / 4.0, dt / 8.0]
+            .iter()
+            .map(|&h| distance(&end(h), &fine))
+            .collect();
+        for w in errors.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!(
+                (3.5..4.6).contains(&order),
+                "{name}: observed order {order:.2} from errors {errors:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn harder_turns_and_braking_load_the_plant_more() {
+    for (name, model) in plants() {
+        let plant = PlanarPlant::of(&model);
+        let moment = |u: Inputs| plant.observe(&plant.rest(u));
+        let (a, b) = (
+            moment(Inputs {
+                roll: 1.0,
+                pitch: 1.0,
+            }),
+            moment(Inputs {
+                roll: 2.0,
+                pitch: 2.0,
+            }),
+        );
+        assert!(
+            b.roll_moment > a.roll_moment && a.roll_moment > 0.0,
+            "{name}: {a:?} {b:?}"
+        );
+        assert!(
+            b.pitch_moment > a.pitch_moment && a.pitch_moment > 0.0,
+            "{name}: {a:?} {b:?}"
+        );
+        let rest = moment(Inputs::default());
+        assert_eq!((rest.roll_moment, rest.pitch_moment), (0.0, 0.0), "{name}");
+    }
+}
