@@ -20,6 +20,8 @@
 //! * [`plant`]: the plant interface (equations apart from steppers) and the generic run loop's
 //!   traits;
 //! * [`batch`]: many runs of one simulator stepped together in SIMD lanes;
+//! * [`geometry`], [`statics`]: the liquid of a compartment at any tilt, exact, and the
+//!   steady states and static rollover threshold of a tanker with such liquids;
 //! * [`dispatch`]: the one place where CPU features are chosen at run time.
 //!
 //! ```
@@ -52,6 +54,7 @@ pub mod plane;
 pub mod plant;
 pub mod run;
 mod segment;
+pub mod statics;
 pub mod stepper;
 pub mod tank;
 pub mod vehicle;

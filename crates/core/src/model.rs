@@ -66,7 +66,7 @@ impl TankerModel {
             let (hinge_height, fixed_mass_height) = match slosh.model {
                 // The paper's pivot, computed as it always was (results stay bit for bit).
                 SloshModel::Paper => (slosh.cg_height + pendulum_length, slosh.cg_height),
-                SloshModel::Modal => (
+                SloshModel::Modal | SloshModel::Geometric => (
                     tank.center_height + eq.hinge_height,
                     tank.center_height + eq.fixed_mass_height,
                 ),
@@ -178,8 +178,26 @@ impl TankerModel {
     /// # Ok::<(), slosh_core::ParamError>(())
     /// ```
     pub fn static_rollover_threshold(&self) -> RolloverThreshold {
+        self.static_rollover_threshold_braking(0.0)
+    }
+
+    /// [`Self::static_rollover_threshold`] under a steady deceleration `a_p` (m/s^2) as well:
+    /// the linear pitch plane's steady state `K q = F a_p` moves `M_p / b` of load from the
+    /// rear axle to the front, and the first inner wheel to lift is that of the axle with
+    /// the smaller `axle load / roll share`. With `a_p = 0` it is the threshold without
+    /// braking, to the bit.
+    pub fn static_rollover_threshold_braking(&self, a_p: f64) -> RolloverThreshold {
         let p = &self.roll;
-        let threshold = |forcing: f64, net: f64| {
+        let pitch = &self.pitch;
+        // The steady pitch moment: the rigid plane's or the sloshing plane's, like the roll's.
+        let pitch_moment = |forcing: f64, net: f64| {
+            if a_p == 0.0 {
+                0.0
+            } else {
+                pitch.stiffness * forcing / net * a_p
+            }
+        };
+        let threshold = |forcing: f64, net: f64, m_pitch: f64| {
             if net.is_nan() || net <= 0.0 {
                 return 0.0;
             }
@@ -187,19 +205,33 @@ impl TankerModel {
             let moment = p.stiffness * forcing / net;
             let psi = self.loads.front_roll_share;
             let track = self.loads.track;
+            let [front, rear] = if m_pitch == 0.0 {
+                [self.loads.front_static, self.loads.rear_static]
+            } else {
+                self.loads.axle_loads(m_pitch)
+            };
             let lift = |axle_load: f64, share: f64| {
-                if share > 0.0 {
+                if axle_load <= 0.0 {
+                    0.0
+                } else if share > 0.0 {
                     0.5 * axle_load * track / (share * moment)
                 } else {
                     f64::INFINITY
                 }
             };
-            lift(self.loads.front_static, psi).min(lift(self.loads.rear_static, 1.0 - psi))
-                / p.gravity
+            lift(front, psi).min(lift(rear, 1.0 - psi)) / p.gravity
         };
         RolloverThreshold {
-            rigid: threshold(p.rigid_forcing(), p.rigid_net_stiffness()),
-            sloshing: threshold(p.forcing()[1], p.net_stiffness()),
+            rigid: threshold(
+                p.rigid_forcing(),
+                p.rigid_net_stiffness(),
+                pitch_moment(pitch.rigid_forcing(), pitch.rigid_net_stiffness()),
+            ),
+            sloshing: threshold(
+                p.forcing()[1],
+                p.net_stiffness(),
+                pitch_moment(pitch.forcing()[1], pitch.net_stiffness()),
+            ),
         }
     }
 }

@@ -10,6 +10,7 @@
 use crate::error::{ParamError, Plane, at_most_magnitude, in_open_unit, non_negative, positive};
 use crate::modal::{EquivalentPlane, ModalError, ModalGeometry, fill_table};
 use crate::segment::{angle_minus_sine, segment_angle};
+use crate::statics::fill_key;
 use std::f64::consts::PI;
 
 /// Standard gravity used by the defaults, m/s^2.
@@ -38,17 +39,21 @@ pub enum SloshModel {
     /// The tank's own first sloshing mode in each plane ([`crate::modal`]): a pendulum of
     /// the sloshing mass and a fixed mass. For new work.
     Modal,
+    /// The liquid with the exact geometry of its compartments at any tilt
+    /// ([`crate::geometry`], [`crate::statics`]): any section, a fill per compartment.
+    Geometric,
 }
 
 impl SloshModel {
     /// The names accepted by [`SloshModel::from_name`].
-    pub const NAMES: [&'static str; 2] = ["paper", "modal"];
+    pub const NAMES: [&'static str; 3] = ["paper", "modal", "geometric"];
 
-    /// `"paper"` or `"modal"`.
+    /// `"paper"`, `"modal"` or `"geometric"`.
     pub fn as_str(self) -> &'static str {
         match self {
             SloshModel::Paper => "paper",
             SloshModel::Modal => "modal",
+            SloshModel::Geometric => "geometric",
         }
     }
 
@@ -57,7 +62,55 @@ impl SloshModel {
         match name {
             "paper" => Some(SloshModel::Paper),
             "modal" => Some(SloshModel::Modal),
+            "geometric" => Some(SloshModel::Geometric),
             _ => None,
+        }
+    }
+}
+
+/// The most compartments a tank may be divided into.
+pub const MAX_COMPARTMENTS: usize = 100;
+
+/// A fill per compartment, from the front, when they differ; otherwise every compartment
+/// holds [`TankParams::fill`]. Held inline (the tank stays `Copy`).
+#[derive(Clone, Copy, PartialEq)]
+pub struct CompartmentFills {
+    values: [f64; MAX_COMPARTMENTS],
+    /// Whether `values` hold the fills (else they follow `fill`).
+    given: bool,
+}
+
+impl Default for CompartmentFills {
+    fn default() -> Self {
+        Self {
+            values: [0.0; MAX_COMPARTMENTS],
+            given: false,
+        }
+    }
+}
+
+impl std::fmt::Debug for CompartmentFills {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.given {
+            let used = self
+                .values
+                .iter()
+                .rposition(|v| *v != 0.0)
+                .map_or(0, |i| i + 1);
+            f.debug_list().entries(&self.values[..used]).finish()
+        } else {
+            f.write_str("(all at tank.fill)")
+        }
+    }
+}
+
+impl std::hash::Hash for CompartmentFills {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        self.given.hash(state);
+        if self.given {
+            for v in &self.values {
+                v.to_bits().hash(state);
+            }
         }
     }
 }
@@ -68,13 +121,31 @@ pub enum Section {
     /// A circle of [`TankParams::diameter`].
     #[default]
     Circle,
-    /// An ellipse `width` wide and `height` high, m (modal model only).
+    /// An ellipse `width` wide and `height` high, m (modal and geometric models).
     Ellipse {
         /// Inner width, m.
         width: f64,
         /// Inner height, m.
         height: f64,
     },
+    /// A rectangle `width` wide and `height` high, m (a box tank; geometric model).
+    Rectangle {
+        /// Inner width, m.
+        width: f64,
+        /// Inner height, m.
+        height: f64,
+    },
+}
+
+impl Section {
+    /// The section's name in a study file: `circle`, `ellipse` or `rectangle`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Section::Circle => "circle",
+            Section::Ellipse { .. } => "ellipse",
+            Section::Rectangle { .. } => "rectangle",
+        }
+    }
 }
 
 /// A horizontal tank and its liquid.
@@ -126,8 +197,10 @@ pub struct TankParams {
     pub section: Section,
     /// A full-height central longitudinal baffle (modal model only).
     pub longitudinal_baffle: bool,
-    /// Number of equal compartments along the tank (modal model only; at least 1).
+    /// Number of equal compartments along the tank (modal and geometric models; at least 1).
     pub compartments: u32,
+    /// A fill per compartment (geometric model), when they differ.
+    pub fills: CompartmentFills,
 }
 
 impl Default for TankParams {
@@ -144,6 +217,7 @@ impl Default for TankParams {
             section: Section::Circle,
             longitudinal_baffle: false,
             compartments: 1,
+            fills: CompartmentFills::default(),
         }
     }
 }
@@ -219,7 +293,18 @@ impl TankParams {
         positive("tank.diameter", self.diameter)?;
         positive("tank.length", self.length)?;
         positive("tank.density", self.density)?;
-        in_open_unit("tank.fill", self.fill)?;
+        if self.slosh_model == SloshModel::Geometric {
+            // An empty compartment (0) is a delivery's last state.
+            if !(self.fill.is_finite() && (0.0..1.0).contains(&self.fill)) {
+                return Err(ParamError::new(
+                    "tank.fill",
+                    self.fill,
+                    "a number in [0, 1)",
+                ));
+            }
+        } else {
+            in_open_unit("tank.fill", self.fill)?;
+        }
         non_negative("tank.slosh_damping_ratio", self.slosh_damping_ratio)?;
         if self.slosh_damping_ratio >= 1.0 {
             return Err(ParamError::new(
@@ -260,9 +345,52 @@ impl TankParams {
                 "at least 1 compartment",
             ));
         }
-        if let Section::Ellipse { width, height } = self.section {
+        if self.compartments as usize > MAX_COMPARTMENTS {
+            return Err(ParamError::new(
+                "tank.compartments",
+                self.compartments as f64,
+                format!("at most {MAX_COMPARTMENTS} compartments"),
+            ));
+        }
+        if let Section::Ellipse { width, height } | Section::Rectangle { width, height } =
+            self.section
+        {
             positive("tank.width", width)?;
             positive("tank.height", height)?;
+            at_most_magnitude("tank.width", width)?;
+            at_most_magnitude("tank.height", height)?;
+        }
+        if self.fills.given {
+            for i in 0..self.compartments as usize {
+                let f = self.fills.values[i];
+                if !(f.is_finite() && (0.0..1.0).contains(&f)) {
+                    return Err(ParamError::new(fill_key(i), f, "a number in [0, 1)"));
+                }
+            }
+            if self.slosh_model != SloshModel::Geometric
+                && let Some(i) = (1..self.compartments as usize)
+                    .find(|&i| self.fills.values[i] != self.fills.values[0])
+            {
+                return Err(ParamError::new(
+                    fill_key(i),
+                    self.fills.values[i],
+                    format!(
+                        "the fill of the other compartments ({}) with the {} slosh model;                          unequal fills need the geometric model (tank.slosh_model =                          \"geometric\")",
+                        self.fills.values[0],
+                        self.slosh_model.as_str()
+                    ),
+                ));
+            }
+        }
+        if let Section::Rectangle { width, .. } = self.section
+            && self.slosh_model != SloshModel::Geometric
+        {
+            return Err(ParamError::new(
+                "tank.section",
+                width,
+                "the geometric slosh model (tank.slosh_model = \"geometric\") for a \
+                 rectangular section",
+            ));
         }
         match self.slosh_model {
             SloshModel::Paper => {
@@ -282,7 +410,15 @@ impl TankParams {
                     ));
                 }
             }
-            SloshModel::Modal => {
+            SloshModel::Modal | SloshModel::Geometric => {
+                if self.slosh_model == SloshModel::Geometric && self.longitudinal_baffle {
+                    return Err(ParamError::new(
+                        "tank.longitudinal_baffle",
+                        1.0,
+                        "no longitudinal baffle with the geometric model (its compartments are \
+                         transverse; use tank.slosh_model = \"modal\" for a baffle)",
+                    ));
+                }
                 for (field, v) in [
                     ("tank.liquid_mass", o.liquid_mass),
                     ("tank.cg_depth", o.cg_depth),
@@ -293,9 +429,13 @@ impl TankParams {
                         return Err(ParamError::new(
                             field,
                             v,
-                            "no override with the modal slosh model, which takes the liquid's \
-                             mass, centre of gravity and pendulums from the tank's geometry \
-                             (use tank.slosh_model = \"paper\" for explicit values)",
+                            format!(
+                                "no override with the {} slosh model, which takes the \
+                                 liquid's mass, centre of gravity and motion from the tank's \
+                                 geometry (use tank.slosh_model = \"paper\" for explicit \
+                                 values)",
+                                self.slosh_model.as_str()
+                            ),
                         ));
                     }
                 }
@@ -308,8 +448,76 @@ impl TankParams {
     pub fn section_size(&self) -> (f64, f64) {
         match self.section {
             Section::Circle => (self.diameter, self.diameter),
-            Section::Ellipse { width, height } => (width, height),
+            Section::Ellipse { width, height } | Section::Rectangle { width, height } => {
+                (width, height)
+            }
         }
+    }
+
+    /// The section as the exact geometry takes it.
+    pub fn section_shape(&self) -> crate::geometry::SectionShape {
+        use crate::geometry::SectionShape;
+        match self.section {
+            Section::Circle => SectionShape::Circle {
+                diameter: self.diameter,
+            },
+            Section::Ellipse { width, height } => SectionShape::Ellipse { width, height },
+            Section::Rectangle { width, height } => SectionShape::Rectangle { width, height },
+        }
+    }
+
+    /// The fill of compartment `i` (from the front, from 0).
+    pub fn fill_of(&self, i: usize) -> f64 {
+        if self.fills.given {
+            self.fills.values[i]
+        } else {
+            self.fill
+        }
+    }
+
+    /// Every compartment's fill, from the front.
+    pub fn compartment_fills(&self) -> Vec<f64> {
+        (0..self.compartments as usize)
+            .map(|i| self.fill_of(i))
+            .collect()
+    }
+
+    /// Whether the compartments hold fills of their own (set by [`Self::set_compartment_fill`]).
+    pub fn has_compartment_fills(&self) -> bool {
+        self.fills.given
+    }
+
+    /// Sets every compartment's fill.
+    pub fn set_fill(&mut self, fill: f64) {
+        self.fill = fill;
+        self.fills = CompartmentFills::default();
+    }
+
+    /// Sets compartment `i`'s fill (from 0; below [`MAX_COMPARTMENTS`]); the others keep
+    /// theirs.
+    pub fn set_compartment_fill(&mut self, i: usize, fill: f64) {
+        if !self.fills.given {
+            self.fills.values = [self.fill; MAX_COMPARTMENTS];
+            self.fills.given = true;
+        }
+        self.fills.values[i] = fill;
+    }
+
+    /// The geometric liquid of this tank on `vehicle`: its compartments' exact geometry and
+    /// steady states ([`crate::statics`]).
+    pub fn geometric_tanker(
+        &self,
+        vehicle: &crate::vehicle::VehicleParams,
+    ) -> Result<crate::statics::GeometricTanker, ParamError> {
+        self.validate()?;
+        crate::statics::GeometricTanker::new(
+            vehicle,
+            self.section_shape(),
+            self.length,
+            self.center_height,
+            self.density,
+            &self.compartment_fills(),
+        )
     }
 
     /// The modal model's geometry of this tank (section, baffle, compartment length).
@@ -367,6 +575,14 @@ impl TankParams {
     pub fn slosh(&self, gravity: f64) -> Result<SloshParameters, ParamError> {
         self.validate()?;
         positive("vehicle.gravity", gravity)?;
+        if self.slosh_model == SloshModel::Geometric {
+            return Err(ParamError::new(
+                "tank.slosh_model",
+                f64::NAN,
+                "a pendulum model (\"paper\" or \"modal\"): the geometric liquid has no \
+                 pendulum; its statics come from TankParams::geometric_tanker",
+            ));
+        }
         if self.slosh_model == SloshModel::Modal {
             return self.modal_slosh(gravity);
         }

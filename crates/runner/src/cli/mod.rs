@@ -6,6 +6,7 @@
 
 mod analyze;
 mod check;
+mod liquid;
 mod merge;
 mod pendulum;
 mod plot;
@@ -13,9 +14,11 @@ mod run;
 mod show;
 mod simulate;
 mod submit;
+mod tank;
 
 use analyze::{AnalyzeArgs, cmd_analyze};
 use check::cmd_check;
+use liquid::{LiquidArgs, cmd_liquid};
 use merge::cmd_merge;
 use pendulum::{PendulumArgs, cmd_pendulum};
 use plot::{PlotArgs, cmd_plot};
@@ -52,6 +55,9 @@ enum Command {
     /// Print the slosh pendulum of a tank (frequencies, lengths, liquid mass and CG, the
     /// sloshing and fixed masses) and the default vehicle's static rollover threshold.
     Pendulum(PendulumArgs),
+    /// The liquid of each compartment at a tilted free surface: its mass, surface offset,
+    /// centre of gravity and the walls the surface meets (exact geometry).
+    Liquid(LiquidArgs),
     /// (Re)build DIR/summary.parquet from every part under DIR/runs/ (after sharded runs).
     Merge(DirArg),
     /// Draw the summary of a results directory as a figure (PNG or SVG).
@@ -106,6 +112,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Check(a) => cmd_check(&a.study),
         Command::Simulate(a) => cmd_simulate(a),
         Command::Pendulum(a) => cmd_pendulum(a),
+        Command::Liquid(a) => cmd_liquid(a),
         Command::Merge(a) => cmd_merge(&a.dir),
         Command::Plot(a) => cmd_plot(a),
         Command::Show(a) => cmd_show(a),

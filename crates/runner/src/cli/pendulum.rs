@@ -1,44 +1,33 @@
 //! `slosh pendulum`: the slosh pendulum of a tank and its static rollover threshold.
 
+use super::tank::TankArgs;
 use crate::error::UsageError;
 use anyhow::Result;
 use clap::Args;
-use slosh_core::{Cargo, GRAVITY, ParamError, Section, SloshModel, TankParams, TankerModel};
+use slosh_core::statics::Liquid;
+use slosh_core::{
+    Cargo, GRAVITY, ParamError, Section, SloshModel, TankParams, TankerModel, VehicleParams,
+};
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  slosh pendulum --diameter 2.4 --length 6.6 --fill 0.5\n  slosh pendulum --diameter 2.4 --length 6.6 --fill 0.5 --model modal --json\n  slosh pendulum --model geometric --diameter 2.4 --length 6.6 --compartments 3 --fills 0.8,0.5,0 --deceleration 3.5"
+)]
 pub(super) struct PendulumArgs {
-    /// Tank diameter, m (a circle's; an ellipse takes --width and --height).
-    #[arg(long, allow_negative_numbers = true)]
-    diameter: Option<f64>,
-    /// Tank length, m.
-    #[arg(long)]
-    length: f64,
-    /// Volume fill fraction, strictly between 0 and 1.
-    #[arg(long)]
-    fill: f64,
-    /// Liquid density, kg/m^3.
-    #[arg(long, default_value_t = 1000.0)]
-    density: f64,
+    #[command(flatten)]
+    tank: TankArgs,
     /// The slosh model: `paper` (the whole liquid on the equivalent rectangular tank's
-    /// pendulum) or `modal` (the tank's own first sloshing mode in each plane).
+    /// pendulum), `modal` (the tank's own first sloshing mode in each plane) or `geometric`
+    /// (the liquid's exact geometry: the exact static rollover threshold).
     #[arg(long, default_value = "paper")]
     model: String,
-    /// The tank's section: `circle` (--diameter) or `ellipse` (--width, --height; modal).
-    #[arg(long, default_value = "circle")]
-    section: String,
-    /// Width of an elliptic section, m.
-    #[arg(long, allow_negative_numbers = true)]
-    width: Option<f64>,
-    /// Height of an elliptic section, m.
-    #[arg(long, allow_negative_numbers = true)]
-    height: Option<f64>,
     /// A full-height central longitudinal baffle (modal).
     #[arg(long)]
     longitudinal_baffle: bool,
-    /// Equal compartments along the tank, by transverse bulkheads (modal).
-    #[arg(long, default_value_t = 1)]
-    compartments: u32,
+    /// A steady deceleration under which the static rollover threshold is computed, m/s^2.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    deceleration: f64,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -53,89 +42,25 @@ pub(super) fn cmd_pendulum(a: PendulumArgs) -> Result<ExitCode> {
             SloshModel::NAMES.join(", ")
         ))
     })?;
-    let (section, diameter) = match a.section.as_str() {
-        "circle" => {
-            let d = a.diameter.ok_or_else(|| {
-                usage("--diameter: required for a circular section (--section circle)".into())
-            })?;
-            for (option, given) in [("--width", a.width), ("--height", a.height)] {
-                if given.is_some() {
-                    return Err(usage(format!(
-                        "{option}: for an elliptic section (--section ellipse); a circle takes \
-                         --diameter"
-                    )));
-                }
-            }
-            (Section::Circle, d)
-        }
-        "ellipse" => {
-            let (Some(width), Some(height)) = (a.width, a.height) else {
-                return Err(usage(
-                    "--section ellipse: expected --width W and --height H".into(),
-                ));
-            };
-            if a.diameter.is_some() {
-                return Err(usage(
-                    "--diameter: for a circular section; an ellipse takes --width and --height"
-                        .into(),
-                ));
-            }
-            // The diameter is not used by an ellipse; the height keeps it meaningful.
-            (Section::Ellipse { width, height }, height)
-        }
-        other => {
-            return Err(usage(format!(
-                "--section {other}: expected circle or ellipse"
-            )));
-        }
-    };
-    let tank = TankParams {
-        diameter,
-        length: a.length,
-        fill: a.fill,
-        density: a.density,
-        slosh_model,
-        section,
-        longitudinal_baffle: a.longitudinal_baffle,
-        compartments: a.compartments,
-        ..TankParams::default()
-    };
-    let size = match section {
-        Section::Circle => format!("--diameter {diameter}"),
-        Section::Ellipse { width, height } => format!("--width {width} --height {height}"),
-    };
-    let tank_error = |e: ParamError| {
-        let option = e.field.trim_start_matches("tank.");
-        usage(match option {
-            "diameter" | "length" | "fill" | "density" | "width" | "height" | "compartments" => {
-                format!(
-                    "--{option} {}: expected {}",
-                    slosh_core::error::shown(e.value),
-                    e.expected
-                )
-            }
-            "section" => format!("--section {}: expected {}", a.section, e.expected),
-            "longitudinal_baffle" => format!("--longitudinal-baffle: expected {}", e.expected),
-            // The tank's centre height is fixed here: a tank too large for it is the
-            // size's fault.
-            "center_height" => format!(
-                "{size}: expected a section at most {} m high, twice the tank's centre height \
-                 above the ground ({} m)",
-                2.0 * tank.center_height,
-                tank.center_height
-            ),
-            other => format!(
-                "{size} --length {} --fill {} --density {}: the tank's {other} is {}: \
-                 expected {}",
-                a.length, a.fill, a.density, e.value, e.expected
-            ),
-        })
-    };
+    if !(a.deceleration.is_finite() && (0.0..=MAX_DECELERATION).contains(&a.deceleration)) {
+        return Err(usage(format!(
+            "--deceleration {}: expected a deceleration from 0 to {MAX_DECELERATION} m/s^2",
+            a.deceleration
+        )));
+    }
+    let mut tank = a.tank.tank(slosh_model)?;
+    tank.longitudinal_baffle = a.longitudinal_baffle;
+    tank.validate().map_err(|e| a.tank.error(&tank, e))?;
+    let (vehicle, _) = slosh_core::Preset::Default.params();
+    if slosh_model == SloshModel::Geometric {
+        return geometric(&a, &tank, &vehicle);
+    }
+    let tank_error = |e: ParamError| a.tank.error(&tank, e);
     let p = tank.slosh(GRAVITY).map_err(tank_error)?;
     let (vehicle, _) = slosh_core::Preset::Default.params();
     let srt = TankerModel::new(&vehicle, &tank, Cargo::Sloshing)
         .map_err(tank_error)?
-        .static_rollover_threshold();
+        .static_rollover_threshold_braking(a.deceleration);
     let depth_ratio = p.depth / p.section_height;
     if a.json {
         let v = serde_json::json!({
@@ -159,20 +84,20 @@ pub(super) fn cmd_pendulum(a: PendulumArgs) -> Result<ExitCode> {
             "depth_ratio": depth_ratio,
             "srt_rigid": srt.rigid,
             "srt_sloshing": srt.sloshing,
+            "deceleration": a.deceleration,
+            "srt_g": srt.sloshing,
+            "srt_rigid_g": srt.rigid,
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        let shape = match section {
-            Section::Circle => format!("D = {diameter} m"),
-            Section::Ellipse { width, height } => format!("ellipse {width} m x {height} m"),
-        };
         println!(
-            "tank {shape}, length {} m, fill {}, density {} kg/m^3, {} compartment(s){}; \
+            "tank {}, length {} m, fill {}, density {} kg/m^3, {} compartment(s){}; \
              {} slosh model",
-            a.length,
-            a.fill,
-            a.density,
-            a.compartments,
+            shape(&tank),
+            tank.length,
+            tank.fill,
+            tank.density,
+            tank.compartments,
             if a.longitudinal_baffle {
                 ", longitudinal baffle"
             } else {
@@ -213,10 +138,123 @@ pub(super) fn cmd_pendulum(a: PendulumArgs) -> Result<ExitCode> {
             );
         }
         println!(
-            "  static rollover threshold of the default vehicle: {:.4} g rigid, {:.4} g \
+            "  static rollover threshold of the default vehicle{}: {:.4} g rigid, {:.4} g \
              sloshing",
-            srt.rigid, srt.sloshing
+            braking(a.deceleration),
+            srt.rigid,
+            srt.sloshing
         );
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The largest steady deceleration accepted, m/s^2 (1 g).
+const MAX_DECELERATION: f64 = 9.81;
+
+fn braking(deceleration: f64) -> String {
+    if deceleration == 0.0 {
+        String::new()
+    } else {
+        format!(" braking at {deceleration} m/s^2")
+    }
+}
+
+fn shape(tank: &TankParams) -> String {
+    match tank.section {
+        Section::Circle => format!("D = {} m", tank.diameter),
+        Section::Ellipse { width, height } => format!("ellipse {width} m x {height} m"),
+        Section::Rectangle { width, height } => format!("rectangle {width} m x {height} m"),
+    }
+}
+
+/// `slosh pendulum --model geometric`: the exact static rollover threshold, sloshing and
+/// rigid, and each compartment's liquid with its inertia factors.
+fn geometric(a: &PendulumArgs, tank: &TankParams, vehicle: &VehicleParams) -> Result<ExitCode> {
+    let tanker = tank
+        .geometric_tanker(vehicle)
+        .map_err(|e| a.tank.error(tank, e))?;
+    let factors = tanker
+        .inertia_factors()
+        .map_err(|e| a.tank.error(tank, e))?;
+    let srt = tanker
+        .rollover_threshold(a.deceleration, Liquid::Sloshing)
+        .map_err(|e| a.tank.error(tank, e))?;
+    let rigid = tanker
+        .rollover_threshold(a.deceleration, Liquid::Frozen)
+        .map_err(|e| a.tank.error(tank, e))?;
+    let compartments: Vec<serde_json::Value> = tanker
+        .compartments()
+        .iter()
+        .zip(&factors)
+        .enumerate()
+        .map(|(i, (c, f))| {
+            let rest = c.geometry.rest();
+            serde_json::json!({
+                "index": i + 1,
+                "fill": c.geometry.fill(),
+                "liquid_mass": c.mass,
+                "cg_depth": if c.mass > 0.0 { Some(rest.surface_offset - rest.centroid[2]) } else { None },
+                "lateral_frequency_hz": f.map(|f| f.lateral_frequency),
+                "longitudinal_frequency_hz": f.map(|f| f.longitudinal_frequency),
+                "kappa_y": f.map(|f| f.kappa_y),
+                "kappa_x": f.map(|f| f.kappa_x),
+            })
+        })
+        .collect();
+    if a.json {
+        let v = serde_json::json!({
+            "model": "geometric",
+            "deceleration": a.deceleration,
+            "liquid_mass": tanker.liquid_mass(),
+            "srt_g": srt.g,
+            "srt_wheel": srt.wheel,
+            "srt_rigid_g": rigid.g,
+            "srt_rigid_wheel": rigid.wheel,
+            "compartments": compartments,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "tank {}, length {} m, {} compartment(s), density {} kg/m^3; geometric slosh model",
+        shape(tank),
+        tank.length,
+        tank.compartments,
+        tank.density
+    );
+    println!(
+        "  compartment   fill   liquid mass (kg)   CG depth (m)   lateral (Hz)   longitudinal (Hz)   kappa_y   kappa_x"
+    );
+    for (i, (c, f)) in tanker.compartments().iter().zip(&factors).enumerate() {
+        let rest = c.geometry.rest();
+        match f {
+            Some(f) => println!(
+                "  {:>11}   {:>4}   {:>16.1}   {:>12.4}   {:>12.4}   {:>17.4}   {:>7.4}   {:>7.4}",
+                i + 1,
+                c.geometry.fill(),
+                c.mass,
+                rest.surface_offset - rest.centroid[2],
+                f.lateral_frequency,
+                f.longitudinal_frequency,
+                f.kappa_y,
+                f.kappa_x
+            ),
+            None => println!(
+                "  {:>11}   {:>4}   {:>16.1}   (empty)",
+                i + 1,
+                c.geometry.fill(),
+                c.mass
+            ),
+        }
+    }
+    println!(
+        "  exact static rollover threshold of the default vehicle{}: {:.6} g sloshing ({} lifts \
+         first), {:.6} g rigid ({})",
+        braking(a.deceleration),
+        srt.g,
+        srt.wheel,
+        rigid.g,
+        rigid.wheel
+    );
     Ok(ExitCode::SUCCESS)
 }

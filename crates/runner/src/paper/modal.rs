@@ -444,6 +444,7 @@ pub(super) fn modal_section(brake: &Ran, modal: &Ran, out: &Path, rep: &mut Repo
         match tank.section {
             Section::Circle => "circular",
             Section::Ellipse { .. } => "elliptic",
+            Section::Rectangle { .. } => "rectangular",
         },
         if tank.longitudinal_baffle { "a" } else { "no" },
         compartments

@@ -19,6 +19,7 @@
 //! * [`summary`]: lines with bands, the summary figure of a results folder;
 //! * [`heatmap`]: one statistic over two factors;
 //! * [`history`]: the time history of one run;
+//! * [`liquid`]: a tank's liquid at a tilt, in section and side view;
 //! * [`lines`]: plain line charts and stacked line panels (the paper's report);
 //! * [`sensitivity`]: Sobol' and Morris indices with their intervals;
 //! * [`tail`]: the tail curve and estimate of a subset study.
@@ -168,6 +169,7 @@ pub mod axes;
 pub mod heatmap;
 pub mod history;
 pub mod lines;
+pub mod liquid;
 mod panel;
 pub mod sensitivity;
 pub mod summary;

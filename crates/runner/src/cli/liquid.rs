@@ -1,0 +1,162 @@
+//! `slosh liquid`: the liquid of each compartment of a tank whose free surface is tilted by
+//! given angles (its exact geometry, [`slosh_core::geometry`]).
+
+use super::check_new_file;
+use super::tank::TankArgs;
+use crate::error::UsageError;
+use crate::plot::liquid::{DrawnCompartment, LiquidFigure, plot_liquid};
+use anyhow::Result;
+use clap::Args;
+use slosh_core::SloshModel;
+use slosh_core::geometry::{MAX_SURFACE_ANGLE, WallContacts};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  slosh liquid --diameter 2.4 --length 6.6 --fill 0.5 --alpha 0.3 --beta 0\n  slosh liquid --section ellipse --width 2.6 --height 2.0 --length 6.6 --compartments 3 --fills 0.8,0.5,0 --alpha 0 --beta 0.34 --json\n  slosh liquid --diameter 2.4 --length 6.6 --fill 0.5 --alpha 0 --beta 0.6 --plot liquid.png"
+)]
+pub(super) struct LiquidArgs {
+    #[command(flatten)]
+    tank: TankArgs,
+    /// The free surface's lateral angle relative to the tank, rad (positive: rising toward
+    /// +y, the outside of the turn).
+    #[arg(long, allow_negative_numbers = true)]
+    alpha: f64,
+    /// The free surface's longitudinal angle relative to the tank, rad (positive: rising
+    /// toward the front).
+    #[arg(long, allow_negative_numbers = true)]
+    beta: f64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Also draw the section and the side view to this file (.png or .svg).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Overwrite --plot when it exists.
+    #[arg(long)]
+    force: bool,
+}
+
+/// The walls a free surface meets, by name.
+fn wall_names(w: &WallContacts) -> Vec<&'static str> {
+    [
+        (w.shell, "shell"),
+        (w.front_end, "front end"),
+        (w.rear_end, "rear end"),
+        (w.roof, "roof"),
+        (w.dry_bottom, "dry bottom"),
+    ]
+    .into_iter()
+    .filter_map(|(met, name)| met.then_some(name))
+    .collect()
+}
+
+pub(super) fn cmd_liquid(a: LiquidArgs) -> Result<ExitCode> {
+    for (option, value) in [("--alpha", a.alpha), ("--beta", a.beta)] {
+        if !(value.is_finite() && value.abs() <= MAX_SURFACE_ANGLE) {
+            return Err(UsageError(format!(
+                "{option} {value}: expected a free-surface angle from -{MAX_SURFACE_ANGLE} to \
+                 {MAX_SURFACE_ANGLE} rad"
+            ))
+            .into());
+        }
+    }
+    if let Some(path) = &a.plot {
+        if crate::plot::Format::of(path).is_none() {
+            return Err(UsageError(format!(
+                "--plot {}: expected a file name ending in .png or .svg",
+                path.display()
+            ))
+            .into());
+        }
+        check_new_file("--plot", path, a.force)?;
+    }
+    let tank = a.tank.tank(SloshModel::Geometric)?;
+    let (vehicle, _) = slosh_core::Preset::Default.params();
+    let tanker = tank
+        .geometric_tanker(&vehicle)
+        .map_err(|e| a.tank.error(&tank, e))?;
+    let mut rows = Vec::new();
+    for c in tanker.compartments() {
+        let state = c
+            .geometry
+            .liquid(a.alpha, a.beta)
+            .map_err(|e| UsageError(e.to_string()))?;
+        rows.push((c, state));
+    }
+    if a.json {
+        let compartments: Vec<serde_json::Value> = rows
+            .iter()
+            .enumerate()
+            .map(|(i, (c, s))| {
+                serde_json::json!({
+                    "index": i + 1,
+                    "fill": c.geometry.fill(),
+                    "liquid_mass": c.mass,
+                    "surface_offset": s.surface_offset,
+                    "cg": s.centroid,
+                    "surface_meets": wall_names(&s.walls),
+                })
+            })
+            .collect();
+        let v = serde_json::json!({
+            "alpha": a.alpha,
+            "beta": a.beta,
+            "compartments": compartments,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "free surface at alpha = {} rad, beta = {} rad relative to the tank; centroids \
+             from each compartment's centre on the axis (x forward, y toward +alpha, z up)",
+            a.alpha, a.beta
+        );
+        println!(
+            "  compartment   fill   liquid mass (kg)   surface offset (m)   cg x (m)   cg y (m)   cg z (m)   the surface meets"
+        );
+        for (i, (c, s)) in rows.iter().enumerate() {
+            println!(
+                "  {:>11}   {:>4}   {:>16.1}   {:>18.6}   {:>8.5}   {:>8.5}   {:>8.5}   {}",
+                i + 1,
+                c.geometry.fill(),
+                c.mass,
+                s.surface_offset,
+                s.centroid[0],
+                s.centroid[1],
+                s.centroid[2],
+                wall_names(&s.walls).join(", ")
+            );
+        }
+    }
+    if let Some(path) = &a.plot {
+        let fig = LiquidFigure {
+            title: format!(
+                "{} compartment(s), fills {}",
+                tank.compartments,
+                tank.compartment_fills()
+                    .iter()
+                    .map(|f| f.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            section: tank.section_shape(),
+            alpha: a.alpha,
+            beta: a.beta,
+            compartments: rows
+                .iter()
+                .map(|(c, s)| DrawnCompartment {
+                    x: c.x,
+                    length: c.geometry.length(),
+                    surface_offset: s.surface_offset,
+                    centroid: (c.mass > 0.0).then_some(s.centroid),
+                })
+                .collect(),
+        };
+        plot_liquid(path, &fig)?;
+        if !a.json {
+            println!("{}", path.display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
