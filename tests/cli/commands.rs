@@ -206,6 +206,11 @@ fn pendulum_prints_json_and_rejects_a_bad_fill() {
         "depth_ratio",
         "srt_rigid",
         "srt_sloshing",
+        // The same thresholds under the names the geometric model gives them, and the
+        // deceleration they hold for.
+        "srt_g",
+        "srt_rigid_g",
+        "deceleration",
     ];
     expected.sort();
     assert_eq!(keys, expected);

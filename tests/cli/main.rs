@@ -11,6 +11,7 @@ mod analyses;
 mod cluster;
 mod commands;
 mod figures;
+mod geometric;
 mod results_folders;
 mod runs;
 mod study_files;

@@ -181,6 +181,31 @@ impl TankerModel {
         self.static_rollover_threshold_braking(0.0)
     }
 
+    /// The wheel that lifts first at [`Self::static_rollover_threshold_braking`]'s thresholds,
+    /// `(sloshing, rigid)`: the inner wheel (the left one: a steady turn toward `+y`
+    /// unloads the left wheels) of the axle with the smaller `axle load / roll share`, `FL`
+    /// or `RL`.
+    pub fn static_rollover_wheels(&self, a_p: f64) -> (&'static str, &'static str) {
+        let wheel = |forcing: f64, net: f64| {
+            let m_pitch = if a_p == 0.0 {
+                0.0
+            } else {
+                self.pitch.stiffness * forcing / net * a_p
+            };
+            let [front, rear] = self.loads.axle_loads(m_pitch);
+            let psi = self.loads.front_roll_share;
+            if front / psi <= rear / (1.0 - psi) {
+                "FL"
+            } else {
+                "RL"
+            }
+        };
+        (
+            wheel(self.pitch.forcing()[1], self.pitch.net_stiffness()),
+            wheel(self.pitch.rigid_forcing(), self.pitch.rigid_net_stiffness()),
+        )
+    }
+
     /// [`Self::static_rollover_threshold`] under a steady deceleration `a_p` (m/s^2) as well:
     /// the linear pitch plane's steady state `K q = F a_p` moves `M_p / b` of load from the
     /// rear axle to the front, and the first inner wheel to lift is that of the axle with

@@ -175,7 +175,7 @@ impl Section {
 /// assert!(p.roll.sloshing_mass < p.liquid_mass && p.roll.fixed_mass > 0.0);
 /// # Ok::<(), slosh_core::ParamError>(())
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Clone, Copy, PartialEq)]
 pub struct TankParams {
     /// Inner diameter `D`, m.
     pub diameter: f64,
@@ -201,6 +201,31 @@ pub struct TankParams {
     pub compartments: u32,
     /// A fill per compartment (geometric model), when they differ.
     pub fills: CompartmentFills,
+}
+
+/// As a derived `Debug` would print it, but with `fills` only when the compartments hold
+/// fills of their own: a study's fingerprint hashes this text, and tanks without such fills
+/// keep the fingerprint they had before compartments could hold them (their results folders
+/// still resume).
+impl std::fmt::Debug for TankParams {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("TankParams");
+        d.field("diameter", &self.diameter)
+            .field("length", &self.length)
+            .field("center_height", &self.center_height)
+            .field("density", &self.density)
+            .field("fill", &self.fill)
+            .field("slosh_damping_ratio", &self.slosh_damping_ratio)
+            .field("overrides", &self.overrides)
+            .field("slosh_model", &self.slosh_model)
+            .field("section", &self.section)
+            .field("longitudinal_baffle", &self.longitudinal_baffle)
+            .field("compartments", &self.compartments);
+        if self.fills.given {
+            d.field("fills", &self.fills);
+        }
+        d.finish()
+    }
 }
 
 impl Default for TankParams {

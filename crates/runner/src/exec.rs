@@ -8,18 +8,19 @@
 use crate::error::UsageError;
 use crate::lock::{Writer, WriterLock};
 use crate::manifest::Manifest;
-use crate::results::{self, ChunkBuilder, Lift, RunMetricsRow, RunRecord};
+use crate::results::{self, ChunkBuilder, Lift, RunMetricsRow, RunRecord, SteadyMetrics};
 use crate::shard::Shard;
 use crate::study::{RunConfig, Study};
 use crate::summary;
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use slosh_core::batch::LANES;
-use slosh_core::{Simulator, TankerModel};
+use slosh_core::statics::Liquid;
+use slosh_core::{Cargo, Simulator, SloshModel, TankerModel};
 use slosh_sampler::normals::NormalInputs;
 use slosh_sampler::{
-    InputBuffers, Maneuver, ManeuverSpec, PathMetrics, ProfileStats, RunPoint, rng_from_seed,
-    simulate_batch_of,
+    InputBuffers, Maneuver, ManeuverKind, ManeuverSpec, PathMetrics, ProfileStats, RunPoint,
+    rng_from_seed, simulate_batch_of,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -148,7 +149,11 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
         let writer = scope.spawn(|| -> Result<()> {
             let mut chunk = ChunkBuilder::new(&factor_names, chunk_size as usize)
                 .with_labels(study.factors.iter().map(|f| f.labels.clone()).collect())
-                .with_places(results::PlaceColumns::of(&study.design));
+                .with_places(results::PlaceColumns::of(&study.design))
+                .with_fill_columns(study.fill_columns.clone());
+            if study.is_steady() {
+                chunk = chunk.with_steady_columns();
+            }
             for (c, records) in finished {
                 chunk.clear();
                 for r in &records {
@@ -310,6 +315,9 @@ fn lane_batches(study: &Study, runs: std::ops::Range<u64>, pool: &rayon::ThreadP
     batches
 }
 
+/// A run's metrics, or why it failed.
+type Outcome = Result<RunMetricsRow, String>;
+
 /// Up to [`LANES`] runs stepped together, each with its configuration when it was already
 /// resolved (a random design's, by [`lane_batches`]).
 pub type Batch = Vec<(u64, Option<Result<RunConfig, String>>)>;
@@ -356,8 +364,10 @@ impl<'s> Worker<'s> {
     /// the outcome, never raised.
     pub fn run(&mut self, run: u64) -> RunRecord {
         let point = self.study.design.point(run);
+        let config = self.study.config_for(&point.factors);
+        let fills = self.study.fill_values(config.as_ref().ok());
         let outcome = catch_panic(|| self.simulate(&point.factors, point.seed));
-        record(point, outcome)
+        record(point, outcome, fills)
     }
 
     /// Runs runs of the design (up to [`LANES`] of them), generating and stepping them
@@ -374,10 +384,11 @@ impl<'s> Worker<'s> {
         match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             self.simulate_batch(&points, batch)
         })) {
-            Ok(outcomes) => points
+            Ok((outcomes, fills)) => points
                 .into_iter()
                 .zip(outcomes)
-                .map(|(p, o)| record(p, o))
+                .zip(fills)
+                .map(|((p, o), f)| record(p, o, f))
                 .collect(),
             // Find the run that panicked, and record it alone.
             Err(_) => batch.iter().map(|&(r, _)| self.run(r)).collect(),
@@ -388,14 +399,16 @@ impl<'s> Worker<'s> {
         &mut self,
         points: &[RunPoint],
         batch: &[(u64, Option<Result<RunConfig, String>>)],
-    ) -> Vec<Result<RunMetricsRow, String>> {
+    ) -> (Vec<Outcome>, Vec<Vec<Option<f64>>>) {
         let mut outcomes: Vec<Option<Result<RunMetricsRow, String>>> = vec![None; points.len()];
+        let mut fills = Vec::with_capacity(points.len());
         let mut pending: Vec<Pending> = Vec::with_capacity(LANES);
         for (index, (point, (_, resolved))) in points.iter().zip(batch).enumerate() {
             let config = match resolved {
                 Some(config) => config.clone(),
                 None => self.study.config_for(&point.factors),
             };
+            fills.push(self.study.fill_values(config.as_ref().ok()));
             let config = match config {
                 Ok(config) => config,
                 Err(e) => {
@@ -403,6 +416,10 @@ impl<'s> Worker<'s> {
                     continue;
                 }
             };
+            if config.maneuver.kind == ManeuverKind::SteadyState {
+                outcomes[index] = Some(steady_row(&config));
+                continue;
+            }
             if let Err(e) = self.prepare_config(&config) {
                 outcomes[index] = Some(Err(e));
                 continue;
@@ -421,10 +438,11 @@ impl<'s> Worker<'s> {
             }
         }
         self.flush(&mut pending, &mut outcomes);
-        outcomes
+        let outcomes = outcomes
             .into_iter()
             .map(|o| o.expect("every run has an outcome"))
-            .collect()
+            .collect();
+        (outcomes, fills)
     }
 
     /// Generates and simulates the pending runs together (in `buffers[..pending.len()]`),
@@ -510,6 +528,10 @@ impl<'s> Worker<'s> {
     }
 
     fn simulate(&mut self, factors: &[f64], seed: u64) -> Result<RunMetricsRow, String> {
+        let config = self.study.config_for(factors)?;
+        if config.maneuver.kind == ManeuverKind::SteadyState {
+            return steady_row(&config);
+        }
         let stats = self.prepare(factors, seed)?;
         let (_, sim) = self.plant.as_ref().expect("prepared");
         let m = sim
@@ -648,7 +670,11 @@ pub(crate) fn catch_panic<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T,
     })
 }
 
-fn record(point: RunPoint, outcome: Result<RunMetricsRow, String>) -> RunRecord {
+fn record(
+    point: RunPoint,
+    outcome: Result<RunMetricsRow, String>,
+    fills: Vec<Option<f64>>,
+) -> RunRecord {
     RunRecord {
         run: point.run,
         cell: point.cell,
@@ -657,7 +683,68 @@ fn record(point: RunPoint, outcome: Result<RunMetricsRow, String>) -> RunRecord 
         factors: point.factors,
         outcome,
         place: point.place,
+        fills,
     }
+}
+
+/// The metrics of a steady-state run: the static rollover threshold under its deceleration,
+/// sloshing and rigid, exact for the geometric liquid ([`slosh_core::statics`]) and from the
+/// linear steady state for the pendulum models.
+pub fn steady_row(config: &RunConfig) -> Result<RunMetricsRow, String> {
+    config.check_fills()?;
+    let a_p = config
+        .maneuver
+        .steady_deceleration()
+        .map_err(|e| e.to_string())?;
+    let steady = if config.tank.slosh_model == SloshModel::Geometric {
+        let tanker = config
+            .tank
+            .geometric_tanker(&config.vehicle)
+            .map_err(|e| e.to_string())?;
+        let sloshing = tanker
+            .rollover_threshold(a_p, Liquid::Sloshing)
+            .map_err(|e| e.to_string())?;
+        let rigid = tanker
+            .rollover_threshold(a_p, Liquid::Frozen)
+            .map_err(|e| e.to_string())?;
+        SteadyMetrics {
+            srt_g: sloshing.g,
+            srt_rigid_g: rigid.g,
+            srt_wheel: sloshing.wheel,
+            srt_rigid_wheel: rigid.wheel,
+        }
+    } else {
+        let model = TankerModel::new(&config.vehicle, &config.tank, Cargo::Sloshing)
+            .map_err(|e| e.to_string())?;
+        let srt = model.static_rollover_threshold_braking(a_p);
+        let (sloshing, rigid) = model.static_rollover_wheels(a_p);
+        SteadyMetrics {
+            srt_g: srt.sloshing,
+            srt_rigid_g: srt.rigid,
+            srt_wheel: sloshing,
+            srt_rigid_wheel: rigid,
+        }
+    };
+    Ok(RunMetricsRow {
+        lltr_max: f64::NAN,
+        lltr_front_max: f64::NAN,
+        lltr_rear_max: f64::NAN,
+        lltr_front_mean: f64::NAN,
+        lltr_rear_mean: f64::NAN,
+        t_peak: f64::NAN,
+        s_peak: f64::NAN,
+        peak_axle: slosh_core::Axle::Front,
+        lift: None,
+        slosh_angle_roll_max: f64::NAN,
+        slosh_angle_pitch_max: f64::NAN,
+        outside_linear_range: false,
+        axle_load_min_front: f64::NAN,
+        axle_load_min_rear: f64::NAN,
+        axle_unload: false,
+        speed_mean: 0.0,
+        speed_cov: 0.0,
+        steady: Some(steady),
+    })
 }
 
 /// A run's row of metrics.
@@ -683,6 +770,7 @@ fn metrics_row(located: &PathMetrics, stats: &ProfileStats) -> RunMetricsRow {
         axle_load_min_front: m.axle_load_min_front,
         axle_load_min_rear: m.axle_load_min_rear,
         axle_unload: m.axle_unload,
+        steady: None,
         speed_mean: stats.speed_mean,
         speed_cov: stats.speed_cov,
     }

@@ -90,6 +90,25 @@ pub const METRIC_COLUMNS: [&str; 20] = [
     "speed_cov",
 ];
 
+/// The metric columns of a steady-state study's runs, after [`METRIC_COLUMNS`] (which such a
+/// run leaves null): the exact or linear static rollover threshold under the manoeuvre's
+/// deceleration, sloshing and rigid, in g, and the wheel that lifts first.
+pub const STEADY_METRIC_COLUMNS: [&str; 4] =
+    ["srt_g", "srt_rigid_g", "srt_wheel", "srt_rigid_wheel"];
+
+/// A steady-state run's metrics (see [`STEADY_METRIC_COLUMNS`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SteadyMetrics {
+    /// The static rollover threshold with the liquid sloshing, g.
+    pub srt_g: f64,
+    /// The static rollover threshold with the liquid frozen (rigid cargo), g.
+    pub srt_rigid_g: f64,
+    /// The wheel that lifts first with the liquid sloshing (`FL`, `RL`, ...).
+    pub srt_wheel: &'static str,
+    /// The wheel that lifts first with the liquid frozen.
+    pub srt_rigid_wheel: &'static str,
+}
+
 /// An axle of the tanker (`as_str` gives the name stored in the results files).
 pub use slosh_core::Axle;
 
@@ -141,6 +160,9 @@ pub struct RunMetricsRow {
     pub speed_mean: f64,
     /// Coefficient of variation of the forward speed (-).
     pub speed_cov: f64,
+    /// A steady-state run's metrics: then the fields above are not used (their columns are
+    /// null).
+    pub steady: Option<SteadyMetrics>,
 }
 
 /// One run of a study: its identity, factor values and outcome.
@@ -160,6 +182,9 @@ pub struct RunRecord {
     pub outcome: Result<RunMetricsRow, String>,
     /// The run's place in a sensitivity design (`None` for grids and random designs).
     pub place: Option<DesignPlace>,
+    /// Each compartment's fill as simulated, from the front, when the study has fill
+    /// columns ([`ChunkBuilder::with_fill_columns`]; `None` past the run's compartments).
+    pub fills: Vec<Option<f64>>,
 }
 
 /// Which place columns the parts of a study carry.
@@ -224,6 +249,19 @@ pub struct ChunkBuilder {
     status: Vec<String>,
     /// A subset study's place of each run in the simulation (see [`SUBSET_COLUMNS`]).
     subset: Option<SubsetColumns>,
+    /// A steady-state study's metrics ([`STEADY_METRIC_COLUMNS`]).
+    steady: Option<SteadyColumns>,
+    /// The compartment fill columns' names and values.
+    fill_names: Vec<String>,
+    fills: Vec<Vec<Option<f64>>>,
+}
+
+#[derive(Debug, Clone, Default)]
+struct SteadyColumns {
+    srt_g: Vec<Option<f64>>,
+    srt_rigid_g: Vec<Option<f64>>,
+    srt_wheel: Vec<Option<&'static str>>,
+    srt_rigid_wheel: Vec<Option<&'static str>>,
 }
 
 /// The columns a subset study's runs carry after `status`: `level`, `chain`, `step` (u32) and
@@ -295,7 +333,24 @@ impl ChunkBuilder {
             speed_cov: f(capacity),
             status: f(capacity),
             subset: None,
+            steady: None,
+            fill_names: Vec::new(),
+            fills: Vec::new(),
         }
+    }
+
+    /// Adds the columns of [`STEADY_METRIC_COLUMNS`] (a steady-state study).
+    pub fn with_steady_columns(mut self) -> Self {
+        self.steady = Some(SteadyColumns::default());
+        self
+    }
+
+    /// Adds a column per name after the factor columns, holding each run's
+    /// [`RunRecord::fills`] (the compartments' fills as simulated).
+    pub fn with_fill_columns(mut self, names: Vec<String>) -> Self {
+        self.fills = vec![Vec::new(); names.len()];
+        self.fill_names = names;
+        self
     }
 
     /// Adds the columns of [`SUBSET_COLUMNS`]; runs are then appended with
@@ -379,7 +434,29 @@ impl ChunkBuilder {
         for (col, &v) in self.factors.iter_mut().zip(&r.factors) {
             col.push(v);
         }
+        for (k, col) in self.fills.iter_mut().enumerate() {
+            col.push(r.fills.get(k).copied().flatten());
+        }
+        let steady = r.outcome.as_ref().ok().and_then(|m| m.steady);
+        if let Some(c) = &mut self.steady {
+            c.srt_g.push(steady.map(|s| s.srt_g));
+            c.srt_rigid_g.push(steady.map(|s| s.srt_rigid_g));
+            c.srt_wheel.push(steady.map(|s| s.srt_wheel));
+            c.srt_rigid_wheel.push(steady.map(|s| s.srt_rigid_wheel));
+        }
         match &r.outcome {
+            Ok(m) if m.steady.is_some() => {
+                // A steady state has no time history: its run columns are null.
+                for c in self.float_metrics() {
+                    c.push(None);
+                }
+                self.peak_axle.push(None);
+                self.lift_axle.push(None);
+                self.wheel_lift.push(None);
+                self.outside_linear_range.push(None);
+                self.axle_unload.push(None);
+                self.status.push(STATUS_OK.to_owned());
+            }
             Ok(m) => {
                 self.lltr_max.push(Some(m.lltr_max));
                 self.lltr_front_max.push(Some(m.lltr_front_max));
@@ -478,6 +555,12 @@ impl ChunkBuilder {
         if let Some(s) = &mut self.subset {
             *s = SubsetColumns::default();
         }
+        if let Some(s) = &mut self.steady {
+            *s = SteadyColumns::default();
+        }
+        for c in &mut self.fills {
+            c.clear();
+        }
     }
 
     /// The chunk as a DataFrame with the run-part schema (column order as documented
@@ -520,6 +603,9 @@ impl ChunkBuilder {
                 None => cols.push(Column::new(name.as_str().into(), values)),
             }
         }
+        for (name, values) in self.fill_names.iter().zip(&self.fills) {
+            cols.push(Column::new(name.as_str().into(), values));
+        }
         cols.push(Column::new("lltr_max".into(), &self.lltr_max));
         cols.push(Column::new("lltr_front_max".into(), &self.lltr_front_max));
         cols.push(Column::new("lltr_rear_max".into(), &self.lltr_rear_max));
@@ -555,6 +641,12 @@ impl ChunkBuilder {
         cols.push(Column::new("axle_unload".into(), &self.axle_unload));
         cols.push(Column::new("speed_mean".into(), &self.speed_mean));
         cols.push(Column::new("speed_cov".into(), &self.speed_cov));
+        if let Some(c) = &self.steady {
+            cols.push(Column::new("srt_g".into(), &c.srt_g));
+            cols.push(Column::new("srt_rigid_g".into(), &c.srt_rigid_g));
+            cols.push(Column::new("srt_wheel".into(), &c.srt_wheel));
+            cols.push(Column::new("srt_rigid_wheel".into(), &c.srt_rigid_wheel));
+        }
         let status: Vec<&str> = self.status.iter().map(String::as_str).collect();
         cols.push(Column::new("status".into(), status));
         if let Some(s) = &self.subset {
@@ -906,6 +998,7 @@ pub(crate) mod fixtures {
             axle_load_min_rear: 0.9 - lltr_max,
             axle_unload: lltr_max > 0.75,
             speed_mean: 20.0,
+            steady: None,
             speed_cov: 0.01,
         }
     }
@@ -923,6 +1016,7 @@ pub(crate) mod fixtures {
             seed: 1000 + run,
             factors: vec![0.25 * (cell + 1) as f64, 0.1],
             outcome,
+            fills: Vec::new(),
             place: None,
         }
     }

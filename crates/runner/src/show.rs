@@ -64,14 +64,39 @@ pub fn current_summary(dir: &Path, manifest: &Manifest) -> Result<(DataFrame, So
     ))
 }
 
-/// Checks a metric name against the summary's metrics (`lltr_max`, ...).
-pub fn check_metric(option: &str, metric: &str) -> Result<()> {
-    if LLTR_METRICS.contains(&metric) {
+/// Whether a summary is a steady-state study's (it has the static rollover threshold).
+pub fn is_steady(summary: &DataFrame) -> bool {
+    summary.column("srt_g_mean").is_ok()
+}
+
+/// The metrics of a steady-state study's summary.
+pub const STEADY_METRICS: [&str; 2] = ["srt_g", "srt_rigid_g"];
+
+/// The summary metrics of a study: the static rollover thresholds of a steady-state study,
+/// the LLTR metrics otherwise.
+pub fn summary_metrics(steady: bool) -> &'static [&'static str] {
+    if steady {
+        &STEADY_METRICS
+    } else {
+        &LLTR_METRICS
+    }
+}
+
+/// The metric shown when none is asked for: `srt_g` for a steady-state study, `lltr_max`
+/// otherwise.
+pub fn default_metric(steady: bool) -> &'static str {
+    summary_metrics(steady)[0]
+}
+
+/// Checks a metric name against the summary's metrics (`lltr_max`, ... or `srt_g`, ...).
+pub fn check_metric(option: &str, metric: &str, steady: bool) -> Result<()> {
+    let metrics = summary_metrics(steady);
+    if metrics.contains(&metric) {
         Ok(())
     } else {
         Err(UsageError(format!(
             "{option} {metric}: expected one of the summary's metrics: {}",
-            LLTR_METRICS.join(", ")
+            metrics.join(", ")
         ))
         .into())
     }
@@ -131,7 +156,13 @@ pub fn table(
             .collect())
     };
     columns.push(("n".into(), count("n")?, true));
-    for stat in ["mean", "p05", "p95", "max"] {
+    // The worst case: the largest LLTR, the smallest threshold.
+    let worst = if summary.column(&format!("{metric}_max")).is_ok() {
+        "max"
+    } else {
+        "min"
+    };
+    for stat in ["mean", "p05", "p95", worst] {
         let name = format!("{metric}_{stat}");
         let values = f64_column(summary, &name)?
             .into_iter()
@@ -139,11 +170,13 @@ pub fn table(
             .collect();
         columns.push((name, values, true));
     }
-    let lift = f64_column(summary, "p_wheel_lift")?
-        .into_iter()
-        .map(number)
-        .collect();
-    columns.push(("p_wheel_lift".into(), lift, true));
+    if summary.column("p_wheel_lift").is_ok() {
+        let lift = f64_column(summary, "p_wheel_lift")?
+            .into_iter()
+            .map(number)
+            .collect();
+        columns.push(("p_wheel_lift".into(), lift, true));
+    }
     columns.push(("n_failed".into(), count("n_failed")?, true));
 
     // Sort by the `by` factors: numbers by value, names in the study's order of levels

@@ -42,6 +42,29 @@ struct Summarised {
     worst_is_min: bool,
 }
 
+/// The metrics of a steady-state study's summary: the static rollover thresholds, sloshing
+/// and rigid (g; the worst case is the smallest).
+fn summarised_steady() -> Vec<Summarised> {
+    ["srt_g", "srt_rigid_g"]
+        .into_iter()
+        .map(|name| Summarised {
+            name,
+            range: (0.0, 2.0),
+            suffixes: AXLE_STAT_SUFFIXES,
+            worst_is_min: true,
+        })
+        .collect()
+}
+
+/// Whether the parts are a steady-state study's (they carry the static rollover threshold).
+fn steady_parts(first: &Path) -> Result<bool> {
+    let file = File::open(first).with_context(|| format!("opening {}", first.display()))?;
+    let schema = ParquetReader::new(file)
+        .schema()
+        .with_context(|| format!("reading {}", first.display()))?;
+    Ok(schema.contains("srt_g"))
+}
+
 /// Every metric summarised, in column order: the LLTR metrics (in [0, 1]), then the axle-load
 /// minima (fractions of the static loads: 1 at rest, at most 0 for an axle that unloaded,
 /// above 1 only for an axle loaded over the whole run).
@@ -267,7 +290,12 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
         "no completed result parts in {}",
         crate::results::runs_dir(dir).display()
     );
-    let summarised = summarised();
+    let steady = steady_parts(&parts[0])?;
+    let summarised = if steady {
+        summarised_steady()
+    } else {
+        summarised()
+    };
     let columns = columns(factor_names, &summarised);
     let second_pass: Vec<String> = std::iter::once("cell")
         .chain(summarised.iter().map(|m| m.name))
@@ -339,7 +367,7 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
     if let Some(done) = current {
         finish_cell(done, &parts, &second_pass, &summarised, &mut out)?;
     }
-    build(out, factor_names, &summarised)
+    build(out, factor_names, &summarised, steady)
 }
 
 /// Completes a cell: its quantiles (with a second pass over its parts when it was too
@@ -428,7 +456,12 @@ fn finish_cell(
     Ok(())
 }
 
-fn build(out: Output, factor_names: &[String], summarised: &[Summarised]) -> Result<DataFrame> {
+fn build(
+    out: Output,
+    factor_names: &[String],
+    summarised: &[Summarised],
+    steady: bool,
+) -> Result<DataFrame> {
     let height = out.cells.len();
     let mut cols: Vec<Column> = vec![Column::new("cell".into(), out.cells)];
     for (name, values) in factor_names.iter().zip(&out.factors) {
@@ -440,16 +473,18 @@ fn build(out: Output, factor_names: &[String], summarised: &[Summarised]) -> Res
             cols.push(Column::new(format!("{}_{suffix}", m.name).into(), values));
         }
     }
-    for (k, (name, values)) in [
-        "p_exceed",
-        "p_wheel_lift",
-        "p_axle_unload",
-        "p_outside_linear_range",
-    ]
-    .iter()
-    .zip(&out.p)
-    .enumerate()
-    {
+    // A steady state has no time history: no lift, unload or exceedance to count.
+    let probabilities: &[&str] = if steady {
+        &[]
+    } else {
+        &[
+            "p_exceed",
+            "p_wheel_lift",
+            "p_axle_unload",
+            "p_outside_linear_range",
+        ]
+    };
+    for (k, (name, values)) in probabilities.iter().zip(&out.p).enumerate() {
         cols.push(Column::new((*name).into(), values));
         if let Some(intervals) = out.intervals.get(k) {
             let lo: Vec<Option<f64>> = intervals.iter().map(|i| i.map(|i| i.0)).collect();

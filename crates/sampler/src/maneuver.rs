@@ -5,7 +5,7 @@
 //!
 //! | key | kinds | meaning (default) |
 //! |---|---|---|
-//! | `kind` | both | `"brake-in-turn"` or `"winding-road"` (required) |
+//! | `kind` | all | `"brake-in-turn"`, `"winding-road"` or `"steady-state"` (required) |
 //! | `road` | winding | built-in road name: `"paper-583m"`, `"paper-583m-tight"` (`paper-583m` when neither `road` nor `segments`) |
 //! | `segments` | winding | inline road, a list of [`SegmentSpec`] |
 //! | `radius_scale` | winding | multiplies every curve radius (1) |
@@ -15,13 +15,16 @@
 //! | `v_min_fraction` | winding | floor of a random profile as a fraction of the mean (0.2) |
 //! | `speed_profile` | winding | `"constant"`, `"random"` or `{ csv = ..., x = ..., x_units = ..., speed_units = ... }` (random when `speed_cov` is given, else constant) |
 //! | `initial_speed` / `initial_speed_kmh` | brake | speed before braking (30 km/h) |
-//! | `deceleration` | brake | m/s^2, a step (3.5) |
+//! | `deceleration` | brake, steady | m/s^2: a step (3.5); a steady state's constant deceleration (0) |
 //! | `radius` | brake | m (required) |
 //! | `direction` | brake | `"left"` / `"right"` (left) |
 //! | `lead_in` | brake | straight before the transition, m (20) |
 //! | `transition` | brake | metres or `"auto"` = `v0^3/(C R)` (auto) |
 //! | `brake_at` | brake | distance along the path, m, or `{ time = s }` (start of the constant-radius arc) |
 //! | `duration` | brake | s (20) |
+//!
+//! A steady-state manoeuvre has no time history: its runs compute steady states (the static
+//! rollover threshold under its deceleration), and it takes no key but `deceleration`.
 //!
 //! Keys of the other kind are errors. Numeric keys can also be set by a factor design through
 //! [`ManeuverSpec::set_param`]; see [`ManeuverSpec::numeric_keys`].
@@ -83,17 +86,25 @@ pub enum ManeuverKind {
     BrakeInTurn,
     /// A road driven with a speed profile.
     WindingRoad,
+    /// No time history: a constant deceleration and whatever lateral acceleration makes a
+    /// wheel lift, the steady states of the static rollover threshold. A run computes the
+    /// threshold, not a response ([`ManeuverSpec::steady_deceleration`]).
+    SteadyState,
 }
 
 impl ManeuverKind {
-    /// The kind as a study file names it (`brake-in-turn`, `winding-road`).
+    /// The kind as a study file names it (`brake-in-turn`, `winding-road`, `steady-state`).
     pub fn as_str(self) -> &'static str {
         match self {
             ManeuverKind::BrakeInTurn => "brake-in-turn",
             ManeuverKind::WindingRoad => "winding-road",
+            ManeuverKind::SteadyState => "steady-state",
         }
     }
 }
+
+/// The largest steady deceleration of a steady-state manoeuvre, m/s^2 (1 g).
+pub const MAX_STEADY_DECELERATION: f64 = 9.81;
 
 /// `brake_at = <distance m>` or `brake_at = { time = <s> }`.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -171,6 +182,7 @@ const ALL_KEYS: &[&str] = &[
 ];
 const WINDING_KEYS: &[&str] = ALL_KEYS.split_at(6).0;
 const BRAKE_KEYS: &[&str] = ALL_KEYS.split_at(6).1;
+const STEADY_KEYS: &[&str] = &["deceleration"];
 
 fn show<T: std::fmt::Debug>(v: &T) -> String {
     format!("{v:?}")
@@ -213,7 +225,36 @@ impl ManeuverSpec {
         match self.kind {
             ManeuverKind::BrakeInTurn => BRAKE_KEYS,
             ManeuverKind::WindingRoad => WINDING_KEYS,
+            ManeuverKind::SteadyState => STEADY_KEYS,
         }
+    }
+
+    /// The deceleration of a steady-state manoeuvre (`maneuver.deceleration`, default 0),
+    /// validated: from 0 to [`MAX_STEADY_DECELERATION`] m/s^2, and no key of the other kinds.
+    pub fn steady_deceleration(&self) -> Result<f64, SamplerError> {
+        if self.kind != ManeuverKind::SteadyState {
+            return Err(SamplerError::UnknownKey {
+                key: "maneuver.kind".into(),
+                value: self.kind.as_str().into(),
+                hint: "; expected \"steady-state\"".into(),
+            });
+        }
+        self.check_other_kinds_keys()?;
+        let d = non_negative(
+            "maneuver.deceleration",
+            self.deceleration.unwrap_or(0.0),
+            "m/s^2",
+        )?;
+        if d > MAX_STEADY_DECELERATION {
+            return Err(SamplerError::InvalidValue {
+                key: "maneuver.deceleration".into(),
+                value: d.to_string(),
+                expected: format!(
+                    "a steady deceleration of at most {MAX_STEADY_DECELERATION} m/s^2 (1 g)"
+                ),
+            });
+        }
+        Ok(d)
     }
 
     /// Whether [`set_param`](Self::set_param) accepts `key` (with or without `maneuver.`).
@@ -293,9 +334,16 @@ impl ManeuverSpec {
             ("brake_at", self.brake_at.is_some()),
             ("duration", self.duration.is_some()),
         ];
+        let steady: Vec<(&str, bool)> = winding
+            .iter()
+            .chain(&brake)
+            .filter(|(k, _)| *k != "deceleration")
+            .copied()
+            .collect();
         let other: &[(&str, bool)] = match self.kind {
             ManeuverKind::BrakeInTurn => &winding,
             ManeuverKind::WindingRoad => &brake,
+            ManeuverKind::SteadyState => &steady,
         };
         if let Some((k, _)) = other.iter().find(|(_, set)| *set) {
             return Err(SamplerError::UnknownKey {
@@ -307,6 +355,23 @@ impl ManeuverSpec {
         match self.kind {
             ManeuverKind::BrakeInTurn => self.build_brake().map(Maneuver::BrakeInTurn),
             ManeuverKind::WindingRoad => self.build_winding(base_dir).map(Maneuver::WindingRoad),
+            ManeuverKind::SteadyState => Err(SamplerError::UnknownKey {
+                key: "maneuver.kind".into(),
+                value: "steady-state".into(),
+                hint: "; a steady-state manoeuvre has no time history to build (its runs \
+                       compute steady states)"
+                    .into(),
+            }),
+        }
+    }
+
+    /// Refuses keys that belong to another kind than this spec's.
+    fn check_other_kinds_keys(&self) -> Result<(), SamplerError> {
+        match self.build_in(FsPath::new(".")) {
+            Err(e @ SamplerError::UnknownKey { .. }) if !matches!(&e, SamplerError::UnknownKey { key, .. } if key == "maneuver.kind") => {
+                Err(e)
+            }
+            _ => Ok(()),
         }
     }
 
@@ -357,6 +422,7 @@ impl ManeuverSpec {
     /// fails on its own if the spec is not valid).
     pub fn length_key(&self) -> f64 {
         match self.kind {
+            ManeuverKind::SteadyState => 0.0,
             ManeuverKind::BrakeInTurn => self.duration.unwrap_or(DEFAULT_DURATION),
             ManeuverKind::WindingRoad => {
                 let speed = match (self.mean_speed, self.mean_speed_kmh) {

@@ -418,6 +418,7 @@ impl LimitState for Evaluator<'_, '_> {
                 factors,
                 place: None,
                 outcome,
+                fills: Vec::new(),
             });
         }
         Ok(ys)

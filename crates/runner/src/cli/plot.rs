@@ -21,9 +21,10 @@ pub(super) struct PlotArgs {
     #[arg(long)]
     x: Option<String>,
     /// The summary metric drawn: lltr_max, lltr_front_max, lltr_rear_max, lltr_front_mean
-    /// or lltr_rear_mean.
-    #[arg(long, default_value = "lltr_max")]
-    metric: String,
+    /// or lltr_rear_mean (default lltr_max); srt_g or srt_rigid_g for a steady-state study
+    /// (default srt_g; its figure draws both).
+    #[arg(long)]
+    metric: Option<String>,
     /// One line per level of this factor, with a legend (default: one line per combination
     /// of the factors other than --x).
     #[arg(long, value_name = "KEY")]
@@ -54,7 +55,6 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
         ))
         .into());
     }
-    show::check_metric("--metric", &a.metric)?;
     let factor = |option: &str, key: &str| -> Result<&crate::study::Factor> {
         manifest
             .factors
@@ -109,8 +109,9 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
     .contains(&a.stat.as_str())
     {
         a.stat.clone()
-    } else if crate::results::STAT_SUFFIXES.contains(&a.stat.as_str()) {
-        format!("{}_{}", a.metric, a.stat)
+    } else if crate::results::STAT_SUFFIXES.contains(&a.stat.as_str()) || a.stat == "min" {
+        // Completed once the summary (and so the metric) is known.
+        String::new()
     } else {
         return Err(UsageError(format!(
             "--stat {}: expected one of {}, p_exceed, p_wheel_lift, p_outside_linear_range, \
@@ -130,6 +131,18 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
     }
     check_new_file("--out", &out, true)?;
     let (summary, source) = show::current_summary(&a.dir, &manifest)?;
+    let steady = show::is_steady(&summary);
+    let metric = a
+        .metric
+        .clone()
+        .unwrap_or_else(|| show::default_metric(steady).to_string());
+    show::check_metric("--metric", &metric, steady)?;
+    let stat_column = if crate::results::STAT_SUFFIXES.contains(&a.stat.as_str()) || a.stat == "min"
+    {
+        format!("{metric}_{}", a.stat)
+    } else {
+        stat_column
+    };
     let texts: Vec<(String, Vec<String>)> = names
         .iter()
         .map(|k| Ok((k.clone(), plot::factor_texts(&summary, k)?)))
@@ -234,15 +247,28 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
             Some(f) => vec![f.key.clone()],
             None => free.clone(),
         };
-        title += &format!("{} against {}", a.metric, x.key);
+        if steady {
+            title += &format!("static rollover threshold against {}", x.key);
+            if !at_text.is_empty() {
+                title += &format!(" ({})", at_text.join(", "));
+            }
+            let fig = envelope(&summary, &rows, &x_axis, &by_keys, title)?;
+            plot::envelope::plot_envelope(&out, &fig)?;
+            if let show::Source::Parts { parts, of } = source {
+                eprintln!("drawn from the {parts} of {of} part(s) written so far");
+            }
+            println!("{}", out.display());
+            return Ok(ExitCode::SUCCESS);
+        }
+        title += &format!("{} against {}", metric, x.key);
         let mut notes = at_text.clone();
         notes.push(runs_per_cell);
         title += &format!(" ({})", notes.join(", "));
-        let lines = plot::summary_lines(&summary, &rows, &x_axis, &by_keys, &a.metric)?;
+        let lines = plot::summary_lines(&summary, &rows, &x_axis, &by_keys, &metric)?;
         let fig = plot::SummaryFigure {
             title,
             x: x_axis,
-            metric_label: stat_label(&a.metric),
+            metric_label: stat_label(&metric),
             exceed_label: format!(
                 "P(lltr_max > {})",
                 budget::round_sig(manifest.lltr_threshold)
@@ -258,10 +284,55 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The envelope of a steady-state summary's `rows`: the mean thresholds against `x`, a line
+/// per combination of the `by` factors' levels.
+fn envelope(
+    summary: &polars::prelude::DataFrame,
+    rows: &[usize],
+    x: &plot::Axis,
+    by: &[String],
+    title: String,
+) -> Result<plot::envelope::Envelope> {
+    let xs = x.values(summary)?;
+    let sloshing = plot::f64_column(summary, "srt_g_mean")?;
+    let rigid = plot::f64_column(summary, "srt_rigid_g_mean")?;
+    let labels: Vec<Vec<String>> = by
+        .iter()
+        .map(|k| plot::factor_texts(summary, k))
+        .collect::<Result<_>>()?;
+    let mut lines: Vec<plot::envelope::EnvelopeLine> = Vec::new();
+    for &r in rows {
+        let label = by
+            .iter()
+            .zip(&labels)
+            .map(|(k, l)| format!("{k} = {}", l[r]))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let point = (xs[r], sloshing[r], rigid[r]);
+        match lines.iter_mut().find(|l| l.label == label) {
+            Some(l) => l.points.push(point),
+            None => lines.push(plot::envelope::EnvelopeLine {
+                label,
+                points: vec![point],
+            }),
+        }
+    }
+    for l in &mut lines {
+        l.points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    Ok(plot::envelope::Envelope {
+        title,
+        x_label: x.label.clone(),
+        lines,
+    })
+}
+
 /// An axis or colour-bar title for a summary column, with its unit.
 fn stat_label(column: &str) -> String {
     if column == "n_failed" {
         "n_failed (runs)".into()
+    } else if column.starts_with("srt_") {
+        format!("{column} (g)")
     } else {
         // LLTR and probabilities are ratios.
         format!("{column} (-)")

@@ -146,7 +146,8 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<ExitCode> {
         println!("{text}.");
         if report.summary_written && study.design.n_cells() <= SHOW_AFTER_RUN_CELLS {
             let summary = read_summary(&out)?;
-            let table = show::table(&summary, &study.factor_names(), &[], "lltr_max", false)?;
+            let metric = show::default_metric(study.is_steady());
+            let table = show::table(&summary, &study.factor_names(), &[], metric, false)?;
             print!("{}", table.aligned());
         }
     }
@@ -249,6 +250,15 @@ fn run_rare_event(
 /// One sentence on the worst cell of a summary.
 fn headline(dir: &Path) -> Result<String> {
     let summary = read_summary(dir)?;
+    if show::is_steady(&summary) {
+        let sloshing = summary.column("srt_g_min")?.f64()?.min();
+        let rigid = summary.column("srt_rigid_g_min")?.f64()?.min();
+        return Ok(format!(
+            "Smallest static rollover threshold {} g sloshing, {} g rigid",
+            round_sig(sloshing.unwrap_or(f64::NAN)),
+            round_sig(rigid.unwrap_or(f64::NAN))
+        ));
+    }
     let worst = summary.column("lltr_max_max")?.f64()?.max();
     let mean = summary.column("lltr_max_mean")?.f64()?.max();
     let lift = summary.column("p_wheel_lift")?.f64()?.max();

@@ -20,9 +20,10 @@ pub(super) struct ShowArgs {
     #[arg(long, value_name = "KEY", num_args = 1..)]
     by: Vec<String>,
     /// The summary metric shown: lltr_max, lltr_front_max, lltr_rear_max, lltr_front_mean
-    /// or lltr_rear_mean.
-    #[arg(long, default_value = "lltr_max")]
-    metric: String,
+    /// or lltr_rear_mean (default lltr_max); srt_g or srt_rigid_g for a steady-state study
+    /// (default srt_g).
+    #[arg(long)]
+    metric: Option<String>,
     /// Print CSV with every digit instead of an aligned table.
     #[arg(long)]
     csv: bool,
@@ -31,7 +32,6 @@ pub(super) struct ShowArgs {
 pub(super) fn cmd_show(a: ShowArgs) -> Result<ExitCode> {
     exec::require_results_dir(&a.dir)?;
     let manifest = Manifest::read(&a.dir)?;
-    show::check_metric("--metric", &a.metric)?;
     let names = manifest.factor_names();
     for k in &a.by {
         if !names.contains(k) {
@@ -47,7 +47,13 @@ pub(super) fn cmd_show(a: ShowArgs) -> Result<ExitCode> {
         }
     }
     let (summary, source) = show::current_summary(&a.dir, &manifest)?;
-    let table = show::table(&summary, &names, &a.by, &a.metric, a.csv)?;
+    let steady = show::is_steady(&summary);
+    let metric = a
+        .metric
+        .clone()
+        .unwrap_or_else(|| show::default_metric(steady).to_string());
+    show::check_metric("--metric", &metric, steady)?;
+    let table = show::table(&summary, &names, &a.by, &metric, a.csv)?;
     if a.csv {
         print!("{}", table.csv());
     } else {

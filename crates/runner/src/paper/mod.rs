@@ -15,7 +15,7 @@
 //! The module reads in the order of the report: the paper's values (`values.rs`), the
 //! sections (`brake.rs`, `winding.rs`, `cov.rs`), the claim table (`claims.rs`), slosh damping
 //! (`damping.rs`), the modal slosh model on the brake in turn (`modal.rs`), the lagged scheme
-//! (`lagged.rs`), the independent checks (`checks.rs`) and the report writer with the
+//! (`lagged.rs`), the geometric liquid's statics (`statics.rs`), the independent checks (`checks.rs`) and the report writer with the
 //! assumptions (`report.rs`); `frames.rs` and `trace.rs` serve them all.
 
 // Readings are indexed 0 = A, 1 = B (and radii / COV levels 0..3) throughout.
@@ -31,6 +31,7 @@ mod lagged;
 mod modal;
 mod out_dir;
 mod report;
+mod statics;
 mod trace;
 mod values;
 mod winding;
@@ -44,6 +45,7 @@ use frames::*;
 use lagged::*;
 use modal::*;
 use report::*;
+use statics::*;
 use trace::*;
 pub use values::*;
 use winding::*;
@@ -68,7 +70,11 @@ pub(super) const COV: &str = "paper-cov";
 pub(super) const DAMPING: &str = "paper-damping";
 pub(super) const LAGGED: &str = "paper-lagged";
 pub(super) const MODAL: &str = "paper-modal";
-pub(super) const NEEDED: [&str; 6] = [BRAKE, WINDING, COV, DAMPING, MODAL, LAGGED];
+pub(super) const ENVELOPE: &str = "paper-srt-envelope";
+pub(super) const DELIVERY: &str = "paper-delivery";
+pub(super) const NEEDED: [&str; 8] = [
+    BRAKE, WINDING, COV, DAMPING, MODAL, LAGGED, ENVELOPE, DELIVERY,
+];
 
 /// Arguments of `slosh paper`.
 #[derive(Debug, Args)]
@@ -220,6 +226,7 @@ pub fn cmd_paper(args: PaperArgs) -> Result<ExitCode> {
     )?;
     modal_section(get(BRAKE), get(MODAL), &args.out, &mut r)?;
     lagged_section(get(LAGGED), &args.out, &mut r)?;
+    statics_section(get(ENVELOPE), get(DELIVERY), &args.out, &mut r)?;
     budiansky_section(get(BRAKE), &mut r)?;
     anchor_section(get(BRAKE), &mut r)?;
     assumptions_section(&ran, args.replicates, &mut r);

@@ -17,6 +17,7 @@
 //! legend):
 //!
 //! * [`summary`]: lines with bands, the summary figure of a results folder;
+//! * [`envelope`]: a steady-state study's static rollover thresholds against a factor;
 //! * [`heatmap`]: one statistic over two factors;
 //! * [`history`]: the time history of one run;
 //! * [`liquid`]: a tank's liquid at a tilt, in section and side view;
@@ -166,6 +167,7 @@ macro_rules! on_backend {
 }
 
 pub mod axes;
+pub mod envelope;
 pub mod heatmap;
 pub mod history;
 pub mod lines;

@@ -17,7 +17,7 @@ pub const DEFAULT_CONFIDENCE: f64 = 0.95;
 /// The numeric run columns a sensitivity metric may read (booleans count as 0/1): every
 /// metric column of a run that every successful run has (not the lift's time, distance and
 /// axle, nor the peak's axle name).
-pub const ANALYSIS_COLUMNS: [&str; 16] = [
+pub const ANALYSIS_COLUMNS: [&str; 18] = [
     "lltr_max",
     "lltr_front_max",
     "lltr_rear_max",
@@ -34,6 +34,8 @@ pub const ANALYSIS_COLUMNS: [&str; 16] = [
     "axle_unload",
     "speed_mean",
     "speed_cov",
+    "srt_g",
+    "srt_rigid_g",
 ];
 
 /// What a sensitivity analysis computes (`[analysis]`), resolved and validated.
@@ -311,7 +313,7 @@ pub(super) fn distribution_ends(dist: &Distribution) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::results::METRIC_COLUMNS;
+    use crate::results::{METRIC_COLUMNS, STEADY_METRIC_COLUMNS};
 
     /// The metrics the analyses may read are run columns, and every numeric or boolean metric
     /// column of a run is one a sensitivity analysis can read: a column added to the runs
@@ -327,7 +329,13 @@ mod tests {
             );
         }
         for c in ANALYSIS_COLUMNS.iter().chain(&SUBSET_METRICS) {
-            assert!(METRIC_COLUMNS.contains(c), "{c} is not a run column");
+            assert!(
+                METRIC_COLUMNS.contains(c) || STEADY_METRIC_COLUMNS.contains(c),
+                "{c} is not a run column"
+            );
+        }
+        for c in STEADY_METRIC_COLUMNS {
+            assert_eq!(ANALYSIS_COLUMNS.contains(&c), !c.ends_with("wheel"), "{c}");
         }
     }
 }

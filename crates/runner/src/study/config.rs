@@ -8,7 +8,7 @@ use slosh_sampler::{Direction, Maneuver, ManeuverSpec};
 use std::path::Path;
 
 /// Everything one run needs to know about its configuration.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub struct RunConfig {
     /// Vehicle parameters.
     pub vehicle: VehicleParams,
@@ -23,31 +23,89 @@ pub struct RunConfig {
     /// The tank section as the study gives it (`tank.section`, `tank.width`, `tank.height`);
     /// `tank.section` follows it.
     pub section: SectionKeys,
+    /// How many fills `tank.fills` lists (`None` when it is not given).
+    pub fills_listed: Option<usize>,
+    /// The highest compartment a `tank.fill_<i>` factor sets, from 1.
+    pub highest_fill_key: Option<usize>,
 }
 
-/// The tank section as a study gives it: `tank.section = "circle" | "ellipse"` and the
-/// ellipse's `tank.width` and `tank.height`, each the tank's diameter unless given (a circle
-/// takes `tank.diameter` and ignores them, so that a sweep may switch between the two).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// As a derived `Debug` would print it, with the fill bookkeeping only where it is used: a
+/// study's fingerprint hashes this text, and studies without per-compartment fills keep the
+/// fingerprint they had before (their results folders still resume).
+impl std::fmt::Debug for RunConfig {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("RunConfig");
+        d.field("vehicle", &self.vehicle)
+            .field("tank", &self.tank)
+            .field("cargo", &self.cargo)
+            .field("solver", &self.solver)
+            .field("maneuver", &self.maneuver)
+            .field("section", &self.section);
+        if let Some(n) = self.fills_listed {
+            d.field("fills_listed", &n);
+        }
+        if let Some(i) = self.highest_fill_key {
+            d.field("highest_fill_key", &i);
+        }
+        d.finish()
+    }
+}
+
+/// The tank section as a study gives it: `tank.section = "circle" | "ellipse" | "rectangle"`
+/// and the ellipse's or rectangle's `tank.width` and `tank.height`, each the tank's diameter
+/// unless given (a circle takes `tank.diameter` and ignores them, so that a sweep may switch
+/// between them).
+#[derive(Clone, Copy, PartialEq, Default)]
 pub struct SectionKeys {
     /// `tank.section = "ellipse"`.
     pub ellipse: bool,
+    /// `tank.section = "rectangle"`.
+    pub rectangle: bool,
     /// `tank.width`, m.
     pub width: Option<f64>,
     /// `tank.height`, m.
     pub height: Option<f64>,
 }
 
+/// As a derived `Debug` would print it, with `rectangle` only when it is set (the
+/// fingerprint of the studies before rectangles is kept: see [`RunConfig`]'s `Debug`).
+impl std::fmt::Debug for SectionKeys {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("SectionKeys");
+        d.field("ellipse", &self.ellipse);
+        if self.rectangle {
+            d.field("rectangle", &self.rectangle);
+        }
+        d.field("width", &self.width)
+            .field("height", &self.height)
+            .finish()
+    }
+}
+
 impl SectionKeys {
     /// The section of a tank of diameter `diameter`.
     pub fn section(&self, diameter: f64) -> Section {
-        if self.ellipse {
-            Section::Ellipse {
-                width: self.width.unwrap_or(diameter),
-                height: self.height.unwrap_or(diameter),
-            }
+        let (width, height) = (
+            self.width.unwrap_or(diameter),
+            self.height.unwrap_or(diameter),
+        );
+        if self.rectangle {
+            Section::Rectangle { width, height }
+        } else if self.ellipse {
+            Section::Ellipse { width, height }
         } else {
             Section::Circle
+        }
+    }
+
+    /// `circle`, `ellipse` or `rectangle`.
+    pub fn name(&self) -> &'static str {
+        if self.rectangle {
+            "rectangle"
+        } else if self.ellipse {
+            "ellipse"
+        } else {
+            "circle"
         }
     }
 }
@@ -61,7 +119,7 @@ pub(super) const CATEGORICAL: &[(&str, &[&str])] = &[
     ("solver.scheme", &Scheme::NAMES),
     ("maneuver.direction", &["left", "right"]),
     ("tank.slosh_model", &SloshModel::NAMES),
-    ("tank.section", &["circle", "ellipse"]),
+    ("tank.section", &["circle", "ellipse", "rectangle"]),
     ("tank.longitudinal_baffle", &["false", "true"]),
 ];
 
@@ -116,6 +174,12 @@ pub(super) fn vehicle_field<'a>(v: &'a mut VehicleParams, key: &str) -> Option<&
     })
 }
 
+/// The compartment (from 1) of a `fill_<i>` key, `i` from 1 to [`MAX_COMPARTMENTS`].
+pub(crate) fn compartment_of_fill_key(key: &str) -> Option<usize> {
+    let i: usize = key.strip_prefix("fill_")?.parse().ok()?;
+    (1..=MAX_COMPARTMENTS as usize).contains(&i).then_some(i)
+}
+
 /// Sets a numeric tank key (the section's keys excepted: see [`RunConfig::set_number`]).
 pub(super) fn set_tank(t: &mut TankParams, key: &str, value: f64) -> Result<bool, String> {
     let o = &mut t.overrides;
@@ -124,8 +188,12 @@ pub(super) fn set_tank(t: &mut TankParams, key: &str, value: f64) -> Result<bool
         "length" => t.length = value,
         "center_height" => t.center_height = value,
         "density" => t.density = value,
-        "fill" => t.fill = value,
+        "fill" => t.set_fill(value),
         "slosh_damping_ratio" => t.slosh_damping_ratio = value,
+        k if compartment_of_fill_key(k).is_some() => {
+            let i = compartment_of_fill_key(k).expect("matched");
+            t.set_compartment_fill(i - 1, value);
+        }
         "liquid_mass" => o.liquid_mass = Some(value),
         "cg_depth" => o.cg_depth = Some(value),
         "pendulum_length_roll" => o.pendulum_length_roll = Some(value),
@@ -166,7 +234,7 @@ impl RunConfig {
     pub fn is_numeric_key(&self, key: &str) -> bool {
         match key.split_once('.') {
             Some(("vehicle", k)) => VEHICLE_KEYS.contains(&k),
-            Some(("tank", k)) => TANK_KEYS.contains(&k),
+            Some(("tank", k)) => TANK_KEYS.contains(&k) || compartment_of_fill_key(k).is_some(),
             Some(("solver", k)) => k == "dt" || k == "rk4_max_step",
             Some(("maneuver", k)) => self.maneuver.accepts_param(k),
             _ => false,
@@ -187,7 +255,15 @@ impl RunConfig {
                 self.section.height = Some(value);
                 true
             }
-            Some(("tank", k)) => set_tank(&mut self.tank, k, value)?,
+            Some(("tank", k)) => {
+                if let Some(i) = compartment_of_fill_key(k) {
+                    self.highest_fill_key = Some(self.highest_fill_key.map_or(i, |h| h.max(i)));
+                } else if k == "fill" {
+                    self.fills_listed = None;
+                    self.highest_fill_key = None;
+                }
+                set_tank(&mut self.tank, k, value)?
+            }
             Some(("solver", "dt")) => {
                 self.solver.dt = value;
                 true
@@ -231,9 +307,10 @@ impl RunConfig {
                 self.tank.slosh_model = SloshModel::from_name(label).ok_or_else(bad)?
             }
             "tank.section" => {
-                self.section.ellipse = match label {
-                    "circle" => false,
-                    "ellipse" => true,
+                (self.section.ellipse, self.section.rectangle) = match label {
+                    "circle" => (false, false),
+                    "ellipse" => (true, false),
+                    "rectangle" => (false, true),
                     _ => return Err(bad()),
                 };
                 self.tank.section = self.section.section(self.tank.diameter);
@@ -256,6 +333,15 @@ impl RunConfig {
 
     /// Builds the plant and the manoeuvre (validating both).
     pub fn build(&self, study_dir: &Path) -> Result<(TankerModel, Maneuver), String> {
+        self.check_fills()?;
+        if self.tank.slosh_model == SloshModel::Geometric {
+            return Err(format!(
+                "tank.slosh_model = \"geometric\" with maneuver.kind = \"{}\": expected \
+                 maneuver.kind = \"steady-state\" (the geometric liquid's statics) or another \
+                 slosh model (\"paper\", \"modal\") for a time history",
+                self.maneuver.kind.as_str()
+            ));
+        }
         let model =
             TankerModel::new(&self.vehicle, &self.tank, self.cargo).map_err(|e| e.to_string())?;
         let maneuver = self
@@ -263,6 +349,46 @@ impl RunConfig {
             .build_in(study_dir)
             .map_err(|e| e.to_string())?;
         Ok((model, maneuver))
+    }
+
+    /// Checks a steady-state run's configuration: its deceleration, fills and tanker (the
+    /// geometric liquid's, or the pendulum model's), as its run will build them.
+    pub fn check_steady(&self) -> Result<(), String> {
+        self.check_fills()?;
+        self.maneuver
+            .steady_deceleration()
+            .map_err(|e| e.to_string())?;
+        if self.tank.slosh_model == SloshModel::Geometric {
+            self.tank
+                .geometric_tanker(&self.vehicle)
+                .map_err(|e| e.to_string())?;
+        } else {
+            TankerModel::new(&self.vehicle, &self.tank, self.cargo).map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+
+    /// Checks that `tank.fills` gives one fill per compartment and that no `tank.fill_<i>`
+    /// names a compartment the tank does not have.
+    pub fn check_fills(&self) -> Result<(), String> {
+        let n = self.tank.compartments as usize;
+        if let Some(listed) = self.fills_listed
+            && listed != n
+        {
+            return Err(format!(
+                "tank.fills: {listed} fill(s) for {n} compartment(s) (tank.compartments = {n}); \
+                 expected one fill per compartment, from the front"
+            ));
+        }
+        if let Some(i) = self.highest_fill_key
+            && i > n
+        {
+            return Err(format!(
+                "tank.fill_{i}: compartment {i} of a tank of {n} compartment(s); expected \
+                 tank.fill_1 to tank.fill_{n}"
+            ));
+        }
+        Ok(())
     }
 
     /// The part of the configuration that fixes the discretised plant: runs that agree on it

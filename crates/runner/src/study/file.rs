@@ -53,6 +53,7 @@ pub(super) struct TankTable {
     pub(super) center_height: Option<f64>,
     pub(super) density: Option<f64>,
     pub(super) fill: Option<f64>,
+    pub(super) fills: Option<Vec<f64>>,
     pub(super) slosh_damping_ratio: Option<f64>,
     pub(super) cargo: Option<String>,
     pub(super) liquid_mass: Option<f64>,

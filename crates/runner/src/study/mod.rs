@@ -121,6 +121,10 @@ pub struct Study {
     /// A rare-event study (`[design] method = "subset"`): its event and settings. Its
     /// `design` then holds the first level's factor draws only for the checks above.
     pub subset: Option<SubsetSpec>,
+    /// The columns of each compartment's fill as simulated (`tank.fill_1`, ...), written
+    /// beside the factor columns of a study whose compartments hold fills of their own (none
+    /// otherwise; a fill that is a factor keeps its factor column).
+    pub fill_columns: Vec<String>,
 }
 
 /// Longest study name (it names the default results folder).
@@ -226,6 +230,30 @@ impl Study {
         if let Some(n) = t.compartments {
             set_tank(&mut tank, "compartments", n).map_err(err)?;
         }
+        let fills_listed = match &t.fills {
+            None => None,
+            Some(fills) => {
+                if t.fill.is_some() {
+                    return Err(err(
+                        "tank.fills and tank.fill are both given: expected one of them (a fill \
+                         per compartment, or one for all)"
+                            .into(),
+                    ));
+                }
+                if fills.is_empty() || fills.len() > MAX_COMPARTMENTS as usize {
+                    return Err(err(format!(
+                        "tank.fills: {} fill(s): expected one fill per compartment, 1 to {}",
+                        fills.len(),
+                        MAX_COMPARTMENTS
+                    )));
+                }
+                tank.set_fill(fills[0]);
+                for (i, &f) in fills.iter().enumerate() {
+                    tank.set_compartment_fill(i, f);
+                }
+                Some(fills.len())
+            }
+        };
         if let Some(name) = t.slosh_model.as_deref() {
             tank.slosh_model = SloshModel::from_name(name).ok_or_else(|| {
                 err(format!(
@@ -237,16 +265,19 @@ impl Study {
         if let Some(baffle) = t.longitudinal_baffle {
             tank.longitudinal_baffle = baffle;
         }
+        let (ellipse, rectangle) = match t.section.as_deref() {
+            None | Some("circle") => (false, false),
+            Some("ellipse") => (true, false),
+            Some("rectangle") => (false, true),
+            Some(name) => {
+                return Err(err(format!(
+                    "tank.section = {name:?}: expected \"circle\", \"ellipse\" or \"rectangle\""
+                )));
+            }
+        };
         let section = SectionKeys {
-            ellipse: match t.section.as_deref() {
-                None | Some("circle") => false,
-                Some("ellipse") => true,
-                Some(name) => {
-                    return Err(err(format!(
-                        "tank.section = {name:?}: expected \"circle\" or \"ellipse\""
-                    )));
-                }
-            },
+            ellipse,
+            rectangle,
             width: t.width,
             height: t.height,
         };
@@ -284,6 +315,8 @@ impl Study {
             solver,
             maneuver: raw.maneuver.clone(),
             section,
+            fills_listed,
+            highest_fill_key: None,
         };
 
         // The design: categorical sweep entries become level indices.
@@ -525,9 +558,11 @@ impl Study {
             (_, false) => None,
             (a, true) => {
                 let a = a.as_ref();
-                let metrics = a
-                    .and_then(|a| a.metrics.clone())
-                    .unwrap_or_else(|| vec![DEFAULT_METRIC.to_string()]);
+                let metrics = a.and_then(|a| a.metrics.clone()).unwrap_or_else(|| {
+                    // A steady state's one metric is its threshold.
+                    let steady = base.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState;
+                    vec![if steady { "srt_g" } else { DEFAULT_METRIC }.to_string()]
+                });
                 Some(
                     AnalysisSettings::new(
                         &metrics,
@@ -543,6 +578,26 @@ impl Study {
                 )
             }
         };
+        if let Some(a) = &analysis {
+            let steady = base.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState;
+            if let Some(m) = a
+                .metrics
+                .iter()
+                .find(|m| m.column().starts_with("srt_") != steady)
+            {
+                return Err(err(format!(
+                    "analysis.metrics: {:?}: not a metric of a {} study's runs; expected {}",
+                    m.to_string(),
+                    base.maneuver.kind.as_str(),
+                    if steady {
+                        "srt_g or srt_rigid_g (a steady state has no time history)"
+                    } else {
+                        "a run column of a time history, such as lltr_max (srt_g is a \
+                         steady-state study's)"
+                    }
+                )));
+            }
+        }
         if sensitivity && design.n_cells() > crate::budget::MAX_CELLS {
             return Err(err(format!(
                 "design.samples: the {} runs of this design are each a cell of the per-run \
@@ -578,8 +633,10 @@ impl Study {
             analysis,
             input_digests,
             subset,
+            fill_columns: Vec::new(),
         };
         let mut study = study;
+        study.fill_columns = study.compute_fill_columns();
         study.validate_levels(&study_dir).map_err(err)?;
         study.validate_cells(&study_dir).map_err(err)?;
         if study.subset.is_some() {
@@ -617,6 +674,69 @@ impl Study {
         TankerModel::new(&base.vehicle, &base.tank, Cargo::Sloshing)
             .ok()
             .map(|m| m.static_rollover_threshold())
+    }
+
+    /// Whether the study's runs are steady states (`maneuver.kind = "steady-state"`).
+    pub fn is_steady(&self) -> bool {
+        self.base.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState
+    }
+
+    /// The fill columns (see [`Study::fill_columns`]): one per compartment of the largest
+    /// tank of the design, when the compartments hold fills of their own (`tank.fills`, a
+    /// `tank.fill_<i>` factor) or the geometric model's tank has more than one.
+    fn compute_fill_columns(&self) -> Vec<String> {
+        let is_fill_factor = |k: &str| {
+            k.strip_prefix("tank.")
+                .and_then(config::compartment_of_fill_key)
+                .is_some()
+        };
+        let compartments_factor = self
+            .factors
+            .iter()
+            .position(|f| f.key == "tank.compartments");
+        let most = match compartments_factor {
+            None => self.base.tank.compartments as usize,
+            Some(i) => match (&self.design_spec, self.design.grid_levels()) {
+                (DesignSpec::Grid(_), Some(grid)) => {
+                    grid[i].iter().fold(0.0_f64, |m, v| m.max(*v)) as usize
+                }
+                (DesignSpec::Random { factors, .. }, _)
+                | (DesignSpec::Saltelli(SaltelliSpec { factors, .. }), _)
+                | (DesignSpec::Morris(MorrisSpec { factors, .. }), _) => {
+                    distribution_ends(&factors[i].1)
+                        .into_iter()
+                        .fold(0.0_f64, f64::max)
+                        .round() as usize
+                }
+                _ => self.base.tank.compartments as usize,
+            },
+        }
+        .clamp(1, MAX_COMPARTMENTS as usize);
+        let own_fills = self.base.tank.has_compartment_fills()
+            || self.factors.iter().any(|f| is_fill_factor(&f.key));
+        let geometric_compartments =
+            self.base.tank.slosh_model == SloshModel::Geometric && most > 1;
+        if !(own_fills || geometric_compartments) {
+            return Vec::new();
+        }
+        (1..=most)
+            .map(|i| format!("tank.fill_{i}"))
+            .filter(|name| !self.factors.iter().any(|f| &f.key == name))
+            .collect()
+    }
+
+    /// A run's values of the fill columns: its compartments' fills (`None` past its
+    /// compartments, or for a configuration that could not be resolved).
+    pub fn fill_values(&self, config: Option<&RunConfig>) -> Vec<Option<f64>> {
+        self.fill_columns
+            .iter()
+            .map(|name| {
+                let i: usize = name["tank.fill_".len()..].parse().expect("a fill column");
+                config
+                    .filter(|c| i <= c.tank.compartments as usize)
+                    .map(|c| c.tank.fill_of(i - 1))
+            })
+            .collect()
     }
 
     /// The study file's folder (relative paths in the study are anchored here).
@@ -661,6 +781,9 @@ impl Study {
                      budget: &mut Budget,
                      warnings: &mut Vec<String>|
          -> Result<(), String> {
+            if config.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState {
+                return config.check_steady();
+            }
             let (model, maneuver) = config.build(study_dir)?;
             crate::budget::check_config(&model, &maneuver, &config.solver, what, budget, warnings)?;
             Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;
@@ -765,13 +888,19 @@ impl Study {
                     .collect::<Vec<_>>()
                     .join(", ")
             };
-            let (model, _) = config.build(study_dir).map_err(|e| {
+            let in_cell = |e: String| {
                 if self.factors.is_empty() {
                     e
                 } else {
                     format!("design cell {cell} ({}): {e}", describe())
                 }
-            })?;
+            };
+            if config.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState {
+                config.check_steady().map_err(in_cell)?;
+                last = Some(config);
+                continue;
+            }
+            let (model, _) = config.build(study_dir).map_err(in_cell)?;
             if last.as_ref().is_none_or(|l| !l.same_plant(&config)) {
                 Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;
             }
