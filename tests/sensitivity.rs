@@ -144,10 +144,16 @@ fn check_sensitivity(out: &Path) {
             "S1_scr_mean",
             "S1_scr_conf",
             "ST_scr_mean",
-            "ST_scr_conf"
+            "ST_scr_conf",
+            "constant"
         ]
     );
     let s2_table = read_parquet(&out.join("sensitivity_s2.parquet"));
+    // Both metrics vary over the runs: their indices are defined.
+    for t in [&table, &s2_table] {
+        let constant = t.column("constant").unwrap().bool().unwrap().clone();
+        assert!(constant.iter().all(|c| c == Some(false)), "{t}");
+    }
     assert_eq!(table.height(), 2 * d);
     assert_eq!(s2_table.height(), 2 * d * (d - 1) / 2);
     let metric = strs(&table, "metric");

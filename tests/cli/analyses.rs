@@ -341,3 +341,153 @@ fn a_threshold_the_metric_never_reaches_is_reported_after_level_0() {
     assert_eq!(again.code, Some(2));
     assert!(again.stderr.contains("level 0 stalled"), "{}", again.stderr);
 }
+
+/// The shipped wheel-lift study with its `[design]` keys replaced (`key = value` lines).
+fn rare_wheel_lift(keys: &[(&str, &str)]) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/rare_wheel_lift.toml");
+    let mut text = std::fs::read_to_string(path).unwrap();
+    for (key, value) in keys {
+        let start = text.find(&format!("\n{key} = ")).unwrap() + 1;
+        let end = start + text[start..].find('\n').unwrap();
+        text.replace_range(start..end, &format!("{key} = {value}"));
+    }
+    text.replace("dir = \"results/rare-wheel-lift\"", "dir = \"out\"")
+}
+
+#[test]
+fn e4_subset_samples_per_level_are_budgeted() {
+    for n in ["3000000", "1000000", "1048577"] {
+        let text = rare_wheel_lift(&[("samples_per_level", n)]);
+        let none = |_: &Path| {};
+        for args in [
+            &["check", "{study}"][..],
+            &["run", "{study}", "--out", "{dir}/o", "--quiet"][..],
+        ] {
+            rejected(
+                Some(&text),
+                &none,
+                args,
+                &["design.samples_per_level", n, "bad.toml"],
+            );
+        }
+    }
+}
+
+/// `rare_event.json` of a results folder.
+fn rare_event(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("rare_event.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn e7_a_stalled_subset_study_reports_the_probability_it_reached() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    // Stalled after level 0 (every run lifts a wheel: P(Y >= 1) = 1), and after the levels
+    // have climbed to a wheel lift (the next level's runs all tie at 1).
+    let at_level_0 = winding(
+        "mean_speed_kmh = 30.64\nspeed_cov = 0.1249\ncorrelation_length = 50.0\n\
+         v_min_fraction = 0.2\nradius_scale = 0.1",
+        "[design]\nmethod = \"subset\"\nsamples_per_level = 20\nthreshold = 1.5",
+    );
+    let climbed = rare_wheel_lift(&[("threshold", "1.5"), ("samples_per_level", "100")]);
+    for (name, text) in [("level0", at_level_0), ("climbed", climbed)] {
+        let study = write_study(dir, &format!("{name}.toml"), &text);
+        let out = dir.join(name);
+        let r = slosh(dir, &["run", s(&study), "--out", s(&out), "--quiet"]);
+        assert_eq!(r.code, Some(2), "{}", r.stderr);
+        let v = rare_event(&out);
+        assert_eq!(v["status"], "stalled", "{name}");
+        let reached = v["reached"].as_f64().unwrap();
+        let p = v["reached_probability"].as_f64().unwrap();
+        let last = v["tail"].as_array().unwrap().last().unwrap().clone();
+        assert_eq!(last["y"].as_f64(), Some(reached), "{name}");
+        assert_eq!(last["probability"].as_f64(), Some(p), "{name}: {v}");
+        assert!(
+            r.stderr.contains(&format!("P(Y >= {reached}) = {p:.3e}")),
+            "{name}: {p:.3e}: {}",
+            r.stderr
+        );
+        if name == "level0" {
+            assert_eq!(p, 1.0);
+        }
+    }
+}
+
+#[test]
+fn e10_gamma_is_never_below_zero() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    // One chain per level at N = 1 / p0: its correlation cannot be estimated.
+    let text = rare_wheel_lift(&[("threshold", "0.3"), ("samples_per_level", "10")]);
+    let study = write_study(dir, "g10.toml", &text);
+    slosh(dir, &["run", s(&study), "--out", "o", "--quiet"]).expect_code(0);
+    let v = rare_event(&dir.join("o"));
+    let gamma: Vec<f64> = v["gamma"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g.as_f64().unwrap())
+        .collect();
+    assert!(gamma.len() > 1, "{v}");
+    assert!(gamma.iter().all(|g| *g >= 0.0), "{gamma:?}");
+    for (level, term) in v["cov_squared_terms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+    {
+        assert!(term.as_f64().unwrap() > 0.0, "level {level}: {v}");
+    }
+}
+
+#[test]
+fn e16_a_constant_metric_has_undefined_sobol_indices() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let study = write_study(
+        dir,
+        "s.toml",
+        &sensitivity("saltelli", "samples = 16", "[analysis]\nresamples = 50"),
+    );
+    let out = dir.join("res");
+    slosh(dir, &["run", s(&study), "--out", s(&out), "--quiet"]).expect_code(0);
+    for metric in ["lltr_max >= 0", "lltr_max >= 2"] {
+        let r = slosh(dir, &["analyze", s(&out), "--metric", metric]);
+        r.expect_code(0);
+        assert!(r.stdout.contains("constant"), "{metric}: {}", r.stdout);
+        assert!(
+            !r.stdout.contains("0.0000 +- 0.0000"),
+            "{metric}: {}",
+            r.stdout
+        );
+        let df = read_parquet(&out.join("sensitivity.parquet"));
+        let constant = df.column("constant").unwrap().bool().unwrap().clone();
+        assert!(constant.iter().all(|c| c == Some(true)), "{metric}: {df}");
+        for column in ["S1", "ST"] {
+            assert!(
+                f64s(&df, column).iter().all(|v| v.unwrap().is_nan()),
+                "{metric}: {column}: {df}"
+            );
+        }
+    }
+    // A metric that varies is not constant; without a bootstrap no interval is printed.
+    let r = slosh(dir, &["analyze", s(&out), "--resamples", "0"]);
+    r.expect_code(0);
+    assert!(!r.stdout.contains("NaN"), "{}", r.stdout);
+    assert!(r.stdout.contains("no bootstrap"), "{}", r.stdout);
+    let df = read_parquet(&out.join("sensitivity.parquet"));
+    let constant = df.column("constant").unwrap().bool().unwrap().clone();
+    assert!(constant.iter().all(|c| c == Some(false)), "{df}");
+    // Nor for Morris.
+    let morris = write_study(
+        dir,
+        "m.toml",
+        &sensitivity("morris", "trajectories = 6", ""),
+    );
+    let out = dir.join("morris");
+    slosh(dir, &["run", s(&morris), "--out", s(&out), "--quiet"]).expect_code(0);
+    let r = slosh(dir, &["analyze", s(&out), "--resamples", "0"]);
+    r.expect_code(0);
+    assert!(!r.stdout.contains("NaN"), "{}", r.stdout);
+    assert!(r.stdout.contains("no bootstrap"), "{}", r.stdout);
+}

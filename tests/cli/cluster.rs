@@ -52,3 +52,71 @@ fn submit_dry_run_prints_the_scripts_and_creates_nothing() {
     )
     .expect_code(2);
 }
+
+#[test]
+fn e18_the_merge_of_a_sharded_sensitivity_study_computes_its_indices() {
+    let dir = tmp();
+    let d = dir.path();
+    let text = brake(
+        "",
+        "[design]\nmethod = \"saltelli\"\nsamples = 16\n[design.factors]\n\
+         \"tank.fill\" = { uniform = [0.3, 0.9] }\n\
+         \"maneuver.radius\" = { uniform = [40.0, 100.0] }\n\
+         [analysis]\nresamples = 20\n[output]\nchunk_size = 16",
+    );
+    let study = write_study(d, "s.toml", &text);
+    let out = d.join("res");
+    for shard in ["1/2", "2/2"] {
+        slosh(
+            d,
+            &[
+                "run",
+                s(&study),
+                "--out",
+                s(&out),
+                "--shard",
+                shard,
+                "--resume",
+                "--quiet",
+            ],
+        )
+        .expect_code(0);
+    }
+    assert!(!out.join("sensitivity.parquet").exists());
+    let r = slosh(d, &["merge", s(&out)]);
+    r.expect_code(0);
+    assert!(r.stdout.contains("Sobol'"), "{}", r.stdout);
+    // The same indices as an unsharded run.
+    let whole = d.join("whole");
+    slosh(d, &["run", s(&study), "--out", s(&whole), "--quiet"]).expect_code(0);
+    for file in ["sensitivity.parquet", "sensitivity.png"] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+    assert!(
+        read_parquet(&out.join("sensitivity.parquet"))
+            .equals_missing(&read_parquet(&whole.join("sensitivity.parquet")))
+    );
+    // The merge job of `slosh submit` is that merge.
+    let r = slosh(d, &["submit", s(&study), "--shards", "2", "--dry-run"]);
+    r.expect_code(0);
+    assert!(r.stdout.contains(" merge "), "{}", r.stdout);
+}
+
+#[test]
+fn e18_submit_caps_the_shards_at_the_parts() {
+    let dir = tmp();
+    // 24 runs in parts of 5: 5 parts.
+    let study = write_study(dir.path(), "study.toml", &small_random_study());
+    let r = slosh(
+        dir.path(),
+        &["submit", s(&study), "--shards", "1000000", "--dry-run"],
+    );
+    r.expect_code(0);
+    assert!(r.stdout.contains("#SBATCH --array=0-4\n"), "{}", r.stdout);
+    assert!(r.stdout.contains("/5 --resume"), "{}", r.stdout);
+    assert!(
+        r.stderr.contains("--shards 1000000") && r.stderr.contains("5 part"),
+        "{}",
+        r.stderr
+    );
+}

@@ -522,3 +522,40 @@ fn a_closed_pipe_ends_the_command_without_a_panic() {
         out.status
     );
 }
+
+#[test]
+fn e12_check_of_a_subset_study_gives_the_runs_of_all_its_levels() {
+    let dir = tmp();
+    // N = 20, p0 = 0.1 (2 chains), at most 12 levels: 20 + 11 x 18 runs at most.
+    for (name, factors) in [
+        ("plain", ""),
+        (
+            "factors",
+            "[design.factors]\n\"tank.fill\" = { uniform = [0.4, 0.6] }",
+        ),
+    ] {
+        let study = write_study(
+            dir.path(),
+            &format!("{name}.toml"),
+            &winding(
+                "speed_cov = 0.1\ncorrelation_length = 50.0",
+                &format!(
+                    "[design]\nmethod = \"subset\"\nsamples_per_level = 20\nthreshold = 0.3\n\
+                     {factors}"
+                ),
+            ),
+        );
+        let r = slosh(dir.path(), &["check", s(&study)]);
+        r.expect_code(0);
+        for needle in [
+            "level 0: 20 runs",
+            "18 runs per further level",
+            "at most 218 run(s) in 12 levels",
+            "upper bound",
+        ] {
+            assert!(r.stdout.contains(needle), "{name}: {needle}: {}", r.stdout);
+        }
+        assert!(!r.stdout.contains("in all: 1 run(s)"), "{}", r.stdout);
+        assert!(!r.stdout.contains("in all: 20 run(s)"), "{}", r.stdout);
+    }
+}

@@ -286,3 +286,133 @@ fn bad_plot_and_show_options_write_nothing() {
         &["no runs written yet"],
     );
 }
+
+#[test]
+fn e1_plot_out_never_overwrites_a_file_slosh_did_not_write() {
+    let dir = tmp();
+    results_folder(dir.path(), "t");
+    let res = dir.path().join("res");
+    // The user's files are refused without --force, and left as they were.
+    for name in ["user.png", "user.svg"] {
+        let mine = |d: &Path| {
+            results_folder(d, "t");
+            std::fs::write(d.join(name), "my precious").unwrap();
+        };
+        rejected(
+            None,
+            &mine,
+            &["plot", "{dir}/res", "--out", &format!("{{dir}}/{name}")],
+            &["--out", name, "--force"],
+        );
+    }
+    let user = dir.path().join("user.png");
+    std::fs::write(&user, "my precious").unwrap();
+    slosh(dir.path(), &["plot", s(&res), "--out", s(&user), "--force"]).expect_code(0);
+    assert!(is_png(&user));
+    // plot's own figure in the results folder is redrawn in place, as PNG or SVG.
+    for _ in 0..2 {
+        slosh(dir.path(), &["plot", s(&res)]).expect_code(0);
+        slosh(
+            dir.path(),
+            &["plot", s(&res), "--out", s(&res.join("summary.svg"))],
+        )
+        .expect_code(0);
+    }
+    assert!(is_png(&res.join("summary.png")));
+    // A device, a link to one, or a folder of the system: refused even with --force.
+    let device = |d: &Path| {
+        results_folder(d, "t");
+        std::os::unix::fs::symlink("/dev/null", d.join("null.png")).unwrap();
+    };
+    rejected(
+        None,
+        &device,
+        &["plot", "{dir}/res", "--out", "{dir}/null.png", "--force"],
+        &["--out", "null.png", "not a regular file"],
+    );
+    let existed = Path::new("/dev/null.png").exists();
+    for (out, mention) in [("/dev/null.png", "/dev"), ("/proc/self/x.png", "/proc")] {
+        let r = slosh(dir.path(), &["plot", s(&res), "--out", out, "--force"]);
+        if !existed && Path::new("/dev/null.png").exists() {
+            std::fs::remove_file("/dev/null.png").unwrap();
+        }
+        r.expect_code(2);
+        assert!(r.stderr.contains(mention), "{out}: {}", r.stderr);
+    }
+}
+
+#[test]
+fn e5_plot_at_filters_that_leave_no_cell_exit_2() {
+    let folder = |d: &Path| {
+        let study = write_study(d, "p.toml", &three_factor_study());
+        slosh(
+            d,
+            &["run", s(&study), "--out", s(&d.join("res")), "--quiet"],
+        )
+        .expect_code(0);
+    };
+    rejected(
+        None,
+        &folder,
+        &[
+            "plot",
+            "{dir}/res",
+            "--at",
+            "tank.fill=0.4",
+            "--at",
+            "tank.fill=0.6",
+            "--out",
+            "{dir}/d.png",
+        ],
+        &["--at", "no cell", "tank.fill = 0.4", "0.6"],
+    );
+    rejected(
+        None,
+        &folder,
+        &[
+            "plot",
+            "{dir}/res",
+            "--heatmap",
+            "tank.fill",
+            "--at",
+            "tank.cargo=rigid",
+            "--at",
+            "tank.cargo=sloshing",
+            "--out",
+            "{dir}/m.png",
+        ],
+        &["--at", "no cell", "tank.cargo = rigid", "sloshing"],
+    );
+}
+
+#[test]
+fn e20_show_and_plot_refuse_parts_of_another_study() {
+    let mixed = |d: &Path| {
+        results_folder(d, "t");
+        let other = d.join("c.toml");
+        std::fs::write(
+            &other,
+            folder_study("t").replace("duration = 8.0", "duration = 8.0\n[tank]\nfill = 0.9"),
+        )
+        .unwrap();
+        slosh(d, &["run", s(&other), "--out", s(&d.join("c")), "--quiet"]).expect_code(0);
+        std::fs::copy(
+            d.join("c/runs/part-000000.parquet"),
+            d.join("res/runs/part-000000.parquet"),
+        )
+        .unwrap();
+    };
+    for args in [
+        &["show", "{dir}/res"][..],
+        &["show", "{dir}/res", "--csv"][..],
+        &["plot", "{dir}/res", "--out", "{dir}/f.png"][..],
+        &["plot", "{dir}/res"][..],
+    ] {
+        rejected(
+            None,
+            &mixed,
+            args,
+            &["part-000000.parquet", "does not belong"],
+        );
+    }
+}

@@ -4,6 +4,7 @@ use crate::common::*;
 use crate::support::*;
 use polars::prelude::DataType;
 use std::path::Path;
+use std::time::Duration;
 
 #[test]
 fn run_writes_documented_parts_summary_and_manifest() {
@@ -634,4 +635,270 @@ fn shards_share_a_folder_but_not_a_part() {
     let reference = dir.join("ref");
     slosh(dir, &["run", s(&study), "--out", s(&reference), "--quiet"]).expect_code(0);
     assert_same_results(&reference, &out);
+}
+
+#[test]
+fn e2_a_lock_file_that_is_a_link_or_a_folder_is_refused_and_nothing_is_written_through_it() {
+    let study = folder_study("t");
+    // A lock replaced by a link to the user's file, or by a folder.
+    for (lock, planted) in [
+        (".slosh.lock", "link"),
+        (".slosh-register.lock", "link"),
+        (".slosh-shard-1-of-2.lock", "link"),
+        (".slosh.lock", "folder"),
+    ] {
+        let plant = |d: &Path| {
+            results_folder(d, "t");
+            std::fs::write(d.join("victim.txt"), "victim data").unwrap();
+            let path = d.join("res").join(lock);
+            let _ = std::fs::remove_file(&path);
+            match planted {
+                "link" => std::os::unix::fs::symlink("../victim.txt", &path).unwrap(),
+                _ => std::fs::create_dir(&path).unwrap(),
+            }
+        };
+        let shard = if lock.contains("shard") {
+            &["--shard", "1/2"][..]
+        } else {
+            &[][..]
+        };
+        let mut resume = vec![
+            "run",
+            "{study}",
+            "--out",
+            "{dir}/res",
+            "--resume",
+            "--quiet",
+        ];
+        resume.extend_from_slice(shard);
+        rejected(Some(&study), &plant, &resume, &[lock, "regular file"]);
+        if shard.is_empty() {
+            rejected(None, &plant, &["merge", "{dir}/res"], &[lock]);
+        }
+    }
+    // Nor is a part written through a `runs` that is a link to another folder.
+    let linked_runs = |d: &Path| {
+        results_folder(d, "t");
+        std::fs::create_dir(d.join("victim")).unwrap();
+        std::fs::write(d.join("victim/mine.txt"), "victim data").unwrap();
+        std::fs::remove_dir_all(d.join("res/runs")).unwrap();
+        std::os::unix::fs::symlink("../victim", d.join("res/runs")).unwrap();
+    };
+    rejected(
+        Some(&study),
+        &linked_runs,
+        &[
+            "run",
+            "{study}",
+            "--out",
+            "{dir}/res",
+            "--resume",
+            "--quiet",
+        ],
+        &["runs", "symbolic link"],
+    );
+}
+
+#[test]
+fn e13_a_results_folder_reached_through_a_symlink_can_be_resumed_sharded_and_merged() {
+    let dir = tmp();
+    let d = dir.path();
+    let study = write_study(d, "s.toml", &small_random_study());
+    // A finished folder moved to another disk and linked back.
+    let real = d.join("real");
+    slosh(d, &["run", s(&study), "--out", s(&real), "--quiet"]).expect_code(0);
+    std::fs::rename(&real, d.join("bigdisk_real")).unwrap();
+    std::os::unix::fs::symlink(d.join("bigdisk_real"), &real).unwrap();
+    let r = slosh(d, &["run", s(&study), "--out", s(&real), "--resume"]);
+    r.expect_code(0);
+    assert_eq!(computed_and_skipped(&r.stdout), (0, 24));
+    // Shards into a linked empty folder, then merge through the link.
+    std::fs::create_dir(d.join("bigdisk_shards")).unwrap();
+    let shards = d.join("shards");
+    std::os::unix::fs::symlink(d.join("bigdisk_shards"), &shards).unwrap();
+    for shard in ["1/2", "2/2"] {
+        slosh(
+            d,
+            &[
+                "run",
+                s(&study),
+                "--out",
+                s(&shards),
+                "--shard",
+                shard,
+                "--resume",
+                "--quiet",
+            ],
+        )
+        .expect_code(0);
+    }
+    slosh(d, &["merge", s(&shards)]).expect_code(0);
+    assert_same_results(&real, &shards);
+    // A link to nothing is named as such.
+    std::os::unix::fs::symlink(d.join("nowhere"), d.join("dangling")).unwrap();
+    let r = slosh(
+        d,
+        &["run", s(&study), "--out", s(&d.join("dangling")), "--quiet"],
+    );
+    r.expect_code(2);
+    assert!(r.stderr.contains("dangling"), "{}", r.stderr);
+}
+
+/// Rewrites part `name` of `dir/res/runs` with `edit` applied to its table, keeping its
+/// study fingerprint.
+fn edit_part(
+    dir: &Path,
+    name: &str,
+    edit: &dyn Fn(polars::prelude::DataFrame) -> polars::prelude::DataFrame,
+) {
+    use polars::prelude::*;
+    let path = dir.join("res/runs").join(name);
+    let mut reader = ParquetReader::new(std::fs::File::open(&path).unwrap());
+    let kv: Vec<(String, String)> = reader
+        .get_metadata()
+        .unwrap()
+        .key_value_metadata()
+        .as_ref()
+        .unwrap()
+        .iter()
+        .map(|kv| (kv.key.clone(), kv.value.clone().unwrap_or_default()))
+        .collect();
+    let mut df = edit(reader.finish().unwrap());
+    ParquetWriter::new(std::fs::File::create(&path).unwrap())
+        .with_key_value_metadata(Some(KeyValueMetadata::from_static(kv)))
+        .finish(&mut df)
+        .unwrap();
+}
+
+#[test]
+fn e15_damaged_or_foreign_parts_exit_2_from_every_command() {
+    use polars::prelude::*;
+    // A Saltelli study of 64 runs in four parts, so that analyze reads them too.
+    let text = brake(
+        "",
+        "[design]\nmethod = \"saltelli\"\nsamples = 16\n[design.factors]\n\
+         \"tank.fill\" = { uniform = [0.3, 0.9] }\n\
+         \"maneuver.radius\" = { uniform = [40.0, 100.0] }\n\
+         [analysis]\nresamples = 0\n[output]\nchunk_size = 16",
+    );
+    /// A damage done to the results folder under a test folder.
+    type Damage<'a> = (&'a str, &'a dyn Fn(&Path));
+    let damages: [Damage; 5] = [
+        ("truncated", &|d: &Path| {
+            let part = d.join("res/runs/part-000001.parquet");
+            let bytes = std::fs::read(&part).unwrap();
+            std::fs::write(&part, &bytes[..bytes.len() / 2]).unwrap();
+        }),
+        ("extra column", &|d: &Path| {
+            edit_part(d, "part-000001.parquet", &|mut df| {
+                let n = df.height();
+                df.with_column(Column::new("mine".into(), vec![1.0f64; n]))
+                    .unwrap();
+                df
+            })
+        }),
+        ("missing metric", &|d: &Path| {
+            edit_part(d, "part-000001.parquet", &|df| df.drop("lltr_max").unwrap())
+        }),
+        ("duplicated rows", &|d: &Path| {
+            edit_part(d, "part-000001.parquet", &|df| {
+                df.vstack(&df.slice(0, 1)).unwrap()
+            })
+        }),
+        ("duplicated part", &|d: &Path| {
+            std::fs::copy(
+                d.join("res/runs/part-000000.parquet"),
+                d.join("res/runs/part-000001.parquet"),
+            )
+            .unwrap();
+        }),
+    ];
+    for (what, damage) in damages {
+        let setup = |d: &Path| {
+            let study = d.join("s.toml");
+            std::fs::write(&study, &text).unwrap();
+            slosh(
+                d,
+                &["run", s(&study), "--out", s(&d.join("res")), "--quiet"],
+            )
+            .expect_code(0);
+            damage(d);
+        };
+        for args in [
+            &["merge", "{dir}/res"][..],
+            &["show", "{dir}/res"][..],
+            &["plot", "{dir}/res", "--out", "{dir}/f.png"][..],
+            &["analyze", "{dir}/res"][..],
+            &["analyze", "{dir}/res", "--metric", "lltr_max"][..],
+        ] {
+            let tmp = tempfile::tempdir().unwrap();
+            setup(tmp.path());
+            let argv: Vec<String> = args
+                .iter()
+                .map(|a| a.replace("{dir}", s(tmp.path())))
+                .collect();
+            let argv: Vec<&str> = argv.iter().map(String::as_str).collect();
+            let before = tree(tmp.path());
+            let r = slosh(tmp.path(), &argv);
+            assert_eq!(
+                r.code,
+                Some(2),
+                "{what}: {args:?}\n{}\n{}",
+                r.stdout,
+                r.stderr
+            );
+            assert!(
+                r.stderr.contains("part-00000"),
+                "{what}: {args:?}: {}",
+                r.stderr
+            );
+            assert_eq!(tree(tmp.path()), before, "{what}: {args:?} wrote");
+        }
+    }
+}
+
+#[test]
+fn e15_paper_without_its_study_folder_exits_2() {
+    let none = |_: &Path| {};
+    rejected(
+        None,
+        &none,
+        &["paper", "--out", "{dir}/out", "--replicates", "1"],
+        &["studies/paper"],
+    );
+}
+
+#[test]
+fn e19_a_merge_cannot_take_a_folder_whose_run_still_holds_it() {
+    let dir = tmp();
+    let study = write_study(dir.path(), "long.toml", &long_study(50));
+    let out = dir.path().join("out");
+    let mut child = spawn(
+        dir.path(),
+        &[
+            "run",
+            s(&study),
+            "--out",
+            s(&out),
+            "--threads",
+            "1",
+            "--quiet",
+        ],
+    );
+    wait_for_file(
+        &mut child,
+        &out.join("runs/part-000000.parquet"),
+        Duration::from_secs(60),
+    );
+    // Whatever happened to the lock file, the running writer keeps the folder.
+    std::fs::remove_file(out.join(".slosh.lock")).unwrap();
+    let merge = slosh(dir.path(), &["merge", s(&out)]);
+    let summary = out.join("summary.parquet").exists();
+    let still_running = child.try_wait().unwrap().is_none();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(still_running, "the run ended before the merge was tried");
+    merge.expect_code(2);
+    assert!(merge.stderr.contains("being written"), "{}", merge.stderr);
+    assert!(!summary, "merge wrote a partial summary");
 }

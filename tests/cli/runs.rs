@@ -610,3 +610,73 @@ fn assert_rows_are_simulated_alone(dir: &Path, study: &Path, runs: &DataFrame, w
         }
     }
 }
+
+#[test]
+fn e9_a_drawn_compartment_count_is_written_as_simulated() {
+    let dir = tmp();
+    let text = brake(
+        "",
+        "[tank]\nslosh_model = \"modal\"\n[design]\nmethod = \"mc\"\nsamples = 12\n\
+         [design.factors]\n\"tank.compartments\" = { uniform = [0.5, 3.4] }",
+    );
+    let study = write_study(dir.path(), "c.toml", &text);
+    let out = dir.path().join("c");
+    slosh(dir.path(), &["run", s(&study), "--out", s(&out), "--quiet"]).expect_code(0);
+    let runs = read_runs(&out);
+    let drawn = f64s(&runs, "tank.compartments");
+    for n in &drawn {
+        let n = n.unwrap();
+        assert!(n.fract() == 0.0 && (1.0..=3.0).contains(&n), "{n}");
+    }
+    let summary = read_parquet(&out.join("summary.parquet"));
+    assert_eq!(f64s(&summary, "tank.compartments"), drawn);
+    // The value written is the one simulated: a swept study of that count gives the run's
+    // metrics bit for bit.
+    let swept = write_study(
+        dir.path(),
+        "s.toml",
+        &brake(
+            "",
+            "[tank]\nslosh_model = \"modal\"\n[sweep]\n\"tank.compartments\" = [1, 2, 3]",
+        ),
+    );
+    let grid = dir.path().join("s");
+    slosh(
+        dir.path(),
+        &["run", s(&swept), "--out", s(&grid), "--quiet"],
+    )
+    .expect_code(0);
+    let reference = f64s(&read_runs(&grid), "lltr_max");
+    for (n, lltr) in drawn.iter().zip(f64s(&runs, "lltr_max")) {
+        assert_eq!(lltr, reference[n.unwrap() as usize - 1], "{n:?}");
+    }
+    let r = slosh(dir.path(), &["show", s(&out), "--csv"]);
+    r.expect_code(0);
+    for line in r.stdout.lines().skip(1) {
+        let n = line.split(',').next().unwrap();
+        assert!(["1", "2", "3"].contains(&n), "{line}");
+    }
+}
+
+#[test]
+fn e17_quiet_keeps_the_warnings_about_the_results() {
+    let dir = tmp();
+    let study = write_study(dir.path(), "coarse.toml", &brake("", "[solver]\ndt = 0.5"));
+    let r = slosh(
+        dir.path(),
+        &[
+            "run",
+            s(&study),
+            "--out",
+            s(&dir.path().join("o")),
+            "--quiet",
+        ],
+    );
+    r.expect_code(0);
+    assert!(r.stdout.is_empty(), "{}", r.stdout);
+    assert!(
+        r.stderr.contains("warning:") && r.stderr.contains("peaks between samples may be missed"),
+        "{}",
+        r.stderr
+    );
+}

@@ -708,3 +708,230 @@ proptest! {
         }
     }
 }
+
+/// A brake in turn of `duration` s at `dt` s with `tables` appended.
+fn braking(dt: f64, duration: f64, tables: &str) -> String {
+    format!(
+        "name = \"b\"\nseed = 1\n[tank]\nfill = 0.5\n[solver]\ndt = {dt}\n[maneuver]\n\
+         kind = \"brake-in-turn\"\ninitial_speed_kmh = 30.0\ndeceleration = 3.5\nradius = 60.0\n\
+         direction = \"left\"\nduration = {duration}\n{tables}\n"
+    )
+}
+
+/// `check` first (it refuses without running anything), then `run`, with and without
+/// `--out`: every one exits 2, names the keys, and writes nothing.
+#[track_caller]
+fn refused_by_check_and_run(text: &str, mentions: &[&str]) {
+    let none = |_: &Path| {};
+    let mut m = mentions.to_vec();
+    m.push("bad.toml");
+    for args in [
+        &["check", "{study}"][..],
+        &["run", "{study}", "--out", "{dir}/out", "--quiet"][..],
+        &["run", "{study}", "--quiet"][..],
+    ] {
+        rejected(Some(text), &none, args, &m);
+    }
+}
+
+#[test]
+fn e3_a_swept_dt_and_duration_are_budgeted_per_cell() {
+    // Each level alone is within the budget; the cell (1e-5 s, 3000 s) has 3e8 samples.
+    refused_by_check_and_run(
+        &braking(
+            0.005,
+            10.0,
+            "[sweep]\n\"solver.dt\" = [0.005, 1e-5]\n\"maneuver.duration\" = [10.0, 3000.0]",
+        ),
+        &["solver.dt", "maneuver.duration", "samples", "2e6"],
+    );
+    // The same in a random design: each factor at its ends is fine, not both at once.
+    refused_by_check_and_run(
+        &braking(
+            0.005,
+            10.0,
+            "[design]\nmethod = \"mc\"\nsamples = 8\n[design.factors]\n\
+             \"solver.dt\" = { uniform = [1e-5, 0.005] }\n\
+             \"maneuver.duration\" = { uniform = [10.0, 3000.0] }",
+        ),
+        &["solver.dt", "maneuver.duration", "samples", "2e6"],
+    );
+    // RK4 sub-steps too: a swept rk4_max_step with a swept duration.
+    refused_by_check_and_run(
+        &braking(
+            0.005,
+            10.0,
+            "[sweep]\n\"solver.rk4_max_step\" = [0.005, 2e-7]\n\
+             \"maneuver.duration\" = [10.0, 100.0]",
+        )
+        .replace("dt = 0.005\n", "dt = 0.005\nscheme = \"rk4\"\n"),
+        &["solver.rk4_max_step", "maneuver.duration", "RK4"],
+    );
+}
+
+#[test]
+fn e6_the_dt_rule_holds_for_every_cell_and_draw() {
+    // Every level alone resolves its run; the cell (1.5 s, 10 s) does not.
+    refused_by_check_and_run(
+        &braking(
+            0.005,
+            20.0,
+            "[sweep]\n\"solver.dt\" = [0.005, 1.5]\n\"maneuver.duration\" = [20.0, 10.0]",
+        ),
+        &["solver.dt = 1.5", "10 s", "tenth", "maneuver.duration"],
+    );
+    refused_by_check_and_run(
+        &braking(
+            0.005,
+            20.0,
+            "[sweep]\n\"solver.dt\" = [1.5]\n\"maneuver.duration\" = [10.0]",
+        ),
+        &["solver.dt = 1.5", "tenth"],
+    );
+    // A random design: dt up to 1.9 s resolves the 20 s run, not a 5 s one.
+    refused_by_check_and_run(
+        &braking(
+            0.005,
+            20.0,
+            "[design]\nmethod = \"mc\"\nsamples = 16\n[design.factors]\n\
+             \"solver.dt\" = { uniform = [0.005, 1.9] }\n\
+             \"maneuver.duration\" = { uniform = [5.0, 20.0] }",
+        ),
+        &["solver.dt", "tenth", "maneuver.duration"],
+    );
+    // What the rule allows still runs.
+    let dir = tmp();
+    let ok = write_study(
+        dir.path(),
+        "ok.toml",
+        &braking(
+            0.005,
+            20.0,
+            "[sweep]\n\"solver.dt\" = [0.005, 0.5]\n\"maneuver.duration\" = [20.0, 10.0]",
+        ),
+    );
+    slosh(dir.path(), &["check", s(&ok)]).expect_code(0);
+}
+
+#[test]
+fn e8_a_circle_given_a_width_or_height_is_refused() {
+    for keys in [
+        "section = \"circle\"\nwidth = 2.8\nheight = 1.8",
+        "section = \"circle\"\nwidth = 2.8",
+        "height = 1.8",
+    ] {
+        bad_study(
+            &brake(
+                "",
+                &format!("[tank]\nslosh_model = \"modal\"\nfill = 0.5\n{keys}"),
+            ),
+            &["tank.", "ellipse", "tank.diameter"],
+        );
+    }
+    // A swept width of a tank that is never an ellipse.
+    bad_study(
+        &brake(
+            "",
+            "[tank]\nslosh_model = \"modal\"\n[sweep]\n\"tank.width\" = [2.4, 2.8]",
+        ),
+        &["tank.width", "ellipse"],
+    );
+    // A study that switches between the two sections keeps the ellipse's sizes.
+    let dir = tmp();
+    let both = write_study(
+        dir.path(),
+        "both.toml",
+        &brake(
+            "",
+            "[tank]\nslosh_model = \"modal\"\nwidth = 2.6\nheight = 2.0\n\
+             [sweep]\n\"tank.section\" = [\"circle\", \"ellipse\"]",
+        ),
+    );
+    slosh(dir.path(), &["check", s(&both)]).expect_code(0);
+}
+
+#[test]
+fn e11_the_study_file_is_read_with_a_size_limit() {
+    // A regular file past the limit (valid TOML: comments only).
+    let big = |d: &Path| {
+        let line = format!("# {}\n", "x".repeat(1022));
+        std::fs::write(d.join("bad.toml"), line.repeat(17 * 1024)).unwrap();
+    };
+    rejected(None, &big, &["check", "{study}"], &["16 MiB", "bad.toml"]);
+    // An endless device is cut at the limit, not read until memory runs out.
+    let none = |_: &Path| {};
+    let t0 = std::time::Instant::now();
+    rejected(
+        None,
+        &none,
+        &["check", "/dev/zero"],
+        &["16 MiB", "/dev/zero"],
+    );
+    // So is a speed trace that never ends.
+    rejected(
+        Some(&winding("speed_profile = { csv = \"/dev/zero\" }", "")),
+        &none,
+        &["check", "{study}"],
+        &["maneuver.speed_profile.csv", "/dev/zero", "256 MiB"],
+    );
+    assert!(t0.elapsed() < std::time::Duration::from_secs(30));
+}
+
+#[test]
+fn e14_messages_quote_the_key_and_value_the_user_wrote() {
+    // A section or a baffle the paper's model does not take: the name, not a size.
+    for (tables, quoted, wrong) in [
+        (
+            "[tank]\nsection = \"ellipse\"\nwidth = 2.8\nheight = 1.8",
+            "tank.section = \"ellipse\"",
+            "2.8",
+        ),
+        (
+            "[tank]\nlongitudinal_baffle = true",
+            "tank.longitudinal_baffle = true",
+            "longitudinal_baffle = 1",
+        ),
+        (
+            "[design]\nmethod = \"mc\"\nsamples = 4\n[design.factors]\n\
+             \"tank.section\" = { levels = [\"circle\", \"ellipse\"] }",
+            "\"ellipse\"",
+            "2.4",
+        ),
+    ] {
+        let text = brake("", tables);
+        bad_study(&text, &[quoted, "modal"]);
+        let dir = tmp();
+        let study = write_study(dir.path(), "s.toml", &text);
+        let r = slosh(dir.path(), &["check", s(&study)]);
+        r.expect_code(2);
+        assert!(!r.stderr.contains(wrong), "{tables}: {}", r.stderr);
+    }
+    // Morris has no samples or scrambles.
+    let morris = brake(
+        "",
+        "[design]\nmethod = \"morris\"\ntrajectories = 1000000000\n[design.factors]\n\
+         \"tank.fill\" = { uniform = [0.3, 0.9] }\n\
+         \"maneuver.radius\" = { uniform = [40.0, 100.0] }\n\
+         \"maneuver.deceleration\" = { uniform = [2.0, 4.0] }",
+    );
+    bad_study(&morris, &["design.trajectories", "4000000000"]);
+    let dir = tmp();
+    let study = write_study(dir.path(), "m.toml", &morris);
+    let r = slosh(dir.path(), &["check", s(&study)]);
+    r.expect_code(2);
+    assert!(
+        !r.stderr.contains("design.samples") && !r.stderr.contains("scrambles"),
+        "{}",
+        r.stderr
+    );
+    // A degenerate ellipse: the height is at fault, at the user's fill.
+    let flat = brake(
+        "",
+        "[tank]\nslosh_model = \"modal\"\nsection = \"ellipse\"\nheight = 1e-6\nfill = 0.5",
+    );
+    bad_study(&flat, &["tank.height"]);
+    let study = write_study(dir.path(), "flat.toml", &flat);
+    let r = slosh(dir.path(), &["check", s(&study)]);
+    r.expect_code(2);
+    assert!(!r.stderr.contains("0.98978"), "{}", r.stderr);
+}

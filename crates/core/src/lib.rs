@@ -47,6 +47,7 @@ pub mod dispatch;
 pub mod error;
 pub mod geometry;
 pub mod input;
+pub mod liquid;
 pub mod loads;
 pub mod modal;
 pub mod model;

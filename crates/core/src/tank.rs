@@ -7,7 +7,9 @@
 //! is a circular segment (`L_f` = free-surface width, `H_e = A / L_f`), in the pitch plane the
 //! longitudinal section is a rectangle (`L_f` = tank length, `H_e` = depth).
 
-use crate::error::{ParamError, Plane, at_most_magnitude, in_open_unit, non_negative, positive};
+use crate::error::{
+    ParamError, Plane, at_most_magnitude, in_open_unit, non_negative, positive, shown,
+};
 use crate::modal::{EquivalentPlane, ModalError, ModalGeometry, fill_table};
 use crate::segment::{angle_minus_sine, segment_angle};
 use crate::statics::fill_key;
@@ -562,6 +564,32 @@ impl TankParams {
             .and_then(|t| t.at(self.fill))
             .map_err(|e| match e {
                 ModalError::Param(p) => p,
+                // The modes are computed over a table of fills: a degenerate section fails at
+                // one of its nodes, whatever the tank's own fill. The section is at fault then,
+                // by its smaller side (the node's fill is not the user's).
+                ModalError::NoMode { plane, fill } if fill != self.fill => {
+                    let (width, height) = self.section_size();
+                    let (field, value) = match self.section {
+                        Section::Circle => ("tank.diameter", self.diameter),
+                        Section::Ellipse { .. } | Section::Rectangle { .. } if width < height => {
+                            ("tank.width", width)
+                        }
+                        Section::Ellipse { .. } | Section::Rectangle { .. } => {
+                            ("tank.height", height)
+                        }
+                    };
+                    ParamError::new(
+                        field,
+                        value,
+                        format!(
+                            "a section whose sloshing modes can be computed: the {} m x {} m \
+                             section has no first {plane} sloshing mode (too flat or too \
+                             narrow for the modal model)",
+                            shown(width),
+                            shown(height)
+                        ),
+                    )
+                }
                 other => ParamError::new(
                     "tank.fill",
                     self.fill,

@@ -57,6 +57,23 @@ pub const SUMMARY_BYTES_PER_CELL: f64 = 185.0;
 /// Bytes of `summary.parquet` besides its rows.
 pub const SUMMARY_BYTES_FIXED: f64 = 12_700.0;
 
+/// Bytes of a run's row in a subset study's part (measured: 1.66 MB for the 19,000 runs of
+/// two levels of `studies/rare_wheel_lift.toml` at 10,000 runs per level).
+pub const SUBSET_PART_BYTES_PER_RUN: f64 = 95.0;
+/// Bytes of a run in a subset study's saved state and result (its label and value, and its
+/// point of the tail curve; measured: 5.8 MB and 1.4 MB for the same 19,000 runs).
+pub const SUBSET_STATE_BYTES_PER_RUN: f64 = 180.0;
+
+/// The estimated size on disk of a subset study's results: `(parts, saved state and
+/// result)` in bytes, for `runs` runs in `levels` levels whose `seeds` chains per level of
+/// `normals` standard normals each are saved (16 hexadecimal digits a number).
+pub fn subset_output_bytes(runs: u64, levels: u64, seeds: u64, normals: usize) -> (f64, f64) {
+    (
+        levels as f64 * PART_BYTES_FIXED + runs as f64 * SUBSET_PART_BYTES_PER_RUN,
+        runs as f64 * SUBSET_STATE_BYTES_PER_RUN + (seeds * normals as u64) as f64 * 16.0,
+    )
+}
+
 /// The estimated size on disk of a study's results: `(parts, summary)` in bytes.
 pub fn output_bytes(runs: u64, cells: u64, chunk_size: u64) -> (f64, f64) {
     let parts = runs.div_ceil(chunk_size.max(1)) as f64;
@@ -81,6 +98,8 @@ pub struct Budget {
     pub chunk_bytes: f64,
     /// Memory of the summary while it is built, bytes.
     pub summary_bytes: f64,
+    /// Memory of a subset study's levels at most, bytes (0 for other studies).
+    pub subset_bytes: f64,
 }
 
 /// The simulated time of a run of `maneuver` (for a random profile, the longest its speed
@@ -115,16 +134,37 @@ pub fn human_bytes(bytes: f64) -> String {
     format!("{} {}", round_sig(v), UNITS[unit])
 }
 
-/// One configuration's share of the budget: its run's samples and steps, checked against the
-/// limits. `what` names the configuration in messages (empty for the base).
-pub fn check_config(
-    model: &TankerModel,
+/// The size of one run: its simulated time, its samples and its RK4 sub-steps.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RunSize {
+    /// Simulated time, s.
+    pub seconds: f64,
+    /// Samples of its input histories.
+    pub samples: f64,
+    /// RK4 sub-steps (0 unless it uses `rk4`).
+    pub rk4_steps: f64,
+}
+
+impl RunSize {
+    /// Takes the largest of each into `budget`.
+    pub fn into_budget(self, budget: &mut Budget) {
+        budget.run_seconds = budget.run_seconds.max(self.seconds);
+        budget.samples_per_run = budget.samples_per_run.max(self.samples);
+        budget.rk4_steps_per_run = budget.rk4_steps_per_run.max(self.rk4_steps);
+        budget.input_bytes_per_thread = budget.samples_per_run * BYTES_PER_SAMPLE * LANES as f64;
+    }
+}
+
+/// The limits of one run, on the combination of its manoeuvre and solver that will run:
+/// `solver.dt` at most a tenth of the run, at most [`MAX_SAMPLES_PER_RUN`] samples and
+/// [`MAX_RK4_STEPS_PER_RUN`] RK4 sub-steps. A run's size depends on its manoeuvre and
+/// solver only, so this is the whole check of a design cell or a random draw; `what` names
+/// it in messages (empty for the base).
+pub fn check_run(
     maneuver: &Maneuver,
     solver: &SolverSettings,
     what: &str,
-    budget: &mut Budget,
-    warnings: &mut Vec<String>,
-) -> Result<(), String> {
+) -> Result<RunSize, String> {
     let (dt, scheme, rk4_max_step) = (solver.dt, solver.scheme, solver.rk4_max_step);
     let at = if what.is_empty() {
         String::new()
@@ -167,6 +207,32 @@ pub fn check_config(
              solver.rk4_max_step"
         ));
     }
+    Ok(RunSize {
+        seconds,
+        samples,
+        rk4_steps,
+    })
+}
+
+/// One configuration's share of the budget: its run's samples and steps, checked against the
+/// limits ([`check_run`]), and the warnings on its steps. `what` names the configuration in
+/// messages (empty for the base).
+pub fn check_config(
+    model: &TankerModel,
+    maneuver: &Maneuver,
+    solver: &SolverSettings,
+    what: &str,
+    budget: &mut Budget,
+    warnings: &mut Vec<String>,
+) -> Result<(), String> {
+    let (dt, scheme, rk4_max_step) = (solver.dt, solver.scheme, solver.rk4_max_step);
+    let at = if what.is_empty() {
+        String::new()
+    } else {
+        format!(" ({what})")
+    };
+    let size = check_run(maneuver, solver, what)?;
+    let rk4_steps = size.rk4_steps;
     if rk4_steps > WARN_RK4_STEPS_PER_RUN {
         warnings.push(format!(
             "solver.rk4_max_step = {rk4_max_step} s needs {rk4_steps:.2e} RK4 steps per run{at}: \
@@ -187,10 +253,7 @@ pub fn check_config(
             }
         }
     }
-    budget.run_seconds = budget.run_seconds.max(seconds);
-    budget.samples_per_run = budget.samples_per_run.max(samples);
-    budget.rk4_steps_per_run = budget.rk4_steps_per_run.max(rk4_steps);
-    budget.input_bytes_per_thread = budget.samples_per_run * BYTES_PER_SAMPLE * LANES as f64;
+    size.into_budget(budget);
     Ok(())
 }
 
@@ -233,6 +296,61 @@ pub fn check_design(
     let record = BYTES_PER_RECORD + 8.0 * factors as f64;
     budget.chunk_bytes = chunk_size.min(runs.max(1)) as f64 * record;
     budget.summary_bytes = cells as f64 * (BYTES_PER_SUMMARY_ROW + 8.0 * factors as f64);
+    Ok(())
+}
+
+/// Most memory a subset study's level may take while it runs (its runs' standard normals,
+/// their records, and the labels of every run so far that the saved state holds).
+pub const MAX_SUBSET_BYTES: f64 = 2.0e9;
+/// Bytes of one standard normal of a subset level's run, counting the copies held while a
+/// level runs (the level's samples, its chains' states and the next level's seeds).
+const BYTES_PER_SUBSET_NORMAL: f64 = 3.0 * 8.0;
+/// Bytes of one subset run's record while its level's part is assembled, besides its normals.
+const BYTES_PER_SUBSET_RECORD: f64 = 512.0;
+/// Bytes of one run's label in a subset study's saved state, held for every run of every
+/// level and written as JSON after each level (measured: about 110 B a run on disk).
+const BYTES_PER_SUBSET_LABEL: f64 = 200.0;
+
+/// The memory a subset study takes at most: `runs_per_level` runs of `normals` standard
+/// normals (and `factors` factors) a level, over at most `max_levels` levels.
+pub fn subset_bytes(runs_per_level: u64, normals: usize, factors: usize, max_levels: u64) -> f64 {
+    let n = runs_per_level as f64;
+    let per_run =
+        normals as f64 * BYTES_PER_SUBSET_NORMAL + BYTES_PER_SUBSET_RECORD + 8.0 * factors as f64;
+    n * per_run + n * max_levels as f64 * BYTES_PER_SUBSET_LABEL
+}
+
+/// A subset study's share of the budget: level `j` is part `j`, so a level holds at most
+/// [`MAX_CHUNK_SIZE`] runs, and its memory ([`subset_bytes`]) is at most
+/// [`MAX_SUBSET_BYTES`].
+pub fn check_subset(
+    runs_per_level: u64,
+    normals: usize,
+    factors: usize,
+    max_levels: u64,
+    budget: &mut Budget,
+) -> Result<(), String> {
+    if runs_per_level > MAX_CHUNK_SIZE {
+        return Err(format!(
+            "design.samples_per_level = {runs_per_level}: expected at most {MAX_CHUNK_SIZE} \
+             runs per level (a level is one part, whose records are held in memory until it \
+             is written)"
+        ));
+    }
+    let bytes = subset_bytes(runs_per_level, normals, factors, max_levels);
+    if bytes > MAX_SUBSET_BYTES {
+        let one = subset_bytes(1, normals, factors, max_levels);
+        return Err(format!(
+            "design.samples_per_level = {runs_per_level}: levels of {runs_per_level} runs of \
+             {normals} standard normals each take about {} while they run (with \
+             design.max_levels = {max_levels}), more than the {} a study may take: expected \
+             at most about {} runs per level, or fewer levels",
+            human_bytes(bytes),
+            human_bytes(MAX_SUBSET_BYTES),
+            (MAX_SUBSET_BYTES / one).floor()
+        ));
+    }
+    budget.subset_bytes = bytes;
     Ok(())
 }
 
@@ -282,6 +400,25 @@ mod tests {
         assert_eq!(human_bytes(512.0), "512 B");
         assert_eq!(human_bytes(64.0e6), "64 MB");
         assert_eq!(human_bytes(1.5e9), "1.5 GB");
+    }
+
+    #[test]
+    fn subset_levels_are_budgeted() {
+        let mut b = Budget::default();
+        // The shipped wheel-lift study: 2000 runs of 236 normals, 12 levels.
+        check_subset(2000, 236, 0, 12, &mut b).unwrap();
+        assert!(
+            b.subset_bytes > 1e7 && b.subset_bytes < 1e8,
+            "{}",
+            b.subset_bytes
+        );
+        let e = check_subset(MAX_CHUNK_SIZE + 1, 1, 0, 1, &mut b).unwrap_err();
+        assert!(e.contains("design.samples_per_level = 1048577"), "{e}");
+        let e = check_subset(1_000_000, 236, 0, 12, &mut b).unwrap_err();
+        assert!(
+            e.contains("design.max_levels = 12") && e.contains("2 GB"),
+            "{e}"
+        );
     }
 
     #[test]

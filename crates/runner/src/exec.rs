@@ -81,13 +81,12 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
     let mut lock = WriterLock::acquire(out, writer)?;
     // Under the lock: another writer may have written the manifest since the first look.
     check_resumable(study, out)?;
-    check_parts_belong(out, &study.fingerprint())?;
+    check_parts_belong(out, &PartRules::of_study(study)?)?;
+    results::create_runs_dir(out)?;
     lock.sign(
         writer,
         &format!("run {} --shard {}", study.path.display(), opts.shard),
     );
-    std::fs::create_dir_all(results::runs_dir(out))
-        .with_context(|| format!("creating {}", out.display()))?;
     // More threads than batches of a chunk would only wait: cap them at the work there is.
     let batches_per_chunk = study
         .output
@@ -230,20 +229,41 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
     })
 }
 
-/// Rebuilds `summary.parquet` from every part under `dir/runs/`. Returns the summary and the
-/// number of chunks missing (0 when the study is complete).
-pub fn merge(dir: &Path) -> Result<(polars::prelude::DataFrame, u64, u64)> {
+/// What [`merge`] did.
+#[derive(Debug)]
+pub struct Merged {
+    /// The summary written.
+    pub summary: polars::prelude::DataFrame,
+    /// Parts of the study not on disk (0 when it is complete).
+    pub missing: u64,
+    /// Failed runs in the study.
+    pub failed: u64,
+    /// The folder's manifest.
+    pub manifest: Manifest,
+    /// The merge's writer lock, held until this is dropped: what follows the merge (the
+    /// analysis of a sensitivity study) runs under it.
+    pub lock: WriterLock,
+}
+
+/// Rebuilds `summary.parquet` from every part under `dir/runs/`.
+pub fn merge(dir: &Path) -> Result<Merged> {
     require_results_dir(dir)?;
     Manifest::read(dir)?;
     let mut lock = WriterLock::acquire(dir, Writer::Whole)?;
     let manifest = Manifest::read(dir)?;
-    check_parts_belong(dir, &manifest.fingerprint)?;
+    check_parts_belong(dir, &PartRules::of_manifest(dir, &manifest)?)?;
     lock.sign(Writer::Whole, "merge");
     let done = results::completed_chunks(dir)?;
     let missing = (0..manifest.chunks).filter(|c| !done.contains(c)).count() as u64;
     let summary = summary::write_summary(dir, &manifest.factor_names(), manifest.lltr_threshold)?;
     let failed = total_failed(&summary)?;
-    Ok((summary, missing, failed))
+    Ok(Merged {
+        summary,
+        missing,
+        failed,
+        manifest,
+        lock,
+    })
 }
 
 fn total_failed(summary: &polars::prelude::DataFrame) -> Result<u64> {
@@ -367,7 +387,7 @@ impl<'s> Worker<'s> {
         let config = self.study.config_for(&point.factors);
         let fills = self.study.fill_values(config.as_ref().ok());
         let outcome = catch_panic(|| self.simulate(&point.factors, point.seed));
-        record(point, outcome, fills)
+        record(self.study, point, outcome, fills)
     }
 
     /// Runs runs of the design (up to [`LANES`] of them), generating and stepping them
@@ -388,7 +408,7 @@ impl<'s> Worker<'s> {
                 .into_iter()
                 .zip(outcomes)
                 .zip(fills)
-                .map(|((p, o), f)| record(p, o, f))
+                .map(|((p, o), f)| record(self.study, p, o, f))
                 .collect(),
             // Find the run that panicked, and record it alone.
             Err(_) => batch.iter().map(|&(r, _)| self.run(r)).collect(),
@@ -670,7 +690,10 @@ pub(crate) fn catch_panic<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T,
     })
 }
 
+/// A run's record: its factor values as simulated ([`Study::recorded`]) and its
+/// compartments' fills.
 fn record(
+    study: &Study,
     point: RunPoint,
     outcome: Result<RunMetricsRow, String>,
     fills: Vec<Option<f64>>,
@@ -680,7 +703,7 @@ fn record(
         cell: point.cell,
         replicate: point.replicate,
         seed: point.seed,
-        factors: point.factors,
+        factors: study.recorded(&point.factors),
         outcome,
         place: point.place,
         fills,
@@ -813,7 +836,9 @@ pub fn require_results_dir(dir: &Path) -> Result<()> {
 /// directory of the same study, or hold nothing but lock files (a shard that started a
 /// moment earlier).
 pub(crate) fn prepare_out_dir(study: &Study, out: &Path, resume: bool) -> Result<()> {
-    match std::fs::symlink_metadata(out) {
+    // Through a link: a results folder moved to another disk and linked back is the same
+    // folder (its locks and files are inside it, wherever it lies).
+    match std::fs::metadata(out) {
         Ok(meta) if !meta.is_dir() => Err(UsageError(format!(
             "--out {}: exists and is not a directory; choose another --out",
             out.display()
@@ -827,6 +852,15 @@ pub(crate) fn prepare_out_dir(study: &Study, out: &Path, resume: bool) -> Result
         .into()),
         Ok(_) => check_resumable(study, out),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            if let Ok(target) = std::fs::read_link(out) {
+                return Err(UsageError(format!(
+                    "--out {}: a symbolic link to {}, which does not exist; create that \
+                     folder, or choose another --out",
+                    out.display(),
+                    target.display()
+                ))
+                .into());
+            }
             if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
                 std::fs::create_dir_all(parent).map_err(|e| {
                     UsageError(format!(
@@ -864,6 +898,26 @@ pub(crate) fn prepare_out_dir(study: &Study, out: &Path, resume: bool) -> Result
 /// nothing but lock files, an empty `runs/` (a writer that has just created it) and the
 /// `slurm/` folder of `slosh submit`.
 pub(crate) fn check_resumable(study: &Study, out: &Path) -> Result<()> {
+    // The folder is listed before the manifest is looked for: shards of one study start at
+    // once, and each writes the manifest (renamed into place whole) before any part, so a
+    // listing taken before the manifest appeared can hold nothing of theirs but lock files,
+    // an empty `runs/` and a manifest on its way in. Looking first and listing second would
+    // take a shard's fresh manifest for a stranger's file.
+    let entries = std::fs::read_dir(out)
+        .map_err(|e| UsageError(format!("--out {}: cannot list it: {e}", out.display())))?;
+    let foreign: Vec<String> = entries
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|name| {
+            // `slosh submit` writes its job scripts and logs under `slurm/` before the
+            // shards start, so that folder is the study's own too.
+            let ours = crate::lock::is_lock_file(name)
+                || name == crate::shard::SLURM_SUBDIR
+                || crate::manifest::is_manifest_in_flight(name)
+                || (name == results::RUNS_DIR && dir_is_empty(&results::runs_dir(out)));
+            !ours
+        })
+        .collect();
     if Manifest::path(out).exists() {
         let old = Manifest::read(out)?;
         if old.fingerprint != study.fingerprint() {
@@ -876,20 +930,6 @@ pub(crate) fn check_resumable(study: &Study, out: &Path) -> Result<()> {
         }
         return Ok(());
     }
-    let entries = std::fs::read_dir(out)
-        .map_err(|e| UsageError(format!("--out {}: cannot list it: {e}", out.display())))?;
-    let foreign: Vec<String> = entries
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|name| {
-            // `slosh submit` writes its job scripts and logs under `slurm/` before the
-            // shards start, so that folder is the study's own too.
-            let ours = crate::lock::is_lock_file(name)
-                || name == crate::shard::SLURM_SUBDIR
-                || (name == results::RUNS_DIR && dir_is_empty(&results::runs_dir(out)));
-            !ours
-        })
-        .collect();
     if foreign.is_empty() {
         return Ok(());
     }
@@ -910,23 +950,159 @@ fn dir_is_empty(dir: &Path) -> bool {
     std::fs::read_dir(dir).is_ok_and(|mut e| e.next().is_none())
 }
 
-/// Every completed part of `dir` must carry the study's fingerprint: parts of another study
-/// (copied in, or left by an edited study) are refused rather than mixed into its summary.
-pub fn check_parts_belong(dir: &Path, fingerprint: &str) -> Result<()> {
+/// What every part of a results folder must be: written by its study (the fingerprint in
+/// its metadata), with its study's columns, and holding the runs of its chunk.
+#[derive(Debug, Clone)]
+pub struct PartRules {
+    /// The study fingerprint every part carries.
+    pub fingerprint: String,
+    /// The columns of a part, in order, with their types.
+    pub columns: Vec<(String, polars::prelude::DataType)>,
+    /// Runs per part and runs in the study: part `c` holds runs `c * chunk_size ..` (`None`
+    /// for a subset study, whose part `j` holds the runs of level `j`).
+    pub chunks: Option<(u64, u64)>,
+}
+
+impl PartRules {
+    /// The parts of `study`.
+    pub fn of_study(study: &Study) -> Result<PartRules> {
+        let subset = study.subset.is_some();
+        Ok(PartRules {
+            fingerprint: study.fingerprint(),
+            columns: results::expected_part_columns(
+                &study.factor_names(),
+                study.factors.iter().map(|f| f.labels.clone()).collect(),
+                results::PlaceColumns::of(&study.design),
+                subset,
+                // A subset study's parts carry no fill columns (its runs are drawn normals).
+                if subset {
+                    Vec::new()
+                } else {
+                    study.fill_columns.clone()
+                },
+                study.is_steady(),
+            )?,
+            chunks: (!subset).then_some((study.output.chunk_size, study.design.n_runs())),
+        })
+    }
+
+    /// The parts of the results folder `dir` whose manifest is `manifest` (a subset study's
+    /// folder holds its saved state).
+    pub fn of_manifest(dir: &Path, manifest: &Manifest) -> Result<PartRules> {
+        let subset = dir.join(results::SUBSET_STATE_FILE).is_file();
+        let places = match manifest.sensitivity.as_ref().map(|s| s.method.as_str()) {
+            Some("saltelli") => results::PlaceColumns::Saltelli,
+            Some("morris") => results::PlaceColumns::Morris,
+            _ => results::PlaceColumns::None,
+        };
+        Ok(PartRules {
+            fingerprint: manifest.fingerprint.clone(),
+            columns: results::expected_part_columns(
+                &manifest.factor_names(),
+                manifest.factors.iter().map(|f| f.labels.clone()).collect(),
+                places,
+                subset,
+                manifest.fill_columns.clone(),
+                manifest.steady_state,
+            )?,
+            chunks: (!subset).then_some((manifest.chunk_size, manifest.runs)),
+        })
+    }
+}
+
+/// Every completed part of `dir` must follow `rules`: parts of another study (copied in, or
+/// left by an edited study), damaged parts (truncated, with columns added or removed) and
+/// parts that do not hold the runs of their chunk (rows repeated or dropped, a part copied
+/// under another name) are refused, naming the part, rather than mixed into a summary or an
+/// analysis. Reads each part's footer and its `run` column.
+pub fn check_parts_belong(dir: &Path, rules: &PartRules) -> Result<()> {
+    let refuse = |part: &Path, why: String| -> anyhow::Error {
+        UsageError(format!(
+            "{} does not belong to the study of {}: {why}; remove it or choose another --out",
+            part.display(),
+            Manifest::path(dir).display(),
+        ))
+        .into()
+    };
+    let mut seen = std::collections::BTreeSet::new();
     for part in results::part_paths(dir)? {
+        let name = part
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        if !seen.insert(results::parse_part_name(name)) {
+            return Err(refuse(
+                &part,
+                "another file holds the same part (a copy under a longer number)".into(),
+            ));
+        }
         let found = results::part_fingerprint(&part)?;
-        if found.as_deref() != Some(fingerprint) {
-            bail!(UsageError(format!(
-                "{} does not belong to the study of {}: {}; remove it or choose another --out",
-                part.display(),
-                Manifest::path(dir).display(),
+        if found.as_deref() != Some(rules.fingerprint.as_str()) {
+            return Err(refuse(
+                &part,
                 match found {
-                    Some(_) =>
-                        "it was written by another study (or by this study before it \
-                                was edited)",
-                    None => "it carries no study fingerprint",
-                }
-            )));
+                    Some(_) => "it was written by another study (or by this study before it \
+                                was edited)"
+                        .into(),
+                    None => "it carries no study fingerprint".into(),
+                },
+            ));
+        }
+        let columns = results::part_columns(&part)?;
+        if columns != rules.columns {
+            let name = |c: &(String, polars::prelude::DataType)| c.0.clone();
+            let unexpected: Vec<String> = columns
+                .iter()
+                .filter(|c| !rules.columns.iter().any(|e| e.0 == c.0))
+                .map(name)
+                .collect();
+            let missing: Vec<String> = rules
+                .columns
+                .iter()
+                .filter(|e| !columns.iter().any(|c| c.0 == e.0))
+                .map(name)
+                .collect();
+            let why = if !unexpected.is_empty() {
+                format!(
+                    "it has columns its study does not write ({})",
+                    unexpected.join(", ")
+                )
+            } else if !missing.is_empty() {
+                format!("it lacks columns of its study ({})", missing.join(", "))
+            } else {
+                "its columns are not in the order or of the types its study writes".into()
+            };
+            return Err(refuse(&part, format!("a damaged part: {why}")));
+        }
+        if let Some((chunk_size, n_runs)) = rules.chunks {
+            let c = results::parse_part_name(name).unwrap_or(u64::MAX);
+            let start = c.saturating_mul(chunk_size).min(n_runs);
+            let end = c.saturating_add(1).saturating_mul(chunk_size).min(n_runs);
+            if start == end {
+                return Err(refuse(
+                    &part,
+                    format!(
+                        "the study has {} parts, and this is not one of them",
+                        n_runs.div_ceil(chunk_size.max(1))
+                    ),
+                ));
+            }
+            let runs = results::part_runs(&part)?;
+            if !runs.iter().copied().eq(start..end) {
+                return Err(refuse(
+                    &part,
+                    format!(
+                        "a damaged or copied part: it should hold runs {start} to {} in order, \
+                         and holds {} row(s){}",
+                        end - 1,
+                        runs.len(),
+                        match (runs.first(), runs.last()) {
+                            (Some(a), Some(b)) => format!(" of runs {a} to {b}"),
+                            _ => String::new(),
+                        }
+                    ),
+                ));
+            }
         }
     }
     Ok(())

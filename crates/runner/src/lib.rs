@@ -37,6 +37,7 @@ pub mod lock;
 pub mod manifest;
 pub mod paper;
 pub mod plot;
+pub mod response;
 pub mod results;
 pub mod shard;
 pub mod show;

@@ -12,6 +12,12 @@
 //! `std::fs::File::lock`): they are released when the process ends, however it ends, so a
 //! killed writer never leaves a stale lock behind. Each lock file names its holder (process,
 //! host, command), which the message to a refused writer quotes.
+//!
+//! A writer also locks the results folder itself (exclusive or shared, as `.slosh.lock`):
+//! deleting `.slosh.lock` under a running writer lets no second writer in. A lock file is
+//! opened without following a link (`O_NOFOLLOW`) and must be a regular file: one planted as
+//! a link to another file, or a folder in its place, is refused (exit code 2), so nothing is
+//! ever written through it.
 
 use crate::error::UsageError;
 use crate::shard::Shard;
@@ -38,6 +44,8 @@ pub enum Writer {
 #[derive(Debug)]
 pub struct WriterLock {
     held: Vec<File>,
+    /// The results folder, locked as `.slosh.lock` is (exclusive or shared).
+    _folder: Option<File>,
 }
 
 /// Whether `name` is one of the lock files (which a results directory may hold besides its
@@ -57,14 +65,66 @@ fn shard_lock_count(name: &str) -> Option<u64> {
     n.parse().ok()
 }
 
+/// Opens (or creates) a lock file: a regular file, never through a link. A lock planted as
+/// a link to another file (anyone may write into a shared results folder) would otherwise
+/// have this writer sign its name into that file; a folder, a pipe or a device is no lock
+/// either. The file is not truncated here: only [`sign`] writes it, once it is held.
 fn open_lock(path: &Path) -> Result<File> {
-    OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .open(path)
-        .with_context(|| format!("opening the lock file {}", path.display()))
+    let mut options = OpenOptions::new();
+    options.read(true).write(true).create(true).truncate(false);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        // O_NONBLOCK: opening a pipe planted at the name must not wait for a writer.
+        options.custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK);
+    }
+    let not_a_lock = |what: &str| -> anyhow::Error {
+        UsageError(format!(
+            "the lock file {} is {what}, not a regular file: slosh neither writes through it \
+             nor replaces it; remove it and try again (the next writer creates it afresh)",
+            path.display()
+        ))
+        .into()
+    };
+    let kind = |meta: &std::fs::Metadata| {
+        if meta.file_type().is_symlink() {
+            "a symbolic link"
+        } else if meta.is_dir() {
+            "a folder"
+        } else {
+            "a device, a pipe or a socket"
+        }
+    };
+    let file = match options.open(path) {
+        Ok(file) => file,
+        Err(e) => {
+            return match std::fs::symlink_metadata(path) {
+                Ok(meta) if !meta.is_file() => Err(not_a_lock(kind(&meta))),
+                _ => Err(e).with_context(|| format!("opening the lock file {}", path.display())),
+            };
+        }
+    };
+    let meta = file
+        .metadata()
+        .with_context(|| format!("reading the lock file {}", path.display()))?;
+    if !meta.is_file() {
+        return Err(not_a_lock(kind(&meta)));
+    }
+    Ok(file)
+}
+
+/// The results folder itself, opened to be locked: a writer also locks the folder, which no
+/// one can delete or replace the way they can `.slosh.lock` (a lock on a deleted lock file
+/// keeps nobody out).
+/// (Unix only: elsewhere a folder cannot be opened as a file, and only the lock files lock.)
+fn open_folder(dir: &Path) -> Result<Option<File>> {
+    if cfg!(unix) {
+        File::open(dir)
+            .map(Some)
+            .with_context(|| format!("opening the results folder {}", dir.display()))
+    } else {
+        Ok(None)
+    }
 }
 
 /// What a lock file says of its holder.
@@ -115,6 +175,31 @@ impl WriterLock {
             .lock()
             .with_context(|| format!("locking {}", dir.join(REGISTER_LOCK).display()))?;
         let mut whole = open_lock(&dir.join(DIR_LOCK))?;
+        let folder = open_folder(dir)?;
+        let folder_lock = match (&folder, writer) {
+            (None, _) => Ok(()),
+            (Some(f), Writer::Whole) => f.try_lock(),
+            (Some(f), Writer::Shard(_)) => f.try_lock_shared(),
+        };
+        match folder_lock {
+            Ok(()) => {}
+            Err(TryLockError::WouldBlock) => {
+                // Also when `.slosh.lock` was removed (or replaced) under a live writer: it
+                // still holds the folder.
+                let what = match writer {
+                    Writer::Whole => "another writer holds it",
+                    Writer::Shard(_) => "a whole-study writer holds it",
+                };
+                let mut shown = busy(dir, what, &mut whole);
+                if let Some((_, mut f)) = live_shard_locks(dir, None)?.into_iter().next() {
+                    shown = busy(dir, "a shard of the study holds it", &mut f);
+                }
+                return Err(shown);
+            }
+            Err(TryLockError::Error(e)) => {
+                return Err(e).with_context(|| format!("locking {}", dir.display()));
+            }
+        }
         let mut held = Vec::new();
         match writer {
             Writer::Whole => match whole.try_lock() {
@@ -173,7 +258,10 @@ impl WriterLock {
             }
         }
         drop(register);
-        Ok(WriterLock { held })
+        Ok(WriterLock {
+            held,
+            _folder: folder,
+        })
     }
 
     /// Writes this writer's identity (`what`, its process and host) into the locks it holds
@@ -247,6 +335,41 @@ mod tests {
         // Released with their holders: a new split and a whole writer may start.
         drop(WriterLock::acquire(dir, shard(1, 3)).unwrap());
         drop(WriterLock::acquire(dir, Writer::Whole).unwrap());
+    }
+
+    #[test]
+    fn the_folder_stays_locked_when_its_lock_file_is_removed() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
+        let first = WriterLock::acquire(dir, Writer::Whole).unwrap();
+        std::fs::remove_file(dir.join(DIR_LOCK)).unwrap();
+        let e = WriterLock::acquire(dir, Writer::Whole).unwrap_err();
+        assert!(e.to_string().contains("is being written by"), "{e}");
+        assert!(WriterLock::acquire(dir, shard(1, 2)).is_err());
+        drop(first);
+        drop(WriterLock::acquire(dir, Writer::Whole).unwrap());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_lock_file_that_is_not_a_regular_file_is_refused_and_not_written() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("res");
+        std::fs::create_dir(&dir).unwrap();
+        let victim = tmp.path().join("victim.txt");
+        std::fs::write(&victim, "victim data").unwrap();
+        std::os::unix::fs::symlink(&victim, dir.join(DIR_LOCK)).unwrap();
+        let e = WriterLock::acquire(&dir, Writer::Whole).unwrap_err();
+        assert!(e.is::<UsageError>(), "{e}");
+        assert!(e.to_string().contains("symbolic link"), "{e}");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "victim data");
+        std::fs::remove_file(dir.join(DIR_LOCK)).unwrap();
+        std::fs::create_dir(dir.join(DIR_LOCK)).unwrap();
+        let e = WriterLock::acquire(&dir, Writer::Whole).unwrap_err();
+        assert!(
+            e.to_string().contains("a folder, not a regular file"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -56,6 +56,12 @@ pub struct Manifest {
     /// `slosh analyze` needs to recompute the indices from the parts alone).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensitivity: Option<SensitivityRecord>,
+    /// The columns of the compartments' fills in every part (`tank.fill_1`, ...).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fill_columns: Vec<String>,
+    /// Whether the runs are steady states (their parts carry the threshold columns).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub steady_state: bool,
 }
 
 /// A sensitivity design and its analysis settings, as recorded in the manifest.
@@ -150,6 +156,18 @@ pub struct Timings {
     pub runs_per_s: f64,
 }
 
+/// The temporary file a manifest is written to before it is renamed into place:
+/// `.manifest.json.<pid>.tmp`.
+const MANIFEST_TMP_PREFIX: &str = ".manifest.json.";
+const MANIFEST_TMP_SUFFIX: &str = ".tmp";
+
+/// Whether `name` is a manifest being written ([`Manifest::write`]'s temporary file).
+pub fn is_manifest_in_flight(name: &str) -> bool {
+    name.strip_prefix(MANIFEST_TMP_PREFIX)
+        .and_then(|rest| rest.strip_suffix(MANIFEST_TMP_SUFFIX))
+        .is_some_and(|pid| !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()))
+}
+
 impl Manifest {
     /// Path of the manifest in `dir`.
     pub fn path(dir: &Path) -> PathBuf {
@@ -189,6 +207,12 @@ impl Manifest {
                 ..Timings::default()
             },
             sensitivity: SensitivityRecord::of(study),
+            fill_columns: if study.subset.is_some() {
+                Vec::new()
+            } else {
+                study.fill_columns.clone()
+            },
+            steady_state: study.is_steady(),
         }
     }
 
@@ -231,10 +255,34 @@ impl Manifest {
     /// concurrent shards and a kill at any moment leave a whole manifest.
     pub fn write(&self, dir: &Path) -> Result<()> {
         let path = Self::path(dir);
-        let tmp = dir.join(format!(".{MANIFEST_FILE}.{}.tmp", std::process::id()));
+        let tmp = dir.join(format!(
+            "{MANIFEST_TMP_PREFIX}{}{MANIFEST_TMP_SUFFIX}",
+            std::process::id()
+        ));
         let text = serde_json::to_string_pretty(self)? + "\n";
-        std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+        std::io::Write::write_all(&mut crate::results::create_new(&tmp)?, text.as_bytes())
+            .with_context(|| format!("writing {}", tmp.display()))?;
         std::fs::rename(&tmp, &path).with_context(|| format!("writing {}", path.display()))?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_a_manifests_own_temporary_file_is_in_flight() {
+        assert!(is_manifest_in_flight(".manifest.json.4242.tmp"));
+        for name in [
+            MANIFEST_FILE,
+            ".manifest.json..tmp",
+            ".manifest.json.42x.tmp",
+            "manifest.json.42.tmp",
+            ".manifest.json.42",
+            "notes.txt",
+        ] {
+            assert!(!is_manifest_in_flight(name), "{name}");
+        }
     }
 }

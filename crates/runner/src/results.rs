@@ -25,13 +25,16 @@ use anyhow::{Context, bail, ensure};
 // Explicit imports: the polars prelude's `PolarsContext::with_context` would clash
 // with `anyhow::Context`.
 use polars::prelude::{
-    Column, DataFrame, KeyValueMetadata, LazyFrame, ParquetCompression, ParquetReader,
+    Column, DataFrame, DataType, KeyValueMetadata, LazyFrame, ParquetCompression, ParquetReader,
     ParquetWriter, PlRefPath, PolarsResult, ScanArgsParquet, SerReader, SortMultipleOptions,
 };
 
 use crate::error::UsageError;
 use slosh_sampler::DesignPlace;
 
+/// The saved state of a subset study in its results directory (which marks the folder as a
+/// subset study's; see [`crate::analysis::rare_event`]).
+pub const SUBSET_STATE_FILE: &str = "subset_state.json";
 /// Sub-directory of a results directory that holds the run parts.
 pub const RUNS_DIR: &str = "runs";
 /// File name of the per-cell summary inside a results directory.
@@ -664,6 +667,34 @@ pub fn runs_dir(dir: &Path) -> PathBuf {
     dir.join(RUNS_DIR)
 }
 
+/// Creates `DIR/runs` unless it is there, as a folder of the results folder itself: a
+/// `runs` that is a link (to another user's folder, say) or a file is refused (exit code 2),
+/// so that no part is written through it.
+pub fn create_runs_dir(dir: &Path) -> anyhow::Result<()> {
+    let runs = runs_dir(dir);
+    // Another shard may create it at the same moment.
+    if let Err(e) = fs::create_dir(&runs)
+        && e.kind() != std::io::ErrorKind::AlreadyExists
+    {
+        return Err(e).with_context(|| format!("creating {}", runs.display()));
+    }
+    match fs::symlink_metadata(&runs) {
+        Ok(meta) if meta.is_dir() => Ok(()),
+        Ok(meta) => Err(UsageError(format!(
+            "{}: is {}, not a folder of the results folder: slosh writes its parts only into \
+             a folder of its own; remove it, or choose another --out",
+            runs.display(),
+            if meta.file_type().is_symlink() {
+                "a symbolic link"
+            } else {
+                "a file"
+            }
+        ))
+        .into()),
+        Err(e) => Err(e).with_context(|| format!("creating {}", runs.display())),
+    }
+}
+
 /// `DIR/summary.parquet`.
 pub fn summary_path(dir: &Path) -> PathBuf {
     dir.join(SUMMARY_FILE)
@@ -681,7 +712,7 @@ pub fn part_path(dir: &Path, chunk_index: u64) -> PathBuf {
 
 /// Chunk index of a completed part's file name, `None` for any other name
 /// (temporary files start with a dot and end in `.tmp`, so they never match).
-fn parse_part_name(name: &str) -> Option<u64> {
+pub(crate) fn parse_part_name(name: &str) -> Option<u64> {
     let digits = name.strip_prefix("part-")?.strip_suffix(".parquet")?;
     if digits.len() < 6 || !digits.bytes().all(|b| b.is_ascii_digit()) {
         return None;
@@ -739,7 +770,7 @@ fn write_parquet_atomic_with(
     // mistake) from writing into one temporary file.
     let tmp = parent.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| -> anyhow::Result<()> {
-        let mut file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        let mut file = create_new(&tmp)?;
         let metadata = (!metadata.is_empty()).then(|| {
             KeyValueMetadata::from_static(
                 metadata
@@ -766,6 +797,19 @@ fn write_parquet_atomic_with(
         let _ = fs::remove_file(&tmp);
     }
     result
+}
+
+/// Creates the temporary file `path` afresh: a leftover of a killed writer with the same
+/// process id is removed first, and `create_new` never opens a file through a link planted at
+/// the name (it fails on any existing name, a link included), so a write into a results
+/// folder never lands outside it.
+pub(crate) fn create_new(path: &Path) -> anyhow::Result<File> {
+    let _ = fs::remove_file(path);
+    fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+        .with_context(|| format!("creating {}", path.display()))
 }
 
 /// Make a rename inside `dir` durable.
@@ -815,17 +859,94 @@ pub const FINGERPRINT_KEY: &str = "slosh.study_fingerprint";
 pub fn part_fingerprint(path: &Path) -> anyhow::Result<Option<String>> {
     let file = File::open(path).with_context(|| format!("opening {}", path.display()))?;
     let mut reader = ParquetReader::new(file);
-    let meta = reader.get_metadata().map_err(|e| {
-        UsageError(format!(
-            "{}: not a readable Parquet part: {e}",
-            path.display()
-        ))
-    })?;
+    let meta = reader.get_metadata().map_err(|e| unreadable(path, e))?;
     Ok(meta.key_value_metadata().as_ref().and_then(|kv| {
         kv.iter()
             .find(|kv| kv.key == FINGERPRINT_KEY)
             .and_then(|kv| kv.value.clone())
     }))
+}
+
+/// The columns of a part with their types, in order, as its footer says. The names are the
+/// Parquet schema's (the columns the file holds); the types are those of the Arrow schema
+/// that writers store beside it, unless that schema names other columns (a file rewritten
+/// with its old metadata), whose columns then have no type here (`Null`).
+pub fn part_columns(path: &Path) -> anyhow::Result<Vec<(String, DataType)>> {
+    let file = File::open(path).with_context(|| format!("opening {}", path.display()))?;
+    let mut reader = ParquetReader::new(file);
+    let stored: Vec<String> = reader
+        .get_metadata()
+        .map_err(|e| unreadable(path, e))?
+        .schema()
+        .fields()
+        .iter()
+        .map(|f| f.name().to_string())
+        .collect();
+    let schema = reader.schema().map_err(|e| unreadable(path, e))?;
+    let typed: Vec<(String, DataType)> = schema
+        .iter_values()
+        .map(|f| (f.name.to_string(), DataType::from_arrow_field(f)))
+        .collect();
+    if typed.iter().map(|(n, _)| n).eq(stored.iter()) {
+        Ok(typed)
+    } else {
+        Ok(stored.into_iter().map(|n| (n, DataType::Null)).collect())
+    }
+}
+
+/// The `run` column of a part.
+pub fn part_runs(path: &Path) -> anyhow::Result<Vec<u64>> {
+    let file = File::open(path).with_context(|| format!("opening {}", path.display()))?;
+    let df = ParquetReader::new(file)
+        .with_columns(Some(vec!["run".into()]))
+        .finish()
+        .map_err(|e| unreadable(path, e))?;
+    let runs = df
+        .column("run")
+        .and_then(|c| c.u64())
+        .map_err(|e| unreadable(path, e))?;
+    Ok(runs.into_no_null_iter().collect())
+}
+
+/// A part that cannot be read: damaged (truncated, edited) or not a part at all, which is
+/// the user's to remove (exit code 2).
+pub(crate) fn unreadable(path: &Path, e: impl std::fmt::Display) -> anyhow::Error {
+    UsageError(format!(
+        "{}: not a readable Parquet part: {e}; remove it (a resumed run computes it again)",
+        path.display()
+    ))
+    .into()
+}
+
+/// The columns of the parts of a study with the factors `names` (`labels`: the level names
+/// of a categorical factor, whose column holds them as text), the place columns `places`
+/// and, for a subset study, the columns of [`SUBSET_COLUMNS`]; then the compartments' fill
+/// columns `fill_columns` and, for a steady-state study, [`STEADY_METRIC_COLUMNS`]: those
+/// [`ChunkBuilder`] writes.
+pub fn expected_part_columns(
+    names: &[String],
+    labels: Vec<Option<Vec<String>>>,
+    places: PlaceColumns,
+    subset: bool,
+    fill_columns: Vec<String>,
+    steady: bool,
+) -> anyhow::Result<Vec<(String, DataType)>> {
+    let mut chunk = ChunkBuilder::new(names, 0)
+        .with_labels(labels)
+        .with_places(places)
+        .with_fill_columns(fill_columns);
+    if subset {
+        chunk = chunk.with_subset_columns();
+    }
+    if steady {
+        chunk = chunk.with_steady_columns();
+    }
+    Ok(chunk
+        .to_dataframe()?
+        .schema()
+        .iter()
+        .map(|(name, dtype)| (name.to_string(), dtype.clone()))
+        .collect())
 }
 
 /// Chunk indices already complete on disk (files `runs/part-*.parquet` only; temporary

@@ -29,8 +29,11 @@ pub enum Source {
 
 /// The summary of a results folder as it stands: `summary.parquet` when it is at least as
 /// new as every part, otherwise computed from the parts written so far (the study is
-/// running, was interrupted or is sharded), writing nothing.
+/// running, was interrupted or is sharded), writing nothing. Its parts are checked as
+/// `merge` checks them ([`crate::exec::check_parts_belong`]): a part of another study or a
+/// damaged one is refused, not shown as the study's.
 pub fn current_summary(dir: &Path, manifest: &Manifest) -> Result<(DataFrame, Source)> {
+    crate::exec::check_parts_belong(dir, &crate::exec::PartRules::of_manifest(dir, manifest)?)?;
     let parts = results::part_paths(dir)?;
     let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
     let newest_part = parts
@@ -44,7 +47,14 @@ pub fn current_summary(dir: &Path, manifest: &Manifest) -> Result<(DataFrame, So
     {
         let file = std::fs::File::open(&summary_file)
             .with_context(|| format!("opening {}", summary_file.display()))?;
-        return Ok((ParquetReader::new(file).finish()?, Source::File));
+        let summary = ParquetReader::new(file).finish().map_err(|e| {
+            UsageError(format!(
+                "{}: not a readable summary: {e}; rebuild it with slosh merge {}",
+                summary_file.display(),
+                dir.display()
+            ))
+        })?;
+        return Ok((summary, Source::File));
     }
     if parts.is_empty() {
         return Err(UsageError(format!(

@@ -288,6 +288,14 @@ pub fn write_scripts(o: &SubmitOptions) -> anyhow::Result<(PathBuf, PathBuf)> {
     o.validate().map_err(|e| anyhow!(e))?;
     let dir = o.slurm_dir();
     fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    // The scripts go into a folder of the results folder itself, never through a link.
+    if fs::symlink_metadata(&dir).is_ok_and(|m| m.file_type().is_symlink()) {
+        bail!(crate::error::UsageError(format!(
+            "{}: is a symbolic link: slosh submit writes its scripts only into a folder of the \
+             results folder; remove it, or choose another --out",
+            dir.display()
+        )));
+    }
     let array = o.array_script_path();
     let merge = o.merge_script_path();
     write_executable(&array, &render_array_script(o))?;
@@ -357,15 +365,25 @@ pub fn parse_parsable(stdout: &str) -> Option<String> {
     (!id.is_empty() && id.bytes().all(|b| b.is_ascii_digit())).then(|| id.to_string())
 }
 
+/// Writes a script through a new temporary file renamed over `path`, so that a link planted
+/// at the script's name in a shared results folder is replaced, never written through.
 fn write_executable(path: &Path, contents: &str) -> anyhow::Result<()> {
-    fs::write(path, contents).with_context(|| format!("writing {}", path.display()))?;
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .with_context(|| format!("{} has no UTF-8 file name", path.display()))?;
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let mut file = crate::results::create_new(&tmp)?;
+    std::io::Write::write_all(&mut file, contents.as_bytes())
+        .with_context(|| format!("writing {}", tmp.display()))?;
+    drop(file);
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        fs::set_permissions(path, fs::Permissions::from_mode(0o755))
+        fs::set_permissions(&tmp, fs::Permissions::from_mode(0o755))
             .with_context(|| format!("making {} executable", path.display()))?;
     }
-    Ok(())
+    fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
 }
 
 fn common_sbatch_lines(s: &mut String, o: &SubmitOptions) {

@@ -278,7 +278,7 @@ fn read_part(path: &Path, columns: &[String]) -> Result<DataFrame> {
     ParquetReader::new(file)
         .with_columns(Some(columns.to_vec()))
         .finish()
-        .with_context(|| format!("reading {}", path.display()))
+        .map_err(|e| crate::results::unreadable(path, e))
 }
 
 /// The summary of every part under `dir/runs/`, one row per cell in cell order (see
@@ -325,7 +325,15 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
             let c = cell.get(row).context("a run without a cell")?;
             if current.as_ref().is_none_or(|s| s.cell != c) {
                 if let Some(done) = current.take() {
-                    ensure!(done.cell < c, "{}: runs out of cell order", path.display());
+                    if done.cell >= c {
+                        return Err(crate::error::UsageError(format!(
+                            "{}: its runs are out of cell order, or repeat those of an \
+                             earlier part: a damaged or copied part; remove it (a resumed run \
+                             computes it again)",
+                            path.display()
+                        ))
+                        .into());
+                    }
                     finish_cell(done, &parts, &second_pass, &summarised, &mut out)?;
                 }
                 let factors = factor_names

@@ -532,7 +532,9 @@ fn a_threshold_the_metric_cannot_reach_stalls_with_a_clear_error() {
             ..
         } => {
             assert_eq!(levels, 3);
-            assert!((probability - 1e-3).abs() < 1e-12);
+            // The tail curve at the last threshold: p0^2 of the levels before it, times the
+            // share of the last level's samples at or above it (p0 or a little more).
+            assert!((1e-3..1.2e-3).contains(&probability), "{probability}");
         }
         other => panic!("{other}"),
     }

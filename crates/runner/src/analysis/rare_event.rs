@@ -67,7 +67,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// The engine's state after the last completed level, in a results directory.
-pub const STATE_FILE: &str = "subset_state.json";
+pub const STATE_FILE: &str = crate::results::SUBSET_STATE_FILE;
 /// The estimate, in a results directory.
 pub const RESULT_FILE: &str = "rare_event.json";
 /// The figure of the tail curve `P(Y >= y)`, in a results directory.
@@ -148,10 +148,9 @@ pub fn run_subset(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result
     let mut lock = WriterLock::acquire(out, Writer::Whole)?;
     crate::exec::check_resumable(study, out)?;
     let fingerprint = study.fingerprint();
-    crate::exec::check_parts_belong(out, &fingerprint)?;
+    crate::exec::check_parts_belong(out, &crate::exec::PartRules::of_study(study)?)?;
+    results::create_runs_dir(out)?;
     lock.sign(Writer::Whole, &format!("run {}", study.path.display()));
-    std::fs::create_dir_all(results::runs_dir(out))
-        .with_context(|| format!("creating {}", out.display()))?;
     let threads = opts.threads.unwrap_or_else(|| {
         std::thread::available_parallelism()
             .map(|n| n.get())
@@ -415,7 +414,7 @@ impl LimitState for Evaluator<'_, '_> {
                 } else {
                     0
                 },
-                factors,
+                factors: study.recorded(&factors),
                 place: None,
                 outcome,
                 fills: Vec::new(),
@@ -496,8 +495,7 @@ fn write_atomic(path: &Path, text: &str) -> Result<()> {
         .and_then(|n| n.to_str())
         .context("a file name")?;
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let mut file =
-        std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    let mut file = crate::results::create_new(&tmp)?;
     file.write_all(text.as_bytes())
         .and_then(|()| file.sync_all())
         .with_context(|| format!("writing {}", tmp.display()))?;
@@ -561,7 +559,12 @@ pub fn result_json(
         .factor_names()
         .iter()
         .cloned()
-        .zip(inputs.factor_values(&dp.u).into_iter().map(|v| json!(v)))
+        .zip(
+            study
+                .recorded(&inputs.factor_values(&dp.u))
+                .into_iter()
+                .map(|v| json!(v)),
+        )
         .collect();
     let u_bits: String =
         dp.u.iter()

@@ -10,12 +10,13 @@
 //!
 //! * `DIR/sensitivity.parquet` (Saltelli): one row per metric and factor, in the order of
 //!   the metrics and of the study's factors: `metric`, `factor`, `S1`, `S1_conf`, `ST`,
-//!   `ST_conf` (bootstrap half-widths), and with `scrambles > 1` also `S1_scr_mean`,
-//!   `S1_scr_conf`, `ST_scr_mean`, `ST_scr_conf` (mean over scrambles and its Student-t
-//!   half-width);
+//!   `ST_conf` (bootstrap half-widths, NaN without resamples), and with `scrambles > 1`
+//!   also `S1_scr_mean`, `S1_scr_conf`, `ST_scr_mean`, `ST_scr_conf` (mean over scrambles
+//!   and its Student-t half-width), then `constant`: whether the metric took the same value
+//!   in every run, which leaves its indices undefined (NaN);
 //! * `DIR/sensitivity_s2.parquet` (Saltelli with `second_order = true`): one row per metric
 //!   and pair `i < j`: `metric`, `factor_i`, `factor_j`, `S2`, `S2_conf`, and with
-//!   `scrambles > 1` `S2_scr_mean`, `S2_scr_conf`;
+//!   `scrambles > 1` `S2_scr_mean`, `S2_scr_conf`, then `constant`;
 //! * `DIR/morris.parquet` (Morris): `metric`, `factor`, `mu`, `mu_star`, `sigma`,
 //!   `mu_star_conf`;
 //! * `DIR/sensitivity.png`: per metric, bars of S1 and ST with their intervals (the scramble
@@ -312,6 +313,14 @@ fn refusal(dir: &Path, metric: &Metric, e: AnalysisError) -> anyhow::Error {
         ))
         .into(),
         AnalysisError::InvalidOption { .. } => UsageError(message).into(),
+        // Rows that repeat a run or lie outside the design: damaged or copied parts.
+        AnalysisError::DuplicateRun { .. } | AnalysisError::OutsideDesign { .. } => {
+            UsageError(format!(
+                "{message}: a damaged or copied part under {}",
+                results::runs_dir(dir).display()
+            ))
+            .into()
+        }
         _ => anyhow::anyhow!(message),
     }
 }
@@ -366,22 +375,24 @@ pub fn tables(a: &Analysis) -> Result<Vec<(&'static str, DataFrame)>> {
     let mut out = Vec::new();
     match &a.indices {
         Indices::Sobol(all) => {
-            let (mut metric, mut factor) = (Vec::new(), Vec::new());
+            let (mut metric, mut factor, mut constant) = (Vec::new(), Vec::new(), Vec::new());
             let (mut s1, mut st) = (Vec::new(), Vec::new());
-            let (mut metric2, mut fi, mut fj, mut s2) =
-                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            let (mut metric2, mut fi, mut fj, mut s2, mut constant2) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
             for (m, si) in a.metrics.iter().zip(all) {
                 for i in 0..d {
                     metric.push(m.to_string());
                     factor.push(a.factors[i].clone());
                     s1.push(&si.s1[i]);
                     st.push(&si.st[i]);
+                    constant.push(si.constant);
                 }
                 for p in &si.s2 {
                     metric2.push(m.to_string());
                     fi.push(a.factors[p.i].clone());
                     fj.push(a.factors[p.j].clone());
                     s2.push(&p.estimate);
+                    constant2.push(si.constant);
                 }
             }
             let mut cols = vec![
@@ -389,6 +400,7 @@ pub fn tables(a: &Analysis) -> Result<Vec<(&'static str, DataFrame)>> {
                 Column::new("factor".into(), factor),
             ];
             est_columns(&mut cols, &[("S1", &s1), ("ST", &st)], scr)?;
+            cols.push(Column::new("constant".into(), constant));
             out.push((SENSITIVITY_FILE, DataFrame::new(s1.len(), cols)?));
             if !s2.is_empty() {
                 let mut cols = vec![
@@ -397,6 +409,7 @@ pub fn tables(a: &Analysis) -> Result<Vec<(&'static str, DataFrame)>> {
                     Column::new("factor_j".into(), fj),
                 ];
                 est_columns(&mut cols, &[("S2", &s2)], scr)?;
+                cols.push(Column::new("constant".into(), constant2));
                 out.push((SENSITIVITY_S2_FILE, DataFrame::new(s2.len(), cols)?));
             }
         }
@@ -453,9 +466,14 @@ pub fn table(a: &Analysis, confidence: f64) -> String {
     match &a.indices {
         Indices::Sobol(all) => {
             for (m, si) in a.metrics.iter().zip(all) {
+                let bootstrap = if si.resamples >= 2 {
+                    format!("+- {pct} % bootstrap")
+                } else {
+                    "no bootstrap".to_string()
+                };
                 let _ = writeln!(
                     s,
-                    "Sobol' indices of {m} ({} runs; +- {pct} % bootstrap{}):",
+                    "Sobol' indices of {m} ({} runs; {bootstrap}{}):",
                     a.runs,
                     if a.scrambles > 1 {
                         format!(", and mean +- t-interval over {} scrambles", a.scrambles)
@@ -463,13 +481,28 @@ pub fn table(a: &Analysis, confidence: f64) -> String {
                         String::new()
                     }
                 );
+                if si.constant {
+                    let _ = writeln!(
+                        s,
+                        "  {m} is constant: every run gives the same value, so there is no \
+                         variance to apportion and its indices are undefined (NaN)"
+                    );
+                    continue;
+                }
                 let _ = write!(s, "  {:width$}  {:>17}  {:>17}", "factor", "S1", "ST");
                 if a.scrambles > 1 {
                     let _ = write!(s, "  {:>17}  {:>17}", "S1 (scrambles)", "ST (scrambles)");
                 }
                 s.push('\n');
                 for (i, f) in a.factors.iter().enumerate() {
-                    let pm = |v: f64, c: f64| format!("{v:>7.4} +- {c:<6.4}");
+                    // Without an interval (no bootstrap), the value alone.
+                    let pm = |v: f64, c: f64| {
+                        if c.is_nan() {
+                            format!("{v:>7.4}{:10}", "")
+                        } else {
+                            format!("{v:>7.4} +- {c:<6.4}")
+                        }
+                    };
                     let _ = write!(
                         s,
                         "  {f:width$}  {}  {}",
@@ -482,20 +515,31 @@ pub fn table(a: &Analysis, confidence: f64) -> String {
                     s.push('\n');
                 }
                 for p in &si.s2 {
-                    let _ = writeln!(
+                    let _ = write!(
                         s,
-                        "  S2 {} x {}: {:.4} +- {:.4}",
-                        a.factors[p.i], a.factors[p.j], p.estimate.value, p.estimate.conf
+                        "  S2 {} x {}: {:.4}",
+                        a.factors[p.i], a.factors[p.j], p.estimate.value
                     );
+                    if !p.estimate.conf.is_nan() {
+                        let _ = write!(s, " +- {:.4}", p.estimate.conf);
+                    }
+                    s.push('\n');
                 }
             }
         }
         Indices::Morris(all) => {
             for (m, mi) in a.metrics.iter().zip(all) {
+                // Without resamples the intervals are NaN: no interval is printed.
+                let bootstrap = mi.factors.iter().any(|x| !x.mu_star_conf.is_nan());
                 let _ = writeln!(
                     s,
-                    "Morris elementary effects of {m} ({} runs; mu* +- {pct} % bootstrap):",
-                    a.runs
+                    "Morris elementary effects of {m} ({} runs; {}):",
+                    a.runs,
+                    if bootstrap {
+                        format!("mu* +- {pct} % bootstrap")
+                    } else {
+                        "no bootstrap".to_string()
+                    }
                 );
                 let _ = writeln!(
                     s,
@@ -503,10 +547,15 @@ pub fn table(a: &Analysis, confidence: f64) -> String {
                     "factor", "mu", "mu*", "sigma"
                 );
                 for (f, x) in a.factors.iter().zip(&mi.factors) {
+                    let conf = if x.mu_star_conf.is_nan() {
+                        format!("{:11}", "")
+                    } else {
+                        format!(" +- {:<8.2e}", x.mu_star_conf)
+                    };
                     let _ = writeln!(
                         s,
-                        "  {f:width$}  {:>11.4e}  {:>11.4e} +- {:<8.2e}  {:>11.4e}",
-                        x.mu, x.mu_star, x.mu_star_conf, x.sigma
+                        "  {f:width$}  {:>11.4e}  {:>11.4e}{conf}  {:>11.4e}",
+                        x.mu, x.mu_star, x.sigma
                     );
                 }
             }
@@ -527,13 +576,45 @@ pub fn analyze_dir(dir: &Path, overrides: &Overrides) -> Result<(Analysis, Analy
             dir.display()
         ))
     })?;
-    let settings = settings(&record, overrides)?;
+    settings(&record, overrides)?;
     let mut lock = WriterLock::acquire(dir, Writer::Whole)?;
     let manifest = Manifest::read(dir)?;
-    crate::exec::check_parts_belong(dir, &manifest.fingerprint)?;
+    let settings = analyze_checked(dir, &manifest, overrides)?;
     let analysis = analyze(dir, &manifest, &settings)?;
     // Signed only once there is something to write: a refusal leaves the folder as it was.
     lock.sign(Writer::Whole, "analyze");
     write(dir, &analysis)?;
     Ok((analysis, settings))
+}
+
+/// [`analyze_dir`] by a writer that already holds the folder's lock (`slosh merge` of a
+/// Saltelli or Morris study), with its manifest.
+pub fn analyze_held(
+    dir: &Path,
+    manifest: &Manifest,
+    overrides: &Overrides,
+) -> Result<(Analysis, AnalysisSettings)> {
+    let settings = analyze_checked(dir, manifest, overrides)?;
+    let analysis = analyze(dir, manifest, &settings)?;
+    write(dir, &analysis)?;
+    Ok((analysis, settings))
+}
+
+/// The settings of an analysis of `dir`, once its parts are checked as its study's
+/// ([`crate::exec::check_parts_belong`]).
+fn analyze_checked(
+    dir: &Path,
+    manifest: &Manifest,
+    overrides: &Overrides,
+) -> Result<AnalysisSettings> {
+    let record = manifest.sensitivity.as_ref().ok_or_else(|| {
+        UsageError(format!(
+            "{}: not the results of a sensitivity study (expected [design] method = \
+             \"saltelli\" or \"morris\")",
+            dir.display()
+        ))
+    })?;
+    let settings = settings(record, overrides)?;
+    crate::exec::check_parts_belong(dir, &crate::exec::PartRules::of_manifest(dir, manifest)?)?;
+    Ok(settings)
 }

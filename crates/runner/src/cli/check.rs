@@ -51,11 +51,6 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
             inputs.len(),
             inputs.profile_len()
         );
-        println!(
-            "  about {} runs per factor of {} in probability after level 0",
-            (s.settings.samples_per_level as f64 * (1.0 - s.settings.p0)).round(),
-            round_sig(1.0 / s.settings.p0)
-        );
     }
     match &study.design_spec {
         slosh_sampler::DesignSpec::Random {
@@ -162,8 +157,7 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
     }
     let b = &study.budget;
     println!(
-        "  per run: {} s simulated, {} samples{}; memory: {} of inputs per thread, {} per \
-         part, {} for the summary",
+        "  per run: {} s simulated, {} samples{}; memory: {} of inputs per thread{}",
         round_sig(b.run_seconds),
         b.samples_per_run,
         if b.rk4_steps_per_run > 0.0 {
@@ -172,8 +166,17 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
             String::new()
         },
         human_bytes(b.input_bytes_per_thread),
-        human_bytes(b.chunk_bytes),
-        human_bytes(b.summary_bytes)
+        // A subset study's levels are its parts, and it has no summary: their memory is
+        // given with the levels below.
+        if study.subset.is_some() {
+            String::new()
+        } else {
+            format!(
+                ", {} per part, {} for the summary",
+                human_bytes(b.chunk_bytes),
+                human_bytes(b.summary_bytes)
+            )
+        }
     );
 
     // Time a few runs to estimate the whole.
@@ -197,29 +200,28 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
     }
     let per_run = t0.elapsed().as_secs_f64() / sample.len().max(1) as f64;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let total = per_run * runs as f64 / threads as f64;
-    println!(
-        "  estimated run time: {}{} on {threads} threads ({} ms per run, from {} sample \
-         run(s))",
-        human_duration(total),
-        if study.subset.is_some() {
-            " per level"
-        } else {
-            ""
-        },
+    let time = |runs: u64| per_run * runs as f64 / threads as f64;
+    let timing = format!(
+        "on {threads} threads ({} ms per run, from {} sample run(s))",
         round_sig(round_2(per_run * 1e3)),
         sample.len()
     );
-    let (part_bytes, summary_bytes) =
-        crate::budget::output_bytes(runs, d.n_cells(), study.output.chunk_size);
-    println!(
-        "  in all: {runs} run(s), about {} on {threads} threads, about {} on disk ({} of \
-         parts, {} of summary)",
-        human_duration(total),
-        human_bytes(round_2(part_bytes + summary_bytes)),
-        human_bytes(round_2(part_bytes)),
-        human_bytes(round_2(summary_bytes))
-    );
+    if let Some(s) = &study.subset {
+        print_subset_size(&study, s, &time, &timing)?;
+    } else {
+        let total = time(runs);
+        println!("  estimated run time: {} {timing}", human_duration(total));
+        let (part_bytes, summary_bytes) =
+            crate::budget::output_bytes(runs, d.n_cells(), study.output.chunk_size);
+        println!(
+            "  in all: {runs} run(s), about {} on {threads} threads, about {} on disk ({} of \
+             parts, {} of summary)",
+            human_duration(total),
+            human_bytes(round_2(part_bytes + summary_bytes)),
+            human_bytes(round_2(part_bytes)),
+            human_bytes(round_2(summary_bytes))
+        );
+    }
 
     let mut warnings = failed;
     warnings.extend(study.warnings.iter().cloned());
@@ -267,4 +269,51 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The size of a subset study: level 0 runs `N` runs, each further level `N - N_c` (its `N_c`
+/// chains' seeds are runs of the level before; fewer when a step leaves the support), and
+/// the study stops at the first level that reaches the threshold, after `max_levels` levels
+/// at most: the totals are upper bounds, and say so.
+fn print_subset_size(
+    study: &Study,
+    s: &crate::study::SubsetSpec,
+    time: &dyn Fn(u64) -> f64,
+    timing: &str,
+) -> Result<()> {
+    let n = s.settings.samples_per_level as u64;
+    let chains = ((s.settings.p0 * n as f64).round() as u64).max(1);
+    let further = n - chains;
+    let levels = s.settings.max_levels as u64;
+    let runs = n + (levels - 1) * further;
+    let normals = study.normal_inputs().map_err(UsageError)?.len();
+    println!(
+        "  level 0: {n} runs; then {further} runs per further level ({chains} chain(s) of \
+         about {} states, whose seeds are runs of the level before); at most {levels} levels, \
+         each one part",
+        n / chains
+    );
+    println!(
+        "  estimated run time: {} for level 0, {} per further level {timing}",
+        human_duration(time(n)),
+        human_duration(time(further))
+    );
+    let (part_bytes, state_bytes) =
+        crate::budget::subset_output_bytes(runs, levels, chains, normals);
+    println!(
+        "  in all: at most {runs} run(s) in {levels} levels (an upper bound: the study stops \
+         at the first level that reaches the threshold), about {} on {} threads at most, \
+         about {} on disk at most ({} of parts, {} of saved state and result)",
+        human_duration(time(runs)),
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        human_bytes(round_2(part_bytes + state_bytes)),
+        human_bytes(round_2(part_bytes)),
+        human_bytes(round_2(state_bytes))
+    );
+    println!(
+        "  memory of the levels: about {} at most (the runs' standard normals, their records \
+         and the saved state)",
+        human_bytes(round_2(study.budget.subset_bytes))
+    );
+    Ok(())
 }

@@ -1,5 +1,6 @@
 //! `slosh liquid`: the liquid of each compartment of a tank whose free surface is tilted by
-//! given angles (its exact geometry, [`slosh_core::geometry`]).
+//! given angles (its exact geometry, [`slosh_core::geometry`]), or with `--motion` the
+//! tank's response to a prescribed motion ([`super::liquid_response`]).
 
 use super::check_new_file;
 use super::tank::TankArgs;
@@ -14,23 +15,56 @@ use std::process::ExitCode;
 
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  slosh liquid --diameter 2.4 --length 6.6 --fill 0.5 --alpha 0.3 --beta 0\n  slosh liquid --section ellipse --width 2.6 --height 2.0 --length 6.6 --compartments 3 --fills 0.8,0.5,0 --alpha 0 --beta 0.34 --json\n  slosh liquid --diameter 2.4 --length 6.6 --fill 0.5 --alpha 0 --beta 0.6 --plot liquid.png"
+    after_help = "Examples:\n  slosh liquid --diameter 2.4 --length 6.6 --fill 0.5 --alpha 0.3 --beta 0\n  slosh liquid --section ellipse --width 2.6 --height 2.0 --length 6.6 --compartments 3 --fills 0.8,0.5,0 --alpha 0 --beta 0.34 --json\n  slosh liquid --diameter 2.4 --length 6.6 --fill 0.5 --alpha 0 --beta 0.6 --plot liquid.png\n  slosh liquid --diameter 2.4 --length 1 --fill 0.5 --motion motion.csv --out response.csv --plot response.png"
 )]
 pub(super) struct LiquidArgs {
     #[command(flatten)]
     tank: TankArgs,
     /// The free surface's lateral angle relative to the tank, rad (positive: rising toward
     /// +y, the outside of the turn).
-    #[arg(long, allow_negative_numbers = true)]
-    alpha: f64,
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        required_unless_present = "motion",
+        conflicts_with = "motion"
+    )]
+    alpha: Option<f64>,
     /// The free surface's longitudinal angle relative to the tank, rad (positive: rising
     /// toward the front).
-    #[arg(long, allow_negative_numbers = true)]
-    beta: f64,
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        required_unless_present = "motion",
+        conflicts_with = "motion"
+    )]
+    beta: Option<f64>,
+    /// A prescribed motion of the tank, CSV `t,a_p,a_r` (s, m/s^2; linear between rows, a
+    /// time given twice a jump): write the liquid's loads on the tank to --out.
+    #[arg(long)]
+    motion: Option<PathBuf>,
+    /// With --motion: the liquid model, `modal` or `paper` (their pendulums, bounded by the
+    /// roof), `geometric` (the flat surface in the exact geometry) or `surge` (shallow water
+    /// along a box's length, the pitch plane); docs/validation.md has their errors.
+    #[arg(long, default_value = "modal", requires = "motion")]
+    model: String,
+    /// With --motion: the sampling interval of the response, s.
+    #[arg(long, default_value_t = 0.005, requires = "motion")]
+    dt: f64,
+    /// With --motion: the walls' coefficient of restitution of the bounded models.
+    #[arg(long, default_value_t = slosh_core::liquid::tank::DEFAULT_RESTITUTION, requires = "motion")]
+    restitution: f64,
+    /// With --motion: the response file, .csv or .parquet (t, fx, fy, fz, mx, my, cx, cy, cz).
+    #[arg(long, requires = "motion")]
+    out: Option<PathBuf>,
+    /// With --motion and --plot: a response CSV to draw against the model's (a CFD
+    /// solution, another model's response); may be given more than once.
+    #[arg(long, requires = "motion")]
+    reference: Vec<PathBuf>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
-    /// Also draw the section and the side view to this file (.png or .svg).
+    /// Also draw the section and the side view to this file (.png or .svg); with --motion,
+    /// the response's forces and moments against time.
     #[arg(long)]
     plot: Option<PathBuf>,
     /// Overwrite --plot when it exists.
@@ -53,7 +87,21 @@ fn wall_names(w: &WallContacts) -> Vec<&'static str> {
 }
 
 pub(super) fn cmd_liquid(a: LiquidArgs) -> Result<ExitCode> {
-    for (option, value) in [("--alpha", a.alpha), ("--beta", a.beta)] {
+    if let Some(motion) = &a.motion {
+        return super::liquid_response::cmd_response(super::liquid_response::ResponseOptions {
+            tank: &a.tank,
+            motion,
+            model: &a.model,
+            dt: a.dt,
+            restitution: a.restitution,
+            out: a.out.as_deref(),
+            plot: a.plot.as_deref(),
+            references: &a.reference,
+            force: a.force,
+        });
+    }
+    let (alpha, beta) = (a.alpha.unwrap_or(0.0), a.beta.unwrap_or(0.0));
+    for (option, value) in [("--alpha", alpha), ("--beta", beta)] {
         if !(value.is_finite() && value.abs() <= MAX_SURFACE_ANGLE) {
             return Err(UsageError(format!(
                 "{option} {value}: expected a free-surface angle from -{MAX_SURFACE_ANGLE} to \
@@ -81,7 +129,7 @@ pub(super) fn cmd_liquid(a: LiquidArgs) -> Result<ExitCode> {
     for c in tanker.compartments() {
         let state = c
             .geometry
-            .liquid(a.alpha, a.beta)
+            .liquid(alpha, beta)
             .map_err(|e| UsageError(e.to_string()))?;
         rows.push((c, state));
     }
@@ -101,8 +149,8 @@ pub(super) fn cmd_liquid(a: LiquidArgs) -> Result<ExitCode> {
             })
             .collect();
         let v = serde_json::json!({
-            "alpha": a.alpha,
-            "beta": a.beta,
+            "alpha": alpha,
+            "beta": beta,
             "compartments": compartments,
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
@@ -110,7 +158,7 @@ pub(super) fn cmd_liquid(a: LiquidArgs) -> Result<ExitCode> {
         println!(
             "free surface at alpha = {} rad, beta = {} rad relative to the tank; centroids \
              from each compartment's centre on the axis (x forward, y toward +alpha, z up)",
-            a.alpha, a.beta
+            alpha, beta
         );
         println!(
             "  compartment   fill   liquid mass (kg)   surface offset (m)   cg x (m)   cg y (m)   cg z (m)   the surface meets"
@@ -141,8 +189,8 @@ pub(super) fn cmd_liquid(a: LiquidArgs) -> Result<ExitCode> {
                     .join(", ")
             ),
             section: tank.section_shape(),
-            alpha: a.alpha,
-            beta: a.beta,
+            alpha,
+            beta,
             compartments: rows
                 .iter()
                 .map(|(c, s)| DrawnCompartment {

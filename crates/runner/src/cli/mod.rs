@@ -7,6 +7,7 @@
 mod analyze;
 mod check;
 mod liquid;
+mod liquid_response;
 mod merge;
 mod pendulum;
 mod plot;
@@ -159,39 +160,60 @@ pub(super) fn human_duration(s: f64) -> String {
     }
 }
 
-/// A file a command is about to write: its folder must exist (or be creatable), and an
-/// existing file is replaced only with `--force`.
+/// Folders of the system that no command writes into: devices and the kernel's views.
+const SYSTEM_FOLDERS: [&str; 3] = ["/dev", "/proc", "/sys"];
+
+/// A file a command is about to write: its folder must exist (or be creatable) and be none
+/// of [`SYSTEM_FOLDERS`], and an existing file is replaced only with `force` and only when it
+/// is a regular file (never a device, a pipe, a socket or a link to nothing, not even with
+/// `--force`).
 pub(super) fn check_new_file(option: &str, path: &Path, force: bool) -> Result<()> {
+    let refuse = |why: String| -> anyhow::Error {
+        UsageError(format!("{option} {}: {why}", path.display())).into()
+    };
     if path.is_dir() {
-        return Err(UsageError(format!(
-            "{option} {}: is a directory; expected a file name",
-            path.display()
-        ))
-        .into());
+        return Err(refuse("is a directory; expected a file name".into()));
     }
-    if path.exists() && !force {
-        return Err(UsageError(format!(
-            "{option} {}: exists; pass --force to overwrite it, or choose another name",
-            path.display()
-        ))
-        .into());
-    }
-    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        let mut ancestor = Some(parent);
-        while let Some(a) = ancestor {
-            if a.exists() {
-                if !a.is_dir() {
-                    return Err(UsageError(format!(
-                        "{option} {}: {} is a file, not a folder",
-                        path.display(),
-                        a.display()
-                    ))
-                    .into());
-                }
-                break;
-            }
-            ancestor = a.parent();
+    match (std::fs::metadata(path), std::fs::symlink_metadata(path)) {
+        (Ok(meta), _) if !meta.is_file() => {
+            return Err(refuse(
+                "exists and is not a regular file (a device, a pipe or a socket); expected the \
+                 name of a file to write"
+                    .into(),
+            ));
         }
+        (Ok(_), _) if !force => {
+            return Err(refuse(
+                "exists; pass --force to overwrite it, or choose another name".into(),
+            ));
+        }
+        (Err(_), Ok(link)) if link.file_type().is_symlink() => {
+            return Err(refuse(
+                "is a symbolic link to nothing; expected the name of a file to write".into(),
+            ));
+        }
+        _ => {}
+    }
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let mut ancestor = Some(parent);
+    while let Some(a) = ancestor {
+        if a.exists() {
+            if !a.is_dir() {
+                return Err(refuse(format!("{} is a file, not a folder", a.display())));
+            }
+            let real = a.canonicalize().unwrap_or_else(|_| a.to_path_buf());
+            if let Some(system) = SYSTEM_FOLDERS.iter().find(|s| real.starts_with(s)) {
+                return Err(refuse(format!(
+                    "lies under {system}, a folder of the system (devices and the kernel's \
+                     views); expected a file in a folder of yours"
+                )));
+            }
+            break;
+        }
+        ancestor = a.parent();
     }
     Ok(())
 }

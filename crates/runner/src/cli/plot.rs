@@ -7,7 +7,7 @@ use crate::manifest::Manifest;
 use crate::{budget, plot, show};
 use anyhow::Result;
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
@@ -39,9 +39,13 @@ pub(super) struct PlotArgs {
     /// Keep only the cells where factor KEY has the level VALUE (repeatable).
     #[arg(long, value_name = "KEY=VALUE")]
     at: Vec<String>,
-    /// Output file: .png or .svg (default: DIR/summary.png).
+    /// Output file: .png or .svg (default: DIR/summary.png, which is redrawn in place).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Overwrite an existing --out file (plot's own DIR/summary.png or .svg is redrawn
+    /// without it).
+    #[arg(long)]
+    force: bool,
 }
 
 pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
@@ -129,7 +133,7 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
         ))
         .into());
     }
-    check_new_file("--out", &out, true)?;
+    check_new_file("--out", &out, a.force || is_own_figure(&a.dir, &out))?;
     let (summary, source) = show::current_summary(&a.dir, &manifest)?;
     let steady = show::is_steady(&summary);
     let metric = a
@@ -181,6 +185,21 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
         }
         rows.retain(|&r| column[r] == shown);
         fixed.push(f.key.clone());
+    }
+    if rows.is_empty() {
+        // Each filter matches a level, but not all of them together (a key given twice
+        // with two levels, or levels that no cell combines).
+        let filters: Vec<String> =
+            a.at.iter()
+                .filter_map(|at| at.split_once('='))
+                .map(|(k, v)| format!("{} = {}", k.trim(), v.trim()))
+                .collect();
+        return Err(UsageError(format!(
+            "--at {}: no cell has {}; expected levels that a cell of the study combines",
+            a.at.join(" --at "),
+            filters.join(" and ")
+        ))
+        .into());
     }
     let used: Vec<&str> = [Some(x), by, second]
         .into_iter()
@@ -325,6 +344,23 @@ fn envelope(
         x_label: x.label.clone(),
         lines,
     })
+}
+
+/// Whether `out` is plot's own figure of the results folder `dir` (`DIR/summary.png` or
+/// `DIR/summary.svg`), which it redraws in place.
+fn is_own_figure(dir: &Path, out: &Path) -> bool {
+    let named = out
+        .file_name()
+        .is_some_and(|n| n == "summary.png" || n == "summary.svg");
+    let folder = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    named
+        && match (folder.canonicalize(), dir.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        }
 }
 
 /// An axis or colour-bar title for a summary column, with its unit.

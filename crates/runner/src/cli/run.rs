@@ -31,7 +31,7 @@ pub(super) struct RunArgs {
     /// Continue an existing results directory, skipping the parts already written.
     #[arg(long)]
     resume: bool,
-    /// No progress bar and no closing summary.
+    /// No progress bar and no closing summary (warnings about the study are still printed).
     #[arg(long)]
     quiet: bool,
 }
@@ -52,10 +52,10 @@ pub(super) fn cmd_run(a: RunArgs) -> Result<ExitCode> {
         ))
         .into());
     }
-    if !a.quiet {
-        for w in &study.warnings {
-            eprintln!("warning: {w}");
-        }
+    // Warnings are about the results, not the progress: --quiet keeps them (on stderr, so
+    // the logs of a cluster's jobs have them).
+    for w in &study.warnings {
+        eprintln!("warning: {w}");
     }
     let out = out_dir(&study, a.out);
     let resume_hint = format!(

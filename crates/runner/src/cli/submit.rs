@@ -13,7 +13,7 @@ use std::process::ExitCode;
 pub(super) struct SubmitArgs {
     /// The study file (TOML).
     study: PathBuf,
-    /// Number of array tasks (shards).
+    /// Number of array tasks (shards); at most the study's part count (more are capped).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     shards: u32,
     /// Results directory (default: the study's `[output] dir`).
@@ -44,11 +44,23 @@ pub(super) fn cmd_submit(a: SubmitArgs) -> Result<ExitCode> {
         .into());
     }
     let out = out_dir(&study, a.out);
+    // A shard runs whole parts: array tasks past the part count would have nothing to do.
+    let parts = study.design.n_runs().div_ceil(study.output.chunk_size);
+    let shards = if u64::from(a.shards) > parts {
+        eprintln!(
+            "--shards {}: the study has {parts} part(s) (output.chunk_size = {}), and a shard \
+             runs whole parts: submitting {parts} array task(s)",
+            a.shards, study.output.chunk_size
+        );
+        parts as u32
+    } else {
+        a.shards
+    };
     let options = slurm::SubmitOptions {
         study: slurm::absolute(&a.study)?,
         out_dir: slurm::absolute(&out)?,
         slosh_exe: slurm::resolve_slosh_exe()?,
-        shards: a.shards,
+        shards,
         partition: a.partition,
         time: a.time,
         cpus_per_task: a.cpus_per_task,

@@ -121,7 +121,14 @@ pub(super) struct Ran {
 pub fn cmd_paper(args: PaperArgs) -> Result<ExitCode> {
     let started = Instant::now();
     let mut files: Vec<PathBuf> = std::fs::read_dir(&args.studies)
-        .with_context(|| format!("reading the study folder {}", args.studies.display()))?
+        .map_err(|e| {
+            // A missing input: the user's to point at (exit code 2).
+            crate::error::UsageError(format!(
+                "--studies {}: cannot read the study folder: {e}; expected the folder of the \
+                 paper's study files (run from the repository, or pass --studies)",
+                args.studies.display()
+            ))
+        })?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().and_then(|e| e.to_str()) == Some("toml"))
         .collect();

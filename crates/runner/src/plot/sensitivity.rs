@@ -31,6 +31,10 @@ pub(super) fn tick(v: &f64) -> String {
 
 /// Draws the figure of an analysis (see the module docs).
 pub fn draw(path: &Path, a: &Analysis) -> Result<()> {
+    super::write_figure(path, |tmp| draw_to(tmp, a))
+}
+
+fn draw_to(path: &Path, a: &Analysis) -> Result<()> {
     ensure_font()?;
     let n = a.metrics.len().max(1);
     let height = (360 * n as u32).clamp(500, 2400);
@@ -48,12 +52,14 @@ pub fn draw(path: &Path, a: &Analysis) -> Result<()> {
                     .map(|i| [drawn_interval(&si.s1[i]), drawn_interval(&si.st[i])])
                     .collect();
                 let (mut lo, mut hi) = (0.0f64, 1.0f64);
-                for b in bars.iter().flatten() {
+                for b in bars.iter().flatten().filter(|b| b.0.is_finite()) {
                     let c = if b.1.is_finite() { b.1 } else { 0.0 };
                     lo = lo.min(b.0 - c);
                     hi = hi.max(b.0 + c);
                 }
-                let interval = if a.scrambles > 1 {
+                let interval = if si.constant {
+                    "constant in every run: no variance, the indices are undefined".to_string()
+                } else if a.scrambles > 1 {
                     format!("mean and t-interval over {} scrambles", a.scrambles)
                 } else {
                     "bootstrap intervals".to_string()
@@ -88,9 +94,12 @@ pub fn draw(path: &Path, a: &Analysis) -> Result<()> {
                     let c = color(k);
                     let offset = if k == 0 { -0.2 } else { 0.2 };
                     let drawn = chart
-                        .draw_series(bars.iter().enumerate().map(|(i, b)| {
+                        .draw_series(bars.iter().enumerate().filter_map(|(i, b)| {
+                            // An undefined index (a constant metric) has no bar.
                             let x = i as f64 + offset;
-                            Rectangle::new([(x - 0.17, 0.0), (x + 0.17, b[k].0)], c.filled())
+                            b[k].0.is_finite().then(|| {
+                                Rectangle::new([(x - 0.17, 0.0), (x + 0.17, b[k].0)], c.filled())
+                            })
                         }))
                         .map_err(draw_err)?;
                     drawn.label(*name).legend(move |(x, y)| {
@@ -99,7 +108,7 @@ pub fn draw(path: &Path, a: &Analysis) -> Result<()> {
                     chart
                         .draw_series(bars.iter().enumerate().filter_map(|(i, b)| {
                             let (v, h) = b[k];
-                            h.is_finite().then(|| {
+                            (v.is_finite() && h.is_finite()).then(|| {
                                 let x = i as f64 + offset;
                                 PathElement::new(
                                     vec![

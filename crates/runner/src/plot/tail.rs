@@ -25,6 +25,18 @@ pub fn draw_tail(
         .collect();
     anyhow::ensure!(!points.is_empty(), "no point of the tail curve to draw");
     crate::plot::prepare(path)?;
+    super::write_figure(path, |tmp| {
+        draw_points(tmp, title, metric, &points, threshold)
+    })
+}
+
+fn draw_points(
+    path: &Path,
+    title: &str,
+    metric: &str,
+    points: &[&TailPoint],
+    threshold: f64,
+) -> Result<()> {
     let band = |t: &TailPoint, sign: f64| (t.probability * (sign * Z_BAND * t.cov).exp()).min(1.0);
     let (mut x0, mut x1) = points
         .iter()

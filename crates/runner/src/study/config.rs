@@ -334,6 +334,7 @@ impl RunConfig {
     /// Builds the plant and the manoeuvre (validating both).
     pub fn build(&self, study_dir: &Path) -> Result<(TankerModel, Maneuver), String> {
         self.check_fills()?;
+        self.check_paper_keys()?;
         if self.tank.slosh_model == SloshModel::Geometric {
             return Err(format!(
                 "tank.slosh_model = \"geometric\" with maneuver.kind = \"{}\": expected \
@@ -355,6 +356,7 @@ impl RunConfig {
     /// geometric liquid's, or the pendulum model's), as its run will build them.
     pub fn check_steady(&self) -> Result<(), String> {
         self.check_fills()?;
+        self.check_paper_keys()?;
         self.maneuver
             .steady_deceleration()
             .map_err(|e| e.to_string())?;
@@ -364,6 +366,27 @@ impl RunConfig {
                 .map_err(|e| e.to_string())?;
         } else {
             TankerModel::new(&self.vehicle, &self.tank, self.cargo).map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+
+    /// Refuses the keys the paper's pendulum does not take (a non-circular section, a
+    /// longitudinal baffle).
+    pub fn check_paper_keys(&self) -> Result<(), String> {
+        // Named by their values as the study writes them (the plant's own check knows only
+        // numbers).
+        if self.tank.slosh_model == SloshModel::Paper {
+            let modal_only = "expected the modal slosh model (tank.slosh_model = \"modal\"): \
+                              the paper's pendulum is for one circular compartment";
+            if self.section.ellipse || self.section.rectangle {
+                return Err(format!(
+                    "tank.section = \"{}\": {modal_only}",
+                    self.section.name()
+                ));
+            }
+            if self.tank.longitudinal_baffle {
+                return Err(format!("tank.longitudinal_baffle = true: {modal_only}"));
+            }
         }
         Ok(())
     }

@@ -35,6 +35,7 @@ use slosh_core::{
 use slosh_sampler::analysis::morris::MorrisSpec;
 use slosh_sampler::analysis::sensitivity::SaltelliSpec;
 use slosh_sampler::{Design, DesignSpec, Distribution, GridValues, ManeuverSpec, Method};
+use std::io::Read as _;
 use std::path::{Path, PathBuf};
 
 /// A study file that cannot be used. Always a user error (exit code 2).
@@ -127,6 +128,17 @@ pub struct Study {
     pub fill_columns: Vec<String>,
 }
 
+/// Most combinations of the levels of the factors that shape a run (the manoeuvre's and the
+/// solver's) checked together by [`Study::parse`]; a larger grid is checked cell by cell.
+const MAX_SIZE_COMBINATIONS: u64 = 1 << 16;
+
+/// Largest study file read, bytes (16 MiB: a study is a page of TOML, and a file this large
+/// is not one).
+pub const MAX_STUDY_BYTES: u64 = 16 << 20;
+
+/// Largest speed trace read, bytes (256 MiB: ten million rows of distance and speed).
+pub const MAX_TRACE_BYTES: u64 = 256 << 20;
+
 /// Longest study name (it names the default results folder).
 pub const MAX_NAME_LEN: usize = 100;
 
@@ -164,8 +176,27 @@ impl Study {
             file: file.clone(),
             message,
         };
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| err(format!("cannot read the study file: {e}")))?;
+        let cannot = |e: std::io::Error| err(format!("cannot read the study file: {e}"));
+        // Read at most one byte past the limit: an endless device or a wrong file is refused
+        // at the limit, not read until memory runs out.
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .and_then(|f| f.take(MAX_STUDY_BYTES + 1).read_to_end(&mut bytes))
+            .map_err(cannot)?;
+        if bytes.len() as u64 > MAX_STUDY_BYTES {
+            return Err(err(format!(
+                "the study file is larger than {} MiB: expected a study file (TOML) of at most \
+                 {} MiB",
+                MAX_STUDY_BYTES >> 20,
+                MAX_STUDY_BYTES >> 20
+            )));
+        }
+        let text = String::from_utf8(bytes).map_err(|_| {
+            cannot(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                "stream did not contain valid UTF-8",
+            ))
+        })?;
         Self::parse(&text, path)
     }
 
@@ -513,6 +544,35 @@ impl Study {
                 }
             }
         };
+        // An ellipse's sizes on a tank that is never an ellipse would be silently ignored (a
+        // study that sweeps the section between the two keeps them for its ellipses).
+        let can_be_ellipse = base.section.ellipse
+            || factors.iter().any(|f| {
+                f.key == "tank.section"
+                    && f.labels
+                        .as_ref()
+                        .is_some_and(|l| l.iter().any(|l| l == "ellipse"))
+            });
+        if !can_be_ellipse {
+            let ellipse_only = "for an elliptic section (tank.section = \"ellipse\"); a circle \
+                                takes tank.diameter";
+            for (key, value) in [("width", t.width), ("height", t.height)] {
+                if let Some(v) = value {
+                    return Err(err(format!("tank.{key} = {v}: {ellipse_only}")));
+                }
+            }
+            let table = if raw.sweep.is_some() {
+                "sweep"
+            } else {
+                "design.factors"
+            };
+            if let Some(f) = factors
+                .iter()
+                .find(|f| f.key == "tank.width" || f.key == "tank.height")
+            {
+                return Err(err(format!("{table}.\"{}\": {ellipse_only}", f.key)));
+            }
+        }
         let known =
             |key: &str| base.is_numeric_key(key) || CATEGORICAL.iter().any(|(k, _)| *k == key);
         // The sampler names a grid `design.grid` and the replicates `design.replicates`; the
@@ -599,10 +659,13 @@ impl Study {
             }
         }
         if sensitivity && design.n_cells() > crate::budget::MAX_CELLS {
+            let (key, fewer) = match design_spec {
+                DesignSpec::Morris(_) => ("design.trajectories", "trajectories"),
+                _ => ("design.samples", "samples, scrambles"),
+            };
             return Err(err(format!(
-                "design.samples: the {} runs of this design are each a cell of the per-run \
-                 summary, more than the {} it may hold: expected fewer samples, scrambles or \
-                 factors",
+                "{key}: the {} runs of this design are each a cell of the per-run summary, \
+                 more than the {} it may hold: expected fewer {fewer} or factors",
                 design.n_runs(),
                 crate::budget::MAX_CELLS
             )));
@@ -638,9 +701,18 @@ impl Study {
         let mut study = study;
         study.fill_columns = study.compute_fill_columns();
         study.validate_levels(&study_dir).map_err(err)?;
+        study.validate_run_sizes(&study_dir).map_err(err)?;
         study.validate_cells(&study_dir).map_err(err)?;
-        if study.subset.is_some() {
-            study.normal_inputs().map_err(err)?;
+        if let Some(s) = &study.subset {
+            let inputs = study.normal_inputs().map_err(err)?;
+            crate::budget::check_subset(
+                s.settings.samples_per_level as u64,
+                inputs.len(),
+                study.factors.len(),
+                s.settings.max_levels as u64,
+                &mut study.budget,
+            )
+            .map_err(err)?;
         }
         Ok(study)
     }
@@ -664,6 +736,20 @@ impl Study {
         } else {
             value
         }
+    }
+
+    /// Factor values as the runs record them: the values simulated ([`Self::number`]: a
+    /// random design's draw of `tank.compartments` is the whole number it simulates), level
+    /// indices of named factors as they are.
+    pub fn recorded(&self, values: &[f64]) -> Vec<f64> {
+        self.factors
+            .iter()
+            .zip(values)
+            .map(|(f, &v)| match f.labels {
+                Some(_) => v,
+                None => self.number(&f.key, v),
+            })
+            .collect()
     }
 
     /// The static rollover threshold (g) of the base configuration's tanker, with rigid and
@@ -769,27 +855,11 @@ impl Study {
         Ok(())
     }
 
-    /// Checks every level of every factor on its own (each grid level, each random factor at
-    /// the ends of its range) against the base configuration, and takes the resource budget
-    /// and the step warnings over them. The levels are independent per factor, so this
-    /// covers a grid of any size; [`Self::validate_cells`] then checks combinations.
-    fn validate_levels(&mut self, study_dir: &Path) -> Result<(), String> {
-        let mut budget = self.budget.clone();
-        let mut warnings = Vec::new();
-        let check = |config: &RunConfig,
-                     what: &str,
-                     budget: &mut Budget,
-                     warnings: &mut Vec<String>|
-         -> Result<(), String> {
-            if config.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState {
-                return config.check_steady();
-            }
-            let (model, maneuver) = config.build(study_dir)?;
-            crate::budget::check_config(&model, &maneuver, &config.solver, what, budget, warnings)?;
-            Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;
-            Ok(())
-        };
-        check(&self.base, "", &mut budget, &mut warnings)?;
+    /// The values at which each factor is checked on its own: every level of a grid factor
+    /// and of a categorical one, the ends of a random factor's range
+    /// ([`analysis::distribution_ends`]); with the factor's index and its key as the study
+    /// writes it (`sweep."tank.fill"`, `design.factors."tank.fill"`).
+    fn factor_levels(&self) -> Vec<(usize, String, Vec<f64>)> {
         let mut levels: Vec<(usize, String, Vec<f64>)> = Vec::new();
         match (&self.design_spec, self.design.grid_levels()) {
             (DesignSpec::Grid(_), Some(grid)) => {
@@ -814,21 +884,36 @@ impl Study {
             }
             _ => {}
         }
+        levels
+    }
+
+    /// Checks every level of every factor on its own (each grid level, each random factor at
+    /// the ends of its range) against the base configuration, and takes the resource budget
+    /// and the step warnings over them. The levels are independent per factor, so this
+    /// covers a grid of any size; [`Self::validate_run_sizes`] and [`Self::validate_cells`]
+    /// then check combinations.
+    fn validate_levels(&mut self, study_dir: &Path) -> Result<(), String> {
+        let mut budget = self.budget.clone();
+        let mut warnings = Vec::new();
+        let check = |config: &RunConfig,
+                     what: &str,
+                     budget: &mut Budget,
+                     warnings: &mut Vec<String>|
+         -> Result<(), String> {
+            if config.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState {
+                return config.check_steady();
+            }
+            let (model, maneuver) = config.build(study_dir)?;
+            crate::budget::check_config(&model, &maneuver, &config.solver, what, budget, warnings)?;
+            Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;
+            Ok(())
+        };
+        check(&self.base, "", &mut budget, &mut warnings)?;
+        let levels = self.factor_levels();
         for (i, key, values) in levels {
-            let factor = &self.factors[i];
             for value in values {
                 let mut config = self.base.clone();
-                let shown = match &factor.labels {
-                    Some(labels) => {
-                        let label = &labels[level_index(value, labels.len())];
-                        config.set_label(&factor.key, label)?;
-                        format!("{label:?}")
-                    }
-                    None => {
-                        config.set_number(&factor.key, self.number(&factor.key, value))?;
-                        crate::budget::round_sig(value)
-                    }
-                };
+                let shown = self.set_level(&mut config, i, value)?;
                 let what = format!("{key} = {shown}");
                 check(&config, &what, &mut budget, &mut warnings).map_err(|e| {
                     if e.contains(&what) {
@@ -841,6 +926,73 @@ impl Study {
         }
         self.budget = budget;
         self.warnings = warnings;
+        Ok(())
+    }
+
+    /// Sets factor `i` of `config` to its design value `value`; returns the value as shown
+    /// in messages (a level's name in quotes, or the number).
+    fn set_level(&self, config: &mut RunConfig, i: usize, value: f64) -> Result<String, String> {
+        let factor = &self.factors[i];
+        Ok(match &factor.labels {
+            Some(labels) => {
+                let label = &labels[level_index(value, labels.len())];
+                config.set_label(&factor.key, label)?;
+                format!("{label:?}")
+            }
+            None => {
+                config.set_number(&factor.key, self.number(&factor.key, value))?;
+                crate::budget::round_sig(value)
+            }
+        })
+    }
+
+    /// Checks the size of a run ([`crate::budget::check_run`]: `dt` against the run's
+    /// duration, its samples and RK4 steps) on every combination of the levels of the factors
+    /// that shape a run, the manoeuvre's and the solver's, and takes the budget over them. A
+    /// run's size comes from those keys together, which [`Self::validate_levels`] takes one
+    /// at a time: this covers every run size of a grid, and for a random design the corners of
+    /// the box its factors' ranges span, which its draws come arbitrarily close to. Past
+    /// [`MAX_SIZE_COMBINATIONS`] combinations [`Self::validate_cells`] is left to check each
+    /// cell. A combination whose manoeuvre cannot be built is left to that check too.
+    fn validate_run_sizes(&mut self, study_dir: &Path) -> Result<(), String> {
+        let shaping: Vec<(usize, String, Vec<f64>)> = self
+            .factor_levels()
+            .into_iter()
+            .filter(|(i, _, _)| {
+                let key = &self.factors[*i].key;
+                key.starts_with("maneuver.") || key.starts_with("solver.")
+            })
+            .collect();
+        let combinations = shaping
+            .iter()
+            .try_fold(1u64, |n, (_, _, values)| n.checked_mul(values.len() as u64));
+        if shaping.len() < 2 || combinations.is_none_or(|n| n > MAX_SIZE_COMBINATIONS) {
+            return Ok(());
+        }
+        let mut budget = self.budget.clone();
+        for k in 0..combinations.unwrap_or(0) {
+            let mut config = self.base.clone();
+            let mut what = Vec::with_capacity(shaping.len());
+            let mut rest = k;
+            for (i, key, values) in &shaping {
+                let value = values[(rest % values.len() as u64) as usize];
+                rest /= values.len() as u64;
+                what.push(format!(
+                    "{key} = {}",
+                    self.set_level(&mut config, *i, value)?
+                ));
+            }
+            // A steady-state run has no time history to size.
+            if config.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState {
+                continue;
+            }
+            let Ok(maneuver) = config.maneuver.build_in(study_dir) else {
+                continue;
+            };
+            crate::budget::check_run(&maneuver, &config.solver, &what.join(", "))?
+                .into_budget(&mut budget);
+        }
+        self.budget = budget;
         Ok(())
     }
 
@@ -900,7 +1052,14 @@ impl Study {
                 last = Some(config);
                 continue;
             }
-            let (model, _) = config.build(study_dir).map_err(in_cell)?;
+            let (model, maneuver) = config.build(study_dir).map_err(in_cell)?;
+            if !self.factors.is_empty() {
+                crate::budget::check_run(
+                    &maneuver,
+                    &config.solver,
+                    &format!("design cell {cell}: {}", describe()),
+                )?;
+            }
             if last.as_ref().is_none_or(|l| !l.same_plant(&config)) {
                 Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;
             }
@@ -953,13 +1112,27 @@ fn input_digests(
     let mut digests = Vec::new();
     if let Some(slosh_sampler::SpeedProfileSpec::Csv(csv)) = &maneuver.speed_profile {
         let path = study_dir.join(&csv.csv);
-        let bytes = std::fs::read(&path).map_err(|e| {
-            format!(
-                "maneuver.speed_profile.csv = {:?}: cannot read {}: {e}",
+        let mut bytes = Vec::new();
+        std::fs::File::open(&path)
+            .and_then(|f| f.take(MAX_TRACE_BYTES + 1).read_to_end(&mut bytes))
+            .map_err(|e| {
+                format!(
+                    "maneuver.speed_profile.csv = {:?}: cannot read {}: {e}",
+                    csv.csv,
+                    path.display()
+                )
+            })?;
+        // Read before the trace is parsed: an endless device is cut here.
+        if bytes.len() as u64 > MAX_TRACE_BYTES {
+            return Err(format!(
+                "maneuver.speed_profile.csv = {:?}: {} is larger than {} MiB: expected a speed \
+                 trace (CSV) of at most {} MiB",
                 csv.csv,
-                path.display()
-            )
-        })?;
+                path.display(),
+                MAX_TRACE_BYTES >> 20,
+                MAX_TRACE_BYTES >> 20
+            ));
+        }
         let digest = Sha256::digest(&bytes);
         digests.push((
             csv.csv.clone(),

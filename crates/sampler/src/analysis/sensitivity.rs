@@ -49,6 +49,11 @@
 //! variance of at most machine epsilon. With `R > 1` the point estimates use all `R N` base
 //! points together (the same as SALib on the concatenated design).
 //!
+//! A metric that takes the same value in every run has no variance to apportion: its indices
+//! and intervals are undefined, NaN, and [`SobolIndices::constant`] says so. (SALib 1.6
+//! divides by the zero standard deviation, warns, and then reports 0, which reads as "no
+//! influence" with a zero-width interval.)
+//!
 //! The outputs are keyed by `(scramble, sample, block)`, never by their position, so a
 //! sharded, resumed or shuffled table of runs gives the same indices. A run that is missing,
 //! duplicated or has a non-finite output makes the estimators refuse, naming the runs:
@@ -731,6 +736,9 @@ pub struct SobolIndices {
     pub confidence: f64,
     /// Bootstrap replicates used.
     pub resamples: usize,
+    /// Whether the metric took the same value in every run: it has no variance to apportion,
+    /// so every index (and interval) is undefined, NaN.
+    pub constant: bool,
 }
 
 /// The base points drawn, with replacement, by bootstrap replicate `resample` over `n` base
@@ -911,6 +919,7 @@ pub fn sobol_analyze(
             })
     });
     let mut y = gather(layout.n_runs(), keyed, &|run| layout.place(run).to_string())?;
+    let constant = y.iter().all(|v| *v == y[0]);
 
     // Centre and scale by the mean and standard deviation over all runs, as SALib does.
     let (mean, std) = mean_std(&y);
@@ -939,7 +948,7 @@ pub fn sobol_analyze(
     // Bootstrap: one replicate after another; only the replicates' estimates are kept.
     let z = normal::inv_cdf(0.5 + options.confidence / 2.0);
     let mut conf = vec![f64::NAN; n_idx];
-    if options.resamples >= 2 {
+    if options.resamples >= 2 && !constant {
         let mut replicates = vec![Vec::with_capacity(options.resamples); n_idx];
         let mut est = Vec::with_capacity(n_idx);
         // A replicate is the multiset of its draws: count them first (random writes into a
@@ -1002,19 +1011,32 @@ pub fn sobol_analyze(
     } else {
         f64::NAN
     };
-    let estimate = |idx: usize| IndexEstimate {
-        value: point[idx],
-        conf: conf[idx],
-        scrambles: (layout.scrambles > 1).then(|| {
-            let values = per_scramble[idx].clone();
-            let r = values.len() as f64;
-            let mean = values.iter().sum::<f64>() / r;
-            ScrambleInterval {
-                mean,
-                conf: t * sample_std(&values) / r.sqrt(),
-                values,
+    let estimate = |idx: usize| {
+        let mut e = IndexEstimate {
+            value: point[idx],
+            conf: conf[idx],
+            scrambles: (layout.scrambles > 1).then(|| {
+                let values = per_scramble[idx].clone();
+                let r = values.len() as f64;
+                let mean = values.iter().sum::<f64>() / r;
+                ScrambleInterval {
+                    mean,
+                    conf: t * sample_std(&values) / r.sqrt(),
+                    values,
+                }
+            }),
+        };
+        if constant {
+            // Shares of a variance that is 0: undefined, not "no influence".
+            e.value = f64::NAN;
+            e.conf = f64::NAN;
+            if let Some(s) = &mut e.scrambles {
+                s.mean = f64::NAN;
+                s.conf = f64::NAN;
+                s.values.fill(f64::NAN);
             }
-        }),
+        }
+        e
     };
     let s1 = (0..d).map(estimate).collect();
     let st = (d..2 * d).map(estimate).collect();
@@ -1042,6 +1064,7 @@ pub fn sobol_analyze(
         } else {
             0
         },
+        constant,
     })
 }
 

@@ -43,9 +43,11 @@
 //!   `delta^2 = sum_j (1 - p_j) / (p_j N) (1 + gamma_j)`, `gamma_0 = 0` and for a chain level
 //!   `gamma_j = 2 sum_{k >= 1} (n_k / N) r_j(k) / r_j(0)`, with `n_k` the pairs of states `k` apart
 //!   on the same chain (`N - k N_c` for equal chains), `r_j(k)` the covariance of the level
-//!   indicator (rank `<= N_c`, or `Y >= y*` on the last level) at lag `k` over those pairs. The
-//!   formula ignores the correlation between levels and under-reads the spread of repeated
-//!   estimates (by 5-45 % in the literature): check it against repeats.
+//!   indicator (rank `<= N_c`, or `Y >= y*` on the last level) at lag `k` over those pairs,
+//!   taken as 0 where that sum is negative (noise of a few chains: at `N = 1 / p0` one chain
+//!   gives `gamma_j = -1`, which would drop the level's term). The formula ignores the
+//!   correlation between levels and under-reads the spread of repeated estimates (by 5-45 %
+//!   in the literature): check it against repeats.
 //!
 //! Everything is decided from the seed and the evaluated values: sample ids, streams and
 //! chains do not depend on the order in which the evaluator computes a batch, so a parallel
@@ -150,7 +152,8 @@ pub enum SubsetError {
         level: u32,
         /// Its threshold `b_j` (the highest reached).
         reached: f64,
-        /// Estimated `P(Y >= reached)`.
+        /// Estimated `P(Y >= reached)`: that of the levels before the stalled one, all of
+        /// whose samples are at or above `reached` (the last point of the tail curve).
         probability: f64,
         /// Samples of the level at or above `reached` (all of them).
         tied: usize,
@@ -172,7 +175,8 @@ pub enum SubsetError {
         levels: usize,
         /// The last threshold `b_j`.
         reached: f64,
-        /// Estimated `P(Y >= reached)`, an estimated upper bound of the event's probability.
+        /// Estimated `P(Y >= reached)` (the tail curve at `reached`), an estimated upper
+        /// bound of the event's probability.
         probability: f64,
         /// The event's threshold `y*`.
         threshold: f64,
@@ -400,7 +404,7 @@ pub struct LevelSummary {
     pub rho: Option<f64>,
     /// Runs evaluated on the level.
     pub runs: u64,
-    /// The chain-correlation factor `gamma_j` (0 on level 0).
+    /// The chain-correlation factor `gamma_j` (0 on level 0, and never below 0).
     pub gamma: f64,
     /// The level's term of `delta^2`: `(1 - p_j) / (p_j N) (1 + gamma_j)`.
     pub cov_squared_term: f64,
@@ -605,7 +609,12 @@ impl SubsetSimulation {
         if last.last {
             return Ok(Status::Converged(Box::new(self.result(state))));
         }
-        let reached_p = state.levels.iter().map(|l| l.p).product::<f64>();
+        // `P(Y >= b_j)` of the last level: the levels before it, times the share of its
+        // samples at or above `b_j` (all of them when it stalled, `p0` without ties), as the
+        // tail curve gives it at `b_j`.
+        let below = &state.levels[..state.levels.len() - 1];
+        let reached_p =
+            below.iter().map(|l| l.p).product::<f64>() * (last.count_ge as f64 / n as f64);
         if last.count_ge == n {
             let largest = state
                 .levels
@@ -954,7 +963,10 @@ impl SubsetSimulation {
             let r = sum / pairs as f64 - p * p;
             gamma += 2.0 * (pairs as f64 / n as f64) * r / r0;
         }
-        gamma
+        // A negative sum is estimation noise (states along a chain of an MCMC level are
+        // not anti-correlated in any study here): below 0 it would shrink the level's term
+        // of the c.o.v., at `gamma = -1` to nothing (one chain at N = 1 / p0).
+        gamma.max(0.0)
     }
 
     fn summaries(&self, state: &SubsetState) -> Vec<LevelSummary> {
