@@ -402,7 +402,9 @@ impl TankParams {
                     fill_key(i),
                     self.fills.values[i],
                     format!(
-                        "the fill of the other compartments ({}) with the {} slosh model;                          unequal fills need the geometric model (tank.slosh_model =                          \"geometric\")",
+                        "the fill of the other compartments ({}) with the {} slosh model; \
+                         unequal fills need the geometric model (tank.slosh_model = \
+                         \"geometric\")",
                         self.fills.values[0],
                         self.slosh_model.as_str()
                     ),

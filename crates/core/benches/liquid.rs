@@ -1,0 +1,72 @@
+//! Cost of the liquid candidates in a tank moved as prescribed: one 20 s response to a
+//! brake-and-turn step (`a_p = 3.5`, `a_r = 2` m/s^2), sampled every 5 ms.
+//!
+//! ```text
+//! cargo bench -p slosh-core --bench liquid
+//! ```
+//!
+//! The pendulum models integrate with RK4 in sub-steps of 5 ms here (the vehicle's step), so
+//! a run is 4000 steps of 4 stages and 4001 samples of the loads: divide the median by
+//! 16000 for one stage (an upper bound, the samples' cost included). The flat surface takes
+//! the same steps, each stage a full geometry jet. The surge model's cost is
+//! its cells times its CFL-limited steps (some 0.4 ms under the roof), whatever the sampling.
+//! The medians measured are in docs/validation.md.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use slosh_core::liquid::motion::{Motion, MotionRow};
+use slosh_core::liquid::surge::Surge;
+use slosh_core::liquid::tank::TankLiquids;
+use slosh_core::{SloshModel, TankParams};
+use std::hint::black_box;
+
+fn motion(a_r: f64) -> Motion {
+    Motion::new(vec![
+        MotionRow {
+            t: 0.0,
+            a_p: 0.0,
+            a_r: 0.0,
+        },
+        MotionRow {
+            t: 0.0,
+            a_p: 3.5,
+            a_r,
+        },
+        MotionRow {
+            t: 20.0,
+            a_p: 3.5,
+            a_r,
+        },
+    ])
+    .unwrap()
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("liquid_20s");
+    g.sample_size(20);
+    let circle = TankParams {
+        diameter: 2.4,
+        length: 6.6,
+        fill: 0.5,
+        ..TankParams::default()
+    };
+    let m = motion(2.0);
+    for (name, model) in [
+        ("modal_pendulum", SloshModel::Modal),
+        ("paper_pendulum", SloshModel::Paper),
+        ("flat_surface", SloshModel::Geometric),
+    ] {
+        let liquids = TankLiquids::new(&circle, model, 9.81, 0.5).unwrap();
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(liquids.respond(black_box(&m), 0.005, 0.005)))
+        });
+    }
+    let pitch = motion(0.0);
+    let surge = Surge::new(6.6, 2.4, 2.4, 0.5, 1000.0, 9.81, 264).unwrap();
+    g.bench_function("surge_264_cells", |b| {
+        b.iter(|| black_box(surge.respond(black_box(&pitch), 0.005).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,296 @@
+//! A whole tank's liquid in a prescribed motion: one liquid per compartment, of the chosen
+//! slosh model, their loads summed about the tank's centre.
+
+use super::flat::FlatSurface;
+use super::motion::Motion;
+use super::pendulum::BoundedPendulum;
+use super::surge::Surge;
+use super::{Loads, ResponseRow, TankLiquid, respond};
+use crate::SloshModel;
+use crate::error::ParamError;
+use crate::geometry::CompartmentGeometry;
+use crate::modal::EquivalentPlane;
+use crate::tank::{Section, TankParams};
+
+/// The walls' coefficient of restitution of the bounded models (MODEL.md §15's default).
+pub const DEFAULT_RESTITUTION: f64 = 0.5;
+
+/// One compartment's liquid, of one of the models.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CompartmentLiquid {
+    /// §15's flat free surface in the exact geometry.
+    Flat(FlatSurface),
+    /// The equivalent pendulums of the paper's or the modal model, bounded by the roof.
+    Pendulum(BoundedPendulum),
+}
+
+impl TankLiquid for CompartmentLiquid {
+    fn mass(&self) -> f64 {
+        match self {
+            Self::Flat(l) => l.mass(),
+            Self::Pendulum(l) => l.mass(),
+        }
+    }
+    fn rest(&self, g_e: [f64; 3]) -> [f64; 4] {
+        match self {
+            Self::Flat(l) => l.rest(g_e),
+            Self::Pendulum(l) => l.rest(g_e),
+        }
+    }
+    fn derivative(&self, s: &[f64; 4], g_e: [f64; 3]) -> [f64; 4] {
+        match self {
+            Self::Flat(l) => l.derivative(s, g_e),
+            Self::Pendulum(l) => l.derivative(s, g_e),
+        }
+    }
+    fn loads(&self, s: &[f64; 4], g_e: [f64; 3]) -> Loads {
+        match self {
+            Self::Flat(l) => l.loads(s, g_e),
+            Self::Pendulum(l) => l.loads(s, g_e),
+        }
+    }
+    fn limits(&self) -> [f64; 2] {
+        match self {
+            Self::Flat(l) => l.limits(),
+            Self::Pendulum(l) => l.limits(),
+        }
+    }
+    fn impact(&self, s: &mut [f64; 4], j: usize) {
+        match self {
+            Self::Flat(l) => l.impact(s, j),
+            Self::Pendulum(l) => l.impact(s, j),
+        }
+    }
+}
+
+/// The liquid of a tank: each non-empty compartment's, at its centre `x` (m, front
+/// positive, from the tank's centre).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TankLiquids {
+    /// `(x, liquid)` per compartment that holds liquid, from the front.
+    pub compartments: Vec<(f64, CompartmentLiquid)>,
+    /// Gravity, m/s^2.
+    pub gravity: f64,
+}
+
+impl TankLiquids {
+    /// The liquid of `tank` under the slosh model `model` (the tank's own model is not
+    /// read): `Geometric` is §15's flat surface per compartment; `Paper` and `Modal` are the
+    /// tank's equivalent pendulums, bounded by the roof (equal fills only). The damping ratio
+    /// is the tank's, the restitution `restitution`.
+    pub fn new(
+        tank: &TankParams,
+        model: SloshModel,
+        gravity: f64,
+        restitution: f64,
+    ) -> Result<Self, ParamError> {
+        // The geometric model takes every section and fill; each linear model's own limits
+        // are checked below.
+        let mut geometric = *tank;
+        geometric.slosh_model = SloshModel::Geometric;
+        geometric.validate()?;
+        let n = tank.compartments as usize;
+        let l = tank.length / n as f64;
+        let x_of = |i: usize| 0.5 * tank.length - (i as f64 + 0.5) * l;
+        let compartments = match model {
+            SloshModel::Geometric => {
+                let mut out = Vec::with_capacity(n);
+                for (i, fill) in tank.compartment_fills().into_iter().enumerate() {
+                    if fill == 0.0 {
+                        continue;
+                    }
+                    let liquid = FlatSurface::new(
+                        tank.section_shape(),
+                        l,
+                        fill,
+                        tank.density,
+                        gravity,
+                        tank.slosh_damping_ratio,
+                        restitution,
+                    )
+                    .map_err(|mut e| {
+                        if n > 1 && e.field == "tank.fill" {
+                            e.field = format!("tank.fills[{i}]");
+                        }
+                        e
+                    })?;
+                    out.push((x_of(i), CompartmentLiquid::Flat(liquid)));
+                }
+                out
+            }
+            SloshModel::Modal if matches!(tank.section, Section::Rectangle { .. }) => {
+                // A box's first modes are known in closed form (the modal solver of §11 is for
+                // round sections).
+                let Section::Rectangle { width, height } = tank.section else {
+                    unreachable!("matched above")
+                };
+                if tank.compartment_fills().iter().any(|&f| f != tank.fill) {
+                    return Err(ParamError::new(
+                        "tank.fills",
+                        tank.fill,
+                        "equal fills for the modal model (unequal fills need the geometric \
+                         model)",
+                    ));
+                }
+                let mass = tank.density * width * height * tank.fill * tank.length;
+                let geometry = CompartmentGeometry::new(tank.section_shape(), l, tank.fill)
+                    .map_err(|e| ParamError::new("tank.fill", tank.fill, e.to_string()))?;
+                let liquid = BoundedPendulum::new(
+                    mass,
+                    rectangular_plane(mass, width, height, tank.fill),
+                    rectangular_plane(mass, l, height, tank.fill),
+                    &geometry,
+                    gravity,
+                    tank.slosh_damping_ratio,
+                    restitution,
+                )?;
+                vec![(0.0, CompartmentLiquid::Pendulum(liquid))]
+            }
+            SloshModel::Paper | SloshModel::Modal => {
+                let mut linear = *tank;
+                linear.slosh_model = model;
+                let slosh = linear.slosh(gravity)?;
+                let geometry = CompartmentGeometry::new(tank.section_shape(), l, tank.fill)
+                    .map_err(|e| ParamError::new("tank.fill", tank.fill, e.to_string()))?;
+                let liquid = BoundedPendulum::new(
+                    slosh.liquid_mass,
+                    slosh.roll,
+                    slosh.pitch,
+                    &geometry,
+                    gravity,
+                    tank.slosh_damping_ratio,
+                    restitution,
+                )?;
+                vec![(0.0, CompartmentLiquid::Pendulum(liquid))]
+            }
+        };
+        Ok(Self {
+            compartments,
+            gravity,
+        })
+    }
+
+    /// The liquid's mass, kg.
+    pub fn mass(&self) -> f64 {
+        self.compartments.iter().map(|(_, l)| l.mass()).sum()
+    }
+
+    /// The response of the tank's liquid to `motion` ([`respond`] per compartment), its
+    /// loads summed about the tank's centre and its centroid the mass-weighted one.
+    pub fn respond(&self, motion: &Motion, dt: f64, max_step: f64) -> Vec<ResponseRow> {
+        combine(
+            self.compartments
+                .iter()
+                .map(|(x, liquid)| {
+                    (
+                        *x,
+                        liquid.mass(),
+                        respond(liquid, motion, self.gravity, dt, max_step),
+                    )
+                })
+                .collect(),
+        )
+    }
+}
+
+/// The first-mode pendulum of a box of in-plane length `length` and height `height` filled
+/// to `fill`, for a liquid of `mass` (potential flow, the classic closed forms): with the
+/// depth `h` and `x = pi h / length`, the sloshing mass `m_1 = m (8 / pi^3) (length / h)
+/// tanh(x)`, the pendulum `r_1 = g / w_1^2 = length / (pi tanh(x))`, and its hinge at the
+/// height of the sloshing force's moment with the bottom's pressure included,
+/// `h [1 - (cosh(x) - 2) / (x sinh(x))]` above the bottom; the fixed mass keeps the
+/// liquid's centre of gravity. Heights from the tank axis.
+pub fn rectangular_plane(mass: f64, length: f64, height: f64, fill: f64) -> EquivalentPlane {
+    use std::f64::consts::PI;
+    let h = fill * height;
+    let x = PI * h / length;
+    let m1 = mass * 8.0 / PI.powi(3) * (length / h) * x.tanh();
+    let r1 = length / (PI * x.tanh());
+    let bottom = -0.5 * height;
+    let z1 = bottom + h * (1.0 - (x.cosh() - 2.0) / (x * x.sinh()));
+    let z_cg = bottom + 0.5 * h;
+    let m0 = mass - m1;
+    let fixed_mass_height = if m0 > 0.0 {
+        (mass * z_cg - m1 * (z1 - r1)) / m0
+    } else {
+        z_cg
+    };
+    EquivalentPlane {
+        sloshing_mass: m1,
+        pendulum_length: r1,
+        hinge_height: z1,
+        fixed_mass: m0,
+        fixed_mass_height,
+    }
+}
+
+/// The responses of compartments `(x, mass, rows)` (sampled alike) as the tank's: loads summed
+/// about the tank's centre, the centroid mass-weighted.
+pub fn combine(parts: Vec<(f64, f64, Vec<ResponseRow>)>) -> Vec<ResponseRow> {
+    let mass: f64 = parts.iter().map(|p| p.1).sum();
+    let mut total: Vec<ResponseRow> = Vec::new();
+    for (x, m, rows) in parts {
+        let w = m / mass;
+        if total.is_empty() {
+            total = rows
+                .iter()
+                .map(|r| ResponseRow {
+                    t: r.t,
+                    loads: Loads {
+                        force: [0.0; 3],
+                        moment: [0.0; 2],
+                        centroid: [0.0; 3],
+                    },
+                    force: [0.0; 3],
+                })
+                .collect();
+        }
+        for (sum, r) in total.iter_mut().zip(&rows) {
+            let f = r.loads.force;
+            for (total, part) in sum.loads.force.iter_mut().zip(f) {
+                *total += part;
+            }
+            // Moved from the compartment's centre `(x, 0, 0)` to the tank's: `my += -x fz`
+            // (`mx` has no lever along `x`).
+            sum.loads.moment[0] += r.loads.moment[0];
+            sum.loads.moment[1] += r.loads.moment[1] - x * f[2];
+            let c = r.loads.centroid;
+            sum.loads.centroid[0] += w * (c[0] + x);
+            sum.loads.centroid[1] += w * c[1];
+            sum.loads.centroid[2] += w * c[2];
+            sum.force = sum.loads.force;
+        }
+    }
+    total
+}
+
+/// The surge model's response of a box tank's compartments to `motion` ([`Surge`], the
+/// pitch plane only), on `cells` cells per compartment.
+pub fn surge_response(
+    tank: &TankParams,
+    gravity: f64,
+    motion: &Motion,
+    dt: f64,
+    cells: usize,
+) -> Result<Vec<ResponseRow>, ParamError> {
+    tank.validate()?;
+    let Section::Rectangle { width, height } = tank.section else {
+        return Err(ParamError::new(
+            "tank.section",
+            f64::NAN,
+            "a rectangular section for the surge model (its liquid runs along a flat bottom)",
+        ));
+    };
+    let n = tank.compartments as usize;
+    let l = tank.length / n as f64;
+    let mut parts = Vec::new();
+    for (i, fill) in tank.compartment_fills().into_iter().enumerate() {
+        if fill == 0.0 {
+            continue;
+        }
+        let surge = Surge::new(l, width, height, fill, tank.density, gravity, cells)?;
+        let x = 0.5 * tank.length - (i as f64 + 0.5) * l;
+        parts.push((x, surge.mass(), surge.respond(motion, dt)?));
+    }
+    Ok(combine(parts))
+}

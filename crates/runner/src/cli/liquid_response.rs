@@ -1,0 +1,240 @@
+//! `slosh liquid --motion`: the tank's response to a prescribed motion, the loads of its
+//! liquid on the tank ([`slosh_core::liquid`]).
+
+use super::check_new_file;
+use super::tank::TankArgs;
+use crate::error::UsageError;
+use crate::plot::lines::{LinePanel, plot_line_panels};
+use crate::response::{Columns, compare, read_motion, read_response_csv, response_columns};
+use anyhow::Result;
+use slosh_core::SloshModel;
+use slosh_core::liquid::tank::{TankLiquids, surge_response};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The options of a response, as `slosh liquid` parsed them.
+pub(super) struct ResponseOptions<'a> {
+    pub tank: &'a TankArgs,
+    pub motion: &'a Path,
+    pub model: &'a str,
+    pub dt: f64,
+    pub restitution: f64,
+    pub out: Option<&'a Path>,
+    pub plot: Option<&'a Path>,
+    pub references: &'a [PathBuf],
+    pub force: bool,
+}
+
+/// Largest RK4 sub-step of a response, s: a hundredth of the shortest sloshing period the
+/// models meet (some 1.5 s) and well inside the impacts' bisection.
+const MAX_STEP: f64 = 0.001;
+
+/// Cells along a compartment of the surge model (2.5 cm in a 6.6 m compartment: the CFD
+/// suite's mesh).
+const SURGE_CELLS: usize = 264;
+
+pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
+    // `surge` is the pitch plane's shallow-water candidate; the others are slosh models.
+    let surge = o.model == "surge";
+    let model = if surge {
+        SloshModel::Geometric
+    } else {
+        SloshModel::from_name(o.model).ok_or_else(|| {
+            UsageError(format!(
+                "--model {}: expected one of geometric, modal, paper, surge",
+                o.model
+            ))
+        })?
+    };
+    if !(o.dt.is_finite() && (1e-4..=0.1).contains(&o.dt)) {
+        return Err(UsageError(format!(
+            "--dt {}: expected a sampling interval from 0.0001 to 0.1 s",
+            o.dt
+        ))
+        .into());
+    }
+    if !(0.0..=1.0).contains(&o.restitution) {
+        return Err(UsageError(format!(
+            "--restitution {}: expected a coefficient of restitution in [0, 1]",
+            o.restitution
+        ))
+        .into());
+    }
+    let Some(out) = o.out else {
+        return Err(UsageError(
+            "--motion needs --out FILE.csv or FILE.parquet for the response".into(),
+        )
+        .into());
+    };
+    let ext = out.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if !matches!(ext, "parquet" | "csv") {
+        return Err(UsageError(format!(
+            "--out {}: expected a file name ending in .parquet or .csv",
+            out.display()
+        ))
+        .into());
+    }
+    check_new_file("--out", out, o.force)?;
+    if let Some(path) = o.plot {
+        if crate::plot::Format::of(path).is_none() {
+            return Err(UsageError(format!(
+                "--plot {}: expected a file name ending in .png or .svg",
+                path.display()
+            ))
+            .into());
+        }
+        check_new_file("--plot", path, o.force)?;
+    }
+    let motion = read_motion(o.motion)?;
+    let references: Vec<(String, Columns)> = o
+        .references
+        .iter()
+        .map(|p| {
+            let label = p
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            read_response_csv(p).map(|c| (label, c))
+        })
+        .collect::<Result<_>>()?;
+    // Built as the geometric model takes it (every section, any fills); the linear models
+    // refuse what they cannot take in `TankLiquids::new`.
+    let tank = o.tank.tank(SloshModel::Geometric)?;
+    let (vehicle, _) = slosh_core::Preset::Default.params();
+    if tank.compartment_fills().iter().all(|&f| f == 0.0) {
+        return Err(
+            UsageError("every compartment is empty: there is no liquid to move".into()).into(),
+        );
+    }
+    let rows = if surge {
+        surge_response(&tank, vehicle.gravity, &motion, o.dt, SURGE_CELLS).map_err(|e| {
+            if e.field == "a_r" {
+                UsageError(format!("--motion {}: {e}", o.motion.display())).into()
+            } else {
+                o.tank.error(&tank, e)
+            }
+        })?
+    } else {
+        TankLiquids::new(&tank, model, vehicle.gravity, o.restitution)
+            .map_err(|e| o.tank.error(&tank, e))?
+            .respond(&motion, o.dt, MAX_STEP.min(o.dt))
+    };
+    let model_name = if surge { "surge" } else { model.as_str() };
+    let columns = response_columns(&rows);
+    let view: Vec<(&str, &[f64])> = columns.iter().map(|(k, v)| (*k, v.as_slice())).collect();
+    crate::results::write_history(out, &view)?;
+    println!("{}", out.display());
+    let (a_p_max, a_r_max) = motion.largest_inputs();
+    let (width, height) = tank.section_shape().size();
+    let own: Vec<(String, Vec<f64>)> = columns
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect();
+    for ((label, cols), path) in references.iter().zip(o.references) {
+        let dt = cols
+            .iter()
+            .find(|(k, _)| k == "t")
+            .and_then(|(_, t)| (t.len() > 1).then(|| t[1] - t[0]))
+            .unwrap_or(o.dt);
+        if (dt - o.dt).abs() > 1e-9 {
+            return Err(UsageError(format!(
+                "--reference {}: sampled every {dt} s; expected the response's --dt {}",
+                path.display(),
+                o.dt
+            ))
+            .into());
+        }
+        let c = compare(
+            &own,
+            cols,
+            o.dt,
+            a_p_max,
+            a_r_max,
+            0.5 * width,
+            0.5 * height,
+            0.5 * tank.length / tank.compartments as f64,
+        );
+        println!("against {label}: {c}");
+    }
+    if let Some(path) = o.plot {
+        let title = format!(
+            "{} liquid, {} compartment(s), fills {}: {}",
+            model_name,
+            tank.compartments,
+            tank.compartment_fills()
+                .iter()
+                .map(|f| f.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            o.motion
+                .file_name()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        );
+        let series_of = |names: &[&str]| -> Vec<(String, Vec<f64>, Vec<f64>)> {
+            let mut out = Vec::new();
+            let own = |n: &str| columns.iter().find(|(k, _)| *k == n).map(|(_, v)| v);
+            for n in names {
+                if let (Some(t), Some(v)) = (own("t"), own(n)) {
+                    out.push((
+                        format!("{n} ({})", model_name),
+                        t.clone(),
+                        v.iter().map(|x| x / 1e3).collect(),
+                    ));
+                }
+                for (label, cols) in &references {
+                    let col = |k: &str| cols.iter().find(|(c, _)| c == k).map(|(_, v)| v);
+                    if let (Some(t), Some(v)) = (col("t"), col(n)) {
+                        out.push((
+                            format!("{n} ({label})"),
+                            t.clone(),
+                            v.iter().map(|x| x / 1e3).collect(),
+                        ));
+                    }
+                }
+            }
+            out
+        };
+        // A load that is 0 throughout in every series (fx of a lateral motion) is left out.
+        let nonzero = |names: &[&'static str]| -> Vec<&'static str> {
+            names
+                .iter()
+                .copied()
+                .filter(|n| {
+                    series_of(&[n])
+                        .iter()
+                        .any(|(_, _, v)| v.iter().any(|x| x.abs() > 1e-9))
+                })
+                .collect()
+        };
+        let horizontal = series_of(&nonzero(&["fx", "fy"]));
+        let vertical = series_of(&["fz"]);
+        let moments = series_of(&nonzero(&["mx", "my"]));
+        plot_line_panels(
+            path,
+            &title,
+            &[
+                LinePanel {
+                    caption: "Horizontal force of the liquid on the tank",
+                    x_label: "t (s)",
+                    y_label: "force (kN)",
+                    series: &horizontal,
+                },
+                LinePanel {
+                    caption: "Vertical force",
+                    x_label: "t (s)",
+                    y_label: "force (kN)",
+                    series: &vertical,
+                },
+                LinePanel {
+                    caption: "Moment about the tank's centre",
+                    x_label: "t (s)",
+                    y_label: "moment (kN m)",
+                    series: &moments,
+                },
+            ],
+        )?;
+        println!("{}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}

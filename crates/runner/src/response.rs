@@ -1,0 +1,468 @@
+//! The tank-response problem of `slosh liquid --motion`: a motion file in, the liquid's loads
+//! on the tank out ([`slosh_core::liquid`]).
+
+use crate::error::UsageError;
+use anyhow::Result;
+use slosh_core::liquid::ResponseRow;
+use slosh_core::liquid::motion::{Motion, MotionRow};
+use std::io::Read;
+use std::path::Path;
+
+/// Largest motion file read, bytes (16 MiB: some hundred thousand rows).
+pub const MAX_MOTION_BYTES: u64 = 16 << 20;
+
+/// The columns of a motion file, in any order.
+pub const MOTION_COLUMNS: [&str; 3] = ["t", "a_p", "a_r"];
+
+/// The columns of a response, in order: time, the force and moment of the liquid on the
+/// tank, its centroid.
+pub const RESPONSE_COLUMNS: [&str; 9] = ["t", "fx", "fy", "fz", "mx", "my", "cx", "cy", "cz"];
+
+/// Named columns of numbers, in order: a response read back ([`read_response_csv`]).
+pub type Columns = Vec<(String, Vec<f64>)>;
+
+/// Reads a motion CSV (`t,a_p,a_r` with a header, in any column order). Every error names
+/// the file and the row (counted from 1 after the header) or the column.
+pub fn read_motion(path: &Path) -> Result<Motion> {
+    let shown = path.display();
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_MOTION_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(|e| UsageError(format!("--motion {shown}: cannot read it: {e}")))?;
+    if bytes.len() as u64 > MAX_MOTION_BYTES {
+        return Err(UsageError(format!(
+            "--motion {shown}: larger than {} MiB: expected a motion CSV of at most {} MiB",
+            MAX_MOTION_BYTES >> 20,
+            MAX_MOTION_BYTES >> 20
+        ))
+        .into());
+    }
+    let text = String::from_utf8(bytes)
+        .map_err(|_| UsageError(format!("--motion {shown}: not UTF-8 text: expected a CSV")))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let Some((_, header)) = lines.next() else {
+        return Err(UsageError(format!(
+            "--motion {shown}: empty: expected a header `t,a_p,a_r` and at least one row"
+        ))
+        .into());
+    };
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    for name in &names {
+        if !MOTION_COLUMNS.contains(name) {
+            return Err(UsageError(format!(
+                "--motion {shown}: unknown column {name:?}: expected the columns t, a_p, a_r"
+            ))
+            .into());
+        }
+    }
+    let mut index = [0usize; 3];
+    for (k, want) in MOTION_COLUMNS.iter().enumerate() {
+        let found: Vec<usize> = (0..names.len()).filter(|&i| names[i] == *want).collect();
+        if found.len() != 1 {
+            return Err(UsageError(format!(
+                "--motion {shown}: column {want:?} {}: expected the columns t, a_p, a_r, each \
+                 once",
+                if found.is_empty() {
+                    "is missing"
+                } else {
+                    "is given twice"
+                }
+            ))
+            .into());
+        }
+        index[k] = found[0];
+    }
+    let mut rows = Vec::new();
+    for (row, (_, line)) in lines.enumerate() {
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != names.len() {
+            return Err(UsageError(format!(
+                "--motion {shown}: row {}: {} fields, expected {} (t, a_p, a_r)",
+                row + 1,
+                fields.len(),
+                names.len()
+            ))
+            .into());
+        }
+        let mut v = [0.0; 3];
+        for k in 0..3 {
+            let field = fields[index[k]];
+            v[k] = field.parse::<f64>().map_err(|_| {
+                UsageError(format!(
+                    "--motion {shown}: row {}, column {}: {field:?} is not a number",
+                    row + 1,
+                    MOTION_COLUMNS[k]
+                ))
+            })?;
+        }
+        rows.push(MotionRow {
+            t: v[0],
+            a_p: v[1],
+            a_r: v[2],
+        });
+    }
+    if rows.is_empty() {
+        return Err(UsageError(format!(
+            "--motion {shown}: no rows: expected at least one row after the header"
+        ))
+        .into());
+    }
+    Motion::new(rows).map_err(|e| UsageError(format!("--motion {shown}: {e}")).into())
+}
+
+/// The response as named columns ([`RESPONSE_COLUMNS`]).
+pub fn response_columns(rows: &[ResponseRow]) -> Vec<(&'static str, Vec<f64>)> {
+    let col = |f: &dyn Fn(&ResponseRow) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
+    vec![
+        ("t", col(&|r| r.t)),
+        ("fx", col(&|r| r.loads.force[0])),
+        ("fy", col(&|r| r.loads.force[1])),
+        ("fz", col(&|r| r.loads.force[2])),
+        ("mx", col(&|r| r.loads.moment[0])),
+        ("my", col(&|r| r.loads.moment[1])),
+        ("cx", col(&|r| r.loads.centroid[0])),
+        ("cy", col(&|r| r.loads.centroid[1])),
+        ("cz", col(&|r| r.loads.centroid[2])),
+    ]
+}
+
+/// A response read back from a CSV with (at least) the columns [`RESPONSE_COLUMNS`]: a
+/// reference (a CFD solution, another model's response) to draw against.
+pub fn read_response_csv(path: &Path) -> Result<Columns> {
+    let shown = path.display();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| UsageError(format!("--reference {shown}: cannot read it: {e}")))?;
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let header: Vec<String> = lines
+        .next()
+        .ok_or_else(|| UsageError(format!("--reference {shown}: empty: expected a CSV")))?
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .collect();
+    for want in RESPONSE_COLUMNS {
+        if !header.iter().any(|h| h == want) {
+            return Err(UsageError(format!(
+                "--reference {shown}: no column {want:?}: expected the columns of a response \
+                 ({})",
+                RESPONSE_COLUMNS.join(", ")
+            ))
+            .into());
+        }
+    }
+    let mut columns: Columns = header.iter().map(|h| (h.clone(), Vec::new())).collect();
+    for (row, line) in lines.enumerate() {
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != header.len() {
+            return Err(UsageError(format!(
+                "--reference {shown}: row {}: {} fields, expected {}",
+                row + 1,
+                fields.len(),
+                header.len()
+            ))
+            .into());
+        }
+        for (c, f) in columns.iter_mut().zip(&fields) {
+            c.1.push(f.trim().parse::<f64>().map_err(|_| {
+                UsageError(format!(
+                    "--reference {shown}: row {}, column {}: {f:?} is not a number",
+                    row + 1,
+                    c.0
+                ))
+            })?);
+        }
+    }
+    Ok(columns)
+}
+
+/// The peaks of a response, taken of running means over `window` s (as the CFD validation
+/// takes them: roof impacts last some 20 ms and their raw peaks depend on the mesh).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Peaks {
+    /// Largest `fx`, `fy`, N.
+    pub fx_max: f64,
+    /// Largest `fy`, N.
+    pub fy_max: f64,
+    /// Smallest and largest `fz`, N.
+    pub fz_min: f64,
+    /// Largest `fz`, N.
+    pub fz_max: f64,
+    /// Largest `|mx|`, `|my|`, N m.
+    pub mx_abs: f64,
+    /// Largest `|my|`, N m.
+    pub my_abs: f64,
+    /// Time of the first local maximum of the horizontal force's magnitude, s.
+    pub t_first_max: f64,
+}
+
+/// Centred running means of `v` sampled every `dt` over `window` s (shorter at the ends).
+pub fn running_mean(v: &[f64], dt: f64, window: f64) -> Vec<f64> {
+    let half = ((window / dt) / 2.0).round() as usize;
+    let mut prefix = vec![0.0; v.len() + 1];
+    for (i, x) in v.iter().enumerate() {
+        prefix[i + 1] = prefix[i] + x;
+    }
+    (0..v.len())
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(half), (i + half + 1).min(v.len()));
+            (prefix[b] - prefix[a]) / (b - a) as f64
+        })
+        .collect()
+}
+
+/// The [`Peaks`] of the columns `t, fx, fy, fz, mx, my` (sampled every `dt`), of running
+/// means over `window` s.
+pub fn peaks(columns: &[(String, Vec<f64>)], dt: f64, window: f64) -> Peaks {
+    let get = |name: &str| {
+        columns
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| running_mean(v, dt, window))
+            .unwrap_or_default()
+    };
+    let (t, fx, fy, fz, mx, my) = (
+        get("t"),
+        get("fx"),
+        get("fy"),
+        get("fz"),
+        get("mx"),
+        get("my"),
+    );
+    let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    let abs_max = |v: &[f64]| v.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    let horizontal: Vec<f64> = fx.iter().zip(&fy).map(|(x, y)| x.hypot(*y)).collect();
+    // The first local maximum that stands out: at least 2 % of the series' largest above
+    // the smallest value that follows it up to the next larger value.
+    let top = max(&horizontal);
+    let mut t_first_max = t.last().copied().unwrap_or(0.0);
+    for i in 1..horizontal.len().saturating_sub(1) {
+        if horizontal[i] >= horizontal[i - 1] && horizontal[i] > horizontal[i + 1] {
+            let after = horizontal[i + 1..]
+                .iter()
+                .take_while(|&&h| h <= horizontal[i])
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            if horizontal[i] - after >= 0.02 * top {
+                t_first_max = t[i];
+                break;
+            }
+        }
+    }
+    Peaks {
+        fx_max: max(&fx),
+        fy_max: max(&fy),
+        fz_min: min(&fz),
+        fz_max: max(&fz),
+        mx_abs: abs_max(&mx),
+        my_abs: abs_max(&my),
+        t_first_max,
+    }
+}
+
+/// The CFD validation's window of running means, s.
+pub const VALIDATION_WINDOW: f64 = 0.05;
+
+/// How a response compares with a reference (a CFD solution) of the same case, by the
+/// validation's measures: peaks of [`VALIDATION_WINDOW`] running means ([`peaks`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Comparison {
+    /// The plane the motion excites: `true` for roll (`a_r`), `false` for pitch (`a_p`).
+    pub roll: bool,
+    /// Peak horizontal force in the plane (`fy` in roll, `fx` in pitch), relative error, %.
+    pub horizontal_peak_pct: f64,
+    /// Time of the first maximum of the horizontal force, model minus reference, s.
+    pub first_max_s: f64,
+    /// The smallest `fz`, model minus reference, in the liquid's weight.
+    pub fz_min_w: f64,
+    /// The largest `fz`, model minus reference, in the liquid's weight.
+    pub fz_max_w: f64,
+    /// Pitch: peak `|my|`, relative error, %. Roll: the model's peak `|mx|` in % of
+    /// `m a R` (a circle's wall pressure passes through the axis).
+    pub moment_pct: f64,
+    /// Whether the liquid's centroid stayed inside the section at every sample.
+    pub inside: bool,
+}
+
+/// The validation's bounds (issue 26): peaks within 10 %, `fz` extremes within 5 % of the
+/// weight, the first maximum within 0.2 s, the roll moment below 2 % of `m a R`.
+pub const PEAK_BOUND_PCT: f64 = 10.0;
+/// See [`PEAK_BOUND_PCT`].
+pub const FZ_BOUND_W: f64 = 0.05;
+/// See [`PEAK_BOUND_PCT`].
+pub const TIMING_BOUND_S: f64 = 0.2;
+/// See [`PEAK_BOUND_PCT`].
+pub const ROLL_MOMENT_BOUND_PCT: f64 = 2.0;
+
+impl Comparison {
+    /// Whether every measure is within its bound.
+    pub fn passes(&self) -> bool {
+        self.horizontal_peak_pct.abs() <= PEAK_BOUND_PCT
+            && self.first_max_s.abs() <= TIMING_BOUND_S
+            && self.fz_min_w.abs() <= FZ_BOUND_W
+            && self.fz_max_w.abs() <= FZ_BOUND_W
+            && if self.roll {
+                self.moment_pct <= ROLL_MOMENT_BOUND_PCT
+            } else {
+                self.moment_pct.abs() <= PEAK_BOUND_PCT
+            }
+            && self.inside
+    }
+}
+
+/// Compares `model` with `reference` (columns of [`RESPONSE_COLUMNS`], sampled every `dt`)
+/// for a motion whose largest inputs are `a_p_max`, `a_r_max` (m/s^2) in a section of
+/// half-width `half_width` and half-height `half_height` (m) and, in pitch, a compartment
+/// of half-length `half_length`. The liquid's weight is the reference's `-fz` at `t = 0`.
+#[allow(clippy::too_many_arguments)]
+pub fn compare(
+    model: &[(String, Vec<f64>)],
+    reference: &[(String, Vec<f64>)],
+    dt: f64,
+    a_p_max: f64,
+    a_r_max: f64,
+    half_width: f64,
+    half_height: f64,
+    half_length: f64,
+) -> Comparison {
+    let col = |cols: &[(String, Vec<f64>)], k: &str| -> Vec<f64> {
+        cols.iter()
+            .find(|(n, _)| n == k)
+            .map(|(_, v)| v.clone())
+            .unwrap_or_default()
+    };
+    let weight = -col(reference, "fz").first().copied().unwrap_or(f64::NAN);
+    let mass = weight / 9.81;
+    let (pm, pr) = (
+        peaks(model, dt, VALIDATION_WINDOW),
+        peaks(reference, dt, VALIDATION_WINDOW),
+    );
+    let roll = a_r_max.abs() >= a_p_max.abs();
+    let pct = |m: f64, r: f64| 100.0 * (m / r - 1.0);
+    let (cx, cy, cz) = (col(model, "cx"), col(model, "cy"), col(model, "cz"));
+    let tol = 1e-9;
+    let inside = cx.iter().zip(&cy).zip(&cz).all(|((x, y), z)| {
+        x.abs() <= half_length + tol && y.abs() <= half_width + tol && z.abs() <= half_height + tol
+    });
+    Comparison {
+        roll,
+        horizontal_peak_pct: if roll {
+            pct(pm.fy_max, pr.fy_max)
+        } else {
+            pct(pm.fx_max, pr.fx_max)
+        },
+        first_max_s: pm.t_first_max - pr.t_first_max,
+        fz_min_w: (pm.fz_min - pr.fz_min) / weight,
+        fz_max_w: (pm.fz_max - pr.fz_max) / weight,
+        moment_pct: if roll {
+            100.0 * pm.mx_abs / (mass * a_r_max.abs() * half_height)
+        } else {
+            pct(pm.my_abs, pr.my_abs)
+        },
+        inside,
+    }
+}
+
+impl std::fmt::Display for Comparison {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "peak {} {:+.1} %, first maximum {:+.2} s, fz extremes {:+.3} W / {:+.3} W, {} {}, \
+             centroid {}: {}",
+            if self.roll { "fy" } else { "fx" },
+            self.horizontal_peak_pct,
+            self.first_max_s,
+            self.fz_min_w,
+            self.fz_max_w,
+            if self.roll {
+                "peak |mx| in % of m a R"
+            } else {
+                "peak |my|"
+            },
+            if self.roll {
+                format!("{:.2} %", self.moment_pct)
+            } else {
+                format!("{:+.1} %", self.moment_pct)
+            },
+            if self.inside {
+                "inside the tank"
+            } else {
+                "outside the tank"
+            },
+            if self.passes() {
+                "within the validation's bounds"
+            } else {
+                "outside the validation's bounds"
+            }
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn motion_file(text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.csv");
+        std::fs::write(&path, text).unwrap();
+        (dir, path)
+    }
+
+    #[test]
+    fn a_motion_reads_in_any_column_order() {
+        let (_d, p) = motion_file("a_r,t,a_p\n0,0,0\n2,0,0\n2,3,1\n");
+        let m = read_motion(&p).unwrap();
+        assert_eq!(m.duration(), 3.0);
+        assert_eq!(m.at(1.5, false), (0.5, 2.0));
+    }
+
+    #[test]
+    fn bad_motions_name_the_row_or_column() {
+        for (text, says) in [
+            ("", "empty"),
+            ("t,a_p,a_r\n", "no rows"),
+            ("t,a_p,a_r,v\n0,0,0,0\n", "unknown column \"v\""),
+            ("t,a_p\n0,0\n", "column \"a_r\" is missing"),
+            ("t,a_p,a_r\n0,0,0\n1,x,0\n", "row 2, column a_p"),
+            ("t,a_p,a_r\n0,0,0\n1,NaN,0\n", "row 2, column a_p"),
+            ("t,a_p,a_r\n0,0,0\n2,0,0\n1,0,0\n", "row 3, column t"),
+            ("t,a_p,a_r\n0,0,0\n1,0,20\n", "row 2, column a_r"),
+            ("t,a_p,a_r\n0,0\n", "row 1: 2 fields"),
+        ] {
+            let (_d, p) = motion_file(text);
+            let e = read_motion(&p).unwrap_err().to_string();
+            assert!(e.contains(says) && e.contains("m.csv"), "{text:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn running_means_and_the_first_maximum() {
+        let dt = 0.005;
+        let t: Vec<f64> = (0..2000).map(|i| i as f64 * dt).collect();
+        // A damped oscillation about 1, fx = 1 - cos(2 t) e^(-t / 5): its first maximum is
+        // where tan(2 t) = -1 / 10.
+        let fx: Vec<f64> = t
+            .iter()
+            .map(|&t| 1.0 - (2.0 * t).cos() * (-t / 5.0).exp())
+            .collect();
+        let zeros = vec![0.0; t.len()];
+        let cols = vec![
+            ("t".to_string(), t.clone()),
+            ("fx".to_string(), fx.clone()),
+            ("fy".to_string(), zeros.clone()),
+            ("fz".to_string(), zeros.clone()),
+            ("mx".to_string(), zeros.clone()),
+            ("my".to_string(), zeros),
+        ];
+        let p = peaks(&cols, dt, 0.05);
+        let t_max = 0.5 * (std::f64::consts::PI - 0.1f64.atan());
+        assert!((p.t_first_max - t_max).abs() < 0.006, "{p:?}");
+        let exact = 1.0 - (2.0 * t_max).cos() * (-t_max / 5.0).exp();
+        assert!((p.fx_max - exact).abs() < 1e-3, "{p:?}");
+        let m = running_mean(&[1.0, 2.0, 3.0, 4.0], 1.0, 2.0);
+        assert_eq!(m, vec![1.5, 2.0, 3.0, 3.5]);
+    }
+}

@@ -1,0 +1,234 @@
+//! The model side of the CFD validation suite (`tests/cfd/`): every case whose CFD solution
+//! is committed is run through `slosh liquid --motion` with every candidate liquid model, and
+//! its errors against the CFD, by the validation's measures (peaks of 50 ms running means),
+//! must be the ones documented in `tests/cfd/errors.csv`, whose table `docs/validation.md`
+//! shows. A model change that moves an error moves this test: re-derive the table with
+//! `SLOSH_BLESS_CFD=1 cargo test --release --test cfd_validation` and say why in the docs.
+//!
+//! CI never runs the CFD itself (`tests/cfd/cfd.py` does, in hours).
+
+#[path = "common/mod.rs"]
+mod common;
+
+use common::*;
+use slosh_runner::response::{Comparison, compare, read_response_csv};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// One case of `tests/cfd/cases.csv`.
+struct Case {
+    id: String,
+    roll: bool,
+    width: f64,
+    height: f64,
+    fill: f64,
+    motion: String,
+    csv: String,
+}
+
+fn cases() -> Vec<Case> {
+    let text = std::fs::read_to_string(root().join("tests/cfd/cases.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            Case {
+                id: f[at("id")].to_string(),
+                roll: f[at("plane")] == "roll",
+                width: f[at("width")].parse().unwrap(),
+                height: f[at("height")].parse().unwrap(),
+                fill: f[at("fill")].parse().unwrap(),
+                motion: f[at("motion")].to_string(),
+                csv: f[at("csv")].to_string(),
+            }
+        })
+        // The suite's cases at its own mesh; the other meshes and the moving-mesh check are
+        // the CFD's own convergence checks.
+        .filter(|c| !c.id.contains("_m") && !c.id.ends_with("_dyn"))
+        .collect()
+}
+
+/// The candidates of a plane: the roll plane is a circle (the paper's pendulum applies), the
+/// pitch plane a box (the surge model applies).
+fn models(roll: bool) -> &'static [&'static str] {
+    if roll {
+        &["geometric", "modal", "paper"]
+    } else {
+        &["geometric", "modal", "surge"]
+    }
+}
+
+/// The model's response to a case, and how it compares with the CFD.
+fn run_case(dir: &Path, case: &Case, model: &str) -> Comparison {
+    let out = dir.join(format!("{}_{model}.csv", case.id));
+    let motion = root().join(&case.motion);
+    let fill = case.fill.to_string();
+    let (width, height) = (case.width.to_string(), case.height.to_string());
+    let mut args: Vec<&str> = vec!["liquid"];
+    if case.roll {
+        args.extend(["--diameter", &width, "--length", "1"]);
+    } else {
+        // The 2-D pitch case per metre of width: a box 1 m wide.
+        args.extend([
+            "--section",
+            "rectangle",
+            "--width",
+            "1",
+            "--height",
+            &height,
+            "--length",
+            &width,
+        ]);
+    }
+    args.extend([
+        "--fill",
+        &fill,
+        "--motion",
+        s(&motion),
+        "--model",
+        model,
+        "--out",
+        s(&out),
+    ]);
+    slosh(dir, &args).expect_code(0);
+    let model_cols = read_response_csv(&out).unwrap();
+    let cfd = read_response_csv(&root().join(&case.csv)).unwrap();
+    let inputs = std::fs::read_to_string(&motion).unwrap();
+    let (mut a_p, mut a_r) = (0.0f64, 0.0f64);
+    for l in inputs.lines().skip(1) {
+        let f: Vec<f64> = l.split(',').map(|x| x.trim().parse().unwrap()).collect();
+        a_p = a_p.max(f[1].abs());
+        a_r = a_r.max(f[2].abs());
+    }
+    // The roll plane is the circle's section; only `a_r` acts there.
+    if case.roll {
+        a_p = 0.0;
+    }
+    let half_length = if case.roll { 0.5 } else { 0.5 * case.width };
+    let half_width = if case.roll { 0.5 * case.width } else { 0.5 };
+    compare(
+        &model_cols,
+        &cfd,
+        0.005,
+        a_p,
+        a_r,
+        half_width,
+        0.5 * case.height,
+        half_length,
+    )
+}
+
+const HEADER: &str =
+    "case,model,horizontal_peak_pct,first_max_s,fz_min_w,fz_max_w,moment_pct,inside,passes";
+
+/// `x` with `decimals` decimals, a value that rounds to 0 written without a sign.
+fn fixed(x: f64, decimals: usize) -> String {
+    let shown = format!("{x:.decimals$}");
+    if shown
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        shown.trim_start_matches('-').to_string()
+    } else {
+        shown
+    }
+}
+
+fn row(id: &str, model: &str, c: &Comparison) -> String {
+    format!(
+        "{id},{model},{},{},{},{},{},{},{}",
+        fixed(c.horizontal_peak_pct, 1),
+        fixed(c.first_max_s, 2),
+        fixed(c.fz_min_w, 3),
+        fixed(c.fz_max_w, 3),
+        fixed(c.moment_pct, 2),
+        c.inside,
+        c.passes()
+    )
+}
+
+/// The markdown table of `rows` (lines of [`HEADER`]'s columns) for one plane.
+fn markdown(rows: &[String], roll: bool) -> String {
+    let mut out = String::new();
+    let moment = if roll {
+        "peak \\|mx\\| (% of m a R)"
+    } else {
+        "peak \\|my\\| (%)"
+    };
+    let force = if roll { "peak fy (%)" } else { "peak fx (%)" };
+    writeln!(
+        out,
+        "| case | model | {force} | first max. (s) | fz min (W) | fz max (W) | {moment} | within bounds |"
+    )
+    .unwrap();
+    writeln!(out, "|---|---|---|---|---|---|---|---|").unwrap();
+    for r in rows {
+        let f: Vec<&str> = r.split(',').collect();
+        if f[0].starts_with("roll") != roll {
+            continue;
+        }
+        writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            f[0],
+            f[1],
+            f[2],
+            f[3],
+            f[4],
+            f[5],
+            f[6],
+            if f[8] == "true" { "yes" } else { "no" }
+        )
+        .unwrap();
+    }
+    out
+}
+
+#[test]
+fn every_candidate_has_its_documented_errors_on_every_case() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut rows = vec![HEADER.to_string()];
+    for case in cases() {
+        if !root().join(&case.csv).is_file() {
+            continue;
+        }
+        for model in models(case.roll) {
+            let c = run_case(tmp.path(), &case, model);
+            rows.push(row(&case.id, model, &c));
+        }
+    }
+    assert!(rows.len() > 1, "no CFD case has a committed solution");
+    let table = rows.join("\n") + "\n";
+    let errors = root().join("tests/cfd/errors.csv");
+    let tables = format!(
+        "{}\n{}",
+        markdown(&rows[1..], true),
+        markdown(&rows[1..], false)
+    );
+    if std::env::var_os("SLOSH_BLESS_CFD").is_some() {
+        std::fs::write(&errors, &table).unwrap();
+        std::fs::write(root().join("tests/cfd/errors.md"), &tables).unwrap();
+        return;
+    }
+    let documented = std::fs::read_to_string(&errors).unwrap();
+    assert_eq!(
+        documented, table,
+        "the candidates' errors against the CFD are not those of tests/cfd/errors.csv"
+    );
+    // docs/validation.md shows the same tables.
+    let docs = std::fs::read_to_string(root().join("docs/validation.md")).unwrap();
+    for line in tables.lines() {
+        assert!(
+            docs.contains(line),
+            "docs/validation.md lacks the table line {line:?} of tests/cfd/errors.csv"
+        );
+    }
+}

@@ -1,0 +1,306 @@
+//! `slosh liquid --motion`: the tank's response to a prescribed motion, its files, its
+//! comparison with a reference, and the motion files it refuses.
+
+use crate::common::*;
+use crate::support::*;
+use std::path::Path;
+
+const STEP: &str = "t,a_p,a_r\n0,0,0\n0,0,2\n3,0,2\n";
+
+fn write_motion(dir: &Path, text: &str) {
+    std::fs::write(dir.join("m.csv"), text).unwrap();
+}
+
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn a_response_has_a_row_per_dt_with_the_loads_and_the_centroid() {
+    let tmp = tmp();
+    let dir = tmp.path();
+    write_motion(dir, STEP);
+    for model in ["geometric", "modal", "paper"] {
+        let out = dir.join(format!("{model}.csv"));
+        slosh(
+            dir,
+            &[
+                "liquid",
+                "--diameter",
+                "2.4",
+                "--length",
+                "1",
+                "--fill",
+                "0.5",
+                "--motion",
+                "m.csv",
+                "--model",
+                model,
+                "--out",
+                s(&out),
+            ],
+        )
+        .expect_code(0);
+        let (header, rows) = read_csv(&out);
+        assert_eq!(
+            header,
+            ["t", "fx", "fy", "fz", "mx", "my", "cx", "cy", "cz"],
+            "{model}"
+        );
+        // 3 s every 5 ms, both ends included.
+        assert_eq!(rows.len(), 601, "{model}");
+        let weight = 1000.0 * std::f64::consts::PI * 1.44 * 0.5 * 9.81;
+        assert!((rows[0][3] + weight).abs() < 1e-6 * weight, "{model}");
+        // The lateral step pushes the liquid toward +y: the force is toward +y, never
+        // negative, and its mean over the sloshing is the quasi-static m a_r.
+        let mean_fy = rows.iter().map(|r| r[2]).sum::<f64>() / rows.len() as f64;
+        assert!(rows.iter().all(|r| r[2] > -1e-9), "{model}");
+        let m_a = weight / 9.81 * 2.0;
+        assert!(
+            (mean_fy / m_a - 1.0).abs() < 0.25,
+            "{model}: {mean_fy} vs {m_a}"
+        );
+        assert!(rows.iter().all(|r| r[1].abs() < 1e-9), "{model}: no fx");
+    }
+    // Parquet with the same columns.
+    let pq = dir.join("r.parquet");
+    slosh(
+        dir,
+        &[
+            "liquid",
+            "--diameter",
+            "2.4",
+            "--length",
+            "1",
+            "--fill",
+            "0.5",
+            "--motion",
+            "m.csv",
+            "--out",
+            s(&pq),
+        ],
+    )
+    .expect_code(0);
+    let df = read_parquet(&pq);
+    assert_eq!(
+        names(&df),
+        ["t", "fx", "fy", "fz", "mx", "my", "cx", "cy", "cz"]
+    );
+    assert_eq!(df.height(), 601);
+}
+
+#[test]
+fn a_response_compares_itself_with_a_reference_and_draws_both() {
+    let tmp = tmp();
+    let dir = tmp.path();
+    write_motion(dir, STEP);
+    let base = [
+        "liquid",
+        "--diameter",
+        "2.4",
+        "--length",
+        "1",
+        "--fill",
+        "0.5",
+        "--motion",
+        "m.csv",
+    ];
+    let mut args = base.to_vec();
+    args.extend(["--model", "modal", "--out", "modal.csv"]);
+    slosh(dir, &args).expect_code(0);
+    // Against itself every error is 0.
+    let mut args = base.to_vec();
+    args.extend([
+        "--model",
+        "modal",
+        "--out",
+        "again.csv",
+        "--reference",
+        "modal.csv",
+        "--plot",
+        "r.png",
+    ]);
+    let r = slosh(dir, &args);
+    r.expect_code(0);
+    assert!(
+        r.stdout.contains(
+            "against modal: peak fy +0.0 %, first maximum +0.00 s, fz extremes +0.000 W / +0.000 W"
+        ),
+        "{}",
+        r.stdout
+    );
+    assert!(is_png(&dir.join("r.png")));
+    // A reference sampled at another interval is refused before anything is written.
+    let mut args = base.to_vec();
+    args.extend([
+        "--dt",
+        "0.01",
+        "--out",
+        "coarse.csv",
+        "--reference",
+        "modal.csv",
+    ]);
+    let r = slosh(dir, &args);
+    assert_eq!(r.code, Some(2), "{}", r.stderr);
+    assert!(r.stderr.contains("--reference"), "{}", r.stderr);
+}
+
+#[test]
+fn the_surge_model_is_the_pitch_plane_of_a_box() {
+    let tmp = tmp();
+    let dir = tmp.path();
+    write_motion(dir, "t,a_p,a_r\n0,0,0\n0,3.5,0\n2,3.5,0\n");
+    let box_args = [
+        "liquid",
+        "--section",
+        "rectangle",
+        "--width",
+        "1",
+        "--height",
+        "2.4",
+        "--length",
+        "6.6",
+        "--fill",
+        "0.5",
+        "--motion",
+        "m.csv",
+        "--model",
+        "surge",
+    ];
+    let mut args = box_args.to_vec();
+    args.extend(["--out", "surge.csv"]);
+    slosh(dir, &args).expect_code(0);
+    let (_, rows) = read_csv(&dir.join("surge.csv"));
+    assert_eq!(rows.len(), 401);
+    // The bore reaches the front head: the force is forward and exceeds m a_p on its way.
+    let m = 1000.0 * 6.6 * 2.4 * 0.5;
+    assert!(rows.iter().map(|r| r[1]).fold(0.0, f64::max) > m * 3.5);
+}
+
+#[test]
+fn bad_motions_and_options_are_named_and_write_nothing() {
+    let base = [
+        "liquid",
+        "--diameter",
+        "2.4",
+        "--length",
+        "1",
+        "--fill",
+        "0.5",
+        "--motion",
+        "m.csv",
+    ];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        let mut v = base.to_vec();
+        v.extend_from_slice(extra);
+        v
+    };
+    let out = ["--out", "r.csv"];
+    let cases: Vec<(&str, Vec<&str>, Vec<&str>)> = vec![
+        ("", with(&out), vec!["m.csv", "empty"]),
+        ("t,a_p,a_r\n", with(&out), vec!["m.csv", "no rows"]),
+        (
+            "t,a_p,a_r\n0,0,0\n2,0,1\n1,0,1\n",
+            with(&out),
+            vec!["m.csv", "row 3, column t", "increasing"],
+        ),
+        (
+            "t,a_p,a_r\n0,0,0\n1,NaN,0\n",
+            with(&out),
+            vec!["m.csv", "row 2, column a_p"],
+        ),
+        (
+            "t,a_p,a_r,speed\n0,0,0,0\n",
+            with(&out),
+            vec!["m.csv", "unknown column \"speed\""],
+        ),
+        (
+            "t,a_p,a_r\n0,0,0\n1,0,12\n",
+            with(&out),
+            vec!["m.csv", "row 2, column a_r", "9.81"],
+        ),
+        (
+            "t,a_p,a_r\n1,0,0\n2,0,1\n",
+            with(&out),
+            vec!["m.csv", "row 1, column t"],
+        ),
+        (STEP, base.to_vec(), vec!["--out"]),
+        (STEP, with(&["--out", "r.txt"]), vec!["--out r.txt"]),
+        (
+            STEP,
+            with(&["--out", "r.csv", "--model", "sph"]),
+            vec!["--model sph"],
+        ),
+        (STEP, with(&["--out", "r.csv", "--dt", "0"]), vec!["--dt 0"]),
+        (
+            STEP,
+            with(&["--out", "r.csv", "--restitution", "1.5"]),
+            vec!["--restitution 1.5"],
+        ),
+        (
+            STEP,
+            with(&["--out", "r.csv", "--model", "surge"]),
+            vec!["rectangular section"],
+        ),
+        (
+            STEP,
+            with(&["--out", "r.csv", "--reference", "missing.csv"]),
+            vec!["--reference missing.csv"],
+        ),
+    ];
+    for (motion, args, mentions) in cases {
+        let text = motion.to_string();
+        rejected(
+            None,
+            &move |dir: &Path| write_motion(dir, &text),
+            &args,
+            &mentions,
+        );
+    }
+    // A lateral motion for the pitch-plane surge model.
+    rejected(
+        None,
+        &|dir: &Path| write_motion(dir, STEP),
+        &[
+            "liquid",
+            "--section",
+            "rectangle",
+            "--width",
+            "1",
+            "--height",
+            "2.4",
+            "--length",
+            "6.6",
+            "--fill",
+            "0.5",
+            "--motion",
+            "m.csv",
+            "--model",
+            "surge",
+            "--out",
+            "r.csv",
+        ],
+        &["m.csv", "pitch plane"],
+    );
+    // An existing --out is kept unless --force.
+    rejected(
+        None,
+        &|dir: &Path| {
+            write_motion(dir, STEP);
+            std::fs::write(dir.join("r.csv"), "keep").unwrap();
+        },
+        &with(&out),
+        &["r.csv"],
+    );
+}
