@@ -1,5 +1,5 @@
 //! The geometric liquid at rest and in steady turns and braking: the exact static rollover
-//! threshold (SRT) of a tanker whose compartments each hold their own fill (MODEL.md §15,
+//! threshold (SRT) of a tanker whose compartments each hold their own fill (docs/model.md §15,
 //! "Static rollover threshold, exact"; docs/model.md, "The geometric liquid").
 //!
 //! Body axes of the chassis at rest: origin on the ground under the tank centre, `x` forward,

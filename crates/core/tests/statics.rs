@@ -187,7 +187,7 @@ fn the_threshold_is_converged_to_a_millionth_of_g() {
 fn inertia_factors_of_the_half_full_circle() {
     let t = tanker(SectionShape::Circle { diameter: 2.4 }, &[0.5]);
     let f = t.inertia_factors().unwrap()[0].unwrap();
-    // kappa_y = (g / w^2) / d = 0.73761 R / (4 R / 3 pi) = 1.738 (MODEL.md §15).
+    // kappa_y = (g / w^2) / d = 0.73761 R / (4 R / 3 pi) = 1.738 (docs/model.md §15).
     assert!(
         (f.kappa_y - 0.73761 / (4.0 / (3.0 * PI))).abs() < 2e-4,
         "{f:?}"

@@ -1,4 +1,4 @@
-//! The flat-surface liquid (MODEL.md §15's candidate): each compartment's liquid is a point
+//! The flat-surface liquid (docs/model.md §15's candidate): each compartment's liquid is a point
 //! mass at the exact centroid `c(alpha, beta)` of the region under a flat free surface, with
 //! the extra inertia `kappa` of the liquid's motion relative to the tank, Rayleigh damping,
 //! and Newton's impact law where a surface angle reaches the tank's walls (`|angle| = 1.4`).

@@ -9,8 +9,16 @@
 //!
 //! These are the candidates of the CFD validation (`tests/cfd/`, docs/validation.md):
 //!
-//! * [`flat::FlatSurface`]: MODEL.md §15's point mass at the exact centroid of a flat free
-//!   surface, with its extra inertia and Newton's impacts at the walls.
+//! * [`flat::FlatSurface`]: docs/model.md §15's point mass at the exact centroid of a flat free
+//!   surface, with its extra inertia and Newton's impacts at the walls;
+//! * [`pendulum::BoundedPendulum`]: the paper's or the modal model's pendulums, nonlinear and
+//!   stopped where the surface they stand for wets the roof;
+//! * [`surge::Surge`]: shallow water along a box compartment, with a pressurised slot under
+//!   the roof (the pitch plane only; its own stepping).
+//!
+//! [`tank::TankLiquids`] puts one liquid in each compartment of a tank and adds their loads.
+//! None of them met every bound of the validation on every case (docs/validation.md): they
+//! answer the tank-response problem, and vehicle runs keep the linear models.
 //!
 //! ```
 //! use slosh_core::liquid::{flat::FlatSurface, motion::{Motion, MotionRow}, respond};

@@ -12,7 +12,7 @@ use crate::geometry::CompartmentGeometry;
 use crate::modal::EquivalentPlane;
 use crate::tank::{Section, TankParams};
 
-/// The walls' coefficient of restitution of the bounded models (MODEL.md §15's default).
+/// The walls' coefficient of restitution of the bounded models (docs/model.md §15's default).
 pub const DEFAULT_RESTITUTION: f64 = 0.5;
 
 /// One compartment's liquid, of one of the models.
