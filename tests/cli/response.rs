@@ -258,6 +258,12 @@ fn bad_motions_and_options_are_named_and_write_nothing() {
             with(&["--out", "r.csv", "--reference", "missing.csv"]),
             vec!["--reference missing.csv"],
         ),
+        (STEP, with(&["--out", "r.csv", "--json"]), vec!["--json"]),
+        (
+            STEP,
+            with(&["--out", "r.csv", "--alpha", "0.1"]),
+            vec!["--alpha"],
+        ),
     ];
     for (motion, args, mentions) in cases {
         let text = motion.to_string();

@@ -56,18 +56,19 @@ pub(super) struct LiquidArgs {
     /// With --motion: the response file, .csv or .parquet (t, fx, fy, fz, mx, my, cx, cy, cz).
     #[arg(long, requires = "motion")]
     out: Option<PathBuf>,
-    /// With --motion and --plot: a response CSV to draw against the model's (a CFD
-    /// solution, another model's response); may be given more than once.
+    /// With --motion: a response CSV (a CFD solution, another model's response) to compare
+    /// the model's with, by the CFD validation's measures, and to draw beside it with --plot;
+    /// may be given more than once.
     #[arg(long, requires = "motion")]
     reference: Vec<PathBuf>,
     /// Print JSON instead of a table.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "motion")]
     json: bool,
     /// Also draw the section and the side view to this file (.png or .svg); with --motion,
     /// the response's forces and moments against time.
     #[arg(long)]
     plot: Option<PathBuf>,
-    /// Overwrite --plot when it exists.
+    /// Overwrite --plot (and, with --motion, --out) when it exists.
     #[arg(long)]
     force: bool,
 }

@@ -57,7 +57,8 @@ enum Command {
     /// sloshing and fixed masses) and the default vehicle's static rollover threshold.
     Pendulum(PendulumArgs),
     /// The liquid of each compartment at a tilted free surface: its mass, surface offset,
-    /// centre of gravity and the walls the surface meets (exact geometry).
+    /// centre of gravity and the walls the surface meets (exact geometry); with --motion, the
+    /// tank's response to a prescribed motion (the loads of its liquid on the tank).
     Liquid(LiquidArgs),
     /// (Re)build DIR/summary.parquet from every part under DIR/runs/ (after sharded runs).
     Merge(DirArg),
