@@ -7,6 +7,25 @@ use std::path::Path;
 
 const STEP: &str = "t,a_p,a_r\n0,0,0\n0,0,2\n3,0,2\n";
 
+/// The surge model of the suite's half-full 6.6 m x 2.4 m box (1 m wide), moved by `m.csv`.
+const SURGE_BOX: [&str; 15] = [
+    "liquid",
+    "--section",
+    "rectangle",
+    "--width",
+    "1",
+    "--height",
+    "2.4",
+    "--length",
+    "6.6",
+    "--fill",
+    "0.5",
+    "--motion",
+    "m.csv",
+    "--model",
+    "surge",
+];
+
 fn write_motion(dir: &Path, text: &str) {
     std::fs::write(dir.join("m.csv"), text).unwrap();
 }
@@ -161,24 +180,7 @@ fn the_surge_model_is_the_pitch_plane_of_a_box() {
     let tmp = tmp();
     let dir = tmp.path();
     write_motion(dir, "t,a_p,a_r\n0,0,0\n0,3.5,0\n2,3.5,0\n");
-    let box_args = [
-        "liquid",
-        "--section",
-        "rectangle",
-        "--width",
-        "1",
-        "--height",
-        "2.4",
-        "--length",
-        "6.6",
-        "--fill",
-        "0.5",
-        "--motion",
-        "m.csv",
-        "--model",
-        "surge",
-    ];
-    let mut args = box_args.to_vec();
+    let mut args = SURGE_BOX.to_vec();
     args.extend(["--out", "surge.csv"]);
     slosh(dir, &args).expect_code(0);
     let (_, rows) = read_csv(&dir.join("surge.csv"));
@@ -278,25 +280,7 @@ fn bad_motions_and_options_are_named_and_write_nothing() {
     rejected(
         None,
         &|dir: &Path| write_motion(dir, STEP),
-        &[
-            "liquid",
-            "--section",
-            "rectangle",
-            "--width",
-            "1",
-            "--height",
-            "2.4",
-            "--length",
-            "6.6",
-            "--fill",
-            "0.5",
-            "--motion",
-            "m.csv",
-            "--model",
-            "surge",
-            "--out",
-            "r.csv",
-        ],
+        &[SURGE_BOX.as_slice(), &["--out", "r.csv"]].concat(),
         &["m.csv", "pitch plane"],
     );
     // An existing --out is kept unless --force.

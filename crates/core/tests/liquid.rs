@@ -230,6 +230,14 @@ fn peak_of_means(v: &[f64]) -> f64 {
         .fold(f64::MIN, f64::max)
 }
 
+/// The peaks of the 50 ms means of `fx` and `my` of `surge` under a 3.5 m/s^2 braking step.
+fn half_full_box_peaks(surge: Surge) -> (f64, f64) {
+    let rows = surge.respond(&step(3.5, 0.0, 3.0), 0.005).unwrap();
+    let fx: Vec<f64> = rows.iter().map(|r| r.force[0]).collect();
+    let my: Vec<f64> = rows.iter().map(|r| r.loads.moment[1]).collect();
+    (peak_of_means(&fx), peak_of_means(&my))
+}
+
 #[test]
 fn surge_peaks_converge_with_its_cells() {
     // The suite's hardest pitch case: half full, 3.5 m/s^2, the bore slams the head and the
@@ -237,11 +245,7 @@ fn surge_peaks_converge_with_its_cells() {
     let peaks: Vec<(f64, f64)> = [132, 264, 528]
         .iter()
         .map(|&cells| {
-            let surge = Surge::new(6.6, 1.0, 2.4, 0.5, 1000.0, G, cells).unwrap();
-            let rows = surge.respond(&step(3.5, 0.0, 3.0), 0.005).unwrap();
-            let fx: Vec<f64> = rows.iter().map(|r| r.force[0]).collect();
-            let my: Vec<f64> = rows.iter().map(|r| r.loads.moment[1]).collect();
-            (peak_of_means(&fx), peak_of_means(&my))
+            half_full_box_peaks(Surge::new(6.6, 1.0, 2.4, 0.5, 1000.0, G, cells).unwrap())
         })
         .collect();
     eprintln!("{peaks:?}");
@@ -264,14 +268,12 @@ fn surge_peaks_depend_little_on_the_slot() {
     let peaks: Vec<(f64, f64)> = [0.01, 0.02, 0.04]
         .iter()
         .map(|&slot| {
-            let surge = Surge::new(6.6, 1.0, 2.4, 0.5, 1000.0, G, 264)
-                .unwrap()
-                .with_slot(slot)
-                .unwrap();
-            let rows = surge.respond(&step(3.5, 0.0, 3.0), 0.005).unwrap();
-            let fx: Vec<f64> = rows.iter().map(|r| r.force[0]).collect();
-            let my: Vec<f64> = rows.iter().map(|r| r.loads.moment[1]).collect();
-            (peak_of_means(&fx), peak_of_means(&my))
+            half_full_box_peaks(
+                Surge::new(6.6, 1.0, 2.4, 0.5, 1000.0, G, 264)
+                    .unwrap()
+                    .with_slot(slot)
+                    .unwrap(),
+            )
         })
         .collect();
     eprintln!("{peaks:?}");

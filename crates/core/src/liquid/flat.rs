@@ -67,13 +67,7 @@ impl FlatSurface {
             )
         })?;
         let c = &tanker.compartments()[0];
-        if !(0.0..=1.0).contains(&restitution) {
-            return Err(ParamError::new(
-                "tank.slosh_restitution",
-                restitution,
-                "a coefficient of restitution in [0, 1]",
-            ));
-        }
+        super::check_restitution(restitution)?;
         Ok(Self {
             geometry: c.geometry,
             mass: c.mass,

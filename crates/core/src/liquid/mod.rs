@@ -45,6 +45,20 @@ pub mod tank;
 
 use motion::Motion;
 
+/// Refuses a walls' coefficient of restitution outside `[0, 1]` (an impact must not add
+/// energy).
+pub fn check_restitution(restitution: f64) -> Result<(), crate::error::ParamError> {
+    if (0.0..=1.0).contains(&restitution) {
+        Ok(())
+    } else {
+        Err(crate::error::ParamError::new(
+            "tank.slosh_restitution",
+            restitution,
+            "a coefficient of restitution in [0, 1]",
+        ))
+    }
+}
+
 /// The loads of the liquid on the tank and its centroid.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Loads {

@@ -83,13 +83,7 @@ impl BoundedPendulum {
         damping_ratio: f64,
         restitution: f64,
     ) -> Result<Self, ParamError> {
-        if !(0.0..=1.0).contains(&restitution) {
-            return Err(ParamError::new(
-                "tank.slosh_restitution",
-                restitution,
-                "a coefficient of restitution in [0, 1]",
-            ));
-        }
+        super::check_restitution(restitution)?;
         Ok(Self {
             mass,
             gravity,

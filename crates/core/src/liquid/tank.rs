@@ -133,8 +133,7 @@ impl TankLiquids {
                     ));
                 }
                 let mass = tank.density * width * height * tank.fill * tank.length;
-                let geometry = CompartmentGeometry::new(tank.section_shape(), l, tank.fill)
-                    .map_err(|e| ParamError::new("tank.fill", tank.fill, e.to_string()))?;
+                let geometry = compartment_geometry(tank, l)?;
                 let liquid = BoundedPendulum::new(
                     mass,
                     rectangular_plane(mass, width, height, tank.fill),
@@ -150,8 +149,7 @@ impl TankLiquids {
                 let mut linear = *tank;
                 linear.slosh_model = model;
                 let slosh = linear.slosh(gravity)?;
-                let geometry = CompartmentGeometry::new(tank.section_shape(), l, tank.fill)
-                    .map_err(|e| ParamError::new("tank.fill", tank.fill, e.to_string()))?;
+                let geometry = compartment_geometry(tank, l)?;
                 let liquid = BoundedPendulum::new(
                     slosh.liquid_mass,
                     slosh.roll,
@@ -191,6 +189,12 @@ impl TankLiquids {
                 .collect(),
         )
     }
+}
+
+/// The exact geometry of one of `tank`'s compartments, `length` m long, at the tank's fill.
+fn compartment_geometry(tank: &TankParams, length: f64) -> Result<CompartmentGeometry, ParamError> {
+    CompartmentGeometry::new(tank.section_shape(), length, tank.fill)
+        .map_err(|e| ParamError::new("tank.fill", tank.fill, e.to_string()))
 }
 
 /// The first-mode pendulum of a box of in-plane length `length` and height `height` filled
