@@ -7,6 +7,19 @@ use std::path::Path;
 
 const STEP: &str = "t,a_p,a_r\n0,0,0\n0,0,2\n3,0,2\n";
 
+/// The response of a half-full 2.4 m circle, 1 m long, to `m.csv`.
+const CIRCLE: [&str; 9] = [
+    "liquid",
+    "--diameter",
+    "2.4",
+    "--length",
+    "1",
+    "--fill",
+    "0.5",
+    "--motion",
+    "m.csv",
+];
+
 /// The surge model of the suite's half-full 6.6 m x 2.4 m box (1 m wide), moved by `m.csv`.
 const SURGE_BOX: [&str; 15] = [
     "liquid",
@@ -54,21 +67,7 @@ fn a_response_has_a_row_per_dt_with_the_loads_and_the_centroid() {
         let out = dir.join(format!("{model}.csv"));
         slosh(
             dir,
-            &[
-                "liquid",
-                "--diameter",
-                "2.4",
-                "--length",
-                "1",
-                "--fill",
-                "0.5",
-                "--motion",
-                "m.csv",
-                "--model",
-                model,
-                "--out",
-                s(&out),
-            ],
+            &[CIRCLE.as_slice(), &["--model", model, "--out", s(&out)]].concat(),
         )
         .expect_code(0);
         let (header, rows) = read_csv(&out);
@@ -94,23 +93,7 @@ fn a_response_has_a_row_per_dt_with_the_loads_and_the_centroid() {
     }
     // Parquet with the same columns.
     let pq = dir.join("r.parquet");
-    slosh(
-        dir,
-        &[
-            "liquid",
-            "--diameter",
-            "2.4",
-            "--length",
-            "1",
-            "--fill",
-            "0.5",
-            "--motion",
-            "m.csv",
-            "--out",
-            s(&pq),
-        ],
-    )
-    .expect_code(0);
+    slosh(dir, &[CIRCLE.as_slice(), &["--out", s(&pq)]].concat()).expect_code(0);
     let df = read_parquet(&pq);
     assert_eq!(
         names(&df),
@@ -124,17 +107,7 @@ fn a_response_compares_itself_with_a_reference_and_draws_both() {
     let tmp = tmp();
     let dir = tmp.path();
     write_motion(dir, STEP);
-    let base = [
-        "liquid",
-        "--diameter",
-        "2.4",
-        "--length",
-        "1",
-        "--fill",
-        "0.5",
-        "--motion",
-        "m.csv",
-    ];
+    let base = CIRCLE;
     let mut args = base.to_vec();
     args.extend(["--model", "modal", "--out", "modal.csv"]);
     slosh(dir, &args).expect_code(0);
@@ -192,17 +165,7 @@ fn the_surge_model_is_the_pitch_plane_of_a_box() {
 
 #[test]
 fn bad_motions_and_options_are_named_and_write_nothing() {
-    let base = [
-        "liquid",
-        "--diameter",
-        "2.4",
-        "--length",
-        "1",
-        "--fill",
-        "0.5",
-        "--motion",
-        "m.csv",
-    ];
+    let base = CIRCLE;
     let with = |extra: &[&'static str]| -> Vec<&'static str> {
         let mut v = base.to_vec();
         v.extend_from_slice(extra);

@@ -1,5 +1,5 @@
-//! The equivalent pendulums of the linear slosh models (the paper's, §4, and the modal one,
-//! §11) in a tank moved as prescribed, made nonlinear and bounded by the tank: the candidate
+//! The equivalent pendulums of the linear slosh models (the paper's and the modal one,
+//! docs/model.md §2 and §12) in a tank moved as prescribed, made nonlinear and bounded by the tank: the candidate
 //! "modal pendulum bounded by the tank, with impacts that never add energy".
 //!
 //! Each plane has a fixed mass `m_0` at height `z_0` on the tank axis and a sloshing mass

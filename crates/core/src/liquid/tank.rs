@@ -119,8 +119,8 @@ impl TankLiquids {
                 out
             }
             SloshModel::Modal if matches!(tank.section, Section::Rectangle { .. }) => {
-                // A box's first modes are known in closed form (the modal solver of §11 is for
-                // round sections).
+                // A box's first modes are known in closed form (the modal solver, docs/model.md
+                // §12, is for round sections).
                 let Section::Rectangle { width, height } = tank.section else {
                     unreachable!("matched above")
                 };
@@ -133,33 +133,19 @@ impl TankLiquids {
                     ));
                 }
                 let mass = tank.density * width * height * tank.fill * tank.length;
-                let geometry = compartment_geometry(tank, l)?;
-                let liquid = BoundedPendulum::new(
-                    mass,
-                    rectangular_plane(mass, width, height, tank.fill),
-                    rectangular_plane(mass, l, height, tank.fill),
-                    &geometry,
-                    gravity,
-                    tank.slosh_damping_ratio,
-                    restitution,
-                )?;
-                vec![(0.0, CompartmentLiquid::Pendulum(liquid))]
+                let roll = rectangular_plane(mass, width, height, tank.fill);
+                let pitch = rectangular_plane(mass, l, height, tank.fill);
+                vec![(
+                    0.0,
+                    bounded(tank, l, (mass, roll, pitch), gravity, restitution)?,
+                )]
             }
             SloshModel::Paper | SloshModel::Modal => {
                 let mut linear = *tank;
                 linear.slosh_model = model;
                 let slosh = linear.slosh(gravity)?;
-                let geometry = compartment_geometry(tank, l)?;
-                let liquid = BoundedPendulum::new(
-                    slosh.liquid_mass,
-                    slosh.roll,
-                    slosh.pitch,
-                    &geometry,
-                    gravity,
-                    tank.slosh_damping_ratio,
-                    restitution,
-                )?;
-                vec![(0.0, CompartmentLiquid::Pendulum(liquid))]
+                let planes = (slosh.liquid_mass, slosh.roll, slosh.pitch);
+                vec![(0.0, bounded(tank, l, planes, gravity, restitution)?)]
             }
         };
         Ok(Self {
@@ -189,6 +175,28 @@ impl TankLiquids {
                 .collect(),
         )
     }
+}
+
+/// The bounded pendulums of a liquid of `mass` with the planes' models `(mass, roll, pitch)`
+/// in `tank`, whose compartments are `length` m long.
+fn bounded(
+    tank: &TankParams,
+    length: f64,
+    (mass, roll, pitch): (f64, EquivalentPlane, EquivalentPlane),
+    gravity: f64,
+    restitution: f64,
+) -> Result<CompartmentLiquid, ParamError> {
+    let geometry = compartment_geometry(tank, length)?;
+    BoundedPendulum::new(
+        mass,
+        roll,
+        pitch,
+        &geometry,
+        gravity,
+        tank.slosh_damping_ratio,
+        restitution,
+    )
+    .map(CompartmentLiquid::Pendulum)
 }
 
 /// The exact geometry of one of `tank`'s compartments, `length` m long, at the tank's fill.
