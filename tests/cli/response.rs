@@ -226,6 +226,11 @@ fn bad_motions_and_options_are_named_and_write_nothing() {
         (STEP, with(&["--out", "r.csv", "--json"]), vec!["--json"]),
         (
             STEP,
+            with(&["--out", "r.csv", "--reference", "/dev/zero"]),
+            vec!["--reference /dev/zero", "MiB"],
+        ),
+        (
+            STEP,
             with(&["--out", "r.csv", "--alpha", "0.1"]),
             vec!["--alpha"],
         ),

@@ -11,6 +11,9 @@ use std::path::Path;
 /// Largest motion file read, bytes (16 MiB: some hundred thousand rows).
 pub const MAX_MOTION_BYTES: u64 = 16 << 20;
 
+/// Largest reference response read, bytes (64 MiB: an hour of a response every 5 ms).
+pub const MAX_REFERENCE_BYTES: u64 = 64 << 20;
+
 /// The columns of a motion file, in any order.
 pub const MOTION_COLUMNS: [&str; 3] = ["t", "a_p", "a_r"];
 
@@ -133,8 +136,23 @@ pub fn response_columns(rows: &[ResponseRow]) -> Vec<(&'static str, Vec<f64>)> {
 /// reference (a CFD solution, another model's response) to draw against.
 pub fn read_response_csv(path: &Path) -> Result<Columns> {
     let shown = path.display();
-    let text = std::fs::read_to_string(path)
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_REFERENCE_BYTES + 1).read_to_end(&mut bytes))
         .map_err(|e| UsageError(format!("--reference {shown}: cannot read it: {e}")))?;
+    if bytes.len() as u64 > MAX_REFERENCE_BYTES {
+        return Err(UsageError(format!(
+            "--reference {shown}: larger than {} MiB: expected a response CSV of at most {} MiB",
+            MAX_REFERENCE_BYTES >> 20,
+            MAX_REFERENCE_BYTES >> 20
+        ))
+        .into());
+    }
+    let text = String::from_utf8(bytes).map_err(|_| {
+        UsageError(format!(
+            "--reference {shown}: not UTF-8 text: expected a CSV"
+        ))
+    })?;
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
     let header: Vec<String> = lines
         .next()

@@ -166,17 +166,14 @@ impl TankLiquid for BoundedPendulum {
         // Each plane's masses carry the whole liquid in that plane: the roll plane gives
         // `mx`, the pitch plane `my`. A rod pulls its hinge with its bob's force
         // `m_1 (g_e - p'')` (along the rod); a fixed mass weighs at its height.
-        let rod = |p: &PlanePendulum, acc: [f64; 2], a: f64| -> [f64; 2] {
-            let m1 = p.plane.sloshing_mass;
-            [m1 * (a - acc[0]), m1 * (g_e[2] - acc[1])]
-        };
-        let roll_rod = rod(&self.roll, ar, g_e[1]);
-        let pitch_rod = rod(&self.pitch, ap, g_e[0]);
+        // Only the pull's horizontal part has a lever about the axis.
+        let pull = |p: &PlanePendulum, acc: [f64; 2], a: f64| p.plane.sloshing_mass * (a - acc[0]);
+        let (roll_pull, pitch_pull) = (pull(&self.roll, ar, g_e[1]), pull(&self.pitch, ap, g_e[0]));
         // About the origin, right-handed: `mx = y fz - z fy`, `my = z fx - x fz`; the fixed
         // masses and hinges are on the axis (`x = y = 0`).
         let (r0, p0) = (&self.roll.plane, &self.pitch.plane);
-        let mx = -(r0.fixed_mass_height * r0.fixed_mass * g_e[1] + r0.hinge_height * roll_rod[0]);
-        let my = p0.fixed_mass_height * p0.fixed_mass * g_e[0] + p0.hinge_height * pitch_rod[0];
+        let mx = -(r0.fixed_mass_height * r0.fixed_mass * g_e[1] + r0.hinge_height * roll_pull);
+        let my = p0.fixed_mass_height * p0.fixed_mass * g_e[0] + p0.hinge_height * pitch_pull;
         // The centroid: the fixed masses where they are, each sloshing mass at its bob.
         let m = self.mass;
         let rest_z = |p: &EquivalentPlane| {
