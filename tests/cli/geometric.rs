@@ -264,13 +264,8 @@ fn bad_liquid_input_is_named_and_writes_nothing() {
         ),
     ];
     for (args, mention) in cases {
-        let d = tmp();
-        let before = tree(d.path());
         let all: Vec<&str> = base.iter().chain(args.iter()).copied().collect();
-        let r = slosh(d.path(), &all);
-        r.expect_code(2);
-        assert!(r.stderr.contains(mention), "{all:?}: {}", r.stderr);
-        assert_eq!(tree(d.path()), before, "{all:?} wrote something");
+        rejected(None, &|_: &Path| {}, &all, &[mention]);
     }
 }
 
@@ -483,18 +478,6 @@ fn compartment_fills_are_factors_of_random_and_sensitivity_designs() {
     assert!(out.join("sensitivity.parquet").is_file());
 }
 
-fn assert_refused(d: &Path, text: &str, mention: &str) {
-    let study = write_study(d, "bad.toml", text);
-    let before = tree(d);
-    let r = slosh(
-        d,
-        &["run", s(&study), "--out", s(&d.join("out")), "--quiet"],
-    );
-    r.expect_code(2);
-    assert!(r.stderr.contains(mention), "{mention}: {}", r.stderr);
-    assert_eq!(tree(d), before);
-}
-
 #[test]
 fn bad_compartment_fills_in_studies_are_refused() {
     let sweep = "\"maneuver.deceleration\" = [0.0]";
@@ -506,36 +489,27 @@ fn bad_compartment_fills_in_studies_are_refused() {
             "tank.fills",
         ),
     ] {
-        let d = tmp();
-        assert_refused(d.path(), &steady_study("bad", tank, sweep), mention);
+        bad_study(&steady_study("bad", tank, sweep), &[mention]);
     }
     // A fill factor naming a compartment the tank does not have.
-    let d = tmp();
-    assert_refused(
-        d.path(),
+    bad_study(
         &steady_study("bad", "compartments = 2", "\"tank.fill_3\" = [0.5]"),
-        "tank.fill_3",
+        &["tank.fill_3"],
     );
     // The pendulum models refuse unequal fills and name the geometric model.
-    let d = tmp();
-    assert_refused(
-        d.path(),
+    bad_study(
         "name = \"bad\"\nseed = 1\n[tank]\nslosh_model = \"modal\"\ncompartments = 2\n\
          fills = [0.5, 0.3]\n[maneuver]\nkind = \"brake-in-turn\"\nradius = 50.0\n",
-        "geometric",
+        &["geometric"],
     );
     // The geometric liquid runs steady states.
-    let d = tmp();
-    assert_refused(
-        d.path(),
+    bad_study(
         "name = \"bad\"\nseed = 1\n[tank]\nslosh_model = \"geometric\"\n\
          [maneuver]\nkind = \"brake-in-turn\"\nradius = 50.0\n",
-        "steady-state",
+        &["steady-state"],
     );
-    let d = tmp();
-    assert_refused(
-        d.path(),
+    bad_study(
         &steady_study("bad", "fill = 0.5", "\"maneuver.deceleration\" = [12.0]"),
-        "maneuver.deceleration",
+        &["maneuver.deceleration"],
     );
 }
