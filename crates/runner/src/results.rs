@@ -450,14 +450,7 @@ impl ChunkBuilder {
         match &r.outcome {
             Ok(m) if m.steady.is_some() => {
                 // A steady state has no time history: its run columns are null.
-                for c in self.float_metrics() {
-                    c.push(None);
-                }
-                self.peak_axle.push(None);
-                self.lift_axle.push(None);
-                self.wheel_lift.push(None);
-                self.outside_linear_range.push(None);
-                self.axle_unload.push(None);
+                self.push_null_metrics();
                 self.status.push(STATUS_OK.to_owned());
             }
             Ok(m) => {
@@ -485,14 +478,7 @@ impl ChunkBuilder {
                 self.status.push(STATUS_OK.to_owned());
             }
             Err(msg) => {
-                for c in self.float_metrics() {
-                    c.push(None);
-                }
-                self.peak_axle.push(None);
-                self.lift_axle.push(None);
-                self.wheel_lift.push(None);
-                self.outside_linear_range.push(None);
-                self.axle_unload.push(None);
+                self.push_null_metrics();
                 // An empty message would read as neither "ok" nor an error.
                 self.status.push(if msg.is_empty() {
                     "error".to_owned()
@@ -504,6 +490,19 @@ impl ChunkBuilder {
     }
 
     /// The nullable f64 metric columns (null for a failed run).
+    /// Null in every run metric (a failed run's, or a steady state's, which has no time
+    /// history).
+    fn push_null_metrics(&mut self) {
+        for c in self.float_metrics() {
+            c.push(None);
+        }
+        self.peak_axle.push(None);
+        self.lift_axle.push(None);
+        self.wheel_lift.push(None);
+        self.outside_linear_range.push(None);
+        self.axle_unload.push(None);
+    }
+
     fn float_metrics(&mut self) -> [&mut Vec<Option<f64>>; 15] {
         [
             &mut self.lltr_max,

@@ -98,6 +98,15 @@ pub fn default_metric(steady: bool) -> &'static str {
     summary_metrics(steady)[0]
 }
 
+/// The metric of `--metric` (`given`, or the summary's default) checked against the
+/// summary's kind, and whether the summary is a steady-state study's.
+pub fn chosen_metric(summary: &DataFrame, given: Option<&str>) -> Result<(String, bool)> {
+    let steady = is_steady(summary);
+    let metric = given.unwrap_or(default_metric(steady)).to_string();
+    check_metric("--metric", &metric, steady)?;
+    Ok((metric, steady))
+}
+
 /// Checks a metric name against the summary's metrics (`lltr_max`, ... or `srt_g`, ...).
 pub fn check_metric(option: &str, metric: &str, steady: bool) -> Result<()> {
     let metrics = summary_metrics(steady);

@@ -146,6 +146,51 @@ use round::RoundCompartment;
 use std::f64::consts::PI;
 use thiserror::Error;
 
+/// The root of `value(x) = target` by Halley's method (`eval` gives the value and its first
+/// and second derivatives) inside the bracket `(lo, hi)`, which every evaluation narrows and
+/// into which a step that would leave it falls back to bisection. Converged when a step is
+/// below `tolerance (1 + |x|)` (tested before the bracket: a step below an ulp would not
+/// move `x`); after `max_iterations` the last iterate. Shared by the round and the
+/// rectangular compartments' surface solves.
+fn bracketed_halley(
+    mut eval: impl FnMut(f64) -> (f64, f64, f64),
+    target: f64,
+    (mut lo, mut hi): (f64, f64),
+    start: f64,
+    tolerance: f64,
+    max_iterations: usize,
+) -> f64 {
+    let mut x = start.clamp(lo, hi);
+    for _ in 0..max_iterations {
+        let (value, slope, curvature) = eval(x);
+        let residual = value - target;
+        if residual == 0.0 {
+            return x;
+        }
+        if residual > 0.0 {
+            hi = x;
+        } else {
+            lo = x;
+        }
+        let newton = -residual / slope;
+        let correction = 1.0 + 0.5 * newton * curvature / slope;
+        let step = if correction > 0.5 {
+            newton / correction
+        } else {
+            newton
+        };
+        if step.abs() <= tolerance * (1.0 + x.abs()) {
+            return x + step;
+        }
+        x = if x + step > lo && x + step < hi {
+            x + step
+        } else {
+            0.5 * (lo + hi)
+        };
+    }
+    x
+}
+
 /// Largest admissible free-surface angle relative to the tank, rad (about 80 degrees).
 pub const MAX_SURFACE_ANGLE: f64 = 1.4;
 

@@ -269,37 +269,14 @@ impl RectangularCompartment {
             return level;
         }
         let (wide, narrow) = (u.max(v), u.min(v));
-        let (mut lo, mut hi) = (-spread, 2.0 + spread);
-        let mut q = level.clamp(lo, hi);
-        for _ in 0..MAX_ITERATIONS {
-            let (f0, f1, f2) = layer(q, wide, narrow);
-            let residual = f0 - level;
-            if residual == 0.0 {
-                return q;
-            }
-            if residual > 0.0 {
-                hi = q;
-            } else {
-                lo = q;
-            }
-            let newton = -residual / f1;
-            let correction = 1.0 + 0.5 * newton * f2 / f1;
-            let step = if correction > 0.5 {
-                newton / correction
-            } else {
-                newton
-            };
-            // Converged (tested before the bracket: a step below an ulp would not move q).
-            if step.abs() <= 1e-14 * (1.0 + q.abs()) {
-                return q + step;
-            }
-            q = if q + step > lo && q + step < hi {
-                q + step
-            } else {
-                0.5 * (lo + hi)
-            };
-        }
-        q
+        super::bracketed_halley(
+            |q| layer(q, wide, narrow),
+            level,
+            (-spread, 2.0 + spread),
+            level,
+            1e-14,
+            MAX_ITERATIONS,
+        )
     }
 
     fn walls(&self, surface: &Surface) -> WallContacts {

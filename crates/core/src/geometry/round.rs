@@ -73,44 +73,21 @@ impl RoundCompartment {
         if h >= 1.0 && sweep.abs() <= h - 1.0 {
             return sweep;
         }
-        let (mut lo, mut hi) = (-1.0 - h, 1.0 + h);
-        let mut p = self.start(k).clamp(lo, hi);
-        for _ in 0..MAX_ITERATIONS {
-            let (v, slope, curvature) = match Stretch::new(p, k, l) {
+        super::bracketed_halley(
+            |p| match Stretch::new(p, k, l) {
                 Stretch::Empty => (0.0, 0.0, 0.0),
                 Stretch::Full => (2.0 * PI * l, 0.0, 0.0),
                 Stretch::Cut(cut) => {
                     let m = cut.moments::<false>(k);
                     (cut.volume(k, &m), m.k[0], cut.volume_curvature())
                 }
-            };
-            let residual = v - self.volume;
-            if residual == 0.0 {
-                return p;
-            }
-            if residual > 0.0 {
-                hi = p;
-            } else {
-                lo = p;
-            }
-            let newton = -residual / slope;
-            let correction = 1.0 + 0.5 * newton * curvature / slope;
-            let step = if correction > 0.5 {
-                newton / correction
-            } else {
-                newton
-            };
-            // Converged (tested before the bracket: a step below an ulp would not move p).
-            if step.abs() <= HALLEY_TOLERANCE * (1.0 + p.abs()) {
-                return p + step;
-            }
-            p = if p + step > lo && p + step < hi {
-                p + step
-            } else {
-                0.5 * (lo + hi)
-            };
-        }
-        p
+            },
+            self.volume,
+            (-1.0 - h, 1.0 + h),
+            self.start(k),
+            HALLEY_TOLERANCE,
+            MAX_ITERATIONS,
+        )
     }
 
     /// The offset for `k >= 0`, checked (and if need be refined by Newton steps) to rounding

@@ -125,8 +125,7 @@ pub fn respond(
     let limits = liquid.limits();
     let mut resting = [false; 2];
     let n = (motion.duration() / dt).round() as usize;
-    let mut cuts = motion.breakpoints();
-    cuts.retain(|&t| t > 0.0);
+    let mut cuts = motion.next_breakpoints();
     let mut out = Vec::with_capacity(n + 1);
     let sample = |s: &[f64; 4], t: f64, after: bool| {
         let loads = liquid.loads(s, g_at(t, after));
@@ -150,11 +149,7 @@ pub fn respond(
     for i in 1..=n {
         let t_end = i as f64 * dt;
         while t < t_end - 1e-12 {
-            let next_cut = cuts
-                .iter()
-                .copied()
-                .find(|&c| c > t + 1e-12)
-                .unwrap_or(f64::INFINITY);
+            let next_cut = cuts.after(t);
             let h = (t_end - t).min(max_step).min(next_cut - t);
             let (g0, g1) = (g_at(t, true), g_at(t + h, false));
             let step = |s: &[f64; 4], h: f64, g_end: [f64; 3], resting: &[bool; 2]| {

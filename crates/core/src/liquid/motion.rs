@@ -126,11 +126,38 @@ impl Motion {
         }
     }
 
+    /// The motion's breakpoints after `t = 0` for a stepper that moves forward in time
+    /// ([`NextBreakpoint::after`]).
+    pub fn next_breakpoints(&self) -> NextBreakpoint {
+        let mut times = self.breakpoints();
+        times.retain(|&t| t > 0.0);
+        NextBreakpoint { times, next: 0 }
+    }
+
     /// The times at which the inputs jump or kink (every row's time after the first), in
     /// order, without repeats.
     pub fn breakpoints(&self) -> Vec<f64> {
         let mut out: Vec<f64> = self.rows.iter().skip(1).map(|r| r.t).collect();
         out.dedup();
         out
+    }
+}
+
+/// The breakpoints of a motion ahead of a time that only grows: each call moves past those
+/// already reached, so a run costs one pass over them rather than a search per step.
+#[derive(Debug, Clone)]
+pub struct NextBreakpoint {
+    times: Vec<f64>,
+    next: usize,
+}
+
+impl NextBreakpoint {
+    /// The first breakpoint later than `t` (by more than 1e-12 s), infinite past the last.
+    /// `t` must not decrease from call to call.
+    pub fn after(&mut self, t: f64) -> f64 {
+        while self.times.get(self.next).is_some_and(|&b| b <= t + 1e-12) {
+            self.next += 1;
+        }
+        self.times.get(self.next).copied().unwrap_or(f64::INFINITY)
     }
 }

@@ -230,16 +230,12 @@ impl Surge {
         // At rest before the motion: the walls' fluxes are the hydrostatic pressures.
         samples.push((0.0, f0, m0, c0));
         let mut t = 0.0;
-        let breakpoints = motion.breakpoints();
+        let mut breakpoints = motion.next_breakpoints();
         for k in 1..=steps_out {
             let t_end = k as f64 * dt;
             while t < t_end - 1e-12 {
                 let speed = wall_fluxes(self, &a, &q, &mut flux);
-                let next_break = breakpoints
-                    .iter()
-                    .copied()
-                    .find(|&b| b > t + 1e-12)
-                    .unwrap_or(f64::INFINITY);
+                let next_break = breakpoints.after(t);
                 let h = (0.45 * dx / speed.max(1e-9))
                     .min(t_end - t)
                     .min(next_break - t);

@@ -135,12 +135,7 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
     }
     check_new_file("--out", &out, a.force || is_own_figure(&a.dir, &out))?;
     let (summary, source) = show::current_summary(&a.dir, &manifest)?;
-    let steady = show::is_steady(&summary);
-    let metric = a
-        .metric
-        .clone()
-        .unwrap_or_else(|| show::default_metric(steady).to_string());
-    show::check_metric("--metric", &metric, steady)?;
+    let (metric, steady) = show::chosen_metric(&summary, a.metric.as_deref())?;
     let stat_column = if crate::results::STAT_SUFFIXES.contains(&a.stat.as_str()) || a.stat == "min"
     {
         format!("{metric}_{}", a.stat)

@@ -47,12 +47,7 @@ pub(super) fn cmd_show(a: ShowArgs) -> Result<ExitCode> {
         }
     }
     let (summary, source) = show::current_summary(&a.dir, &manifest)?;
-    let steady = show::is_steady(&summary);
-    let metric = a
-        .metric
-        .clone()
-        .unwrap_or_else(|| show::default_metric(steady).to_string());
-    show::check_metric("--metric", &metric, steady)?;
+    let (metric, _) = show::chosen_metric(&summary, a.metric.as_deref())?;
     let table = show::table(&summary, &names, &a.by, &metric, a.csv)?;
     if a.csv {
         print!("{}", table.csv());

@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::plot::{FIGURE_HEIGHT, FIGURE_WIDTH, FONT, color, draw_err};
@@ -121,6 +122,14 @@ fn draw_liquid<DB: DrawingBackend>(
     let (w, h) = fig.section.size();
     let (section_area, side_area) = root.split_horizontally(FIGURE_WIDTH * 2 / 5);
     let water = RGBColor(70, 130, 200);
+    // One compartment in water's colour; several each in its own.
+    let shade = |i: usize| {
+        if fig.compartments.len() == 1 {
+            water
+        } else {
+            color(i)
+        }
+    };
     let (ta, tb) = (fig.alpha.tan(), fig.beta.tan());
     let shell = outline(fig.section);
     let length: f64 = fig.compartments.iter().map(|c| c.length).sum();
@@ -132,29 +141,16 @@ fn draw_liquid<DB: DrawingBackend>(
         (-h / 2.0 - pad, h / 2.0 + pad),
         plotting_pixels(&section_area),
     );
-    let mut chart = ChartBuilder::on(&section_area)
-        .caption("section at each compartment's middle", (FONT, 18))
-        .margin(MARGIN)
-        .x_label_area_size(BOTTOM)
-        .y_label_area_size(LEFT)
-        .build_cartesian_2d(xr.0..xr.1, zr.0..zr.1)
-        .map_err(draw_err)?;
-    chart
-        .configure_mesh()
-        .x_desc("y (m)")
-        .y_desc("z above the tank axis (m)")
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 16))
-        .draw()
-        .map_err(draw_err)?;
+    let mut chart = view(
+        &section_area,
+        "section at each compartment's middle",
+        "y (m)",
+        (xr, zr),
+    )?;
     for (i, c) in fig.compartments.iter().enumerate() {
         // The middle slice's line: z = z0 + y tan(alpha).
         let liquid = clip(&shell, |(y, z)| c.surface_offset + y * ta - z);
-        let shade = if fig.compartments.len() == 1 {
-            water
-        } else {
-            color(i)
-        };
+        let shade = shade(i);
         if liquid.len() >= 3 {
             chart
                 .draw_series(std::iter::once(Polygon::new(liquid, shade.mix(0.35))))
@@ -186,33 +182,17 @@ fn draw_liquid<DB: DrawingBackend>(
         (-h / 2.0 - pad, h / 2.0 + pad),
         plotting_pixels(&side_area),
     );
-    let mut chart = ChartBuilder::on(&side_area)
-        .caption(
-            "side view at the centre plane, the front to the right",
-            (FONT, 18),
-        )
-        .margin(MARGIN)
-        .x_label_area_size(BOTTOM)
-        .y_label_area_size(LEFT)
-        .build_cartesian_2d(xr.0..xr.1, zr.0..zr.1)
-        .map_err(draw_err)?;
-    chart
-        .configure_mesh()
-        .x_desc("x along the tank (m)")
-        .y_desc("z above the tank axis (m)")
-        .label_style((FONT, 15))
-        .axis_desc_style((FONT, 16))
-        .draw()
-        .map_err(draw_err)?;
+    let mut chart = view(
+        &side_area,
+        "side view at the centre plane, the front to the right",
+        "x along the tank (m)",
+        (xr, zr),
+    )?;
     for (i, c) in fig.compartments.iter().enumerate() {
         let (x0, x1) = (c.x - c.length / 2.0, c.x + c.length / 2.0);
         let boxed = [(x0, -h / 2.0), (x1, -h / 2.0), (x1, h / 2.0), (x0, h / 2.0)];
         let liquid = clip(&boxed, |(x, z)| c.surface_offset + (x - c.x) * tb - z);
-        let shade = if fig.compartments.len() == 1 {
-            water
-        } else {
-            color(i)
-        };
+        let shade = shade(i);
         if liquid.len() >= 3 {
             chart
                 .draw_series(std::iter::once(Polygon::new(liquid, shade.mix(0.35))))
@@ -237,4 +217,30 @@ fn draw_liquid<DB: DrawingBackend>(
         }
     }
     Ok(())
+}
+
+/// A panel of the figure with equal scales: its caption, the horizontal axis' title and the
+/// ranges, z up.
+fn view<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    x_desc: &str,
+    (xr, zr): ((f64, f64), (f64, f64)),
+) -> anyhow::Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FONT, 18))
+        .margin(MARGIN)
+        .x_label_area_size(BOTTOM)
+        .y_label_area_size(LEFT)
+        .build_cartesian_2d(xr.0..xr.1, zr.0..zr.1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc("z above the tank axis (m)")
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 16))
+        .draw()
+        .map_err(draw_err)?;
+    Ok(chart)
 }
