@@ -100,11 +100,6 @@ impl BoundedPendulum {
         })
     }
 
-    /// The two planes' pendulums (roll, pitch).
-    pub fn planes(&self) -> [PlanePendulum; 2] {
-        [self.roll, self.pitch]
-    }
-
     /// `phi''` of a plane's pendulum at angle `phi`, rate `rate`, under the input `a`.
     fn angular_acceleration(&self, p: &PlanePendulum, phi: f64, rate: f64, a: f64) -> f64 {
         let r = p.plane.pendulum_length;
