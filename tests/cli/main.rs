@@ -12,6 +12,7 @@ mod cluster;
 mod commands;
 mod figures;
 mod geometric;
+mod points;
 mod response;
 mod results_folders;
 mod runs;

@@ -87,20 +87,10 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
         writer,
         &format!("run {} --shard {}", study.path.display(), opts.shard),
     );
-    // More threads than batches of a chunk would only wait: cap them at the work there is.
-    let batches_per_chunk = study
-        .output
-        .chunk_size
-        .min(study.design.n_runs())
-        .div_ceil(LANES as u64);
-    let threads = opts
-        .threads
-        .unwrap_or_else(|| {
-            std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(1)
-        })
-        .min(batches_per_chunk.max(1) as usize);
+    let threads = worker_threads(
+        opts.threads,
+        study.output.chunk_size.min(study.design.n_runs()),
+    );
     let mut manifest = Manifest::new(study, opts.shard, threads);
     manifest.write(out)?;
 
@@ -122,22 +112,7 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
         .sum();
 
     let progress = progress_bar(opts.progress, todo_runs);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("starting the worker threads")?;
-    // One worker per thread for the whole study: its buffers (some MB for a batch) and its
-    // plant are reused from chunk to chunk instead of being built for each piece of work.
-    // Each in an allocation of its own, so that no two threads' workers share a cache line.
-    let workers: Vec<Box<std::sync::Mutex<Worker<'_>>>> = (0..threads)
-        .map(|_| Box::new(std::sync::Mutex::new(Worker::new(study))))
-        .collect();
-    let worker = || {
-        let thread = rayon::current_thread_index().expect("called on the pool");
-        workers[thread]
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner())
-    };
+    let computer = Computer::new(study, threads)?;
     let factor_names = study.factor_names();
     let fingerprint = study.fingerprint();
     let (mut computed, mut failed_now) = (0u64, 0u64);
@@ -149,7 +124,8 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
             let mut chunk = ChunkBuilder::new(&factor_names, chunk_size as usize)
                 .with_labels(study.factors.iter().map(|f| f.labels.clone()).collect())
                 .with_places(results::PlaceColumns::of(&study.design))
-                .with_fill_columns(study.fill_columns.clone());
+                .with_fill_columns(study.fill_columns.clone())
+                .with_ids(study.point_ids.clone());
             if study.is_steady() {
                 chunk = chunk.with_steady_columns();
             }
@@ -167,30 +143,7 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
                 interrupted = true;
                 break;
             }
-            let runs = chunk_runs(c);
-            let batches = lane_batches(study, runs, &pool);
-            // Every thread claims the next batch in turn and computes it from the same call
-            // depth, so that every batch has its stack frames in the same place. (A
-            // work-stealing split runs each piece at a depth of its own, and the lanes'
-            // loops once ran up to 1.5x slower at some placements than at others: see the
-            // `placement` benchmark.)
-            let next = AtomicUsize::new(0);
-            let computed_by_thread: Vec<Vec<RunRecord>> = pool.broadcast(|_| {
-                let mut worker = worker();
-                let mut mine = Vec::new();
-                loop {
-                    let b = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(batch) = batches.get(b) else {
-                        break mine;
-                    };
-                    let r = worker.run_batch(batch);
-                    progress.inc(r.len() as u64);
-                    mine.extend(r);
-                }
-            });
-            // In run order (a random design's batches are not consecutive runs).
-            let mut records: Vec<RunRecord> = computed_by_thread.into_iter().flatten().collect();
-            records.sort_unstable_by_key(|r| r.run);
+            let records = computer.compute(chunk_runs(c), &progress);
             failed_now += records.iter().filter(|r| r.outcome.is_err()).count() as u64;
             computed += records.len() as u64;
             if parts.send((c, records)).is_err() {
@@ -209,7 +162,11 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
     let mut summary_written = false;
     let mut failed_total = None;
     if !interrupted && opts.shard.count == 1 {
-        let summary = summary::write_summary(out, &factor_names, study.output.lltr_threshold)?;
+        let summary = summary::write_summary(
+            out,
+            &summary::cell_keys(study.point_ids.is_some(), &factor_names),
+            study.output.lltr_threshold,
+        )?;
         failed_total = Some(total_failed(&summary)?);
         summary_written = true;
     }
@@ -227,6 +184,66 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
         summary_written,
         threads,
     })
+}
+
+/// A study's workers on a pool of threads: computes runs of its design, in run order.
+pub struct Computer<'s> {
+    study: &'s Study,
+    pool: rayon::ThreadPool,
+    /// One worker per thread for the whole study: its buffers (some MB for a batch) and its
+    /// plant are reused from chunk to chunk instead of being built for each piece of work.
+    /// Each in an allocation of its own, so that no two threads' workers share a cache line.
+    #[allow(clippy::vec_box)] // the boxes are the point: one allocation per worker
+    workers: Vec<Box<std::sync::Mutex<Worker<'s>>>>,
+}
+
+impl<'s> Computer<'s> {
+    /// Workers for `study` on `threads` threads.
+    pub fn new(study: &'s Study, threads: usize) -> Result<Self> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .context("starting the worker threads")?;
+        let workers = (0..threads)
+            .map(|_| Box::new(std::sync::Mutex::new(Worker::new(study))))
+            .collect();
+        Ok(Self {
+            study,
+            pool,
+            workers,
+        })
+    }
+
+    /// The records of `runs`, in run order (each equal to its single run's, to the bit).
+    pub fn compute(&self, runs: std::ops::Range<u64>, progress: &ProgressBar) -> Vec<RunRecord> {
+        let batches = lane_batches(self.study, runs, &self.pool);
+        // Every thread claims the next batch in turn and computes it from the same call
+        // depth, so that every batch has its stack frames in the same place. (A
+        // work-stealing split runs each piece at a depth of its own, and the lanes'
+        // loops once ran up to 1.5x slower at some placements than at others: see the
+        // `placement` benchmark.)
+        let next = AtomicUsize::new(0);
+        let computed_by_thread: Vec<Vec<RunRecord>> = self.pool.broadcast(|_| {
+            let thread = rayon::current_thread_index().expect("called on the pool");
+            let mut worker = self.workers[thread]
+                .lock()
+                .unwrap_or_else(|poisoned| poisoned.into_inner());
+            let mut mine = Vec::new();
+            loop {
+                let b = next.fetch_add(1, Ordering::Relaxed);
+                let Some(batch) = batches.get(b) else {
+                    break mine;
+                };
+                let r = worker.run_batch(batch);
+                progress.inc(r.len() as u64);
+                mine.extend(r);
+            }
+        });
+        // In run order (a random design's batches are not consecutive runs).
+        let mut records: Vec<RunRecord> = computed_by_thread.into_iter().flatten().collect();
+        records.sort_unstable_by_key(|r| r.run);
+        records
+    }
 }
 
 /// What [`merge`] did.
@@ -255,7 +272,11 @@ pub fn merge(dir: &Path) -> Result<Merged> {
     lock.sign(Writer::Whole, "merge");
     let done = results::completed_chunks(dir)?;
     let missing = (0..manifest.chunks).filter(|c| !done.contains(c)).count() as u64;
-    let summary = summary::write_summary(dir, &manifest.factor_names(), manifest.lltr_threshold)?;
+    let summary = summary::write_summary(
+        dir,
+        &summary::cell_keys(manifest.point_ids, &manifest.factor_names()),
+        manifest.lltr_threshold,
+    )?;
     let failed = total_failed(&summary)?;
     Ok(Merged {
         summary,
@@ -274,7 +295,20 @@ fn total_failed(summary: &polars::prelude::DataFrame) -> Result<u64> {
     Ok(col.u64()?.sum().unwrap_or(0))
 }
 
-fn progress_bar(enabled: bool, total: u64) -> ProgressBar {
+/// The threads that compute pieces of `runs_per_piece` runs: those asked for, or one per
+/// core; never more than a piece has batches of lanes (more would only wait).
+pub(crate) fn worker_threads(requested: Option<usize>, runs_per_piece: u64) -> usize {
+    let batches = runs_per_piece.div_ceil(LANES as u64);
+    requested
+        .unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        })
+        .min(batches.max(1) as usize)
+}
+
+pub(crate) fn progress_bar(enabled: bool, total: u64) -> ProgressBar {
     let target = if enabled {
         // indicatif hides itself when stderr is not a terminal (logs, pipes, CI).
         ProgressDrawTarget::stderr()
@@ -981,6 +1015,7 @@ impl PartRules {
                     study.fill_columns.clone()
                 },
                 study.is_steady(),
+                study.point_ids.is_some(),
             )?,
             chunks: (!subset).then_some((study.output.chunk_size, study.design.n_runs())),
         })
@@ -1004,6 +1039,7 @@ impl PartRules {
                 subset,
                 manifest.fill_columns.clone(),
                 manifest.steady_state,
+                manifest.point_ids,
             )?,
             chunks: (!subset).then_some((manifest.chunk_size, manifest.runs)),
         })

@@ -62,6 +62,9 @@ pub struct Manifest {
     /// Whether the runs are steady states (their parts carry the threshold columns).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub steady_state: bool,
+    /// Whether the runs carry a points design's `id` column.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub point_ids: bool,
 }
 
 /// A sensitivity design and its analysis settings, as recorded in the manifest.
@@ -213,6 +216,7 @@ impl Manifest {
                 study.fill_columns.clone()
             },
             steady_state: study.is_steady(),
+            point_ids: study.point_ids.is_some(),
         }
     }
 

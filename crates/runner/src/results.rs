@@ -4,7 +4,8 @@
 //! Layout of a study's results directory `DIR/`:
 //!
 //! - `runs/part-NNNNNN.parquet`: one file per chunk of consecutive runs, one row per
-//!   run, columns `run, cell, replicate, seed` (u64), for a sensitivity design the run's
+//!   run, columns `run, cell, replicate, seed` (u64), for a points design whose table has
+//!   ids the run's `id` (string), for a sensitivity design the run's
 //!   place (Saltelli: `scramble`, `sample` (u64) and `block` (`"A"`, `"B"`, `"AB_<i>"`,
 //!   `"BA_<i>"`); Morris: `trajectory`, `step` (u64)), one f64 column per factor (named
 //!   by its dotted key), then the metric columns (see [`METRIC_COLUMNS`]) and `status`
@@ -30,6 +31,7 @@ use polars::prelude::{
 };
 
 use crate::error::UsageError;
+pub use crate::study::points::ID_COLUMN;
 use slosh_sampler::DesignPlace;
 
 /// The saved state of a subset study in its results directory (which marks the folder as a
@@ -257,6 +259,8 @@ pub struct ChunkBuilder {
     /// The compartment fill columns' names and values.
     fill_names: Vec<String>,
     fills: Vec<Vec<Option<f64>>>,
+    /// A points design's ids, by cell (the `id` column, see [`ChunkBuilder::with_ids`]).
+    ids: Option<std::sync::Arc<Vec<String>>>,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -339,12 +343,20 @@ impl ChunkBuilder {
             steady: None,
             fill_names: Vec::new(),
             fills: Vec::new(),
+            ids: None,
         }
     }
 
     /// Adds the columns of [`STEADY_METRIC_COLUMNS`] (a steady-state study).
     pub fn with_steady_columns(mut self) -> Self {
         self.steady = Some(SteadyColumns::default());
+        self
+    }
+
+    /// Adds the `id` column after `seed`: a points design's ids, by cell (`None` adds
+    /// nothing).
+    pub fn with_ids(mut self, ids: Option<std::sync::Arc<Vec<String>>>) -> Self {
+        self.ids = ids;
         self
     }
 
@@ -575,6 +587,14 @@ impl ChunkBuilder {
         cols.push(Column::new("cell".into(), &self.cell));
         cols.push(Column::new("replicate".into(), &self.replicate));
         cols.push(Column::new("seed".into(), &self.seed));
+        if let Some(ids) = &self.ids {
+            let id: Vec<&str> = self
+                .cell
+                .iter()
+                .map(|&c| ids[c as usize].as_str())
+                .collect();
+            cols.push(Column::new(ID_COLUMN.into(), id));
+        }
         match self.places {
             PlaceColumns::None => {}
             PlaceColumns::Saltelli => {
@@ -752,15 +772,46 @@ pub(crate) fn write_parquet_atomic(path: &Path, df: &mut DataFrame) -> anyhow::R
     write_parquet_atomic_with(path, df, &[])
 }
 
+/// The folder `path` is in (`.` for a bare file name).
+fn parent_dir(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in its folder, renamed into place: the
+/// file is whole or absent, never half written.
+pub(crate) fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let parent = parent_dir(path);
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .with_context(|| format!("{} has no UTF-8 file name", path.display()))?;
+    let tmp = parent.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| -> anyhow::Result<()> {
+        let mut file = create_new(&tmp)?;
+        file.write_all(bytes)
+            .and_then(|()| file.sync_all())
+            .with_context(|| format!("writing {}", tmp.display()))?;
+        drop(file);
+        fs::rename(&tmp, path)
+            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+        sync_dir(parent)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
 /// [`write_parquet_atomic`] with file-level key-value metadata.
 fn write_parquet_atomic_with(
     path: &Path,
     df: &mut DataFrame,
     metadata: &[(&str, &str)],
 ) -> anyhow::Result<()> {
-    let parent = path
-        .parent()
-        .with_context(|| format!("{} has no parent directory", path.display()))?;
+    let parent = parent_dir(path);
     let name = path
         .file_name()
         .and_then(|n| n.to_str())
@@ -929,11 +980,13 @@ pub fn expected_part_columns(
     subset: bool,
     fill_columns: Vec<String>,
     steady: bool,
+    ids: bool,
 ) -> anyhow::Result<Vec<(String, DataType)>> {
     let mut chunk = ChunkBuilder::new(names, 0)
         .with_labels(labels)
         .with_places(places)
-        .with_fill_columns(fill_columns);
+        .with_fill_columns(fill_columns)
+        .with_ids(ids.then(Default::default));
     if subset {
         chunk = chunk.with_subset_columns();
     }

@@ -64,7 +64,11 @@ pub fn current_summary(dir: &Path, manifest: &Manifest) -> Result<(DataFrame, So
         ))
         .into());
     }
-    let df = summary::summarize(dir, &manifest.factor_names(), manifest.lltr_threshold)?;
+    let df = summary::summarize(
+        dir,
+        &summary::cell_keys(manifest.point_ids, &manifest.factor_names()),
+        manifest.lltr_threshold,
+    )?;
     Ok((
         df,
         Source::Parts {

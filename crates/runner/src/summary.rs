@@ -262,6 +262,13 @@ pub fn wilson_interval(k: u64, n: u64) -> Option<(f64, f64)> {
     crate::stats::wilson_interval(k, n, Z_95)
 }
 
+/// The columns that name a summary's cells besides `cell`: a points design's `id` (when its
+/// runs carry one), then the factors.
+pub fn cell_keys(ids: bool, factor_names: &[String]) -> Vec<String> {
+    let id = ids.then(|| crate::results::ID_COLUMN.to_string());
+    id.into_iter().chain(factor_names.iter().cloned()).collect()
+}
+
 /// The columns a summary reads.
 fn columns(factor_names: &[String], metrics: &[Summarised]) -> Vec<String> {
     let mut c = vec!["cell".to_string()];

@@ -12,6 +12,8 @@
 //!   the **last factor varying fastest**: with factors `a = [1, 2]`, `b = [10, 20, 30]` the
 //!   cells are `(1,10) (1,20) (1,30) (2,10) (2,20) (2,30)`.
 //! * **Random**: each of the `samples` points is a cell (`cell` = point index).
+//! * **Points**: each row of a table of points given by the user is a cell, in the table's
+//!   order ([`PointRows`]); a row may carry its run's seed.
 //! * **Saltelli** and **Morris** (sensitivity designs, see [`crate::analysis`]): each run is
 //!   a cell of its own, with one replicate (`cell = run`), in the run order of
 //!   [`SaltelliDesign`] and [`MorrisDesign`]; [`RunPoint::place`] gives a run's place in the
@@ -242,6 +244,101 @@ pub enum DesignSpec {
     Saltelli(SaltelliSpec),
     /// A Morris trajectory design for elementary effects (each run a cell).
     Morris(MorrisSpec),
+    /// Points given one by one (a table of rows; each row a cell).
+    Points(PointRows),
+}
+
+/// The rows of a points design: one value per factor and row, and optionally each row's
+/// seed (its runs' seed instead of `run_seed(study seed, run)`).
+///
+/// Its `Debug` form (which enters a study's fingerprint) is a hash of every value and seed
+/// rather than the values themselves, which for a million rows would be tens of megabytes.
+#[derive(Clone, PartialEq)]
+pub struct PointRows {
+    factors: Vec<String>,
+    /// Row-major, `factors.len()` values a row.
+    values: Vec<f64>,
+    rows: u64,
+    seeds: Option<Vec<u64>>,
+}
+
+impl PointRows {
+    /// Rows of `factors.len()` values each (row-major in `values`), with their seeds if
+    /// given (one per row).
+    ///
+    /// # Panics
+    /// If `values` or `seeds` do not hold whole rows.
+    pub fn new(factors: Vec<String>, rows: u64, values: Vec<f64>, seeds: Option<Vec<u64>>) -> Self {
+        assert_eq!(
+            values.len() as u64,
+            rows * factors.len() as u64,
+            "whole rows"
+        );
+        if let Some(s) = &seeds {
+            assert_eq!(s.len() as u64, rows, "a seed per row");
+        }
+        Self {
+            factors,
+            values,
+            rows,
+            seeds,
+        }
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> u64 {
+        self.rows
+    }
+
+    /// Whether there is no row.
+    pub fn is_empty(&self) -> bool {
+        self.rows == 0
+    }
+
+    /// The factor keys, in column order.
+    pub fn factors(&self) -> &[String] {
+        &self.factors
+    }
+
+    /// The values of row `row`.
+    pub fn row(&self, row: u64) -> &[f64] {
+        let d = self.factors.len();
+        &self.values[row as usize * d..(row as usize + 1) * d]
+    }
+
+    /// Every value of factor `j`, row by row.
+    pub fn column(&self, j: usize) -> impl Iterator<Item = f64> + '_ {
+        let d = self.factors.len();
+        self.values.iter().skip(j).step_by(d.max(1)).copied()
+    }
+
+    /// The seed row `row` gives, if the rows carry seeds.
+    pub fn seed(&self, row: u64) -> Option<u64> {
+        self.seeds.as_ref().map(|s| s[row as usize])
+    }
+
+    /// Whether the rows carry their seeds.
+    pub fn has_seeds(&self) -> bool {
+        self.seeds.is_some()
+    }
+}
+
+impl std::fmt::Debug for PointRows {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut h = hash2(0x706F_696E_7473_5F5F, self.rows); // "points__"
+        for v in &self.values {
+            h = hash2(h, v.to_bits());
+        }
+        for s in self.seeds.iter().flatten() {
+            h = hash2(h, *s);
+        }
+        f.debug_struct("PointRows")
+            .field("factors", &self.factors)
+            .field("rows", &self.rows)
+            .field("seeds", &self.seeds.is_some())
+            .field("hash", &format_args!("{h:016x}"))
+            .finish()
+    }
 }
 
 /// A run's place in a sensitivity design.
@@ -264,7 +361,7 @@ pub struct RunPoint {
     pub replicate: u64,
     /// Factor values, in the order of [`Design::factor_names`].
     pub factors: Vec<f64>,
-    /// The run's seed, `run_seed(study seed, run)`.
+    /// The run's seed, `run_seed(study seed, run)` (or its row's, see [`PointRows`]).
     pub seed: u64,
     /// Its place in a sensitivity design (`None` for grids and random designs).
     pub place: Option<DesignPlace>,
@@ -277,6 +374,7 @@ enum Kind {
     Random { method: Method, dists: Vec<Dist> },
     Saltelli(SaltelliDesign),
     Morris(MorrisDesign),
+    Points(PointRows),
 }
 
 /// A validated design, expanded lazily (see the module docs).
@@ -339,6 +437,40 @@ impl Design {
                 let names = d.factor_names().to_vec();
                 let n = d.n_runs();
                 (Kind::Morris(d), names, n)
+            }
+            DesignSpec::Points(rows) => {
+                if rows.is_empty() {
+                    return Err(SamplerError::invalid(
+                        "design.file",
+                        "0 rows",
+                        "at least 1 point",
+                    ));
+                }
+                if rows.has_seeds() {
+                    one_replicate("points")?;
+                }
+                let mut seen = std::collections::BTreeSet::new();
+                for k in rows.factors() {
+                    if !known_keys(k) {
+                        return Err(SamplerError::invalid(
+                            "design.file",
+                            format!("column {k:?}"),
+                            "a column per study key (such as tank.fill), id or seed",
+                        ));
+                    }
+                    if !seen.insert(k) {
+                        return Err(SamplerError::invalid(
+                            "design.file",
+                            format!("column {k:?}"),
+                            "each key in one column",
+                        ));
+                    }
+                }
+                if let Some(v) = rows.values.iter().find(|v| !v.is_finite()) {
+                    return Err(SamplerError::invalid("design.file", v, "finite values"));
+                }
+                let n = rows.len();
+                (Kind::Points(rows.clone()), rows.factors().to_vec(), n)
             }
             DesignSpec::Grid(factors) => {
                 let names = check_keys(
@@ -514,6 +646,26 @@ impl Design {
             },
             Kind::Saltelli(d) => d.point(cell).factors,
             Kind::Morris(d) => d.point(cell).factors,
+            Kind::Points(rows) => rows.row(cell).to_vec(),
+        }
+    }
+
+    /// The rows of a points design, when this is one.
+    pub fn points(&self) -> Option<&PointRows> {
+        match &self.kind {
+            Kind::Points(rows) => Some(rows),
+            _ => None,
+        }
+    }
+
+    /// The seed of run `run`: its row's for a points design that gives seeds,
+    /// `run_seed(study seed, run)` otherwise.
+    pub fn run_seed(&self, run: u64) -> u64 {
+        match &self.kind {
+            Kind::Points(rows) => rows
+                .seed(run / self.replicates)
+                .unwrap_or_else(|| run_seed(self.study_seed, run)),
+            _ => run_seed(self.study_seed, run),
         }
     }
 
@@ -578,7 +730,7 @@ impl Design {
             cell,
             replicate: run % self.replicates,
             factors: self.cell_factors(cell),
-            seed: run_seed(self.study_seed, run),
+            seed: self.run_seed(run),
             place: self.place(run),
         }
     }

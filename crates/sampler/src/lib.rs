@@ -56,7 +56,7 @@ pub mod speed;
 
 pub use design::{
     Design, DesignPlace, DesignSpec, Distribution, FactorDistribution, FactorKey, GridValues,
-    Method, RunPoint,
+    Method, PointRows, RunPoint,
 };
 pub use error::SamplerError;
 pub use inputs::InputBuffers;

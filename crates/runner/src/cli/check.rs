@@ -108,6 +108,46 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
                 println!("  factor {key}: {dist}");
             }
         }
+        slosh_sampler::DesignSpec::Points(rows) => {
+            println!(
+                "  points design: {} row(s) of {} ({} column(s) of factors{}{})",
+                rows.len(),
+                study.points_name.as_deref().unwrap_or("design.file"),
+                study.factors.len(),
+                if study.point_ids.is_some() {
+                    ", ids"
+                } else {
+                    ""
+                },
+                if rows.has_seeds() { ", seeds" } else { "" }
+            );
+            for (i, f) in study.factors.iter().enumerate() {
+                match &f.labels {
+                    Some(labels) => {
+                        let present: std::collections::BTreeSet<usize> = rows
+                            .column(i)
+                            .map(|v| level_index(v, labels.len()))
+                            .collect();
+                        let names: Vec<&str> =
+                            present.iter().map(|&l| labels[l].as_str()).collect();
+                        println!("  factor {}: {}", f.key, names.join(", "));
+                    }
+                    None => {
+                        let (lo, hi) = rows
+                            .column(i)
+                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                                (lo.min(v), hi.max(v))
+                            });
+                        println!(
+                            "  factor {}: from {} to {}",
+                            f.key,
+                            round_sig(lo),
+                            round_sig(hi)
+                        );
+                    }
+                }
+            }
+        }
         _ => {
             for (i, f) in study.factors.iter().enumerate() {
                 let mut seen: Vec<f64> = Vec::new();

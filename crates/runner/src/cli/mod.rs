@@ -6,6 +6,7 @@
 
 mod analyze;
 mod check;
+mod evaluate;
 mod liquid;
 mod liquid_response;
 mod merge;
@@ -19,6 +20,7 @@ mod tank;
 
 use analyze::{AnalyzeArgs, cmd_analyze};
 use check::cmd_check;
+use evaluate::{EvaluateArgs, cmd_evaluate};
 use liquid::{LiquidArgs, cmd_liquid};
 use merge::cmd_merge;
 use pendulum::{PendulumArgs, cmd_pendulum};
@@ -51,6 +53,9 @@ enum Command {
     Run(RunArgs),
     /// Validate a study and print its design, an estimated run time and warnings.
     Check(StudyArg),
+    /// Run a study at each point of a table (CSV, Parquet or standard input) and write the
+    /// chosen metrics, a row per point: the study as a function f(X).
+    Evaluate(EvaluateArgs),
     /// Write the full time history of one run (and optionally plot it).
     Simulate(SimulateArgs),
     /// Print the slosh pendulum of a tank (frequencies, lengths, liquid mass and CG, the
@@ -112,6 +117,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Run(a) => cmd_run(a),
         Command::Check(a) => cmd_check(&a.study),
+        Command::Evaluate(a) => cmd_evaluate(a),
         Command::Simulate(a) => cmd_simulate(a),
         Command::Pendulum(a) => cmd_pendulum(a),
         Command::Liquid(a) => cmd_liquid(a),

@@ -223,8 +223,11 @@ pub(super) fn check_method_keys(d: &DesignTable) -> Result<(), String> {
         DesignMethod::Mc | DesignMethod::Lhs | DesignMethod::Sobol => &["samples"],
         // The subset keys are checked with the subset settings.
         DesignMethod::Subset => &["samples"],
+        // A points design's only key, `file`, is checked with its table.
+        DesignMethod::Points => &["file"],
     };
-    let given: [(&str, bool); 5] = [
+    let given: [(&str, bool); 6] = [
+        ("file", d.file.is_some()),
         ("samples", d.samples.is_some()),
         ("second_order", d.second_order.is_some()),
         ("scrambles", d.scrambles.is_some()),

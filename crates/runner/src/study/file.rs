@@ -80,7 +80,10 @@ pub(super) struct SolverTable {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct DesignTable {
+    #[serde(alias = "kind")]
     pub(super) method: DesignMethod,
+    /// A points design's table (`method = "points"`).
+    pub(super) file: Option<String>,
     pub(super) samples: Option<u64>,
     pub(super) factors: Option<toml::Table>,
     // Sensitivity designs (`method = "saltelli"` or `"morris"`).
@@ -96,8 +99,8 @@ pub(super) struct DesignTable {
     pub(super) max_levels: Option<u64>,
 }
 
-/// `[design] method`: a placement of random points, a sensitivity design, or subset
-/// simulation.
+/// `[design] method` (or `kind`): a placement of random points, a sensitivity design, subset
+/// simulation, or points given in a table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub(super) enum DesignMethod {
@@ -109,6 +112,7 @@ pub(super) enum DesignMethod {
     Saltelli,
     Morris,
     Subset,
+    Points,
 }
 
 impl DesignMethod {
@@ -120,6 +124,7 @@ impl DesignMethod {
             DesignMethod::Saltelli => "saltelli",
             DesignMethod::Morris => "morris",
             DesignMethod::Subset => "subset",
+            DesignMethod::Points => "points",
         }
     }
 }

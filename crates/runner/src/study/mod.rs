@@ -11,6 +11,7 @@
 pub mod analysis;
 pub mod config;
 mod file;
+pub mod points;
 
 pub use analysis::{
     ANALYSIS_COLUMNS, AnalysisSettings, DEFAULT_CONFIDENCE, DEFAULT_METRIC, DEFAULT_RESAMPLES,
@@ -18,6 +19,7 @@ pub use analysis::{
 };
 pub use config::{MAX_COMPARTMENTS, RunConfig, SectionKeys};
 pub(crate) use file::floats;
+pub use points::{PointsFormat, PointsInput};
 
 use analysis::{
     SUBSET_KEYS, check_method_keys, distribution_ends, sensitivity_spec_of, subset_spec,
@@ -126,6 +128,11 @@ pub struct Study {
     /// beside the factor columns of a study whose compartments hold fills of their own (none
     /// otherwise; a fill that is a factor keeps its factor column).
     pub fill_columns: Vec<String>,
+    /// A points design's table as messages name it (`None` for other designs).
+    pub points_name: Option<String>,
+    /// Each point's id, when a points design's table has an `id` column: the runs carry it
+    /// (in an `id` column after `seed`).
+    pub point_ids: Option<std::sync::Arc<Vec<String>>>,
 }
 
 /// Most combinations of the levels of the factors that shape a run (the manoeuvre's and the
@@ -171,6 +178,12 @@ pub fn check_name(name: &str) -> Result<(), String> {
 impl Study {
     /// Reads and validates a study file.
     pub fn load(path: &Path) -> Result<Study, StudyError> {
+        Self::load_with_points(path, None)
+    }
+
+    /// [`Study::load`], with the points of `slosh evaluate` (see
+    /// [`Study::parse_with_points`]).
+    pub fn load_with_points(path: &Path, points: Option<PointsInput>) -> Result<Study, StudyError> {
         let file = path.display().to_string();
         let err = |message: String| StudyError {
             file: file.clone(),
@@ -197,11 +210,22 @@ impl Study {
                 "stream did not contain valid UTF-8",
             ))
         })?;
-        Self::parse(&text, path)
+        Self::parse_with_points(&text, path, points)
     }
 
     /// Validates a study given as text (`path` names it in messages and anchors relative paths).
     pub fn parse(text: &str, path: &Path) -> Result<Study, StudyError> {
+        Self::parse_with_points(text, path, None)
+    }
+
+    /// [`Study::parse`], with the points of `slosh evaluate`: the study (without `[sweep]`,
+    /// and without `[design]` or with a points design, whose table they replace) then runs
+    /// one cell per point.
+    pub fn parse_with_points(
+        text: &str,
+        path: &Path,
+        given_points: Option<PointsInput>,
+    ) -> Result<Study, StudyError> {
         let file = path.display().to_string();
         let err = |message: String| StudyError {
             file: file.clone(),
@@ -353,7 +377,60 @@ impl Study {
         // The design: categorical sweep entries become level indices.
         let replicates = raw.replicates.unwrap_or(1);
         let mut subset = None;
+        let known =
+            |key: &str| base.is_numeric_key(key) || CATEGORICAL.iter().any(|(k, _)| *k == key);
+        if given_points.is_some() {
+            let other = match (&raw.sweep, &raw.design) {
+                (Some(_), _) => Some("[sweep]".to_string()),
+                (_, Some(d)) if d.method != DesignMethod::Points => {
+                    Some(format!("[design] method = \"{}\"", d.method.as_str()))
+                }
+                _ => None,
+            };
+            if let Some(other) = other {
+                return Err(err(format!(
+                    "{other}: the points of slosh evaluate are the design: expected a study \
+                     without [sweep] or [design] (or with method = \"points\", whose table \
+                     --points replaces)"
+                )));
+            }
+        }
+        let mut points: Option<(PointsInput, Option<Vec<String>>)> = None;
         let (design_spec, factors) = match (&raw.sweep, &raw.design) {
+            (None, Some(d)) if d.method == DesignMethod::Points || given_points.is_some() => {
+                if let Some(f) = &d.factors {
+                    let key = f
+                        .keys()
+                        .next()
+                        .map_or(String::new(), |k| format!(".\"{k}\""));
+                    return Err(err(format!(
+                        "design.factors{key}: not a key of method = \"points\": expected the \
+                         factors as the columns of design.file"
+                    )));
+                }
+                check_method_keys(d).map_err(err)?;
+                let input = match (given_points, &d.file) {
+                    (Some(input), _) => input,
+                    (None, Some(f)) => PointsInput::read(f, &study_dir)
+                        .map_err(|e| err(format!("design.file = {f:?}: {e}")))?,
+                    (None, None) => {
+                        return Err(err(
+                            "design.file: missing; expected the table of points (a CSV or \
+                             Parquet file, one row a point, one column per study key)"
+                                .into(),
+                        ));
+                    }
+                };
+                let table = points::parse(&input, &known).map_err(err)?;
+                points = Some((input, table.ids));
+                (DesignSpec::Points(table.rows), table.factors)
+            }
+            (None, None) if given_points.is_some() => {
+                let input = given_points.expect("given");
+                let table = points::parse(&input, &known).map_err(err)?;
+                points = Some((input, table.ids));
+                (DesignSpec::Points(table.rows), table.factors)
+            }
             (Some(_), Some(_)) => {
                 return Err(err(
                     "[sweep] and [design] are both given: expected one of them (a grid or a \
@@ -511,7 +588,8 @@ impl Study {
                 }
                 check_method_keys(d).map_err(err)?;
                 let method = match d.method {
-                    DesignMethod::Saltelli | DesignMethod::Morris => None,
+                    // Points designs are resolved above.
+                    DesignMethod::Saltelli | DesignMethod::Morris | DesignMethod::Points => None,
                     DesignMethod::Mc | DesignMethod::Subset => Some(Method::Mc),
                     DesignMethod::Lhs => Some(Method::Lhs),
                     DesignMethod::Sobol => Some(Method::Sobol),
@@ -573,8 +651,6 @@ impl Study {
                 return Err(err(format!("{table}.\"{}\": {ellipse_only}", f.key)));
             }
         }
-        let known =
-            |key: &str| base.is_numeric_key(key) || CATEGORICAL.iter().any(|(k, _)| *k == key);
         // The sampler names a grid `design.grid` and the replicates `design.replicates`; the
         // study file calls them `[sweep]` and `replicates`.
         let design = Design::new(&design_spec, replicates, raw.seed, &known).map_err(|e| {
@@ -679,7 +755,14 @@ impl Study {
             &mut budget,
         )
         .map_err(err)?;
-        let input_digests = input_digests(&base.maneuver, &study_dir).map_err(err)?;
+        let mut input_digests = input_digests(&base.maneuver, &study_dir).map_err(err)?;
+        let (points_name, point_ids) = match points {
+            Some((input, ids)) => {
+                input_digests.push((format!("design.file = {:?}", input.name), input.digest()));
+                (Some(input.name), ids.map(std::sync::Arc::new))
+            }
+            None => (None, None),
+        };
 
         let study = Study {
             path: path.to_path_buf(),
@@ -697,10 +780,19 @@ impl Study {
             input_digests,
             subset,
             fill_columns: Vec::new(),
+            points_name,
+            point_ids,
         };
         let mut study = study;
         study.fill_columns = study.compute_fill_columns();
-        study.validate_levels(&study_dir).map_err(err)?;
+        if let Err(e) = study.validate_levels(&study_dir) {
+            // A table's bad value is named by its row: the first row that fails.
+            let e = match study.points_name {
+                Some(_) => study.validate_cells(&study_dir).err().unwrap_or(e),
+                None => e,
+            };
+            return Err(err(e));
+        }
         study.validate_run_sizes(&study_dir).map_err(err)?;
         study.validate_cells(&study_dir).map_err(err)?;
         if let Some(s) = &study.subset {
@@ -794,6 +886,7 @@ impl Study {
                         .fold(0.0_f64, f64::max)
                         .round() as usize
                 }
+                (DesignSpec::Points(rows), _) => rows.column(i).fold(0.0_f64, f64::max) as usize,
                 _ => self.base.tank.compartments as usize,
             },
         }
@@ -880,6 +973,29 @@ impl Study {
                         None => distribution_ends(dist),
                     };
                     levels.push((i, format!("design.factors.\"{key}\""), values));
+                }
+            }
+            (DesignSpec::Points(rows), _) => {
+                // The ends of each column (every level present, for a named key): the box
+                // the points span, as for a random design's ranges.
+                let name = self.points_name.as_deref().unwrap_or("design.file");
+                for (i, factor) in self.factors.iter().enumerate() {
+                    let values = match &factor.labels {
+                        Some(_) => {
+                            let present: std::collections::BTreeSet<u64> =
+                                rows.column(i).map(|v| v as u64).collect();
+                            present.into_iter().map(|l| l as f64).collect()
+                        }
+                        None => {
+                            let (lo, hi) = rows
+                                .column(i)
+                                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                                    (lo.min(v), hi.max(v))
+                                });
+                            if lo == hi { vec![lo] } else { vec![lo, hi] }
+                        }
+                    };
+                    levels.push((i, format!("{name}: column \"{}\"", factor.key), values));
                 }
             }
             _ => {}
@@ -1006,7 +1122,12 @@ impl Study {
         use rayon::prelude::*;
         /// Cells checked one after the other by a thread (a few ms of work).
         const BLOCK: u64 = 512;
-        let n = self.design.n_cells().min(1_000_000);
+        // A table of points is checked row by row however long: its rows were written one
+        // by one, and a bad one is the user's to fix.
+        let n = match self.points_name {
+            Some(_) => self.design.n_cells(),
+            None => self.design.n_cells().min(1_000_000),
+        };
         (0..n.div_ceil(BLOCK))
             .into_par_iter()
             .map(|b| self.validate_cell_range(study_dir, b * BLOCK..((b + 1) * BLOCK).min(n)))
@@ -1040,12 +1161,10 @@ impl Study {
                     .collect::<Vec<_>>()
                     .join(", ")
             };
-            let in_cell = |e: String| {
-                if self.factors.is_empty() {
-                    e
-                } else {
-                    format!("design cell {cell} ({}): {e}", describe())
-                }
+            let in_cell = |e: String| match &self.points_name {
+                Some(name) => format!("{name}: row {} ({}): {e}", cell + 1, describe()),
+                None if self.factors.is_empty() => e,
+                None => format!("design cell {cell} ({}): {e}", describe()),
             };
             if config.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState {
                 config.check_steady().map_err(in_cell)?;
@@ -1054,11 +1173,11 @@ impl Study {
             }
             let (model, maneuver) = config.build(study_dir).map_err(in_cell)?;
             if !self.factors.is_empty() {
-                crate::budget::check_run(
-                    &maneuver,
-                    &config.solver,
-                    &format!("design cell {cell}: {}", describe()),
-                )?;
+                let what = match &self.points_name {
+                    Some(name) => format!("{name}: row {}: {}", cell + 1, describe()),
+                    None => format!("design cell {cell}: {}", describe()),
+                };
+                crate::budget::check_run(&maneuver, &config.solver, &what)?;
             }
             if last.as_ref().is_none_or(|l| !l.same_plant(&config)) {
                 Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;

@@ -1,0 +1,171 @@
+"""Call `slosh evaluate` from Python: a matrix of points in, a matrix of run metrics out.
+
+    import numpy as np, slosh
+    X = np.array([[60.0, 0.5, 2.0], [90.0, 0.7, 1.5]])
+    Y = slosh.evaluate(X, "studies/python/brake_turn.toml",
+                       ["maneuver.radius", "tank.fill", "maneuver.deceleration"],
+                       ["lltr_max", "axle_load_min_rear"])
+    # Y.shape == (2, 2); row i holds the metrics of point i
+
+Every call runs the `slosh` binary once, with the points as CSV on its standard input and
+the metrics as CSV on its standard output; the model itself lives only in the binary. See
+docs/python.md.
+"""
+
+import csv
+import io
+import math
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["evaluate", "find_binary", "points_csv", "SloshError"]
+
+
+class SloshError(RuntimeError):
+    """`slosh evaluate` exited non-zero; `stderr` holds its message, `returncode` its code
+    (2 for bad input: an unknown column or metric, a value out of range, ...)."""
+
+    def __init__(self, command, returncode, stderr):
+        self.command = command
+        self.returncode = returncode
+        self.stderr = stderr
+        super().__init__(
+            f"slosh exited with code {returncode}: {stderr.strip() or '(no message)'}"
+        )
+
+
+def find_binary(binary=None):
+    """The `slosh` binary: `binary` if given, else $SLOSH_BIN, else `slosh` on PATH, else
+    this repository's target/release/slosh."""
+    if binary is not None:
+        return str(binary)
+    if os.environ.get("SLOSH_BIN"):
+        return os.environ["SLOSH_BIN"]
+    on_path = shutil.which("slosh")
+    if on_path:
+        return on_path
+    built = Path(__file__).resolve().parents[2] / "target" / "release" / "slosh"
+    if built.is_file():
+        return str(built)
+    raise FileNotFoundError(
+        "no slosh binary: pass binary=, set SLOSH_BIN, put slosh on PATH or build "
+        f"{built} (cargo build --release)"
+    )
+
+
+def _cell(value):
+    """One CSV field: floats by repr() (shortest round trip, so the binary reads the same
+    bits), integers as integers, level names (tank.cargo = "rigid") as they are."""
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    return str(value)
+
+
+def points_csv(X, columns, *, seeds=None, ids=None):
+    """The points file of `slosh evaluate --points` (and of a `method = "points"` design):
+    a header row of study keys (plus `id` and `seed` when given), then one row per point."""
+    if isinstance(X, np.ndarray) and X.ndim != 2:
+        raise ValueError(f"X: expected a 2-D array of points, got shape {X.shape}")
+    rows = list(X)
+    columns = list(columns)
+    for name in ("id", "seed"):
+        if name in columns:
+            raise ValueError(f"columns: {name!r} is given by the {name}s= argument")
+    for i, row in enumerate(rows):
+        if len(row) != len(columns):
+            raise ValueError(
+                f"X: row {i} has {len(row)} values for {len(columns)} columns"
+            )
+    extra = []
+    for name, values in (("id", ids), ("seed", seeds)):
+        if values is not None:
+            values = list(values)
+            if len(values) != len(rows):
+                raise ValueError(
+                    f"{name}s: {len(values)} values for {len(rows)} points"
+                )
+            extra.append((name, values))
+    out = io.StringIO()
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow([name for name, _ in extra] + columns)
+    for i, row in enumerate(rows):
+        writer.writerow([_cell(v[i]) for _, v in extra] + [_cell(v) for v in row])
+    return out.getvalue()
+
+
+def _number(field):
+    return math.nan if field == "" else float(field)
+
+
+def evaluate(
+    X,
+    study,
+    columns,
+    metrics=("lltr_max",),
+    *,
+    seeds=None,
+    ids=None,
+    threads=None,
+    binary=None,
+):
+    """Run the study at each point of X and return its metrics.
+
+    X        n points by len(columns) values (a 2-D array, or rows of values with level
+             names for categorical keys such as tank.cargo)
+    study    a study file without [sweep] and [design]: everything but the factors
+    columns  the study keys of X's columns, e.g. ["maneuver.radius", "tank.fill"]
+    metrics  run columns of slosh's runs parquet (lltr_max, axle_load_min_rear, wheel_lift..)
+    seeds    optional u64 seed per point (else slosh derives it from the study seed and the
+             row index)
+    ids      optional id per point (checked against slosh's output)
+
+    Returns a float array of shape (n, len(metrics)), row i for point i; booleans are 1/0
+    and a run that failed numerically gives NaN. Raises SloshError (with slosh's message)
+    when slosh exits non-zero, and nothing is returned.
+    """
+    metrics = [metrics] if isinstance(metrics, str) else list(metrics)
+    if not metrics:
+        raise ValueError("metrics: expected at least one metric")
+    text = points_csv(X, columns, seeds=seeds, ids=ids)
+    n = len(X)
+    if n == 0:
+        return np.empty((0, len(metrics)))
+    command = [
+        find_binary(binary),
+        "evaluate",
+        str(study),
+        "--points",
+        "-",
+        "--metrics",
+        ",".join(metrics),
+        "--out",
+        "-",
+        "--quiet",
+    ]
+    if threads is not None:
+        command += ["--threads", str(int(threads))]
+    done = subprocess.run(command, input=text, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise SloshError(command, done.returncode, done.stderr)
+    reader = csv.reader(io.StringIO(done.stdout))
+    header = next(reader, None)
+    if header != ["id"] + metrics:
+        raise SloshError(command, 0, f"unexpected output header {header!r}")
+    rows = list(reader)
+    want = [_cell(v) for v in ids] if ids is not None else [str(i) for i in range(n)]
+    got = [r[0] for r in rows]
+    if got != want:
+        raise SloshError(command, 0, f"output has ids {got[:5]}.. for points {want[:5]}..")
+    try:
+        values = [[_number(f) for f in r[1:]] for r in rows]
+    except ValueError as e:
+        raise ValueError(f"metrics: evaluate() returns numbers; {e}") from None
+    return np.array(values, dtype=float).reshape(n, len(metrics))
