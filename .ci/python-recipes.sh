@@ -12,7 +12,11 @@ bin=$(realpath "$1")
 export SLOSH_BIN="$bin"
 tmp=$(mktemp -d)
 uq_install=
-trap '[ -n "$uq_install" ] && kill "$uq_install" 2>/dev/null; rm -rf "$tmp"' EXIT
+cleanup() {
+    if [ -n "$uq_install" ]; then kill "$uq_install" 2>/dev/null || true; fi
+    rm -rf "$tmp"
+}
+trap cleanup EXIT
 export TMPDIR="$tmp" # the recipes' studies and results folders (Python's tempfile)
 
 echo "== virtual environments (UQpy 4.2.1 pins numpy 1.26, SALib 1.6 needs numpy 2: two of them)"

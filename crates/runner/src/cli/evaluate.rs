@@ -19,6 +19,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Debug, Args)]
+#[command(
+    after_help = "The points' columns are study keys (tank.fill, maneuver.radius, ...; a named key such as tank.cargo by its level names), with an optional id (kept in the output) and seed (the run's seed; otherwise it derives from the study seed and the row index, as for every design). The output is a row per point, in the points' order: id (or the row index from 0), then the metrics; in CSV booleans are 1 and 0, a failed run's metrics are empty (exit code 1), and numbers read back to the same bits.\n\nExamples:\n  slosh evaluate studies/python/brake_turn.toml --points X.csv --metrics lltr_max,wheel_lift --out Y.csv\n  printf 'maneuver.radius,tank.fill\\n60,0.5\\n' | slosh evaluate studies/python/brake_turn.toml --points - --out -\n  slosh evaluate studies/brake_points.toml --points studies/brake_points.csv --out Y.parquet"
+)]
 pub(super) struct EvaluateArgs {
     /// The study file (TOML): everything but the factors (no [sweep]; no [design], or a
     /// points design, whose table --points replaces).

@@ -48,7 +48,9 @@ pub(super) fn cmd_show(a: ShowArgs) -> Result<ExitCode> {
     }
     let (summary, source) = show::current_summary(&a.dir, &manifest)?;
     let (metric, _) = show::chosen_metric(&summary, a.metric.as_deref())?;
-    let table = show::table(&summary, &names, &a.by, &metric, a.csv)?;
+    // A points design's rows are named by their ids first.
+    let keys = crate::summary::cell_keys(manifest.point_ids, &names);
+    let table = show::table(&summary, &keys, &a.by, &metric, a.csv)?;
     if a.csv {
         print!("{}", table.csv());
     } else {
