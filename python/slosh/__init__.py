@@ -33,8 +33,11 @@ class SloshError(RuntimeError):
         self.command = command
         self.returncode = returncode
         self.stderr = stderr
+        message = stderr.strip() or "(no message)"
         super().__init__(
-            f"slosh exited with code {returncode}: {stderr.strip() or '(no message)'}"
+            f"slosh exited with code {returncode}: {message}"
+            if returncode
+            else f"slosh evaluate gave unexpected output: {message}"
         )
 
 

@@ -215,8 +215,12 @@ impl<'s> Computer<'s> {
     }
 
     /// The records of `runs`, in run order (each equal to its single run's, to the bit).
-    pub fn compute(&self, runs: std::ops::Range<u64>, progress: &ProgressBar) -> Vec<RunRecord> {
-        let batches = lane_batches(self.study, runs, &self.pool);
+    pub fn compute(
+        &self,
+        runs: impl IntoIterator<Item = u64>,
+        progress: &ProgressBar,
+    ) -> Vec<RunRecord> {
+        let batches = lane_batches(self.study, runs.into_iter().collect(), &self.pool);
         // Every thread claims the next batch in turn and computes it from the same call
         // depth, so that every batch has its stack frames in the same place. (A
         // work-stealing split runs each piece at a depth of its own, and the lanes'
@@ -333,11 +337,10 @@ pub(crate) fn progress_bar(enabled: bool, total: u64) -> ProgressBar {
 /// stepped alone, several times slower): its batches are runs of similar lengths
 /// ([`ManeuverSpec::length_key`]). Which runs share a batch does not change any run's
 /// results, which equal its single run's to the bit.
-fn lane_batches(study: &Study, runs: std::ops::Range<u64>, pool: &rayon::ThreadPool) -> Vec<Batch> {
+fn lane_batches(study: &Study, runs: Vec<u64>, pool: &rayon::ThreadPool) -> Vec<Batch> {
     use rayon::prelude::*;
     let random = study.design.n_cells() > 1 && study.design.grid_levels().is_none();
     if !random {
-        let runs: Vec<u64> = runs.collect();
         return runs
             .chunks(LANES)
             .map(|b| b.iter().map(|&run| (run, None)).collect())

@@ -3,7 +3,7 @@
 use super::{human_duration, round_2};
 use crate::budget::{human_bytes, round_sig};
 use crate::error::UsageError;
-use crate::exec::{self, Worker};
+use crate::exec::{self, Computer};
 use crate::study::{Study, level_index};
 use anyhow::Result;
 use slosh_core::{Cargo, Scheme, TankerModel, lagged_amplification_factors};
@@ -219,32 +219,40 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
         }
     );
 
-    // Time a few runs to estimate the whole.
-    let mut worker = Worker::new(&study);
-    let sample: Vec<u64> = if d.place(0).is_some() {
-        // A sensitivity design's neighbouring runs share most factors (and often a plant):
-        // time runs spread over the whole design, as the study will meet them.
-        let n = d.n_runs().min(8);
-        (0..n).map(|k| k * d.n_runs() / n).collect()
-    } else {
-        (0..d.n_cells().min(3))
-            .map(|c| c * d.replicates())
-            .collect()
-    };
+    // Time runs as `slosh run` will run them: in SIMD lanes, on the threads it will start,
+    // after a warm-up (the first batches build their plants and buffers).
+    let threads = exec::worker_threads(None, study.output.chunk_size.min(d.n_runs()));
+    let computer = Computer::new(&study, threads)?;
+    let (warm_up, sample) = sample_runs(d.n_runs(), threads);
+    let hidden = indicatif::ProgressBar::hidden();
     let t0 = Instant::now();
-    let mut failed = Vec::new();
-    for &r in &sample {
-        if let Err(e) = worker.run(r).outcome {
-            failed.push(format!("run {r} fails: {e}"));
+    let mut records = computer.compute(warm_up.clone(), &hidden);
+    let mut timed = (t0.elapsed().as_secs_f64(), warm_up.len());
+    // A warm-up that took this long has measured enough (and the sample would take as long).
+    // Otherwise the sample is run again until a quarter of a second has passed: a few
+    // milliseconds of work would time the threads' wake-up as much as the runs.
+    if timed.0 < 0.5 {
+        let t1 = Instant::now();
+        let mut runs = 0;
+        while runs == 0 || (t1.elapsed().as_secs_f64() < 0.25 && runs < 64 * sample.len()) {
+            records = computer.compute(sample.clone(), &hidden);
+            runs += sample.len();
         }
+        timed = (t1.elapsed().as_secs_f64(), runs);
     }
-    let per_run = t0.elapsed().as_secs_f64() / sample.len().max(1) as f64;
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let time = |runs: u64| per_run * runs as f64 / threads as f64;
+    let failed: Vec<String> = records
+        .iter()
+        .filter_map(|r| r.outcome.as_ref().err().map(|e| format!("run {} fails: {e}", r.run)))
+        .take(3)
+        .collect();
+    // Wall time per run with every thread at work.
+    let per_run = timed.0 / timed.1.max(1) as f64;
+    let time = |runs: u64| per_run * runs as f64;
     let timing = format!(
-        "on {threads} threads ({} ms per run, from {} sample run(s))",
+        "on {threads} thread(s) ({} ms of wall time per run, from {} sample run(s) in SIMD \
+         lanes after a warm-up)",
         round_sig(round_2(per_run * 1e3)),
-        sample.len()
+        timed.1
     );
     if let Some(s) = &study.subset {
         print_subset_size(&study, s, &time, &timing)?;
@@ -254,7 +262,7 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
         let (part_bytes, summary_bytes) =
             crate::budget::output_bytes(runs, d.n_cells(), study.output.chunk_size);
         println!(
-            "  in all: {runs} run(s), about {} on {threads} threads, about {} on disk ({} of \
+            "  in all: {runs} run(s), about {} on {threads} thread(s), about {} on disk ({} of \
              parts, {} of summary)",
             human_duration(total),
             human_bytes(round_2(part_bytes + summary_bytes)),
@@ -309,6 +317,27 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The runs `check` times: a warm-up of a batch of lanes per thread from the start, then
+/// blocks of two batches of consecutive runs (as `slosh run` batches them) spread over the
+/// design, two blocks per thread. A design smaller than that is timed whole, twice.
+fn sample_runs(n_runs: u64, threads: usize) -> (Vec<u64>, Vec<u64>) {
+    let lanes = slosh_core::batch::LANES as u64;
+    let threads = threads as u64;
+    let block = 2 * lanes;
+    let blocks = 2 * threads;
+    if n_runs <= blocks * block + lanes * threads {
+        return ((0..n_runs).collect(), (0..n_runs).collect());
+    }
+    let warm_up = (0..lanes * threads).collect();
+    let sample = (0..blocks)
+        .flat_map(|b| {
+            let start = (b * (n_runs - block) / blocks).max(lanes * threads);
+            start..(start + block).min(n_runs)
+        })
+        .collect();
+    (warm_up, sample)
 }
 
 /// The size of a subset study: level 0 runs `N` runs, each further level `N - N_c` (its `N_c`
