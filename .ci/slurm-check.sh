@@ -8,7 +8,9 @@
 # 2. Positive case: a small study as a 4-task array plus the merge job; every task and the
 #    merge must complete, and summary.parquet and every part file must be byte-identical to
 #    a single-process `slosh run` of the same study.
-# 3. Negative case: the same study through a wrapper binary whose array task 2 fails. The
+# 3. A Saltelli study through `submit`: its merge job writes the sensitivity indices,
+#    byte-identical to those of a single-process run.
+# 4. Negative case: the same study through a wrapper binary whose array task 2 fails. The
 #    failure detection below must report it (merge never runs: DependencyNeverSatisfied),
 #    and resubmitting just that task as the guide describes must then complete the
 #    results, again byte-identical.
@@ -207,6 +209,47 @@ rc=0
 "$SLOSH" run study.toml --out "$TMP/single" --quiet || rc=$?
 [ "$rc" = 0 ] || fail "single-process slosh run exited $rc"
 same_results "$TMP/single" "$TMP/cluster" || fail "cluster results differ from the single-process run"
+
+# --- a sensitivity study: the merge job ends with its indices -------------------------------
+cat >saltelli.toml <<'EOF'
+name = "slurm-check-saltelli"
+seed = 11
+[maneuver]
+kind = "brake-in-turn"
+initial_speed_kmh = 30.0
+deceleration = 2.0
+radius = 60.0
+duration = 8.0
+[design]
+method = "saltelli"
+samples = 64
+[design.factors]
+"maneuver.radius" = { uniform = [40.0, 120.0] }
+"tank.fill" = { uniform = [0.3, 0.9] }
+"maneuver.deceleration" = { uniform = [1.0, 2.5] }
+[analysis]
+metrics = ["lltr_max"]
+resamples = 200
+[output]
+chunk_size = 64
+EOF
+log "submitting a Saltelli study in 3 shards + merge"
+sub=$("$SLOSH" submit saltelli.toml --shards 3 --out "$TMP/saltelli-cluster")
+echo "$sub"
+A=$(job_id array "$sub")
+M=$(job_id merge "$sub")
+[ -n "$A" ] && [ -n "$M" ] || fail "no job ids in slosh submit output"
+wait_for_jobs "$TMP/saltelli-cluster" "$A" "$M" 3 || fail "the Saltelli study did not complete"
+"$SLOSH" run saltelli.toml --out "$TMP/saltelli-single" --quiet >/dev/null ||
+    fail "single-process run of the Saltelli study failed"
+same_results "$TMP/saltelli-single" "$TMP/saltelli-cluster" ||
+    fail "the Saltelli study's cluster results differ from the single-process run"
+for f in sensitivity.parquet sensitivity.png; do
+    [ -s "$TMP/saltelli-cluster/$f" ] || fail "the merge job did not write $f"
+done
+cmp "$TMP/saltelli-single/sensitivity.parquet" "$TMP/saltelli-cluster/sensitivity.parquet" ||
+    fail "the merge job's indices differ from those of the single-process run"
+log "the merge job wrote the Saltelli indices, identical to the single-process run's"
 
 # --- negative case: array task 2 fails until the marker file is removed --------------------
 cat >"$TMP/failing-slosh" <<EOF
