@@ -18,6 +18,7 @@ import math
 import os
 import shutil
 import subprocess
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -130,9 +131,9 @@ def evaluate(
              row index)
     ids      optional id per point (checked against slosh's output)
 
-    Returns a float array of shape (n, len(metrics)), row i for point i; booleans are 1/0
-    and a run that failed numerically gives NaN. Raises SloshError (with slosh's message)
-    when slosh exits non-zero, and nothing is returned.
+    Returns a float array of shape (n, len(metrics)), row i for point i; booleans are 1/0.
+    A run that failed numerically gives NaN, with a RuntimeWarning carrying slosh's message.
+    Raises SloshError (with slosh's message) when slosh refuses the input or fails.
     """
     metrics = [metrics] if isinstance(metrics, str) else list(metrics)
     if not metrics:
@@ -156,8 +157,12 @@ def evaluate(
     if threads is not None:
         command += ["--threads", str(int(threads))]
     done = subprocess.run(command, input=text, capture_output=True, text=True)
-    if done.returncode != 0:
+    # Exit code 1 with a table: some runs failed numerically (their metrics are empty).
+    partial = done.returncode == 1 and done.stdout.startswith("id")
+    if done.returncode != 0 and not partial:
         raise SloshError(command, done.returncode, done.stderr)
+    if partial:
+        warnings.warn(f"slosh: {done.stderr.strip()}", RuntimeWarning, stacklevel=2)
     reader = csv.reader(io.StringIO(done.stdout))
     header = next(reader, None)
     if header != ["id"] + metrics:

@@ -90,6 +90,16 @@ class EvaluateTest(unittest.TestCase):
         Z = slosh.evaluate(X[order], brake, columns, ["lltr_max", "axle_load_min_rear"])
         self.assertEqual(Z.tobytes(), Y[order].tobytes())
 
+    def test_failed_run_is_nan(self):
+        # Ten times sharper curves at 100 km/h: the roll plane diverges.
+        road = Path(__file__).resolve().parents[2] / "studies" / "python" / "winding_speed.toml"
+        X = np.array([[60.0, 1.0], [100.0, 0.1]])
+        with self.assertWarnsRegex(RuntimeWarning, "diverged"):
+            Y = slosh.evaluate(X, road, ["maneuver.mean_speed_kmh", "maneuver.radius_scale"],
+                               ["lltr_max", "wheel_lift"])
+        self.assertTrue(np.all(np.isfinite(Y[0])))
+        self.assertTrue(np.all(np.isnan(Y[1])))
+
     def refused(self, *args, **kwargs):
         with self.assertRaises(slosh.SloshError) as caught:
             slosh.evaluate(*args, **kwargs)

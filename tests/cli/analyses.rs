@@ -28,10 +28,6 @@ fn sensitivity_designs_and_analyses_are_checked() {
         &["design.samples", "65536"],
     );
     bad_study(
-        &sensitivity("saltelli", "samples = 65536\nscrambles = 9", ""),
-        &["design.samples", "2359296 runs", "fewer samples"],
-    );
-    bad_study(
         &sensitivity("saltelli", "samples = 64\nscrambles = 0", ""),
         &["design.scrambles"],
     );

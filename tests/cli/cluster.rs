@@ -120,3 +120,71 @@ fn e18_submit_caps_the_shards_at_the_parts() {
         r.stderr
     );
 }
+
+/// A brake-in-turn study of short runs with `tables` appended.
+fn short_runs(tables: &str) -> String {
+    format!(
+        "name = \"scale\"\nseed = 1\n\n[solver]\ndt = 0.01\n\n[maneuver]\nkind = \
+         \"brake-in-turn\"\nradius = 60.0\nduration = 8.0\n\n{tables}\n"
+    )
+}
+
+#[test]
+fn ten_million_cells_and_four_million_saltelli_runs_pass_check() {
+    let dir = tmp();
+    let grid = write_study(
+        dir.path(),
+        "grid.toml",
+        &short_runs(
+            "[sweep]\n\"maneuver.radius\" = { linspace = [40.0, 120.0, 1000] }\n\
+             \"tank.fill\" = { linspace = [0.3, 0.9, 100] }\n\
+             \"maneuver.deceleration\" = { linspace = [1.0, 4.0, 100] }\n\n\
+             [output]\nchunk_size = 65536",
+        ),
+    );
+    let r = slosh(dir.path(), &["check", s(&grid)]);
+    r.expect_code(0);
+    assert!(r.stdout.contains("= 10000000 run(s)"), "{}", r.stdout);
+    // The summary holds a batch of cells at a time, not ten million.
+    assert!(
+        r.stdout.contains("274.7 MB for the summary"),
+        "{}",
+        r.stdout
+    );
+    assert!(r.stdout.contains("needs: about"), "{}", r.stdout);
+    let saltelli = write_study(
+        dir.path(),
+        "saltelli.toml",
+        &short_runs(
+            "[design]\nmethod = \"saltelli\"\nsamples = 65536\nscrambles = 13\n\n\
+             [design.factors]\n\"maneuver.radius\" = { uniform = [40.0, 120.0] }\n\
+             \"tank.fill\" = { uniform = [0.3, 0.9] }\n\
+             \"maneuver.deceleration\" = { uniform = [1.0, 4.0] }\n\n\
+             [output]\nchunk_size = 65536",
+        ),
+    );
+    let r = slosh(dir.path(), &["check", s(&saltelli)]);
+    r.expect_code(0);
+    assert!(r.stdout.contains("= 4259840 runs"), "{}", r.stdout);
+}
+
+#[test]
+fn a_study_that_needs_more_disk_than_is_free_is_refused_before_anything_is_written() {
+    // 10^12 runs: 74 TB of parts.
+    let study = format!(
+        "replicates = 999999999999\n{}",
+        short_runs("[output]\nchunk_size = 1048576")
+    );
+    let none = |_: &std::path::Path| {};
+    rejected(
+        Some(&study),
+        &none,
+        &["run", "{study}", "--out", "{dir}/out", "--quiet"],
+        &["bad.toml", "TB of disk space under", "available", "--out"],
+    );
+    let dir = tmp();
+    let path = write_study(dir.path(), "big.toml", &study);
+    let r = slosh(dir.path(), &["check", s(&path)]);
+    r.expect_code(0);
+    assert!(r.stdout.contains("slosh run refuses it"), "{}", r.stdout);
+}

@@ -319,14 +319,20 @@ fn designs_too_large_to_hold() {
         &brake("", "").replace("seed = 5", "seed = 5\nreplicates = 0"),
         &["replicates"],
     );
-    bad_study(
+    // No cap on cells: a grid of 4 x 10^6 cells passes check (it runs in bounded memory).
+    let dir = tmp();
+    let grid = write_study(
+        dir.path(),
+        "grid.toml",
         &brake(
             "",
             "[sweep]\n\"tank.fill\" = { linspace = [0.3, 0.7, 2000] }\n\
              \"maneuver.radius\" = { linspace = [30.0, 60.0, 2000] }",
         ),
-        &["cells"],
     );
+    let r = slosh(dir.path(), &["check", s(&grid)]);
+    r.expect_code(0);
+    assert!(r.stdout.contains("= 4000000 run(s)"), "{}", r.stdout);
 }
 
 #[test]
@@ -914,15 +920,30 @@ fn e14_messages_quote_the_key_and_value_the_user_wrote() {
          \"maneuver.radius\" = { uniform = [40.0, 100.0] }\n\
          \"maneuver.deceleration\" = { uniform = [2.0, 4.0] }",
     );
-    bad_study(&morris, &["design.trajectories", "4000000000"]);
+    // Four billion runs: `run` refuses the memory of their analysis, naming the key to
+    // change; `check` warns that it will.
+    let none = |_: &Path| {};
+    rejected(
+        Some(&morris),
+        &none,
+        &["run", "{study}", "--quiet"],
+        &["bad.toml", "GB of memory", "design.trajectories"],
+    );
     let dir = tmp();
     let study = write_study(dir.path(), "m.toml", &morris);
-    let r = slosh(dir.path(), &["check", s(&study)]);
+    let r = slosh(dir.path(), &["run", s(&study), "--quiet"]);
     r.expect_code(2);
     assert!(
         !r.stderr.contains("design.samples") && !r.stderr.contains("scrambles"),
         "{}",
         r.stderr
+    );
+    let r = slosh(dir.path(), &["check", s(&study)]);
+    r.expect_code(0);
+    assert!(
+        r.stdout.contains("= 4000000000 runs") && r.stdout.contains("slosh run refuses it"),
+        "{}",
+        r.stdout
     );
     // A degenerate ellipse: the height is at fault, at the user's fill.
     let flat = brake(

@@ -4,9 +4,11 @@
 //! A run holds its input histories (distance, speed and two accelerations: 32 bytes a
 //! sample) in buffers reused from run to run, eight runs at a time per worker thread; a
 //! chunk's records are held until its part is written; the summary holds a row per cell.
-//! The limits below keep a study inside a workstation's memory and its runs finite in time,
-//! whatever its run count: a study past one is refused with the numbers and the key to
-//! change (exit code 2), and `slosh check` prints the estimates.
+//! The limits below keep a study's runs finite in time whatever its run count, and a study
+//! whose memory or disk need is more than the machine has available ([`Budget::memory_bytes`],
+//! [`output_bytes`] against [`available_memory`] and [`available_disk`]) is refused before
+//! anything is written: with the numbers and the key to change (exit code 2). `slosh check`
+//! prints the estimates.
 
 use slosh_core::batch::LANES;
 use slosh_core::plane::LinearPlane;
@@ -22,8 +24,6 @@ pub const MAX_RK4_STEPS_PER_RUN: f64 = 2.0e8;
 pub const WARN_RK4_STEPS_PER_RUN: f64 = 2.0e6;
 /// Most runs per Parquet part (the part's records are held in memory until written).
 pub const MAX_CHUNK_SIZE: u64 = 1 << 20;
-/// Most design cells (the summary holds a row of about 1 kB per cell while it is built).
-pub const MAX_CELLS: u64 = 1 << 21;
 /// Most Parquet parts of a study (a folder of ten million files is already unwieldy).
 pub const MAX_PARTS: u64 = 10_000_000;
 /// Most runs of a study (at 10,000 runs/s, about 3 years of compute).
@@ -100,6 +100,8 @@ pub struct Budget {
     pub summary_bytes: f64,
     /// Memory of a subset study's levels at most, bytes (0 for other studies).
     pub subset_bytes: f64,
+    /// Memory of a Saltelli or Morris study's analysis, bytes (0 for other studies).
+    pub analysis_bytes: f64,
 }
 
 /// The simulated time of a run of `maneuver` (for a random profile, the longest its speed
@@ -285,18 +287,91 @@ pub fn check_design(
              output.chunk_size"
         ));
     }
-    if cells > MAX_CELLS {
-        return Err(format!(
-            "the design has {cells} cells, more than the {MAX_CELLS} a summary may hold (about \
-             {} while it is built): expected fewer levels or samples, or more replicates per \
-             cell",
-            human_bytes(cells as f64 * BYTES_PER_SUMMARY_ROW)
-        ));
-    }
     let record = BYTES_PER_RECORD + 8.0 * factors as f64;
     budget.chunk_bytes = chunk_size.min(runs.max(1)) as f64 * record;
-    budget.summary_bytes = cells as f64 * (BYTES_PER_SUMMARY_ROW + 8.0 * factors as f64);
+    // The summary is built and written a batch of cells at a time.
+    let held = cells.min(crate::summary::SUMMARY_BATCH_CELLS as u64);
+    budget.summary_bytes = held as f64 * (BYTES_PER_SUMMARY_ROW + 8.0 * factors as f64);
     Ok(())
+}
+
+/// Wall time of the summary per cell (measured: 15.5 s for `slosh merge` of the 3,000,000
+/// cells of a grid of one run per cell, 5.2 us a cell; the parts are read one at a time, so
+/// it does not depend on the threads).
+pub const SUMMARY_SECONDS_PER_CELL: f64 = 5.2e-6;
+
+/// Bytes of one run of a Saltelli or Morris design while its analysis runs: its place and
+/// each metric's value are held for every run of the design (and a copy while they are
+/// sorted into blocks).
+pub const BYTES_PER_ANALYSED_RUN: f64 = 64.0;
+/// Bytes of one metric's value of an analysed run.
+pub const BYTES_PER_ANALYSED_VALUE: f64 = 16.0;
+
+/// The memory of a sensitivity analysis of `runs` runs and `metrics` metrics.
+pub fn analysis_bytes(runs: u64, metrics: usize) -> f64 {
+    runs as f64 * (BYTES_PER_ANALYSED_RUN + BYTES_PER_ANALYSED_VALUE * metrics as f64)
+}
+
+impl Budget {
+    /// The most memory a run of the study takes on `threads` threads: every thread's input
+    /// buffers, the chunk being computed and the one being written, the summary's batch of
+    /// cells, and a sensitivity analysis's or subset study's held runs.
+    pub fn memory_bytes(&self, threads: usize) -> f64 {
+        threads as f64 * self.input_bytes_per_thread
+            + 2.0 * self.chunk_bytes
+            + self.summary_bytes
+            + self.analysis_bytes
+            + self.subset_bytes
+    }
+}
+
+/// The memory this machine has available now (`MemAvailable` of `/proc/meminfo`), bytes;
+/// `None` where it cannot be read.
+pub fn available_memory() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024.0)
+}
+
+/// The space free for an unprivileged writer on the file system that holds `dir` (or its
+/// nearest existing ancestor), bytes; `None` where it cannot be read.
+pub fn available_disk(dir: &std::path::Path) -> Option<f64> {
+    let mut at = if dir.as_os_str().is_empty() {
+        std::path::Path::new(".")
+    } else {
+        dir
+    };
+    while !at.exists() {
+        at = match at.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => std::path::Path::new("."),
+        };
+    }
+    free_bytes(at)
+}
+
+/// The space `fs4` (statvfs) reports free to an unprivileged writer at `path`.
+fn free_bytes(path: &std::path::Path) -> Option<f64> {
+    fs4::available_space(path).ok().map(|b| b as f64)
+}
+
+/// Refuses a need above what is available, with the numbers: `what` names the need
+/// (`memory`, `disk space under DIR`), `fix` says what to change.
+pub fn check_available(
+    what: &str,
+    need: f64,
+    available: Option<f64>,
+    fix: &str,
+) -> Result<(), String> {
+    match available {
+        Some(have) if need > have => Err(format!(
+            "the study needs about {} of {what}, more than the {} available: {fix}",
+            human_bytes(need),
+            human_bytes(have)
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// Most memory a subset study's level may take while it runs (its runs' standard normals,
@@ -422,14 +497,31 @@ mod tests {
     }
 
     #[test]
+    fn a_need_above_what_is_available_is_refused_with_the_numbers() {
+        let e = check_available("memory", 3e9, Some(2e9), "expected fewer threads").unwrap_err();
+        assert!(
+            e.contains("3 GB of memory") && e.contains("2 GB available"),
+            "{e}"
+        );
+        assert!(e.contains("expected fewer threads"), "{e}");
+        check_available("memory", 1e9, Some(2e9), "").unwrap();
+        // Unknown: not refused.
+        check_available("memory", 1e18, None, "").unwrap();
+        assert!(available_memory().is_some_and(|m| m > 0.0));
+        assert!(available_disk(std::path::Path::new("no/such/folder")).is_some_and(|d| d > 0.0));
+    }
+
+    #[test]
     fn design_limits_name_their_keys() {
         let mut b = Budget::default();
         let e = check_design(10, 10, MAX_CHUNK_SIZE + 1, 1, &mut b).unwrap_err();
         assert!(e.contains("output.chunk_size"), "{e}");
         let e = check_design(MAX_RUNS + 1, 1, 4096, 1, &mut b).unwrap_err();
         assert!(e.contains("replicates"), "{e}");
-        let e = check_design(MAX_CELLS + 1, MAX_CELLS + 1, 4096, 1, &mut b).unwrap_err();
-        assert!(e.contains("cells"), "{e}");
+        // Ten million cells pass: the summary holds a batch of them at a time.
+        check_design(10_000_000, 10_000_000, 4096, 3, &mut b).unwrap();
+        let batch = crate::summary::SUMMARY_BATCH_CELLS as f64;
+        assert_eq!(b.summary_bytes, batch * (BYTES_PER_SUMMARY_ROW + 24.0));
         check_design(1000, 10, 4096, 2, &mut b).unwrap();
         let (parts, summary) = output_bytes(8192 * 2 + 1, 3, 8192);
         assert_eq!(parts, 3.0 * PART_BYTES_FIXED + 16385.0 * PART_BYTES_PER_RUN);

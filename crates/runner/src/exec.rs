@@ -72,6 +72,11 @@ pub struct RunReport {
 pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<RunReport> {
     let started = Instant::now();
     let out = &opts.out;
+    let threads = worker_threads(
+        opts.threads,
+        study.output.chunk_size.min(study.design.n_runs()),
+    );
+    check_resources(study, out, threads, opts.shard)?;
     prepare_out_dir(study, out, opts.resume)?;
     let writer = if opts.shard.count == 1 {
         Writer::Whole
@@ -86,10 +91,6 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
     lock.sign(
         writer,
         &format!("run {} --shard {}", study.path.display(), opts.shard),
-    );
-    let threads = worker_threads(
-        opts.threads,
-        study.output.chunk_size.min(study.design.n_runs()),
     );
     let mut manifest = Manifest::new(study, opts.shard, threads);
     manifest.write(out)?;
@@ -167,7 +168,7 @@ pub fn run_study(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result<
             &summary::cell_keys(study.point_ids.is_some(), &factor_names),
             study.output.lltr_threshold,
         )?;
-        failed_total = Some(total_failed(&summary)?);
+        failed_total = Some(summary.failed);
         summary_written = true;
     }
     let elapsed = started.elapsed();
@@ -254,7 +255,7 @@ impl<'s> Computer<'s> {
 #[derive(Debug)]
 pub struct Merged {
     /// The summary written.
-    pub summary: polars::prelude::DataFrame,
+    pub cells: u64,
     /// Parts of the study not on disk (0 when it is complete).
     pub missing: u64,
     /// Failed runs in the study.
@@ -281,9 +282,9 @@ pub fn merge(dir: &Path) -> Result<Merged> {
         &summary::cell_keys(manifest.point_ids, &manifest.factor_names()),
         manifest.lltr_threshold,
     )?;
-    let failed = total_failed(&summary)?;
+    let failed = summary.failed;
     Ok(Merged {
-        summary,
+        cells: summary.cells,
         missing,
         failed,
         manifest,
@@ -291,12 +292,127 @@ pub fn merge(dir: &Path) -> Result<Merged> {
     })
 }
 
-fn total_failed(summary: &polars::prelude::DataFrame) -> Result<u64> {
-    let col = summary
-        .column("n_failed")?
-        .cast(&polars::prelude::DataType::UInt64)?;
-    use polars::prelude::ChunkAgg;
-    Ok(col.u64()?.sum().unwrap_or(0))
+/// What a run of `study` into `out` on `threads` threads needs, against what the machine
+/// has: its memory ([`crate::budget::Budget::memory_bytes`]) and the disk space of the parts
+/// still to write (this shard's, less those already written) and of the summary. A need
+/// above what is available is refused (exit code 2) before anything is written.
+pub fn check_resources(study: &Study, out: &Path, threads: usize, shard: Shard) -> Result<()> {
+    use crate::budget::{available_disk, available_memory, check_available, output_bytes};
+    let refuse = |e: String| UsageError(format!("{}: {e}", study.path.display()));
+    // The key to change: the analysis's, when it holds most of the memory.
+    let b = &study.budget;
+    let fix = match (study.design.saltelli(), study.design.morris()) {
+        _ if b.analysis_bytes < b.memory_bytes(threads) / 2.0 => {
+            "expected fewer --threads, a smaller output.chunk_size, or a design of fewer runs"
+        }
+        (Some(_), _) => {
+            "expected fewer runs of the design: a smaller design.samples or design.scrambles \
+             (the analysis holds every run's metrics)"
+        }
+        _ => {
+            "expected fewer runs of the design: fewer design.trajectories (the analysis holds \
+             every run's metrics)"
+        }
+    };
+    check_available("memory", b.memory_bytes(threads), available_memory(), fix).map_err(refuse)?;
+    let d = &study.design;
+    let chunks = d.n_runs().div_ceil(study.output.chunk_size);
+    let done = results::completed_chunks(out).unwrap_or_default();
+    let to_write = (0..chunks)
+        .filter(|c| shard.owns(*c) && !done.contains(c))
+        .count() as f64;
+    let (parts, summary) = output_bytes(d.n_runs(), d.n_cells(), study.output.chunk_size);
+    let need =
+        parts * to_write / chunks.max(1) as f64 + if shard.count == 1 { summary } else { 0.0 };
+    check_available(
+        &format!("disk space under {}", out.display()),
+        need,
+        available_disk(out),
+        "expected a results folder (--out) on a file system with more free space, or a \
+         design of fewer runs",
+    )
+    .map_err(refuse)?;
+    Ok(())
+}
+
+/// How long a study's runs take, timed as `slosh run` runs them ([`time_runs`]).
+#[derive(Debug, Clone)]
+pub struct RunTiming {
+    /// Wall time per run with every thread at work, s.
+    pub wall_per_run: f64,
+    /// The threads that ran them.
+    pub threads: usize,
+    /// Runs timed (after the warm-up).
+    pub sampled: usize,
+    /// The first few failures among them (`run N fails: ...`).
+    pub failures: Vec<String>,
+}
+
+impl RunTiming {
+    /// Compute time per run on one core, s.
+    pub fn core_seconds_per_run(&self) -> f64 {
+        self.wall_per_run * self.threads as f64
+    }
+}
+
+/// Times runs of `study` as `slosh run` runs them: in SIMD lanes, on `threads` threads, after a
+/// warm-up (the first batches build their plants and buffers), for at least a quarter of a
+/// second (a few milliseconds of work would time the threads' wake-up as much as the runs).
+/// The estimates of `check` and `submit` come from it.
+pub fn time_runs(study: &Study, threads: usize) -> Result<RunTiming> {
+    let computer = Computer::new(study, threads)?;
+    let (warm_up, sample) = sample_runs(study.design.n_runs(), threads);
+    let hidden = ProgressBar::hidden();
+    let t0 = Instant::now();
+    let mut records = computer.compute(warm_up.clone(), &hidden);
+    let mut timed = (t0.elapsed().as_secs_f64(), warm_up.len());
+    // A warm-up that took this long has measured enough (and the sample would take as long).
+    if timed.0 < 0.5 {
+        let t1 = Instant::now();
+        let mut runs = 0;
+        while runs == 0 || (t1.elapsed().as_secs_f64() < 0.25 && runs < 64 * sample.len()) {
+            records = computer.compute(sample.clone(), &hidden);
+            runs += sample.len();
+        }
+        timed = (t1.elapsed().as_secs_f64(), runs);
+    }
+    let failures = records
+        .iter()
+        .filter_map(|r| {
+            r.outcome
+                .as_ref()
+                .err()
+                .map(|e| format!("run {} fails: {e}", r.run))
+        })
+        .take(3)
+        .collect();
+    Ok(RunTiming {
+        wall_per_run: timed.0 / timed.1.max(1) as f64,
+        threads,
+        sampled: timed.1,
+        failures,
+    })
+}
+
+/// The runs [`time_runs`] times: a warm-up of a batch of lanes per thread from the start, then
+/// blocks of two batches of consecutive runs (as `slosh run` batches them) spread over the
+/// design, two blocks per thread. A design smaller than that is timed whole, twice.
+fn sample_runs(n_runs: u64, threads: usize) -> (Vec<u64>, Vec<u64>) {
+    let lanes = slosh_core::batch::LANES as u64;
+    let threads = threads as u64;
+    let block = 2 * lanes;
+    let blocks = 2 * threads;
+    if n_runs <= blocks * block + lanes * threads {
+        return ((0..n_runs).collect(), (0..n_runs).collect());
+    }
+    let warm_up = (0..lanes * threads).collect();
+    let sample = (0..blocks)
+        .flat_map(|b| {
+            let start = (b * (n_runs - block) / blocks).max(lanes * threads);
+            start..(start + block).min(n_runs)
+        })
+        .collect();
+    (warm_up, sample)
 }
 
 /// The threads that compute pieces of `runs_per_piece` runs: those asked for, or one per

@@ -772,6 +772,85 @@ pub(crate) fn write_parquet_atomic(path: &Path, df: &mut DataFrame) -> anyhow::R
     write_parquet_atomic_with(path, df, &[])
 }
 
+/// A Parquet file written in batches of rows (each a row group) under a temporary name in
+/// its folder, and renamed into place by [`BatchedParquet::finish`]: complete or absent.
+/// Written as [`write_parquet_atomic`] writes a table (zstd), so that a table written in
+/// batches of polars' row-group size has the bytes of one written whole.
+pub(crate) struct BatchedParquet {
+    path: PathBuf,
+    tmp: PathBuf,
+    writer: Option<polars::io::parquet::write::BatchedWriter<File>>,
+}
+
+impl BatchedParquet {
+    /// Starts writing `path`.
+    pub(crate) fn create(path: &Path) -> anyhow::Result<Self> {
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .with_context(|| format!("{} has no UTF-8 file name", path.display()))?;
+        let tmp = parent_dir(path).join(format!(".{name}.{}.tmp", std::process::id()));
+        Ok(Self {
+            path: path.to_path_buf(),
+            tmp,
+            writer: None,
+        })
+    }
+
+    /// Writes a batch of rows (the first fixes the schema).
+    pub(crate) fn write(&mut self, batch: &DataFrame) -> anyhow::Result<()> {
+        if self.writer.is_none() {
+            let file = create_new(&self.tmp)?;
+            self.writer = Some(
+                ParquetWriter::new(file)
+                    .with_compression(ParquetCompression::Zstd(None))
+                    .batched(batch.schema())
+                    .with_context(|| format!("writing {}", self.tmp.display()))?,
+            );
+        }
+        let writer = self.writer.as_mut().expect("created above");
+        writer
+            .write_batch(batch)
+            .with_context(|| format!("writing {}", self.tmp.display()))
+    }
+
+    /// Writes the footer, syncs and renames the file into place.
+    pub(crate) fn finish(mut self) -> anyhow::Result<()> {
+        let writer = self
+            .writer
+            .take()
+            .context("a Parquet file without a batch")?;
+        let result = (|| -> anyhow::Result<()> {
+            writer
+                .finish()
+                .with_context(|| format!("writing {}", self.tmp.display()))?;
+            // Closes the file; fsync of a new descriptor makes the inode's data durable.
+            drop(writer);
+            File::open(&self.tmp)
+                .and_then(|f| f.sync_all())
+                .with_context(|| format!("syncing {}", self.tmp.display()))?;
+            fs::rename(&self.tmp, &self.path).with_context(|| {
+                format!("renaming {} to {}", self.tmp.display(), self.path.display())
+            })?;
+            sync_dir(parent_dir(&self.path))
+        })();
+        if result.is_err() {
+            let _ = fs::remove_file(&self.tmp);
+        }
+        result
+    }
+}
+
+impl Drop for BatchedParquet {
+    fn drop(&mut self) {
+        // Not finished: an error on the way. Leave no temporary file behind.
+        if self.writer.is_some() {
+            self.writer = None;
+            let _ = fs::remove_file(&self.tmp);
+        }
+    }
+}
+
 /// The folder `path` is in (`.` for a bare file name).
 fn parent_dir(path: &Path) -> &Path {
     match path.parent() {

@@ -11,11 +11,12 @@
 //! collects the few values in those bins.
 //!
 //! Every reduction runs in run order, so the summary is the same bits whatever the number
-//! of parts, their sizes or the order in which they were written.
+//! of parts, their sizes or the order in which they were written. Finished cells are handed
+//! on, and written, in batches ([`SUMMARY_BATCH_CELLS`]): the summary of ten million cells
+//! holds a batch at a time.
 
 use crate::results::{
     AXLE_LOAD_METRICS, AXLE_STAT_SUFFIXES, LLTR_METRICS, STAT_SUFFIXES, part_paths, summary_path,
-    write_parquet_atomic,
 };
 use anyhow::{Context, Result, ensure};
 use polars::prelude::{AnyValue, Column, DataFrame, ParquetReader, SerReader};
@@ -288,9 +289,47 @@ fn read_part(path: &Path, columns: &[String]) -> Result<DataFrame> {
         .map_err(|e| crate::results::unreadable(path, e))
 }
 
+/// Cells of the summary held at a time: [`summarize_batches`] hands on the summary's rows in
+/// batches of this many (about 1 kB a cell while they are built). It is the row-group size of
+/// polars' Parquet writer, so that a summary written batch by batch has the row groups, and
+/// the bytes, of one written whole.
+pub const SUMMARY_BATCH_CELLS: usize = 512 * 512;
+
 /// The summary of every part under `dir/runs/`, one row per cell in cell order (see
-/// [`write_summary`] for the columns).
+/// [`write_summary`] for the columns), as one table.
 pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Result<DataFrame> {
+    let mut whole: Option<DataFrame> = None;
+    summarize_batches(dir, factor_names, lltr_threshold, &mut |batch| {
+        match &mut whole {
+            None => whole = Some(batch),
+            Some(w) => {
+                w.vstack_mut(&batch)?;
+            }
+        }
+        Ok(())
+    })?;
+    Ok(whole.expect("at least one batch"))
+}
+
+/// The summary of every part under `dir/runs/`, handed to `sink` in batches of consecutive
+/// cells ([`SUMMARY_BATCH_CELLS`] at most; at least one batch, empty when no cell ran), so
+/// that a summary of any number of cells is built in bounded memory.
+pub fn summarize_batches(
+    dir: &Path,
+    factor_names: &[String],
+    lltr_threshold: f64,
+    sink: &mut dyn FnMut(DataFrame) -> Result<()>,
+) -> Result<()> {
+    summarize_in_batches_of(dir, factor_names, lltr_threshold, SUMMARY_BATCH_CELLS, sink)
+}
+
+fn summarize_in_batches_of(
+    dir: &Path,
+    factor_names: &[String],
+    lltr_threshold: f64,
+    batch_cells: usize,
+    sink: &mut dyn FnMut(DataFrame) -> Result<()>,
+) -> Result<()> {
     let parts = part_paths(dir)?;
     ensure!(
         !parts.is_empty(),
@@ -308,7 +347,7 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
         .chain(summarised.iter().map(|m| m.name))
         .map(str::to_string)
         .collect();
-    let mut out = Output {
+    let empty = || Output {
         cells: Vec::new(),
         factors: vec![Vec::new(); factor_names.len()],
         n: Vec::new(),
@@ -317,6 +356,7 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
         intervals: Default::default(),
         n_failed: Vec::new(),
     };
+    let mut out = empty();
     let mut current: Option<CellStats> = None;
     for (part_index, path) in parts.iter().enumerate() {
         let df = read_part(path, &columns)?;
@@ -342,6 +382,10 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
                         .into());
                     }
                     finish_cell(done, &parts, &second_pass, &summarised, &mut out)?;
+                    if out.cells.len() == batch_cells {
+                        let full = std::mem::replace(&mut out, empty());
+                        sink(build(full, factor_names, &summarised, steady)?)?;
+                    }
                 }
                 let factors = factor_names
                     .iter()
@@ -382,7 +426,7 @@ pub fn summarize(dir: &Path, factor_names: &[String], lltr_threshold: f64) -> Re
     if let Some(done) = current {
         finish_cell(done, &parts, &second_pass, &summarised, &mut out)?;
     }
-    build(out, factor_names, &summarised, steady)
+    sink(build(out, factor_names, &summarised, steady)?)
 }
 
 /// Completes a cell: its quantiles (with a second pass over its parts when it was too
@@ -522,14 +566,34 @@ fn build(
 /// interval `p_exceed_lo`, `p_exceed_hi` ([`wilson_interval`]; null where `n = 0`),
 /// `p_wheel_lift` with `p_wheel_lift_lo`, `p_wheel_lift_hi`, then `p_axle_unload`,
 /// `p_outside_linear_range` and `n_failed`.
+///
+/// The summary is built and written in batches of [`SUMMARY_BATCH_CELLS`] cells, so its
+/// memory does not grow with the number of cells; the file is written under a temporary
+/// name and renamed into place when complete.
 pub fn write_summary(
     dir: &Path,
     factor_names: &[String],
     lltr_threshold: f64,
-) -> Result<DataFrame> {
-    let mut df = summarize(dir, factor_names, lltr_threshold)?;
-    write_parquet_atomic(&summary_path(dir), &mut df)?;
-    Ok(df)
+) -> Result<SummaryTotals> {
+    let mut totals = SummaryTotals::default();
+    let mut writer = crate::results::BatchedParquet::create(&summary_path(dir))?;
+    summarize_batches(dir, factor_names, lltr_threshold, &mut |batch| {
+        totals.cells += batch.height() as u64;
+        let failed = batch.column("n_failed")?.u64()?;
+        totals.failed += polars::prelude::ChunkAgg::sum(failed).unwrap_or(0);
+        writer.write(&batch)
+    })?;
+    writer.finish()?;
+    Ok(totals)
+}
+
+/// What [`write_summary`] wrote.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SummaryTotals {
+    /// Rows (cells) of the summary.
+    pub cells: u64,
+    /// Failed runs over every cell.
+    pub failed: u64,
 }
 
 #[cfg(test)]
@@ -539,12 +603,47 @@ mod tests {
     use crate::results::read_runs;
     use std::fs;
 
+    /// Writes the summary of `dir` and reads it back.
+    fn written(dir: &Path) -> DataFrame {
+        let totals = write_summary(dir, &factors(), 0.5).unwrap();
+        let file = File::open(summary_path(dir)).unwrap();
+        let df = ParquetReader::new(file).finish().unwrap();
+        assert_eq!(totals.cells, df.height() as u64);
+        df
+    }
+
+    #[test]
+    fn a_summary_in_batches_is_the_summary_whole() {
+        let tmp = tempfile::tempdir().unwrap();
+        let data = dataset();
+        write_chunks(tmp.path(), &[(0, &data[..3]), (1, &data[3..])]);
+        let whole = summarize(tmp.path(), &factors(), 0.5).unwrap();
+        assert_eq!(whole.height(), 3);
+        for batch_cells in [1, 2, 3] {
+            let mut batches = Vec::new();
+            summarize_in_batches_of(tmp.path(), &factors(), 0.5, batch_cells, &mut |b| {
+                batches.push(b);
+                Ok(())
+            })
+            .unwrap();
+            assert_eq!(batches.len(), 3usize.div_ceil(batch_cells));
+            let mut joined = batches[0].clone();
+            for b in &batches[1..] {
+                joined.vstack_mut(b).unwrap();
+            }
+            assert!(
+                joined.equals_missing(&whole),
+                "{batch_cells}: {joined}\n{whole}"
+            );
+        }
+    }
+
     #[test]
     fn summary_matches_hand_computed_values() {
         let tmp = tempfile::tempdir().unwrap();
         let data = dataset();
         write_chunks(tmp.path(), &[(0, &data[..3]), (1, &data[3..])]);
-        let s = write_summary(tmp.path(), &factors(), 0.5).unwrap();
+        let s = written(tmp.path());
         assert!(summary_path(tmp.path()).is_file());
         assert_eq!(s.height(), 3);
 
@@ -692,8 +791,8 @@ mod tests {
                 (0, &data[..5]),
             ],
         );
-        let sa = write_summary(a.path(), &factors(), 0.5).unwrap();
-        let sb = write_summary(b.path(), &factors(), 0.5).unwrap();
+        let sa = written(a.path());
+        let sb = written(b.path());
         assert!(sa.equals_missing(&sb));
         assert_eq!(
             fs::read(summary_path(a.path())).unwrap(),

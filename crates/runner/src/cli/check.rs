@@ -3,13 +3,12 @@
 use super::{human_duration, round_2};
 use crate::budget::{human_bytes, round_sig};
 use crate::error::UsageError;
-use crate::exec::{self, Computer};
+use crate::exec;
 use crate::study::{Study, level_index};
 use anyhow::Result;
 use slosh_core::{Cargo, Scheme, TankerModel, lagged_amplification_factors};
 use std::path::Path;
 use std::process::ExitCode;
-use std::time::Instant;
 
 pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
     let study = Study::load(path)?;
@@ -219,46 +218,28 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
         }
     );
 
-    // Time runs as `slosh run` will run them: in SIMD lanes, on the threads it will start,
-    // after a warm-up (the first batches build their plants and buffers).
     let threads = exec::worker_threads(None, study.output.chunk_size.min(d.n_runs()));
-    let computer = Computer::new(&study, threads)?;
-    let (warm_up, sample) = sample_runs(d.n_runs(), threads);
-    let hidden = indicatif::ProgressBar::hidden();
-    let t0 = Instant::now();
-    let mut records = computer.compute(warm_up.clone(), &hidden);
-    let mut timed = (t0.elapsed().as_secs_f64(), warm_up.len());
-    // A warm-up that took this long has measured enough (and the sample would take as long).
-    // Otherwise the sample is run again until a quarter of a second has passed: a few
-    // milliseconds of work would time the threads' wake-up as much as the runs.
-    if timed.0 < 0.5 {
-        let t1 = Instant::now();
-        let mut runs = 0;
-        while runs == 0 || (t1.elapsed().as_secs_f64() < 0.25 && runs < 64 * sample.len()) {
-            records = computer.compute(sample.clone(), &hidden);
-            runs += sample.len();
-        }
-        timed = (t1.elapsed().as_secs_f64(), runs);
-    }
-    let failed: Vec<String> = records
-        .iter()
-        .filter_map(|r| r.outcome.as_ref().err().map(|e| format!("run {} fails: {e}", r.run)))
-        .take(3)
-        .collect();
-    // Wall time per run with every thread at work.
-    let per_run = timed.0 / timed.1.max(1) as f64;
+    let timing = exec::time_runs(&study, threads)?;
+    let failed = timing.failures.clone();
+    let per_run = timing.wall_per_run;
     let time = |runs: u64| per_run * runs as f64;
     let timing = format!(
         "on {threads} thread(s) ({} ms of wall time per run, from {} sample run(s) in SIMD \
          lanes after a warm-up)",
         round_sig(round_2(per_run * 1e3)),
-        timed.1
+        timing.sampled
     );
     if let Some(s) = &study.subset {
         print_subset_size(&study, s, &time, &timing)?;
     } else {
-        let total = time(runs);
-        println!("  estimated run time: {} {timing}", human_duration(total));
+        // The summary is built once every run is done, reading every part.
+        let summary = d.n_cells() as f64 * crate::budget::SUMMARY_SECONDS_PER_CELL;
+        let total = time(runs) + summary;
+        println!(
+            "  estimated run time: {} {timing}, and {} for the summary",
+            human_duration(total),
+            human_duration(summary)
+        );
         let (part_bytes, summary_bytes) =
             crate::budget::output_bytes(runs, d.n_cells(), study.output.chunk_size);
         println!(
@@ -271,7 +252,37 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
         );
     }
 
+    // What `slosh run` will need, against what this machine has now (it refuses more).
+    let memory = study.budget.memory_bytes(threads);
+    let available = crate::budget::available_memory();
+    let (part_bytes, summary_bytes) =
+        crate::budget::output_bytes(runs, d.n_cells(), study.output.chunk_size);
+    let disk = part_bytes + summary_bytes;
+    let free = crate::budget::available_disk(&study.output.dir);
+    let shown = |b: Option<f64>| b.map_or("unknown".to_string(), human_bytes);
+    println!(
+        "  needs: about {} of memory on {threads} thread(s) ({} available), about {} on disk \
+         ({} free under {})",
+        human_bytes(memory),
+        shown(available),
+        human_bytes(disk),
+        shown(free),
+        study.output.dir.display()
+    );
     let mut warnings = failed;
+    for refusal in [
+        crate::budget::check_available("memory", memory, available, "slosh run refuses it"),
+        crate::budget::check_available(
+            &format!("disk space under {}", study.output.dir.display()),
+            disk,
+            free,
+            "slosh run refuses it (or give it --out on a larger file system)",
+        ),
+    ] {
+        if let Err(e) = refusal {
+            warnings.push(e);
+        }
+    }
     warnings.extend(study.warnings.iter().cloned());
     if let Some(w) = exec::describe_out_dir(&study.output.dir) {
         warnings.push(w);
@@ -317,27 +328,6 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// The runs `check` times: a warm-up of a batch of lanes per thread from the start, then
-/// blocks of two batches of consecutive runs (as `slosh run` batches them) spread over the
-/// design, two blocks per thread. A design smaller than that is timed whole, twice.
-fn sample_runs(n_runs: u64, threads: usize) -> (Vec<u64>, Vec<u64>) {
-    let lanes = slosh_core::batch::LANES as u64;
-    let threads = threads as u64;
-    let block = 2 * lanes;
-    let blocks = 2 * threads;
-    if n_runs <= blocks * block + lanes * threads {
-        return ((0..n_runs).collect(), (0..n_runs).collect());
-    }
-    let warm_up = (0..lanes * threads).collect();
-    let sample = (0..blocks)
-        .flat_map(|b| {
-            let start = (b * (n_runs - block) / blocks).max(lanes * threads);
-            start..(start + block).min(n_runs)
-        })
-        .collect();
-    (warm_up, sample)
 }
 
 /// The size of a subset study: level 0 runs `N` runs, each further level `N - N_c` (its `N_c`

@@ -23,7 +23,7 @@ pub(super) fn cmd_merge(dir: &Path) -> Result<ExitCode> {
     println!(
         "{}: summary of {} cell(s) written to {}",
         dir.display(),
-        merged.summary.height(),
+        merged.cells,
         results::summary_path(dir).display()
     );
     let analysed = merged.manifest.sensitivity.is_some();

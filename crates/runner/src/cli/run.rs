@@ -213,6 +213,8 @@ fn run_rare_event(
         progress: !quiet,
         ..opts.clone()
     };
+    let threads = crate::exec::worker_threads(opts.threads, study.design.n_runs());
+    crate::exec::check_resources(study, &opts.out, threads, opts.shard)?;
     let report = rare_event::run_subset(study, &opts, stop)?;
     match &report.ending {
         Ending::Converged(result) => {

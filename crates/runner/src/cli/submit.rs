@@ -67,6 +67,27 @@ pub(super) fn cmd_submit(a: SubmitArgs) -> Result<ExitCode> {
         job_name: slurm::default_job_name(&study.name),
     };
     options.validate().map_err(UsageError)?;
+    // The time a task and the whole array take, at this machine's speed per core.
+    let timing = crate::exec::time_runs(
+        &study,
+        crate::exec::worker_threads(None, study.output.chunk_size.min(parts)),
+    )?;
+    let cpus = a.cpus_per_task.unwrap_or(1).max(1) as f64;
+    let runs = study.design.n_runs() as f64;
+    // A task runs whole parts: the largest task has this many runs.
+    let task_runs = (parts.div_ceil(u64::from(shards)) * study.output.chunk_size)
+        .min(study.design.n_runs()) as f64;
+    let per_shard = task_runs * timing.core_seconds_per_run() / cpus;
+    let summary = study.design.n_cells() as f64 * crate::budget::SUMMARY_SECONDS_PER_CELL;
+    eprintln!(
+        "estimate (this machine's speed per core): about {} per task on {} cpu(s), {} shard(s); \
+         {} of compute in all; then {} for the merge job's summary",
+        super::human_duration(per_shard),
+        cpus,
+        shards,
+        super::human_duration(runs * timing.core_seconds_per_run()),
+        super::human_duration(summary)
+    );
     if a.dry_run {
         print!("{}", slurm::render_dry_run(&options));
         return Ok(ExitCode::SUCCESS);

@@ -734,18 +734,6 @@ impl Study {
                 )));
             }
         }
-        if sensitivity && design.n_cells() > crate::budget::MAX_CELLS {
-            let (key, fewer) = match design_spec {
-                DesignSpec::Morris(_) => ("design.trajectories", "trajectories"),
-                _ => ("design.samples", "samples, scrambles"),
-            };
-            return Err(err(format!(
-                "{key}: the {} runs of this design are each a cell of the per-run summary, \
-                 more than the {} it may hold: expected fewer {fewer} or factors",
-                design.n_runs(),
-                crate::budget::MAX_CELLS
-            )));
-        }
         let mut budget = Budget::default();
         crate::budget::check_design(
             design.n_runs(),
@@ -755,6 +743,9 @@ impl Study {
             &mut budget,
         )
         .map_err(err)?;
+        if let Some(a) = &analysis {
+            budget.analysis_bytes = crate::budget::analysis_bytes(design.n_runs(), a.metrics.len());
+        }
         let mut input_digests = input_digests(&base.maneuver, &study_dir).map_err(err)?;
         let (points_name, point_ids) = match points {
             Some((input, ids)) => {
