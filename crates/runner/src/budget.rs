@@ -295,6 +295,12 @@ pub fn check_design(
     Ok(())
 }
 
+/// Wall time of a run of a study besides its runs and summary: the results folder, its lock
+/// and manifest, the parts' and the summary's fsyncs (measured by tests/estimates.sh: 25 to
+/// 53 ms for the shipped studies of a few hundred runs or fewer, varying with the disk from
+/// one run to the next).
+pub const RUN_FIXED_SECONDS: f64 = 0.04;
+
 /// Wall time of the summary per cell (measured: 15.5 s for `slosh merge` of the 3,000,000
 /// cells of a grid of one run per cell, 5.2 us a cell; the parts are read one at a time, so
 /// it does not depend on the threads).

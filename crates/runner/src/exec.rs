@@ -361,7 +361,7 @@ impl RunTiming {
 /// The estimates of `check` and `submit` come from it.
 pub fn time_runs(study: &Study, threads: usize) -> Result<RunTiming> {
     let computer = Computer::new(study, threads)?;
-    let (warm_up, sample) = sample_runs(study.design.n_runs(), threads);
+    let (warm_up, sample) = sample_runs(study.design.n_runs(), study.design.replicates(), threads);
     let hidden = ProgressBar::hidden();
     let t0 = Instant::now();
     let mut records = computer.compute(warm_up.clone(), &hidden);
@@ -395,12 +395,15 @@ pub fn time_runs(study: &Study, threads: usize) -> Result<RunTiming> {
 }
 
 /// The runs [`time_runs`] times: a warm-up of a batch of lanes per thread from the start, then
-/// blocks of two batches of consecutive runs (as `slosh run` batches them) spread over the
-/// design, two blocks per thread. A design smaller than that is timed whole, twice.
-fn sample_runs(n_runs: u64, threads: usize) -> (Vec<u64>, Vec<u64>) {
+/// blocks of consecutive runs (as `slosh run` batches them) spread over the design, two blocks
+/// per thread, each from the first run of a cell. A block is a cell's replicates, between two
+/// and sixteen batches of lanes: a cell builds its plant once for all its replicates, and a
+/// block that held a few of them would charge the plant to too few runs. A design smaller
+/// than that is timed whole, twice.
+fn sample_runs(n_runs: u64, replicates: u64, threads: usize) -> (Vec<u64>, Vec<u64>) {
     let lanes = slosh_core::batch::LANES as u64;
     let threads = threads as u64;
-    let block = 2 * lanes;
+    let block = replicates.clamp(2 * lanes, 16 * lanes);
     let blocks = 2 * threads;
     if n_runs <= blocks * block + lanes * threads {
         return ((0..n_runs).collect(), (0..n_runs).collect());
@@ -408,7 +411,8 @@ fn sample_runs(n_runs: u64, threads: usize) -> (Vec<u64>, Vec<u64>) {
     let warm_up = (0..lanes * threads).collect();
     let sample = (0..blocks)
         .flat_map(|b| {
-            let start = (b * (n_runs - block) / blocks).max(lanes * threads);
+            let spread = b * (n_runs - block) / blocks;
+            let start = (spread - spread % replicates.max(1)).max(lanes * threads);
             start..(start + block).min(n_runs)
         })
         .collect();

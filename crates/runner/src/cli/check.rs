@@ -234,7 +234,7 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
     } else {
         // The summary is built once every run is done, reading every part.
         let summary = d.n_cells() as f64 * crate::budget::SUMMARY_SECONDS_PER_CELL;
-        let total = time(runs) + summary;
+        let total = crate::budget::RUN_FIXED_SECONDS + time(runs) + summary;
         println!(
             "  estimated run time: {} {timing}, and {} for the summary",
             human_duration(total),
