@@ -236,9 +236,13 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
         let summary = d.n_cells() as f64 * crate::budget::SUMMARY_SECONDS_PER_CELL;
         let total = crate::budget::RUN_FIXED_SECONDS + time(runs) + summary;
         println!(
-            "  estimated run time: {} {timing}, and {} for the summary",
+            "  estimated run time: {} {timing}{}",
             human_duration(total),
-            human_duration(summary)
+            if summary >= 0.01 {
+                format!(", and {} for the summary", human_duration(summary))
+            } else {
+                String::new()
+            }
         );
         let (part_bytes, summary_bytes) =
             crate::budget::output_bytes(runs, d.n_cells(), study.output.chunk_size);

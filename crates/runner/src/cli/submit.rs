@@ -81,12 +81,16 @@ pub(super) fn cmd_submit(a: SubmitArgs) -> Result<ExitCode> {
     let summary = study.design.n_cells() as f64 * crate::budget::SUMMARY_SECONDS_PER_CELL;
     eprintln!(
         "estimate (this machine's speed per core): about {} per task on {} cpu(s), {} shard(s); \
-         {} of compute in all; then {} for the merge job's summary",
+         {} of compute in all{}",
         super::human_duration(per_shard),
         cpus,
         shards,
         super::human_duration(runs * timing.core_seconds_per_run()),
-        super::human_duration(summary)
+        if summary >= 0.01 {
+            format!("; then {} for the merge job's summary", super::human_duration(summary))
+        } else {
+            String::new()
+        }
     );
     if a.dry_run {
         print!("{}", slurm::render_dry_run(&options));
