@@ -772,85 +772,6 @@ pub(crate) fn write_parquet_atomic(path: &Path, df: &mut DataFrame) -> anyhow::R
     write_parquet_atomic_with(path, df, &[])
 }
 
-/// A Parquet file written in batches of rows (each a row group) under a temporary name in
-/// its folder, and renamed into place by [`BatchedParquet::finish`]: complete or absent.
-/// Written as [`write_parquet_atomic`] writes a table (zstd), so that a table written in
-/// batches of polars' row-group size has the bytes of one written whole.
-pub(crate) struct BatchedParquet {
-    path: PathBuf,
-    tmp: PathBuf,
-    writer: Option<polars::io::parquet::write::BatchedWriter<File>>,
-}
-
-impl BatchedParquet {
-    /// Starts writing `path`.
-    pub(crate) fn create(path: &Path) -> anyhow::Result<Self> {
-        let name = path
-            .file_name()
-            .and_then(|n| n.to_str())
-            .with_context(|| format!("{} has no UTF-8 file name", path.display()))?;
-        let tmp = parent_dir(path).join(format!(".{name}.{}.tmp", std::process::id()));
-        Ok(Self {
-            path: path.to_path_buf(),
-            tmp,
-            writer: None,
-        })
-    }
-
-    /// Writes a batch of rows (the first fixes the schema).
-    pub(crate) fn write(&mut self, batch: &DataFrame) -> anyhow::Result<()> {
-        if self.writer.is_none() {
-            let file = create_new(&self.tmp)?;
-            self.writer = Some(
-                ParquetWriter::new(file)
-                    .with_compression(ParquetCompression::Zstd(None))
-                    .batched(batch.schema())
-                    .with_context(|| format!("writing {}", self.tmp.display()))?,
-            );
-        }
-        let writer = self.writer.as_mut().expect("created above");
-        writer
-            .write_batch(batch)
-            .with_context(|| format!("writing {}", self.tmp.display()))
-    }
-
-    /// Writes the footer, syncs and renames the file into place.
-    pub(crate) fn finish(mut self) -> anyhow::Result<()> {
-        let writer = self
-            .writer
-            .take()
-            .context("a Parquet file without a batch")?;
-        let result = (|| -> anyhow::Result<()> {
-            writer
-                .finish()
-                .with_context(|| format!("writing {}", self.tmp.display()))?;
-            // Closes the file; fsync of a new descriptor makes the inode's data durable.
-            drop(writer);
-            File::open(&self.tmp)
-                .and_then(|f| f.sync_all())
-                .with_context(|| format!("syncing {}", self.tmp.display()))?;
-            fs::rename(&self.tmp, &self.path).with_context(|| {
-                format!("renaming {} to {}", self.tmp.display(), self.path.display())
-            })?;
-            sync_dir(parent_dir(&self.path))
-        })();
-        if result.is_err() {
-            let _ = fs::remove_file(&self.tmp);
-        }
-        result
-    }
-}
-
-impl Drop for BatchedParquet {
-    fn drop(&mut self) {
-        // Not finished: an error on the way. Leave no temporary file behind.
-        if self.writer.is_some() {
-            self.writer = None;
-            let _ = fs::remove_file(&self.tmp);
-        }
-    }
-}
-
 /// The folder `path` is in (`.` for a bare file name).
 fn parent_dir(path: &Path) -> &Path {
     match path.parent() {
@@ -859,62 +780,23 @@ fn parent_dir(path: &Path) -> &Path {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary file in its folder, renamed into place: the
-/// file is whole or absent, never half written.
-pub(crate) fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let parent = parent_dir(path);
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .with_context(|| format!("{} has no UTF-8 file name", path.display()))?;
-    let tmp = parent.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| -> anyhow::Result<()> {
-        let mut file = create_new(&tmp)?;
-        file.write_all(bytes)
-            .and_then(|()| file.sync_all())
-            .with_context(|| format!("writing {}", tmp.display()))?;
-        drop(file);
-        fs::rename(&tmp, path)
-            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-        sync_dir(parent)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// [`write_parquet_atomic`] with file-level key-value metadata.
-fn write_parquet_atomic_with(
+/// Writes `path` whole or not at all: `write` fills a new temporary file in the same folder
+/// (named after the file and this process, so that two writers of one file never share it),
+/// which is synced and renamed into place, and the folder synced; on an error the temporary
+/// file is removed and `path` is as it was.
+pub(crate) fn replace_atomically(
     path: &Path,
-    df: &mut DataFrame,
-    metadata: &[(&str, &str)],
+    write: impl FnOnce(&mut File) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
     let parent = parent_dir(path);
     let name = path
         .file_name()
         .and_then(|n| n.to_str())
         .with_context(|| format!("{} has no UTF-8 file name", path.display()))?;
-    // The process id keeps two writers of the same file (say, one study resumed twice by
-    // mistake) from writing into one temporary file.
     let tmp = parent.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| -> anyhow::Result<()> {
         let mut file = create_new(&tmp)?;
-        let metadata = (!metadata.is_empty()).then(|| {
-            KeyValueMetadata::from_static(
-                metadata
-                    .iter()
-                    .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
-                    .collect(),
-            )
-        });
-        ParquetWriter::new(&mut file)
-            .with_key_value_metadata(metadata)
-            .with_compression(ParquetCompression::Zstd(None))
-            // One row group per file: chunks are small and readers scan whole files.
-            .with_row_group_size(Some(df.height().max(1)))
-            .finish(df)
-            .with_context(|| format!("writing {}", tmp.display()))?;
+        write(&mut file).with_context(|| format!("writing {}", tmp.display()))?;
         file.sync_all()
             .with_context(|| format!("syncing {}", tmp.display()))?;
         drop(file);
@@ -926,6 +808,36 @@ fn write_parquet_atomic_with(
         let _ = fs::remove_file(&tmp);
     }
     result
+}
+
+/// Writes `bytes` to `path` ([`replace_atomically`]).
+pub(crate) fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    replace_atomically(path, |file| Ok(file.write_all(bytes)?))
+}
+
+/// [`write_parquet_atomic`] with file-level key-value metadata.
+fn write_parquet_atomic_with(
+    path: &Path,
+    df: &mut DataFrame,
+    metadata: &[(&str, &str)],
+) -> anyhow::Result<()> {
+    replace_atomically(path, |file| {
+        let metadata = (!metadata.is_empty()).then(|| {
+            KeyValueMetadata::from_static(
+                metadata
+                    .iter()
+                    .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
+                    .collect(),
+            )
+        });
+        ParquetWriter::new(file)
+            .with_key_value_metadata(metadata)
+            .with_compression(ParquetCompression::Zstd(None))
+            // One row group per file: chunks are small and readers scan whole files.
+            .with_row_group_size(Some(df.height().max(1)))
+            .finish(df)?;
+        Ok(())
+    })
 }
 
 /// Creates the temporary file `path` afresh: a leftover of a killed writer with the same

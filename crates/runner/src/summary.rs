@@ -19,7 +19,9 @@ use crate::results::{
     AXLE_LOAD_METRICS, AXLE_STAT_SUFFIXES, LLTR_METRICS, STAT_SUFFIXES, part_paths, summary_path,
 };
 use anyhow::{Context, Result, ensure};
-use polars::prelude::{AnyValue, Column, DataFrame, ParquetReader, SerReader};
+use polars::prelude::{
+    AnyValue, Column, DataFrame, ParquetCompression, ParquetReader, ParquetWriter, SerReader,
+};
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
@@ -576,14 +578,28 @@ pub fn write_summary(
     lltr_threshold: f64,
 ) -> Result<SummaryTotals> {
     let mut totals = SummaryTotals::default();
-    let mut writer = crate::results::BatchedParquet::create(&summary_path(dir))?;
-    summarize_batches(dir, factor_names, lltr_threshold, &mut |batch| {
-        totals.cells += batch.height() as u64;
-        let failed = batch.column("n_failed")?.u64()?;
-        totals.failed += polars::prelude::ChunkAgg::sum(failed).unwrap_or(0);
-        writer.write(&batch)
+    crate::results::replace_atomically(&summary_path(dir), |file| {
+        // Written as `write_parquet_atomic` writes a table (zstd, polars' row groups).
+        let (mut file, mut writer) = (Some(file), None);
+        summarize_batches(dir, factor_names, lltr_threshold, &mut |batch| {
+            totals.cells += batch.height() as u64;
+            let failed = batch.column("n_failed")?.u64()?;
+            totals.failed += polars::prelude::ChunkAgg::sum(failed).unwrap_or(0);
+            if writer.is_none() {
+                writer = Some(
+                    ParquetWriter::new(file.take().expect("the file, once"))
+                        .with_compression(ParquetCompression::Zstd(None))
+                        .batched(batch.schema())?,
+                );
+            }
+            Ok(writer
+                .as_mut()
+                .expect("created above")
+                .write_batch(&batch)?)
+        })?;
+        writer.expect("at least one batch").finish()?;
+        Ok(())
     })?;
-    writer.finish()?;
     Ok(totals)
 }
 

@@ -87,7 +87,10 @@ pub(super) fn cmd_submit(a: SubmitArgs) -> Result<ExitCode> {
         shards,
         super::human_duration(runs * timing.core_seconds_per_run()),
         if summary >= 0.01 {
-            format!("; then {} for the merge job's summary", super::human_duration(summary))
+            format!(
+                "; then {} for the merge job's summary",
+                super::human_duration(summary)
+            )
         } else {
             String::new()
         }

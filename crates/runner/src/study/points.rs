@@ -130,6 +130,15 @@ enum Values {
 }
 
 impl Values {
+    /// Row `r` as text (a number as Rust writes it); `None` where it is missing.
+    fn text(&self, r: usize) -> Option<String> {
+        match self {
+            Values::Text(v) => v[r].clone(),
+            Values::Float(v) => v[r].map(|x| x.to_string()),
+            Values::Int(v) => v[r].map(|i| i.to_string()),
+        }
+    }
+
     fn len(&self) -> usize {
         match self {
             Values::Text(v) => v.len(),
@@ -235,32 +244,13 @@ pub fn parse(input: &PointsInput, known: &dyn Fn(&str) -> bool) -> Result<Points
 type At<'a> = dyn Fn(usize, &str, String) -> String + 'a;
 
 fn parse_ids(values: &Values, at: &At<'_>) -> Result<Vec<String>, String> {
-    let ids: Vec<String> = match values {
-        Values::Text(v) => v
-            .iter()
-            .enumerate()
-            .map(|(r, s)| {
-                s.clone()
-                    .ok_or_else(|| at(r, ID_COLUMN, "missing id: expected an id per row".into()))
-            })
-            .collect::<Result<_, _>>()?,
-        Values::Int(v) => v
-            .iter()
-            .enumerate()
-            .map(|(r, s)| {
-                s.map(|i| i.to_string())
-                    .ok_or_else(|| at(r, ID_COLUMN, "missing id: expected an id per row".into()))
-            })
-            .collect::<Result<_, _>>()?,
-        Values::Float(v) => v
-            .iter()
-            .enumerate()
-            .map(|(r, s)| {
-                s.map(|x| x.to_string())
-                    .ok_or_else(|| at(r, ID_COLUMN, "missing id: expected an id per row".into()))
-            })
-            .collect::<Result<_, _>>()?,
-    };
+    let ids: Vec<String> = (0..values.len())
+        .map(|r| {
+            values
+                .text(r)
+                .ok_or_else(|| at(r, ID_COLUMN, "missing id: expected an id per row".into()))
+        })
+        .collect::<Result<_, _>>()?;
     let mut first = std::collections::HashMap::with_capacity(ids.len());
     for (r, id) in ids.iter().enumerate() {
         if let Some(earlier) = first.insert(id.as_str(), r) {
