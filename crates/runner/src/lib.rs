@@ -3,8 +3,9 @@
 //! The `slosh` command, layered so that every module depends only on the ones listed before
 //! it:
 //!
-//! * [`error`], [`shard`], [`stats`]: the user errors (exit code 2), a study's split across
-//!   processes, and the confidence intervals of summary statistics;
+//! * [`error`], [`input`], [`shard`], [`stats`]: the user errors (exit code 2), bounded reads
+//!   of the files a user gives, a study's split across processes, and the confidence
+//!   intervals of summary statistics;
 //! * [`results`]: the Parquet parts of every run, their columns and their atomic writes;
 //! * [`study`] with [`budget`]: study files, resolved and validated once, with their resource
 //!   estimates and step checks;
@@ -33,6 +34,7 @@ pub mod budget;
 pub mod cli;
 pub mod error;
 pub mod exec;
+pub mod input;
 pub mod lock;
 pub mod manifest;
 pub mod paper;

@@ -5,7 +5,6 @@ use crate::error::UsageError;
 use anyhow::Result;
 use slosh_core::liquid::ResponseRow;
 use slosh_core::liquid::motion::{Motion, MotionRow};
-use std::io::Read;
 use std::path::Path;
 
 /// Largest motion file read, bytes (16 MiB: some hundred thousand rows).
@@ -28,18 +27,16 @@ pub type Columns = Vec<(String, Vec<f64>)>;
 /// the file and the row (counted from 1 after the header) or the column.
 pub fn read_motion(path: &Path) -> Result<Motion> {
     let shown = path.display();
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(MAX_MOTION_BYTES + 1).read_to_end(&mut bytes))
-        .map_err(|e| UsageError(format!("--motion {shown}: cannot read it: {e}")))?;
-    if bytes.len() as u64 > MAX_MOTION_BYTES {
-        return Err(UsageError(format!(
-            "--motion {shown}: larger than {} MiB: expected a motion CSV of at most {} MiB",
-            MAX_MOTION_BYTES >> 20,
-            MAX_MOTION_BYTES >> 20
-        ))
-        .into());
-    }
+    let bytes = std::fs::File::open(path)
+        .and_then(|f| crate::input::read_bounded(f, MAX_MOTION_BYTES))
+        .map_err(|e| UsageError(format!("--motion {shown}: cannot read it: {e}")))?
+        .ok_or_else(|| {
+            UsageError(format!(
+                "--motion {shown}: larger than {} MiB: expected a motion CSV of at most {} MiB",
+                MAX_MOTION_BYTES >> 20,
+                MAX_MOTION_BYTES >> 20
+            ))
+        })?;
     let text = String::from_utf8(bytes)
         .map_err(|_| UsageError(format!("--motion {shown}: not UTF-8 text: expected a CSV")))?;
     let mut lines = text
@@ -136,18 +133,16 @@ pub fn response_columns(rows: &[ResponseRow]) -> Vec<(&'static str, Vec<f64>)> {
 /// reference (a CFD solution, another model's response) to draw against.
 pub fn read_response_csv(path: &Path) -> Result<Columns> {
     let shown = path.display();
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| f.take(MAX_REFERENCE_BYTES + 1).read_to_end(&mut bytes))
-        .map_err(|e| UsageError(format!("--reference {shown}: cannot read it: {e}")))?;
-    if bytes.len() as u64 > MAX_REFERENCE_BYTES {
-        return Err(UsageError(format!(
-            "--reference {shown}: larger than {} MiB: expected a response CSV of at most {} MiB",
-            MAX_REFERENCE_BYTES >> 20,
-            MAX_REFERENCE_BYTES >> 20
-        ))
-        .into());
-    }
+    let bytes = std::fs::File::open(path)
+        .and_then(|f| crate::input::read_bounded(f, MAX_REFERENCE_BYTES))
+        .map_err(|e| UsageError(format!("--reference {shown}: cannot read it: {e}")))?
+        .ok_or_else(|| {
+            UsageError(format!(
+                "--reference {shown}: larger than {} MiB: expected a response CSV of at most {} MiB",
+                MAX_REFERENCE_BYTES >> 20,
+                MAX_REFERENCE_BYTES >> 20
+            ))
+        })?;
     let text = String::from_utf8(bytes).map_err(|_| {
         UsageError(format!(
             "--reference {shown}: not UTF-8 text: expected a CSV"

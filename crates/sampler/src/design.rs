@@ -312,6 +312,14 @@ impl PointRows {
         self.values.iter().skip(j).step_by(d.max(1)).copied()
     }
 
+    /// The smallest and largest value of factor `j`.
+    pub fn column_range(&self, j: usize) -> (f64, f64) {
+        self.column(j)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            })
+    }
+
     /// The seed row `row` gives, if the rows carry seeds.
     pub fn seed(&self, row: u64) -> Option<u64> {
         self.seeds.as_ref().map(|s| s[row as usize])

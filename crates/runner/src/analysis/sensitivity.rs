@@ -125,15 +125,22 @@ pub fn settings(record: &SensitivityRecord, overrides: &Overrides) -> Result<Ana
     .map_err(|e| UsageError(e).into())
 }
 
-/// Reads the runs of `dir` and computes the indices of every metric of `settings`.
-pub fn analyze(dir: &Path, manifest: &Manifest, settings: &AnalysisSettings) -> Result<Analysis> {
-    let record = manifest.sensitivity.as_ref().ok_or_else(|| {
+/// The sensitivity design recorded in `dir`'s manifest; a user error for the results of any
+/// other study.
+fn sensitivity_record<'m>(dir: &Path, manifest: &'m Manifest) -> Result<&'m SensitivityRecord> {
+    manifest.sensitivity.as_ref().ok_or_else(|| {
         UsageError(format!(
             "{}: not the results of a sensitivity study (expected [design] method = \
              \"saltelli\" or \"morris\")",
             dir.display()
         ))
-    })?;
+        .into()
+    })
+}
+
+/// Reads the runs of `dir` and computes the indices of every metric of `settings`.
+pub fn analyze(dir: &Path, manifest: &Manifest, settings: &AnalysisSettings) -> Result<Analysis> {
+    let record = sensitivity_record(dir, manifest)?;
     let factors = manifest.factor_names();
     let saltelli = record.method == "saltelli";
     let place_columns: &[&str] = if saltelli {
@@ -607,13 +614,7 @@ fn analyze_checked(
     manifest: &Manifest,
     overrides: &Overrides,
 ) -> Result<AnalysisSettings> {
-    let record = manifest.sensitivity.as_ref().ok_or_else(|| {
-        UsageError(format!(
-            "{}: not the results of a sensitivity study (expected [design] method = \
-             \"saltelli\" or \"morris\")",
-            dir.display()
-        ))
-    })?;
+    let record = sensitivity_record(dir, manifest)?;
     let settings = settings(record, overrides)?;
     crate::exec::check_parts_belong(dir, &crate::exec::PartRules::of_manifest(dir, manifest)?)?;
     Ok(settings)

@@ -132,11 +132,7 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
                         println!("  factor {}: {}", f.key, names.join(", "));
                     }
                     None => {
-                        let (lo, hi) = rows
-                            .column(i)
-                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                                (lo.min(v), hi.max(v))
-                            });
+                        let (lo, hi) = rows.column_range(i);
                         println!(
                             "  factor {}: from {} to {}",
                             f.key,

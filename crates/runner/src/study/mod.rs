@@ -37,7 +37,6 @@ use slosh_core::{
 use slosh_sampler::analysis::morris::MorrisSpec;
 use slosh_sampler::analysis::sensitivity::SaltelliSpec;
 use slosh_sampler::{Design, DesignSpec, Distribution, GridValues, ManeuverSpec, Method};
-use std::io::Read as _;
 use std::path::{Path, PathBuf};
 
 /// A study file that cannot be used. Always a user error (exit code 2).
@@ -190,20 +189,17 @@ impl Study {
             message,
         };
         let cannot = |e: std::io::Error| err(format!("cannot read the study file: {e}"));
-        // Read at most one byte past the limit: an endless device or a wrong file is refused
-        // at the limit, not read until memory runs out.
-        let mut bytes = Vec::new();
-        std::fs::File::open(path)
-            .and_then(|f| f.take(MAX_STUDY_BYTES + 1).read_to_end(&mut bytes))
-            .map_err(cannot)?;
-        if bytes.len() as u64 > MAX_STUDY_BYTES {
-            return Err(err(format!(
-                "the study file is larger than {} MiB: expected a study file (TOML) of at most \
-                 {} MiB",
-                MAX_STUDY_BYTES >> 20,
-                MAX_STUDY_BYTES >> 20
-            )));
-        }
+        let bytes = std::fs::File::open(path)
+            .and_then(|f| crate::input::read_bounded(f, MAX_STUDY_BYTES))
+            .map_err(cannot)?
+            .ok_or_else(|| {
+                err(format!(
+                    "the study file is larger than {} MiB: expected a study file (TOML) of at \
+                     most {} MiB",
+                    MAX_STUDY_BYTES >> 20,
+                    MAX_STUDY_BYTES >> 20
+                ))
+            })?;
         let text = String::from_utf8(bytes).map_err(|_| {
             cannot(std::io::Error::new(
                 std::io::ErrorKind::InvalidData,
@@ -978,11 +974,7 @@ impl Study {
                             present.into_iter().map(|l| l as f64).collect()
                         }
                         None => {
-                            let (lo, hi) = rows
-                                .column(i)
-                                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                                    (lo.min(v), hi.max(v))
-                                });
+                            let (lo, hi) = rows.column_range(i);
                             if lo == hi { vec![lo] } else { vec![lo, hi] }
                         }
                     };
@@ -1222,27 +1214,26 @@ fn input_digests(
     let mut digests = Vec::new();
     if let Some(slosh_sampler::SpeedProfileSpec::Csv(csv)) = &maneuver.speed_profile {
         let path = study_dir.join(&csv.csv);
-        let mut bytes = Vec::new();
-        std::fs::File::open(&path)
-            .and_then(|f| f.take(MAX_TRACE_BYTES + 1).read_to_end(&mut bytes))
+        // Read before the trace is parsed: an endless device is cut here.
+        let bytes = std::fs::File::open(&path)
+            .and_then(|f| crate::input::read_bounded(f, MAX_TRACE_BYTES))
             .map_err(|e| {
                 format!(
                     "maneuver.speed_profile.csv = {:?}: cannot read {}: {e}",
                     csv.csv,
                     path.display()
                 )
+            })?
+            .ok_or_else(|| {
+                format!(
+                    "maneuver.speed_profile.csv = {:?}: {} is larger than {} MiB: expected a \
+                     speed trace (CSV) of at most {} MiB",
+                    csv.csv,
+                    path.display(),
+                    MAX_TRACE_BYTES >> 20,
+                    MAX_TRACE_BYTES >> 20
+                )
             })?;
-        // Read before the trace is parsed: an endless device is cut here.
-        if bytes.len() as u64 > MAX_TRACE_BYTES {
-            return Err(format!(
-                "maneuver.speed_profile.csv = {:?}: {} is larger than {} MiB: expected a speed \
-                 trace (CSV) of at most {} MiB",
-                csv.csv,
-                path.display(),
-                MAX_TRACE_BYTES >> 20,
-                MAX_TRACE_BYTES >> 20
-            ));
-        }
         let digest = Sha256::digest(&bytes);
         digests.push((
             csv.csv.clone(),

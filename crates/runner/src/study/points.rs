@@ -9,8 +9,9 @@
 //! checked with the study's other cells ([`super::Study::parse`]), and both kinds of error
 //! name the table, the row and the column.
 
-use std::io::Read as _;
 use std::path::Path;
+
+use crate::input::read_bounded;
 
 use polars::prelude::{DataType, ParquetReader, SerReader};
 use sha2::{Digest, Sha256};
@@ -58,16 +59,11 @@ impl PointsInput {
                 MAX_POINTS_BYTES >> 20
             )
         };
-        let mut bytes = Vec::new();
         if path == "-" {
             let name = "standard input".to_string();
-            std::io::stdin()
-                .take(MAX_POINTS_BYTES + 1)
-                .read_to_end(&mut bytes)
-                .map_err(|e| format!("{name}: cannot read: {e}"))?;
-            if bytes.len() as u64 > MAX_POINTS_BYTES {
-                return Err(too_large(&name));
-            }
+            let bytes = read_bounded(std::io::stdin(), MAX_POINTS_BYTES)
+                .map_err(|e| format!("{name}: cannot read: {e}"))?
+                .ok_or_else(|| too_large(&name))?;
             return Ok(PointsInput {
                 name,
                 bytes,
@@ -75,20 +71,17 @@ impl PointsInput {
             });
         }
         let full = anchor.join(path);
-        let file = std::fs::File::open(&full)
-            .map_err(|e| format!("{path}: cannot read {}: {e}", full.display()))?;
+        let cannot = |e: std::io::Error| format!("{path}: cannot read {}: {e}", full.display());
+        let file = std::fs::File::open(&full).map_err(cannot)?;
         if !file.metadata().is_ok_and(|m| m.is_file()) {
             return Err(format!(
                 "{path}: not a regular file: expected a CSV or Parquet table of points"
             ));
         }
         // Read before it is parsed: a file that grows without end is cut here.
-        file.take(MAX_POINTS_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(|e| format!("{path}: cannot read {}: {e}", full.display()))?;
-        if bytes.len() as u64 > MAX_POINTS_BYTES {
-            return Err(too_large(path));
-        }
+        let bytes = read_bounded(file, MAX_POINTS_BYTES)
+            .map_err(cannot)?
+            .ok_or_else(|| too_large(path))?;
         let format = if path.to_ascii_lowercase().ends_with(".parquet") {
             PointsFormat::Parquet
         } else {
