@@ -351,7 +351,7 @@ fn rare_wheel_lift(keys: &[(&str, &str)]) -> String {
 }
 
 #[test]
-fn e4_subset_samples_per_level_are_budgeted() {
+fn subset_samples_per_level_are_budgeted() {
     for n in ["3000000", "1000000", "1048577"] {
         let text = rare_wheel_lift(&[("samples_per_level", n)]);
         let none = |_: &Path| {};
@@ -375,7 +375,7 @@ fn rare_event(dir: &Path) -> serde_json::Value {
 }
 
 #[test]
-fn e7_a_stalled_subset_study_reports_the_probability_it_reached() {
+fn a_stalled_subset_study_reports_the_probability_it_reached() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
     // Stalled after level 0 (every run lifts a wheel: P(Y >= 1) = 1), and after the levels
@@ -410,7 +410,7 @@ fn e7_a_stalled_subset_study_reports_the_probability_it_reached() {
 }
 
 #[test]
-fn e10_gamma_is_never_below_zero() {
+fn gamma_is_never_below_zero() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
     // One chain per level at N = 1 / p0: its correlation cannot be estimated.
@@ -437,7 +437,7 @@ fn e10_gamma_is_never_below_zero() {
 }
 
 #[test]
-fn e16_a_constant_metric_has_undefined_sobol_indices() {
+fn a_constant_metric_has_undefined_sobol_indices() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
     let study = write_study(

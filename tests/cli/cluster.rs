@@ -54,7 +54,7 @@ fn submit_dry_run_prints_the_scripts_and_creates_nothing() {
 }
 
 #[test]
-fn e18_the_merge_of_a_sharded_sensitivity_study_computes_its_indices() {
+fn the_merge_of_a_sharded_sensitivity_study_computes_its_indices() {
     let dir = tmp();
     let d = dir.path();
     let text = brake(
@@ -103,7 +103,7 @@ fn e18_the_merge_of_a_sharded_sensitivity_study_computes_its_indices() {
 }
 
 #[test]
-fn e18_submit_caps_the_shards_at_the_parts() {
+fn submit_caps_the_shards_at_the_parts() {
     let dir = tmp();
     // 24 runs in parts of 5: 5 parts.
     let study = write_study(dir.path(), "study.toml", &small_random_study());

@@ -524,7 +524,7 @@ fn a_closed_pipe_ends_the_command_without_a_panic() {
 }
 
 #[test]
-fn e12_check_of_a_subset_study_gives_the_runs_of_all_its_levels() {
+fn check_of_a_subset_study_gives_the_runs_of_all_its_levels() {
     let dir = tmp();
     // N = 20, p0 = 0.1 (2 chains), at most 12 levels: 20 + 11 x 18 runs at most.
     for (name, factors) in [

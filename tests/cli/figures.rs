@@ -288,7 +288,7 @@ fn bad_plot_and_show_options_write_nothing() {
 }
 
 #[test]
-fn e1_plot_out_never_overwrites_a_file_slosh_did_not_write() {
+fn plot_out_never_overwrites_a_file_slosh_did_not_write() {
     let dir = tmp();
     results_folder(dir.path(), "t");
     let res = dir.path().join("res");
@@ -342,7 +342,7 @@ fn e1_plot_out_never_overwrites_a_file_slosh_did_not_write() {
 }
 
 #[test]
-fn e5_plot_at_filters_that_leave_no_cell_exit_2() {
+fn plot_at_filters_that_leave_no_cell_exit_2() {
     let folder = |d: &Path| {
         let study = write_study(d, "p.toml", &three_factor_study());
         slosh(
@@ -386,7 +386,7 @@ fn e5_plot_at_filters_that_leave_no_cell_exit_2() {
 }
 
 #[test]
-fn e20_show_and_plot_refuse_parts_of_another_study() {
+fn show_and_plot_refuse_parts_of_another_study() {
     let mixed = |d: &Path| {
         results_folder(d, "t");
         let other = d.join("c.toml");

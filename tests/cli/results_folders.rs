@@ -217,8 +217,9 @@ lltr_threshold = 0.2
     assert_eq!(m["static_rollover_threshold"]["rigid"], rigid);
     assert_eq!(m["static_rollover_threshold"]["sloshing"], sloshing);
     let fp = m["fingerprint"].as_str().unwrap();
+    let digest = fp.strip_prefix("v2-").unwrap_or_default();
     assert!(
-        fp.len() == 64 && fp.bytes().all(|b| b.is_ascii_hexdigit()),
+        digest.len() == 64 && digest.bytes().all(|b| b.is_ascii_hexdigit()),
         "{fp}"
     );
     assert_eq!(m["version"], env!("CARGO_PKG_VERSION"));
@@ -638,7 +639,7 @@ fn shards_share_a_folder_but_not_a_part() {
 }
 
 #[test]
-fn e2_a_lock_file_that_is_a_link_or_a_folder_is_refused_and_nothing_is_written_through_it() {
+fn a_lock_file_that_is_a_link_or_a_folder_is_refused_and_nothing_is_written_through_it() {
     let study = folder_study("t");
     // A lock replaced by a link to the user's file, or by a folder.
     for (lock, planted) in [
@@ -700,7 +701,7 @@ fn e2_a_lock_file_that_is_a_link_or_a_folder_is_refused_and_nothing_is_written_t
 }
 
 #[test]
-fn e13_a_results_folder_reached_through_a_symlink_can_be_resumed_sharded_and_merged() {
+fn a_results_folder_reached_through_a_symlink_can_be_resumed_sharded_and_merged() {
     let dir = tmp();
     let d = dir.path();
     let study = write_study(d, "s.toml", &small_random_study());
@@ -771,7 +772,7 @@ fn edit_part(
 }
 
 #[test]
-fn e15_damaged_or_foreign_parts_exit_2_from_every_command() {
+fn damaged_or_foreign_parts_exit_2_from_every_command() {
     use polars::prelude::*;
     // A Saltelli study of 64 runs in four parts, so that analyze reads them too.
     let text = brake(
@@ -858,7 +859,7 @@ fn e15_damaged_or_foreign_parts_exit_2_from_every_command() {
 }
 
 #[test]
-fn e15_paper_without_its_study_folder_exits_2() {
+fn paper_without_its_study_folder_exits_2() {
     let none = |_: &Path| {};
     rejected(
         None,
@@ -869,7 +870,7 @@ fn e15_paper_without_its_study_folder_exits_2() {
 }
 
 #[test]
-fn e19_a_merge_cannot_take_a_folder_whose_run_still_holds_it() {
+fn a_merge_cannot_take_a_folder_whose_run_still_holds_it() {
     let dir = tmp();
     let study = write_study(dir.path(), "long.toml", &long_study(50));
     let out = dir.path().join("out");

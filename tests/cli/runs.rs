@@ -612,7 +612,7 @@ fn assert_rows_are_simulated_alone(dir: &Path, study: &Path, runs: &DataFrame, w
 }
 
 #[test]
-fn e9_a_drawn_compartment_count_is_written_as_simulated() {
+fn a_drawn_compartment_count_is_written_as_simulated() {
     let dir = tmp();
     let text = brake(
         "",
@@ -659,7 +659,7 @@ fn e9_a_drawn_compartment_count_is_written_as_simulated() {
 }
 
 #[test]
-fn e17_quiet_keeps_the_warnings_about_the_results() {
+fn quiet_keeps_the_warnings_about_the_results() {
     let dir = tmp();
     let study = write_study(dir.path(), "coarse.toml", &brake("", "[solver]\ndt = 0.5"));
     let r = slosh(

@@ -741,7 +741,7 @@ fn refused_by_check_and_run(text: &str, mentions: &[&str]) {
 }
 
 #[test]
-fn e3_a_swept_dt_and_duration_are_budgeted_per_cell() {
+fn a_swept_dt_and_duration_are_budgeted_per_cell() {
     // Each level alone is within the budget; the cell (1e-5 s, 3000 s) has 3e8 samples.
     refused_by_check_and_run(
         &braking(
@@ -776,7 +776,7 @@ fn e3_a_swept_dt_and_duration_are_budgeted_per_cell() {
 }
 
 #[test]
-fn e6_the_dt_rule_holds_for_every_cell_and_draw() {
+fn the_dt_rule_holds_for_every_cell_and_draw() {
     // Every level alone resolves its run; the cell (1.5 s, 10 s) does not.
     refused_by_check_and_run(
         &braking(
@@ -820,7 +820,7 @@ fn e6_the_dt_rule_holds_for_every_cell_and_draw() {
 }
 
 #[test]
-fn e8_a_circle_given_a_width_or_height_is_refused() {
+fn a_circle_given_a_width_or_height_is_refused() {
     for keys in [
         "section = \"circle\"\nwidth = 2.8\nheight = 1.8",
         "section = \"circle\"\nwidth = 2.8",
@@ -857,7 +857,7 @@ fn e8_a_circle_given_a_width_or_height_is_refused() {
 }
 
 #[test]
-fn e11_the_study_file_is_read_with_a_size_limit() {
+fn the_study_file_is_read_with_a_size_limit() {
     // A regular file past the limit (valid TOML: comments only).
     let big = |d: &Path| {
         let line = format!("# {}\n", "x".repeat(1022));
@@ -884,7 +884,7 @@ fn e11_the_study_file_is_read_with_a_size_limit() {
 }
 
 #[test]
-fn e14_messages_quote_the_key_and_value_the_user_wrote() {
+fn messages_quote_the_key_and_value_the_user_wrote() {
     // A section or a baffle the paper's model does not take: the name, not a size.
     for (tables, quoted, wrong) in [
         (

@@ -38,40 +38,7 @@ use nalgebra::Vector4;
 /// Runs stepped together by [`Simulator::run_batch`].
 pub const LANES: usize = 8;
 
-/// `T` on a cache-line boundary. A row of [`LANES`] values is one 64-byte line, and one
-/// 512-bit register: aligned, every load and store of a row touches one line; otherwise it
-/// splits across two. A local that holds one also puts its function's stack frame on a
-/// cache-line boundary.
-///
-/// ```
-/// use slosh_core::batch::{CacheAligned, LANES};
-/// let rows = CacheAligned([[0.0_f64; LANES]; 4]);
-/// assert!(rows.iter().all(|row| row.as_ptr() as usize % 64 == 0));
-/// ```
-#[derive(Debug, Clone, Copy)]
-#[repr(C, align(64))]
-pub struct CacheAligned<T>(pub T);
-
-impl<T> std::ops::Deref for CacheAligned<T> {
-    type Target = T;
-    fn deref(&self) -> &T {
-        &self.0
-    }
-}
-
-impl<T> std::ops::DerefMut for CacheAligned<T> {
-    fn deref_mut(&mut self) -> &mut T {
-        &mut self.0
-    }
-}
-
-impl CacheAligned<[f64; LANES]> {
-    /// Aligned rows as plain rows, without a copy (a row is exactly one cache line).
-    pub fn rows(rows: &[Self]) -> &[[f64; LANES]] {
-        crate::dispatch::unaligned_view(rows)
-    }
-}
-
+pub use crate::dispatch::CacheAligned;
 pub use crate::dispatch::VectorUnit;
 
 /// Steps per block of the fast loop: [`Simulator::run_batch`] gathers each block's inputs into

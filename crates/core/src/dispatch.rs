@@ -92,9 +92,9 @@ unsafe fn avx512<R>(work: impl FnOnce() -> R) -> R {
 ///
 /// # Panics
 /// When a row is not exactly one alignment unit long (the two layouts would differ).
-pub fn unaligned_view<T>(rows: &[crate::batch::CacheAligned<T>]) -> &[T] {
+pub fn unaligned_view<T>(rows: &[CacheAligned<T>]) -> &[T] {
     assert_eq!(
-        size_of::<crate::batch::CacheAligned<T>>(),
+        size_of::<CacheAligned<T>>(),
         size_of::<T>(),
         "a row fills its alignment exactly"
     );
@@ -104,62 +104,37 @@ pub fn unaligned_view<T>(rows: &[crate::batch::CacheAligned<T>]) -> &[T] {
     unsafe { std::slice::from_raw_parts(rows.as_ptr().cast(), rows.len()) }
 }
 
-#[cfg(test)]
-mod tests {
-    use crate::input::{Breakpoint, Channel, Excitation};
-    use crate::run::{History, run_plant};
-    use crate::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
+/// `T` on a cache-line boundary. A row of `batch::LANES` values is one 64-byte line, and one
+/// 512-bit register: aligned, every load and store of a row touches one line; otherwise it
+/// splits across two. A local that holds one also puts its function's stack frame on a
+/// cache-line boundary.
+///
+/// ```
+/// use slosh_core::batch::{CacheAligned, LANES};
+/// let rows = CacheAligned([[0.0_f64; LANES]; 4]);
+/// assert!(rows.iter().all(|row| row.as_ptr() as usize % 64 == 0));
+/// ```
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+pub struct CacheAligned<T>(pub T);
 
-    /// A run stepped through [`super::fused`] (FMA instructions where the CPU has them) and
-    /// the same run stepped by the portable loop (the C library's `fma`) agree to the bit, at
-    /// every sample and in every metric.
-    #[test]
-    fn fused_and_portable_runs_give_the_same_bits() {
-        let (vehicle, tank) = Preset::Default.params();
-        let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
-        let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
-        let n = 3001;
-        let roll: Vec<f64> = (0..n).map(|i| 2.0 * (i as f64 * 0.004).sin()).collect();
-        let pitch: Vec<f64> = (0..n).map(|i| if i > 700 { 3.5 } else { 0.0 }).collect();
-        let jump = [Breakpoint {
-            t: 3.5025,
-            before: 0.0,
-            after: 3.5,
-        }];
-        let exc = Excitation {
-            dt: 0.005,
-            roll: Channel::smooth(&roll),
-            pitch: Channel {
-                samples: &pitch,
-                breakpoints: &jump,
-            },
-        };
-        let mut fused = History::default();
-        let fused_metrics = sim.run(&exc, &mut fused).unwrap();
+impl<T> std::ops::Deref for CacheAligned<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        &self.0
+    }
+}
 
-        let mut portable = History::default();
-        let mut run = sim.start(&exc);
-        run.acc
-            .sample(&sim.plant, &sim.loads, 0, 0.0, &run.state, &mut portable);
-        run_plant(
-            &sim.plant,
-            &sim.stepper,
-            &sim.loads,
-            &mut run,
-            &exc,
-            0..n - 1,
-            &mut portable,
-        )
-        .unwrap();
-        let portable_metrics = run.acc.finish(n, 0.005, &sim.loads);
-        assert_eq!(fused_metrics, portable_metrics);
-        let bits = |h: &History| -> Vec<u64> {
-            h.samples
-                .iter()
-                .flat_map(|s| s.roll.iter().chain(s.pitch.iter()).copied())
-                .map(f64::to_bits)
-                .collect()
-        };
-        assert_eq!(bits(&fused), bits(&portable));
+impl<T> std::ops::DerefMut for CacheAligned<T> {
+    fn deref_mut(&mut self) -> &mut T {
+        &mut self.0
+    }
+}
+
+impl<const N: usize> CacheAligned<[f64; N]> {
+    /// Aligned rows as plain rows, without a copy (a row of `batch::LANES` values is exactly
+    /// one cache line; any other length panics).
+    pub fn rows(rows: &[Self]) -> &[[f64; N]] {
+        unaligned_view(rows)
     }
 }

@@ -62,11 +62,11 @@ pub mod vehicle;
 
 pub use error::{CoreError, ParamError, Plane, SimError};
 pub use input::{Breakpoint, Channel, Excitation};
-pub use model::{RolloverThreshold, TankerModel};
+pub use model::{Preset, RolloverThreshold, TankerModel};
 pub use run::{
     Axle, History, LINEAR_RANGE_LIMIT, RunMetrics, Simulator, SolverSettings, StepOutput, StepSink,
     WheelLift, lagged_amplification_factors,
 };
 pub use stepper::Scheme;
 pub use tank::{GRAVITY, LiquidOverrides, Section, SloshModel, SloshParameters, TankParams};
-pub use vehicle::{Cargo, Preset, VehicleParams};
+pub use vehicle::{Cargo, VehicleParams};

@@ -5,7 +5,7 @@ use crate::error::ParamError;
 use crate::loads::LoadModel;
 use crate::modal::EquivalentPlane;
 use crate::plane::{LinearPlane, NonlinearPlane, PlaneParams};
-use crate::tank::{SloshModel, SloshParameters, TankParams};
+use crate::tank::{LiquidOverrides, SloshModel, SloshParameters, TankParams};
 use crate::vehicle::{Cargo, VehicleParams};
 
 /// The resolved plant. Immutable: build once per configuration, share across runs.
@@ -258,5 +258,45 @@ impl TankerModel {
                 pitch_moment(pitch.forcing()[1], pitch.net_stiffness()),
             ),
         }
+    }
+}
+
+/// Named starting points for a configuration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Preset {
+    /// The defaults of [`VehicleParams`] and [`TankParams`]; liquid values from the geometry.
+    #[default]
+    Default,
+    /// As `Default`, but with the paper's rounded Table 1 liquid values: 15000 kg, CG 0.5 m
+    /// below the surface, pendulums 0.9 m (roll) and 4.06 m (pitch).
+    PaperTable1,
+}
+
+impl Preset {
+    /// Parses a preset name as written in a study file.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "default" => Some(Preset::Default),
+            "paper-table1" => Some(Preset::PaperTable1),
+            _ => None,
+        }
+    }
+
+    /// The names [`Preset::from_name`] accepts.
+    pub const NAMES: [&'static str; 2] = ["default", "paper-table1"];
+
+    /// The vehicle and tank this preset starts from.
+    pub fn params(self) -> (VehicleParams, TankParams) {
+        let vehicle = VehicleParams::default();
+        let mut tank = TankParams::default();
+        if self == Preset::PaperTable1 {
+            tank.overrides = LiquidOverrides {
+                liquid_mass: Some(15000.0),
+                cg_depth: Some(0.5),
+                pendulum_length_roll: Some(0.9),
+                pendulum_length_pitch: Some(4.06),
+            };
+        }
+        (vehicle, tank)
     }
 }

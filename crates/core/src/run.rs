@@ -716,3 +716,65 @@ impl MetricsAccumulator {
         }
     }
 }
+
+/// The run loop through the CPU dispatch (`crate::dispatch`), tested here since the dispatch
+/// knows nothing of runs.
+#[cfg(test)]
+mod dispatch_tests {
+    use super::{History, run_plant};
+    use crate::input::{Breakpoint, Channel, Excitation};
+    use crate::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
+
+    /// A run stepped through [`crate::dispatch::fused`] (FMA instructions where the CPU has them) and
+    /// the same run stepped by the portable loop (the C library's `fma`) agree to the bit, at
+    /// every sample and in every metric.
+    #[test]
+    fn fused_and_portable_runs_give_the_same_bits() {
+        let (vehicle, tank) = Preset::Default.params();
+        let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+        let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
+        let n = 3001;
+        let roll: Vec<f64> = (0..n).map(|i| 2.0 * (i as f64 * 0.004).sin()).collect();
+        let pitch: Vec<f64> = (0..n).map(|i| if i > 700 { 3.5 } else { 0.0 }).collect();
+        let jump = [Breakpoint {
+            t: 3.5025,
+            before: 0.0,
+            after: 3.5,
+        }];
+        let exc = Excitation {
+            dt: 0.005,
+            roll: Channel::smooth(&roll),
+            pitch: Channel {
+                samples: &pitch,
+                breakpoints: &jump,
+            },
+        };
+        let mut fused = History::default();
+        let fused_metrics = sim.run(&exc, &mut fused).unwrap();
+
+        let mut portable = History::default();
+        let mut run = sim.start(&exc);
+        run.acc
+            .sample(&sim.plant, &sim.loads, 0, 0.0, &run.state, &mut portable);
+        run_plant(
+            &sim.plant,
+            &sim.stepper,
+            &sim.loads,
+            &mut run,
+            &exc,
+            0..n - 1,
+            &mut portable,
+        )
+        .unwrap();
+        let portable_metrics = run.acc.finish(n, 0.005, &sim.loads);
+        assert_eq!(fused_metrics, portable_metrics);
+        let bits = |h: &History| -> Vec<u64> {
+            h.samples
+                .iter()
+                .flat_map(|s| s.roll.iter().chain(s.pitch.iter()).copied())
+                .map(f64::to_bits)
+                .collect()
+        };
+        assert_eq!(bits(&fused), bits(&portable));
+    }
+}

@@ -52,6 +52,7 @@ use crate::error::{ParamError, positive};
 use crate::geometry::{CompartmentGeometry, GeometryError, LiquidState, SectionShape};
 use crate::loads::{LoadModel, WheelForces};
 use crate::modal::{ModalGeometry, solve as modal_solve};
+use crate::tank::fill_key;
 use crate::vehicle::VehicleParams;
 use std::f64::consts::PI;
 
@@ -499,7 +500,23 @@ impl GeometricTanker {
     }
 }
 
-/// The study key of compartment `i`'s fill (from 0): `tank.fill_1`, `tank.fill_2`, ...
-pub fn fill_key(i: usize) -> String {
-    format!("tank.fill_{}", i + 1)
+/// The geometric liquid of a tank (here rather than beside the tank, which knows nothing of
+/// the statics built on it).
+impl crate::tank::TankParams {
+    /// The geometric liquid of this tank on `vehicle`: its compartments' exact geometry and
+    /// steady states ([`crate::statics`]).
+    pub fn geometric_tanker(
+        &self,
+        vehicle: &crate::vehicle::VehicleParams,
+    ) -> Result<GeometricTanker, ParamError> {
+        self.validate()?;
+        GeometricTanker::new(
+            vehicle,
+            self.section_shape(),
+            self.length,
+            self.center_height,
+            self.density,
+            &self.compartment_fills(),
+        )
+    }
 }

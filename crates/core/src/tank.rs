@@ -12,11 +12,14 @@ use crate::error::{
 };
 use crate::modal::{EquivalentPlane, ModalError, ModalGeometry, fill_table};
 use crate::segment::{angle_minus_sine, segment_angle};
-use crate::statics::fill_key;
 use std::f64::consts::PI;
 
-/// Standard gravity used by the defaults, m/s^2.
-pub const GRAVITY: f64 = 9.81;
+pub use crate::vehicle::GRAVITY;
+
+/// The study key of compartment `i`'s fill (from 0): `tank.fill_1`, `tank.fill_2`, ...
+pub fn fill_key(i: usize) -> String {
+    format!("tank.fill_{}", i + 1)
+}
 
 /// Explicit values that replace the geometric ones (e.g. the paper's rounded Table 1).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -530,23 +533,6 @@ impl TankParams {
             self.fills.given = true;
         }
         self.fills.values[i] = fill;
-    }
-
-    /// The geometric liquid of this tank on `vehicle`: its compartments' exact geometry and
-    /// steady states ([`crate::statics`]).
-    pub fn geometric_tanker(
-        &self,
-        vehicle: &crate::vehicle::VehicleParams,
-    ) -> Result<crate::statics::GeometricTanker, ParamError> {
-        self.validate()?;
-        crate::statics::GeometricTanker::new(
-            vehicle,
-            self.section_shape(),
-            self.length,
-            self.center_height,
-            self.density,
-            &self.compartment_fills(),
-        )
     }
 
     /// The modal model's geometry of this tank (section, baffle, compartment length).

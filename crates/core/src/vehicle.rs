@@ -1,9 +1,12 @@
-//! Vehicle parameters, the named presets and the cargo kind.
+//! Vehicle parameters and the cargo kind (the named presets of a vehicle and its tank are
+//! [`crate::model::Preset`]).
 
 use crate::error::{
     ParamError, at_most_magnitude, in_closed_unit, in_open_unit, non_negative, positive,
 };
-use crate::tank::{GRAVITY, LiquidOverrides, TankParams};
+
+/// Standard gravity used by the defaults, m/s^2.
+pub const GRAVITY: f64 = 9.81;
 
 /// The sprung chassis and suspension of a two-axle straight tanker.
 ///
@@ -130,45 +133,5 @@ impl Cargo {
             Cargo::Sloshing => "sloshing",
             Cargo::Rigid => "rigid",
         }
-    }
-}
-
-/// Named starting points for a configuration.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Preset {
-    /// The defaults of [`VehicleParams`] and [`TankParams`]; liquid values from the geometry.
-    #[default]
-    Default,
-    /// As `Default`, but with the paper's rounded Table 1 liquid values: 15000 kg, CG 0.5 m
-    /// below the surface, pendulums 0.9 m (roll) and 4.06 m (pitch).
-    PaperTable1,
-}
-
-impl Preset {
-    /// Parses a preset name as written in a study file.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "default" => Some(Preset::Default),
-            "paper-table1" => Some(Preset::PaperTable1),
-            _ => None,
-        }
-    }
-
-    /// The names [`Preset::from_name`] accepts.
-    pub const NAMES: [&'static str; 2] = ["default", "paper-table1"];
-
-    /// The vehicle and tank this preset starts from.
-    pub fn params(self) -> (VehicleParams, TankParams) {
-        let vehicle = VehicleParams::default();
-        let mut tank = TankParams::default();
-        if self == Preset::PaperTable1 {
-            tank.overrides = LiquidOverrides {
-                liquid_mass: Some(15000.0),
-                cg_depth: Some(0.5),
-                pendulum_length_roll: Some(0.9),
-                pendulum_length_pitch: Some(4.06),
-            };
-        }
-        (vehicle, tank)
     }
 }

@@ -171,28 +171,3 @@ fn bad_geometry_and_fill_name_the_parameter() {
     let e = solve(&circle(2.0), 1.0).unwrap_err();
     assert!(e.to_string().contains("tank.fill"), "{e}");
 }
-
-/// Timing note, not a test of speed: `cargo test --release --test modal -- --ignored
-/// --nocapture` prints the setup and per-fill cost.
-#[test]
-#[ignore]
-fn timing_note() {
-    let g = ModalGeometry::new(2.4, 2.4, false, 6.6).unwrap();
-    let t = std::time::Instant::now();
-    let table = FillTable::new(g).unwrap();
-    let setup = t.elapsed();
-    let t = std::time::Instant::now();
-    let n = 1_000_000;
-    let mut sum = 0.0;
-    for i in 0..n {
-        let fill = 0.05 + 0.9 * (i as f64 / n as f64);
-        sum += std::hint::black_box(table.at(fill).unwrap()).roll.lambda;
-    }
-    let per = t.elapsed() / n;
-    let t = std::time::Instant::now();
-    solve(&g, 0.5).unwrap();
-    eprintln!(
-        "setup {setup:?}, direct solve {:?}, table lookup {per:?} ({sum})",
-        t.elapsed()
-    );
-}

@@ -270,7 +270,9 @@ pub struct Merged {
 /// Rebuilds `summary.parquet` from every part under `dir/runs/`.
 pub fn merge(dir: &Path) -> Result<Merged> {
     require_results_dir(dir)?;
-    Manifest::read(dir)?;
+    let manifest = Manifest::read(dir)?;
+    // Refused before the lock is taken: nothing in the folder is touched.
+    crate::study::fingerprint::check_format(&manifest.fingerprint, Manifest::path(dir).display())?;
     let mut lock = WriterLock::acquire(dir, Writer::Whole)?;
     let manifest = Manifest::read(dir)?;
     check_parts_belong(dir, &PartRules::of_manifest(dir, &manifest)?)?;
@@ -1077,6 +1079,7 @@ pub(crate) fn check_resumable(study: &Study, out: &Path) -> Result<()> {
         .collect();
     if Manifest::path(out).exists() {
         let old = Manifest::read(out)?;
+        crate::study::fingerprint::check_format(&old.fingerprint, Manifest::path(out).display())?;
         if old.fingerprint != study.fingerprint() {
             return Err(UsageError(format!(
                 "{} holds results of a different study (or of this study before it or a file \
@@ -1196,6 +1199,12 @@ pub fn check_parts_belong(dir: &Path, rules: &PartRules) -> Result<()> {
             ));
         }
         let found = results::part_fingerprint(&part)?;
+        if let Some(found) = &found
+            && crate::study::fingerprint::format_of(found)
+                != crate::study::fingerprint::format_of(&rules.fingerprint)
+        {
+            crate::study::fingerprint::check_format(found, part.display())?;
+        }
         if found.as_deref() != Some(rules.fingerprint.as_str()) {
             return Err(refuse(
                 &part,

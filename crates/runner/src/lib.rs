@@ -3,10 +3,12 @@
 //! The `slosh` command, layered so that every module depends only on the ones listed before
 //! it:
 //!
-//! * [`error`], [`input`], [`shard`], [`stats`]: the user errors (exit code 2), bounded reads
-//!   of the files a user gives, a study's split across processes, and the confidence
-//!   intervals of summary statistics;
-//! * [`results`]: the Parquet parts of every run, their columns and their atomic writes;
+//! * [`error`], [`input`], [`atomic`], [`shard`], [`stats`]: the user errors (exit code 2),
+//!   bounded reads of the files a user gives, the one atomic writer of every file slosh
+//!   writes, a study's split across processes, and the confidence intervals of summary
+//!   statistics;
+//! * [`metrics`], [`results`]: a run's metrics and the one table of their columns, and the
+//!   Parquet parts of every run;
 //! * [`study`] with [`budget`]: study files, resolved and validated once, with their resource
 //!   estimates and step checks;
 //! * [`summary`]: the per-cell summary built from the parts in bounded memory;
@@ -30,6 +32,7 @@
 #![deny(missing_docs)]
 
 pub mod analysis;
+pub mod atomic;
 pub mod budget;
 pub mod cli;
 pub mod error;
@@ -37,6 +40,7 @@ pub mod exec;
 pub mod input;
 pub mod lock;
 pub mod manifest;
+pub mod metrics;
 pub mod paper;
 pub mod plot;
 pub mod response;

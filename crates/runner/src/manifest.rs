@@ -3,7 +3,7 @@
 use crate::error::UsageError;
 use crate::shard::Shard;
 use crate::study::{Factor, Study};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -258,16 +258,9 @@ impl Manifest {
     /// Writes `dir/manifest.json` atomically (a temporary file renamed over it), so that
     /// concurrent shards and a kill at any moment leave a whole manifest.
     pub fn write(&self, dir: &Path) -> Result<()> {
-        let path = Self::path(dir);
-        let tmp = dir.join(format!(
-            "{MANIFEST_TMP_PREFIX}{}{MANIFEST_TMP_SUFFIX}",
-            std::process::id()
-        ));
         let text = serde_json::to_string_pretty(self)? + "\n";
-        std::io::Write::write_all(&mut crate::results::create_new(&tmp)?, text.as_bytes())
-            .with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, &path).with_context(|| format!("writing {}", path.display()))?;
-        Ok(())
+        // Its temporary file is `.manifest.json.<pid>.tmp` ([`is_manifest_in_flight`]).
+        crate::atomic::write_bytes(&Self::path(dir), text.as_bytes())
     }
 }
 

@@ -31,7 +31,12 @@ use polars::prelude::{
 };
 
 use crate::error::UsageError;
-pub use crate::study::points::ID_COLUMN;
+pub use crate::metrics::{
+    Axle, Lift, METRIC_COLUMNS, RunMetricsRow, STEADY_METRIC_COLUMNS, SteadyMetrics,
+};
+use crate::metrics::{MetricBuffer, RUN_METRICS, STEADY_METRICS};
+/// The name of the column of a points design's row id (after `seed`).
+pub const ID_COLUMN: &str = "id";
 use slosh_sampler::DesignPlace;
 
 /// The saved state of a subset study in its results directory (which marks the folder as a
@@ -69,105 +74,6 @@ pub const AXLE_STAT_SUFFIXES: [&str; 6] = ["mean", "std", "p05", "p50", "p95", "
 /// equally likely).
 pub fn level_index(value: f64, levels: usize) -> usize {
     (value as usize).min(levels.saturating_sub(1))
-}
-
-/// The metric columns of a run part, in order (between the factor columns and `status`).
-pub const METRIC_COLUMNS: [&str; 20] = [
-    "lltr_max",
-    "lltr_front_max",
-    "lltr_rear_max",
-    "lltr_front_mean",
-    "lltr_rear_mean",
-    "t_peak",
-    "s_peak",
-    "peak_axle",
-    "wheel_lift",
-    "t_lift",
-    "s_lift",
-    "lift_axle",
-    "slosh_angle_roll_max",
-    "slosh_angle_pitch_max",
-    "outside_linear_range",
-    "axle_load_min_front",
-    "axle_load_min_rear",
-    "axle_unload",
-    "speed_mean",
-    "speed_cov",
-];
-
-/// The metric columns of a steady-state study's runs, after [`METRIC_COLUMNS`] (which such a
-/// run leaves null): the exact or linear static rollover threshold under the manoeuvre's
-/// deceleration, sloshing and rigid, in g, and the wheel that lifts first.
-pub const STEADY_METRIC_COLUMNS: [&str; 4] =
-    ["srt_g", "srt_rigid_g", "srt_wheel", "srt_rigid_wheel"];
-
-/// A steady-state run's metrics (see [`STEADY_METRIC_COLUMNS`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SteadyMetrics {
-    /// The static rollover threshold with the liquid sloshing, g.
-    pub srt_g: f64,
-    /// The static rollover threshold with the liquid frozen (rigid cargo), g.
-    pub srt_rigid_g: f64,
-    /// The wheel that lifts first with the liquid sloshing (`FL`, `RL`, ...).
-    pub srt_wheel: &'static str,
-    /// The wheel that lifts first with the liquid frozen.
-    pub srt_rigid_wheel: &'static str,
-}
-
-/// An axle of the tanker (`as_str` gives the name stored in the results files).
-pub use slosh_core::Axle;
-
-/// The first wheel lift-off of a run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Lift {
-    /// Time of the lift-off (s).
-    pub t: f64,
-    /// Distance travelled at the lift-off (m).
-    pub s: f64,
-    /// Axle whose wheel lifted first.
-    pub axle: Axle,
-}
-
-/// Metrics of one successful run (filled by the executor).
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunMetricsRow {
-    /// Maximum of |LLTR| over both axles and the whole run.
-    pub lltr_max: f64,
-    /// Maximum |LLTR| of the front axle.
-    pub lltr_front_max: f64,
-    /// Maximum |LLTR| of the rear axle.
-    pub lltr_rear_max: f64,
-    /// Time mean of |LLTR| of the front axle.
-    pub lltr_front_mean: f64,
-    /// Time mean of |LLTR| of the rear axle.
-    pub lltr_rear_mean: f64,
-    /// Time of the LLTR peak (s).
-    pub t_peak: f64,
-    /// Distance travelled at the LLTR peak (m).
-    pub s_peak: f64,
-    /// Axle on which the LLTR peak occurred.
-    pub peak_axle: Axle,
-    /// First wheel lift-off, if any.
-    pub lift: Option<Lift>,
-    /// Maximum roll angle of the liquid free surface (rad).
-    pub slosh_angle_roll_max: f64,
-    /// Maximum pitch angle of the liquid free surface (rad).
-    pub slosh_angle_pitch_max: f64,
-    /// Whether the slosh model left its range of validity during the run.
-    pub outside_linear_range: bool,
-    /// Smallest total front axle load over the run as a fraction of its static load (-).
-    pub axle_load_min_front: f64,
-    /// Smallest total rear axle load over the run as a fraction of its static load (-).
-    pub axle_load_min_rear: f64,
-    /// Whether an axle's total load fell to zero or below (the axle lifted as a whole).
-    pub axle_unload: bool,
-    /// Mean forward speed (m/s).
-    pub speed_mean: f64,
-    /// Coefficient of variation of the forward speed (-).
-    pub speed_cov: f64,
-    /// A steady-state run's metrics: then the fields above are not used (their columns are
-    /// null).
-    pub steady: Option<SteadyMetrics>,
 }
 
 /// One run of a study: its identity, factor values and outcome.
@@ -231,44 +137,18 @@ pub struct ChunkBuilder {
     place_b: Vec<u64>,
     block: Vec<String>,
     factors: Vec<Vec<f64>>,
-    lltr_max: Vec<Option<f64>>,
-    lltr_front_max: Vec<Option<f64>>,
-    lltr_rear_max: Vec<Option<f64>>,
-    lltr_front_mean: Vec<Option<f64>>,
-    lltr_rear_mean: Vec<Option<f64>>,
-    t_peak: Vec<Option<f64>>,
-    s_peak: Vec<Option<f64>>,
-    peak_axle: Vec<Option<&'static str>>,
-    wheel_lift: Vec<Option<bool>>,
-    t_lift: Vec<Option<f64>>,
-    s_lift: Vec<Option<f64>>,
-    lift_axle: Vec<Option<&'static str>>,
-    slosh_angle_roll_max: Vec<Option<f64>>,
-    slosh_angle_pitch_max: Vec<Option<f64>>,
-    outside_linear_range: Vec<Option<bool>>,
-    axle_load_min_front: Vec<Option<f64>>,
-    axle_load_min_rear: Vec<Option<f64>>,
-    axle_unload: Vec<Option<bool>>,
-    speed_mean: Vec<Option<f64>>,
-    speed_cov: Vec<Option<f64>>,
+    /// The columns of [`RUN_METRICS`], in its order.
+    metrics: Vec<MetricBuffer>,
     status: Vec<String>,
     /// A subset study's place of each run in the simulation (see [`SUBSET_COLUMNS`]).
     subset: Option<SubsetColumns>,
-    /// A steady-state study's metrics ([`STEADY_METRIC_COLUMNS`]).
-    steady: Option<SteadyColumns>,
+    /// A steady-state study's metrics (the columns of [`STEADY_METRICS`]).
+    steady: Option<Vec<MetricBuffer>>,
     /// The compartment fill columns' names and values.
     fill_names: Vec<String>,
     fills: Vec<Vec<Option<f64>>>,
     /// A points design's ids, by cell (the `id` column, see [`ChunkBuilder::with_ids`]).
     ids: Option<std::sync::Arc<Vec<String>>>,
-}
-
-#[derive(Debug, Clone, Default)]
-struct SteadyColumns {
-    srt_g: Vec<Option<f64>>,
-    srt_rigid_g: Vec<Option<f64>>,
-    srt_wheel: Vec<Option<&'static str>>,
-    srt_rigid_wheel: Vec<Option<&'static str>>,
 }
 
 /// The columns a subset study's runs carry after `status`: `level`, `chain`, `step` (u32) and
@@ -318,26 +198,10 @@ impl ChunkBuilder {
                 .iter()
                 .map(|_| Vec::with_capacity(capacity))
                 .collect(),
-            lltr_max: f(capacity),
-            lltr_front_max: f(capacity),
-            lltr_rear_max: f(capacity),
-            lltr_front_mean: f(capacity),
-            lltr_rear_mean: f(capacity),
-            t_peak: f(capacity),
-            s_peak: f(capacity),
-            peak_axle: f(capacity),
-            wheel_lift: f(capacity),
-            t_lift: f(capacity),
-            s_lift: f(capacity),
-            lift_axle: f(capacity),
-            slosh_angle_roll_max: f(capacity),
-            slosh_angle_pitch_max: f(capacity),
-            outside_linear_range: f(capacity),
-            axle_load_min_front: f(capacity),
-            axle_load_min_rear: f(capacity),
-            axle_unload: f(capacity),
-            speed_mean: f(capacity),
-            speed_cov: f(capacity),
+            metrics: RUN_METRICS
+                .iter()
+                .map(|m| MetricBuffer::new(m.kind, capacity))
+                .collect(),
             status: f(capacity),
             subset: None,
             steady: None,
@@ -349,7 +213,12 @@ impl ChunkBuilder {
 
     /// Adds the columns of [`STEADY_METRIC_COLUMNS`] (a steady-state study).
     pub fn with_steady_columns(mut self) -> Self {
-        self.steady = Some(SteadyColumns::default());
+        self.steady = Some(
+            STEADY_METRICS
+                .iter()
+                .map(|m| MetricBuffer::new(m.kind, 0))
+                .collect(),
+        );
         self
     }
 
@@ -453,11 +322,13 @@ impl ChunkBuilder {
             col.push(r.fills.get(k).copied().flatten());
         }
         let steady = r.outcome.as_ref().ok().and_then(|m| m.steady);
-        if let Some(c) = &mut self.steady {
-            c.srt_g.push(steady.map(|s| s.srt_g));
-            c.srt_rigid_g.push(steady.map(|s| s.srt_rigid_g));
-            c.srt_wheel.push(steady.map(|s| s.srt_wheel));
-            c.srt_rigid_wheel.push(steady.map(|s| s.srt_rigid_wheel));
+        if let Some(columns) = &mut self.steady {
+            for (c, m) in columns.iter_mut().zip(&STEADY_METRICS) {
+                match &steady {
+                    Some(s) => c.push((m.value)(s)),
+                    None => c.push_null(),
+                }
+            }
         }
         match &r.outcome {
             Ok(m) if m.steady.is_some() => {
@@ -466,27 +337,9 @@ impl ChunkBuilder {
                 self.status.push(STATUS_OK.to_owned());
             }
             Ok(m) => {
-                self.lltr_max.push(Some(m.lltr_max));
-                self.lltr_front_max.push(Some(m.lltr_front_max));
-                self.lltr_rear_max.push(Some(m.lltr_rear_max));
-                self.lltr_front_mean.push(Some(m.lltr_front_mean));
-                self.lltr_rear_mean.push(Some(m.lltr_rear_mean));
-                self.t_peak.push(Some(m.t_peak));
-                self.s_peak.push(Some(m.s_peak));
-                self.peak_axle.push(Some(m.peak_axle.as_str()));
-                self.wheel_lift.push(Some(m.lift.is_some()));
-                self.t_lift.push(m.lift.map(|l| l.t));
-                self.s_lift.push(m.lift.map(|l| l.s));
-                self.lift_axle.push(m.lift.map(|l| l.axle.as_str()));
-                self.slosh_angle_roll_max.push(Some(m.slosh_angle_roll_max));
-                self.slosh_angle_pitch_max
-                    .push(Some(m.slosh_angle_pitch_max));
-                self.outside_linear_range.push(Some(m.outside_linear_range));
-                self.axle_load_min_front.push(Some(m.axle_load_min_front));
-                self.axle_load_min_rear.push(Some(m.axle_load_min_rear));
-                self.axle_unload.push(Some(m.axle_unload));
-                self.speed_mean.push(Some(m.speed_mean));
-                self.speed_cov.push(Some(m.speed_cov));
+                for (c, metric) in self.metrics.iter_mut().zip(&RUN_METRICS) {
+                    c.push((metric.value)(m));
+                }
                 self.status.push(STATUS_OK.to_owned());
             }
             Err(msg) => {
@@ -501,38 +354,12 @@ impl ChunkBuilder {
         }
     }
 
-    /// The nullable f64 metric columns (null for a failed run).
     /// Null in every run metric (a failed run's, or a steady state's, which has no time
     /// history).
     fn push_null_metrics(&mut self) {
-        for c in self.float_metrics() {
-            c.push(None);
+        for c in &mut self.metrics {
+            c.push_null();
         }
-        self.peak_axle.push(None);
-        self.lift_axle.push(None);
-        self.wheel_lift.push(None);
-        self.outside_linear_range.push(None);
-        self.axle_unload.push(None);
-    }
-
-    fn float_metrics(&mut self) -> [&mut Vec<Option<f64>>; 15] {
-        [
-            &mut self.lltr_max,
-            &mut self.lltr_front_max,
-            &mut self.lltr_rear_max,
-            &mut self.lltr_front_mean,
-            &mut self.lltr_rear_mean,
-            &mut self.t_peak,
-            &mut self.s_peak,
-            &mut self.t_lift,
-            &mut self.s_lift,
-            &mut self.slosh_angle_roll_max,
-            &mut self.slosh_angle_pitch_max,
-            &mut self.axle_load_min_front,
-            &mut self.axle_load_min_rear,
-            &mut self.speed_mean,
-            &mut self.speed_cov,
-        ]
     }
 
     /// Number of runs in the chunk.
@@ -557,20 +384,15 @@ impl ChunkBuilder {
         for c in &mut self.factors {
             c.clear();
         }
-        for c in self.float_metrics() {
+        for c in &mut self.metrics {
             c.clear();
         }
-        self.peak_axle.clear();
-        self.lift_axle.clear();
-        self.wheel_lift.clear();
-        self.outside_linear_range.clear();
-        self.axle_unload.clear();
         self.status.clear();
         if let Some(s) = &mut self.subset {
             *s = SubsetColumns::default();
         }
-        if let Some(s) = &mut self.steady {
-            *s = SteadyColumns::default();
+        for c in self.steady.iter_mut().flatten() {
+            c.clear();
         }
         for c in &mut self.fills {
             c.clear();
@@ -628,46 +450,11 @@ impl ChunkBuilder {
         for (name, values) in self.fill_names.iter().zip(&self.fills) {
             cols.push(Column::new(name.as_str().into(), values));
         }
-        cols.push(Column::new("lltr_max".into(), &self.lltr_max));
-        cols.push(Column::new("lltr_front_max".into(), &self.lltr_front_max));
-        cols.push(Column::new("lltr_rear_max".into(), &self.lltr_rear_max));
-        cols.push(Column::new("lltr_front_mean".into(), &self.lltr_front_mean));
-        cols.push(Column::new("lltr_rear_mean".into(), &self.lltr_rear_mean));
-        cols.push(Column::new("t_peak".into(), &self.t_peak));
-        cols.push(Column::new("s_peak".into(), &self.s_peak));
-        cols.push(Column::new("peak_axle".into(), &self.peak_axle));
-        cols.push(Column::new("wheel_lift".into(), &self.wheel_lift));
-        cols.push(Column::new("t_lift".into(), &self.t_lift));
-        cols.push(Column::new("s_lift".into(), &self.s_lift));
-        cols.push(Column::new("lift_axle".into(), &self.lift_axle));
-        cols.push(Column::new(
-            "slosh_angle_roll_max".into(),
-            &self.slosh_angle_roll_max,
-        ));
-        cols.push(Column::new(
-            "slosh_angle_pitch_max".into(),
-            &self.slosh_angle_pitch_max,
-        ));
-        cols.push(Column::new(
-            "outside_linear_range".into(),
-            &self.outside_linear_range,
-        ));
-        cols.push(Column::new(
-            "axle_load_min_front".into(),
-            &self.axle_load_min_front,
-        ));
-        cols.push(Column::new(
-            "axle_load_min_rear".into(),
-            &self.axle_load_min_rear,
-        ));
-        cols.push(Column::new("axle_unload".into(), &self.axle_unload));
-        cols.push(Column::new("speed_mean".into(), &self.speed_mean));
-        cols.push(Column::new("speed_cov".into(), &self.speed_cov));
-        if let Some(c) = &self.steady {
-            cols.push(Column::new("srt_g".into(), &c.srt_g));
-            cols.push(Column::new("srt_rigid_g".into(), &c.srt_rigid_g));
-            cols.push(Column::new("srt_wheel".into(), &c.srt_wheel));
-            cols.push(Column::new("srt_rigid_wheel".into(), &c.srt_rigid_wheel));
+        for (c, m) in self.metrics.iter().zip(&RUN_METRICS) {
+            cols.push(c.to_column(m.name));
+        }
+        for (c, m) in self.steady.iter().flatten().zip(&STEADY_METRICS) {
+            cols.push(c.to_column(m.name));
         }
         let status: Vec<&str> = self.status.iter().map(String::as_str).collect();
         cols.push(Column::new("status".into(), status));
@@ -772,56 +559,13 @@ pub(crate) fn write_parquet_atomic(path: &Path, df: &mut DataFrame) -> anyhow::R
     write_parquet_atomic_with(path, df, &[])
 }
 
-/// The folder `path` is in (`.` for a bare file name).
-fn parent_dir(path: &Path) -> &Path {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    }
-}
-
-/// Writes `path` whole or not at all: `write` fills a new temporary file in the same folder
-/// (named after the file and this process, so that two writers of one file never share it),
-/// which is synced and renamed into place, and the folder synced; on an error the temporary
-/// file is removed and `path` is as it was.
-pub(crate) fn replace_atomically(
-    path: &Path,
-    write: impl FnOnce(&mut File) -> anyhow::Result<()>,
-) -> anyhow::Result<()> {
-    let parent = parent_dir(path);
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .with_context(|| format!("{} has no UTF-8 file name", path.display()))?;
-    let tmp = parent.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| -> anyhow::Result<()> {
-        let mut file = create_new(&tmp)?;
-        write(&mut file).with_context(|| format!("writing {}", tmp.display()))?;
-        file.sync_all()
-            .with_context(|| format!("syncing {}", tmp.display()))?;
-        drop(file);
-        fs::rename(&tmp, path)
-            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-        sync_dir(parent)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// Writes `bytes` to `path` ([`replace_atomically`]).
-pub(crate) fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    replace_atomically(path, |file| Ok(file.write_all(bytes)?))
-}
-
 /// [`write_parquet_atomic`] with file-level key-value metadata.
 fn write_parquet_atomic_with(
     path: &Path,
     df: &mut DataFrame,
     metadata: &[(&str, &str)],
 ) -> anyhow::Result<()> {
-    replace_atomically(path, |file| {
+    crate::atomic::replace(path, |file| {
         let metadata = (!metadata.is_empty()).then(|| {
             KeyValueMetadata::from_static(
                 metadata
@@ -838,39 +582,6 @@ fn write_parquet_atomic_with(
             .finish(df)?;
         Ok(())
     })
-}
-
-/// Creates the temporary file `path` afresh: a leftover of a killed writer with the same
-/// process id is removed first, and `create_new` never opens a file through a link planted at
-/// the name (it fails on any existing name, a link included), so a write into a results
-/// folder never lands outside it.
-pub(crate) fn create_new(path: &Path) -> anyhow::Result<File> {
-    let _ = fs::remove_file(path);
-    fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(path)
-        .with_context(|| format!("creating {}", path.display()))
-}
-
-/// Make a rename inside `dir` durable.
-fn sync_dir(dir: &Path) -> anyhow::Result<()> {
-    // Directories can be opened read-only and fsynced on Unix; elsewhere this is a
-    // best effort.
-    match File::open(dir) {
-        Ok(d) => {
-            if let Err(e) = d.sync_all()
-                && cfg!(unix)
-            {
-                return Err(e).with_context(|| format!("syncing directory {}", dir.display()));
-            }
-            Ok(())
-        }
-        Err(e) if cfg!(unix) => {
-            Err(e).with_context(|| format!("opening directory {}", dir.display()))
-        }
-        Err(_) => Ok(()),
-    }
 }
 
 /// Write a chunk atomically: write `runs/.part-NNNNNN.parquet.tmp` (hidden, not matched by readers), fsync, rename to `runs/part-NNNNNN.parquet`, fsync the directory.

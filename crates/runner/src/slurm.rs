@@ -368,22 +368,16 @@ pub fn parse_parsable(stdout: &str) -> Option<String> {
 /// Writes a script through a new temporary file renamed over `path`, so that a link planted
 /// at the script's name in a shared results folder is replaced, never written through.
 fn write_executable(path: &Path, contents: &str) -> anyhow::Result<()> {
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .with_context(|| format!("{} has no UTF-8 file name", path.display()))?;
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-    let mut file = crate::results::create_new(&tmp)?;
-    std::io::Write::write_all(&mut file, contents.as_bytes())
-        .with_context(|| format!("writing {}", tmp.display()))?;
-    drop(file);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        fs::set_permissions(&tmp, fs::Permissions::from_mode(0o755))
-            .with_context(|| format!("making {} executable", path.display()))?;
-    }
-    fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
+    crate::atomic::replace(path, |file| {
+        std::io::Write::write_all(file, contents.as_bytes())?;
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            file.set_permissions(fs::Permissions::from_mode(0o755))
+                .with_context(|| format!("making {} executable", path.display()))?;
+        }
+        Ok(())
+    })
 }
 
 fn common_sbatch_lines(s: &mut String, o: &SubmitOptions) {

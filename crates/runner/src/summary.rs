@@ -18,6 +18,7 @@
 use crate::results::{
     AXLE_LOAD_METRICS, AXLE_STAT_SUFFIXES, LLTR_METRICS, STAT_SUFFIXES, part_paths, summary_path,
 };
+use crate::stats::Z95;
 use anyhow::{Context, Result, ensure};
 use polars::prelude::{
     AnyValue, Column, DataFrame, ParquetCompression, ParquetReader, ParquetWriter, SerReader,
@@ -245,12 +246,9 @@ struct Output {
     n_failed: Vec<u64>,
 }
 
-/// The standard normal quantile of 0.975, `z` of a two-sided 95 % interval.
-pub const Z_95: f64 = crate::stats::Z95;
-
 /// The Wilson score interval (95 %) of a binomial proportion: `k` successes in `n` trials.
 ///
-/// With `p = k / n` and `z` = [`Z_95`], the interval is
+/// With `p = k / n` and `z` = [`Z95`](crate::stats::Z95), the interval is
 /// `(p + z^2 / (2n) -+ z sqrt(p (1 - p) / n + z^2 / (4 n^2))) / (1 + z^2 / n)`, clamped to
 /// [0, 1] (its ends are exactly 0 at `k = 0` and 1 at `k = n`). Unlike the normal
 /// approximation it stays inside [0, 1] and keeps a positive width at `k = 0`, where a rare
@@ -262,7 +260,7 @@ pub const Z_95: f64 = crate::stats::Z95;
 /// assert!((hi - 0.036_993_5).abs() < 1e-6);
 /// ```
 pub fn wilson_interval(k: u64, n: u64) -> Option<(f64, f64)> {
-    crate::stats::wilson_interval(k, n, Z_95)
+    crate::stats::wilson_interval(k, n, Z95)
 }
 
 /// The columns that name a summary's cells besides `cell`: a points design's `id` (when its
@@ -578,7 +576,7 @@ pub fn write_summary(
     lltr_threshold: f64,
 ) -> Result<SummaryTotals> {
     let mut totals = SummaryTotals::default();
-    crate::results::replace_atomically(&summary_path(dir), |file| {
+    crate::atomic::replace(&summary_path(dir), |file| {
         // Written as `write_parquet_atomic` writes a table (zstd, polars' row groups).
         let (mut file, mut writer) = (Some(file), None);
         summarize_batches(dir, factor_names, lltr_threshold, &mut |batch| {
@@ -767,7 +765,7 @@ mod tests {
     fn wilson_intervals_by_hand() {
         assert_eq!(wilson_interval(3, 0), None);
         // 0 of n: [0, z^2 / (n + z^2)]; n of n: its mirror.
-        let z2 = Z_95 * Z_95;
+        let z2 = Z95 * Z95;
         assert_eq!(wilson_interval(0, 100), Some((0.0, z2 / (100.0 + z2))));
         let (lo, hi) = wilson_interval(100, 100).unwrap();
         assert_eq!(hi, 1.0);

@@ -51,7 +51,7 @@
 use std::path::Path as FsPath;
 
 use rand_chacha::ChaCha8Rng;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use slosh_core::batch::{lanes_compatible, run_batch_of};
 use slosh_core::{Breakpoint, Excitation, RunMetrics, SimError, Simulator};
 
@@ -79,7 +79,7 @@ pub const DEFAULT_DURATION: f64 = 20.0;
 pub const DEFAULT_MEAN_SPEED: f64 = 30.64 / 3.6;
 
 /// The kind of a manoeuvre.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ManeuverKind {
     /// Constant deceleration on a constant-radius arc.
@@ -107,7 +107,7 @@ impl ManeuverKind {
 pub const MAX_STEADY_DECELERATION: f64 = 9.81;
 
 /// `brake_at = <distance m>` or `brake_at = { time = <s> }`.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
 #[serde(untagged)]
 pub enum BrakeAtSpec {
     /// Distance along the path from the start of the lead-in, m.
@@ -117,7 +117,7 @@ pub enum BrakeAtSpec {
 }
 
 /// `{ time = <s> }`.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct BrakeAtTime {
     /// Time of braking onset, s.
@@ -134,7 +134,7 @@ impl std::fmt::Display for BrakeAtSpec {
 }
 
 /// The `[maneuver]` table of a study, as written (see the module docs for the keys).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 #[allow(missing_docs)] // each field is a study key documented in the module table
 pub struct ManeuverSpec {

@@ -49,7 +49,7 @@
 //! with `radius_scale = 0.1` (28.7 m and 32.5 m, heading changes of 150° and 170°). Roads of
 //! any other shape are given inline as segments.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{SamplerError, non_negative, positive};
 
@@ -62,7 +62,7 @@ pub const PAPER_583M: &str = "paper-583m";
 pub const PAPER_583M_TIGHT: &str = "paper-583m-tight";
 
 /// Turn direction of a curve.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, Default)]
 #[serde(rename_all = "lowercase")]
 pub enum Direction {
     /// Counter-clockwise seen from above: positive curvature.
@@ -83,7 +83,7 @@ impl Direction {
 }
 
 /// A transition length as written in a study: metres or `"auto"`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(untagged)]
 pub enum TransitionSpec {
     /// Fixed length in metres (`0` = curvature step).
@@ -147,7 +147,7 @@ impl TransitionSpec {
 /// `angle` (rad, the total deflection including the transitions); `transition` sets both
 /// transitions, `transition_in` / `transition_out` override one side. Default transition:
 /// `"auto"`; default direction: left.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SegmentSpec {
     /// Length of a straight, m.

@@ -37,7 +37,7 @@ use std::path::{Path as FsPath, PathBuf};
 
 use rand::Rng;
 use rand_distr::StandardNormal;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::SamplerError;
 
@@ -51,7 +51,7 @@ pub const DEFAULT_CORRELATION_LENGTH: f64 = 50.0;
 pub const NODES_PER_CORRELATION_LENGTH: f64 = 10.0;
 
 /// `speed_profile = "constant" | "random" | { csv = "...", ... }` as written in a study.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(untagged)]
 pub enum SpeedProfileSpec {
     /// `"constant"` or `"random"` (checked when built).
@@ -61,7 +61,7 @@ pub enum SpeedProfileSpec {
 }
 
 /// Which quantity a trace's first column holds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TraceAxis {
     /// Distance along the road.
@@ -71,7 +71,7 @@ pub enum TraceAxis {
 }
 
 /// `{ csv = "trace.csv", x = "distance", x_units = "m", speed_units = "km/h" }`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CsvTraceSpec {
     /// File name, relative to the study's directory.

@@ -47,6 +47,7 @@ use crate::error::UsageError;
 use crate::exec::{NormalsRun, RunOptions, Worker, catch_panic};
 use crate::lock::{Writer, WriterLock};
 use crate::manifest::Manifest;
+use crate::stats::Z95;
 
 use crate::results::{self, ChunkBuilder, RunMetricsRow, RunRecord, SubsetPlace};
 use crate::shard::Shard;
@@ -72,10 +73,6 @@ pub const STATE_FILE: &str = crate::results::SUBSET_STATE_FILE;
 pub const RESULT_FILE: &str = "rare_event.json";
 /// The figure of the tail curve `P(Y >= y)`, in a results directory.
 pub const FIGURE_FILE: &str = "rare_event.png";
-/// `z` of the 95 % band: the band of an estimate `P` with c.o.v. `delta` is
-/// `P exp(-+ Z_BAND delta)` (log-normal, so that it stays positive).
-pub const Z_BAND: f64 = crate::summary::Z_95;
-
 /// How a rare-event study ended.
 #[derive(Debug, Clone)]
 pub enum Ending {
@@ -245,7 +242,7 @@ pub fn run_subset(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result
     match &ending {
         Ending::Converged(result) => {
             let text = serde_json::to_string_pretty(&result_json(study, &inputs, out, result))?;
-            write_atomic(&out.join(RESULT_FILE), &(text + "\n"))?;
+            crate::atomic::write_bytes(&out.join(RESULT_FILE), (text + "\n").as_bytes())?;
             crate::plot::tail::draw_tail(
                 &out.join(FIGURE_FILE),
                 &format!(
@@ -287,9 +284,9 @@ pub fn run_subset(study: &Study, opts: &RunOptions, stop: &AtomicBool) -> Result
                 "seed": study.seed,
                 "tail": tail,
             });
-            write_atomic(
+            crate::atomic::write_bytes(
                 &out.join(RESULT_FILE),
-                &(serde_json::to_string_pretty(&v)? + "\n"),
+                (serde_json::to_string_pretty(&v)? + "\n").as_bytes(),
             )?;
             if tail.len() > 1 {
                 crate::plot::tail::draw_tail(
@@ -429,22 +426,11 @@ impl LimitState for Evaluator<'_, '_> {
     }
 }
 
-/// The value of a metric column (one of [`crate::study::SUBSET_METRICS`]) in a run's row.
+/// The value of a metric column (one of [`crate::metrics::subset_metrics`]) in a run's row.
 pub fn metric_value(metric: &str, m: &RunMetricsRow) -> f64 {
-    match metric {
-        "lltr_max" => m.lltr_max,
-        "lltr_front_max" => m.lltr_front_max,
-        "lltr_rear_max" => m.lltr_rear_max,
-        "lltr_front_mean" => m.lltr_front_mean,
-        "lltr_rear_mean" => m.lltr_rear_mean,
-        "t_peak" => m.t_peak,
-        "s_peak" => m.s_peak,
-        "slosh_angle_roll_max" => m.slosh_angle_roll_max,
-        "slosh_angle_pitch_max" => m.slosh_angle_pitch_max,
-        "speed_mean" => m.speed_mean,
-        "speed_cov" => m.speed_cov,
-        other => unreachable!("the study checked the metric {other:?}"),
-    }
+    crate::metrics::run_metric(metric, m)
+        .and_then(|v| v.as_f64())
+        .unwrap_or_else(|| unreachable!("the study checked the metric {metric:?}"))
 }
 
 fn state_path(dir: &Path) -> PathBuf {
@@ -465,6 +451,7 @@ fn load_state(dir: &Path, fingerprint: &str, sim: &SubsetSimulation) -> Result<S
             path.display()
         ))
     })?;
+    crate::study::fingerprint::check_format(&saved.fingerprint, path.display())?;
     if saved.fingerprint != fingerprint {
         bail!(UsageError(format!(
             "{} belongs to another study: choose another --out",
@@ -483,28 +470,7 @@ fn save_state(dir: &Path, fingerprint: &str, state: &SubsetState) -> Result<()> 
         fingerprint: fingerprint.to_string(),
         state: state.clone(),
     };
-    write_atomic(&state_path(dir), &serde_json::to_string(&saved)?)
-}
-
-/// Writes `text` to `path` atomically: a temporary file beside it, fsync, rename.
-fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    use std::io::Write;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .context("a file name")?;
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let mut file = crate::results::create_new(&tmp)?;
-    file.write_all(text.as_bytes())
-        .and_then(|()| file.sync_all())
-        .with_context(|| format!("writing {}", tmp.display()))?;
-    drop(file);
-    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))?;
-    if let Ok(d) = std::fs::File::open(dir) {
-        let _ = d.sync_all();
-    }
-    Ok(())
+    crate::atomic::write_bytes(&state_path(dir), serde_json::to_string(&saved)?.as_bytes())
 }
 
 /// A path as a shell word (quoted when it holds anything but plain characters).
@@ -580,8 +546,8 @@ pub fn result_json(
         "gamma": r.levels.iter().map(|l| l.gamma).collect::<Vec<_>>(),
         "cov_squared_terms": r.levels.iter().map(|l| l.cov_squared_term).collect::<Vec<_>>(),
         "band_95": [
-            r.probability * (-Z_BAND * r.cov).exp(),
-            r.probability * (Z_BAND * r.cov).exp(),
+            r.probability * (-Z95 * r.cov).exp(),
+            r.probability * (Z95 * r.cov).exp(),
         ],
         "levels": r.levels,
         "runs": r.runs,
@@ -686,8 +652,8 @@ pub fn summary_text(
         r.threshold,
         r.probability,
         r.cov,
-        r.probability * (-Z_BAND * r.cov).exp(),
-        r.probability * (Z_BAND * r.cov).exp(),
+        r.probability * (-Z95 * r.cov).exp(),
+        r.probability * (Z95 * r.cov).exp(),
         r.runs,
         r.levels.len(),
         r.mc_equivalent_runs,

@@ -460,9 +460,23 @@ pub fn write(dir: &Path, a: &Analysis) -> Result<Vec<PathBuf>> {
         written.push(path);
     }
     let figure = dir.join(FIGURE_FILE);
-    crate::plot::sensitivity::draw(&figure, a)?;
+    crate::plot::sensitivity::draw(&figure, &figure_of(a))?;
     written.push(figure);
     Ok(written)
+}
+
+/// What the figure of `a` draws.
+fn figure_of(a: &Analysis) -> crate::plot::sensitivity::SensitivityFigure<'_> {
+    use crate::plot::sensitivity::{FigureIndices, SensitivityFigure};
+    SensitivityFigure {
+        factors: &a.factors,
+        metrics: a.metrics.iter().map(|m| m.to_string()).collect(),
+        indices: match &a.indices {
+            Indices::Sobol(all) => FigureIndices::Sobol(all),
+            Indices::Morris(all) => FigureIndices::Morris(all),
+        },
+        scrambles: a.scrambles,
+    }
 }
 
 /// The analysis as a short text table (one block per metric).

@@ -154,7 +154,7 @@ pub(super) fn cmd_evaluate(a: EvaluateArgs) -> Result<ExitCode> {
         Output::Csv(path) => {
             let mut bytes = Vec::new();
             write_csv(&table, &mut bytes)?;
-            results::write_bytes_atomic(path, &bytes)?;
+            crate::atomic::write_bytes(path, &bytes)?;
         }
         Output::Parquet(path) => results::write_parquet_atomic(path, &mut table)?,
     }

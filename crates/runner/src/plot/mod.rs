@@ -143,8 +143,9 @@ pub(crate) fn prepare(path: &Path) -> anyhow::Result<Format> {
     Ok(format)
 }
 
-/// Writes a figure: `draw` draws it into a new temporary file beside `path` (hidden, with
-/// `path`'s extension, which picks the encoder), which is then renamed over `path`. A
+/// Writes a figure ([`crate::atomic::replace_by_path`]): `draw` draws it into a new temporary
+/// file beside `path` (hidden, with `path`'s extension, which picks the encoder), which is
+/// then synced and renamed over `path`. A
 /// figure is so never written through a link planted at its name (the rename replaces the
 /// link), and a drawing that fails leaves what was at `path` as it was. A folder the
 /// temporary file cannot be created in is the user's to fix (exit code 2).
@@ -152,38 +153,19 @@ pub(crate) fn write_figure(
     path: &Path,
     draw: impl FnOnce(&Path) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
-    let folder = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .with_context(|| format!("figure path {} has no UTF-8 file name", path.display()))?;
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("png");
-    let tmp = folder.join(format!(".{name}.{}.tmp.{ext}", std::process::id()));
-    // A leftover of this process id (a killed earlier process) goes; `create_new` never
-    // follows a link planted at the name.
-    let _ = std::fs::remove_file(&tmp);
-    std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&tmp)
-        .map_err(|e| {
+    let folder = crate::atomic::parent_dir(path);
+    crate::atomic::replace_by_path(
+        path,
+        |e| {
             crate::error::UsageError(format!(
                 "{}: cannot write a figure into {}: {e}",
                 path.display(),
                 folder.display()
             ))
-        })?;
-    let result = draw(&tmp).and_then(|()| {
-        std::fs::rename(&tmp, path)
-            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
-    });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+            .into()
+        },
+        draw,
+    )
 }
 
 /// Runs `$body` with `$root` bound to a white drawing area of `$size` on the backend that

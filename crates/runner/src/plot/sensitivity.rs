@@ -8,7 +8,8 @@ use plotters::prelude::*;
 use slosh_sampler::analysis::sensitivity::IndexEstimate;
 
 use super::{FONT, color, draw_err, ensure_font};
-use crate::analysis::sensitivity::{Analysis, Indices};
+use slosh_sampler::analysis::morris::MorrisIndices;
+use slosh_sampler::analysis::sensitivity::SobolIndices;
 
 /// The half-width drawn for an index: the scramble interval when there is one (the honest one
 /// for a scrambled design), else the bootstrap one.
@@ -29,12 +30,34 @@ pub(super) fn tick(v: &f64) -> String {
     }
 }
 
+/// What the sensitivity figure draws: the indices of each metric over the factors (the
+/// figure's own input, which the analysis fills, so that drawing knows nothing of how the
+/// indices were computed).
+pub struct SensitivityFigure<'a> {
+    /// Factor keys, in the study's order.
+    pub factors: &'a [String],
+    /// The metrics' names, in the order of `indices`.
+    pub metrics: Vec<String>,
+    /// Each metric's indices.
+    pub indices: FigureIndices<'a>,
+    /// Scrambles of a Saltelli design (1 for Morris).
+    pub scrambles: u64,
+}
+
+/// The indices a [`SensitivityFigure`] draws, one entry per metric.
+pub enum FigureIndices<'a> {
+    /// Sobol' first-order and total indices.
+    Sobol(&'a [SobolIndices]),
+    /// Morris' mu* and sigma.
+    Morris(&'a [MorrisIndices]),
+}
+
 /// Draws the figure of an analysis (see the module docs).
-pub fn draw(path: &Path, a: &Analysis) -> Result<()> {
+pub fn draw(path: &Path, a: &SensitivityFigure<'_>) -> Result<()> {
     super::write_figure(path, |tmp| draw_to(tmp, a))
 }
 
-fn draw_to(path: &Path, a: &Analysis) -> Result<()> {
+fn draw_to(path: &Path, a: &SensitivityFigure<'_>) -> Result<()> {
     ensure_font()?;
     let n = a.metrics.len().max(1);
     let height = (360 * n as u32).clamp(500, 2400);
@@ -42,11 +65,11 @@ fn draw_to(path: &Path, a: &Analysis) -> Result<()> {
     root.fill(&WHITE).map_err(draw_err)?;
     let panels = root.split_evenly((n, 1));
     let d = a.factors.len();
-    let names = a.factors.clone();
+    let names = a.factors.to_vec();
     for (p, m) in a.metrics.iter().enumerate() {
         let area = &panels[p];
         match &a.indices {
-            Indices::Sobol(all) => {
+            FigureIndices::Sobol(all) => {
                 let si = &all[p];
                 let bars: Vec<[(f64, f64); 2]> = (0..d)
                     .map(|i| [drawn_interval(&si.s1[i]), drawn_interval(&si.st[i])])
@@ -134,7 +157,7 @@ fn draw_to(path: &Path, a: &Analysis) -> Result<()> {
                     .draw()
                     .map_err(draw_err)?;
             }
-            Indices::Morris(all) => {
+            FigureIndices::Morris(all) => {
                 let mi = &all[p];
                 let xs: Vec<f64> = mi
                     .factors

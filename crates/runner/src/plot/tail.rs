@@ -7,7 +7,7 @@ use anyhow::Result;
 use plotters::prelude::*;
 
 use super::{FIGURE_HEIGHT, FIGURE_WIDTH, FONT, draw_err};
-use crate::analysis::rare_event::Z_BAND;
+use crate::stats::Z95;
 use slosh_sampler::analysis::subset::TailPoint;
 
 /// Draws the tail curve `P(Y >= y)` (log scale) with its 95 % band `P exp(-+1.96 cov)` and
@@ -37,7 +37,7 @@ fn draw_points(
     points: &[&TailPoint],
     threshold: f64,
 ) -> Result<()> {
-    let band = |t: &TailPoint, sign: f64| (t.probability * (sign * Z_BAND * t.cov).exp()).min(1.0);
+    let band = |t: &TailPoint, sign: f64| (t.probability * (sign * Z95 * t.cov).exp()).min(1.0);
     let (mut x0, mut x1) = points
         .iter()
         .fold((threshold, threshold), |(a, b), t| (a.min(t.y), b.max(t.y)));

@@ -6,6 +6,7 @@ use slosh_sampler::analysis::sensitivity::SaltelliSpec;
 use slosh_sampler::{DesignSpec, Distribution};
 
 use super::file::{DesignMethod, DesignTable};
+use crate::metrics::{analysis_columns, subset_metrics};
 
 /// Default metric of a sensitivity analysis.
 pub const DEFAULT_METRIC: &str = "lltr_max";
@@ -13,30 +14,6 @@ pub const DEFAULT_METRIC: &str = "lltr_max";
 pub const DEFAULT_RESAMPLES: usize = 1000;
 /// Default confidence level of a sensitivity analysis.
 pub const DEFAULT_CONFIDENCE: f64 = 0.95;
-
-/// The numeric run columns a sensitivity metric may read (booleans count as 0/1): every
-/// metric column of a run that every successful run has (not the lift's time, distance and
-/// axle, nor the peak's axle name).
-pub const ANALYSIS_COLUMNS: [&str; 18] = [
-    "lltr_max",
-    "lltr_front_max",
-    "lltr_rear_max",
-    "lltr_front_mean",
-    "lltr_rear_mean",
-    "t_peak",
-    "s_peak",
-    "wheel_lift",
-    "slosh_angle_roll_max",
-    "slosh_angle_pitch_max",
-    "outside_linear_range",
-    "axle_load_min_front",
-    "axle_load_min_rear",
-    "axle_unload",
-    "speed_mean",
-    "speed_cov",
-    "srt_g",
-    "srt_rigid_g",
-];
 
 /// What a sensitivity analysis computes (`[analysis]`), resolved and validated.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,11 +46,12 @@ impl AnalysisSettings {
         for m in metrics {
             let metric = Metric::parse(m)
                 .map_err(|e| e.to_string().replacen("analysis.metrics", metrics_key, 1))?;
-            if !ANALYSIS_COLUMNS.contains(&metric.column()) {
+            let columns = analysis_columns();
+            if !columns.contains(&metric.column()) {
                 return Err(format!(
                     "{metrics_key}: {m:?}: unknown run column {:?}; expected one of {}",
                     metric.column(),
-                    ANALYSIS_COLUMNS.join(", ")
+                    columns.join(", ")
                 ));
             }
             if parsed
@@ -111,29 +89,13 @@ pub(super) const SUBSET_KEYS: [&str; 5] = [
     "max_levels",
 ];
 
-/// The run columns a subset simulation can take as its metric `Y`: the numeric metrics that
-/// every successful run has.
-pub const SUBSET_METRICS: [&str; 11] = [
-    "lltr_max",
-    "lltr_front_max",
-    "lltr_rear_max",
-    "lltr_front_mean",
-    "lltr_rear_mean",
-    "t_peak",
-    "s_peak",
-    "slosh_angle_roll_max",
-    "slosh_angle_pitch_max",
-    "speed_mean",
-    "speed_cov",
-];
-
 /// Default metric of a subset simulation.
 pub const DEFAULT_SUBSET_METRIC: &str = "lltr_max";
 
 /// A rare-event study: `[design] method = "subset"` (see [`crate::analysis::rare_event`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SubsetSpec {
-    /// The run column `Y` (one of [`SUBSET_METRICS`]).
+    /// The run column `Y` (one of [`crate::metrics::subset_metrics`]).
     pub metric: String,
     /// The event is `Y >= threshold`.
     pub threshold: f64,
@@ -156,8 +118,9 @@ pub(super) fn subset_spec(
         .metric
         .clone()
         .unwrap_or_else(|| DEFAULT_SUBSET_METRIC.to_string());
-    if !SUBSET_METRICS.contains(&metric.as_str()) {
-        let why = if crate::results::METRIC_COLUMNS.contains(&metric.as_str()) {
+    let subset_metrics = subset_metrics();
+    if !subset_metrics.contains(&metric.as_str()) {
+        let why = if crate::metrics::METRIC_COLUMNS.contains(&metric.as_str()) {
             "is not a numeric metric of every run (a name, a flag, or null without a lift; \
              for a wheel lift take metric = \"lltr_max\" with threshold = 1.0)"
         } else {
@@ -165,7 +128,7 @@ pub(super) fn subset_spec(
         };
         return Err(format!(
             "design.metric = {metric:?} {why}: expected one of {}",
-            SUBSET_METRICS.join(", ")
+            subset_metrics.join(", ")
         ));
     }
     let threshold = d.threshold.ok_or_else(|| {
@@ -315,30 +278,40 @@ pub(super) fn distribution_ends(dist: &Distribution) -> Vec<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-    use crate::results::{METRIC_COLUMNS, STEADY_METRIC_COLUMNS};
 
-    /// The metrics the analyses may read are run columns, and every numeric or boolean metric
-    /// column of a run is one a sensitivity analysis can read: a column added to the runs
-    /// without being added here would be refused as "unknown".
+    /// The metrics the analyses may read are the run columns they read before the table
+    /// drove them (a change of the table that drops one is seen here).
     #[test]
-    fn analysis_metrics_cover_the_run_columns() {
-        let not_for_analysis = ["peak_axle", "t_lift", "s_lift", "lift_axle"];
-        for c in METRIC_COLUMNS {
-            assert_eq!(
-                ANALYSIS_COLUMNS.contains(&c),
-                !not_for_analysis.contains(&c),
-                "{c}"
-            );
-        }
-        for c in ANALYSIS_COLUMNS.iter().chain(&SUBSET_METRICS) {
-            assert!(
-                METRIC_COLUMNS.contains(c) || STEADY_METRIC_COLUMNS.contains(c),
-                "{c} is not a run column"
-            );
-        }
-        for c in STEADY_METRIC_COLUMNS {
-            assert_eq!(ANALYSIS_COLUMNS.contains(&c), !c.ends_with("wheel"), "{c}");
-        }
+    fn analysis_and_subset_metrics_are_the_numbers_every_run_has() {
+        assert_eq!(
+            crate::metrics::analysis_columns(),
+            [
+                "lltr_max",
+                "lltr_front_max",
+                "lltr_rear_max",
+                "lltr_front_mean",
+                "lltr_rear_mean",
+                "t_peak",
+                "s_peak",
+                "wheel_lift",
+                "slosh_angle_roll_max",
+                "slosh_angle_pitch_max",
+                "outside_linear_range",
+                "axle_load_min_front",
+                "axle_load_min_rear",
+                "axle_unload",
+                "speed_mean",
+                "speed_cov",
+                "srt_g",
+                "srt_rigid_g",
+            ]
+        );
+        let subset = crate::metrics::subset_metrics();
+        assert_eq!(subset.len(), 11);
+        assert!(
+            !subset
+                .iter()
+                .any(|m| m.starts_with("axle") || m.ends_with("lift"))
+        );
     }
 }

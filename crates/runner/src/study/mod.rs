@@ -6,18 +6,22 @@
 //! * [`file`]: the TOML tables as written;
 //! * [`config`]: one run's configuration and the keys that set it;
 //! * [`analysis`]: the analyses a study asks for (sensitivity, subset simulation);
-//! * here: [`Study`], its resolution, validation and fingerprint.
+//! * [`fingerprint`]: the hash of a resolved study that results folders carry;
+//! * here: [`Study`], its resolution and validation.
 
 pub mod analysis;
 pub mod config;
+mod factor;
 mod file;
+pub mod fingerprint;
 pub mod points;
 
 pub use analysis::{
-    ANALYSIS_COLUMNS, AnalysisSettings, DEFAULT_CONFIDENCE, DEFAULT_METRIC, DEFAULT_RESAMPLES,
-    DEFAULT_SUBSET_METRIC, SUBSET_METRICS, SubsetSpec,
+    AnalysisSettings, DEFAULT_CONFIDENCE, DEFAULT_METRIC, DEFAULT_RESAMPLES, DEFAULT_SUBSET_METRIC,
+    SubsetSpec,
 };
 pub use config::{MAX_COMPARTMENTS, RunConfig, SectionKeys};
+pub use factor::Factor;
 pub(crate) use file::floats;
 pub use points::{PointsFormat, PointsInput};
 
@@ -53,32 +57,6 @@ pub struct StudyError {
 pub const DEFAULT_CHUNK_SIZE: u64 = 4096;
 /// Default LLTR threshold of the exceedance probability.
 pub const DEFAULT_LLTR_THRESHOLD: f64 = 0.6;
-
-/// One factor of the design: its key, and the names of its levels for a categorical factor
-/// (whose design values are then the level indices 0, 1, ...).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Factor {
-    /// Dotted key, e.g. `tank.fill`.
-    pub key: String,
-    /// Level names of a categorical factor.
-    pub labels: Option<Vec<String>>,
-    /// Whether the levels were given as `{ logspace = [a, b, n] }` (figures then draw the
-    /// factor on a log axis). Absent from manifests written before it was recorded.
-    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
-    pub log_spaced: bool,
-}
-
-/// A factor's key and labels, formatted as the fingerprint has always formatted a factor.
-struct FactorKeyAndLabels<'a>(&'a Factor);
-
-impl std::fmt::Debug for FactorKeyAndLabels<'_> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Factor")
-            .field("key", &self.0.key)
-            .field("labels", &self.0.labels)
-            .finish()
-    }
-}
 
 /// Output settings.
 #[derive(Debug, Clone, PartialEq)]
@@ -1171,38 +1149,10 @@ impl Study {
     }
 
     /// A hash of the resolved study (everything that determines the results; not the output
-    /// folder), so that `--resume` refuses to mix results of different studies.
+    /// folder), so that `--resume` refuses to mix results of different studies: see
+    /// [`fingerprint`].
     pub fn fingerprint(&self) -> String {
-        let resolved = format!(
-            "{:?}|{:?}|{:?}|{:?}|{}|{}|{}|{}",
-            self.input_digests,
-            self.base,
-            self.design_spec,
-            // As the factors were written before their spacing was recorded (the design
-            // spec holds it already), so that earlier results folders still resume.
-            self.factors
-                .iter()
-                .map(FactorKeyAndLabels)
-                .collect::<Vec<_>>(),
-            self.seed,
-            self.design.replicates(),
-            self.output.chunk_size,
-            slosh_sampler::GENERATOR_NAME,
-        );
-        // A subset study adds its event and settings (other studies keep their fingerprints).
-        let resolved = match &self.subset {
-            Some(s) => format!(
-                "{resolved}|subset|{}|{:016x}|{}|{:016x}|{}",
-                s.metric,
-                s.threshold.to_bits(),
-                s.settings.samples_per_level,
-                s.settings.p0.to_bits(),
-                s.settings.max_levels
-            ),
-            None => resolved,
-        };
-        let digest = Sha256::digest(resolved.as_bytes());
-        digest.iter().map(|b| format!("{b:02x}")).collect()
+        fingerprint::fingerprint(self)
     }
 }
 

@@ -17,14 +17,13 @@ use polars::prelude::{DataType, ParquetReader, SerReader};
 use sha2::{Digest, Sha256};
 use slosh_sampler::PointRows;
 
-use super::Factor;
 use super::config::CATEGORICAL;
+use super::factor::Factor;
 
 /// Largest table of points read, bytes (256 MiB: ten million rows of a few factors).
 pub const MAX_POINTS_BYTES: u64 = 256 << 20;
 
-/// The name of the column of a row's id.
-pub const ID_COLUMN: &str = "id";
+use crate::results::ID_COLUMN;
 /// The name of the column of a row's seed.
 pub const SEED_COLUMN: &str = "seed";
 

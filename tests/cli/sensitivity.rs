@@ -3,9 +3,7 @@
 //! implementation of the estimators (from the block labels and factor values the parts
 //! carry), a sharded run analysed after `slosh merge`, and the refusal over failed runs.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use std::collections::BTreeMap;
 use std::path::Path;
 

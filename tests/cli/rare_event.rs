@@ -3,9 +3,7 @@
 //! equal to plain Monte Carlo, the design point rerun by `slosh simulate`, and (ignored by
 //! default) the comparison with brute-force Monte Carlo of `docs/rare_events.md`.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use std::path::Path;
 use std::time::Duration;
 
@@ -315,7 +313,7 @@ fn level_zero_of_a_study_without_factors_is_plain_monte_carlo() {
 /// `SLOSH_SUBSET_SEEDS` (default 20), `SLOSH_SUBSET_N` (default 2000).
 ///
 /// ```sh
-/// cargo test --release -p slosh --test rare_event -- --ignored --nocapture
+/// cargo test --release -p slosh --test cli rare_event::subset_agrees -- --ignored --nocapture
 /// ```
 #[test]
 #[ignore = "minutes: the brute-force comparison of docs/rare_events.md"]
@@ -464,7 +462,7 @@ fn random_factors_are_part_of_the_inputs_and_of_the_run_table() {
 /// `p_wheel_lift` counts the runs that lift a wheel (`lltr_max >= 1` is the same event).
 ///
 /// ```sh
-/// cargo test --release -p slosh --test rare_event wheel_lift -- --ignored --nocapture
+/// cargo test --release -p slosh --test cli rare_event::wheel_lift -- --ignored --nocapture
 /// ```
 #[test]
 #[ignore = "minutes: the wheel-lift check of docs/rare_events.md"]
