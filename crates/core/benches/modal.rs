@@ -1,4 +1,4 @@
-//! Cost of the modal model's sloshing modes (docs/model.md §11): the finite-element solve of
+//! Cost of the modal model's sloshing modes (docs/model.md §12): the finite-element solve of
 //! one fill, the table of every fill that a study builds once per tank section, and one
 //! lookup in that table (what a run with a drawn fill pays).
 //!

@@ -11,7 +11,7 @@
 //! The plants of this crate:
 //!
 //! * [`PlanarPlant`]: the paper's two uncoupled planes (§3), each an inverted pendulum
-//!   carrying a pendulum, with the paper's or the modal model's parameters (§11) or rigid
+//!   carrying a pendulum, with the paper's or the modal model's parameters (§12) or rigid
 //!   cargo. Its steppers are the per-plane schemes of [`crate::stepper`]: the transition
 //!   matrix (exact, first- or zero-order hold), the paper's lagged scheme and RK4 on the
 //!   nonlinear planes, gathered as [`PlanarStepper`];
@@ -125,7 +125,7 @@ impl PlaneView for PlanarState {
 }
 
 /// The paper's plant: two uncoupled planes, each linear for the transition matrix and
-/// nonlinear (the full Lagrangian) for RK4 (§3; §11 for the modal model's parameters).
+/// nonlinear (the full Lagrangian) for RK4 (§3; §12 for the modal model's parameters).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanarPlant {
     /// The roll plane, linear.

@@ -434,7 +434,7 @@ impl GeometricTanker {
     }
 
     /// Each compartment's inertia factors (`None` for an empty one): the first lateral and
-    /// longitudinal sloshing frequencies at its fill (the modal model's section modes, §11,
+    /// longitudinal sloshing frequencies at its fill (the modal model's section modes, §12,
     /// for a circle or an ellipse; the closed form `w^2 = g k tanh(k h)` for a rectangle),
     /// and `kappa = g c_z'' / (w^2 |c'|^2)` at rest. A `kappa` below 1 (the liquid would
     /// move less than its centre of gravity) is an error naming the compartment.

@@ -1,5 +1,5 @@
 //! The geometric liquid's statics beside the paper's pendulum: the exact static rollover
-//! threshold (SRT) of the default tanker against the linear models' (§12) at every fill,
+//! threshold (SRT) of the default tanker against the linear models' (§13) at every fill,
 //! the roll-over envelope under braking, and a delivery plan's thresholds (unequal fills).
 
 use super::*;
@@ -23,9 +23,9 @@ pub(super) fn statics_section(
     let (vehicle, tank) = Preset::Default.params();
     let _ = writeln!(
         body,
-        "The paper's pendulum and the modal model (§11) are linear: their steady state under a \
+        "The paper's pendulum and the modal model (§12) are linear: their steady state under a \
          constant lateral acceleration is `K q = F a`, and their static rollover threshold \
-         (the steady lateral acceleration at which the first wheel lifts, §12) follows from \
+         (the steady lateral acceleration at which the first wheel lifts, §13) follows from \
          it. The geometric liquid takes the exact centre of gravity of the liquid at every \
          tilt (the free surface normal to the effective gravity in the tilted tank, walls and \
          roof included), so its steady states are exact hydrostatics. Default vehicle and \
