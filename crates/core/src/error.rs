@@ -65,6 +65,31 @@ pub(crate) fn at_most_magnitude(field: &str, value: f64) -> Result<f64, ParamErr
     }
 }
 
+/// Smallest magnitude of a physical parameter other than 0: products of several of them
+/// (a liquid's mass from its fill, density and size, then its inertia) must stay normal
+/// numbers, and no tanker comes near it in any SI unit used here.
+pub const MIN_PARAMETER_MAGNITUDE: f64 = 1e-12;
+
+/// Checks that `value` is 0 or `|value| >= MIN_PARAMETER_MAGNITUDE` (the parameter's own
+/// range is checked separately).
+pub(crate) fn zero_or_at_least_magnitude(field: &str, value: f64) -> Result<f64, ParamError> {
+    if value == 0.0 || !value.is_finite() || value.abs() >= MIN_PARAMETER_MAGNITUDE {
+        Ok(value)
+    } else {
+        Err(ParamError::new(
+            field,
+            value,
+            "a magnitude of at least 1e-12, if not 0 (smaller values underflow the model's products)",
+        ))
+    }
+}
+
+/// Both magnitude bounds: [`at_most_magnitude`] and [`zero_or_at_least_magnitude`].
+pub(crate) fn in_magnitude(field: &str, value: f64) -> Result<f64, ParamError> {
+    at_most_magnitude(field, value)?;
+    zero_or_at_least_magnitude(field, value)
+}
+
 pub(crate) fn non_negative(field: &str, value: f64) -> Result<f64, ParamError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)

@@ -124,6 +124,12 @@ impl TankerModel {
                 ));
             }
         }
+        // A liquid too light for its inertia to register leaves a singular mass matrix: the
+        // planes below could not be built from it.
+        if cargo == Cargo::Sloshing {
+            check_mass_matrix(&roll, tank.fill)?;
+            check_mass_matrix(&pitch, tank.fill)?;
+        }
         let loads = LoadModel::new(vehicle, slosh.liquid_mass);
         Ok(Self {
             vehicle: *vehicle,
@@ -258,5 +264,44 @@ impl TankerModel {
                 pitch_moment(pitch.forcing()[1], pitch.net_stiffness()),
             ),
         }
+    }
+}
+
+/// Refuses a sloshing plane whose mass matrix cannot be inverted (a liquid too light for its
+/// inertia to register beside the chassis'), which [`crate::plane::LinearPlane`] needs.
+fn check_mass_matrix(p: &PlaneParams, fill: f64) -> Result<(), ParamError> {
+    let resolved = p
+        .mass_matrix()
+        .try_inverse()
+        .is_some_and(|m| m.iter().all(|x| x.is_finite()));
+    if resolved {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            "tank.fill",
+            fill,
+            format!(
+                "a liquid whose sloshing mass the model can resolve (it is {:e} kg here): a \
+                 fuller, denser or larger tank",
+                p.sloshing_mass
+            ),
+        ))
+    }
+}
+
+#[cfg(test)]
+mod mass_matrix_tests {
+    use super::*;
+
+    #[test]
+    fn a_plane_whose_mass_matrix_is_singular_is_an_error_not_a_panic() {
+        let (vehicle, tank) = crate::Preset::Default.params();
+        let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+        check_mass_matrix(&model.roll, tank.fill).unwrap();
+        let mut light = model.roll;
+        light.sloshing_mass = 5e-324;
+        let e = check_mass_matrix(&light, tank.fill).unwrap_err();
+        assert_eq!(e.field, "tank.fill");
+        assert!(e.expected.contains("sloshing mass"), "{}", e.expected);
     }
 }

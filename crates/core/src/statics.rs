@@ -481,7 +481,7 @@ impl GeometricTanker {
                         fill_key(i),
                         fill,
                         format!(
-                            "a fill at which compartment {} has {name} >= 1 (it is {kappa:.4}: \
+                            "a fill at which compartment {} has {name} >= 1 (it is {kappa}: \
                              its liquid would move less than its centre of gravity)",
                             i + 1
                         ),

@@ -7,9 +7,7 @@
 //! is a circular segment (`L_f` = free-surface width, `H_e = A / L_f`), in the pitch plane the
 //! longitudinal section is a rectangle (`L_f` = tank length, `H_e` = depth).
 
-use crate::error::{
-    ParamError, Plane, at_most_magnitude, in_open_unit, non_negative, positive, shown,
-};
+use crate::error::{ParamError, Plane, in_magnitude, in_open_unit, non_negative, positive, shown};
 use crate::modal::{EquivalentPlane, ModalError, ModalGeometry, fill_table};
 use crate::segment::{angle_minus_sine, segment_angle};
 use crate::statics::fill_key;
@@ -314,8 +312,10 @@ impl TankParams {
             ("tank.length", self.length),
             ("tank.center_height", self.center_height),
             ("tank.density", self.density),
+            ("tank.fill", self.fill),
+            ("tank.slosh_damping_ratio", self.slosh_damping_ratio),
         ] {
-            at_most_magnitude(field, value)?;
+            in_magnitude(field, value)?;
         }
         positive("tank.diameter", self.diameter)?;
         positive("tank.length", self.length)?;
@@ -360,10 +360,12 @@ impl TankParams {
         ] {
             if let Some(v) = v {
                 positive(field, v)?;
+                in_magnitude(field, v)?;
             }
         }
         if let Some(d) = o.cg_depth {
             non_negative("tank.cg_depth", d)?;
+            in_magnitude("tank.cg_depth", d)?;
         }
         if self.compartments == 0 {
             return Err(ParamError::new(
@@ -384,8 +386,8 @@ impl TankParams {
         {
             positive("tank.width", width)?;
             positive("tank.height", height)?;
-            at_most_magnitude("tank.width", width)?;
-            at_most_magnitude("tank.height", height)?;
+            in_magnitude("tank.width", width)?;
+            in_magnitude("tank.height", height)?;
         }
         if self.fills.given {
             for i in 0..self.compartments as usize {
@@ -393,6 +395,7 @@ impl TankParams {
                 if !(f.is_finite() && (0.0..1.0).contains(&f)) {
                     return Err(ParamError::new(fill_key(i), f, "a number in [0, 1)"));
                 }
+                in_magnitude(&fill_key(i), f)?;
             }
             if self.slosh_model != SloshModel::Geometric
                 && let Some(i) = (1..self.compartments as usize)
@@ -746,7 +749,15 @@ mod tests {
 
     #[test]
     fn slivers_of_liquid_keep_their_centroid_inside_the_liquid() {
-        for fill in [1e-300, 1e-30, 1e-12, 1e-9, 2e-9, 1e-8, 1e-7] {
+        // Below the smallest magnitude a fill is refused, by its key.
+        for fill in [1e-300, 1e-30, 5e-324] {
+            let tank = TankParams {
+                fill,
+                ..TankParams::default()
+            };
+            assert_eq!(tank.slosh(GRAVITY).unwrap_err().field, "tank.fill");
+        }
+        for fill in [1e-12, 1e-9, 2e-9, 1e-8, 1e-7] {
             let tank = TankParams {
                 fill,
                 ..TankParams::default()

@@ -1,7 +1,7 @@
 //! Vehicle parameters, the named presets and the cargo kind.
 
 use crate::error::{
-    ParamError, at_most_magnitude, in_closed_unit, in_open_unit, non_negative, positive,
+    ParamError, in_closed_unit, in_magnitude, in_open_unit, non_negative, positive,
 };
 use crate::tank::{GRAVITY, LiquidOverrides, TankParams};
 
@@ -106,8 +106,13 @@ impl VehicleParams {
             ("vehicle.roll_damping", self.roll_damping),
             ("vehicle.pitch_damping", self.pitch_damping),
             ("vehicle.gravity", self.gravity),
+            ("vehicle.front_load_share", self.front_load_share),
+            (
+                "vehicle.front_roll_stiffness_share",
+                self.front_roll_stiffness_share,
+            ),
         ] {
-            at_most_magnitude(field, value)?;
+            in_magnitude(field, value)?;
         }
         Ok(())
     }
