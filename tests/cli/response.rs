@@ -262,3 +262,206 @@ fn bad_motions_and_options_are_named_and_write_nothing() {
         &["r.csv"],
     );
 }
+
+/// The modal response of [`CIRCLE`] to [`STEP`] in `dir/r.csv` (sampled every 5 ms), as
+/// header and rows of text.
+fn own_response(dir: &Path) -> (String, Vec<String>) {
+    write_motion(dir, STEP);
+    let mut args = CIRCLE.to_vec();
+    args.extend(["--model", "modal", "--out", "r.csv"]);
+    slosh(dir, &args).expect_code(0);
+    let text = std::fs::read_to_string(dir.join("r.csv")).unwrap();
+    let mut lines = text.lines().map(str::to_string);
+    let header = lines.next().unwrap();
+    (header, lines.collect())
+}
+
+#[test]
+fn references_that_cannot_be_compared_are_refused_before_anything_is_written() {
+    let tmp = tmp();
+    let (header, rows) = own_response(tmp.path());
+    let fy = header.split(',').position(|c| c == "fy").unwrap();
+    let fz = header.split(',').position(|c| c == "fz").unwrap();
+    let set = |row: &str, col: usize, value: &str| {
+        let mut f: Vec<&str> = row.split(',').collect();
+        f[col] = value;
+        f.join(",")
+    };
+    let join = |rows: Vec<String>| format!("{header}\n{}\n", rows.join("\n"));
+    let mut one_nan = rows.clone();
+    one_nan[40] = set(&one_nan[40], fy, "NaN");
+    let huge: Vec<String> = rows.iter().map(|r| set(r, fy, "1e308")).collect();
+    let infinite: Vec<String> = rows.iter().map(|r| set(r, fy, "inf")).collect();
+    let mut weightless = rows.clone();
+    weightless[0] = set(&weightless[0], fz, "0");
+    // Its first two rows, then every third step: a sampling the first step does not show.
+    let thinned: Vec<String> = rows[..2]
+        .iter()
+        .cloned()
+        .chain(rows[2..].iter().step_by(3).cloned())
+        .collect();
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        (format!("{header}\n"), vec!["0 row(s)", "at least two rows"]),
+        (join(rows[..1].to_vec()), vec!["1 row(s)"]),
+        (join(one_nan), vec!["row 41, column fy", "finite"]),
+        (join(huge), vec!["column fy", "at most 1e12"]),
+        (join(infinite), vec!["column fy", "finite"]),
+        (
+            join(rows[..10].to_vec()),
+            vec!["ends at t = ", "up to t = 3"],
+        ),
+        (join(weightless), vec!["fz = 0 at t = 0", "weight"]),
+        (join(thinned), vec!["row 4", "sampled every", "--dt 0.005"]),
+        (join(rows[5..].to_vec()), vec!["starts at t = "]),
+    ];
+    for (reference, mentions) in cases {
+        let mut mentions = mentions;
+        mentions.push("--reference ref.csv");
+        let mut args = CIRCLE.to_vec();
+        args.extend([
+            "--model",
+            "modal",
+            "--out",
+            "a.csv",
+            "--plot",
+            "a.png",
+            "--reference",
+            "ref.csv",
+        ]);
+        rejected(
+            None,
+            &move |dir: &Path| {
+                write_motion(dir, STEP);
+                std::fs::write(dir.join("ref.csv"), &reference).unwrap();
+            },
+            &args,
+            &mentions,
+        );
+    }
+    // A longer reference is compared over the response's span: against itself, 0.
+    let dir = tmp.path();
+    let longer: Vec<String> = rows
+        .iter()
+        .cloned()
+        .chain((1..50).map(|k| {
+            let t = 3.0 + 0.005 * k as f64;
+            let last = rows.last().unwrap();
+            let mut f: Vec<String> = last.split(',').map(str::to_string).collect();
+            f[0] = format!("{t}");
+            f[fy] = "1e6".into();
+            f.join(",")
+        }))
+        .collect();
+    std::fs::write(dir.join("longer.csv"), join(longer)).unwrap();
+    let mut args = CIRCLE.to_vec();
+    args.extend([
+        "--model",
+        "modal",
+        "--out",
+        "b.csv",
+        "--reference",
+        "longer.csv",
+    ]);
+    let r = slosh(dir, &args);
+    r.expect_code(0);
+    assert!(r.stdout.contains("peak fy +0.0 %"), "{}", r.stdout);
+}
+
+#[test]
+fn a_reference_at_another_step_is_refused_before_the_response_is_written() {
+    let tmp = tmp();
+    let dir = tmp.path();
+    let (header, rows) = own_response(dir);
+    let every_other: Vec<String> = rows.iter().step_by(2).cloned().collect();
+    std::fs::write(
+        dir.join("ref2.csv"),
+        format!("{header}\n{}\n", every_other.join("\n")),
+    )
+    .unwrap();
+    let before = tree(dir);
+    let mut args = CIRCLE.to_vec();
+    args.extend([
+        "--model",
+        "modal",
+        "--out",
+        "a8.csv",
+        "--reference",
+        "ref2.csv",
+    ]);
+    let r = slosh(dir, &args);
+    r.expect_code(2);
+    assert!(
+        r.stderr.contains("--reference ref2.csv") && r.stderr.contains("sampled every 0.01"),
+        "{}",
+        r.stderr
+    );
+    assert!(r.stdout.is_empty(), "{}", r.stdout);
+    assert_eq!(tree(dir), before, "a refused response wrote a file");
+}
+
+#[test]
+fn a_motion_too_long_for_its_step_is_refused_before_it_is_computed() {
+    for (motion, dt, mentions) in [
+        (
+            "t,a_p,a_r\n0,0,0\n1e9,0,2\n",
+            "0.1",
+            vec!["samples", "larger --dt"],
+        ),
+        ("t,a_p,a_r\n0,0,0\n1e5,0,2\n", "0.0001", vec!["samples"]),
+        ("t,a_p,a_r\n0,0,0\n1e5,0,2\n", "0.1", vec!["sub-steps"]),
+    ] {
+        let mut args = CIRCLE.to_vec();
+        args.extend(["--out", "r.csv", "--dt", dt]);
+        let mut mentions = mentions;
+        mentions.push("--motion m.csv");
+        rejected(
+            None,
+            &move |dir: &Path| write_motion(dir, motion),
+            &args,
+            &mentions,
+        );
+    }
+}
+
+#[test]
+fn motions_and_references_read_as_csv_with_a_bom_and_quoted_headers() {
+    let tmp = tmp();
+    let dir = tmp.path();
+    let (header, rows) = own_response(dir);
+    let plain = std::fs::read(dir.join("r.csv")).unwrap();
+    for (i, motion) in [
+        "\u{feff}t,a_p,a_r\n0,0,0\n0,0,2\n3,0,2\n".to_string(),
+        "\"t\",\"a_p\",\"a_r\"\n0,0,0\n0,0,2\n3,0,2\n".to_string(),
+        "t,a_p,a_r\r\n0,0,0\r\n0,0,2\r\n3,0,2\r\n".to_string(),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        write_motion(dir, &motion);
+        let out = format!("m{i}.csv");
+        let mut args = CIRCLE.to_vec();
+        args.extend(["--model", "modal", "--out", &out]);
+        slosh(dir, &args).expect_code(0);
+        assert_eq!(std::fs::read(dir.join(&out)).unwrap(), plain, "{motion:?}");
+    }
+    // A reference with a BOM and quoted names compares as the plain one.
+    write_motion(dir, STEP);
+    let quoted: Vec<String> = header.split(',').map(|h| format!("\"{h}\"")).collect();
+    std::fs::write(
+        dir.join("q.csv"),
+        format!("\u{feff}{}\n{}\n", quoted.join(","), rows.join("\n")),
+    )
+    .unwrap();
+    let mut args = CIRCLE.to_vec();
+    args.extend([
+        "--model",
+        "modal",
+        "--out",
+        "q_out.csv",
+        "--reference",
+        "q.csv",
+    ]);
+    let r = slosh(dir, &args);
+    r.expect_code(0);
+    assert!(r.stdout.contains("peak fy +0.0 %"), "{}", r.stdout);
+}

@@ -23,6 +23,107 @@ pub const RESPONSE_COLUMNS: [&str; 9] = ["t", "fx", "fy", "fz", "mx", "my", "cx"
 /// Named columns of numbers, in order: a response read back ([`read_response_csv`]).
 pub type Columns = Vec<(String, Vec<f64>)>;
 
+/// Largest magnitude of a reference's value (forces in N, moments in N m, times in s): as
+/// for a model's parameters, a larger one would overflow the running means.
+pub const MAX_REFERENCE_MAGNITUDE: f64 = 1e12;
+
+/// Most samples of a response (as of a run: its rows are held until they are written).
+pub const MAX_RESPONSE_SAMPLES: f64 = 2e6;
+
+/// Most sub-steps of a response (some minutes of compute).
+pub const MAX_RESPONSE_STEPS: f64 = 2e7;
+
+/// A CSV reader of a motion or a response: a header row, fields trimmed, a UTF-8 BOM and
+/// quoted fields as any CSV tool writes them.
+fn csv_reader(text: &str) -> csv::Reader<&[u8]> {
+    csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes())
+}
+
+/// The message of a row that cannot be read (counted from 1 after the header).
+fn record_error(e: &csv::Error, row: usize) -> String {
+    match e.kind() {
+        csv::ErrorKind::UnequalLengths {
+            expected_len, len, ..
+        } => format!("row {}: {len} fields, expected {expected_len}", row + 1),
+        _ => format!("row {}: {e}", row + 1),
+    }
+}
+
+/// Checks, before anything is computed, that a response of `duration` s sampled every `dt`
+/// s (with sub-steps of at most `max_step` s) fits the bounds: its samples are held in
+/// memory, and its sub-steps take the time.
+pub fn check_response_size(duration: f64, dt: f64, max_step: f64) -> Result<(), String> {
+    let samples = (duration / dt).round() + 1.0;
+    let steps = duration / max_step.min(dt);
+    if samples > MAX_RESPONSE_SAMPLES {
+        return Err(format!(
+            "{} samples ({duration} s every {dt} s): expected at most {MAX_RESPONSE_SAMPLES:e} \
+             (a shorter motion, or a larger --dt)",
+            crate::budget::round_sig(samples)
+        ));
+    }
+    if steps > MAX_RESPONSE_STEPS {
+        return Err(format!(
+            "{} sub-steps ({duration} s in steps of {} s): expected at most \
+             {MAX_RESPONSE_STEPS:e} (a shorter motion)",
+            crate::budget::round_sig(steps),
+            max_step.min(dt)
+        ));
+    }
+    Ok(())
+}
+
+/// Checks that a reference (columns read by [`read_response_csv`]) can be compared with a
+/// response sampled every `dt` s from 0 to `end` s: at least two rows, sampled every `dt`
+/// from `t = 0` to at least `end`, and a liquid's weight (`fz < 0`) at `t = 0`.
+pub fn check_reference(columns: &[(String, Vec<f64>)], dt: f64, end: f64) -> Result<(), String> {
+    let col = |k: &str| {
+        columns
+            .iter()
+            .find(|(n, _)| n == k)
+            .map_or(&[][..], |(_, v)| v.as_slice())
+    };
+    let t = col("t");
+    if t.len() < 2 {
+        return Err(format!(
+            "{} row(s): expected a response of at least two rows",
+            t.len()
+        ));
+    }
+    // Written times carry a few digits: a thousandth of a step is sampling, not noise.
+    let tol = 1e-3 * dt;
+    if t[0].abs() > tol {
+        return Err(format!(
+            "starts at t = {}: expected a response from t = 0, as the motion's",
+            t[0]
+        ));
+    }
+    if let Some(i) = (1..t.len()).find(|&i| ((t[i] - t[i - 1]) - dt).abs() > tol) {
+        return Err(format!(
+            "row {}: sampled every {} s from t = {}; expected every sample at the response's \
+             --dt {dt}",
+            i + 1,
+            t[i] - t[i - 1],
+            t[i - 1]
+        ));
+    }
+    let last = t[t.len() - 1];
+    if last < end - tol {
+        return Err(format!(
+            "ends at t = {last} s: expected a response up to t = {end} s, the end of the motion"
+        ));
+    }
+    let fz0 = col("fz").first().copied().unwrap_or(f64::NAN);
+    if fz0.is_nan() || fz0 >= 0.0 {
+        return Err(format!(
+            "fz = {fz0} at t = 0: expected the liquid's weight at rest (a negative fz)"
+        ));
+    }
+    Ok(())
+}
+
 /// Reads a motion CSV (`t,a_p,a_r` with a header, in any column order). Every error names
 /// the file and the row (counted from 1 after the header) or the column.
 pub fn read_motion(path: &Path) -> Result<Motion> {
@@ -39,19 +140,19 @@ pub fn read_motion(path: &Path) -> Result<Motion> {
         })?;
     let text = String::from_utf8(bytes)
         .map_err(|_| UsageError(format!("--motion {shown}: not UTF-8 text: expected a CSV")))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let Some((_, header)) = lines.next() else {
-        return Err(UsageError(format!(
-            "--motion {shown}: empty: expected a header `t,a_p,a_r` and at least one row"
-        ))
-        .into());
+    let mut reader = csv_reader(&text);
+    let names: Vec<String> = match reader.headers() {
+        Ok(h) if !h.iter().all(str::is_empty) => h.iter().map(str::to_string).collect(),
+        Ok(_) => {
+            return Err(UsageError(format!(
+                "--motion {shown}: empty: expected a header `t,a_p,a_r` and at least one row"
+            ))
+            .into());
+        }
+        Err(e) => return Err(UsageError(format!("--motion {shown}: {e}")).into()),
     };
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
     for name in &names {
-        if !MOTION_COLUMNS.contains(name) {
+        if !MOTION_COLUMNS.contains(&name.as_str()) {
             return Err(UsageError(format!(
                 "--motion {shown}: unknown column {name:?}: expected the columns t, a_p, a_r"
             ))
@@ -76,20 +177,17 @@ pub fn read_motion(path: &Path) -> Result<Motion> {
         index[k] = found[0];
     }
     let mut rows = Vec::new();
-    for (row, (_, line)) in lines.enumerate() {
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != names.len() {
-            return Err(UsageError(format!(
-                "--motion {shown}: row {}: {} fields, expected {} (t, a_p, a_r)",
-                row + 1,
-                fields.len(),
-                names.len()
-            ))
-            .into());
+    let mut record = csv::StringRecord::new();
+    for row in 0.. {
+        let more = reader
+            .read_record(&mut record)
+            .map_err(|e| UsageError(format!("--motion {shown}: {}", record_error(&e, row))))?;
+        if !more {
+            break;
         }
         let mut v = [0.0; 3];
         for k in 0..3 {
-            let field = fields[index[k]];
+            let field = &record[index[k]];
             v[k] = field.parse::<f64>().map_err(|_| {
                 UsageError(format!(
                     "--motion {shown}: row {}, column {}: {field:?} is not a number",
@@ -148,13 +246,14 @@ pub fn read_response_csv(path: &Path) -> Result<Columns> {
             "--reference {shown}: not UTF-8 text: expected a CSV"
         ))
     })?;
-    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-    let header: Vec<String> = lines
-        .next()
-        .ok_or_else(|| UsageError(format!("--reference {shown}: empty: expected a CSV")))?
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .collect();
+    let mut reader = csv_reader(&text);
+    let header: Vec<String> = match reader.headers() {
+        Ok(h) if !h.iter().all(str::is_empty) => h.iter().map(str::to_string).collect(),
+        Ok(_) => {
+            return Err(UsageError(format!("--reference {shown}: empty: expected a CSV")).into());
+        }
+        Err(e) => return Err(UsageError(format!("--reference {shown}: {e}")).into()),
+    };
     for want in RESPONSE_COLUMNS {
         if !header.iter().any(|h| h == want) {
             return Err(UsageError(format!(
@@ -166,21 +265,23 @@ pub fn read_response_csv(path: &Path) -> Result<Columns> {
         }
     }
     let mut columns: Columns = header.iter().map(|h| (h.clone(), Vec::new())).collect();
-    for (row, line) in lines.enumerate() {
-        let fields: Vec<&str> = line.split(',').collect();
-        if fields.len() != header.len() {
-            return Err(UsageError(format!(
-                "--reference {shown}: row {}: {} fields, expected {}",
-                row + 1,
-                fields.len(),
-                header.len()
-            ))
-            .into());
+    let mut record = csv::StringRecord::new();
+    for row in 0.. {
+        let more = reader
+            .read_record(&mut record)
+            .map_err(|e| UsageError(format!("--reference {shown}: {}", record_error(&e, row))))?;
+        if !more {
+            break;
         }
-        for (c, f) in columns.iter_mut().zip(&fields) {
-            c.1.push(f.trim().parse::<f64>().map_err(|_| {
+        for (c, f) in columns.iter_mut().zip(record.iter()) {
+            let x = f
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.abs() <= MAX_REFERENCE_MAGNITUDE);
+            c.1.push(x.ok_or_else(|| {
                 UsageError(format!(
-                    "--reference {shown}: row {}, column {}: {f:?} is not a number",
+                    "--reference {shown}: row {}, column {}: {f:?}: expected a finite number of \
+                     magnitude at most {MAX_REFERENCE_MAGNITUDE:e}",
                     row + 1,
                     c.0
                 ))

@@ -5,7 +5,10 @@ use super::check_new_file;
 use super::tank::TankArgs;
 use crate::error::UsageError;
 use crate::plot::lines::{LinePanel, plot_line_panels};
-use crate::response::{Columns, compare, read_motion, read_response_csv, response_columns};
+use crate::response::{
+    Columns, check_reference, check_response_size, compare, read_motion, read_response_csv,
+    response_columns,
+};
 use anyhow::Result;
 use slosh_core::SloshModel;
 use slosh_core::liquid::tank::{TankLiquids, surge_response};
@@ -86,6 +89,10 @@ pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
         check_new_file("--plot", path, o.force)?;
     }
     let motion = read_motion(o.motion)?;
+    check_response_size(motion.duration(), o.dt, MAX_STEP)
+        .map_err(|e| UsageError(format!("--motion {}: {e}", o.motion.display())))?;
+    // The response's last sample: every reference must reach it, and is compared up to it.
+    let end = (motion.duration() / o.dt).round() * o.dt;
     let references: Vec<(String, Columns)> = o
         .references
         .iter()
@@ -94,7 +101,17 @@ pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            read_response_csv(p).map(|c| (label, c))
+            let mut columns = read_response_csv(p)?;
+            check_reference(&columns, o.dt, end)
+                .map_err(|e| UsageError(format!("--reference {}: {e}", p.display())))?;
+            let keep = columns
+                .iter()
+                .find(|(k, _)| k == "t")
+                .map_or(0, |(_, t)| t.partition_point(|&t| t <= end + 1e-3 * o.dt));
+            for (_, v) in &mut columns {
+                v.truncate(keep);
+            }
+            Ok((label, columns))
         })
         .collect::<Result<_>>()?;
     // Built as the geometric model takes it (every section, any fills); the linear models
@@ -130,20 +147,7 @@ pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
         .iter()
         .map(|(k, v)| (k.to_string(), v.clone()))
         .collect();
-    for ((label, cols), path) in references.iter().zip(o.references) {
-        let dt = cols
-            .iter()
-            .find(|(k, _)| k == "t")
-            .and_then(|(_, t)| (t.len() > 1).then(|| t[1] - t[0]))
-            .unwrap_or(o.dt);
-        if (dt - o.dt).abs() > 1e-9 {
-            return Err(UsageError(format!(
-                "--reference {}: sampled every {dt} s; expected the response's --dt {}",
-                path.display(),
-                o.dt
-            ))
-            .into());
-        }
+    for (label, cols) in &references {
         let c = compare(
             &own,
             cols,
