@@ -559,3 +559,147 @@ fn e12_check_of_a_subset_study_gives_the_runs_of_all_its_levels() {
         assert!(!r.stdout.contains("in all: 20 run(s)"), "{}", r.stdout);
     }
 }
+
+#[test]
+fn tank_option_errors_name_the_options_given() {
+    let base = [
+        "--diameter",
+        "2.4",
+        "--length",
+        "6.6",
+        "--model",
+        "geometric",
+    ];
+    let dir = tmp();
+    for command in [
+        &["pendulum"][..],
+        &["liquid", "--motion", "m.csv", "--out", "r.csv"],
+    ] {
+        std::fs::write(dir.path().join("m.csv"), "t,a_p,a_r\n0,0,0\n0,0,2\n3,0,2\n").unwrap();
+        for fill in ["1e-12", "1e-13"] {
+            let args: Vec<&str> = command
+                .iter()
+                .chain(&base)
+                .chain(&["--fill", fill])
+                .copied()
+                .collect();
+            let r = slosh(dir.path(), &args);
+            // 1e-12 is a fill the geometric liquid may or may not resolve; 1e-13 is below
+            // every parameter's smallest magnitude.
+            if r.code == Some(0) && fill == "1e-12" {
+                continue;
+            }
+            r.expect_code(2);
+            assert!(
+                r.stderr.contains(&format!("--fill {fill}:")) && !r.stderr.contains("--fills"),
+                "{args:?}: {}",
+                r.stderr
+            );
+            assert!(!r.stderr.contains("0.0000000000001"), "{}", r.stderr);
+            // A ratio below 1 is never printed as 1.
+            assert!(!r.stderr.contains("(it is 1.0000"), "{}", r.stderr);
+        }
+    }
+    rejected(
+        None,
+        &|_: &Path| {},
+        &[
+            "pendulum",
+            "--diameter",
+            "2.4",
+            "--length",
+            "6.6",
+            "--model",
+            "paper",
+            "--compartments",
+            "2",
+            "--fills",
+            "0.8,0.5",
+        ],
+        &["--fills", "--model geometric"],
+    );
+    let r = slosh(
+        dir.path(),
+        &[
+            "pendulum",
+            "--diameter",
+            "2.4",
+            "--length",
+            "6.6",
+            "--model",
+            "paper",
+            "--compartments",
+            "2",
+            "--fills",
+            "0.8,0.5",
+        ],
+    );
+    assert!(!r.stderr.contains("tank.slosh_model"), "{}", r.stderr);
+}
+
+/// The text between `before` and `after` in the first line of `text` that holds `before`.
+fn between<'a>(text: &'a str, before: &str, after: &str) -> &'a str {
+    let line = text
+        .lines()
+        .find(|l| l.contains(before))
+        .unwrap_or_default();
+    let start = line.find(before).map_or(0, |i| i + before.len());
+    let rest = &line[start..];
+    &rest[..rest.find(after).unwrap_or(rest.len())]
+}
+
+#[test]
+fn check_gives_one_disk_need_and_one_thread_count_for_every_study() {
+    let dir = tmp();
+    // A subset study: its needs are the levels' at most, on the threads it was timed on.
+    let study = write_study(
+        dir.path(),
+        "subset.toml",
+        &winding(
+            "speed_cov = 0.1\ncorrelation_length = 50.0",
+            "[design]\nmethod = \"subset\"\nsamples_per_level = 20\nthreshold = 0.3\n",
+        ),
+    );
+    let r = slosh(dir.path(), &["check", s(&study)]);
+    r.expect_code(0);
+    // One figure, to the two digits the totals are rounded to.
+    let size = |text: &str| -> (f64, String) {
+        let (x, unit) = text.split_once(' ').unwrap();
+        (x.parse().unwrap(), unit.to_string())
+    };
+    let (at_most, unit) = size(between(
+        &r.stdout,
+        "thread(s) at most, about ",
+        " on disk at most",
+    ));
+    let needs = between(&r.stdout, "needs: about ", " on disk (");
+    let (needs, needs_unit) = size(&needs[needs.rfind("about ").map_or(0, |i| i + 6)..]);
+    assert_eq!(unit, needs_unit, "{}", r.stdout);
+    assert!(
+        (needs - at_most).abs() <= 0.05 * at_most,
+        "{needs} against {at_most}: {}",
+        r.stdout
+    );
+    let timed = between(&r.stdout, "per further level on ", " thread(s)");
+    let total = between(&r.stdout, "run(s) in 12 levels", " thread(s) at most");
+    assert!(total.ends_with(&format!(" on {timed}")), "{}", r.stdout);
+    // A points design's ids are written with every run and in the summary.
+    let long_id = "x".repeat(20_000);
+    let mut table = "id,maneuver.radius\n".to_string();
+    for i in 0..200 {
+        table.push_str(&format!("{long_id}{i},{}\n", 40 + i));
+    }
+    std::fs::write(dir.path().join("P.csv"), table).unwrap();
+    let points = write_study(
+        dir.path(),
+        "p.toml",
+        &brake("", "[design]\nmethod = \"points\"\nfile = \"P.csv\""),
+    );
+    let r = slosh(dir.path(), &["check", s(&points)]);
+    r.expect_code(0);
+    let needs = between(&r.stdout, "needs: about ", " on disk (");
+    let (disk, unit) = size(&needs[needs.rfind("about ").map_or(0, |i| i + 6)..]);
+    // 200 ids of 20 kB, twice: 8 MB, and a few kB of numbers.
+    assert_eq!(unit, "MB", "{}", r.stdout);
+    assert!((8.0..8.2).contains(&disk), "{}", r.stdout);
+}

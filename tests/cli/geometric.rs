@@ -513,3 +513,125 @@ fn bad_compartment_fills_in_studies_are_refused() {
         &["maneuver.deceleration"],
     );
 }
+
+#[test]
+fn a_steady_state_refuses_the_cargo_and_solver_keys_that_would_change_nothing() {
+    let sweep = "\"tank.fill\" = [0.4, 0.8]";
+    bad_study(
+        &steady_study(
+            "stc",
+            "fill = 0.5",
+            "\"tank.cargo\" = [\"sloshing\", \"rigid\"]",
+        ),
+        &["sweep.\"tank.cargo\"", "srt_rigid_g"],
+    );
+    bad_study(
+        &steady_study("stc", "fill = 0.5\ncargo = \"rigid\"", sweep),
+        &["tank.cargo = \"rigid\"", "srt_rigid_g"],
+    );
+    bad_study(
+        &steady_study("stc", "fill = 0.5", "\"solver.dt\" = [0.01, 0.02]"),
+        &["sweep.\"solver.dt\"", "steps no time"],
+    );
+    bad_study(
+        &steady_study(
+            "stc",
+            "fill = 0.5",
+            "\"solver.scheme\" = [\"rk4\", \"exact-foh\"]",
+        ),
+        &["sweep.\"solver.scheme\"", "steps no time"],
+    );
+    bad_study(
+        &format!(
+            "{}[solver]\ndt = 0.01\n",
+            steady_study("stc", "fill = 0.5", sweep)
+        ),
+        &["solver.dt = 0.01", "steps no time"],
+    );
+    // A table's column, by the table's name.
+    let geo1 = "name = \"geo1\"\nseed = 1\n[tank]\nslosh_model = \"geometric\"\nfill = 0.6\n\
+                [maneuver]\nkind = \"steady-state\"\ndeceleration = 0.0\n";
+    rejected(
+        Some(geo1),
+        &|d: &Path| std::fs::write(d.join("X.csv"), "tank.cargo\nrigid\n").unwrap(),
+        &["evaluate", "{study}", "--points", "X.csv", "--out", "-"],
+        &["X.csv: column \"tank.cargo\"", "srt_rigid_g"],
+    );
+}
+
+#[test]
+fn a_rectangular_section_takes_its_width_and_height_in_a_study() {
+    let d = tmp();
+    let rect = |w: &str| {
+        format!(
+            "name = \"rg\"\nseed = 1\n[tank]\nslosh_model = \"geometric\"\nsection = \
+             \"rectangle\"\n{w}fill = 0.5\n[maneuver]\nkind = \"steady-state\"\n\
+             deceleration = 0.0\n"
+        )
+    };
+    let study = write_study(d.path(), "rg.toml", &rect("width = 2.4\nheight = 2.0\n"));
+    let out = d.path().join("R");
+    slosh(d.path(), &["run", s(&study), "--out", s(&out), "--quiet"]).expect_code(0);
+    let srt = f64s(&read_runs(&out), "srt_g")[0].unwrap();
+    // The threshold of that box, as `slosh pendulum` gives it; a 2.4 m square differs.
+    let p = json(&slosh(
+        d.path(),
+        &[
+            "pendulum",
+            "--model",
+            "geometric",
+            "--section",
+            "rectangle",
+            "--width",
+            "2.4",
+            "--height",
+            "2.0",
+            "--length",
+            "6.6",
+            "--fill",
+            "0.5",
+            "--json",
+        ],
+    ));
+    assert_eq!(srt, p["srt_g"].as_f64().unwrap());
+    let square = write_study(d.path(), "sq.toml", &rect(""));
+    let out_sq = d.path().join("SQ");
+    slosh(
+        d.path(),
+        &["run", s(&square), "--out", s(&out_sq), "--quiet"],
+    )
+    .expect_code(0);
+    assert_ne!(srt, f64s(&read_runs(&out_sq), "srt_g")[0].unwrap());
+    // A sweep of its width runs.
+    let swept = write_study(
+        d.path(),
+        "sw.toml",
+        &format!(
+            "{}[sweep]\n\"tank.width\" = [2.0, 2.4]\n",
+            rect("height = 2.0\n")
+        ),
+    );
+    slosh(d.path(), &["check", s(&swept)]).expect_code(0);
+    // A rectangle on another model names the section and the model it needs.
+    for model in ["modal", "paper"] {
+        bad_study(
+            &brake(
+                "",
+                &format!(
+                    "[tank]\nslosh_model = \"{model}\"\nsection = \"rectangle\"\nwidth = 2.4\n\
+                     height = 2.0\n"
+                ),
+            ),
+            &[
+                "tank.section = \"rectangle\"",
+                &format!("tank.slosh_model = \"{model}\""),
+                "geometric",
+            ],
+        );
+    }
+    // A circle still refuses them.
+    bad_study(
+        &steady_study("c", "fill = 0.5\nwidth = 2.0", "\"tank.fill\" = [0.5]"),
+        &["tank.width = 2", "rectangular", "tank.diameter"],
+    );
+}

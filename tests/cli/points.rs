@@ -483,3 +483,261 @@ fn bad_points_are_named_by_row_and_column_and_write_nothing() {
         &["replicates", "1 for method = \"points\""],
     );
 }
+
+/// `slosh evaluate STUDY --points X.csv --metrics METRICS --out -` in `d`: its rows, split.
+fn evaluate_rows(d: &Path, study: &Path, table: &str, metrics: &str) -> Vec<Vec<String>> {
+    std::fs::write(d.join("X.csv"), table).unwrap();
+    let r = slosh(
+        d,
+        &[
+            "evaluate",
+            s(study),
+            "--points",
+            "X.csv",
+            "--metrics",
+            metrics,
+            "--out",
+            "-",
+            "--quiet",
+        ],
+    );
+    r.expect_code(0);
+    r.stdout
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+#[test]
+fn ids_are_kept_verbatim_even_when_they_start_with_a_hash() {
+    let d = tmp();
+    let study = write_study(d.path(), "b.toml", &brake("", ""));
+    let table = "id,maneuver.radius,tank.fill\na,40,0.5\n#b,50,0.6\n\" c \",60,0.7\n";
+    let rows = evaluate_rows(d.path(), &study, table, "lltr_max");
+    let ids: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(ids, ["a", "#b", " c "]);
+    // The row that starts with '#' is a run like the others: the same as alone.
+    let alone = evaluate_rows(
+        d.path(),
+        &study,
+        "maneuver.radius,tank.fill\n50,0.6\n",
+        "lltr_max",
+    );
+    assert_eq!(rows[1][1], alone[0][1]);
+    // A header that starts with '#' is a header, not a comment.
+    std::fs::write(d.path().join("H.csv"), "#id,tank.fill\n1,0.5\n").unwrap();
+    let r = slosh(
+        d.path(),
+        &["evaluate", s(&study), "--points", "H.csv", "--out", "-"],
+    );
+    r.expect_code(2);
+    assert!(r.stderr.contains("column \"#id\""), "{}", r.stderr);
+    // A study's table counts the row too.
+    std::fs::write(d.path().join("P.csv"), table).unwrap();
+    let points = write_study(
+        d.path(),
+        "p.toml",
+        &brake("", "[design]\nmethod = \"points\"\nfile = \"P.csv\""),
+    );
+    let r = slosh(d.path(), &["check", s(&points)]);
+    r.expect_code(0);
+    assert!(r.stdout.contains("3 row(s) of P.csv"), "{}", r.stdout);
+}
+
+#[test]
+fn a_whole_tank_fill_never_undoes_a_compartments_fill_whatever_the_order() {
+    let d = tmp();
+    let geo = write_study(
+        d.path(),
+        "geo.toml",
+        "name = \"geo3\"\nseed = 1\n[tank]\nslosh_model = \"geometric\"\ncompartments = 3\n\
+         fills = [0.8, 0.8, 0.8]\n[maneuver]\nkind = \"steady-state\"\ndeceleration = 0.0\n",
+    );
+    let metrics = "srt_g,tank.fill_2";
+    let after = evaluate_rows(
+        d.path(),
+        &geo,
+        "id,tank.fill_2,tank.fill\na,0.0,0.8\n",
+        metrics,
+    );
+    let before = evaluate_rows(
+        d.path(),
+        &geo,
+        "id,tank.fill,tank.fill_2\na,0.8,0.0\n",
+        metrics,
+    );
+    let full = evaluate_rows(d.path(), &geo, "id,tank.fill\na,0.8\n", metrics);
+    assert_eq!(after, before);
+    assert_eq!(after[0][2], "0.0");
+    assert_ne!(
+        after[0][1], full[0][1],
+        "the empty middle compartment was not simulated"
+    );
+    // A sweep with the keys in that order: two cells, two thresholds.
+    let sweep = write_study(
+        d.path(),
+        "sweep.toml",
+        "name = \"geo3s\"\nseed = 1\n[tank]\nslosh_model = \"geometric\"\ncompartments = 3\n\
+         fills = [0.8, 0.8, 0.8]\n[maneuver]\nkind = \"steady-state\"\ndeceleration = 0.0\n\
+         [sweep]\n\"tank.fill_2\" = [0.0, 0.8]\n\"tank.fill\" = [0.8]\n",
+    );
+    let out = d.path().join("S");
+    slosh(d.path(), &["run", s(&sweep), "--out", s(&out), "--quiet"]).expect_code(0);
+    let runs = read_runs(&out);
+    let srt = f64s(&runs, "srt_g");
+    let fill_2 = f64s(&runs, "tank.fill_2");
+    let k = |f: f64| (0..runs.height()).find(|&k| fill_2[k] == Some(f)).unwrap();
+    assert_eq!(srt[k(0.0)].unwrap().to_string(), after[0][1]);
+    assert_eq!(srt[k(0.8)].unwrap().to_string(), full[0][1]);
+}
+
+#[test]
+fn a_tables_rows_decide_its_compartments_and_their_fills() {
+    let d = tmp();
+    let geo1 = write_study(
+        d.path(),
+        "geo1.toml",
+        "name = \"geo1\"\nseed = 1\n[tank]\nslosh_model = \"geometric\"\nfill = 0.6\n\
+         [maneuver]\nkind = \"steady-state\"\ndeceleration = 0.0\n",
+    );
+    let rows = evaluate_rows(
+        d.path(),
+        &geo1,
+        "tank.compartments,tank.fill_3\n3,0.5\n3,0.2\n",
+        "srt_g,tank.fill_3",
+    );
+    assert_eq!(rows.len(), 2);
+    assert_eq!((rows[0][2].as_str(), rows[1][2].as_str()), ("0.5", "0.2"));
+    // A row that names a compartment its tank lacks is refused by its row.
+    rejected(
+        Some(
+            "name = \"geo1\"\nseed = 1\n[tank]\nslosh_model = \"geometric\"\nfill = 0.6\n\
+             [maneuver]\nkind = \"steady-state\"\ndeceleration = 0.0\n",
+        ),
+        &|d: &Path| {
+            std::fs::write(
+                d.join("X.csv"),
+                "tank.compartments,tank.fill_3\n3,0.5\n1,0.2\n",
+            )
+            .unwrap()
+        },
+        &["evaluate", "{study}", "--points", "X.csv", "--out", "Y.csv"],
+        &["X.csv: row 2", "tank.compartments = 1.0", "tank.fill_3"],
+    );
+    // A sweep checks a compartment's fill on the largest tank it has.
+    let sweep = write_study(
+        d.path(),
+        "sweep.toml",
+        "name = \"geo3s\"\nseed = 1\n[tank]\nslosh_model = \"geometric\"\nfill = 0.6\n\
+         [maneuver]\nkind = \"steady-state\"\ndeceleration = 0.0\n\
+         [sweep]\n\"tank.compartments\" = [3, 4]\n\"tank.fill_3\" = [0.2, 0.5]\n",
+    );
+    slosh(d.path(), &["check", s(&sweep)]).expect_code(0);
+}
+
+#[test]
+fn table_errors_name_the_table_the_row_and_the_line_it_starts_on() {
+    let study = brake("", "");
+    let table = |text: &'static str| move |d: &Path| std::fs::write(d.join("X.csv"), text).unwrap();
+    let evaluate = ["evaluate", "{study}", "--points", "X.csv", "--out", "Y.csv"];
+    for (text, mentions) in [
+        (
+            "id,tank.fill\na,0.5\n\n\nb,0.6\nc,\n",
+            &["X.csv: row 3 (line 6)", "column \"tank.fill\"", "missing"][..],
+        ),
+        (
+            "id,tank.fill\n\"a\nb\",0.5\nc,x\n",
+            &["X.csv: row 2 (line 4)", "\"x\""][..],
+        ),
+        (
+            "id,tank.fill\na,0.5\n\nb,0.6\na,0.7\n",
+            &["X.csv: row 3 (line 5)", "repeats that of row 1"][..],
+        ),
+        (
+            "tank.density\n1e300\n",
+            &["X.csv: row 1 (tank.density = 1e300)"][..],
+        ),
+    ] {
+        rejected(Some(&study), &table(text), &evaluate, mentions);
+    }
+    // A value its key refuses is named by the table's row and column.
+    let geo = "name = \"geo1\"\nseed = 1\n[tank]\nslosh_model = \"geometric\"\nfill = 0.6\n\
+               [maneuver]\nkind = \"steady-state\"\ndeceleration = 0.0\n";
+    rejected(
+        Some(geo),
+        &table("tank.compartments\n2\n2.5\n"),
+        &evaluate,
+        &["X.csv: row 2", "tank.compartments = 2.5", "whole number"],
+    );
+}
+
+#[test]
+fn a_studys_table_is_a_file_never_standard_input() {
+    for args in [
+        &["check", "{study}"][..],
+        &["run", "{study}", "--out", "{dir}/R", "--quiet"][..],
+    ] {
+        rejected(
+            Some(&brake("", "[design]\nmethod = \"points\"\nfile = \"-\"")),
+            &|_: &Path| {},
+            args,
+            &["design.file = \"-\"", "slosh evaluate --points -"],
+        );
+    }
+}
+
+#[test]
+fn evaluate_refuses_what_it_could_only_fail_on_after_computing() {
+    let study = brake("", "");
+    let good = |d: &Path| std::fs::write(d.join("X.csv"), "maneuver.radius\n40\n").unwrap();
+    rejected(
+        Some(&study),
+        &good,
+        &[
+            "evaluate",
+            "{study}",
+            "--points",
+            "X.csv",
+            "--metrics",
+            "lltr_max,lltr_max",
+            "--out",
+            "-",
+        ],
+        &["--metrics \"lltr_max\"", "given twice"],
+    );
+    rejected(
+        Some(&study),
+        &good,
+        &[
+            "evaluate",
+            "{study}",
+            "--points",
+            "X.csv",
+            "--out",
+            "-",
+            "--threads",
+            "0",
+        ],
+        &["--threads", "0"],
+    );
+    // A folder yet to make is made, once the points are computed.
+    let d = tmp();
+    let path = write_study(d.path(), "b.toml", &study);
+    good(d.path());
+    slosh(
+        d.path(),
+        &[
+            "evaluate",
+            s(&path),
+            "--points",
+            "X.csv",
+            "--out",
+            "nodir/sub/y.csv",
+            "--quiet",
+        ],
+    )
+    .expect_code(0);
+    let text = std::fs::read_to_string(d.path().join("nodir/sub/y.csv")).unwrap();
+    assert!(text.starts_with("id,lltr_max\n0,"), "{text}");
+}

@@ -956,3 +956,93 @@ fn e14_messages_quote_the_key_and_value_the_user_wrote() {
     r.expect_code(2);
     assert!(!r.stderr.contains("0.98978"), "{}", r.stderr);
 }
+
+#[test]
+fn tiny_and_subnormal_parameters_are_refused_by_their_key() {
+    for (table, key) in [
+        ("[tank]\nfill = 1e-100", "tank.fill = 1e-100"),
+        ("[tank]\nfill = 1e-320", "tank.fill"),
+        ("[tank]\nlength = 1e-200", "tank.length = 1e-200"),
+        ("[tank]\ndensity = 5e-324", "tank.density"),
+        (
+            "[tank]\nslosh_damping_ratio = 1e-30",
+            "tank.slosh_damping_ratio",
+        ),
+        ("[vehicle]\nchassis_mass = 1e-300", "vehicle.chassis_mass"),
+        ("[vehicle]\nroll_damping = 1e-310", "vehicle.roll_damping"),
+    ] {
+        bad_study(&brake("", table), &[key, "at least 1e-12"]);
+    }
+    // And in a sweep and a table of points, by the level or the row.
+    bad_study(
+        &brake("", "[sweep]\n\"tank.fill\" = [0.5, 1e-60]"),
+        &["sweep.\"tank.fill\" = ", "at least 1e-12"],
+    );
+    for (table, mentions) in [
+        (
+            "tank.length\n1e-200\n",
+            &["X.csv: row 1", "tank.length"][..],
+        ),
+        (
+            "tank.density\n5e-324\n",
+            &["X.csv: row 1", "tank.density"][..],
+        ),
+        (
+            "tank.fill\n0.5\n1e-100\n",
+            &["X.csv: row 2", "tank.fill"][..],
+        ),
+    ] {
+        rejected(
+            Some(&brake("", "")),
+            &move |d: &Path| std::fs::write(d.join("X.csv"), table).unwrap(),
+            &["evaluate", "{study}", "--points", "X.csv", "--out", "-"],
+            mentions,
+        );
+    }
+    // The smallest magnitude accepted still runs.
+    let d = tmp();
+    let study = write_study(d.path(), "ok.toml", &brake("", "[tank]\nfill = 1e-12"));
+    slosh(d.path(), &["check", s(&study)]).expect_code(0);
+}
+
+#[test]
+fn a_key_that_every_cell_is_given_need_not_be_in_the_base() {
+    let d = tmp();
+    let sweep_only = "name = \"sweep-only\"\nseed = 1\n[maneuver]\nkind = \"brake-in-turn\"\n\
+                      [sweep]\n\"maneuver.radius\" = [30.0, 60.0]\n";
+    let study = write_study(d.path(), "r.toml", sweep_only);
+    slosh(d.path(), &["check", s(&study)]).expect_code(0);
+    let out = d.path().join("R");
+    slosh(d.path(), &["run", s(&study), "--out", s(&out), "--quiet"]).expect_code(0);
+    // The same runs as with a base radius the sweep replaces.
+    let with_base = write_study(
+        d.path(),
+        "b.toml",
+        &sweep_only.replace("brake-in-turn\"\n", "brake-in-turn\"\nradius = 45.0\n"),
+    );
+    let out_b = d.path().join("B");
+    slosh(
+        d.path(),
+        &["run", s(&with_base), "--out", s(&out_b), "--quiet"],
+    )
+    .expect_code(0);
+    assert_eq!(
+        f64s(&read_runs(&out), "lltr_max"),
+        f64s(&read_runs(&out_b), "lltr_max")
+    );
+    // A points table that gives it, too.
+    std::fs::write(d.path().join("P.csv"), "maneuver.radius\n40\n").unwrap();
+    let points = write_study(
+        d.path(),
+        "p.toml",
+        "name = \"p\"\nseed = 1\n[maneuver]\nkind = \"brake-in-turn\"\n[design]\n\
+         method = \"points\"\nfile = \"P.csv\"\n",
+    );
+    slosh(d.path(), &["check", s(&points)]).expect_code(0);
+    // A key that neither the base nor the design gives is still missing.
+    bad_study(
+        "name = \"t\"\nseed = 1\n[maneuver]\nkind = \"brake-in-turn\"\n\
+         [sweep]\n\"tank.fill\" = [0.3, 0.6]\n",
+        &["maneuver.radius is missing"],
+    );
+}

@@ -83,6 +83,28 @@ pub fn output_bytes(runs: u64, cells: u64, chunk_size: u64) -> (f64, f64) {
     )
 }
 
+/// The disk a whole study writes, bytes: its parts and its summary (for a subset study, its
+/// levels' parts at most and its saved state and result), with a points design's ids in
+/// every part and in the summary.
+pub fn study_output_bytes(study: &crate::study::Study) -> (f64, f64) {
+    let d = &study.design;
+    if let Some(s) = &study.subset {
+        let n = s.settings.samples_per_level as u64;
+        let chains = ((s.settings.p0 * n as f64).round() as u64).max(1);
+        let levels = s.settings.max_levels as u64;
+        let runs = n + (levels - 1) * (n - chains);
+        let normals = study.normal_inputs().map_or(0, |i| i.len());
+        return subset_output_bytes(runs, levels, chains, normals);
+    }
+    let (parts, summary) = output_bytes(d.n_runs(), d.n_cells(), study.output.chunk_size);
+    // A run's id is written with it, and again in its cell's row of the summary.
+    let ids = study
+        .point_ids
+        .as_ref()
+        .map_or(0.0, |ids| ids.iter().map(|id| id.len() as f64).sum());
+    (parts + ids, summary + ids)
+}
+
 /// The estimates of a study (the largest over the configurations checked).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Budget {
@@ -102,6 +124,8 @@ pub struct Budget {
     pub subset_bytes: f64,
     /// Memory of a Saltelli or Morris study's analysis, bytes (0 for other studies).
     pub analysis_bytes: f64,
+    /// Memory of a points design's table (its values and ids), bytes (0 for other studies).
+    pub points_bytes: f64,
 }
 
 /// The simulated time of a run of `maneuver` (for a random profile, the longest its speed
@@ -321,13 +345,15 @@ pub fn analysis_bytes(runs: u64, metrics: usize) -> f64 {
 impl Budget {
     /// The most memory a run of the study takes on `threads` threads: every thread's input
     /// buffers, the chunk being computed and the one being written, the summary's batch of
-    /// cells, and a sensitivity analysis's or subset study's held runs.
+    /// cells, a sensitivity analysis's or subset study's held runs, and a points design's
+    /// table.
     pub fn memory_bytes(&self, threads: usize) -> f64 {
         threads as f64 * self.input_bytes_per_thread
             + 2.0 * self.chunk_bytes
             + self.summary_bytes
             + self.analysis_bytes
             + self.subset_bytes
+            + self.points_bytes
     }
 }
 
@@ -457,6 +483,13 @@ pub fn round_sig(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }
+    // Huge and tiny values in scientific notation (1e13, not fourteen digits).
+    if !(1e-6..1e12).contains(&x.abs()) {
+        let s = format!("{x:.3e}");
+        let (mantissa, exponent) = s.split_once('e').expect("an exponent");
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{exponent}");
+    }
     let digits = 4 - 1 - x.abs().log10().floor() as i32;
     if digits <= 0 {
         return format!("{:.0}", x);
@@ -478,6 +511,9 @@ mod tests {
         assert_eq!(round_sig(0.6000000000000001), "0.6");
         assert_eq!(round_sig(36.3636), "36.36");
         assert_eq!(round_sig(12345.0), "12345");
+        assert_eq!(round_sig(1e13), "1e13");
+        assert_eq!(round_sig(-2.5e-300), "-2.5e-300");
+        assert_eq!(round_sig(1.23456e20), "1.235e20");
         assert_eq!(human_bytes(512.0), "512 B");
         assert_eq!(human_bytes(64.0e6), "64 MB");
         assert_eq!(human_bytes(1.5e9), "1.5 GB");

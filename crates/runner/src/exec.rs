@@ -297,7 +297,7 @@ pub fn merge(dir: &Path) -> Result<Merged> {
 /// still to write (this shard's, less those already written) and of the summary. A need
 /// above what is available is refused (exit code 2) before anything is written.
 pub fn check_resources(study: &Study, out: &Path, threads: usize, shard: Shard) -> Result<()> {
-    use crate::budget::{available_disk, available_memory, check_available, output_bytes};
+    use crate::budget::{available_disk, available_memory, check_available, study_output_bytes};
     let refuse = |e: String| UsageError(format!("{}: {e}", study.path.display()));
     // The key to change: the analysis's, when it holds most of the memory.
     let b = &study.budget;
@@ -321,7 +321,7 @@ pub fn check_resources(study: &Study, out: &Path, threads: usize, shard: Shard) 
     let to_write = (0..chunks)
         .filter(|c| shard.owns(*c) && !done.contains(c))
         .count() as f64;
-    let (parts, summary) = output_bytes(d.n_runs(), d.n_cells(), study.output.chunk_size);
+    let (parts, summary) = study_output_bytes(study);
     let need =
         parts * to_write / chunks.max(1) as f64 + if shard.count == 1 { summary } else { 0.0 };
     check_available(

@@ -793,6 +793,9 @@ pub(crate) fn replace_atomically(
         .file_name()
         .and_then(|n| n.to_str())
         .with_context(|| format!("{} has no UTF-8 file name", path.display()))?;
+    // A file named in a folder yet to make (`--out new/y.csv`) gets its folder, as results
+    // folders and figures do; the commands check before computing that it can be made.
+    fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
     let tmp = parent.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| -> anyhow::Result<()> {
         let mut file = create_new(&tmp)?;
@@ -1076,6 +1079,8 @@ pub fn write_history(path: &Path, columns: &[(&str, &[f64])]) -> anyhow::Result<
             v.len()
         );
     }
+    let parent = parent_dir(path);
+    fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
     let ext = path
         .extension()
         .and_then(|e| e.to_str())

@@ -256,10 +256,11 @@ pub enum DesignSpec {
 #[derive(Clone, PartialEq)]
 pub struct PointRows {
     factors: Vec<String>,
-    /// Row-major, `factors.len()` values a row.
-    values: Vec<f64>,
+    /// Row-major, `factors.len()` values a row; shared, so that a design holding the table
+    /// does not copy it (a table may be ten million rows).
+    values: std::sync::Arc<[f64]>,
     rows: u64,
-    seeds: Option<Vec<u64>>,
+    seeds: Option<std::sync::Arc<[u64]>>,
 }
 
 impl PointRows {
@@ -279,9 +280,9 @@ impl PointRows {
         }
         Self {
             factors,
-            values,
+            values: values.into(),
             rows,
-            seeds,
+            seeds: seeds.map(Into::into),
         }
     }
 
@@ -334,10 +335,10 @@ impl PointRows {
 impl std::fmt::Debug for PointRows {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let mut h = hash2(0x706F_696E_7473_5F5F, self.rows); // "points__"
-        for v in &self.values {
+        for v in self.values.iter() {
             h = hash2(h, v.to_bits());
         }
-        for s in self.seeds.iter().flatten() {
+        for s in self.seeds.iter().flat_map(|s| s.iter()) {
             h = hash2(h, *s);
         }
         f.debug_struct("PointRows")

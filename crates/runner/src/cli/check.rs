@@ -226,7 +226,7 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
         timing.sampled
     );
     if let Some(s) = &study.subset {
-        print_subset_size(&study, s, &time, &timing)?;
+        print_subset_size(&study, s, &time, &timing, threads)?;
     } else {
         // The summary is built once every run is done, reading every part.
         let summary = d.n_cells() as f64 * crate::budget::SUMMARY_SECONDS_PER_CELL;
@@ -240,8 +240,7 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
                 String::new()
             }
         );
-        let (part_bytes, summary_bytes) =
-            crate::budget::output_bytes(runs, d.n_cells(), study.output.chunk_size);
+        let (part_bytes, summary_bytes) = crate::budget::study_output_bytes(&study);
         println!(
             "  in all: {runs} run(s), about {} on {threads} thread(s), about {} on disk ({} of \
              parts, {} of summary)",
@@ -255,8 +254,7 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
     // What `slosh run` will need, against what this machine has now (it refuses more).
     let memory = study.budget.memory_bytes(threads);
     let available = crate::budget::available_memory();
-    let (part_bytes, summary_bytes) =
-        crate::budget::output_bytes(runs, d.n_cells(), study.output.chunk_size);
+    let (part_bytes, summary_bytes) = crate::budget::study_output_bytes(&study);
     let disk = part_bytes + summary_bytes;
     let free = crate::budget::available_disk(&study.output.dir);
     let shown = |b: Option<f64>| b.map_or("unknown".to_string(), human_bytes);
@@ -339,13 +337,14 @@ fn print_subset_size(
     s: &crate::study::SubsetSpec,
     time: &dyn Fn(u64) -> f64,
     timing: &str,
+    threads: usize,
 ) -> Result<()> {
     let n = s.settings.samples_per_level as u64;
     let chains = ((s.settings.p0 * n as f64).round() as u64).max(1);
     let further = n - chains;
     let levels = s.settings.max_levels as u64;
     let runs = n + (levels - 1) * further;
-    let normals = study.normal_inputs().map_err(UsageError)?.len();
+    study.normal_inputs().map_err(UsageError)?;
     println!(
         "  level 0: {n} runs; then {further} runs per further level ({chains} chain(s) of \
          about {} states, whose seeds are runs of the level before); at most {levels} levels, \
@@ -357,14 +356,14 @@ fn print_subset_size(
         human_duration(time(n)),
         human_duration(time(further))
     );
-    let (part_bytes, state_bytes) =
-        crate::budget::subset_output_bytes(runs, levels, chains, normals);
+    let (part_bytes, state_bytes) = crate::budget::study_output_bytes(study);
     println!(
         "  in all: at most {runs} run(s) in {levels} levels (an upper bound: the study stops \
-         at the first level that reaches the threshold), about {} on {} threads at most, \
+         at the first level that reaches the threshold), about {} on {} thread(s) at most, \
          about {} on disk at most ({} of parts, {} of saved state and result)",
         human_duration(time(runs)),
-        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        // The threads the time per run was measured on.
+        threads,
         human_bytes(round_2(part_bytes + state_bytes)),
         human_bytes(round_2(part_bytes)),
         human_bytes(round_2(state_bytes))

@@ -39,7 +39,7 @@ pub(super) struct EvaluateArgs {
     #[arg(long)]
     out: String,
     /// Worker threads (default: one per core).
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     threads: Option<u32>,
     /// Overwrite `--out` when it exists.
     #[arg(long)]
@@ -110,7 +110,13 @@ pub(super) fn cmd_evaluate(a: EvaluateArgs) -> Result<ExitCode> {
     } else {
         a.metrics.iter().map(|m| m.trim().to_string()).collect()
     };
-    for m in &metrics {
+    for (k, m) in metrics.iter().enumerate() {
+        if metrics[..k].contains(m) {
+            return Err(UsageError(format!(
+                "--metrics {m:?}: given twice: expected each metric once"
+            ))
+            .into());
+        }
         if m.is_empty() || !columns.iter().any(|c| c == m) || m == ID_COLUMN {
             return Err(UsageError(format!(
                 "--metrics {m:?}: not a column of this study's runs: expected some of {}",

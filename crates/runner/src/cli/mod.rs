@@ -170,8 +170,9 @@ pub(super) fn human_duration(s: f64) -> String {
 /// Folders of the system that no command writes into: devices and the kernel's views.
 const SYSTEM_FOLDERS: [&str; 3] = ["/dev", "/proc", "/sys"];
 
-/// A file a command is about to write: its folder must exist (or be creatable) and be none
-/// of [`SYSTEM_FOLDERS`], and an existing file is replaced only with `force` and only when it
+/// A file a command is about to write: its folder must exist or be creatable (its nearest
+/// existing ancestor a folder this process may write; the writer creates the rest), and be
+/// none of [`SYSTEM_FOLDERS`], and an existing file is replaced only with `force` and only when it
 /// is a regular file (never a device, a pipe, a socket or a link to nothing, not even with
 /// `--force`).
 pub(super) fn check_new_file(option: &str, path: &Path, force: bool) -> Result<()> {
@@ -218,9 +219,33 @@ pub(super) fn check_new_file(option: &str, path: &Path, force: bool) -> Result<(
                      views); expected a file in a folder of yours"
                 )));
             }
+            // Checked before any work: a folder that cannot be written would lose it.
+            if !writable(a) {
+                return Err(refuse(format!(
+                    "{} cannot be written to; expected a file in a folder you may write",
+                    a.display()
+                )));
+            }
             break;
         }
         ancestor = a.parent();
     }
     Ok(())
+}
+
+/// Whether this process may create files in the folder `dir`.
+#[cfg(unix)]
+fn writable(dir: &Path) -> bool {
+    use std::os::unix::ffi::OsStrExt;
+    let Ok(c) = std::ffi::CString::new(dir.as_os_str().as_bytes()) else {
+        return false;
+    };
+    // SAFETY: `c` is a valid NUL-terminated path for the duration of the call.
+    unsafe { libc::access(c.as_ptr(), libc::W_OK | libc::X_OK) == 0 }
+}
+
+/// Whether this process may create files in the folder `dir`.
+#[cfg(not(unix))]
+fn writable(dir: &Path) -> bool {
+    std::fs::metadata(dir).is_ok_and(|m| !m.permissions().readonly())
 }

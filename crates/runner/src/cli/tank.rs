@@ -147,17 +147,31 @@ impl TankArgs {
     pub(super) fn error(&self, tank: &TankParams, e: ParamError) -> anyhow::Error {
         let option = e.field.trim_start_matches("tank.");
         let value = slosh_core::error::shown(e.value);
+        // The model is the option `--model` here, not the study key.
+        let expected = e
+            .expected
+            .replace("(tank.slosh_model = \"geometric\")", "(--model geometric)")
+            .replace("(tank.slosh_model = \"modal\")", "(--model modal)");
+        let e = ParamError {
+            field: e.field.clone(),
+            value: e.value,
+            expected,
+        };
         usage(match option {
             "diameter" | "length" | "fill" | "density" | "width" | "height" | "compartments" => {
                 format!("--{option} {value}: expected {}", e.expected)
             }
+            // A compartment's fill is `--fills`' when given, otherwise `--fill`'s.
             o if o.starts_with("fill_") => {
                 let i: usize = o[5..].parse().unwrap_or(1);
-                format!(
-                    "--fills {}: compartment {i}'s fill is {value}: expected {}",
-                    self.fills.as_deref().map(join).unwrap_or_default(),
-                    e.expected
-                )
+                match &self.fills {
+                    Some(fills) => format!(
+                        "--fills {}: compartment {i}'s fill is {value}: expected {}",
+                        join(fills),
+                        e.expected
+                    ),
+                    None => format!("--fill {value}: expected {}", e.expected),
+                }
             }
             "section" => format!("--section {}: expected {}", self.section, e.expected),
             "longitudinal_baffle" => format!("--longitudinal-baffle: expected {}", e.expected),
@@ -184,7 +198,7 @@ impl TankArgs {
 fn join(values: &[f64]) -> String {
     values
         .iter()
-        .map(|v| v.to_string())
+        .map(|&v| slosh_core::error::shown(v))
         .collect::<Vec<_>>()
         .join(",")
 }

@@ -371,10 +371,18 @@ impl RunConfig {
     }
 
     /// Refuses the keys the paper's pendulum does not take (a non-circular section, a
-    /// longitudinal baffle).
+    /// longitudinal baffle) and a rectangle on another model than the geometric one.
     pub fn check_paper_keys(&self) -> Result<(), String> {
         // Named by their values as the study writes them (the plant's own check knows only
         // numbers).
+        if self.section.rectangle && self.tank.slosh_model != SloshModel::Geometric {
+            return Err(format!(
+                "tank.section = \"rectangle\" with tank.slosh_model = \"{}\": expected the \
+                 geometric slosh model (tank.slosh_model = \"geometric\"), the one model of a \
+                 rectangular section",
+                self.tank.slosh_model.as_str()
+            ));
+        }
         if self.tank.slosh_model == SloshModel::Paper {
             let modal_only = "expected the modal slosh model (tank.slosh_model = \"modal\"): \
                               the paper's pendulum is for one circular compartment";

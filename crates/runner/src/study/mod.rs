@@ -391,7 +391,7 @@ impl Study {
                 )));
             }
         }
-        let mut points: Option<(PointsInput, Option<Vec<String>>)> = None;
+        let mut points: Option<(PointsInput, Option<Vec<String>>, f64)> = None;
         let (design_spec, factors) = match (&raw.sweep, &raw.design) {
             (None, Some(d)) if d.method == DesignMethod::Points || given_points.is_some() => {
                 if let Some(f) = &d.factors {
@@ -407,6 +407,16 @@ impl Study {
                 check_method_keys(d).map_err(err)?;
                 let input = match (given_points, &d.file) {
                     (Some(input), _) => input,
+                    // Standard input is `slosh evaluate --points -`'s: a study's table
+                    // must be there again for a resume, a shard or a cluster task.
+                    (None, Some(f)) if f == "-" => {
+                        return Err(err(
+                            "design.file = \"-\": expected the path of a CSV or Parquet file \
+                             (a study reads its table again to resume, shard or check it; \
+                             standard input is for slosh evaluate --points -)"
+                                .into(),
+                        ));
+                    }
                     (None, Some(f)) => PointsInput::read(f, &study_dir)
                         .map_err(|e| err(format!("design.file = {f:?}: {e}")))?,
                     (None, None) => {
@@ -418,13 +428,13 @@ impl Study {
                     }
                 };
                 let table = points::parse(&input, &known).map_err(err)?;
-                points = Some((input, table.ids));
+                points = Some((input, table.ids, table.bytes));
                 (DesignSpec::Points(table.rows), table.factors)
             }
             (None, None) if given_points.is_some() => {
                 let input = given_points.expect("given");
                 let table = points::parse(&input, &known).map_err(err)?;
-                points = Some((input, table.ids));
+                points = Some((input, table.ids, table.bytes));
                 (DesignSpec::Points(table.rows), table.factors)
             }
             (Some(_), Some(_)) => {
@@ -618,18 +628,20 @@ impl Study {
                 }
             }
         };
-        // An ellipse's sizes on a tank that is never an ellipse would be silently ignored (a
-        // study that sweeps the section between the two keeps them for its ellipses).
-        let can_be_ellipse = base.section.ellipse
+        // An ellipse's or rectangle's sizes on a tank that is always a circle would be silently
+        // ignored (a study that sweeps the section keeps them for its ellipses and rectangles).
+        let has_sizes = |l: &str| l == "ellipse" || l == "rectangle";
+        let can_have_sizes = base.section.ellipse
+            || base.section.rectangle
             || factors.iter().any(|f| {
                 f.key == "tank.section"
                     && f.labels
                         .as_ref()
-                        .is_some_and(|l| l.iter().any(|l| l == "ellipse"))
+                        .is_some_and(|l| l.iter().any(|l| has_sizes(l)))
             });
-        if !can_be_ellipse {
-            let ellipse_only = "for an elliptic section (tank.section = \"ellipse\"); a circle \
-                                takes tank.diameter";
+        if !can_have_sizes {
+            let ellipse_only = "for an elliptic or rectangular section (tank.section = \
+                                \"ellipse\" or \"rectangle\"); a circle takes tank.diameter";
             for (key, value) in [("width", t.width), ("height", t.height)] {
                 if let Some(v) = value {
                     return Err(err(format!("tank.{key} = {v}: {ellipse_only}")));
@@ -645,6 +657,45 @@ impl Study {
                 .find(|f| f.key == "tank.width" || f.key == "tank.height")
             {
                 return Err(err(format!("{table}.\"{}\": {ellipse_only}", f.key)));
+            }
+        }
+        // A steady state's runs give both thresholds (srt_g with sloshing cargo, srt_rigid_g
+        // with rigid cargo) and step no time: its cargo and solver keys would change nothing.
+        if base.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState {
+            let cargo_why = "a steady state gives both thresholds, srt_g (sloshing cargo) and \
+                             srt_rigid_g (rigid cargo); expected no tank.cargo in a steady-state \
+                             study";
+            let solver_why = "a steady state steps no time; expected no solver key in a \
+                              steady-state study";
+            if let Some(c) = &t.cargo {
+                return Err(err(format!("tank.cargo = {c:?}: {cargo_why}")));
+            }
+            let s = &raw.solver;
+            for (key, given) in [
+                ("scheme", s.scheme.as_ref().map(|v| format!("{v:?}"))),
+                ("dt", s.dt.map(|v| v.to_string())),
+                ("rk4_max_step", s.rk4_max_step.map(|v| v.to_string())),
+                ("split_kinks", s.split_kinks.map(|v| v.to_string())),
+            ] {
+                if let Some(v) = given {
+                    return Err(err(format!("solver.{key} = {v}: {solver_why}")));
+                }
+            }
+            if let Some(f) = factors
+                .iter()
+                .find(|f| f.key == "tank.cargo" || f.key.starts_with("solver."))
+            {
+                let place = match (&points, &raw.sweep) {
+                    (Some((input, _, _)), _) => format!("{}: column \"{}\"", input.name, f.key),
+                    (None, Some(_)) => format!("sweep.\"{}\"", f.key),
+                    (None, None) => format!("design.factors.\"{}\"", f.key),
+                };
+                let why = if f.key == "tank.cargo" {
+                    cargo_why
+                } else {
+                    solver_why
+                };
+                return Err(err(format!("{place}: {why}")));
             }
         }
         // The sampler names a grid `design.grid` and the replicates `design.replicates`; the
@@ -744,7 +795,8 @@ impl Study {
         }
         let mut input_digests = input_digests(&base.maneuver, &study_dir).map_err(err)?;
         let (points_name, point_ids) = match points {
-            Some((input, ids)) => {
+            Some((input, ids, bytes)) => {
+                budget.points_bytes = bytes;
                 input_digests.push((format!("design.file = {:?}", input.name), input.digest()));
                 (Some(input.name), ids.map(std::sync::Arc::new))
             }
@@ -924,7 +976,20 @@ impl Study {
 
     /// Applies factor values to a configuration.
     pub fn apply(&self, config: &mut RunConfig, factor_values: &[f64]) -> Result<(), String> {
-        for (factor, &value) in self.factors.iter().zip(factor_values) {
+        // `tank.fill` sets every compartment's fill, so it goes before any `tank.fill_<i>`
+        // (whatever the column or key order) rather than undoing them.
+        let whole_fill_first = self
+            .factors
+            .iter()
+            .zip(factor_values)
+            .filter(|(f, _)| f.key == "tank.fill")
+            .chain(
+                self.factors
+                    .iter()
+                    .zip(factor_values)
+                    .filter(|(f, _)| f.key != "tank.fill"),
+            );
+        for (factor, &value) in whole_fill_first {
             match &factor.labels {
                 Some(labels) => {
                     config.set_label(&factor.key, &labels[level_index(value, labels.len())])?
@@ -1007,20 +1072,56 @@ impl Study {
             Simulator::new(&model, config.solver).map_err(|e| e.to_string())?;
             Ok(())
         };
-        check(&self.base, "", &mut budget, &mut warnings)?;
+        // A key that the design gives every cell (a swept radius) need not be in the base:
+        // when the base alone is not a run, the levels are checked against the design's first
+        // cell (every grid factor at its first level, a table's first row), and the base's
+        // error stands when that cell is no run either.
+        let reference = match check(&self.base, "", &mut budget, &mut warnings) {
+            Ok(()) => self.base.clone(),
+            Err(e) if self.factors.is_empty() || self.design.n_cells() == 0 => return Err(e),
+            Err(e) => {
+                let first = self.design.cell_factors(0);
+                match self.config_for(&first) {
+                    Ok(c) if check(&c, "", &mut budget, &mut warnings).is_ok() => c,
+                    _ => return Err(e),
+                }
+            }
+        };
+        // A table's columns are not independent (a row's compartments and its fills, its
+        // diameter and its centre height): its rows decide, each checked whole by
+        // `validate_cells`, and a column's end that fails on its own is left to them.
+        let points = matches!(self.design_spec, DesignSpec::Points(_));
         let levels = self.factor_levels();
-        for (i, key, values) in levels {
+        // A compartment's fill is checked on the largest tank the design has (the cells
+        // that have fewer compartments than it names are each refused by `validate_cells`).
+        let most_compartments = levels
+            .iter()
+            .find(|(i, _, _)| self.factors[*i].key == "tank.compartments")
+            .and_then(|(_, _, v)| v.iter().copied().reduce(f64::max))
+            .map(|n| self.number("tank.compartments", n));
+        for (i, key, values) in levels.iter().cloned() {
+            let fill_of_compartment = self.factors[i]
+                .key
+                .strip_prefix("tank.")
+                .and_then(config::compartment_of_fill_key)
+                .is_some();
             for value in values {
-                let mut config = self.base.clone();
-                let shown = self.set_level(&mut config, i, value)?;
+                let mut config = reference.clone();
+                if fill_of_compartment && let Some(n) = most_compartments {
+                    config.set_number("tank.compartments", n)?;
+                }
+                let shown = match self.set_level(&mut config, i, value) {
+                    Ok(shown) => shown,
+                    Err(_) if points => continue,
+                    Err(e) => return Err(e),
+                };
                 let what = format!("{key} = {shown}");
-                check(&config, &what, &mut budget, &mut warnings).map_err(|e| {
-                    if e.contains(&what) {
-                        e
-                    } else {
-                        format!("{what}: {e}")
-                    }
-                })?;
+                match check(&config, &what, &mut budget, &mut warnings) {
+                    Ok(()) => {}
+                    Err(_) if points => {}
+                    Err(e) if e.contains(&what) => return Err(e),
+                    Err(e) => return Err(format!("{what}: {e}")),
+                }
             }
         }
         self.budget = budget;
@@ -1129,17 +1230,14 @@ impl Study {
         let mut last: Option<RunConfig> = None;
         for cell in cells {
             let values = self.design.cell_factors(cell);
-            let config = self.config_for(&values)?;
-            if last.as_ref().is_some_and(|l| l == &config) {
-                continue;
-            }
+            // Values in the shortest form that reads back (1e300, not 301 digits).
             let describe = || {
                 self.factors
                     .iter()
                     .zip(&values)
                     .map(|(f, v)| match &f.labels {
                         Some(l) => format!("{} = {:?}", f.key, l[level_index(*v, l.len())]),
-                        None => format!("{} = {v}", f.key),
+                        None => format!("{} = {v:?}", f.key),
                     })
                     .collect::<Vec<_>>()
                     .join(", ")
@@ -1149,6 +1247,10 @@ impl Study {
                 None if self.factors.is_empty() => e,
                 None => format!("design cell {cell} ({}): {e}", describe()),
             };
+            let config = self.config_for(&values).map_err(in_cell)?;
+            if last.as_ref().is_some_and(|l| l == &config) {
+                continue;
+            }
             if config.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState {
                 config.check_steady().map_err(in_cell)?;
                 last = Some(config);

@@ -23,6 +23,10 @@ use super::config::CATEGORICAL;
 /// Largest table of points read, bytes (256 MiB: ten million rows of a few factors).
 pub const MAX_POINTS_BYTES: u64 = 256 << 20;
 
+/// Most rows of a table of points (as many as the largest CSV table can hold: a row a
+/// point, two bytes at least).
+pub const MAX_POINTS_ROWS: usize = (MAX_POINTS_BYTES / 2) as usize;
+
 /// The name of the column of a row's id.
 pub const ID_COLUMN: &str = "id";
 /// The name of the column of a row's seed.
@@ -112,9 +116,11 @@ pub struct PointsTable {
     pub factors: Vec<Factor>,
     /// Each row's id, when the table has an `id` column.
     pub ids: Option<Vec<String>>,
+    /// The memory the parsed table holds, bytes (it stays in memory while the study runs).
+    pub bytes: f64,
 }
 
-/// One column as read: text (CSV, Parquet strings and booleans) or numbers (Parquet).
+/// One column as read from Parquet: text (strings and booleans) or numbers.
 enum Values {
     Text(Vec<Option<String>>),
     Float(Vec<Option<f64>>),
@@ -123,12 +129,11 @@ enum Values {
 }
 
 impl Values {
-    /// Row `r` as text (a number as Rust writes it); `None` where it is missing.
-    fn text(&self, r: usize) -> Option<String> {
+    fn cell(&self, r: usize) -> Cell<'_> {
         match self {
-            Values::Text(v) => v[r].clone(),
-            Values::Float(v) => v[r].map(|x| x.to_string()),
-            Values::Int(v) => v[r].map(|i| i.to_string()),
+            Values::Text(v) => v[r].as_deref().map_or(Cell::Missing, Cell::Text),
+            Values::Float(v) => v[r].map_or(Cell::Missing, Cell::Float),
+            Values::Int(v) => v[r].map_or(Cell::Missing, Cell::Int),
         }
     }
 
@@ -141,209 +146,318 @@ impl Values {
     }
 }
 
-/// Where a value sits, for messages: `row 3 (line 4)` of a CSV, `row 3` of Parquet.
-fn place(format: PointsFormat, row: usize) -> String {
-    match format {
-        PointsFormat::Csv => format!("row {} (line {})", row + 1, row + 2),
-        PointsFormat::Parquet => format!("row {}", row + 1),
+/// One value as read: missing, text (CSV, Parquet strings and booleans) or a number.
+#[derive(Clone, Copy)]
+enum Cell<'a> {
+    Missing,
+    Text(&'a str),
+    Float(f64),
+    Int(i128),
+}
+
+/// What a column holds, from its name.
+#[derive(Clone, Copy)]
+enum Kind {
+    Id,
+    Seed,
+    Level(&'static [&'static str]),
+    Number,
+}
+
+/// Where a value sits, for messages: `row 3 (line 4)` of a CSV (the line the row starts
+/// on), `row 3` of Parquet.
+fn place(row: usize, line: Option<u64>) -> String {
+    match line {
+        Some(line) => format!("row {} (line {line})", row + 1),
+        None => format!("row {}", row + 1),
+    }
+}
+
+/// Bytes a row's id takes in memory besides its text: the string and its allocation, and
+/// the index that finds repeated ids.
+const ID_OVERHEAD_BYTES: f64 = 56.0;
+
+/// The table as it is parsed: values row by row (8 bytes each, straight from the text).
+struct Builder<'a> {
+    name: &'a str,
+    kinds: Vec<(String, Kind)>,
+    values: Vec<f64>,
+    ids: Option<Vec<String>>,
+    seeds: Option<Vec<u64>>,
+    rows: usize,
+}
+
+impl<'a> Builder<'a> {
+    /// The columns' kinds from the header: each key once, every column known.
+    fn new(
+        name: &'a str,
+        header: Vec<String>,
+        known: &dyn Fn(&str) -> bool,
+    ) -> Result<Builder<'a>, String> {
+        let mut seen = std::collections::BTreeSet::new();
+        let mut kinds = Vec::with_capacity(header.len());
+        for column in header {
+            if !seen.insert(column.clone()) {
+                return Err(format!(
+                    "{name}: column {column:?} appears twice: expected each key in one column"
+                ));
+            }
+            let kind = if column == ID_COLUMN {
+                Kind::Id
+            } else if column == SEED_COLUMN {
+                Kind::Seed
+            } else if let Some((_, names)) = CATEGORICAL.iter().find(|(k, _)| *k == column) {
+                Kind::Level(names)
+            } else if known(&column) {
+                Kind::Number
+            } else {
+                return Err(format!(
+                    "{name}: column {column:?}: not a key of this study: expected a column per \
+                     study key (such as maneuver.radius or tank.fill; a named key such as \
+                     tank.cargo by its level names), {ID_COLUMN} or {SEED_COLUMN}"
+                ));
+            };
+            kinds.push((column, kind));
+        }
+        if !kinds
+            .iter()
+            .any(|(_, k)| matches!(k, Kind::Level(_) | Kind::Number))
+        {
+            return Err(format!(
+                "{name}: no factor column: expected at least one column named by a study key \
+                 (such as tank.fill) besides {ID_COLUMN} and {SEED_COLUMN}"
+            ));
+        }
+        let has = |want: fn(&Kind) -> bool| kinds.iter().any(|(_, k)| want(k));
+        let ids = has(|k| matches!(k, Kind::Id)).then(Vec::new);
+        let seeds = has(|k| matches!(k, Kind::Seed)).then(Vec::new);
+        Ok(Builder {
+            name,
+            kinds,
+            values: Vec::new(),
+            ids,
+            seeds,
+            rows: 0,
+        })
+    }
+
+    fn factors(&self) -> usize {
+        self.kinds
+            .iter()
+            .filter(|(_, k)| matches!(k, Kind::Level(_) | Kind::Number))
+            .count()
+    }
+
+    /// Refuses a table of about `rows` rows and `text` bytes whose parsed values would not
+    /// fit in the memory available, before any is parsed.
+    fn check_memory(&self, rows: usize, text: usize) -> Result<(), String> {
+        let per_row = 8.0 * (self.factors() + usize::from(self.seeds.is_some())) as f64
+            + if self.ids.is_some() {
+                ID_OVERHEAD_BYTES
+            } else {
+                0.0
+            };
+        let need = rows as f64 * per_row + if self.ids.is_some() { text as f64 } else { 0.0 };
+        crate::budget::check_available(
+            "memory",
+            need,
+            crate::budget::available_memory(),
+            "expected a smaller table of points (split it into several studies)",
+        )
+        .map_err(|e| format!("{}: about {rows} rows: {e}", self.name))
+    }
+
+    /// Adds row `self.rows` from its cells, in column order; `line` is where a CSV row
+    /// starts.
+    fn push_row<'c>(
+        &mut self,
+        cells: impl Iterator<Item = Cell<'c>>,
+        line: Option<u64>,
+    ) -> Result<(), String> {
+        let row = self.rows;
+        let name = self.name;
+        let at = |column: &str, what: String| {
+            format!("{name}: {}, column {column:?}: {what}", place(row, line))
+        };
+        for ((column, kind), cell) in self.kinds.iter().zip(cells) {
+            match kind {
+                Kind::Id => {
+                    let id = match cell {
+                        // Kept verbatim (spaces included): the id is the caller's key.
+                        Cell::Text(s) if !s.trim().is_empty() => s.to_string(),
+                        Cell::Missing | Cell::Text(_) => {
+                            return Err(at(column, "missing id: expected an id per row".into()));
+                        }
+                        Cell::Float(x) => x.to_string(),
+                        Cell::Int(i) => i.to_string(),
+                    };
+                    self.ids.as_mut().expect("an id column").push(id);
+                }
+                Kind::Seed => {
+                    let seed = parse_seed(cell).map_err(|e| at(column, e))?;
+                    self.seeds.as_mut().expect("a seed column").push(seed);
+                }
+                Kind::Level(names) => {
+                    let level = parse_level(cell, names).map_err(|e| at(column, e))?;
+                    self.values.push(level);
+                }
+                Kind::Number => {
+                    let x = parse_number(cell).map_err(|e| at(column, e))?;
+                    self.values.push(x);
+                }
+            }
+        }
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// The table, once every row is in; `line_of` finds a CSV row's line for the message
+    /// of a repeated id.
+    fn finish(self, line_of: &dyn Fn(usize) -> Option<u64>) -> Result<PointsTable, String> {
+        let name = self.name;
+        if self.rows == 0 {
+            return Err(format!(
+                "{name}: a header only: expected at least one row of points"
+            ));
+        }
+        if let Some(ids) = &self.ids {
+            // Repeated ids by sorting the rows' indices (4 bytes a row, not a hash map of
+            // every id): the first row, in table order, whose id an earlier row has.
+            let mut order: Vec<u32> = (0..ids.len() as u32).collect();
+            order.sort_unstable_by(|&a, &b| ids[a as usize].cmp(&ids[b as usize]).then(a.cmp(&b)));
+            let repeat = order
+                .windows(2)
+                .filter(|w| ids[w[0] as usize] == ids[w[1] as usize])
+                .map(|w| (w[1] as usize, w[0] as usize))
+                .min();
+            if let Some((r, _)) = repeat {
+                let first = order
+                    .iter()
+                    .map(|&i| i as usize)
+                    .find(|&i| ids[i] == ids[r])
+                    .expect("a repeated id");
+                return Err(format!(
+                    "{name}: {}, column {ID_COLUMN:?}: id {:?} repeats that of row {}: \
+                     expected a different id per row",
+                    place(r, line_of(r)),
+                    ids[r],
+                    first + 1
+                ));
+            }
+        }
+        let factors: Vec<Factor> = self
+            .kinds
+            .iter()
+            .filter_map(|(key, kind)| match kind {
+                Kind::Level(names) => Some(Factor {
+                    key: key.clone(),
+                    labels: Some(names.iter().map(|n| n.to_string()).collect()),
+                    log_spaced: false,
+                }),
+                Kind::Number => Some(Factor {
+                    key: key.clone(),
+                    labels: None,
+                    log_spaced: false,
+                }),
+                _ => None,
+            })
+            .collect();
+        let id_bytes = self.ids.as_ref().map_or(0.0, |ids| {
+            ids.iter()
+                .map(|id| id.len() as f64 + ID_OVERHEAD_BYTES)
+                .sum()
+        });
+        let bytes =
+            8.0 * (self.values.len() + self.seeds.as_ref().map_or(0, Vec::len)) as f64 + id_bytes;
+        Ok(PointsTable {
+            rows: PointRows::new(
+                factors.iter().map(|f| f.key.clone()).collect(),
+                self.rows as u64,
+                self.values,
+                self.seeds,
+            ),
+            factors,
+            ids: self.ids,
+            bytes,
+        })
+    }
+}
+
+fn parse_seed(cell: Cell<'_>) -> Result<u64, String> {
+    let expected = "expected a whole number from 0 to 18446744073709551615";
+    match cell {
+        Cell::Missing => Err(format!("missing seed: {expected}")),
+        Cell::Text(s) => s
+            .trim()
+            .parse::<u64>()
+            .map_err(|_| format!("{s:?}: {expected}")),
+        Cell::Int(i) => u64::try_from(i).map_err(|_| format!("{i}: {expected}")),
+        // A float cannot hold every 64-bit seed: a seed read as one would not be the seed
+        // written.
+        Cell::Float(_) => Err(format!("a floating-point column: {expected}")),
+    }
+}
+
+fn parse_level(cell: Cell<'_>, names: &[&str]) -> Result<f64, String> {
+    let expected = format!("expected one of {}", names.join(", "));
+    match cell {
+        Cell::Missing => Err(format!("missing value: {expected}")),
+        Cell::Text(s) => {
+            let s = s.trim();
+            names
+                .iter()
+                .position(|n| *n == s)
+                .map(|i| i as f64)
+                .ok_or_else(|| format!("{s:?}: {expected}"))
+        }
+        Cell::Float(_) | Cell::Int(_) => Err(format!("numbers: {expected} (a name per row)")),
+    }
+}
+
+fn parse_number(cell: Cell<'_>) -> Result<f64, String> {
+    let expected = "expected a finite number";
+    let x = match cell {
+        Cell::Missing => return Err(format!("missing value: {expected}")),
+        Cell::Text(s) => s
+            .trim()
+            .parse::<f64>()
+            .map_err(|_| format!("{s:?}: {expected}"))?,
+        Cell::Float(x) => x,
+        Cell::Int(i) => i as f64,
+    };
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("{x}: {expected}"))
     }
 }
 
 /// Parses a table of points; `known` says which keys are numeric or categorical keys of the
 /// study.
 pub fn parse(input: &PointsInput, known: &dyn Fn(&str) -> bool) -> Result<PointsTable, String> {
+    match input.format {
+        PointsFormat::Csv => parse_csv(input, known),
+        PointsFormat::Parquet => parse_parquet(input, known),
+    }
+}
+
+fn empty(name: &str) -> String {
+    format!(
+        "{name}: empty: expected a header row naming the factors (such as \
+         maneuver.radius,tank.fill), then a row per point"
+    )
+}
+
+/// A CSV table, parsed row by row: no comment character (an id may start with `#`), a
+/// field's surrounding spaces ignored except in an id, an empty field missing.
+fn parse_csv(input: &PointsInput, known: &dyn Fn(&str) -> bool) -> Result<PointsTable, String> {
     let name = &input.name;
-    let columns = match input.format {
-        PointsFormat::Csv => read_csv(input)?,
-        PointsFormat::Parquet => read_parquet(input)?,
+    let new_reader = || {
+        csv::ReaderBuilder::new()
+            .trim(csv::Trim::Headers)
+            .from_reader(input.bytes.as_slice())
     };
-    if columns.is_empty() {
-        return Err(format!(
-            "{name}: empty: expected a header row naming the factors (such as \
-             maneuver.radius,tank.fill), then a row per point"
-        ));
-    }
-    let rows = columns[0].1.len();
-    if rows == 0 {
-        return Err(format!(
-            "{name}: a header only: expected at least one row of points"
-        ));
-    }
-    let at = |row: usize, column: &str, what: String| {
-        format!(
-            "{name}: {}, column {column:?}: {what}",
-            place(input.format, row)
-        )
-    };
-    let mut seen = std::collections::BTreeSet::new();
-    let mut factors = Vec::new();
-    let mut factor_values: Vec<Vec<f64>> = Vec::new();
-    let mut ids = None;
-    let mut seeds = None;
-    for (column, values) in &columns {
-        if !seen.insert(column.as_str()) {
-            return Err(format!(
-                "{name}: column {column:?} appears twice: expected each key in one column"
-            ));
-        }
-        if column == ID_COLUMN {
-            ids = Some(parse_ids(values, &at)?);
-        } else if column == SEED_COLUMN {
-            seeds = Some(parse_seeds(values, &at)?);
-        } else if let Some((_, names)) = CATEGORICAL.iter().find(|(k, _)| k == column) {
-            factor_values.push(parse_levels(values, names, column, &at)?);
-            factors.push(Factor {
-                key: column.clone(),
-                labels: Some(names.iter().map(|n| n.to_string()).collect()),
-                log_spaced: false,
-            });
-        } else if known(column) {
-            factor_values.push(parse_numbers(values, column, &at)?);
-            factors.push(Factor {
-                key: column.clone(),
-                labels: None,
-                log_spaced: false,
-            });
-        } else {
-            return Err(format!(
-                "{name}: column {column:?}: not a key of this study: expected a column per \
-                 study key (such as maneuver.radius or tank.fill; a named key such as \
-                 tank.cargo by its level names), {ID_COLUMN} or {SEED_COLUMN}"
-            ));
-        }
-    }
-    if factors.is_empty() {
-        return Err(format!(
-            "{name}: no factor column: expected at least one column named by a study key \
-             (such as tank.fill) besides {ID_COLUMN} and {SEED_COLUMN}"
-        ));
-    }
-    let mut values = Vec::with_capacity(rows * factors.len());
-    for row in 0..rows {
-        values.extend(factor_values.iter().map(|c| c[row]));
-    }
-    Ok(PointsTable {
-        rows: PointRows::new(
-            factors.iter().map(|f| f.key.clone()).collect(),
-            rows as u64,
-            values,
-            seeds,
-        ),
-        factors,
-        ids,
-    })
-}
-
-type At<'a> = dyn Fn(usize, &str, String) -> String + 'a;
-
-fn parse_ids(values: &Values, at: &At<'_>) -> Result<Vec<String>, String> {
-    let ids: Vec<String> = (0..values.len())
-        .map(|r| {
-            values
-                .text(r)
-                .ok_or_else(|| at(r, ID_COLUMN, "missing id: expected an id per row".into()))
-        })
-        .collect::<Result<_, _>>()?;
-    let mut first = std::collections::HashMap::with_capacity(ids.len());
-    for (r, id) in ids.iter().enumerate() {
-        if let Some(earlier) = first.insert(id.as_str(), r) {
-            return Err(at(
-                r,
-                ID_COLUMN,
-                format!(
-                    "id {id:?} repeats that of row {}: expected a different id per row",
-                    earlier + 1
-                ),
-            ));
-        }
-    }
-    Ok(ids)
-}
-
-fn parse_seeds(values: &Values, at: &At<'_>) -> Result<Vec<u64>, String> {
-    let expected = "expected a whole number from 0 to 18446744073709551615";
-    let bad = |r: usize, shown: String| at(r, SEED_COLUMN, format!("{shown}: {expected}"));
-    (0..values.len())
-        .map(|r| match values {
-            Values::Text(v) => match &v[r] {
-                None => Err(bad(r, "missing seed".into())),
-                Some(s) => s.parse::<u64>().map_err(|_| bad(r, format!("{s:?}"))),
-            },
-            Values::Int(v) => match v[r] {
-                None => Err(bad(r, "missing seed".into())),
-                Some(i) => u64::try_from(i).map_err(|_| bad(r, i.to_string())),
-            },
-            // A float cannot hold every 64-bit seed: a seed read as one would not be the
-            // seed written.
-            Values::Float(_) => Err(bad(r, "a floating-point column".into())),
-        })
-        .collect()
-}
-
-fn parse_levels(
-    values: &Values,
-    names: &[&str],
-    column: &str,
-    at: &At<'_>,
-) -> Result<Vec<f64>, String> {
-    let expected = format!("expected one of {}", names.join(", "));
-    let Values::Text(v) = values else {
-        return Err(at(
-            0,
-            column,
-            format!("numbers: {expected} (a name per row)"),
-        ));
-    };
-    v.iter()
-        .enumerate()
-        .map(|(r, s)| match s {
-            None => Err(at(r, column, format!("missing value: {expected}"))),
-            Some(s) => names
-                .iter()
-                .position(|n| n == s)
-                .map(|i| i as f64)
-                .ok_or_else(|| at(r, column, format!("{s:?}: {expected}"))),
-        })
-        .collect()
-}
-
-fn parse_numbers(values: &Values, column: &str, at: &At<'_>) -> Result<Vec<f64>, String> {
-    let expected = "expected a finite number";
-    let check = |r: usize, x: f64| {
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(at(r, column, format!("{x}: {expected}")))
-        }
-    };
-    (0..values.len())
-        .map(|r| match values {
-            Values::Text(v) => match &v[r] {
-                None => Err(at(r, column, format!("missing value: {expected}"))),
-                Some(s) => match s.parse::<f64>() {
-                    Ok(x) => check(r, x),
-                    Err(_) => Err(at(r, column, format!("{s:?}: {expected}"))),
-                },
-            },
-            Values::Float(v) => match v[r] {
-                None => Err(at(r, column, format!("missing value: {expected}"))),
-                Some(x) => check(r, x),
-            },
-            Values::Int(v) => match v[r] {
-                None => Err(at(r, column, format!("missing value: {expected}"))),
-                Some(i) => check(r, i as f64),
-            },
-        })
-        .collect()
-}
-
-/// A CSV table's columns: every field as text (trimmed; an empty field is missing).
-fn read_csv(input: &PointsInput) -> Result<Vec<(String, Values)>, String> {
-    let name = &input.name;
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(input.bytes.as_slice());
+    let mut reader = new_reader();
     let header: Vec<String> = reader
         .headers()
         .map_err(|e| format!("{name}: {e}: expected a CSV header row naming the factors"))?
@@ -351,7 +465,7 @@ fn read_csv(input: &PointsInput) -> Result<Vec<(String, Values)>, String> {
         .map(str::to_string)
         .collect();
     if header.iter().all(String::is_empty) {
-        return Ok(Vec::new());
+        return Err(empty(name));
     }
     if let Some(i) = header.iter().position(String::is_empty) {
         return Err(format!(
@@ -359,36 +473,81 @@ fn read_csv(input: &PointsInput) -> Result<Vec<(String, Values)>, String> {
             i + 1
         ));
     }
-    let mut columns: Vec<Vec<Option<String>>> = vec![Vec::new(); header.len()];
-    for (row, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| match e.kind() {
-            csv::ErrorKind::UnequalLengths {
-                expected_len, len, ..
-            } => format!(
-                "{name}: {}: {len} field(s): expected {expected_len}, one per column of the \
-                 header",
-                place(PointsFormat::Csv, row)
-            ),
-            _ => format!("{name}: {}: {e}", place(PointsFormat::Csv, row)),
+    let mut table = Builder::new(name, header, known)?;
+    let lines = input.bytes.iter().filter(|&&b| b == b'\n').count() + 1;
+    table.check_memory(lines, input.bytes.len())?;
+    let mut record = csv::StringRecord::new();
+    loop {
+        let row = table.rows;
+        let more = reader.read_record(&mut record).map_err(|e| {
+            let line = e.position().map(|p| p.line());
+            match e.kind() {
+                csv::ErrorKind::UnequalLengths {
+                    expected_len, len, ..
+                } => format!(
+                    "{name}: {}: {len} field(s): expected {expected_len}, one per column of the \
+                     header",
+                    place(row, line)
+                ),
+                _ => format!("{name}: {}: {e}", place(row, line)),
+            }
         })?;
-        for (column, field) in columns.iter_mut().zip(record.iter()) {
-            column.push((!field.is_empty()).then(|| field.to_string()));
+        if !more {
+            break;
         }
+        let line = record.position().map(|p| p.line());
+        let cells = record.iter().map(|f| {
+            if f.trim().is_empty() {
+                Cell::Missing
+            } else {
+                Cell::Text(f)
+            }
+        });
+        table.push_row(cells, line)?;
     }
-    Ok(header
-        .into_iter()
-        .zip(columns)
-        .map(|(h, c)| (h, Values::Text(c)))
-        .collect())
+    let line_of = |row: usize| {
+        let mut reader = new_reader();
+        let mut record = csv::StringRecord::new();
+        for _ in 0..=row {
+            if !reader.read_record(&mut record).ok()? {
+                return None;
+            }
+        }
+        record.position().map(|p| p.line())
+    };
+    table.finish(&line_of)
+}
+
+fn parse_parquet(input: &PointsInput, known: &dyn Fn(&str) -> bool) -> Result<PointsTable, String> {
+    let name = &input.name;
+    let columns = read_parquet(input)?;
+    if columns.is_empty() {
+        return Err(empty(name));
+    }
+    let header = columns.iter().map(|(k, _)| k.clone()).collect();
+    let mut table = Builder::new(name, header, known)?;
+    let rows = columns[0].1.len();
+    table.check_memory(rows, 0)?;
+    for r in 0..rows {
+        table.push_row(columns.iter().map(|(_, v)| v.cell(r)), None)?;
+    }
+    table.finish(&|_| None)
 }
 
 /// A Parquet table's columns: strings and booleans as text, floats and integers as numbers.
 fn read_parquet(input: &PointsInput) -> Result<Vec<(String, Values)>, String> {
     let name = &input.name;
     let unreadable = |e: String| format!("{name}: not a readable Parquet table of points: {e}");
-    let df = ParquetReader::new(std::io::Cursor::new(input.bytes.as_slice()))
-        .finish()
-        .map_err(|e| unreadable(e.to_string()))?;
+    let mut reader = ParquetReader::new(std::io::Cursor::new(input.bytes.as_slice()));
+    // A few bytes of Parquet can hold many rows of one value: the count is checked before
+    // the columns are read.
+    let rows = reader.num_rows().map_err(|e| unreadable(e.to_string()))?;
+    if rows > MAX_POINTS_ROWS {
+        return Err(format!(
+            "{name}: {rows} rows: expected a table of points of at most {MAX_POINTS_ROWS} rows"
+        ));
+    }
+    let df = reader.finish().map_err(|e| unreadable(e.to_string()))?;
     let mut columns = Vec::with_capacity(df.width());
     for column in df.columns() {
         let series = column.as_materialized_series();
@@ -445,4 +604,56 @@ fn read_parquet(input: &PointsInput) -> Result<Vec<(String, Values)>, String> {
         columns.push((key, values));
     }
     Ok(columns)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn csv(text: &str) -> PointsInput {
+        PointsInput {
+            name: "X.csv".into(),
+            bytes: text.as_bytes().to_vec(),
+            format: PointsFormat::Csv,
+        }
+    }
+
+    fn known(key: &str) -> bool {
+        key.starts_with("tank.") || key.starts_with("maneuver.")
+    }
+
+    #[test]
+    fn a_table_holds_eight_bytes_a_value_and_its_ids() {
+        let mut text = "tank.fill,maneuver.radius\n".to_string();
+        for i in 0..1000 {
+            text.push_str(&format!("0.{},{}\n", i % 9 + 1, 40 + i));
+        }
+        let table = parse(&csv(&text), &known).unwrap();
+        assert_eq!(table.rows.len(), 1000);
+        assert_eq!(table.bytes, 8.0 * 2000.0);
+        assert_eq!(table.rows.row(999), &[0.1, 1039.0]);
+        let with_ids = parse(&csv("id,tank.fill\nabc,0.5\nd,0.6\n"), &known).unwrap();
+        assert_eq!(with_ids.bytes, 8.0 * 2.0 + 4.0 + 2.0 * ID_OVERHEAD_BYTES);
+    }
+
+    #[test]
+    fn a_table_too_large_for_the_memory_is_refused_before_its_rows_are_parsed() {
+        let table = Builder::new("X.csv", vec!["id".into(), "tank.fill".into()], &known).unwrap();
+        let e = table.check_memory(usize::MAX >> 8, 1 << 28).unwrap_err();
+        assert!(e.contains("X.csv") && e.contains("memory"), "{e}");
+        table.check_memory(1000, 10_000).unwrap();
+    }
+
+    #[test]
+    fn repeated_ids_name_the_first_row_that_repeats_one() {
+        let e = parse(
+            &csv("id,tank.fill\nb,0.1\na,0.2\nc,0.3\na,0.4\nb,0.5\n"),
+            &known,
+        )
+        .unwrap_err();
+        assert!(
+            e.contains("row 4 (line 5)") && e.contains("\"a\" repeats that of row 2"),
+            "{e}"
+        );
+    }
 }
