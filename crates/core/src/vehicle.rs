@@ -2,7 +2,7 @@
 //! [`crate::model::Preset`]).
 
 use crate::error::{
-    ParamError, at_most_magnitude, in_closed_unit, in_open_unit, non_negative, positive,
+    ParamError, in_closed_unit, in_magnitude, in_open_unit, non_negative, positive,
 };
 
 /// Standard gravity used by the defaults, m/s^2.
@@ -109,8 +109,13 @@ impl VehicleParams {
             ("vehicle.roll_damping", self.roll_damping),
             ("vehicle.pitch_damping", self.pitch_damping),
             ("vehicle.gravity", self.gravity),
+            ("vehicle.front_load_share", self.front_load_share),
+            (
+                "vehicle.front_roll_stiffness_share",
+                self.front_roll_stiffness_share,
+            ),
         ] {
-            at_most_magnitude(field, value)?;
+            in_magnitude(field, value)?;
         }
         Ok(())
     }

@@ -97,6 +97,10 @@ pub fn replace(
     write: impl FnOnce(&mut File) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
     let tmp = temporary(path, "")?;
+    // A file named in a folder yet to make (`--out new/y.csv`) gets its folder, as results
+    // folders and figures do; the commands check before computing that it can be made.
+    let parent = parent_dir(path);
+    fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
     let filled = create_new(&tmp).and_then(|mut file| {
         write(&mut file).with_context(|| format!("writing {}", tmp.display()))
     });

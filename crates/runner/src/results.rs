@@ -787,6 +787,8 @@ pub fn write_history(path: &Path, columns: &[(&str, &[f64])]) -> anyhow::Result<
             v.len()
         );
     }
+    let parent = parent_dir(path);
+    fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
