@@ -17,6 +17,7 @@ import io
 import math
 import os
 import shutil
+import signal
 import subprocess
 import warnings
 from pathlib import Path
@@ -27,19 +28,33 @@ __all__ = ["evaluate", "find_binary", "points_csv", "SloshError"]
 
 
 class SloshError(RuntimeError):
-    """`slosh evaluate` exited non-zero; `stderr` holds its message, `returncode` its code
-    (2 for bad input: an unknown column or metric, a value out of range, ...)."""
+    """`slosh evaluate` failed: it exited non-zero, was killed (it crashed, or ran past the
+    timeout) or could not be started. `stderr` holds the binary's message (what it wrote
+    before it stopped), `returncode` its exit code (2 for bad input: an unknown column or
+    metric, a value out of range, ...; minus the signal's number when a signal killed it;
+    None when it never ran or was killed at the timeout), `timed_out` whether the timeout
+    killed it."""
 
-    def __init__(self, command, returncode, stderr):
+    def __init__(self, command, returncode, stderr, *, reason=None, timed_out=False):
         self.command = command
         self.returncode = returncode
         self.stderr = stderr
+        self.timed_out = timed_out
         message = stderr.strip() or "(no message)"
-        super().__init__(
-            f"slosh exited with code {returncode}: {message}"
-            if returncode
-            else f"slosh evaluate gave unexpected output: {message}"
-        )
+        if reason is None:
+            reason = (
+                f"slosh exited with code {returncode}"
+                if returncode
+                else "slosh evaluate gave unexpected output"
+            )
+        super().__init__(f"{reason}: {message}")
+
+
+def _signal_name(number):
+    try:
+        return signal.Signals(number).name
+    except ValueError:
+        return f"signal {number}"
 
 
 def find_binary(binary=None):
@@ -105,6 +120,34 @@ def points_csv(X, columns, *, seeds=None, ids=None):
     return out.getvalue()
 
 
+#: Seconds `evaluate` waits for the binary before it kills it (one hour); pass
+#: `timeout=None` to wait without a limit.
+DEFAULT_TIMEOUT = 3600.0
+
+
+def _positive_threads(threads):
+    """`threads` as an int >= 1, or ValueError (before any binary runs: `--threads 0`
+    would be refused by slosh only after it started)."""
+    if isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)):
+        raise ValueError(f"threads: expected a whole number >= 1, got {threads!r}")
+    if threads < 1:
+        raise ValueError(f"threads: expected a whole number >= 1, got {threads}")
+    return int(threads)
+
+
+def _positive_timeout(timeout):
+    """`timeout` in seconds (a number > 0) or None, else ValueError."""
+    if timeout is None:
+        return None
+    if isinstance(timeout, (bool, np.bool_)) or not isinstance(
+        timeout, (int, float, np.integer, np.floating)
+    ):
+        raise ValueError(f"timeout: expected seconds (a number > 0) or None, got {timeout!r}")
+    if not timeout > 0:
+        raise ValueError(f"timeout: expected seconds (a number > 0) or None, got {timeout}")
+    return None if math.isinf(timeout) else float(timeout)
+
+
 def _number(field):
     return math.nan if field == "" else float(field)
 
@@ -119,6 +162,7 @@ def evaluate(
     ids=None,
     threads=None,
     binary=None,
+    timeout=DEFAULT_TIMEOUT,
 ):
     """Run the study at each point of X and return its metrics.
 
@@ -130,14 +174,22 @@ def evaluate(
     seeds    optional u64 seed per point (else slosh derives it from the study seed and the
              row index)
     ids      optional id per point (checked against slosh's output)
+    threads  worker threads of the binary (a whole number >= 1; default: all cores)
+    timeout  seconds to wait for the binary (default DEFAULT_TIMEOUT, one hour; None waits
+             without a limit); past it the binary is killed and SloshError raised
 
     Returns a float array of shape (n, len(metrics)), row i for point i; booleans are 1/0.
     A run that failed numerically gives NaN, with a RuntimeWarning carrying slosh's message.
-    Raises SloshError (with slosh's message) when slosh refuses the input or fails.
+    Raises SloshError (with slosh's message) when slosh refuses the input, fails, crashes,
+    runs past the timeout or cannot be started; ValueError for bad arguments (threads < 1,
+    a timeout that is not a positive number), before the binary runs.
     """
     metrics = [metrics] if isinstance(metrics, str) else list(metrics)
     if not metrics:
         raise ValueError("metrics: expected at least one metric")
+    if threads is not None:
+        threads = _positive_threads(threads)
+    timeout = _positive_timeout(timeout)
     text = points_csv(X, columns, seeds=seeds, ids=ids)
     n = len(X)
     if n == 0:
@@ -155,8 +207,35 @@ def evaluate(
         "--quiet",
     ]
     if threads is not None:
-        command += ["--threads", str(int(threads))]
-    done = subprocess.run(command, input=text, capture_output=True, text=True)
+        command += ["--threads", str(threads)]
+    try:
+        # On the timeout, subprocess.run kills the binary (SIGKILL) and reaps it before it
+        # raises: a hung binary leaves nothing running.
+        done = subprocess.run(
+            command, input=text, capture_output=True, text=True, timeout=timeout
+        )
+    except subprocess.TimeoutExpired as e:
+        stderr = e.stderr or ""
+        if isinstance(stderr, bytes):
+            stderr = stderr.decode(errors="replace")
+        raise SloshError(
+            command,
+            None,
+            stderr,
+            reason=f"slosh did not finish within {timeout:g} s (timeout=) and was killed",
+            timed_out=True,
+        ) from None
+    except OSError as e:
+        raise SloshError(
+            command, None, str(e), reason=f"slosh could not be started ({command[0]})"
+        ) from None
+    if done.returncode < 0:
+        raise SloshError(
+            command,
+            done.returncode,
+            done.stderr,
+            reason=f"slosh was killed by {_signal_name(-done.returncode)}",
+        )
     # Exit code 1 with a table: some runs failed numerically (their metrics are empty).
     partial = done.returncode == 1 and done.stdout.startswith("id")
     if done.returncode != 0 and not partial:
