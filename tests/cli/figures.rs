@@ -195,7 +195,9 @@ fn show_prints_the_cells_also_from_the_parts_of_a_running_study() {
         partial.stdout
     );
     assert!(
-        partial.stderr.contains("part(s) written so far"),
+        partial
+            .stderr
+            .contains("from the 1 of 1 part written so far"),
         "{}",
         partial.stderr
     );
@@ -415,4 +417,164 @@ fn e20_show_and_plot_refuse_parts_of_another_study() {
             &["part-000000.parquet", "does not belong"],
         );
     }
+}
+
+/// A study of 5 radii x 16 fills, one run per cell (80 cells): more cells than `show`
+/// prints by default, more lines than `plot` tells apart.
+fn eighty_cell_study() -> String {
+    brake_in_turn_study(
+        "wide",
+        "[sweep]\n\"maneuver.radius\" = { linspace = [40.0, 120.0, 5] }\n\
+         \"tank.fill\" = { linspace = [0.3, 0.9, 16] }\n",
+    )
+}
+
+#[test]
+fn show_prints_a_bounded_table_sorted_and_filtered_and_says_what_it_left_out() {
+    let dir = tmp();
+    let study = write_study(dir.path(), "w.toml", &eighty_cell_study());
+    let out = dir.path().join("res");
+    slosh(dir.path(), &["run", s(&study), "--out", s(&out), "--quiet"]).expect_code(0);
+
+    // The default table: 50 rows in cell order, and a word on the other 30.
+    let r = slosh(dir.path(), &["show", s(&out)]);
+    r.expect_code(0);
+    assert_eq!(r.stdout.lines().count(), 1 + 50, "{}", r.stdout);
+    assert!(
+        r.stderr
+            .contains("50 of 80 cells shown, 30 left out: --limit N or --all for more"),
+        "{}",
+        r.stderr
+    );
+    let all = slosh(dir.path(), &["show", s(&out), "--all"]);
+    all.expect_code(0);
+    assert_eq!(all.stdout.lines().count(), 1 + 80);
+    assert_eq!(all.stderr, "");
+    assert!(
+        all.stdout.starts_with(&r.stdout),
+        "the first 50 rows differ"
+    );
+    // CSV: every row unless limited.
+    let csv = slosh(dir.path(), &["show", s(&out), "--csv"]);
+    assert_eq!(csv.stdout.lines().count(), 1 + 80);
+    let csv = slosh(dir.path(), &["show", s(&out), "--csv", "--limit", "7"]);
+    assert_eq!(csv.stdout.lines().count(), 1 + 7);
+    assert!(csv.stderr.contains("73 left out"), "{}", csv.stderr);
+
+    // The five worst cells, largest max first: the largest of every cell's max.
+    let r = slosh(
+        dir.path(),
+        &[
+            "show",
+            s(&out),
+            "--csv",
+            "--sort",
+            "lltr_max_max",
+            "--desc",
+            "--limit",
+            "5",
+        ],
+    );
+    r.expect_code(0);
+    let rows: Vec<Vec<&str>> = r.stdout.lines().map(|l| l.split(',').collect()).collect();
+    let column = rows[0].iter().position(|c| *c == "lltr_max_max").unwrap();
+    let top: Vec<f64> = rows[1..]
+        .iter()
+        .map(|r| r[column].parse().unwrap())
+        .collect();
+    let every: Vec<f64> = {
+        let whole = slosh(dir.path(), &["show", s(&out), "--csv"]).stdout;
+        let rows: Vec<Vec<&str>> = all_csv_rows(&whole);
+        let mut v: Vec<f64> = rows[1..]
+            .iter()
+            .map(|r| r[column].parse().unwrap())
+            .collect();
+        v.sort_by(|a, b| b.total_cmp(a));
+        v
+    };
+    assert_eq!(top, every[..5], "{}", r.stdout);
+
+    // --where: a factor's level as printed, a statistic by number.
+    let r = slosh(
+        dir.path(),
+        &[
+            "show",
+            s(&out),
+            "--csv",
+            "--where",
+            "maneuver.radius=60",
+            "--where",
+            "tank.fill >= 0.5",
+        ],
+    );
+    r.expect_code(0);
+    let rows = all_csv_rows(&r.stdout);
+    // Fills from 0.5 up among 16 from 0.3 to 0.9 (0.3 + 0.04 k): k = 5 .. 15.
+    assert_eq!(rows.len(), 1 + 11, "{}", r.stdout);
+    assert!(rows[1..].iter().all(|r| r[0] == "60"), "{}", r.stdout);
+    assert!(
+        r.stderr
+            .contains("11 cells (of 80 cells in all) meeting --where"),
+        "{}",
+        r.stderr
+    );
+
+    for (args, mention) in [
+        (&["--where", "tank.fill"][..], "expected KEY OP VALUE"),
+        (&["--where", "maneuver.radius=61"][..], "has no level 61"),
+        (
+            &["--where", "tank.colour=3"][..],
+            "tank.colour is not a column",
+        ),
+        (
+            &["--sort", "tank.colour"][..],
+            "--sort tank.colour: not a column",
+        ),
+        (&["--limit", "0"][..], "--limit"),
+        (&["--desc"][..], "--sort"),
+        (&["--all", "--limit", "3"][..], "--limit"),
+    ] {
+        let mut argv = vec!["show", s(&out)];
+        argv.extend_from_slice(args);
+        let r = slosh(dir.path(), &argv);
+        r.expect_code(2);
+        assert!(r.stderr.contains(mention), "{args:?}: {}", r.stderr);
+        assert_eq!(r.stdout, "", "{args:?}");
+    }
+}
+
+fn all_csv_rows(text: &str) -> Vec<Vec<&str>> {
+    text.lines().map(|l| l.split(',').collect()).collect()
+}
+
+#[test]
+fn plot_pools_more_lines_than_a_legend_tells_apart() {
+    let dir = tmp();
+    let study = write_study(dir.path(), "w.toml", &eighty_cell_study());
+    let out = dir.path().join("res");
+    slosh(dir.path(), &["run", s(&study), "--out", s(&out), "--quiet"]).expect_code(0);
+    // 16 fills: one line per fill would be 16 lines; they are pooled into one.
+    let fig = dir.path().join("pooled.svg");
+    let r = slosh(dir.path(), &["plot", s(&out), "--out", s(&fig)]);
+    r.expect_code(0);
+    let svg = std::fs::read_to_string(&fig).unwrap();
+    assert!(
+        svg.contains("pooled over tank.fill: 16 cells per point"),
+        "no pooling note in the title"
+    );
+    assert!(svg.contains("lowest p05 to highest p95 of the cells"));
+    assert!(
+        !svg.contains("tank.fill = 0.3"),
+        "a line per fill was drawn"
+    );
+    // Five fills at one radius are still lines of their own.
+    let fig = dir.path().join("lines.svg");
+    slosh(
+        dir.path(),
+        &["plot", s(&out), "--x", "tank.fill", "--out", s(&fig)],
+    )
+    .expect_code(0);
+    let svg = std::fs::read_to_string(&fig).unwrap();
+    assert!(svg.contains("maneuver.radius = 40"), "no line per radius");
+    assert!(!svg.contains("pooled over"));
 }

@@ -180,15 +180,7 @@ pub(super) fn cmd_liquid(a: LiquidArgs) -> Result<ExitCode> {
     }
     if let Some(path) = &a.plot {
         let fig = LiquidFigure {
-            title: format!(
-                "{} compartment(s), fills {}",
-                tank.compartments,
-                tank.compartment_fills()
-                    .iter()
-                    .map(|f| f.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
+            title: crate::plot::compartments_text(&tank.compartment_fills()),
             section: tank.section_shape(),
             alpha,
             beta,

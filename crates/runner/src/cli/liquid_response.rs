@@ -158,14 +158,9 @@ pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
     }
     if let Some(path) = o.plot {
         let title = format!(
-            "{} liquid, {} compartment(s), fills {}: {}",
+            "{} liquid, {}: {}",
             model_name,
-            tank.compartments,
-            tank.compartment_fills()
-                .iter()
-                .map(|f| f.to_string())
-                .collect::<Vec<_>>()
-                .join(", "),
+            crate::plot::compartments_text(&tank.compartment_fills()),
             o.motion
                 .file_name()
                 .map(|s| s.to_string_lossy().into_owned())

@@ -7,6 +7,7 @@ use crate::manifest::Manifest;
 use crate::{budget, plot, show};
 use anyhow::Result;
 use clap::Args;
+use polars::prelude::{DataType, Expr, LazyFrame, NULL, col, len, lit, when};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -134,7 +135,8 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
         .into());
     }
     check_new_file("--out", &out, a.force || is_own_figure(&a.dir, &out))?;
-    let (summary, source) = show::current_summary(&a.dir, &manifest)?;
+    let summary = show::current_summary(&a.dir, &manifest)?;
+    let source = summary.source;
     let (metric, steady) = show::chosen_metric(&summary, a.metric.as_deref())?;
     let stat_column = if crate::results::STAT_SUFFIXES.contains(&a.stat.as_str()) || a.stat == "min"
     {
@@ -142,23 +144,11 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
     } else {
         stat_column
     };
-    let texts: Vec<(String, Vec<String>)> = names
-        .iter()
-        .map(|k| Ok((k.clone(), plot::factor_texts(&summary, k)?)))
-        .collect::<Result<_>>()?;
-    let levels = |key: &str| -> Vec<String> {
-        let mut seen: Vec<String> = Vec::new();
-        for t in &texts.iter().find(|(k, _)| k == key).expect("a factor").1 {
-            if !seen.contains(t) {
-                seen.push(t.clone());
-            }
-        }
-        seen
-    };
-    // --at KEY=VALUE: keep the rows at that level (compared as printed: names, or numbers
-    // to four significant digits).
-    let mut fixed: Vec<String> = Vec::new();
-    let mut rows: Vec<usize> = (0..summary.height()).collect();
+    // --at KEY=VALUE: keep the cells at that level (compared as printed: names, or numbers
+    // to four significant digits). Only the factor's distinct levels are read here; the
+    // cells themselves are filtered as the summary is scanned.
+    let mut fixed: Vec<(String, String)> = Vec::new();
+    let mut filter: Option<Expr> = None;
     for at in &a.at {
         let Some((key, value)) = at.split_once('=') else {
             return Err(UsageError(format!("--at {at}: expected KEY=VALUE")).into());
@@ -169,19 +159,40 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
             Ok(v) if f.labels.is_none() => budget::round_sig(v),
             _ => value.to_string(),
         };
-        let column = &texts.iter().find(|(k, _)| *k == f.key).expect("a factor").1;
-        if !column.contains(&shown) {
+        let levels = summary.levels(&f.key)?;
+        let Some(cells) = levels.at(&shown) else {
             return Err(UsageError(format!(
                 "--at {at}: {} has no level {value}; its levels are {}",
                 f.key,
-                levels(&f.key).join(", ")
+                levels.listed()
             ))
             .into());
-        }
-        rows.retain(|&r| column[r] == shown);
-        fixed.push(f.key.clone());
+        };
+        filter = Some(match filter {
+            Some(g) => g.and(cells),
+            None => cells,
+        });
+        fixed.push((f.key.clone(), shown));
     }
-    if rows.is_empty() {
+    let kept = |q: LazyFrame| match &filter {
+        Some(f) => q.filter(f.clone()),
+        None => q,
+    };
+    let (n_lo, n_hi, n_cells) = {
+        let df = summary.collect(kept(summary.frame()).select([
+            col("n").cast(DataType::Float64).min().alias("lo"),
+            col("n").cast(DataType::Float64).max().alias("hi"),
+            len().cast(DataType::Float64).alias("cells"),
+        ]))?;
+        let first = |c: &str| -> Result<f64> {
+            Ok(plot::f64_column(&df, c)?
+                .first()
+                .copied()
+                .unwrap_or(f64::NAN))
+        };
+        (first("lo")?, first("hi")?, first("cells")? as u64)
+    };
+    if n_cells == 0 {
         // Each filter matches a level, but not all of them together (a key given twice
         // with two levels, or levels that no cell combines).
         let filters: Vec<String> =
@@ -200,42 +211,28 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
         .into_iter()
         .flatten()
         .map(|f| f.key.as_str())
-        .chain(fixed.iter().map(String::as_str))
+        .chain(fixed.iter().map(|f| f.0.as_str()))
         .collect();
-    let free: Vec<String> = names
-        .iter()
-        .filter(|k| !used.contains(&k.as_str()) && levels(k).len() > 1)
-        .cloned()
-        .collect();
+    let mut free: Vec<String> = Vec::new();
+    for k in &names {
+        if !used.contains(&k.as_str()) && summary.varies(k)? {
+            free.push(k.clone());
+        }
+    }
     if (by.is_some() || second.is_some()) && !free.is_empty() {
         let f = &free[0];
         return Err(UsageError(format!(
             "{}: the study also varies {f} ({}): fix it with --at {f}=VALUE",
             if by.is_some() { "--by" } else { "--heatmap" },
-            levels(f).join(", ")
+            summary.levels(f)?.listed()
         ))
         .into());
     }
-    let at_text: Vec<String> = fixed
-        .iter()
-        .map(|k| {
-            format!(
-                "{k} = {}",
-                texts.iter().find(|(n, _)| n == k).unwrap().1[rows[0]]
-            )
-        })
-        .collect();
-    let runs_per_cell = {
-        let n = plot::f64_column(&summary, "n")?;
-        let (lo, hi) = rows
-            .iter()
-            .map(|&r| n[r])
-            .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
-        if lo == hi {
-            format!("{lo} run{} per cell", if lo == 1.0 { "" } else { "s" })
-        } else {
-            format!("{lo}-{hi} runs per cell")
-        }
+    let at_text: Vec<String> = fixed.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+    let runs_per_cell = if n_lo == n_hi {
+        format!("{} per cell", plot::counted(n_lo as u64, "run"))
+    } else {
+        format!("{n_lo}-{n_hi} runs per cell")
     };
     let mut title = format!("{}: ", manifest.study);
     let x_axis = plot::Axis::of(x);
@@ -245,40 +242,95 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
         notes.push(runs_per_cell);
         title += &format!(" ({})", notes.join(", "));
         let y_axis = plot::Axis::of(y);
-        let xs = x_axis.values(&summary)?;
-        let ys = y_axis.values(&summary)?;
-        let vs = plot::f64_column(&summary, &stat_column)?;
+        let cells = summary.collect(kept(summary.frame()).select([
+            col(x.key.as_str()),
+            col(y.key.as_str()),
+            col(stat_column.as_str()),
+        ]))?;
+        let xs = x_axis.values(&cells)?;
+        let ys = y_axis.values(&cells)?;
+        let vs = plot::f64_column(&cells, &stat_column)?;
         let map = plot::Heatmap {
             title,
             x: x_axis,
             y: y_axis,
             value_label: stat_label(&stat_column),
-            cells: rows.iter().map(|&r| (xs[r], ys[r], vs[r])).collect(),
+            cells: (0..cells.height()).map(|r| (xs[r], ys[r], vs[r])).collect(),
         };
         plot::plot_heatmap(&out, &map)?;
     } else {
-        let by_keys: Vec<String> = match by {
+        let mut by_keys: Vec<String> = match by {
             Some(f) => vec![f.key.clone()],
             None => free.clone(),
         };
+        // More lines than a legend can tell apart: the cells at each x are pooled over the
+        // free factors into one line, aggregated as the summary is scanned.
+        let pooled = by.is_none() && line_count(&summary, &kept, &by_keys)? > MAX_LINES;
+        let pooled_note = pooled.then(|| {
+            format!(
+                "pooled over {}: {} per point",
+                free.join(" and "),
+                plot::counted(
+                    n_cells / x_count(&summary, &kept, &x.key).unwrap_or(1).max(1),
+                    "cell"
+                )
+            )
+        });
+        if pooled {
+            by_keys.clear();
+        }
         if steady {
             title += &format!("static rollover threshold against {}", x.key);
-            if !at_text.is_empty() {
-                title += &format!(" ({})", at_text.join(", "));
+            let mut notes = at_text.clone();
+            notes.extend(pooled_note);
+            if !notes.is_empty() {
+                title += &format!(" ({})", notes.join(", "));
             }
-            let fig = envelope(&summary, &rows, &x_axis, &by_keys, title)?;
+            let cells = if pooled {
+                pooled_thresholds(&summary, &kept, &x.key)?
+            } else {
+                let mut columns = vec![
+                    col(x.key.as_str()),
+                    col("srt_g_mean"),
+                    col("srt_rigid_g_mean"),
+                ];
+                columns.extend(by_keys.iter().map(|k| col(k.as_str())));
+                summary.collect(kept(summary.frame()).select(columns))?
+            };
+            let fig = envelope(&cells, &x_axis, &by_keys, title)?;
             plot::envelope::plot_envelope(&out, &fig)?;
             if let show::Source::Parts { parts, of } = source {
-                eprintln!("drawn from the {parts} of {of} part(s) written so far");
+                eprintln!(
+                    "drawn from the {parts} of {} written so far",
+                    plot::counted(of, "part")
+                );
             }
             println!("{}", out.display());
             return Ok(ExitCode::SUCCESS);
         }
         title += &format!("{} against {}", metric, x.key);
         let mut notes = at_text.clone();
+        notes.extend(pooled_note);
         notes.push(runs_per_cell);
         title += &format!(" ({})", notes.join(", "));
-        let lines = plot::summary_lines(&summary, &rows, &x_axis, &by_keys, &metric)?;
+        let lines = if pooled {
+            vec![plot::Line {
+                label: String::new(),
+                cells: pooled_cells(&summary, &kept, &x_axis, &metric)?,
+            }]
+        } else {
+            let mut columns: Vec<Expr> = [x.key.as_str(), "n", "p_wheel_lift", "p_exceed"]
+                .into_iter()
+                .map(col)
+                .collect();
+            for stat in ["mean", "std", "p05", "p95", "max"] {
+                columns.push(col(format!("{metric}_{stat}").as_str()));
+            }
+            columns.extend(by_keys.iter().map(|k| col(k.as_str())));
+            let cells = summary.collect(kept(summary.frame()).select(columns))?;
+            let rows: Vec<usize> = (0..cells.height()).collect();
+            plot::summary_lines(&cells, &rows, &x_axis, &by_keys, &metric)?
+        };
         let fig = plot::SummaryFigure {
             title,
             x: x_axis,
@@ -287,22 +339,168 @@ pub(super) fn cmd_plot(a: PlotArgs) -> Result<ExitCode> {
                 "P(lltr_max > {})",
                 budget::round_sig(manifest.lltr_threshold)
             ),
+            pooled,
             lines,
         };
         plot::plot_summary_figure(&out, &fig)?;
     }
     if let show::Source::Parts { parts, of } = source {
-        eprintln!("drawn from the {parts} of {of} part(s) written so far");
+        eprintln!(
+            "drawn from the {parts} of {} written so far",
+            plot::counted(of, "part")
+        );
     }
     println!("{}", out.display());
     Ok(ExitCode::SUCCESS)
 }
 
-/// The envelope of a steady-state summary's `rows`: the mean thresholds against `x`, a line
-/// per combination of the `by` factors' levels.
+/// Lines a figure tells apart by colour and legend; with more, the cells are pooled.
+const MAX_LINES: u64 = 12;
+
+/// The number of distinct combinations of the `by` factors among the kept cells.
+fn line_count(
+    summary: &show::Summary,
+    kept: &dyn Fn(LazyFrame) -> LazyFrame,
+    by: &[String],
+) -> Result<u64> {
+    if by.is_empty() {
+        return Ok(1);
+    }
+    let keys: Vec<Expr> = by.iter().map(|k| col(k.as_str())).collect();
+    let groups = kept(summary.frame())
+        .group_by(keys)
+        .agg([len().alias("cells")]);
+    Ok(summary
+        .collect(groups.select([len().alias("lines")]))?
+        .column("lines")?
+        .cast(&DataType::Float64)?
+        .f64()?
+        .get(0)
+        .unwrap_or(0.0) as u64)
+}
+
+/// The number of distinct values of `x` among the kept cells.
+fn x_count(summary: &show::Summary, kept: &dyn Fn(LazyFrame) -> LazyFrame, x: &str) -> Result<u64> {
+    let df = summary.collect(kept(summary.frame()).select([col(x).n_unique().alias("n")]))?;
+    Ok(df
+        .column("n")?
+        .cast(&DataType::Float64)?
+        .f64()?
+        .get(0)
+        .unwrap_or(0.0) as u64)
+}
+
+/// `c` with NaN as null (which sums, minima and maxima pass over).
+fn finite(c: Expr) -> Expr {
+    when(c.clone().is_nan())
+        .then(lit(NULL).cast(DataType::Float64))
+        .otherwise(c)
+}
+
+/// The kept cells at each `x` pooled into one: the runs counted together, their mean
+/// (weighted by each cell's runs) and standard deviation (within and between the cells),
+/// the lowest 5 % and the highest 95 % quantile of the cells, the largest run, and the
+/// shares of runs that lifted a wheel or exceeded the threshold; in x order.
+fn pooled_cells(
+    summary: &show::Summary,
+    kept: &dyn Fn(LazyFrame) -> LazyFrame,
+    x: &plot::Axis,
+    metric: &str,
+) -> Result<Vec<plot::CellStats>> {
+    let m = |s: &str| finite(col(format!("{metric}_{s}").as_str()));
+    let n = col("n").cast(DataType::Float64);
+    let run = |e: Expr| when(n.clone().gt(lit(0.0))).then(e).otherwise(lit(0.0));
+    let groups = kept(summary.frame()).group_by([col(x.key.as_str())]).agg([
+        n.clone().sum().alias("n"),
+        run(n.clone() * m("mean")).sum().alias("sum"),
+        run(n.clone() * m("mean") * m("mean")).sum().alias("sum_sq"),
+        // A cell of one run has no standard deviation and adds nothing within.
+        when(n.clone().gt(lit(1.0)))
+            .then((n.clone() - lit(1.0)) * m("std") * m("std"))
+            .otherwise(lit(0.0))
+            .sum()
+            .alias("within"),
+        m("p05").min().alias("p05"),
+        m("p95").max().alias("p95"),
+        m("max").max().alias("max"),
+        run(n.clone() * finite(col("p_wheel_lift")))
+            .sum()
+            .alias("lift"),
+        run(n.clone() * finite(col("p_exceed")))
+            .sum()
+            .alias("exceed"),
+    ]);
+    let df = summary.collect(groups)?;
+    let xs = x.values(&df)?;
+    let c = |name: &str| plot::f64_column(&df, name);
+    let (n, sum, sum_sq, within) = (c("n")?, c("sum")?, c("sum_sq")?, c("within")?);
+    let (p05, p95, max, lift, exceed) = (c("p05")?, c("p95")?, c("max")?, c("lift")?, c("exceed")?);
+    let mut cells: Vec<plot::CellStats> = (0..df.height())
+        .map(|i| {
+            let total = n[i];
+            let mean = if total > 0.0 {
+                sum[i] / total
+            } else {
+                f64::NAN
+            };
+            // Within-cell plus between-cell squares about the pooled mean.
+            let squares = within[i] + (sum_sq[i] - total * mean * mean).max(0.0);
+            plot::CellStats {
+                x: xs[i],
+                n: total as u64,
+                mean,
+                std: if total > 1.0 {
+                    (squares / (total - 1.0)).sqrt()
+                } else {
+                    f64::NAN
+                },
+                p05: p05[i],
+                p95: p95[i],
+                max: max[i],
+                p_wheel_lift: if total > 0.0 {
+                    lift[i] / total
+                } else {
+                    f64::NAN
+                },
+                p_exceed: if total > 0.0 {
+                    exceed[i] / total
+                } else {
+                    f64::NAN
+                },
+            }
+        })
+        .collect();
+    cells.sort_by(|a, b| a.x.total_cmp(&b.x));
+    Ok(cells)
+}
+
+/// A steady-state summary's kept cells at each `x` pooled into one: the mean thresholds
+/// weighted by each cell's runs (columns `x`, `srt_g_mean`, `srt_rigid_g_mean`).
+fn pooled_thresholds(
+    summary: &show::Summary,
+    kept: &dyn Fn(LazyFrame) -> LazyFrame,
+    x: &str,
+) -> Result<polars::prelude::DataFrame> {
+    let n = col("n").cast(DataType::Float64);
+    let weighted = |c: &str| {
+        (when(n.clone().gt(lit(0.0)))
+            .then(n.clone() * finite(col(c)))
+            .otherwise(lit(0.0))
+            .sum()
+            / n.clone().sum())
+        .alias(c)
+    };
+    summary.collect(
+        kept(summary.frame())
+            .group_by([col(x)])
+            .agg([weighted("srt_g_mean"), weighted("srt_rigid_g_mean")]),
+    )
+}
+
+/// The envelope of a steady-state summary's cells: the mean thresholds against `x`, a
+/// line per combination of the `by` factors' levels.
 fn envelope(
     summary: &polars::prelude::DataFrame,
-    rows: &[usize],
     x: &plot::Axis,
     by: &[String],
     title: String,
@@ -315,7 +513,7 @@ fn envelope(
         .map(|k| plot::factor_texts(summary, k))
         .collect::<Result<_>>()?;
     let mut lines: Vec<plot::envelope::EnvelopeLine> = Vec::new();
-    for &r in rows {
+    for r in 0..summary.height() {
         let label = by
             .iter()
             .zip(&labels)

@@ -50,7 +50,12 @@ fn draw_envelope<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     fig: &Envelope,
 ) -> anyhow::Result<()> {
-    let root = root.titled(&fig.title, (FONT, 24)).map_err(draw_err)?;
+    let root = root
+        .titled(
+            &fig.title,
+            (FONT, crate::plot::title_size(&root, &fig.title, 24)),
+        )
+        .map_err(draw_err)?;
     let xs: Vec<f64> = fig
         .lines
         .iter()

@@ -92,7 +92,12 @@ pub(super) fn draw_heatmap<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     map: &Heatmap,
 ) -> anyhow::Result<()> {
-    let root = root.titled(&map.title, (FONT, 26)).map_err(draw_err)?;
+    let root = root
+        .titled(
+            &map.title,
+            (FONT, crate::plot::title_size(&root, &map.title, 26)),
+        )
+        .map_err(draw_err)?;
     let (w, _) = root.dim_in_pixel();
     let (main, bar) = root.split_horizontally(w * 86 / 100);
     let xs = distinct_sorted(map.cells.iter().map(|c| map.x.place(c.0)));

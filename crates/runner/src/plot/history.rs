@@ -51,7 +51,9 @@ pub(super) fn draw_history<DB: DrawingBackend>(
     lltr_front: &[f64],
     lltr_rear: &[f64],
 ) -> anyhow::Result<()> {
-    let root = root.titled(title, (FONT, 28)).map_err(draw_err)?;
+    let root = root
+        .titled(title, (FONT, crate::plot::title_size(&root, title, 28)))
+        .map_err(draw_err)?;
     let panels = root.split_evenly((2, 1));
 
     let t_range = padded_range(t);

@@ -77,7 +77,9 @@ pub(super) fn draw_line_panels<DB: DrawingBackend>(
     title: &str,
     panels: &[LinePanel<'_>],
 ) -> anyhow::Result<()> {
-    let root = root.titled(title, (FONT, 28)).map_err(draw_err)?;
+    let root = root
+        .titled(title, (FONT, crate::plot::title_size(&root, title, 28)))
+        .map_err(draw_err)?;
     let areas = root.split_evenly((panels.len(), 1));
     for (area, p) in areas.iter().zip(panels) {
         let drawn: Vec<Series<'_>> = p
@@ -137,7 +139,9 @@ pub(super) fn draw_lines<DB: DrawingBackend>(
     series: &[(String, Vec<f64>, Vec<f64>)],
     markers: bool,
 ) -> anyhow::Result<()> {
-    let root = root.titled(title, (FONT, 28)).map_err(draw_err)?;
+    let root = root
+        .titled(title, (FONT, crate::plot::title_size(&root, title, 28)))
+        .map_err(draw_err)?;
     let drawn: Vec<Series<'_>> = series
         .iter()
         .enumerate()

@@ -118,7 +118,9 @@ fn draw_liquid<DB: DrawingBackend>(
         "{}; free surface at alpha = {:.3} rad, beta = {:.3} rad",
         fig.title, fig.alpha, fig.beta
     );
-    let root = root.titled(&title, (FONT, 24)).map_err(draw_err)?;
+    let root = root
+        .titled(&title, (FONT, crate::plot::title_size(&root, &title, 24)))
+        .map_err(draw_err)?;
     let (w, h) = fig.section.size();
     let (section_area, side_area) = root.split_horizontally(FIGURE_WIDTH * 2 / 5);
     let water = RGBColor(70, 130, 200);

@@ -76,6 +76,25 @@ pub(crate) fn ensure_font() -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The font size (px) at which `title` fits the width of `root` with a margin: `preferred`,
+/// or smaller for a long title (a title built from a study's factors and levels can be long),
+/// but not below 12 px.
+pub(crate) fn title_size<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    preferred: u32,
+) -> u32 {
+    let (w, _) = root.dim_in_pixel();
+    let mut size = preferred;
+    while size > 12 {
+        match root.estimate_text_size(title, &(FONT, size).into_text_style(root)) {
+            Ok((tw, _)) if tw + 24 > w => size -= 1,
+            _ => break,
+        }
+    }
+    size
+}
+
 /// Plotters errors carry the backend error type; flatten them into anyhow.
 pub(crate) fn draw_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e}")
@@ -228,6 +247,27 @@ pub use heatmap::{Heatmap, plot_heatmap};
 pub use history::plot_history;
 pub use lines::{LinePanel, plot_line_panels, plot_lines, plot_lines_with_markers};
 pub use summary::{CellStats, Line, SummaryFigure, plot_summary_figure, summary_lines};
+
+/// A count with its noun, as a person writes it: `1 compartment`, `3 compartments`
+/// (`noun` is the singular; its plural adds an `s`).
+pub fn counted(n: u64, noun: &str) -> String {
+    format!("{n} {noun}{}", if n == 1 { "" } else { "s" })
+}
+
+/// A tank's compartments and fills for a title: `1 compartment, fill 0.5`,
+/// `3 compartments, fills 0.5, 0.7, 0.9`.
+pub fn compartments_text(fills: &[f64]) -> String {
+    format!(
+        "{}, {} {}",
+        counted(fills.len() as u64, "compartment"),
+        if fills.len() == 1 { "fill" } else { "fills" },
+        fills
+            .iter()
+            .map(|f| f.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+}
 
 /// A numeric column of `df` as f64 values (null → NaN).
 pub fn f64_column(df: &DataFrame, name: &str) -> anyhow::Result<Vec<f64>> {

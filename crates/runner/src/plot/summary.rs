@@ -62,6 +62,9 @@ pub struct SummaryFigure {
     pub metric_label: String,
     /// What `p_exceed` counts, e.g. `P(lltr_max > 0.6)`.
     pub exceed_label: String,
+    /// Whether each point pools the cells at its x (the runs counted together; the 5-95 %
+    /// band then spans the lowest p05 to the highest p95 of those cells).
+    pub pooled: bool,
     /// One line per level of the second factor (or a single line).
     pub lines: Vec<Line>,
 }
@@ -200,7 +203,12 @@ pub(super) fn draw_summary<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     fig: &SummaryFigure,
 ) -> anyhow::Result<()> {
-    let root = root.titled(&fig.title, (FONT, 26)).map_err(draw_err)?;
+    let root = root
+        .titled(
+            &fig.title,
+            (FONT, crate::plot::title_size(&root, &fig.title, 26)),
+        )
+        .map_err(draw_err)?;
     let (_, h) = root.dim_in_pixel();
     let (top, bottom) = root.split_vertically(h * 58 / 100);
     let categorical = matches!(fig.x.scale, Scale::Categorical(_));
@@ -264,6 +272,12 @@ pub(super) fn draw_summary<DB: DrawingBackend>(
             "mean (dot), 95 % CI (dark bar, Student t)",
             "5-95 % of runs (light bar)",
             "largest run (tick)",
+        ]
+    } else if fig.pooled {
+        [
+            "mean of the runs, 95 % CI (Student t)",
+            "lowest p05 to highest p95 of the cells",
+            "largest run",
         ]
     } else {
         ["mean, 95 % CI (Student t)", "5-95 % of runs", "largest run"]
@@ -550,6 +564,24 @@ mod tests {
     use crate::study::Factor;
     use polars::prelude::{Column, DataFrame};
     #[test]
+    fn a_long_title_is_drawn_smaller_to_fit_the_figure() {
+        crate::plot::ensure_font().unwrap();
+        let mut buf = vec![0u8; (FIGURE_WIDTH * FIGURE_HEIGHT * 3) as usize];
+        let root =
+            BitMapBackend::with_buffer(&mut buf, (FIGURE_WIDTH, FIGURE_HEIGHT)).into_drawing_area();
+        let short = "scale: lltr_max against maneuver.radius (1 run per cell)";
+        assert_eq!(crate::plot::title_size(&root, short, 26), 26);
+        let long = "scale-1e7: lltr_max against maneuver.radius (pooled over tank.fill and \
+                    maneuver.deceleration: 10000 cells per point, 1 run per cell)";
+        let size = crate::plot::title_size(&root, long, 26);
+        assert!(size < 26, "{size}");
+        let (w, _) = root
+            .estimate_text_size(long, &(FONT, size).into_text_style(&root))
+            .unwrap();
+        assert!(w + 24 <= FIGURE_WIDTH, "{w} px at {size} px");
+    }
+
+    #[test]
     fn summary_figure_is_a_png() {
         let (_keep, dir) = out_dir();
         let mut fill = Vec::new();
@@ -614,6 +646,7 @@ mod tests {
             x: fill_axis.clone(),
             metric_label: "lltr_max (-)".into(),
             exceed_label: "P(lltr_max > 0.6)".into(),
+            pooled: false,
             lines,
         };
         for name in ["summary.png", "summary.svg"] {
