@@ -56,12 +56,12 @@ fn cases() -> Vec<Case> {
 }
 
 /// The candidates of a plane: the roll plane is a circle (the paper's pendulum applies), the
-/// pitch plane a box (the surge model applies).
+/// pitch plane a box (the surge model and the shallow-water liquid apply).
 fn models(roll: bool) -> &'static [&'static str] {
     if roll {
         &["geometric", "modal", "paper"]
     } else {
-        &["geometric", "modal", "surge"]
+        &["geometric", "modal", "surge", "shallow"]
     }
 }
 
@@ -125,8 +125,8 @@ fn run_case(dir: &Path, case: &Case, model: &str) -> Comparison {
     )
 }
 
-const HEADER: &str =
-    "case,model,horizontal_peak_pct,first_max_s,fz_min_w,fz_max_w,moment_pct,inside,passes";
+const HEADER: &str = "case,model,horizontal_peak_pct,lag_s,correlation,fz_min_w,fz_max_w,\
+                      moment_pct,road_moment_pct,inside,passes";
 
 /// `x` with `decimals` decimals, a value that rounds to 0 written without a sign.
 fn fixed(x: f64, decimals: usize) -> String {
@@ -144,12 +144,14 @@ fn fixed(x: f64, decimals: usize) -> String {
 
 fn row(id: &str, model: &str, c: &Comparison) -> String {
     format!(
-        "{id},{model},{},{},{},{},{},{},{}",
+        "{id},{model},{},{},{},{},{},{},{},{},{}",
         fixed(c.horizontal_peak_pct, 1),
-        fixed(c.first_max_s, 2),
+        fixed(c.lag_s, 3),
+        fixed(c.correlation, 3),
         fixed(c.fz_min_w, 3),
         fixed(c.fz_max_w, 3),
         fixed(c.moment_pct, 2),
+        fixed(c.road_moment_pct, 1),
         c.inside,
         c.passes()
     )
@@ -158,36 +160,44 @@ fn row(id: &str, model: &str, c: &Comparison) -> String {
 /// The markdown table of `rows` (lines of [`HEADER`]'s columns) for one plane.
 fn markdown(rows: &[String], roll: bool) -> String {
     let mut out = String::new();
-    let moment = if roll {
-        "peak \\|mx\\| (% of m a R)"
+    if roll {
+        writeln!(
+            out,
+            "| case | model | peak fy (%) | lag (s) | correlation | fz min (W) | fz max (W) | \
+             peak \\|mx\\| (% of m a R) | gates met |"
+        )
+        .unwrap();
+        writeln!(out, "|---|---|---|---|---|---|---|---|---|").unwrap();
     } else {
-        "peak \\|my\\| (%)"
-    };
-    let force = if roll { "peak fy (%)" } else { "peak fx (%)" };
-    writeln!(
-        out,
-        "| case | model | {force} | first max. (s) | fz min (W) | fz max (W) | {moment} | within bounds |"
-    )
-    .unwrap();
-    writeln!(out, "|---|---|---|---|---|---|---|---|").unwrap();
+        writeln!(
+            out,
+            "| case | model | peak M_road (%) | peak fx (%) | lag (s) | correlation | \
+             fz min (W) | fz max (W) | peak \\|my\\| (%) | gates met |"
+        )
+        .unwrap();
+        writeln!(out, "|---|---|---|---|---|---|---|---|---|---|").unwrap();
+    }
     for r in rows {
         let f: Vec<&str> = r.split(',').collect();
         if f[0].starts_with("roll") != roll {
             continue;
         }
-        writeln!(
-            out,
-            "| {} | {} | {} | {} | {} | {} | {} | {} |",
-            f[0],
-            f[1],
-            f[2],
-            f[3],
-            f[4],
-            f[5],
-            f[6],
-            if f[8] == "true" { "yes" } else { "no" }
-        )
-        .unwrap();
+        let met = if f[10] == "true" { "yes" } else { "no" };
+        if roll {
+            writeln!(
+                out,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {met} |",
+                f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7]
+            )
+            .unwrap();
+        } else {
+            writeln!(
+                out,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {met} |",
+                f[0], f[1], f[8], f[2], f[3], f[4], f[5], f[6], f[7]
+            )
+            .unwrap();
+        }
     }
     out
 }

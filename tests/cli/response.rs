@@ -127,7 +127,8 @@ fn a_response_compares_itself_with_a_reference_and_draws_both() {
     r.expect_code(0);
     assert!(
         r.stdout.contains(
-            "against modal: peak fy +0.0 %, first maximum +0.00 s, fz extremes +0.000 W / +0.000 W"
+            "against modal: peak fy +0.0 %, lag +0.000 s at correlation 1.000, fz extremes \
+             +0.000 W / +0.000 W"
         ),
         "{}",
         r.stdout
@@ -161,6 +162,85 @@ fn the_surge_model_is_the_pitch_plane_of_a_box() {
     // The bore reaches the front head: the force is forward and exceeds m a_p on its way.
     let m = 1000.0 * 6.6 * 2.4 * 0.5;
     assert!(rows.iter().map(|r| r[1]).fold(0.0, f64::max) > m * 3.5);
+}
+
+/// The column `name` of a response CSV.
+fn column(path: &Path, name: &str) -> Vec<f64> {
+    let (header, rows) = read_csv(path);
+    let k = header.iter().position(|h| h == name).unwrap();
+    rows.iter().map(|r| r[k]).collect()
+}
+
+#[test]
+fn the_shallow_water_liquid_is_the_pitch_plane_of_any_section() {
+    let tmp = tmp();
+    let dir = tmp.path();
+    write_motion(dir, "t,a_p,a_r\n0,0,0\n0,3.5,0\n2,3.5,0\n");
+    for section in [
+        &["--section", "circle", "--diameter", "2.4"][..],
+        &["--section", "ellipse", "--width", "2.6", "--height", "2.0"],
+        &["--section", "rectangle", "--width", "1", "--height", "2.4"],
+    ] {
+        let mut args = vec!["liquid"];
+        args.extend_from_slice(section);
+        args.extend([
+            "--length", "3.3", "--fill", "0.5", "--motion", "m.csv", "--model", "shallow", "--out",
+            "s.csv", "--force",
+        ]);
+        slosh(dir, &args).expect_code(0);
+        let fx = column(&dir.join("s.csv"), "fx");
+        let fz = column(&dir.join("s.csv"), "fz");
+        assert_eq!(fx.len(), 401, "{section:?}");
+        // The braked liquid pushes the front head: on average about m a_p.
+        let m = -fz[0] / 9.81;
+        let mean = fx[1..].iter().sum::<f64>() / (fx.len() - 1) as f64;
+        assert!(
+            (mean / (m * 3.5) - 1.0).abs() < 0.2,
+            "{section:?}: {mean} vs {}",
+            m * 3.5
+        );
+    }
+}
+
+#[test]
+fn without_a_model_each_plane_takes_its_chosen_liquid() {
+    let tmp = tmp();
+    let dir = tmp.path();
+    // Pitch: the default's fx and my are the shallow-water liquid's.
+    write_motion(dir, "t,a_p,a_r\n0,0,0\n0,3.5,0\n2,3.5,0\n");
+    let box_args = &SURGE_BOX[..SURGE_BOX.len() - 2];
+    slosh(dir, &[box_args, &["--out", "default.csv"]].concat()).expect_code(0);
+    slosh(
+        dir,
+        &[box_args, &["--model", "shallow", "--out", "shallow.csv"]].concat(),
+    )
+    .expect_code(0);
+    for name in ["fx", "my", "cx"] {
+        assert_eq!(
+            column(&dir.join("default.csv"), name),
+            column(&dir.join("shallow.csv"), name),
+            "{name}"
+        );
+    }
+    // Roll: the default's fy and mx are the bounded modal pendulum's.
+    write_motion(dir, STEP);
+    slosh(dir, &[CIRCLE.as_slice(), &["--out", "roll.csv"]].concat()).expect_code(0);
+    slosh(
+        dir,
+        &[
+            CIRCLE.as_slice(),
+            &["--model", "modal", "--out", "modal.csv"],
+        ]
+        .concat(),
+    )
+    .expect_code(0);
+    for name in ["fy", "mx", "fz", "cy"] {
+        assert_eq!(
+            column(&dir.join("roll.csv"), name),
+            column(&dir.join("modal.csv"), name),
+            "{name}"
+        );
+    }
 }
 
 #[test]
@@ -244,13 +324,18 @@ fn bad_motions_and_options_are_named_and_write_nothing() {
             &mentions,
         );
     }
-    // A lateral motion for the pitch-plane surge model.
-    rejected(
-        None,
-        &|dir: &Path| write_motion(dir, STEP),
-        &[SURGE_BOX.as_slice(), &["--out", "r.csv"]].concat(),
-        &["m.csv", "pitch plane"],
-    );
+    // A lateral motion for the pitch-plane models.
+    for model in ["surge", "shallow"] {
+        let mut args = SURGE_BOX.to_vec();
+        args.pop();
+        args.extend([model, "--out", "r.csv"]);
+        rejected(
+            None,
+            &|dir: &Path| write_motion(dir, STEP),
+            &args,
+            &["m.csv", "pitch plane"],
+        );
+    }
     // An existing --out is kept unless --force.
     rejected(
         None,

@@ -10,10 +10,15 @@
 //! 16000 for one stage (an upper bound, the samples' cost included). The flat surface takes
 //! the same steps, each stage a full geometry jet. The surge model's cost is
 //! its cells times its CFL-limited steps (some 0.4 ms under the roof), whatever the sampling.
+//! The shallow-water pitch liquid runs one compartment (the CFD suite's half-full 6.6 m box
+//! 1 m wide, and the project's round compartment, 2.2 m of a 2.4 m circle, half full) on
+//! its 32 cells in fixed 5 ms steps, sub-stepped only where its slot needs it.
 //! The medians measured are in docs/validation.md.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use slosh_core::geometry::SectionShape;
 use slosh_core::liquid::motion::{Motion, MotionRow};
+use slosh_core::liquid::shallow::{CELLS, Shallow};
 use slosh_core::liquid::surge::Surge;
 use slosh_core::liquid::tank::TankLiquids;
 use slosh_core::{SloshModel, TankParams};
@@ -65,6 +70,26 @@ fn bench(c: &mut Criterion) {
     g.bench_function("surge_264_cells", |b| {
         b.iter(|| black_box(surge.respond(black_box(&pitch), 0.005).unwrap()))
     });
+    for (name, shape, length) in [
+        (
+            "shallow_box_6p6m",
+            SectionShape::Rectangle {
+                width: 1.0,
+                height: 2.4,
+            },
+            6.6,
+        ),
+        (
+            "shallow_circle_2p2m",
+            SectionShape::Circle { diameter: 2.4 },
+            2.2,
+        ),
+    ] {
+        let liquid = Shallow::new(shape, length, 0.5, 1000.0, 9.81, CELLS).unwrap();
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(liquid.respond(black_box(&pitch), 9.81, 0.005).unwrap()))
+        });
+    }
     g.finish();
 }
 

@@ -206,8 +206,6 @@ pub struct Peaks {
     pub mx_abs: f64,
     /// Largest `|my|`, N m.
     pub my_abs: f64,
-    /// Time of the first local maximum of the horizontal force's magnitude, s.
-    pub t_first_max: f64,
 }
 
 /// Centred running means of `v` sampled every `dt` over `window` s (shorter at the ends).
@@ -235,35 +233,10 @@ pub fn peaks(columns: &[(String, Vec<f64>)], dt: f64, window: f64) -> Peaks {
             .map(|(_, v)| running_mean(v, dt, window))
             .unwrap_or_default()
     };
-    let (t, fx, fy, fz, mx, my) = (
-        get("t"),
-        get("fx"),
-        get("fy"),
-        get("fz"),
-        get("mx"),
-        get("my"),
-    );
+    let (fx, fy, fz, mx, my) = (get("fx"), get("fy"), get("fz"), get("mx"), get("my"));
     let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
     let abs_max = |v: &[f64]| v.iter().map(|x| x.abs()).fold(0.0, f64::max);
-    let horizontal: Vec<f64> = fx.iter().zip(&fy).map(|(x, y)| x.hypot(*y)).collect();
-    // The first local maximum that stands out: at least 2 % of the series' largest above
-    // the smallest value that follows it up to the next larger value.
-    let top = max(&horizontal);
-    let mut t_first_max = t.last().copied().unwrap_or(0.0);
-    for i in 1..horizontal.len().saturating_sub(1) {
-        if horizontal[i] >= horizontal[i - 1] && horizontal[i] > horizontal[i + 1] {
-            let after = horizontal[i + 1..]
-                .iter()
-                .take_while(|&&h| h <= horizontal[i])
-                .copied()
-                .fold(f64::INFINITY, f64::min);
-            if horizontal[i] - after >= 0.02 * top {
-                t_first_max = t[i];
-                break;
-            }
-        }
-    }
     Peaks {
         fx_max: max(&fx),
         fy_max: max(&fy),
@@ -271,7 +244,6 @@ pub fn peaks(columns: &[(String, Vec<f64>)], dt: f64, window: f64) -> Peaks {
         fz_max: max(&fz),
         mx_abs: abs_max(&mx),
         my_abs: abs_max(&my),
-        t_first_max,
     }
 }
 
@@ -279,15 +251,18 @@ pub fn peaks(columns: &[(String, Vec<f64>)], dt: f64, window: f64) -> Peaks {
 pub const VALIDATION_WINDOW: f64 = 0.05;
 
 /// How a response compares with a reference (a CFD solution) of the same case, by the
-/// validation's measures: peaks of [`VALIDATION_WINDOW`] running means ([`peaks`]).
+/// validation's measures: peaks of [`VALIDATION_WINDOW`] running means ([`peaks`]) and the
+/// phase of the horizontal force ([`phase`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Comparison {
     /// The plane the motion excites: `true` for roll (`a_r`), `false` for pitch (`a_p`).
     pub roll: bool,
     /// Peak horizontal force in the plane (`fy` in roll, `fx` in pitch), relative error, %.
     pub horizontal_peak_pct: f64,
-    /// Time of the first maximum of the horizontal force, model minus reference, s.
-    pub first_max_s: f64,
+    /// The lag of the model's horizontal force behind the reference's, s ([`phase`]).
+    pub lag_s: f64,
+    /// The correlation of the two at that lag.
+    pub correlation: f64,
     /// The smallest `fz`, model minus reference, in the liquid's weight.
     pub fz_min_w: f64,
     /// The largest `fz`, model minus reference, in the liquid's weight.
@@ -295,34 +270,101 @@ pub struct Comparison {
     /// Pitch: peak `|my|`, relative error, %. Roll: the model's peak `|mx|` in % of
     /// `m a R` (a circle's wall pressure passes through the axis).
     pub moment_pct: f64,
+    /// Pitch: the peak `|M_road|` of the moment about the road, `my + h fx` with `h` =
+    /// [`ROAD_HEIGHT`], relative error, %; roll: 0 (not a roll measure).
+    pub road_moment_pct: f64,
     /// Whether the liquid's centroid stayed inside the section at every sample.
     pub inside: bool,
 }
 
-/// The validation's bounds (issue 26): peaks within 10 %, `fz` extremes within 5 % of the
-/// weight, the first maximum within 0.2 s, the roll moment below 2 % of `m a R`.
-pub const PEAK_BOUND_PCT: f64 = 10.0;
-/// See [`PEAK_BOUND_PCT`].
-pub const FZ_BOUND_W: f64 = 0.05;
-/// See [`PEAK_BOUND_PCT`].
-pub const TIMING_BOUND_S: f64 = 0.2;
-/// See [`PEAK_BOUND_PCT`].
-pub const ROLL_MOMENT_BOUND_PCT: f64 = 2.0;
+/// The height of the tank's axis above the road in the project's vehicle, m: the lever of
+/// `fx` in the moment about the road that shifts the axle loads.
+pub const ROAD_HEIGHT: f64 = 2.2;
+
+/// The largest lag the phase measure looks at, s.
+pub const MAX_LAG_S: f64 = 0.2;
+
+/// The gates of the validation (issue 36), per plane. Pitch: peak `M_road` within 10 %,
+/// peak `fx` within 20 %, `fz` extremes within 0.25 W; roll: peak `fy` within 10 %, `mx`
+/// below 2 % of `m a R`, `fz` within 0.05 W; both: the phase's correlation at least 0.8
+/// (its lag within [`MAX_LAG_S`] by construction).
+pub const PITCH_ROAD_MOMENT_GATE_PCT: f64 = 10.0;
+/// See [`PITCH_ROAD_MOMENT_GATE_PCT`].
+pub const PITCH_FX_GATE_PCT: f64 = 20.0;
+/// See [`PITCH_ROAD_MOMENT_GATE_PCT`].
+pub const PITCH_FZ_GATE_W: f64 = 0.25;
+/// See [`PITCH_ROAD_MOMENT_GATE_PCT`].
+pub const ROLL_FY_GATE_PCT: f64 = 10.0;
+/// See [`PITCH_ROAD_MOMENT_GATE_PCT`].
+pub const ROLL_MOMENT_GATE_PCT: f64 = 2.0;
+/// See [`PITCH_ROAD_MOMENT_GATE_PCT`].
+pub const ROLL_FZ_GATE_W: f64 = 0.05;
+/// See [`PITCH_ROAD_MOMENT_GATE_PCT`].
+pub const CORRELATION_GATE: f64 = 0.8;
 
 impl Comparison {
-    /// Whether every measure is within its bound.
+    /// Whether every gate of the plane is met.
     pub fn passes(&self) -> bool {
-        self.horizontal_peak_pct.abs() <= PEAK_BOUND_PCT
-            && self.first_max_s.abs() <= TIMING_BOUND_S
-            && self.fz_min_w.abs() <= FZ_BOUND_W
-            && self.fz_max_w.abs() <= FZ_BOUND_W
+        let fz = if self.roll {
+            ROLL_FZ_GATE_W
+        } else {
+            PITCH_FZ_GATE_W
+        };
+        let common = self.correlation >= CORRELATION_GATE
+            && self.lag_s.abs() <= MAX_LAG_S
+            && self.fz_min_w.abs() <= fz
+            && self.fz_max_w.abs() <= fz
+            && self.inside;
+        common
             && if self.roll {
-                self.moment_pct <= ROLL_MOMENT_BOUND_PCT
+                self.horizontal_peak_pct.abs() <= ROLL_FY_GATE_PCT
+                    && self.moment_pct <= ROLL_MOMENT_GATE_PCT
             } else {
-                self.moment_pct.abs() <= PEAK_BOUND_PCT
+                self.horizontal_peak_pct.abs() <= PITCH_FX_GATE_PCT
+                    && self.road_moment_pct.abs() <= PITCH_ROAD_MOMENT_GATE_PCT
             }
-            && self.inside
     }
+}
+
+/// The phase of `model` against `reference` (series sampled every `dt` from `t = 0`): the
+/// lag in `[-MAX_LAG_S, MAX_LAG_S]` (a whole number of samples) that maximises the
+/// correlation of the two's [`VALIDATION_WINDOW`] running means over the record after
+/// `t = 0`, and that correlation. A positive lag: the model comes later.
+pub fn phase(model: &[f64], reference: &[f64], dt: f64) -> (f64, f64) {
+    let m = running_mean(model, dt, VALIDATION_WINDOW);
+    let r = running_mean(reference, dt, VALIDATION_WINDOW);
+    let n = m.len().min(r.len());
+    let max_k = (MAX_LAG_S / dt).round() as isize;
+    let mut best = (0.0, f64::NEG_INFINITY);
+    for k in -max_k..=max_k {
+        // Pairs (model at i + k, reference at i), both after t = 0.
+        let lo = 1.max(1 - k) as usize;
+        let hi = (n as isize).min(n as isize - k) as usize;
+        if hi < lo + 2 {
+            continue;
+        }
+        let pairs = (lo..hi).map(|i| (m[(i as isize + k) as usize], r[i]));
+        let count = (hi - lo) as f64;
+        let (sm, sr) = pairs
+            .clone()
+            .fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
+        let (mm, mr) = (sm / count, sr / count);
+        let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+        for (x, y) in pairs {
+            sxy += (x - mm) * (y - mr);
+            sxx += (x - mm) * (x - mm);
+            syy += (y - mr) * (y - mr);
+        }
+        let c = if sxx > 0.0 && syy > 0.0 {
+            sxy / (sxx * syy).sqrt()
+        } else {
+            0.0
+        };
+        if c > best.1 {
+            best = (k as f64 * dt, c);
+        }
+    }
+    best
 }
 
 /// Compares `model` with `reference` (columns of [`RESPONSE_COLUMNS`], sampled every `dt`)
@@ -359,6 +401,20 @@ pub fn compare(
     let inside = cx.iter().zip(&cy).zip(&cz).all(|((x, y), z)| {
         x.abs() <= half_length + tol && y.abs() <= half_width + tol && z.abs() <= half_height + tol
     });
+    let horizontal = if roll { "fy" } else { "fx" };
+    let (lag_s, correlation) = phase(&col(model, horizontal), &col(reference, horizontal), dt);
+    // The moment about the road: `my + h fx`, its largest magnitude of running means.
+    let road = |cols: &[(String, Vec<f64>)]| {
+        let road: Vec<f64> = col(cols, "my")
+            .iter()
+            .zip(col(cols, "fx"))
+            .map(|(my, fx)| my + ROAD_HEIGHT * fx)
+            .collect();
+        running_mean(&road, dt, VALIDATION_WINDOW)
+            .iter()
+            .map(|x| x.abs())
+            .fold(0.0, f64::max)
+    };
     Comparison {
         roll,
         horizontal_peak_pct: if roll {
@@ -366,7 +422,8 @@ pub fn compare(
         } else {
             pct(pm.fx_max, pr.fx_max)
         },
-        first_max_s: pm.t_first_max - pr.t_first_max,
+        lag_s,
+        correlation,
         fz_min_w: (pm.fz_min - pr.fz_min) / weight,
         fz_max_w: (pm.fz_max - pr.fz_max) / weight,
         moment_pct: if roll {
@@ -374,19 +431,28 @@ pub fn compare(
         } else {
             pct(pm.my_abs, pr.my_abs)
         },
+        road_moment_pct: if roll {
+            0.0
+        } else {
+            pct(road(model), road(reference))
+        },
         inside,
     }
 }
 
 impl std::fmt::Display for Comparison {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if !self.roll {
+            write!(f, "peak M_road {:+.1} %, ", self.road_moment_pct)?;
+        }
         write!(
             f,
-            "peak {} {:+.1} %, first maximum {:+.2} s, fz extremes {:+.3} W / {:+.3} W, {} {}, \
-             centroid {}: {}",
+            "peak {} {:+.1} %, lag {:+.3} s at correlation {:.3}, fz extremes {:+.3} W / \
+             {:+.3} W, {} {}, centroid {}: {}",
             if self.roll { "fy" } else { "fx" },
             self.horizontal_peak_pct,
-            self.first_max_s,
+            self.lag_s,
+            self.correlation,
             self.fz_min_w,
             self.fz_max_w,
             if self.roll {
@@ -405,9 +471,9 @@ impl std::fmt::Display for Comparison {
                 "outside the tank"
             },
             if self.passes() {
-                "within the validation's bounds"
+                "within the validation's gates"
             } else {
-                "outside the validation's bounds"
+                "outside the validation's gates"
             }
         )
     }
@@ -452,15 +518,20 @@ mod tests {
     }
 
     #[test]
-    fn running_means_and_the_first_maximum() {
+    fn running_means_peaks_and_the_phase() {
         let dt = 0.005;
         let t: Vec<f64> = (0..2000).map(|i| i as f64 * dt).collect();
-        // A damped oscillation about 1, fx = 1 - cos(2 t) e^(-t / 5): its first maximum is
-        // where tan(2 t) = -1 / 10.
-        let fx: Vec<f64> = t
-            .iter()
-            .map(|&t| 1.0 - (2.0 * t).cos() * (-t / 5.0).exp())
-            .collect();
+        // A damped oscillation about 1, fx = 1 - cos(2 t) e^(-t / 5), its largest value
+        // where tan(2 t) = -1 / 10 at its first swing.
+        let signal = |delay: f64| -> Vec<f64> {
+            t.iter()
+                .map(|&t| {
+                    let t = (t - delay).max(0.0);
+                    1.0 - (2.0 * t).cos() * (-t / 5.0).exp()
+                })
+                .collect()
+        };
+        let fx = signal(0.0);
         let zeros = vec![0.0; t.len()];
         let cols = vec![
             ("t".to_string(), t.clone()),
@@ -472,10 +543,18 @@ mod tests {
         ];
         let p = peaks(&cols, dt, 0.05);
         let t_max = 0.5 * (std::f64::consts::PI - 0.1f64.atan());
-        assert!((p.t_first_max - t_max).abs() < 0.006, "{p:?}");
         let exact = 1.0 - (2.0 * t_max).cos() * (-t_max / 5.0).exp();
         assert!((p.fx_max - exact).abs() < 1e-3, "{p:?}");
         let m = running_mean(&[1.0, 2.0, 3.0, 4.0], 1.0, 2.0);
         assert_eq!(m, vec![1.5, 2.0, 3.0, 3.5]);
+        // The same signal 60 ms later: the phase finds the lag at a correlation near 1;
+        // the other way round the lag is negative; beyond 0.2 s it is not found.
+        let later = signal(0.06);
+        let (lag, c) = phase(&later, &fx, dt);
+        assert!((lag - 0.06).abs() < 1e-9 && c > 0.999, "{lag} {c}");
+        let (lag, c) = phase(&fx, &later, dt);
+        assert!((lag + 0.06).abs() < 1e-9 && c > 0.999, "{lag} {c}");
+        let (lag, c) = phase(&signal(0.6), &fx, dt);
+        assert!(lag.abs() <= MAX_LAG_S + 1e-12 && c < 0.9, "{lag} {c}");
     }
 }

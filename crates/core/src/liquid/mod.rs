@@ -14,7 +14,9 @@
 //! * [`pendulum::BoundedPendulum`]: the paper's or the modal model's pendulums, nonlinear and
 //!   stopped where the surface they stand for wets the roof;
 //! * [`surge::Surge`]: shallow water along a box compartment, with a pressurised slot under
-//!   the roof (the pitch plane only; its own stepping).
+//!   the roof (the pitch plane only; its own stepping);
+//! * [`shallow::Shallow`]: the pitch plane's chosen liquid, second-order dispersive shallow
+//!   water along a compartment of any section, stepped by its owner (`step`, `loads`).
 //!
 //! [`tank::TankLiquids`] puts one liquid in each compartment of a tank and adds their loads.
 //! None of them met every bound of the validation on every case (docs/validation.md): they
@@ -40,6 +42,7 @@
 pub mod flat;
 pub mod motion;
 pub mod pendulum;
+pub mod shallow;
 pub mod surge;
 pub mod tank;
 

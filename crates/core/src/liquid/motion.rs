@@ -85,6 +85,21 @@ impl Motion {
         Ok(Self { rows })
     }
 
+    /// The same motion in one plane only: `a_r` set to 0 (`roll = false`, the pitch plane's
+    /// inputs) or `a_p` set to 0 (`roll = true`).
+    pub fn in_plane(&self, roll: bool) -> Self {
+        let rows = self
+            .rows
+            .iter()
+            .map(|r| MotionRow {
+                t: r.t,
+                a_p: if roll { 0.0 } else { r.a_p },
+                a_r: if roll { r.a_r } else { 0.0 },
+            })
+            .collect();
+        Self { rows }
+    }
+
     /// The largest `|a_p|` and `|a_r|` of the motion, m/s^2.
     pub fn largest_inputs(&self) -> (f64, f64) {
         self.rows.iter().fold((0.0, 0.0), |(p, r), row| {

@@ -4,6 +4,7 @@
 use super::flat::FlatSurface;
 use super::motion::Motion;
 use super::pendulum::BoundedPendulum;
+use super::shallow::{CELLS, Shallow};
 use super::surge::Surge;
 use super::{Loads, ResponseRow, TankLiquid, respond};
 use crate::SloshModel;
@@ -305,4 +306,79 @@ pub fn surge_response(
         parts.push((x, surge.mass(), surge.respond(motion, dt)?));
     }
     Ok(combine(parts))
+}
+
+/// The shallow-water pitch liquid's response of a tank's compartments to `motion`
+/// ([`Shallow`]: any section, the pitch plane only), on `cells` cells per compartment.
+pub fn shallow_response(
+    tank: &TankParams,
+    gravity: f64,
+    motion: &Motion,
+    dt: f64,
+    cells: usize,
+) -> Result<Vec<ResponseRow>, ParamError> {
+    let mut geometric = *tank;
+    geometric.slosh_model = SloshModel::Geometric;
+    geometric.validate()?;
+    let n = tank.compartments as usize;
+    let l = tank.length / n as f64;
+    let mut parts = Vec::new();
+    for (i, fill) in tank.compartment_fills().into_iter().enumerate() {
+        if fill == 0.0 {
+            continue;
+        }
+        let liquid = Shallow::new(tank.section_shape(), l, fill, tank.density, gravity, cells)
+            .map_err(|mut e| {
+                if n > 1 && e.field == "tank.fill" {
+                    e.field = format!("tank.fills[{i}]");
+                }
+                e
+            })?;
+        let x = 0.5 * tank.length - (i as f64 + 0.5) * l;
+        parts.push((x, liquid.mass(), liquid.respond(motion, gravity, dt)?));
+    }
+    Ok(combine(parts))
+}
+
+/// The liquid per plane (docs/validation.md, "The chosen liquid of each plane"): the roll
+/// plane's inputs move the bounded modal pendulums, the pitch plane's the shallow-water
+/// liquid; `fy`, `mx` and `cy` are the roll liquid's, `fx`, `my` and `cx` the pitch liquid's,
+/// and each plane adds its departure from rest to `fz` and `cz`.
+pub fn planes_response(
+    tank: &TankParams,
+    gravity: f64,
+    restitution: f64,
+    motion: &Motion,
+    dt: f64,
+    max_step: f64,
+) -> Result<Vec<ResponseRow>, ParamError> {
+    let roll = TankLiquids::new(tank, SloshModel::Modal, gravity, restitution)?.respond(
+        &motion.in_plane(true),
+        dt,
+        max_step,
+    );
+    let pitch = shallow_response(tank, gravity, &motion.in_plane(false), dt, CELLS)?;
+    let (w, cz_rest) = (-pitch[0].loads.force[2], pitch[0].loads.centroid[2]);
+    Ok(roll
+        .iter()
+        .zip(&pitch)
+        .map(|(r, p)| {
+            let (lr, lp) = (r.loads, p.loads);
+            // Each plane's departure from rest, the pitch liquid's first (0 exactly at rest).
+            let force = [lp.force[0], lr.force[1], lr.force[2] + (lp.force[2] + w)];
+            ResponseRow {
+                t: p.t,
+                force,
+                loads: Loads {
+                    force,
+                    moment: [lr.moment[0], lp.moment[1]],
+                    centroid: [
+                        lp.centroid[0],
+                        lr.centroid[1],
+                        lr.centroid[2] + (lp.centroid[2] - cz_rest),
+                    ],
+                },
+            }
+        })
+        .collect())
 }

@@ -42,11 +42,14 @@ pub(super) struct LiquidArgs {
     /// time given twice a jump): write the liquid's loads on the tank to --out.
     #[arg(long)]
     motion: Option<PathBuf>,
-    /// With --motion: the liquid model, `modal` or `paper` (their pendulums, bounded by the
-    /// roof), `geometric` (the flat surface in the exact geometry) or `surge` (shallow water
-    /// along a box's length, the pitch plane); docs/validation.md has their errors.
-    #[arg(long, default_value = "modal", requires = "motion")]
-    model: String,
+    /// With --motion: the liquid model. By default each plane's chosen liquid (the bounded
+    /// modal pendulum in roll, the dispersive shallow water in pitch; docs/validation.md);
+    /// or one model for both planes: `modal` or `paper` (their pendulums, bounded by the
+    /// roof), `geometric` (the flat surface in the exact geometry); or a pitch-plane model:
+    /// `shallow` (dispersive shallow water along the compartment, any section) or `surge`
+    /// (first-order shallow water along a box).
+    #[arg(long, requires = "motion")]
+    model: Option<String>,
     /// With --motion: the sampling interval of the response, s.
     #[arg(long, default_value_t = 0.005, requires = "motion")]
     dt: f64,
@@ -92,7 +95,7 @@ pub(super) fn cmd_liquid(a: LiquidArgs) -> Result<ExitCode> {
         return super::liquid_response::cmd_response(super::liquid_response::ResponseOptions {
             tank: &a.tank,
             motion,
-            model: &a.model,
+            model: a.model.as_deref(),
             dt: a.dt,
             restitution: a.restitution,
             out: a.out.as_deref(),

@@ -8,7 +8,7 @@ use crate::plot::lines::{LinePanel, plot_line_panels};
 use crate::response::{Columns, compare, read_motion, read_response_csv, response_columns};
 use anyhow::Result;
 use slosh_core::SloshModel;
-use slosh_core::liquid::tank::{TankLiquids, surge_response};
+use slosh_core::liquid::tank::{TankLiquids, planes_response, shallow_response, surge_response};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -16,7 +16,7 @@ use std::process::ExitCode;
 pub(super) struct ResponseOptions<'a> {
     pub tank: &'a TankArgs,
     pub motion: &'a Path,
-    pub model: &'a str,
+    pub model: Option<&'a str>,
     pub dt: f64,
     pub restitution: f64,
     pub out: Option<&'a Path>,
@@ -33,18 +33,35 @@ const MAX_STEP: f64 = 0.001;
 /// suite's mesh).
 const SURGE_CELLS: usize = 264;
 
+/// Cells along a compartment of the shallow-water pitch liquid.
+const SHALLOW_CELLS: usize = slosh_core::liquid::shallow::CELLS;
+
+/// The liquid a response runs.
+#[derive(Debug, Clone, Copy)]
+enum Choice {
+    /// One slosh model for both planes.
+    Slosh(SloshModel),
+    /// The pitch plane's first-order shallow water (boxes).
+    Surge,
+    /// The pitch plane's dispersive shallow water.
+    Shallow,
+    /// Each plane's chosen liquid.
+    Planes,
+}
+
 pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
-    // `surge` is the pitch plane's shallow-water candidate; the others are slosh models.
-    let surge = o.model == "surge";
-    let model = if surge {
-        SloshModel::Geometric
-    } else {
-        SloshModel::from_name(o.model).ok_or_else(|| {
+    // No model: each plane's chosen liquid; `shallow` and `surge` are pitch-plane models,
+    // the others slosh models of both planes.
+    let choice = match o.model {
+        None => Choice::Planes,
+        Some("shallow") => Choice::Shallow,
+        Some("surge") => Choice::Surge,
+        Some(name) => Choice::Slosh(SloshModel::from_name(name).ok_or_else(|| {
             UsageError(format!(
-                "--model {}: expected one of geometric, modal, paper, surge",
-                o.model
+                "--model {name}: expected one of geometric, modal, paper, shallow, surge \
+                 (or no --model for each plane's chosen liquid)"
             ))
-        })?
+        })?),
     };
     if !(o.dt.is_finite() && (1e-4..=0.1).contains(&o.dt)) {
         return Err(UsageError(format!(
@@ -106,20 +123,37 @@ pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
             UsageError("every compartment is empty: there is no liquid to move".into()).into(),
         );
     }
-    let rows = if surge {
-        surge_response(&tank, vehicle.gravity, &motion, o.dt, SURGE_CELLS).map_err(|e| {
-            if e.field == "a_r" {
-                UsageError(format!("--motion {}: {e}", o.motion.display())).into()
-            } else {
-                o.tank.error(&tank, e)
-            }
-        })?
-    } else {
-        TankLiquids::new(&tank, model, vehicle.gravity, o.restitution)
-            .map_err(|e| o.tank.error(&tank, e))?
-            .respond(&motion, o.dt, MAX_STEP.min(o.dt))
+    let motion_error = |e: slosh_core::ParamError| -> anyhow::Error {
+        if e.field == "a_r" {
+            UsageError(format!("--motion {}: {e}", o.motion.display())).into()
+        } else {
+            o.tank.error(&tank, e)
+        }
     };
-    let model_name = if surge { "surge" } else { model.as_str() };
+    let rows = match choice {
+        Choice::Surge => surge_response(&tank, vehicle.gravity, &motion, o.dt, SURGE_CELLS)
+            .map_err(motion_error)?,
+        Choice::Shallow => shallow_response(&tank, vehicle.gravity, &motion, o.dt, SHALLOW_CELLS)
+            .map_err(motion_error)?,
+        Choice::Planes => planes_response(
+            &tank,
+            vehicle.gravity,
+            o.restitution,
+            &motion,
+            o.dt,
+            MAX_STEP.min(o.dt),
+        )
+        .map_err(motion_error)?,
+        Choice::Slosh(model) => TankLiquids::new(&tank, model, vehicle.gravity, o.restitution)
+            .map_err(|e| o.tank.error(&tank, e))?
+            .respond(&motion, o.dt, MAX_STEP.min(o.dt)),
+    };
+    let model_name = match choice {
+        Choice::Surge => "surge",
+        Choice::Shallow => "shallow",
+        Choice::Planes => "per-plane",
+        Choice::Slosh(model) => model.as_str(),
+    };
     let columns = response_columns(&rows);
     let view: Vec<(&str, &[f64])> = columns.iter().map(|(k, v)| (*k, v.as_slice())).collect();
     crate::results::write_history(out, &view)?;
