@@ -19,8 +19,11 @@
 //!   water along a compartment of any section, stepped by its owner (`step`, `loads`).
 //!
 //! [`tank::TankLiquids`] puts one liquid in each compartment of a tank and adds their loads.
-//! None of them met every bound of the validation on every case (docs/validation.md): they
-//! answer the tank-response problem, and vehicle runs keep the linear models.
+//! [`tank::planes_response`] runs each plane's chosen liquid: the bounded modal pendulum in
+//! roll, which meets every gate of the validation on every roll case, and the shallow-water
+//! liquid in pitch, which meets them on 8 of the 9 pitch cases and is the best by the moment
+//! about the road (docs/validation.md). They answer the tank-response problem; vehicle runs
+//! keep the linear models until the vehicle steps them.
 //!
 //! ```
 //! use slosh_core::liquid::{flat::FlatSurface, motion::{Motion, MotionRow}, respond};

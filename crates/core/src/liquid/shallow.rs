@@ -178,6 +178,7 @@ impl Section {
         a > self.a_roof
     }
 
+    #[inline]
     fn column(&self, a: f64) -> Column {
         if a > self.a_roof {
             let e = (a - self.a_roof) / self.slot;
@@ -263,6 +264,7 @@ pub struct Shallow {
     flux: Vec<[f64; 2]>,
     q_old: Vec<f64>,
     sweep_d: Vec<f64>,
+    depth: Vec<f64>,
     sweep_c: Vec<f64>,
 }
 
@@ -365,6 +367,7 @@ impl Shallow {
             flux: vec![[0.0; 2]; cells + 1],
             q_old: vec![0.0; cells],
             sweep_d: vec![0.0; cells],
+            depth: vec![0.0; cells],
             sweep_c: vec![0.0; cells],
         };
         let rest = Record {
@@ -436,6 +439,7 @@ impl Shallow {
     }
 
     /// The physical flux of a state and its velocity and wave speed.
+    #[inline]
     fn physical(&self, (a, q): (f64, f64), g_n: f64) -> ([f64; 2], f64, f64) {
         let col = self.section.column(a);
         if a <= self.dry {
@@ -445,7 +449,19 @@ impl Shallow {
         ([q, q * u + g_n * col.moment], u, (g_n * col.depth).sqrt())
     }
 
+    /// The physical flux of a state alone (the predictor's).
+    #[inline]
+    fn flux_of(&self, (a, q): (f64, f64), g_n: f64) -> [f64; 2] {
+        let moment = self.section.column(a).moment;
+        if a <= self.dry {
+            [0.0, g_n * moment]
+        } else {
+            [q, q * (q / a) + g_n * moment]
+        }
+    }
+
     /// The HLL flux between a left and a right state.
+    #[inline]
     fn hll(&self, l: (f64, f64), r: (f64, f64), g_n: f64) -> [f64; 2] {
         let (fl, ul, cl) = self.physical(l, g_n);
         let (fr, ur, cr) = self.physical(r, g_n);
@@ -482,8 +498,11 @@ impl Shallow {
             .iter()
             .zip(&self.q)
             .map(|(&a, &q)| {
-                let (_, u, c) = self.physical((a, q), g_n);
-                u.abs() + c
+                if a <= self.dry {
+                    0.0
+                } else {
+                    (q / a).abs() + (g_n * self.section.column(a).depth).sqrt()
+                }
             })
             .fold(0.0, f64::max)
     }
@@ -513,8 +532,8 @@ impl Shallow {
             let predict = |da: f64, dq: f64| {
                 let l = (a - 0.5 * da, q - 0.5 * dq);
                 let r = (a + 0.5 * da, q + 0.5 * dq);
-                let (fl, _, _) = self.physical(l, g_n);
-                let (fr, _, _) = self.physical(r, g_n);
+                let fl = self.flux_of(l, g_n);
+                let fr = self.flux_of(r, g_n);
                 let ua = -half * (fr[0] - fl[0]);
                 let uq = -half * (fr[1] - fl[1]) + 0.5 * h * b * a;
                 ([l.0 + ua, l.1 + uq], [r.0 + ua, r.1 + uq])
@@ -574,23 +593,32 @@ impl Shallow {
         let n = self.a.len();
         let inv_dx2 = 1.0 / (self.dx * self.dx);
         let beta = self.dispersion;
+        // Each column's depth once; negative where it touches the roof or is dry (no
+        // correction there).
+        for i in 0..n {
+            let a = self.a[i];
+            self.depth[i] = if self.section.full(a) || a <= self.dry {
+                -1.0
+            } else {
+                self.section.column(a).depth
+            };
+        }
         let face = |s: &Self, i: usize, j: usize| -> f64 {
-            let (ai, aj) = (s.a[i], s.a[j]);
-            if s.section.full(ai) || s.section.full(aj) || ai <= s.dry || aj <= s.dry {
+            let (hi, hj) = (s.depth[i], s.depth[j]);
+            if hi < 0.0 || hj < 0.0 {
                 0.0
             } else {
                 // The depths' product: the coupling vanishes toward a drying column, whose
                 // thin flux an average depth would drive.
-                let h2 = s.section.column(ai).depth * s.section.column(aj).depth;
+                let h2 = hi * hj;
                 beta * h2 * inv_dx2
             }
         };
         let wall = |s: &Self, i: usize| -> f64 {
-            let a = s.a[i];
-            if s.section.full(a) || a <= s.dry {
+            let h = s.depth[i];
+            if h < 0.0 {
                 0.0
             } else {
-                let h = s.section.column(a).depth;
                 2.0 * beta * h * h * inv_dx2
             }
         };
