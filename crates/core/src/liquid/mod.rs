@@ -14,11 +14,16 @@
 //! * [`pendulum::BoundedPendulum`]: the paper's or the modal model's pendulums, nonlinear and
 //!   stopped where the surface they stand for wets the roof;
 //! * [`surge::Surge`]: shallow water along a box compartment, with a pressurised slot under
-//!   the roof (the pitch plane only; its own stepping).
+//!   the roof (the pitch plane only; its own stepping);
+//! * [`shallow::Shallow`]: the pitch plane's chosen liquid, second-order dispersive shallow
+//!   water along a compartment of any section, stepped by its owner (`step`, `loads`).
 //!
 //! [`tank::TankLiquids`] puts one liquid in each compartment of a tank and adds their loads.
-//! None of them met every bound of the validation on every case (docs/validation.md): they
-//! answer the tank-response problem, and vehicle runs keep the linear models.
+//! [`tank::planes_response`] runs each plane's chosen liquid: the bounded modal pendulum in
+//! roll, which meets every gate of the validation on every roll case, and the shallow-water
+//! liquid in pitch, which meets them on 8 of the 9 pitch cases and is the best by the moment
+//! about the road (docs/validation.md). They answer the tank-response problem; vehicle runs
+//! keep the linear models until the vehicle steps them.
 //!
 //! ```
 //! use slosh_core::liquid::{flat::FlatSurface, motion::{Motion, MotionRow}, respond};
@@ -40,6 +45,7 @@
 pub mod flat;
 pub mod motion;
 pub mod pendulum;
+pub mod shallow;
 pub mod surge;
 pub mod tank;
 
