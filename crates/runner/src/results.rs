@@ -787,8 +787,6 @@ pub fn write_history(path: &Path, columns: &[(&str, &[f64])]) -> anyhow::Result<
             v.len()
         );
     }
-    let parent = parent_dir(path);
-    fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -800,16 +798,14 @@ pub fn write_history(path: &Path, columns: &[(&str, &[f64])]) -> anyhow::Result<
                 .map(|(name, v)| Column::new((*name).into(), *v))
                 .collect();
             let mut df = DataFrame::new(n, cols)?;
-            let file =
-                File::create(path).with_context(|| format!("creating {}", path.display()))?;
-            ParquetWriter::new(file)
-                .with_compression(ParquetCompression::Zstd(None))
-                .finish(&mut df)
-                .with_context(|| format!("writing {}", path.display()))?;
+            crate::atomic::replace(path, |file| {
+                ParquetWriter::new(file)
+                    .with_compression(ParquetCompression::Zstd(None))
+                    .finish(&mut df)?;
+                Ok(())
+            })?;
         }
-        Some("csv") => {
-            let file =
-                File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        Some("csv") => crate::atomic::replace(path, |file| {
             let mut w = BufWriter::new(file);
             let header: Vec<String> = columns.iter().map(|(name, _)| csv_field(name)).collect();
             writeln!(w, "{}", header.join(","))?;
@@ -823,9 +819,8 @@ pub fn write_history(path: &Path, columns: &[(&str, &[f64])]) -> anyhow::Result<
                 }
                 w.write_all(b"\n")?;
             }
-            w.flush()
-                .with_context(|| format!("writing {}", path.display()))?;
-        }
+            Ok(w.flush()?)
+        })?,
         _ => bail!(
             "unknown history file extension of {} (expected .parquet or .csv)",
             path.display()

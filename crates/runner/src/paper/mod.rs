@@ -241,7 +241,7 @@ pub fn cmd_paper(args: PaperArgs) -> Result<ExitCode> {
     let total = started.elapsed().as_secs_f64();
     let md = r.render(&ctx, &command, &ran, args.replicates, runs_seconds, total);
     let path = args.out.join("REPORT.md");
-    std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))?;
+    crate::atomic::write_bytes(&path, md.as_bytes())?;
     println!(
         "{} written with {} figures in {:.1} s",
         path.display(),

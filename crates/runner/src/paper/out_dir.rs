@@ -111,12 +111,11 @@ pub fn claim(out: &Path, studies: &[&str], force: bool) -> Result<()> {
         std::fs::remove_dir(&dir).with_context(|| format!("removing {}", dir.display()))?;
     }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    std::fs::write(
-        out.join(MARKER),
-        "This folder is written by `slosh paper`; the command replaces only the files it \
-         writes here.\n",
-    )
-    .with_context(|| format!("writing {}", out.join(MARKER).display()))?;
+    crate::atomic::write_bytes(
+        &out.join(MARKER),
+        b"This folder is written by `slosh paper`; the command replaces only the files it \
+          writes here.\n",
+    )?;
     Ok(())
 }
 
