@@ -32,8 +32,12 @@ use crate::run::{
     check_breakpoints,
 };
 use crate::stepper::{PlaneState, PlaneStepper};
-use crate::vehicle::Cargo;
 use nalgebra::Vector4;
+
+mod kernel;
+mod overrides;
+use kernel::{ExactParts, LaneKernel, Lanes, lanes};
+use overrides::{Override, overrides};
 
 /// Runs stepped together by [`Simulator::run_batch`].
 pub const LANES: usize = 8;
@@ -45,131 +49,6 @@ pub use crate::dispatch::VectorUnit;
 /// lane order first (2 x 64 x 8 values, 8 KiB), and the feed steps a block between overrides
 /// in one loop.
 const BLOCK: usize = 64;
-
-/// `[component][lane]`.
-type Lanes<const L: usize> = [[f64; L]; 4];
-
-/// One plane's exact discretisation in every lane, each lane with its own plant (a random
-/// design gives every run its own): `phi[i][j][l]` is `Phi[(i, j)]` of lane `l`. A lane's
-/// row is then one vector load where a shared plant's would be a broadcast, at the same cost.
-#[derive(Clone, Copy)]
-#[repr(C, align(64))]
-struct LaneKernel<const L: usize> {
-    /// `Phi` by rows, by lane.
-    phi: [[[f64; L]; 4]; 4],
-    g1: [[f64; L]; 4],
-    g2: [[f64; L]; 4],
-    /// The same in every lane: a lane's step is the single run's, and that has its
-    /// first-order term or not.
-    first_order: bool,
-    /// Suspension moment `k theta + c theta'`.
-    stiffness: [f64; L],
-    damping: [f64; L],
-    /// 1 where the lane's cargo sloshes.
-    sloshing: [f64; L],
-}
-
-/// The parts of an exact stepper the lanes use; `None` for the lagged and RK4 schemes.
-struct ExactParts<'p> {
-    phi: &'p nalgebra::Matrix4<f64>,
-    g1: &'p Vector4<f64>,
-    g2: &'p Vector4<f64>,
-    first_order: bool,
-    stiffness: f64,
-    damping: f64,
-    sloshing: bool,
-}
-
-impl<'p> ExactParts<'p> {
-    fn of(stepper: &'p PlaneStepper) -> Option<Self> {
-        match stepper {
-            PlaneStepper::Exact {
-                plane,
-                phi,
-                g1,
-                g2,
-                first_order,
-                ..
-            } => Some(Self {
-                phi,
-                g1,
-                g2,
-                first_order: *first_order,
-                stiffness: plane.stiffness,
-                damping: plane.damping,
-                sloshing: plane.cargo == Cargo::Sloshing,
-            }),
-            _ => None,
-        }
-    }
-}
-
-impl<const L: usize> LaneKernel<L> {
-    /// The kernel of lane `l`'s exact stepper `steppers[l]`; `None` where a lane's scheme
-    /// has no exact step (lagged, RK4). The steppers share their scheme
-    /// ([`lanes_compatible`]), so their first-order term too.
-    fn of(steppers: [&PlaneStepper; L]) -> Option<Self> {
-        let parts: Vec<ExactParts<'_>> = steppers
-            .iter()
-            .map(|s| ExactParts::of(s))
-            .collect::<Option<_>>()?;
-        let first_order = parts[0].first_order;
-        debug_assert!(parts.iter().all(|p| p.first_order == first_order));
-        Some(Self {
-            phi: std::array::from_fn(|i| std::array::from_fn(|j| lanes(|l| parts[l].phi[(i, j)]))),
-            g1: std::array::from_fn(|i| lanes(|l| parts[l].g1[i])),
-            g2: std::array::from_fn(|i| lanes(|l| parts[l].g2[i])),
-            first_order,
-            stiffness: lanes(|l| parts[l].stiffness),
-            damping: lanes(|l| parts[l].damping),
-            sloshing: lanes(|l| if parts[l].sloshing { 1.0 } else { 0.0 }),
-        })
-    }
-
-    /// One step of every lane, with the input linear from `start` to `end`: each lane's
-    /// rows are `exact_row`, the single run's step.
-    #[inline(always)]
-    fn step(&self, y: &mut Lanes<L>, start: &[f64; L], end: &[f64; L]) {
-        if self.first_order {
-            self.step_of::<true>(y, start, end)
-        } else {
-            self.step_of::<false>(y, start, end)
-        }
-    }
-
-    /// [`Self::step`] with its first-order term (`FIRST_ORDER`, the kernel's
-    /// `first_order`) known when compiled: a block's loop tests it once, not at every row.
-    #[inline(always)]
-    fn step_of<const FIRST_ORDER: bool>(&self, y: &mut Lanes<L>, start: &[f64; L], end: &[f64; L]) {
-        debug_assert_eq!(FIRST_ORDER, self.first_order);
-        let old = *y;
-        let change: [f64; L] = lanes(|l| end[l] - start[l]);
-        // `exact_row` written out over the lanes (the same operations in the same order),
-        // as plain loops over the lanes: building each lane's row as an array and calling it
-        // made the compiler vectorise along the row, with shuffles, instead of the lanes.
-        for (i, row) in self.phi.iter().enumerate() {
-            let mut acc = [0.0; L];
-            for l in 0..L {
-                let mut a = row[0][l].mul_add(old[0][l], row[1][l] * old[1][l]);
-                a = row[2][l].mul_add(old[2][l], a);
-                a = row[3][l].mul_add(old[3][l], a);
-                acc[l] = self.g1[i][l].mul_add(start[l], a);
-            }
-            if FIRST_ORDER {
-                for l in 0..L {
-                    acc[l] = self.g2[i][l].mul_add(change[l], acc[l]);
-                }
-            }
-            y[i] = acc;
-        }
-    }
-}
-
-/// `[f(0), f(1), ..]`: one operation over all lanes.
-#[inline(always)]
-fn lanes<const L: usize>(f: impl Fn(usize) -> f64) -> [f64; L] {
-    std::array::from_fn(f)
-}
 
 /// Everything the lanes need, lane by lane: both planes and the load model.
 #[derive(Clone, Copy)]
@@ -493,52 +372,6 @@ fn recurrence(
         pitch_kernel.step(&mut y[1], &pitch[n], &pitch[n + 1]);
     }
     y.0
-}
-
-/// A step at which a lane's input is not simply its samples, as its breakpoints make it: a
-/// breakpoint on a sample sets a one-sided value there, and one inside a step that must be
-/// split leaves the lanes' arithmetic altogether.
-struct Override<'a> {
-    step: usize,
-    roll: SlowStep<'a>,
-    pitch: SlowStep<'a>,
-    split: bool,
-}
-
-/// The overrides of one lane over `steps`, found from its breakpoints alone by walking its
-/// cursors through the steps that reach one (which leaves them where the single run's are
-/// at the end of `steps`). Most breakpoints of a winding road are kinks inside a step,
-/// which change nothing there and give no override.
-fn overrides<'a>(
-    sim: &Simulator,
-    run: &mut RunInProgress<'a, PlanarState>,
-    steps: usize,
-) -> Vec<Override<'a>> {
-    let mut list = Vec::new();
-    let slow = |run: &RunInProgress<'_, PlanarState>, i: usize| {
-        run.roll_cursor
-            .first_slow_step(i)
-            .min(run.pitch_cursor.first_slow_step(i))
-    };
-    let mut i = slow(run, 0);
-    while i < steps {
-        let roll = run.roll_cursor.step_ahead(i);
-        let pitch = run.pitch_cursor.step_ahead(i);
-        // Whether a step splits depends on its interior breakpoints alone.
-        let split = sim.stepper.roll.splits(&roll.input(0.0, 0.0))
-            || sim.stepper.pitch.splits(&pitch.input(0.0, 0.0));
-        let sets_an_end = |s: &SlowStep<'_>| s.start.is_some() || s.end.is_some();
-        if split || sets_an_end(&roll) || sets_an_end(&pitch) {
-            list.push(Override {
-                step: i,
-                roll,
-                pitch,
-                split,
-            });
-        }
-        i = slow(run, i + 1);
-    }
-    list
 }
 
 /// [`LANES`] runs of one simulator stepped together as their samples arrive, in blocks of
@@ -1056,96 +889,4 @@ fn axle(front: bool) -> Axle {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::{Cargo, Preset, SolverSettings, TankerModel};
-
-    /// The divergence bounds hold for a lane whose largest angles are inside them and whose
-    /// state is finite: a NaN, which the running maxima pass over, fails the lane.
-    #[test]
-    fn a_lane_is_in_bounds_with_its_angles_inside_and_its_state_finite() {
-        let mut m = LaneMetrics::<LANES>::new();
-        m.theta_abs_max = [1.5; LANES];
-        m.phi_abs_max = [3.1; LANES];
-        m.theta_abs_max[1] = 1.6;
-        m.phi_abs_max[2] = 3.2;
-        let roll = [[0.1; LANES]; 4];
-        let mut pitch = [[0.1; LANES]; 4];
-        pitch[1][3] = f64::NAN;
-        pitch[3][4] = f64::INFINITY;
-        let inside: Vec<bool> = (0..LANES).map(|l| m.in_bounds(l, &roll, &pitch)).collect();
-        assert_eq!(inside[..5], [true, false, false, false, false]);
-        assert!(inside[5..].iter().all(|&b| b));
-    }
-
-    /// Every compiled variant of the lanes' blocks (AVX-512, AVX2, baseline) gives the same
-    /// states and metrics to the last bit, so results do not depend on the CPU.
-    #[test]
-    fn every_variant_of_the_block_gives_the_same_bits() {
-        let (vehicle, tank) = Preset::PaperTable1.params();
-        let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
-        let sim = Simulator::new(&model, SolverSettings::default()).unwrap();
-        // Inputs that make some lanes lift a wheel.
-        let samples = 20 * BLOCK + 1;
-        let input =
-            |n: usize, l: usize, w: f64| (0.4 + 0.3 * l as f64) * (w * n as f64 * 0.005).sin();
-        let roll: Vec<[f64; LANES]> = (0..samples)
-            .map(|n| std::array::from_fn(|l| input(n, l, 2.0) * 2.5))
-            .collect();
-        let pitch: Vec<[f64; LANES]> = (0..samples)
-            .map(|n| std::array::from_fn(|l| input(n, l, 1.3)))
-            .collect();
-        let run = |unit: VectorUnit| {
-            let mut feed = sim.lane_feed([[&[][..]; 2]; LANES], samples).unwrap();
-            feed.unit = unit;
-            feed.feed(&roll, &pitch);
-            let s = &feed.state;
-            let m = &s.metrics;
-            let fields = [
-                m.front_max,
-                m.rear_max,
-                m.front_peak_index,
-                m.rear_peak_index,
-                m.sum_front,
-                m.sum_rear,
-                m.sum_max,
-                m.front_lift_index,
-                m.rear_lift_index,
-                m.slosh_roll,
-                m.slosh_pitch,
-                m.front_half_min,
-                m.rear_half_min,
-                m.theta_abs_max,
-                m.phi_abs_max,
-            ];
-            let bits: Vec<u64> = s
-                .roll
-                .iter()
-                .chain(&s.pitch)
-                .chain(&fields)
-                .flatten()
-                .map(|v| v.to_bits())
-                .collect();
-            let lifts: [f64; LANES] =
-                std::array::from_fn(|l| m.front_lift_index[l].min(m.rear_lift_index[l]));
-            (bits, lifts)
-        };
-        let (baseline, lifts) = run(VectorUnit::Baseline);
-        let lifted = lifts.iter().filter(|i| i.is_finite()).count();
-        assert!(lifted > 0 && lifted < LANES, "{lifted} lanes lift a wheel");
-        let unit = VectorUnit::detect();
-        if unit != VectorUnit::Baseline {
-            // Every CPU with AVX-512F has AVX2.
-            assert!(
-                run(VectorUnit::Avx2).0 == baseline,
-                "AVX2 differs from the baseline"
-            );
-        }
-        if unit == VectorUnit::Avx512 {
-            assert!(
-                run(VectorUnit::Avx512).0 == baseline,
-                "AVX-512 differs from the baseline"
-            );
-        }
-    }
-}
+mod tests;

@@ -83,28 +83,6 @@ pub fn output_bytes(runs: u64, cells: u64, chunk_size: u64) -> (f64, f64) {
     )
 }
 
-/// The disk a whole study writes, bytes: its parts and its summary (for a subset study, its
-/// levels' parts at most and its saved state and result), with a points design's ids in
-/// every part and in the summary.
-pub fn study_output_bytes(study: &crate::study::Study) -> (f64, f64) {
-    let d = &study.design;
-    if let Some(s) = &study.subset {
-        let n = s.settings.samples_per_level as u64;
-        let chains = ((s.settings.p0 * n as f64).round() as u64).max(1);
-        let levels = s.settings.max_levels as u64;
-        let runs = n + (levels - 1) * (n - chains);
-        let normals = study.normal_inputs().map_or(0, |i| i.len());
-        return subset_output_bytes(runs, levels, chains, normals);
-    }
-    let (parts, summary) = output_bytes(d.n_runs(), d.n_cells(), study.output.chunk_size);
-    // A run's id is written with it, and again in its cell's row of the summary.
-    let ids = study
-        .point_ids
-        .as_ref()
-        .map_or(0.0, |ids| ids.iter().map(|id| id.len() as f64).sum());
-    (parts + ids, summary + ids)
-}
-
 /// The estimates of a study (the largest over the configurations checked).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Budget {

@@ -240,7 +240,7 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
                 String::new()
             }
         );
-        let (part_bytes, summary_bytes) = crate::budget::study_output_bytes(&study);
+        let (part_bytes, summary_bytes) = crate::exec::study_output_bytes(&study);
         println!(
             "  in all: {runs} run(s), about {} on {threads} thread(s), about {} on disk ({} of \
              parts, {} of summary)",
@@ -254,7 +254,7 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
     // What `slosh run` will need, against what this machine has now (it refuses more).
     let memory = study.budget.memory_bytes(threads);
     let available = crate::budget::available_memory();
-    let (part_bytes, summary_bytes) = crate::budget::study_output_bytes(&study);
+    let (part_bytes, summary_bytes) = crate::exec::study_output_bytes(&study);
     let disk = part_bytes + summary_bytes;
     let free = crate::budget::available_disk(&study.output.dir);
     let shown = |b: Option<f64>| b.map_or("unknown".to_string(), human_bytes);
@@ -356,7 +356,7 @@ fn print_subset_size(
         human_duration(time(n)),
         human_duration(time(further))
     );
-    let (part_bytes, state_bytes) = crate::budget::study_output_bytes(study);
+    let (part_bytes, state_bytes) = crate::exec::study_output_bytes(study);
     println!(
         "  in all: at most {runs} run(s) in {levels} levels (an upper bound: the study stops \
          at the first level that reaches the threshold), about {} on {} thread(s) at most, \
