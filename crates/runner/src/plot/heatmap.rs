@@ -95,7 +95,7 @@ pub(super) fn draw_heatmap<DB: DrawingBackend>(
     let root = root
         .titled(
             &map.title,
-            (FONT, crate::plot::title_size(&root, &map.title, 26)),
+            (FONT, crate::plot::title_size(root, &map.title, 26)),
         )
         .map_err(draw_err)?;
     let (w, _) = root.dim_in_pixel();

@@ -52,7 +52,7 @@ pub(super) fn draw_history<DB: DrawingBackend>(
     lltr_rear: &[f64],
 ) -> anyhow::Result<()> {
     let root = root
-        .titled(title, (FONT, crate::plot::title_size(&root, title, 28)))
+        .titled(title, (FONT, crate::plot::title_size(root, title, 28)))
         .map_err(draw_err)?;
     let panels = root.split_evenly((2, 1));
 

@@ -78,7 +78,7 @@ pub(super) fn draw_line_panels<DB: DrawingBackend>(
     panels: &[LinePanel<'_>],
 ) -> anyhow::Result<()> {
     let root = root
-        .titled(title, (FONT, crate::plot::title_size(&root, title, 28)))
+        .titled(title, (FONT, crate::plot::title_size(root, title, 28)))
         .map_err(draw_err)?;
     let areas = root.split_evenly((panels.len(), 1));
     for (area, p) in areas.iter().zip(panels) {
@@ -140,7 +140,7 @@ pub(super) fn draw_lines<DB: DrawingBackend>(
     markers: bool,
 ) -> anyhow::Result<()> {
     let root = root
-        .titled(title, (FONT, crate::plot::title_size(&root, title, 28)))
+        .titled(title, (FONT, crate::plot::title_size(root, title, 28)))
         .map_err(draw_err)?;
     let drawn: Vec<Series<'_>> = series
         .iter()

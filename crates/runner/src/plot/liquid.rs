@@ -119,7 +119,7 @@ fn draw_liquid<DB: DrawingBackend>(
         fig.title, fig.alpha, fig.beta
     );
     let root = root
-        .titled(&title, (FONT, crate::plot::title_size(&root, &title, 24)))
+        .titled(&title, (FONT, crate::plot::title_size(root, &title, 24)))
         .map_err(draw_err)?;
     let (w, h) = fig.section.size();
     let (section_area, side_area) = root.split_horizontally(FIGURE_WIDTH * 2 / 5);

@@ -205,25 +205,6 @@ pub(super) fn free_corner_of(
     free_corner(&occupied, series.len(), chars, x, y, plot_px)
 }
 
-/// Where the legend goes: the first free corner ([`free_corner`]); when every corner is
-/// taken, the y range is stretched upwards so that the legend sits above the data.
-/// Returns the position and the (possibly stretched) y range.
-pub(super) fn place_legend_box(
-    occupied: &[Vec<(f64, f64)>],
-    entries: usize,
-    chars: usize,
-    x: (f64, f64),
-    y: (f64, f64),
-    plot_px: (u32, u32),
-) -> (SeriesLabelPosition, (f64, f64)) {
-    if let Some(pos) = free_corner(occupied, entries, chars, x, y, plot_px) {
-        return (pos, y);
-    }
-    let h = legend_height(entries, plot_px);
-    let span = (y.1 - y.0) / (1.0 - h);
-    (SeriesLabelPosition::UpperRight, (y.0, y.0 + span))
-}
-
 /// A legend's height as a share of the plot's (16 px text: 20 px per entry, a border).
 fn legend_height(entries: usize, plot_px: (u32, u32)) -> f64 {
     ((entries as f64 * 20.0 + 24.0) / f64::from(plot_px.1.max(1))).min(0.9)
@@ -332,7 +313,7 @@ mod tests {
         let pos = free_corner_of(&s, (0.0, 1.0), (0.0, 1.0), (1000, 600));
         assert!(matches!(pos, Some(SeriesLabelPosition::UpperLeft)));
         // Lines along the top and bottom edges take every corner: none is free (a panel
-        // then draws its legend beside the plot; the summary figure stretches its range).
+        // and the summary figure then draw their legend beside the plot).
         let s = [
             line(vec![(0.0, 0.99), (1.0, 0.99)]),
             line(vec![(0.0, 0.01), (1.0, 0.01)]),
@@ -341,9 +322,5 @@ mod tests {
         let l = layout(&s, true, (0.0, 1.0), (0.0, 1.0), (1000, 600), 1100);
         assert!(l.corner.is_none(), "{l:?}");
         assert!(l.side_px > 60 && l.side_px <= 1100 / 3, "{l:?}");
-        let occupied: Vec<Vec<(f64, f64)>> = s.iter().map(|l| l.points.clone()).collect();
-        let (pos, y) = place_legend_box(&occupied, 2, 7, (0.0, 1.0), (0.0, 1.0), (1000, 600));
-        assert!(matches!(pos, SeriesLabelPosition::UpperRight));
-        assert!(y.1 > 1.05);
     }
 }

@@ -11,7 +11,7 @@ use plotters::prelude::*;
 use polars::prelude::DataFrame;
 
 use crate::plot::heatmap::distinct_sorted;
-use crate::plot::panel::{place_legend_box, tick_formatter};
+use crate::plot::panel::{free_corner, tick_formatter};
 use crate::plot::{
     Axis, FIGURE_HEIGHT, FIGURE_WIDTH, FONT, Scale, Ticked, color, draw_err, f64_column,
     factor_texts, padded_range,
@@ -162,8 +162,8 @@ pub(super) enum Glyph {
     LineOnBand(RGBColor, f64),
 }
 
-pub(super) fn legend_entry<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<Ticked, RangedCoordf64>>,
+pub(super) fn legend_entry<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, RangedCoordf64>>,
     label: &str,
     glyph: Glyph,
 ) -> anyhow::Result<()> {
@@ -206,7 +206,7 @@ pub(super) fn draw_summary<DB: DrawingBackend>(
     let root = root
         .titled(
             &fig.title,
-            (FONT, crate::plot::title_size(&root, &fig.title, 26)),
+            (FONT, crate::plot::title_size(root, &fig.title, 26)),
         )
         .map_err(draw_err)?;
     let (_, h) = root.dim_in_pixel();
@@ -285,15 +285,15 @@ pub(super) fn draw_summary<DB: DrawingBackend>(
     entries.push((mean_text.into(), Glyph::LineOnBand(style, CI_ALPHA)));
     entries.push((runs_text.into(), Glyph::Band(style, RUNS_ALPHA)));
     entries.push((max_text.into(), Glyph::Dashed(style)));
-    let (mut chart, legend_pos) = panel_chart(
-        &top,
+    let legend_pos = legend_corner(&top, x_range, y_range, &occupied, &entries);
+    let (top_plot, top_side) = split_for_legend(&top, legend_pos.as_ref(), &entries);
+    let mut chart = panel_chart(
+        &top_plot,
         &fig.x,
         x_range,
         y_range,
         &fig.metric_label,
         &levels,
-        &occupied,
-        &entries,
     )?;
     for (i, l) in fig.lines.iter().enumerate() {
         let c = color(i);
@@ -364,7 +364,7 @@ pub(super) fn draw_summary<DB: DrawingBackend>(
                 .map_err(draw_err)?;
         }
     }
-    draw_legend(&mut chart, legend_pos, entries)?;
+    draw_legend(&mut chart, legend_pos, &top_side, entries)?;
 
     // --- bottom panel: probabilities with Wilson intervals ---
     let wilson = |p: f64, n: u64| {
@@ -402,15 +402,15 @@ pub(super) fn draw_summary<DB: DrawingBackend>(
         (lift_text, Glyph::LineOnBand(style, WILSON_ALPHA)),
         (exceed_text, Glyph::Dashed(style)),
     ];
-    let (mut chart, legend_pos) = panel_chart(
-        &bottom,
+    let legend_pos = legend_corner(&bottom, x_range, (-0.02, 1.02), &occupied, &entries);
+    let (bottom_plot, bottom_side) = split_for_legend(&bottom, legend_pos.as_ref(), &entries);
+    let mut chart = panel_chart(
+        &bottom_plot,
         &fig.x,
         x_range,
         (-0.02, 1.02),
         "probability (-)",
         &levels,
-        &occupied,
-        &entries,
     )?;
     for (i, l) in fig.lines.iter().enumerate() {
         let c = color(i);
@@ -480,15 +480,66 @@ pub(super) fn draw_summary<DB: DrawingBackend>(
             }
         }
     }
-    draw_legend(&mut chart, legend_pos, entries)?;
+    draw_legend(&mut chart, legend_pos, &bottom_side, entries)?;
     Ok(())
 }
 
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Ticked, RangedCoordf64>>;
 
-/// A panel's chart with its mesh drawn, and where its legend goes (the y range stretched
-/// when no corner is free).
-#[allow(clippy::too_many_arguments)]
+/// The plot area of a panel `area` (without its label areas and margins), in pixels.
+fn plot_px<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> (u32, u32) {
+    let (w, h) = area.dim_in_pixel();
+    (w.saturating_sub(90 + 24), h.saturating_sub(55 + 24))
+}
+
+/// The corner of a panel where its legend crosses none of the polylines `occupied`, or
+/// `None` when every corner is taken (the legend then goes beside the panel: the y axis is
+/// never stretched to make room for it).
+pub(super) fn legend_corner<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+    occupied: &[Vec<(f64, f64)>],
+    entries: &[(String, Glyph)],
+) -> Option<SeriesLabelPosition> {
+    let chars = entries
+        .iter()
+        .map(|e| e.0.chars().count())
+        .max()
+        .unwrap_or(0);
+    free_corner(
+        occupied,
+        entries.len(),
+        chars,
+        x_range,
+        y_range,
+        plot_px(area),
+    )
+}
+
+/// `area` split into the panel and, when its legend has no corner, the strip beside it
+/// that holds the legend (empty otherwise).
+pub(super) fn split_for_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    corner: Option<&SeriesLabelPosition>,
+    entries: &[(String, Glyph)],
+) -> (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>) {
+    let (w, _) = area.dim_in_pixel();
+    let side = match corner {
+        Some(_) => 0,
+        None => {
+            let chars = entries
+                .iter()
+                .map(|e| e.0.chars().count())
+                .max()
+                .unwrap_or(0);
+            (chars as u32 * 8 + 70).min(w / 3)
+        }
+    };
+    area.split_horizontally(w - side)
+}
+
+/// A panel's chart with its mesh drawn.
 pub(super) fn panel_chart<'a, DB: DrawingBackend + 'a>(
     area: &'a DrawingArea<DB, Shift>,
     x: &Axis,
@@ -496,18 +547,7 @@ pub(super) fn panel_chart<'a, DB: DrawingBackend + 'a>(
     y_range: (f64, f64),
     y_label: &str,
     levels: &[f64],
-    occupied: &[Vec<(f64, f64)>],
-    entries: &[(String, Glyph)],
-) -> anyhow::Result<(Chart<'a, DB>, SeriesLabelPosition)> {
-    let (w, h) = area.dim_in_pixel();
-    let plot_px = (w.saturating_sub(90 + 24), h.saturating_sub(55 + 24));
-    let chars = entries
-        .iter()
-        .map(|e| e.0.chars().count())
-        .max()
-        .unwrap_or(0);
-    let (legend_pos, y_range) =
-        place_legend_box(occupied, entries.len(), chars, x_range, y_range, plot_px);
+) -> anyhow::Result<Chart<'a, DB>> {
     // A log axis over a few levels is labelled at the levels (the round ticks of a range
     // under a decade or two miss most of them).
     let (x_coord, x_labels) = if x.scale == Scale::Log && (2..=10).contains(&levels.len()) {
@@ -534,14 +574,37 @@ pub(super) fn panel_chart<'a, DB: DrawingBackend + 'a>(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(draw_err)?;
-    Ok((chart, legend_pos))
+    Ok(chart)
 }
 
+/// Draws the legend in its corner of `chart`, or, with no corner, in `side` (the strip
+/// beside the panel), at the height of the panel's top.
 pub(super) fn draw_legend<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
-    pos: SeriesLabelPosition,
+    pos: Option<SeriesLabelPosition>,
+    side: &DrawingArea<DB, Shift>,
     entries: Vec<(String, Glyph)>,
 ) -> anyhow::Result<()> {
+    let Some(pos) = pos else {
+        // An empty chart on the strip carries the legend (plotters draws series labels only
+        // inside a chart).
+        let mut legend = ChartBuilder::on(side)
+            .margin(12)
+            .build_cartesian_2d(0.0..1.0, 0.0..1.0)
+            .map_err(draw_err)?;
+        for (label, glyph) in entries {
+            legend_entry(&mut legend, &label, glyph)?;
+        }
+        legend
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 15))
+            .draw()
+            .map_err(draw_err)?;
+        return Ok(());
+    };
     for (label, glyph) in entries {
         legend_entry(chart, &label, glyph)?;
     }
