@@ -285,8 +285,58 @@ pub(super) fn draw_summary<DB: DrawingBackend>(
     entries.push((mean_text.into(), Glyph::LineOnBand(style, CI_ALPHA)));
     entries.push((runs_text.into(), Glyph::Band(style, RUNS_ALPHA)));
     entries.push((max_text.into(), Glyph::Dashed(style)));
+    // The bottom panel's legend, placed first: both panels keep the same width, so that
+    // their x axes line up.
+    let wilson = |p: f64, n: u64| {
+        if p.is_finite() {
+            wilson_interval(successes(p, n), n, Z95)
+        } else {
+            None
+        }
+    };
+    let mut bottom_occupied: Vec<Vec<(f64, f64)>> = Vec::new();
+    for (i, l) in fig.lines.iter().enumerate() {
+        for f in [
+            (&|c: &CellStats| c.p_wheel_lift) as &dyn Fn(&CellStats) -> f64,
+            &|c: &CellStats| c.p_exceed,
+            &|c: &CellStats| wilson(c.p_wheel_lift, c.n).map_or(f64::NAN, |w| w.1),
+            &|c: &CellStats| wilson(c.p_exceed, c.n).map_or(f64::NAN, |w| w.1),
+            &|c: &CellStats| wilson(c.p_wheel_lift, c.n).map_or(f64::NAN, |w| w.0),
+            &|c: &CellStats| wilson(c.p_exceed, c.n).map_or(f64::NAN, |w| w.0),
+        ] {
+            bottom_occupied.push(placed(l, i, f));
+        }
+    }
+    let (lift_text, exceed_text) = if categorical {
+        (
+            "P(wheel lift) (dot), Wilson 95 % (bar)".to_string(),
+            format!("{} (ring), Wilson 95 % (bar)", fig.exceed_label),
+        )
+    } else {
+        (
+            "P(wheel lift), Wilson 95 %".to_string(),
+            format!("{}, Wilson 95 %", fig.exceed_label),
+        )
+    };
+    let bottom_entries = vec![
+        (lift_text, Glyph::LineOnBand(style, WILSON_ALPHA)),
+        (exceed_text, Glyph::Dashed(style)),
+    ];
+    let bottom_pos = legend_corner(
+        &bottom,
+        x_range,
+        (-0.02, 1.02),
+        &bottom_occupied,
+        &bottom_entries,
+    );
     let legend_pos = legend_corner(&top, x_range, y_range, &occupied, &entries);
-    let (top_plot, top_side) = split_for_legend(&top, legend_pos.as_ref(), &entries);
+    let side = side_px(&top, legend_pos.as_ref(), &entries).max(side_px(
+        &bottom,
+        bottom_pos.as_ref(),
+        &bottom_entries,
+    ));
+    let (top_plot, top_side) = top.split_horizontally(top.dim_in_pixel().0 - side);
+    let (bottom_plot, bottom_side) = bottom.split_horizontally(bottom.dim_in_pixel().0 - side);
     let mut chart = panel_chart(
         &top_plot,
         &fig.x,
@@ -367,43 +417,7 @@ pub(super) fn draw_summary<DB: DrawingBackend>(
     draw_legend(&mut chart, legend_pos, &top_side, entries)?;
 
     // --- bottom panel: probabilities with Wilson intervals ---
-    let wilson = |p: f64, n: u64| {
-        if p.is_finite() {
-            wilson_interval(successes(p, n), n, Z95)
-        } else {
-            None
-        }
-    };
-    let mut occupied: Vec<Vec<(f64, f64)>> = Vec::new();
-    for (i, l) in fig.lines.iter().enumerate() {
-        for f in [
-            (&|c: &CellStats| c.p_wheel_lift) as &dyn Fn(&CellStats) -> f64,
-            &|c: &CellStats| c.p_exceed,
-            &|c: &CellStats| wilson(c.p_wheel_lift, c.n).map_or(f64::NAN, |w| w.1),
-            &|c: &CellStats| wilson(c.p_exceed, c.n).map_or(f64::NAN, |w| w.1),
-            &|c: &CellStats| wilson(c.p_wheel_lift, c.n).map_or(f64::NAN, |w| w.0),
-            &|c: &CellStats| wilson(c.p_exceed, c.n).map_or(f64::NAN, |w| w.0),
-        ] {
-            occupied.push(placed(l, i, f));
-        }
-    }
-    let (lift_text, exceed_text) = if categorical {
-        (
-            "P(wheel lift) (dot), Wilson 95 % (bar)".to_string(),
-            format!("{} (ring), Wilson 95 % (bar)", fig.exceed_label),
-        )
-    } else {
-        (
-            "P(wheel lift), Wilson 95 %".to_string(),
-            format!("{}, Wilson 95 %", fig.exceed_label),
-        )
-    };
-    let entries = vec![
-        (lift_text, Glyph::LineOnBand(style, WILSON_ALPHA)),
-        (exceed_text, Glyph::Dashed(style)),
-    ];
-    let legend_pos = legend_corner(&bottom, x_range, (-0.02, 1.02), &occupied, &entries);
-    let (bottom_plot, bottom_side) = split_for_legend(&bottom, legend_pos.as_ref(), &entries);
+    let (entries, legend_pos) = (bottom_entries, bottom_pos);
     let mut chart = panel_chart(
         &bottom_plot,
         &fig.x,
@@ -517,15 +531,15 @@ pub(super) fn legend_corner<DB: DrawingBackend>(
     )
 }
 
-/// `area` split into the panel and, when its legend has no corner, the strip beside it
-/// that holds the legend (empty otherwise).
-pub(super) fn split_for_legend<DB: DrawingBackend>(
+/// The width (px) of the strip beside panel `area` that holds its legend when it has no
+/// corner (0 when it has one).
+pub(super) fn side_px<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     corner: Option<&SeriesLabelPosition>,
     entries: &[(String, Glyph)],
-) -> (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>) {
+) -> u32 {
     let (w, _) = area.dim_in_pixel();
-    let side = match corner {
+    match corner {
         Some(_) => 0,
         None => {
             let chars = entries
@@ -535,8 +549,7 @@ pub(super) fn split_for_legend<DB: DrawingBackend>(
                 .unwrap_or(0);
             (chars as u32 * 8 + 70).min(w / 3)
         }
-    };
-    area.split_horizontally(w - side)
+    }
 }
 
 /// A panel's chart with its mesh drawn.
