@@ -103,7 +103,6 @@
 
 use rand::Rng;
 use rand_distr::StandardNormal;
-use serde::{Deserialize, Serialize};
 
 use crate::seed::{hash2, rng_from_seed, run_seed};
 
@@ -378,113 +377,13 @@ pub struct SubsetSimulation {
     n_chains: usize,
 }
 
-/// What [`SubsetSimulation::status`] says about a state.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Status {
-    /// More levels are needed: call [`SubsetSimulation::step`].
-    Running,
-    /// The event's threshold was reached: the estimate.
-    Converged(Box<SubsetResult>),
-}
-
-/// A level as reported.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct LevelSummary {
-    /// Level index (0 = the independent samples).
-    pub level: u32,
-    /// The level's `(1 - p0)` quantile `b_j`, the threshold of the next level; on the last
-    /// level of a converged simulation the event's threshold `y*`.
-    pub threshold: f64,
-    /// The level's conditional probability: `p_j = N_c / N` (`p0`), on the last level
-    /// `N_F / N`.
-    pub conditional_probability: f64,
-    /// Accepted chain steps / proposed chain steps (`None` on level 0).
-    pub acceptance: Option<f64>,
-    /// The pCN correlation the level's chains used (`None` on level 0).
-    pub rho: Option<f64>,
-    /// Runs evaluated on the level.
-    pub runs: u64,
-    /// The chain-correlation factor `gamma_j` (0 on level 0, and never below 0).
-    pub gamma: f64,
-    /// The level's term of `delta^2`: `(1 - p_j) / (p_j N) (1 + gamma_j)`.
-    pub cov_squared_term: f64,
-}
-
-/// An evaluated sample's place in the simulation.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct SampleLabel {
-    /// Sample id (see [`Candidate::sample`]).
-    pub sample: u64,
-    /// Level.
-    pub level: u32,
-    /// Chain (level 0: the sample's index).
-    pub chain: u32,
-    /// Step (level 0: 0).
-    pub step: u32,
-    /// Whether the chain moved to it (always true on level 0).
-    pub accepted: bool,
-    /// Its value `Y`.
-    pub y: f64,
-}
-
-/// What one [`SubsetSimulation::step`] did.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LevelReport {
-    /// The level just completed.
-    pub summary: LevelSummary,
-    /// Its evaluated samples, in id order.
-    pub samples: Vec<SampleLabel>,
-}
-
-/// The most likely failure found: the sample in the event with the smallest `|u|`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct DesignPoint {
-    /// Its sample id.
-    pub sample: u64,
-    /// Its level.
-    pub level: u32,
-    /// `|u|`.
-    pub u_norm: f64,
-    /// Its value `Y`.
-    pub y: f64,
-    /// Its standard normals (to rerun it).
-    pub u: Vec<f64>,
-}
-
-/// A point of the tail curve `P(Y >= y)`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct TailPoint {
-    /// The value `y`.
-    pub y: f64,
-    /// Estimated `P(Y >= y)`.
-    pub probability: f64,
-    /// Its coefficient of variation (the levels below it with their chain factors, and the
-    /// term of `y`'s own level with that level's `gamma_j`).
-    pub cov: f64,
-}
-
-/// The outcome of a converged subset simulation.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SubsetResult {
-    /// The event's threshold `y*`.
-    pub threshold: f64,
-    /// The estimate of `P(Y >= y*)`.
-    pub probability: f64,
-    /// Its coefficient of variation `delta` (Au & Beck).
-    pub cov: f64,
-    /// Per level.
-    pub levels: Vec<LevelSummary>,
-    /// Runs evaluated in all.
-    pub runs: u64,
-    /// Runs plain Monte Carlo needs for the same c.o.v.: `(1 - P) / (P cov^2)`.
-    pub mc_equivalent_runs: f64,
-    /// The failing sample with the smallest `|u|`.
-    pub design_point: DesignPoint,
-    /// `P(Y >= y)` from the levels, by increasing `y`.
-    pub tail: Vec<TailPoint>,
-    /// Every evaluated sample, in id order.
-    pub samples: Vec<SampleLabel>,
-}
+mod report;
+mod state;
+pub use report::{
+    DesignPoint, LevelReport, LevelSummary, SampleLabel, Status, SubsetResult, TailPoint,
+};
+pub use state::SubsetState;
+use state::{ChainSeed, Fingerprint, LevelData, StoredLabel, StoredPoint};
 
 impl SubsetSimulation {
     /// Validates the settings for `u` of dimension `dim`.
@@ -1071,49 +970,6 @@ impl SubsetSimulation {
     }
 }
 
-/// The progress of a subset simulation after its completed levels: what is needed to go on
-/// (serialisable with serde, `f64`s as exact bit patterns) and what has been found.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SubsetState {
-    fingerprint: Fingerprint,
-    levels: Vec<LevelData>,
-    /// The last level's top samples, which seed the next level's chains (by id).
-    seeds: Vec<ChainSeed>,
-    /// The pCN step of the next level.
-    #[serde(with = "exact")]
-    step: f64,
-    next_sample: u64,
-    design_point: Option<StoredPoint>,
-    samples: Vec<StoredLabel>,
-}
-
-impl SubsetState {
-    /// Levels completed.
-    pub fn levels_completed(&self) -> usize {
-        self.levels.len()
-    }
-
-    /// Runs evaluated so far.
-    pub fn runs(&self) -> u64 {
-        self.next_sample
-    }
-
-    /// Every evaluated sample so far, in id order.
-    pub fn samples(&self) -> Vec<SampleLabel> {
-        self.samples
-            .iter()
-            .map(|l| SampleLabel {
-                sample: l.sample,
-                level: l.level,
-                chain: l.chain,
-                step: l.step,
-                accepted: l.accepted,
-                y: l.y,
-            })
-            .collect()
-    }
-}
-
 fn evaluate<L: LimitState + ?Sized>(
     limit_state: &mut L,
     batch: &[Candidate<'_>],
@@ -1181,139 +1037,5 @@ fn consider(
             y,
             u: u.to_vec(),
         });
-    }
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct Fingerprint {
-    #[serde(with = "exact")]
-    threshold: f64,
-    samples_per_level: u64,
-    #[serde(with = "exact")]
-    p0: f64,
-    max_levels: u64,
-    seed: u64,
-    dim: u64,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct LevelData {
-    /// `b_j`.
-    #[serde(with = "exact")]
-    threshold: f64,
-    /// `p_j`.
-    #[serde(with = "exact")]
-    p: f64,
-    /// Whether `b_j >= y*`.
-    last: bool,
-    /// `#{Y >= b_j}`.
-    count_ge: usize,
-    #[serde(with = "exact")]
-    gamma: f64,
-    #[serde(with = "exact::option")]
-    rho: Option<f64>,
-    accepted: u64,
-    proposed: u64,
-    runs: u64,
-    /// The level's `N` values, chain after chain.
-    #[serde(with = "exact::vec")]
-    y: Vec<f64>,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct ChainSeed {
-    id: u64,
-    #[serde(with = "exact")]
-    y: f64,
-    #[serde(with = "exact::vec")]
-    u: Vec<f64>,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct StoredPoint {
-    sample: u64,
-    level: u32,
-    #[serde(with = "exact")]
-    u_norm: f64,
-    #[serde(with = "exact")]
-    y: f64,
-    #[serde(with = "exact::vec")]
-    u: Vec<f64>,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct StoredLabel {
-    sample: u64,
-    level: u32,
-    chain: u32,
-    step: u32,
-    accepted: bool,
-    #[serde(with = "exact")]
-    y: f64,
-}
-
-/// `f64` written as the 16 hexadecimal digits of its bit pattern, so that every serde format
-/// round-trips it exactly; vectors as one string of such groups.
-mod exact {
-    use serde::{Deserialize, Deserializer, Serializer, de::Error};
-
-    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(&format!("{:016x}", x.to_bits()))
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-        let s = String::deserialize(d)?;
-        parse(&s).map_err(D::Error::custom)
-    }
-
-    fn parse(s: &str) -> Result<f64, String> {
-        if s.len() != 16 {
-            return Err(format!("{s:?}: expected 16 hexadecimal digits"));
-        }
-        u64::from_str_radix(s, 16)
-            .map(f64::from_bits)
-            .map_err(|e| format!("{s:?}: {e}"))
-    }
-
-    pub mod option {
-        use super::*;
-
-        pub fn serialize<S: Serializer>(x: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
-            match x {
-                Some(x) => super::serialize(x, s),
-                None => s.serialize_str(""),
-            }
-        }
-
-        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
-            let s = String::deserialize(d)?;
-            if s.is_empty() {
-                Ok(None)
-            } else {
-                parse(&s).map(Some).map_err(D::Error::custom)
-            }
-        }
-    }
-
-    pub mod vec {
-        use super::*;
-
-        pub fn serialize<S: Serializer>(x: &[f64], s: S) -> Result<S::Ok, S::Error> {
-            let mut out = String::with_capacity(16 * x.len());
-            for v in x {
-                out.push_str(&format!("{:016x}", v.to_bits()));
-            }
-            s.serialize_str(&out)
-        }
-
-        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
-            let s = String::deserialize(d)?;
-            if s.len() % 16 != 0 || !s.is_ascii() {
-                return Err(D::Error::custom("expected groups of 16 hexadecimal digits"));
-            }
-            (0..s.len() / 16)
-                .map(|i| parse(&s[16 * i..16 * i + 16]).map_err(D::Error::custom))
-                .collect()
-        }
     }
 }
