@@ -260,3 +260,37 @@ fn the_peak_loads_converge_with_the_grid() {
         assert!(((v[3] - v[2]) / v[3]).abs() < 2e-3, "{name}: {v:?}");
     }
 }
+
+#[test]
+fn a_motion_in_one_plane_keeps_its_rows_and_that_planes_input() {
+    let motion = Motion::new(vec![
+        MotionRow {
+            t: 0.0,
+            a_p: 0.0,
+            a_r: 0.0,
+        },
+        MotionRow {
+            t: 0.0,
+            a_p: 3.5,
+            a_r: 2.0,
+        },
+        MotionRow {
+            t: 4.0,
+            a_p: 1.0,
+            a_r: -2.0,
+        },
+    ])
+    .unwrap();
+    let (pitch, roll) = (motion.in_plane(false), motion.in_plane(true));
+    assert_eq!(pitch.breakpoints(), motion.breakpoints());
+    for t in [0.0, 1.0, 2.5, 4.0] {
+        let (a_p, a_r) = motion.at(t, true);
+        assert_eq!(pitch.at(t, true), (a_p, 0.0));
+        assert_eq!(roll.at(t, true), (0.0, a_r));
+    }
+    // The pitch liquid refuses the whole motion (its a_r) but takes its pitch plane.
+    let shape = SectionShape::Circle { diameter: 2.4 };
+    let liquid = Shallow::new(shape, 3.3, 0.5, RHO, G, 32).unwrap();
+    assert_eq!(liquid.respond(&motion, G, 0.005).unwrap_err().field, "a_r");
+    assert_eq!(liquid.respond(&pitch, G, 0.005).unwrap().len(), 801);
+}
