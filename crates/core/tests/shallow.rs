@@ -294,3 +294,42 @@ fn a_motion_in_one_plane_keeps_its_rows_and_that_planes_input() {
     assert_eq!(liquid.respond(&motion, G, 0.005).unwrap_err().field, "a_r");
     assert_eq!(liquid.respond(&pitch, G, 0.005).unwrap().len(), 801);
 }
+
+#[test]
+fn a_roof_slam_on_a_fine_grid_stays_bounded() {
+    // The 0.3-full box braked at 5 m/s^2 on 128 cells: the bore slams the roof inside a
+    // 5 ms step, where the slot's waves outrun the step's estimate of its speeds.
+    let motion = Motion::new(vec![
+        MotionRow {
+            t: 0.0,
+            a_p: 0.0,
+            a_r: 0.0,
+        },
+        MotionRow {
+            t: 0.0,
+            a_p: 5.0,
+            a_r: 0.0,
+        },
+        MotionRow {
+            t: 3.0,
+            a_p: 5.0,
+            a_r: 0.0,
+        },
+    ])
+    .unwrap();
+    let shape = SectionShape::Rectangle {
+        width: 1.0,
+        height: 2.4,
+    };
+    let liquid = Shallow::new(shape, 6.6, 0.3, RHO, G, 128).unwrap();
+    let w = liquid.mass() * G;
+    let rows = liquid.respond(&motion, G, 0.005).unwrap();
+    for r in &rows {
+        let (f, my) = (r.loads.force, r.loads.moment[1]);
+        assert!(
+            f[0].abs() < 3.0 * w && f[2].abs() < 30.0 * w && my.abs() < 30.0 * w * 3.3,
+            "at {} s: {f:?}, my {my}",
+            r.t
+        );
+    }
+}

@@ -50,6 +50,11 @@ pub const STEP: f64 = 0.005;
 /// non-negative below 0.5).
 const COURANT: f64 = 0.45;
 
+/// The Courant number of a sub-step's fluxes beyond which its step is taken again in twice
+/// the sub-steps (MUSCL-Hancock is stable to 1), and the most sub-steps a step takes.
+const STABLE: f64 = 0.9;
+const MAX_SUBSTEPS: usize = 256;
+
 /// Intervals of the section's table in area.
 const TABLE: usize = 1024;
 
@@ -256,6 +261,11 @@ pub struct Shallow {
     q: Vec<f64>,
     volume: f64,
     dry: f64,
+    /// The largest wave speed of the current sub-step's fluxes, m/s.
+    fastest: std::cell::Cell<f64>,
+    /// The state at the start of the step (to take it again in more sub-steps).
+    saved_a: Vec<f64>,
+    saved_q: Vec<f64>,
     /// The last three records (oldest first): the loads are those at the middle one's end.
     history: [Record; 3],
     // Work arrays.
@@ -361,6 +371,9 @@ impl Shallow {
             volume: area * length,
             a,
             q,
+            fastest: std::cell::Cell::new(0.0),
+            saved_a: vec![0.0; cells],
+            saved_q: vec![0.0; cells],
             history: [Record::default(); 3],
             left: vec![[0.0; 2]; cells],
             right: vec![[0.0; 2]; cells],
@@ -479,6 +492,7 @@ impl Shallow {
         } else {
             (ul + cl).max(ur + cr)
         };
+        self.fastest.set(self.fastest.get().max(sr).max(-sl));
         if sl >= 0.0 {
             fl
         } else if sr <= 0.0 {
@@ -662,12 +676,31 @@ impl Shallow {
         let spin = inputs.pitch_rate * inputs.pitch_rate;
         // The step's speeds, a tenth more for the step's own growth.
         let speed = 1.1 * self.speed(g_n);
-        let subs = ((speed * dt / (COURANT * self.dx)).ceil() as usize).max(1);
-        let h = dt / subs as f64;
-        let mut impulse = 0.0;
-        for _ in 0..subs {
-            impulse += self.sub_step(h, g_n, b_x, spin);
-        }
+        let mut subs = ((speed * dt / (COURANT * self.dx)).ceil() as usize).max(1);
+        // A column that reaches the roof inside the step can raise the speeds past the
+        // estimate (the slot's waves): a step whose fluxes' waves ran past the stable limit
+        // is undone and taken again in twice the sub-steps.
+        self.saved_a.copy_from_slice(&self.a);
+        self.saved_q.copy_from_slice(&self.q);
+        let impulse = loop {
+            let h = dt / subs as f64;
+            let mut impulse = 0.0;
+            let mut stable = true;
+            for _ in 0..subs {
+                self.fastest.set(0.0);
+                impulse += self.sub_step(h, g_n, b_x, spin);
+                if self.fastest.get() * h > STABLE * self.dx {
+                    stable = false;
+                    break;
+                }
+            }
+            if stable || subs >= MAX_SUBSTEPS {
+                break impulse;
+            }
+            self.a.copy_from_slice(&self.saved_a);
+            self.q.copy_from_slice(&self.saved_q);
+            subs *= 2;
+        };
         let record = Record {
             sums: self.sums(),
             dt,
