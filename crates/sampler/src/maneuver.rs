@@ -53,19 +53,23 @@ use std::path::Path as FsPath;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use slosh_core::batch::{lanes_compatible, run_batch_of};
-use slosh_core::{Breakpoint, Excitation, RunMetrics, SimError, Simulator};
+use slosh_core::{Excitation, RunMetrics, SimError, Simulator};
 
 use crate::error::{SamplerError, non_negative, positive};
-use crate::inputs::{InputBuffers, last_index};
+use crate::inputs::InputBuffers;
 pub use crate::march::LANES;
-use crate::march::{
-    march_and_simulate_lanes, march_distance, march_distance_lanes, solve_increasing,
-};
+use crate::march::{march_and_simulate_lanes, march_distance, march_distance_lanes};
 use crate::path::{Direction, PAPER_583M, Path, SegmentSpec, TransitionSpec, builtin_road};
 use crate::speed::{
-    CsvTraceSpec, DEFAULT_CORRELATION_LENGTH, DEFAULT_V_MIN_FRACTION, Hermite, ProfileStats,
-    RandomProfile, SpeedProfile, SpeedProfileSpec, TraceAxis, read_trace,
+    CsvTraceSpec, DEFAULT_CORRELATION_LENGTH, DEFAULT_V_MIN_FRACTION, ProfileStats, RandomProfile,
+    SpeedProfile, SpeedProfileSpec, TraceAxis, read_trace,
 };
+
+mod brake;
+mod inputs;
+pub use brake::BrakeInTurn;
+pub use inputs::{PathMetrics, SimulatedRun};
+use inputs::{march_constant, march_time, with_drawn_profiles};
 
 /// Default brake-in-turn initial speed (the paper's 30 km/h), m/s.
 pub const DEFAULT_INITIAL_SPEED: f64 = 30.0 / 3.6;
@@ -696,136 +700,6 @@ fn speed_key(
     }
 }
 
-/// A validated brake-in-turn manoeuvre.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BrakeInTurn {
-    /// Speed until braking, m/s.
-    pub initial_speed: f64,
-    /// Deceleration, m/s^2.
-    pub deceleration: f64,
-    /// Radius of the arc, m.
-    pub radius: f64,
-    /// Turn direction.
-    pub direction: Direction,
-    /// Lead-in straight, m.
-    pub lead_in: f64,
-    /// Entry transition, m.
-    pub transition: f64,
-    /// Distance along the path where braking starts, m.
-    pub brake_distance: f64,
-    /// Time at which braking starts, s.
-    pub brake_time: f64,
-    /// Run length, s.
-    pub duration: f64,
-    /// Lead-in, transition and arc.
-    pub path: Path,
-}
-
-/// Phase of a brake-in-turn, with the side of a jump we evaluate on.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Side {
-    Left,
-    Right,
-}
-
-impl BrakeInTurn {
-    /// Time of the stop (infinite without deceleration), s.
-    pub fn stop_time(&self) -> f64 {
-        if self.deceleration > 0.0 {
-            self.brake_time + self.initial_speed / self.deceleration
-        } else {
-            f64::INFINITY
-        }
-    }
-
-    /// `(s, v, a_pitch)` at `t`, closed form; `side` picks the one-sided value at a jump.
-    fn kinematics(&self, t: f64, side: Side) -> (f64, f64, f64) {
-        let (v0, d, tb, ts) = (
-            self.initial_speed,
-            self.deceleration,
-            self.brake_time,
-            self.stop_time(),
-        );
-        let before_brake = match side {
-            Side::Left => t <= tb,
-            Side::Right => t < tb,
-        };
-        let stopped = match side {
-            Side::Left => t > ts,
-            Side::Right => t >= ts,
-        };
-        if before_brake {
-            (v0 * t, v0, 0.0)
-        } else if stopped {
-            (self.brake_distance + v0 * v0 / (2.0 * d), 0.0, 0.0)
-        } else {
-            let tau = t - tb;
-            (
-                self.brake_distance + v0 * tau - 0.5 * d * tau * tau,
-                v0 - d * tau,
-                d,
-            )
-        }
-    }
-
-    /// The time at which the vehicle reaches distance `s`, if it does.
-    fn time_at(&self, s: f64) -> Option<f64> {
-        let (v0, d) = (self.initial_speed, self.deceleration);
-        if s <= self.brake_distance {
-            return Some(s / v0);
-        }
-        let ds = s - self.brake_distance;
-        if d == 0.0 {
-            return Some(self.brake_time + ds / v0);
-        }
-        let disc = v0 * v0 - 2.0 * d * ds;
-        // Reached exactly at the stop counts as not passing it.
-        (disc > 0.0).then(|| self.brake_time + 2.0 * ds / (v0 + disc.sqrt()))
-    }
-
-    fn generate(&self, dt: f64, out: &mut InputBuffers) -> ProfileStats {
-        let n_last = (self.duration / dt + 1e-9).floor() as usize;
-        out.reset(dt, n_last + 1);
-        let mut cur = self.path.cursor();
-        for n in 0..=n_last {
-            let t = n as f64 * dt;
-            let (s, v, ap) = self.kinematics(t, Side::Right);
-            out.push(s, v, v * v * cur.kappa(s), ap);
-        }
-        let t_end = n_last as f64 * dt;
-        let inside = |t: f64| t > 0.0 && t <= t_end;
-        // Roll: ends of the transition (kinks, or one step) and braking onset (kink of v^2).
-        // Events carry their exact distance, so the one-sided curvatures are looked up at
-        // the piece boundary itself rather than at a rounded `s(t)`.
-        let mut roll_events: Vec<(f64, f64)> = [self.lead_in, self.lead_in + self.transition]
-            .into_iter()
-            .filter_map(|s| self.time_at(s).map(|t| (t, s)))
-            .collect();
-        roll_events.push((self.brake_time, self.brake_distance));
-        roll_events.sort_by(|a, b| a.0.total_cmp(&b.0));
-        roll_events.dedup_by(|a, b| (a.0 - b.0).abs() <= 1e-12 * b.0.abs().max(1.0));
-        for (t, s) in roll_events.into_iter().filter(|&(t, _)| inside(t)) {
-            let (_, v, _) = self.kinematics(t, Side::Left);
-            let (kb, ka) = (self.path.kappa_left(s), self.path.kappa(s));
-            out.roll_breakpoints.push(Breakpoint {
-                t,
-                before: v * v * kb,
-                after: v * v * ka,
-            });
-        }
-        for t in [self.brake_time, self.stop_time()] {
-            if inside(t) && self.deceleration > 0.0 {
-                out.pitch_breakpoints.push(Breakpoint {
-                    t,
-                    before: self.kinematics(t, Side::Left).2,
-                    after: self.kinematics(t, Side::Right).2,
-                });
-            }
-        }
-        ProfileStats::of(&out.v)
-    }
-}
-
 /// A validated winding-road manoeuvre.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WindingRoad {
@@ -996,44 +870,6 @@ impl WindingRoad {
     }
 }
 
-/// Draws run `k`'s random profile `roads[k].1` from its generator `rngs[k]` (into its
-/// buffer's scratch, to be kept for the next run) and hands those drawn, with their paths
-/// and buffers and their indices in `roads`, to `march`; returns every run's statistics, and
-/// what `march` returned.
-fn with_drawn_profiles<T>(
-    roads: &[(&Path, &RandomProfile)],
-    rngs: &mut [ChaCha8Rng],
-    outs: &mut [InputBuffers],
-    march: impl FnOnce(&[usize], &[&Path], &[&Hermite], &mut [&mut InputBuffers]) -> T,
-) -> (Vec<Result<ProfileStats, SamplerError>>, T) {
-    let mut profiles: Vec<Hermite> = outs
-        .iter_mut()
-        .map(|out| std::mem::take(&mut out.scratch.profile))
-        .collect();
-    let stats: Vec<Result<ProfileStats, SamplerError>> = rngs
-        .iter_mut()
-        .zip(profiles.iter_mut())
-        .zip(roads)
-        .map(|((rng, profile), (path, r))| r.draw(path.length(), rng, profile))
-        .collect();
-    let marched = {
-        let drawn: Vec<usize> = (0..stats.len()).filter(|&k| stats[k].is_ok()).collect();
-        let lane_paths: Vec<&Path> = drawn.iter().map(|&k| roads[k].0).collect();
-        let lane_profiles: Vec<&Hermite> = drawn.iter().map(|&k| &profiles[k]).collect();
-        let mut lane_outs: Vec<&mut InputBuffers> = outs
-            .iter_mut()
-            .zip(&stats)
-            .filter(|(_, st)| st.is_ok())
-            .map(|(out, _)| out)
-            .collect();
-        march(&drawn, &lane_paths, &lane_profiles, &mut lane_outs)
-    };
-    for (out, profile) in outs.iter_mut().zip(profiles) {
-        out.scratch.profile = profile;
-    }
-    (stats, marched)
-}
-
 /// Generates and simulates runs, run `k` with the manoeuvre and simulator `runs[k]`, drawn
 /// from `rngs[k]` in the working buffers `outs[k]`: each result is exactly what
 /// [`Maneuver::generate`] (at the simulator's `dt`) and [`Simulator::run`] give it. This is
@@ -1152,168 +988,5 @@ pub(crate) fn simulated_runs(
         .collect()
 }
 
-/// A run's metrics, with the distances along the path at which its LLTR peaked and a wheel
-/// first lifted.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PathMetrics {
-    /// The run's metrics.
-    pub metrics: RunMetrics,
-    /// Distance at the LLTR peak, m.
-    pub s_peak: f64,
-    /// Distance at the first wheel lift, m, if a wheel lifted.
-    pub s_lift: Option<f64>,
-}
-
-impl PathMetrics {
-    /// `metrics` of the run whose inputs (whose distances, at least) are in `inputs`.
-    pub fn locate(metrics: RunMetrics, inputs: &InputBuffers) -> Self {
-        Self {
-            metrics,
-            s_peak: inputs.s[metrics.peak_index],
-            s_lift: metrics.wheel_lift.map(|lift| inputs.s[lift.index]),
-        }
-    }
-}
-
-/// One run of [`Maneuver::simulate_batch`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct SimulatedRun {
-    /// The statistics of its speed profile.
-    pub stats: ProfileStats,
-    /// Its metrics, or the simulation's error.
-    pub outcome: Result<PathMetrics, SimError>,
-}
-
-fn march_constant(path: &Path, v: f64, dt: f64, out: &mut InputBuffers) {
-    let len = path.length();
-    let n_last = last_index(len / v, dt);
-    out.reset(dt, n_last + 1);
-    let mut cur = path.cursor();
-    for n in 0..=n_last {
-        let s = (v * (n as f64 * dt)).min(len);
-        out.push(s, v, v * v * cur.kappa(s), 0.0);
-    }
-    let t_last = n_last as f64 * dt;
-    for (s, kb, ka) in path.kinks() {
-        let t = s / v;
-        if t > 0.0 && t <= t_last {
-            out.roll_breakpoints.push(Breakpoint {
-                t,
-                before: v * v * kb,
-                after: v * v * ka,
-            });
-        }
-    }
-}
-
-fn march_time(
-    path: &Path,
-    p: &Hermite,
-    dt: f64,
-    out: &mut InputBuffers,
-) -> Result<(), SamplerError> {
-    let len = path.length();
-    let mut node_s = std::mem::take(&mut out.scratch.node_t);
-    node_s.clear();
-    node_s.push(0.0);
-    for i in 0..p.x.len() - 1 {
-        let s = node_s[i] + p.integral_on(i, p.x[i + 1]);
-        node_s.push(s);
-    }
-    let total = *node_s.last().expect("two nodes");
-    if total < len {
-        out.scratch.node_t = node_s;
-        return Err(SamplerError::invalid(
-            "maneuver.speed_profile",
-            format!("a time trace covering {total} m"),
-            format!("a trace that reaches the end of the road at {len} m"),
-        ));
-    }
-    // Time at which the vehicle reaches distance `target`.
-    let time_at = |target: f64| -> f64 {
-        let i = node_s
-            .partition_point(|&s| s < target)
-            .clamp(1, node_s.len() - 1)
-            - 1;
-        solve_increasing(p.x[i], p.x[i + 1], p.x[i], |t| {
-            (node_s[i] + p.integral_on(i, t) - target, p.eval_on(i, t).0)
-        })
-    };
-    let t_end = time_at(len);
-    let n_last = last_index(t_end, dt);
-    out.reset(dt, n_last + 1);
-    let mut cur = path.cursor();
-    let mut i = 0;
-    for n in 0..=n_last {
-        let t = n as f64 * dt;
-        while i + 2 < p.x.len() && t >= p.x[i + 1] {
-            i += 1;
-        }
-        let s = (node_s[i] + p.integral_on(i, t)).min(len);
-        let (v, dvdt) = p.eval_on(i, t);
-        out.push(s, v, v * v * cur.kappa(s), -dvdt);
-    }
-    let t_last = n_last as f64 * dt;
-    for (s, kb, ka) in path.kinks() {
-        let t = time_at(s);
-        if t > 0.0 && t <= t_last {
-            let v = p.eval(t).0;
-            out.roll_breakpoints.push(Breakpoint {
-                t,
-                before: v * v * kb,
-                after: v * v * ka,
-            });
-        }
-    }
-    for k in 1..p.x.len() - 1 {
-        if p.x[k] <= t_last {
-            let a = -p.dy[k];
-            out.pitch_breakpoints.push(Breakpoint {
-                t: p.x[k],
-                before: a,
-                after: a,
-            });
-        }
-    }
-    out.scratch.node_t = node_s;
-    Ok(())
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::march::inv_speed_integral;
-    use crate::seed::{rng_from_seed, run_seed};
-
-    /// The march puts each sample where the profile says the vehicle is at `t = n dt`:
-    /// `t(s_n) = integral_0^{s_n} ds / v` equals `n dt`, computed independently here by
-    /// Gauss-Legendre quadrature node interval by node interval.
-    #[test]
-    fn distance_march_solves_the_time_equation() {
-        let mut spec = ManeuverSpec::new(ManeuverKind::WindingRoad);
-        spec.set_param("speed_cov", 0.1249).unwrap();
-        let road = spec.build().unwrap();
-        let Maneuver::WindingRoad(w) = &road else {
-            unreachable!()
-        };
-        let mut buf = InputBuffers::default();
-        let mut worst = 0.0_f64;
-        for run in 0..20 {
-            let mut rng = rng_from_seed(run_seed(5, run));
-            w.generate(0.005, &mut rng, &mut buf).unwrap();
-            let p = &buf.scratch.profile;
-            let mut node_t = vec![0.0];
-            for i in 0..p.x.len() - 1 {
-                let t = node_t[i] + inv_speed_integral(p, i, p.x[i], p.x[i + 1]);
-                node_t.push(t);
-            }
-            for (n, &s) in buf.s.iter().enumerate() {
-                let i = p.interval(s);
-                let t = node_t[i] + inv_speed_integral(p, i, p.x[i], s);
-                worst = worst.max((t - n as f64 * 0.005).abs());
-            }
-        }
-        // A time error of 1e-11 s is a distance error below 1e-10 m.
-        assert!(worst < 1e-11, "largest time residual {worst:e} s");
-    }
-}
+mod tests;
