@@ -973,6 +973,18 @@ fn tiny_and_subnormal_parameters_are_refused_by_their_key() {
     ] {
         bad_study(&brake("", table), &[key, "at least 1e-12"]);
     }
+    // A manoeuvre's numbers too, both ways.
+    for (extra, key) in [
+        ("deceleration = 1e-300", "maneuver.deceleration = 1e-300"),
+        ("initial_speed_kmh = 5e-324", "maneuver.initial_speed_kmh"),
+        ("lead_in = 1e300", "maneuver.lead_in = 1e300"),
+    ] {
+        bad_study(&brake(extra, ""), &[key, "1e-12 to 1e12"]);
+    }
+    bad_study(
+        &brake("", "[sweep]\n\"maneuver.radius\" = [50.0, 1e-300]"),
+        &["maneuver.radius", "1e-12 to 1e12"],
+    );
     // And in a sweep and a table of points, by the level or the row.
     bad_study(
         &brake("", "[sweep]\n\"tank.fill\" = [0.5, 1e-60]"),

@@ -205,8 +205,9 @@ pub fn check_run(
     }
     if seconds > 0.0 && dt > seconds / MIN_STEPS_PER_RUN {
         return Err(format!(
-            "solver.dt = {dt} s cannot resolve a run of {} s{at}: expected at most a tenth of \
+            "solver.dt = {} s cannot resolve a run of {} s{at}: expected at most a tenth of \
              the run ({} s)",
+            slosh_core::error::shown(dt),
             round_sig(seconds),
             round_sig(seconds / MIN_STEPS_PER_RUN)
         ));
@@ -214,10 +215,11 @@ pub fn check_run(
     let samples = (seconds / dt).floor() + 1.0;
     if samples > MAX_SAMPLES_PER_RUN {
         return Err(format!(
-            "a run of {} s at solver.dt = {dt} s has {samples:.3e} samples{at}, more than the \
+            "a run of {} s at solver.dt = {} s has {samples:.3e} samples{at}, more than the \
              {MAX_SAMPLES_PER_RUN:.0e} a run may hold ({} of inputs per run): expected a \
              larger solver.dt, or a shorter run (maneuver.duration, the road or its speed)",
             round_sig(seconds),
+            slosh_core::error::shown(dt),
             human_bytes(samples * BYTES_PER_SAMPLE)
         ));
     }
@@ -228,9 +230,10 @@ pub fn check_run(
     };
     if rk4_steps > MAX_RK4_STEPS_PER_RUN {
         return Err(format!(
-            "solver.rk4_max_step = {rk4_max_step} s needs {rk4_steps:.3e} RK4 steps per run{at}, \
+            "solver.rk4_max_step = {} s needs {rk4_steps:.3e} RK4 steps per run{at}, \
              more than the {MAX_RK4_STEPS_PER_RUN:.0e} allowed: expected a larger \
-             solver.rk4_max_step"
+             solver.rk4_max_step",
+            slosh_core::error::shown(rk4_max_step)
         ));
     }
     Ok(RunSize {

@@ -56,6 +56,11 @@ use slosh_core::batch::{lanes_compatible, run_batch_of};
 use slosh_core::{Breakpoint, Excitation, RunMetrics, SimError, Simulator};
 
 use crate::error::{SamplerError, non_negative, positive};
+
+/// Largest magnitude of a manoeuvre's number (as of the plant's parameters).
+pub const MAX_MAGNITUDE: f64 = 1e12;
+/// Smallest magnitude of a manoeuvre's number other than 0.
+pub const MIN_MAGNITUDE: f64 = 1e-12;
 use crate::inputs::{InputBuffers, last_index};
 pub use crate::march::LANES;
 use crate::march::{
@@ -240,6 +245,7 @@ impl ManeuverSpec {
             });
         }
         self.check_other_kinds_keys()?;
+        self.check_magnitudes()?;
         let d = non_negative(
             "maneuver.deceleration",
             self.deceleration.unwrap_or(0.0),
@@ -255,6 +261,49 @@ impl ManeuverSpec {
             });
         }
         Ok(d)
+    }
+
+    /// Refuses a numeric key of magnitude above [`MAX_MAGNITUDE`], or other than 0 below
+    /// [`MIN_MAGNITUDE`]: as the plant's parameters, products of them (a lateral
+    /// acceleration `v^2 / R`, a distance over a speed) overflow or underflow past these.
+    fn check_magnitudes(&self) -> Result<(), SamplerError> {
+        let transition = match &self.transition {
+            Some(TransitionSpec::Metres(m)) => Some(*m),
+            _ => None,
+        };
+        let brake_at = match &self.brake_at {
+            Some(BrakeAtSpec::Distance(d)) => Some(("brake_at", *d)),
+            Some(BrakeAtSpec::Time(t)) => Some(("brake_at_time", t.time)),
+            None => None,
+        };
+        let keys = [
+            ("radius_scale", self.radius_scale),
+            ("mean_speed", self.mean_speed),
+            ("mean_speed_kmh", self.mean_speed_kmh),
+            ("speed_cov", self.speed_cov),
+            ("correlation_length", self.correlation_length),
+            ("v_min_fraction", self.v_min_fraction),
+            ("initial_speed", self.initial_speed),
+            ("initial_speed_kmh", self.initial_speed_kmh),
+            ("deceleration", self.deceleration),
+            ("radius", self.radius),
+            ("lead_in", self.lead_in),
+            ("transition", transition),
+            ("duration", self.duration),
+        ];
+        for (key, value) in keys.into_iter().chain(brake_at.map(|(k, v)| (k, Some(v)))) {
+            let Some(v) = value else { continue };
+            let a = v.abs();
+            if a.is_finite() && (a > MAX_MAGNITUDE || (a != 0.0 && a < MIN_MAGNITUDE)) {
+                return Err(SamplerError::invalid(
+                    format!("maneuver.{key}"),
+                    format!("{v:e}"),
+                    "a magnitude from 1e-12 to 1e12, if not 0 (beyond it the run's products \
+                     overflow or underflow)",
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Whether [`set_param`](Self::set_param) accepts `key` (with or without `maneuver.`).
@@ -309,6 +358,7 @@ impl ManeuverSpec {
 
     /// Validates the spec; CSV traces are read relative to `base_dir` (the study's folder).
     pub fn build_in(&self, base_dir: &FsPath) -> Result<Maneuver, SamplerError> {
+        self.check_magnitudes()?;
         // Only the other kind's keys matter here: this kind's are checked when built. (Their
         // values are formatted only for the error: a random design builds a manoeuvre per
         // run.)
