@@ -547,6 +547,16 @@ fn read_parquet(input: &PointsInput) -> Result<Vec<(String, Values)>, String> {
             "{name}: {rows} rows: expected a table of points of at most {MAX_POINTS_ROWS} rows"
         ));
     }
+    // Its columns are read whole, then as values, then into the table: about 32 bytes a
+    // value at once, checked before any is read.
+    let width = reader.schema().map_or(1, |s| s.len());
+    crate::budget::check_available(
+        "memory",
+        32.0 * rows as f64 * width as f64,
+        crate::budget::available_memory(),
+        "expected a smaller table of points (split it into several studies)",
+    )
+    .map_err(|e| format!("{name}: {rows} rows of {width} column(s): {e}"))?;
     let df = reader.finish().map_err(|e| unreadable(e.to_string()))?;
     let mut columns = Vec::with_capacity(df.width());
     for column in df.columns() {
