@@ -1107,8 +1107,14 @@ impl Study {
                 .is_some();
             for value in values {
                 let mut config = reference.clone();
-                if fill_of_compartment && let Some(n) = most_compartments {
-                    config.set_number("tank.compartments", n)?;
+                if fill_of_compartment
+                    && let Some(n) = most_compartments
+                    && let Err(e) = config.set_number("tank.compartments", n)
+                {
+                    if points {
+                        continue;
+                    }
+                    return Err(e);
                 }
                 let shown = match self.set_level(&mut config, i, value) {
                     Ok(shown) => shown,
