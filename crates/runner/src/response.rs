@@ -30,7 +30,8 @@ pub const MAX_REFERENCE_MAGNITUDE: f64 = 1e12;
 /// Most samples of a response (as of a run: its rows are held until they are written).
 pub const MAX_RESPONSE_SAMPLES: f64 = 2e6;
 
-/// Most sub-steps of a response (some minutes of compute).
+/// Most sub-steps of a response (about 100 s of compute: a 200 s motion in 1 ms sub-steps
+/// takes 1 s with the modal model, 0.6 s with the geometric one).
 pub const MAX_RESPONSE_STEPS: f64 = 2e7;
 
 /// A CSV reader of a motion or a response: a header row, fields trimmed, a UTF-8 BOM and
