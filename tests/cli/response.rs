@@ -465,3 +465,24 @@ fn motions_and_references_read_as_csv_with_a_bom_and_quoted_headers() {
     r.expect_code(0);
     assert!(r.stdout.contains("peak fy +0.0 %"), "{}", r.stdout);
 }
+
+#[test]
+fn a_forced_response_replaces_a_link_at_its_name_rather_than_writing_through_it() {
+    let tmp = tmp();
+    let dir = tmp.path();
+    write_motion(dir, STEP);
+    std::fs::write(dir.join("victim.csv"), "keep").unwrap();
+    std::os::unix::fs::symlink(dir.join("victim.csv"), dir.join("r.csv")).unwrap();
+    let mut args = CIRCLE.to_vec();
+    args.extend(["--model", "modal", "--out", "r.csv", "--force"]);
+    slosh(dir, &args).expect_code(0);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("victim.csv")).unwrap(),
+        "keep"
+    );
+    let meta = std::fs::symlink_metadata(dir.join("r.csv")).unwrap();
+    assert!(meta.file_type().is_file(), "{meta:?}");
+    let (header, rows) = read_csv(&dir.join("r.csv"));
+    assert_eq!(header[0], "t");
+    assert_eq!(rows.len(), 601);
+}

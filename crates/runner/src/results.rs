@@ -1079,8 +1079,8 @@ pub fn write_history(path: &Path, columns: &[(&str, &[f64])]) -> anyhow::Result<
             v.len()
         );
     }
-    let parent = parent_dir(path);
-    fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+    // Written whole or not at all (`replace_atomically`, which also makes its folder): a
+    // failure leaves no half file, and a link at the name is replaced, not written through.
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -1092,16 +1092,14 @@ pub fn write_history(path: &Path, columns: &[(&str, &[f64])]) -> anyhow::Result<
                 .map(|(name, v)| Column::new((*name).into(), *v))
                 .collect();
             let mut df = DataFrame::new(n, cols)?;
-            let file =
-                File::create(path).with_context(|| format!("creating {}", path.display()))?;
-            ParquetWriter::new(file)
-                .with_compression(ParquetCompression::Zstd(None))
-                .finish(&mut df)
-                .with_context(|| format!("writing {}", path.display()))?;
+            replace_atomically(path, |file| {
+                ParquetWriter::new(file)
+                    .with_compression(ParquetCompression::Zstd(None))
+                    .finish(&mut df)?;
+                Ok(())
+            })?;
         }
-        Some("csv") => {
-            let file =
-                File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        Some("csv") => replace_atomically(path, |file| {
             let mut w = BufWriter::new(file);
             let header: Vec<String> = columns.iter().map(|(name, _)| csv_field(name)).collect();
             writeln!(w, "{}", header.join(","))?;
@@ -1115,9 +1113,9 @@ pub fn write_history(path: &Path, columns: &[(&str, &[f64])]) -> anyhow::Result<
                 }
                 w.write_all(b"\n")?;
             }
-            w.flush()
-                .with_context(|| format!("writing {}", path.display()))?;
-        }
+            w.flush()?;
+            Ok(())
+        })?,
         _ => bail!(
             "unknown history file extension of {} (expected .parquet or .csv)",
             path.display()
