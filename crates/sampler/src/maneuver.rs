@@ -58,7 +58,7 @@ use slosh_core::{Excitation, RunMetrics, SimError, Simulator};
 use crate::error::{SamplerError, non_negative, positive};
 use crate::inputs::InputBuffers;
 pub use crate::march::LANES;
-use crate::march::{march_and_simulate_lanes, march_distance, march_distance_lanes};
+use crate::march::{march_and_simulate_lanes, march_distance_lanes};
 use crate::path::{Direction, PAPER_583M, Path, SegmentSpec, TransitionSpec, builtin_road};
 use crate::speed::{
     CsvTraceSpec, DEFAULT_CORRELATION_LENGTH, DEFAULT_V_MIN_FRACTION, ProfileStats, RandomProfile,
@@ -67,9 +67,11 @@ use crate::speed::{
 
 mod brake;
 mod inputs;
+mod winding;
 pub use brake::BrakeInTurn;
+use inputs::with_drawn_profiles;
 pub use inputs::{PathMetrics, SimulatedRun};
-use inputs::{march_constant, march_time, with_drawn_profiles};
+pub use winding::WindingRoad;
 
 /// Largest magnitude of a manoeuvre's number (as of the plant's parameters).
 pub const MAX_MAGNITUDE: f64 = 1e12;
@@ -750,15 +752,6 @@ fn speed_key(
     }
 }
 
-/// A validated winding-road manoeuvre.
-#[derive(Debug, Clone, PartialEq)]
-pub struct WindingRoad {
-    /// The road.
-    pub path: Path,
-    /// How it is driven.
-    pub profile: SpeedProfile,
-}
-
 /// A validated manoeuvre.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Maneuver {
@@ -872,50 +865,6 @@ impl Maneuver {
         match self {
             Maneuver::BrakeInTurn(b) => &b.path,
             Maneuver::WindingRoad(w) => &w.path,
-        }
-    }
-}
-
-impl WindingRoad {
-    fn generate(
-        &self,
-        dt: f64,
-        rng: &mut ChaCha8Rng,
-        out: &mut InputBuffers,
-    ) -> Result<ProfileStats, SamplerError> {
-        match &self.profile {
-            SpeedProfile::Constant(v) => {
-                march_constant(&self.path, *v, dt, out);
-                Ok(ProfileStats {
-                    speed_mean: *v,
-                    speed_cov: 0.0,
-                })
-            }
-            SpeedProfile::Random(r) if r.cov == 0.0 => {
-                // Exactly the constant profile, and no draws: COV 0 is a degenerate process.
-                march_constant(&self.path, r.mean, dt, out);
-                Ok(ProfileStats {
-                    speed_mean: r.mean,
-                    speed_cov: 0.0,
-                })
-            }
-            SpeedProfile::Random(r) => {
-                let mut prof = std::mem::take(&mut out.scratch.profile);
-                let stats = r.draw(self.path.length(), rng, &mut prof);
-                if stats.is_ok() {
-                    march_distance(&self.path, &prof, dt, out);
-                }
-                out.scratch.profile = prof;
-                stats
-            }
-            SpeedProfile::DistanceTrace(h) => {
-                march_distance(&self.path, h, dt, out);
-                Ok(ProfileStats::of(&out.v))
-            }
-            SpeedProfile::TimeTrace(h) => {
-                march_time(&self.path, h, dt, out)?;
-                Ok(ProfileStats::of(&out.v))
-            }
         }
     }
 }
