@@ -6,17 +6,13 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::*;
-use crate::plot::{self, LinePanel};
 use anyhow::{Result, anyhow, bail};
-use slosh_core::modal::{ModalGeometry, fill_table};
-use slosh_core::{Axle, Cargo, GRAVITY, LINEAR_RANGE_LIMIT, Section, SloshModel, TankerModel};
+use slosh_core::{Axle, Cargo, LINEAR_RANGE_LIMIT, Section, SloshModel, TankerModel};
 use std::fmt::Write as _;
 use std::path::Path;
 
 /// The figure of the lateral mode against the fill.
 pub(super) const MODAL_FILL_FIGURE: &str = "modal_fill.png";
-/// The ellipses of the figure: width / height, at the circle's section area.
-const ELLIPSE_ASPECTS: [f64; 2] = [1.5, 2.0];
 
 /// One brake-in-turn run of one model, as the section's table gives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -307,7 +303,7 @@ fn axles(it: impl Iterator<Item = Axle>) -> String {
 }
 
 /// "a", "a and b", "a, b and c".
-fn list(items: &[String]) -> String {
+pub(super) fn list(items: &[String]) -> String {
     match items {
         [] => String::new(),
         [a] => a.clone(),
@@ -639,204 +635,5 @@ pub(super) fn modal_section(brake: &Ran, modal: &Ran, out: &Path, rep: &mut Repo
     Ok(())
 }
 
-/// Draws the lateral mode's sloshing-mass fraction and frequency against the fill for the
-/// tank's circle and two ellipses of the same section area; returns the report's text.
-fn modal_fill_figure(
-    tank: &slosh_core::TankParams,
-    out: &Path,
-    rep: &mut Report,
-) -> Result<String> {
-    let d = tank.diameter;
-    let fills: Vec<f64> = (5..=95).map(|i| i as f64 / 100.0).collect();
-    let mut sections = vec![(format!("circle (D = {} m)", fmt_num(d)), d, d)];
-    for a in ELLIPSE_ASPECTS {
-        let (w, h) = (d * a.sqrt(), d / a.sqrt());
-        sections.push((
-            format!("ellipse {}:1 ({w:.3} m x {h:.3} m)", fmt_num(a)),
-            w,
-            h,
-        ));
-    }
-    let mut mass = Vec::new();
-    let mut freq = Vec::new();
-    let mut at_half = Vec::new();
-    for (label, w, h) in &sections {
-        let geometry = ModalGeometry::new(*w, *h, false, tank.length)?;
-        let table = fill_table(&geometry).map_err(|e| anyhow!("{label}: {e}"))?;
-        let mut m = Vec::new();
-        let mut f = Vec::new();
-        for &fill in &fills {
-            let modes = table.at(fill).map_err(|e| anyhow!("{label}: {e}"))?;
-            m.push(modes.roll.mass_fraction);
-            f.push(modes.roll.frequency(GRAVITY));
-        }
-        let half = table.at(0.5).map_err(|e| anyhow!("{label}: {e}"))?;
-        at_half.push((
-            label.clone(),
-            half.roll.mass_fraction,
-            half.roll.frequency(GRAVITY),
-        ));
-        mass.push((label.clone(), fills.clone(), m));
-        freq.push((label.clone(), fills.clone(), f));
-    }
-    // The paper's pendulum of the circle: the whole liquid, at the equivalent rectangle's
-    // frequency.
-    let paper_label = format!("paper's pendulum, circle (D = {} m)", fmt_num(d));
-    let mut paper_f = Vec::new();
-    for &fill in &fills {
-        let t = slosh_core::TankParams {
-            fill,
-            slosh_model: SloshModel::Paper,
-            section: Section::Circle,
-            overrides: Default::default(),
-            longitudinal_baffle: false,
-            compartments: 1,
-            ..*tank
-        };
-        paper_f.push(t.slosh(GRAVITY)?.roll_frequency);
-    }
-    mass.push((paper_label.clone(), fills.clone(), vec![1.0; fills.len()]));
-    freq.push((paper_label, fills.clone(), paper_f));
-    plot::plot_line_panels(
-        &out.join(MODAL_FILL_FIGURE),
-        "First lateral (roll-plane) sloshing mode against the fill",
-        &[
-            LinePanel {
-                caption: "Sloshing mass of the first lateral mode",
-                x_label: "fill (volume fraction, -)",
-                y_label: "m1 / m_liquid (-)",
-                series: &mass,
-            },
-            LinePanel {
-                caption: "Frequency of the first lateral mode",
-                x_label: "fill (volume fraction, -)",
-                y_label: "frequency (Hz)",
-                series: &freq,
-            },
-        ],
-    )?;
-    rep.figures += 1;
-    let mut s = format!(
-        "![The first lateral sloshing mode against the fill]({MODAL_FILL_FIGURE})\n\n\
-         The figure gives the first lateral mode of the modal model against the fill ({} to \
-         {}): its sloshing mass as a fraction of the liquid (top) and its frequency in Hz \
-         (bottom), for the tank's circle and for ellipses of width / height {} with the same \
-         section area (so the same liquid at every fill), beside the paper's pendulum of the \
-         circle (the whole liquid, at the frequency of eq. 5). At half fill ",
-        fmt_num(fills[0]),
-        fmt_num(fills[fills.len() - 1]),
-        ELLIPSE_ASPECTS.map(fmt_num).join(" and ")
-    );
-    let parts: Vec<String> = at_half
-        .iter()
-        .map(|(l, m, f)| format!("the {l} swings {m:.3} of the liquid at {f:.3} Hz"))
-        .collect();
-    let _ = write!(s, "{}.", list(&parts));
-    let ordered = |f: &dyn Fn(&(String, f64, f64)) -> f64, up: bool| {
-        at_half.windows(2).all(|w| {
-            if up {
-                f(&w[1]) > f(&w[0])
-            } else {
-                f(&w[1]) < f(&w[0])
-            }
-        })
-    };
-    match (ordered(&|x| x.1, true), ordered(&|x| x.2, false)) {
-        (true, true) => {
-            s += " The flatter the section, the larger the share of the liquid that sloshes \
-                  and the lower its frequency."
-        }
-        (true, false) => s += " The flatter the section, the larger the share that sloshes.",
-        (false, true) => s += " The flatter the section, the lower the frequency.",
-        (false, false) => {}
-    }
-    let falls = mass
-        .iter()
-        .take(sections.len())
-        .all(|(_, _, m)| m.windows(2).all(|w| w[1] <= w[0]));
-    if falls {
-        s += " In every section the sloshing share falls as the tank fills.";
-    }
-    s.push('\n');
-    Ok(s)
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn case(run: [f64; 2], lift: Option<(f64, Axle)>, load_front: f64) -> Case {
-        Case {
-            to_stop: [0.2, 0.3],
-            run,
-            t_stop: 5.0,
-            lift,
-            load_min: [load_front, 0.9],
-            unload: (load_front <= 0.0).then_some((6.0, Axle::Front)),
-            pitch_angle_max: 0.5,
-        }
-    }
-
-    fn model(label: &str, c: Case) -> ModelCases {
-        ModelCases {
-            label: label.into(),
-            cases: [[c; 3]; 2],
-        }
-    }
-
-    #[test]
-    fn worst_axle_follows_the_table() {
-        assert_eq!(case([0.5, 0.4], None, 0.5).worst_run(), Axle::Front);
-        assert_eq!(case([0.4, 0.5], None, 0.5).worst_run(), Axle::Rear);
-        // A tie at 1: the axle whose wheel lifted first.
-        let tie = case([1.0, 1.0], Some((7.0, Axle::Rear)), 0.5);
-        assert_eq!(tie.worst_run(), Axle::Rear);
-        assert_eq!(tie.worst_to_stop(), Axle::Rear);
-        assert_eq!(tie.lift_after_stop(), Some(true));
-    }
-
-    #[test]
-    fn findings_count_what_the_tables_show() {
-        let paper = model("paper", case([1.0, 0.2], Some((6.5, Axle::Front)), -0.1));
-        let mut modal = model("modal", case([0.4, 0.6], None, 0.2));
-        // One case of the modal model lifts a front wheel before the stop.
-        modal.cases[1][2] = case([1.0, 0.6], Some((4.0, Axle::Front)), 0.2);
-        let text = findings(&[paper, modal]);
-        assert!(
-            text.contains(
-                "A wheel lifts with the paper in all 6 cases (A 3, B 3), all of them after the \
-                 stop (1.50 s after it), on the front axle; with the modal in 1 of 6 cases (A 0, \
-                 B 1), none of them after the stop, on the front axle."
-            ),
-            "{text}"
-        );
-        assert!(
-            text.contains(
-                "without any roll-over) with the paper in all 6 cases (A 3, B 3), the front \
-                 axle, all of them after the stop, the smallest front axle load -0.100 of \
-                 static; with the modal in none of the 6 cases, the smallest front axle load \
-                 0.200 of static."
-            ),
-            "{text}"
-        );
-        // The worst axle is counted from the same cases as the tables' column.
-        assert!(
-            text.contains(
-                "The front axle is the worst with the paper in all 6 cases over the run and none \
-                 of the 6 up to the stop; with the modal in 1 of 6 cases over the run and none of \
-                 the 6 up to the stop."
-            ),
-            "{text}"
-        );
-        assert!(text.contains("changes by 0 % with the modal."), "{text}");
-    }
-
-    #[test]
-    fn spans_and_lists() {
-        assert_eq!(span([0.1234, 0.1231].into_iter(), 3), "0.123");
-        assert_eq!(span([0.2, -0.1].into_iter(), 2), "-0.10 to 0.20");
-        assert_eq!(list(&["a".into(), "b".into(), "c".into()]), "a, b and c");
-        assert_eq!(of(0, 6), "none of the 6");
-        assert_eq!(of(6, 6), "all 6");
-    }
-}
+mod tests;
