@@ -92,7 +92,7 @@ fn a_fingerprint_follows_the_resolved_study_not_its_spelling() {
         Study::load(&path).unwrap()
     };
     let a = study(&base);
-    // A default written out, and the tables in another order: the same study.
+    // A default written out (the solver's scheme): the same study.
     let b = study(&format!("{base}\n[solver]\nscheme = \"exact-foh\"\n"));
     assert_eq!(a.fingerprint(), b.fingerprint());
     // A value changed: another study, and the canonical text names the key.
