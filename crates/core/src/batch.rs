@@ -440,7 +440,8 @@ impl Simulator {
     /// Whether this simulator's runs can be stepped in lanes: the exact schemes can, the
     /// lagged and RK4 schemes cannot.
     pub fn steps_in_lanes(&self) -> bool {
-        ExactParts::of(&self.stepper.roll).is_some()
+        self.vehicle.is_none()
+            && ExactParts::of(&self.stepper.roll).is_some()
             && ExactParts::of(&self.stepper.pitch).is_some()
     }
 

@@ -19,6 +19,8 @@
 //! * [`run`]: a run over an input history, per-step outputs and per-run metrics;
 //! * [`plant`]: the plant interface (equations apart from steppers) and the generic run loop's
 //!   traits;
+//! * [`coupled`]: the vehicle with a liquid chosen per plane (the bounded pendulum, shallow
+//!   water) behind the same run loop;
 //! * [`batch`]: many runs of one simulator stepped together in SIMD lanes;
 //! * [`geometry`], [`statics`]: the liquid of a compartment at any tilt, exact, and the
 //!   steady states and static rollover threshold of a tanker with such liquids;
@@ -43,6 +45,7 @@
 #![deny(missing_docs)]
 
 pub mod batch;
+pub mod coupled;
 pub mod dispatch;
 pub mod error;
 pub mod geometry;

@@ -274,17 +274,98 @@ pub struct Mode {
 }
 
 /// The nonlinear equations of motion of one plane (the full Lagrangian), for the RK4
-/// reference integrator.
+/// reference integrator and the bounded pendulum ([`crate::coupled::bounded`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NonlinearPlane {
     p: PlaneParams,
     cargo: Cargo,
+    /// The products of parameters that every evaluation needs, computed once in the order
+    /// [`NonlinearPlane::derivative`] multiplies them (so that its results keep their bits).
+    k: Constants,
+}
+
+/// See [`NonlinearPlane::k`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Constants {
+    /// `m_1 r_p^2`, `m_1 L r_p`, `m_1 g r_p`, `m_1 r_p`.
+    m11: f64,
+    m1_l_rp: f64,
+    m1_g_rp: f64,
+    m1_rp: f64,
+    /// `J + m_1 L^2 + m_0 h_0^2`, `F_c`, `F_c g`, `c_s`.
+    m22: f64,
+    f_c: f64,
+    f_c_g: f64,
+    c_s: f64,
+    /// Rigid cargo: `m_c h_c + m_l h_l`, times `g`, and the inertia.
+    rigid_f: f64,
+    rigid_f_g: f64,
+    rigid_j: f64,
 }
 
 impl NonlinearPlane {
     /// Wraps validated plane parameters.
     pub fn new(params: &PlaneParams, cargo: Cargo) -> Self {
-        Self { p: *params, cargo }
+        let p = params;
+        let (ml, rp, l, g) = (
+            p.sloshing_mass,
+            p.pendulum_length,
+            p.pivot_height(),
+            p.gravity,
+        );
+        let f_c = p.forcing()[1];
+        let rigid_f = p.rigid_forcing();
+        Self {
+            p: *params,
+            cargo,
+            k: Constants {
+                m11: ml * rp * rp,
+                m1_l_rp: ml * l * rp,
+                m1_g_rp: ml * g * rp,
+                m1_rp: ml * rp,
+                m22: p.loaded_inertia(),
+                f_c,
+                f_c_g: f_c * g,
+                c_s: p.slosh_damping(),
+                rigid_f,
+                rigid_f_g: rigid_f * g,
+                rigid_j: p.rigid_inertia(),
+            },
+        }
+    }
+
+    /// The plane's parameters.
+    pub fn params(&self) -> &PlaneParams {
+        &self.p
+    }
+
+    /// [`Self::derivative`] of a sloshing plane with the angles' sines and cosines from two
+    /// `sin_cos` (those of `theta + phi` by the sum formulas): the same equations at about
+    /// half the cost, to rounding (the bounded pendulum's integrator, whose results are its
+    /// own).
+    #[inline]
+    pub fn sloshing_derivative(&self, y: &Vector4<f64>, a: f64) -> Vector4<f64> {
+        let p = &self.p;
+        let k = &self.k;
+        let (phi, dphi, theta, dtheta) = (y[0], y[1], y[2], y[3]);
+        let (sp, cp) = phi.sin_cos();
+        let (st, ct) = theta.sin_cos();
+        let s = st * cp + ct * sp;
+        let c = ct * cp - st * sp;
+        let m12 = k.m1_l_rp * c;
+        let relative = dphi - dtheta;
+        let r1 =
+            k.m1_l_rp * dtheta * dtheta * s - k.m1_g_rp * sp + k.m1_rp * a * cp - k.c_s * relative;
+        let r2 = k.m1_l_rp * dphi * dphi * s + k.f_c_g * st - p.stiffness * theta + k.f_c * a * ct
+            - p.damping * dtheta
+            + k.c_s * relative;
+        let inv_det = 1.0 / (k.m11 * k.m22 - m12 * m12);
+        Vector4::new(
+            dphi,
+            (k.m22 * r1 - m12 * r2) * inv_det,
+            dtheta,
+            (k.m11 * r2 - m12 * r1) * inv_det,
+        )
     }
 
     /// `y'` for state `y` under acceleration `a`.
@@ -298,38 +379,34 @@ impl NonlinearPlane {
     #[inline]
     pub fn derivative(&self, y: &Vector4<f64>, a: f64) -> Vector4<f64> {
         let p = &self.p;
-        let g = p.gravity;
+        let k = &self.k;
         let (phi, dphi, theta, dtheta) = (y[0], y[1], y[2], y[3]);
         match self.cargo {
             Cargo::Sloshing => {
                 // The fixed mass moves with the chassis: it adds to the chassis' inertia,
                 // gravity moment and inertial force like the chassis' own mass.
-                let (ml, rp, l) = (p.sloshing_mass, p.pendulum_length, p.pivot_height());
-                let cs = p.slosh_damping();
                 let (s, c) = (theta + phi).sin_cos();
-                let mch = p.forcing()[1];
-                let m11 = ml * rp * rp;
-                let m12 = ml * l * rp * c;
-                let m22 = p.loaded_inertia();
+                let m11 = k.m11;
+                let m12 = k.m1_l_rp * c;
+                let m22 = k.m22;
                 let relative = dphi - dtheta;
-                let r1 = ml * l * rp * dtheta * dtheta * s - ml * g * rp * phi.sin()
-                    + ml * rp * a * phi.cos()
-                    - cs * relative;
-                let r2 = ml * l * rp * dphi * dphi * s + mch * g * theta.sin()
-                    - p.stiffness * theta
-                    + mch * a * theta.cos()
+                let r1 = k.m1_l_rp * dtheta * dtheta * s - k.m1_g_rp * phi.sin()
+                    + k.m1_rp * a * phi.cos()
+                    - k.c_s * relative;
+                let r2 = k.m1_l_rp * dphi * dphi * s + k.f_c_g * theta.sin() - p.stiffness * theta
+                    + k.f_c * a * theta.cos()
                     - p.damping * dtheta
-                    + cs * relative;
+                    + k.c_s * relative;
                 let det = m11 * m22 - m12 * m12;
                 let ddphi = (m22 * r1 - m12 * r2) / det;
                 let ddtheta = (m11 * r2 - m12 * r1) / det;
                 Vector4::new(dphi, ddphi, dtheta, ddtheta)
             }
             Cargo::Rigid => {
-                let f = p.rigid_forcing();
-                let ddtheta = (f * g * theta.sin() - p.stiffness * theta + f * a * theta.cos()
+                let ddtheta = (k.rigid_f_g * theta.sin() - p.stiffness * theta
+                    + k.rigid_f * a * theta.cos()
                     - p.damping * dtheta)
-                    / p.rigid_inertia();
+                    / k.rigid_j;
                 Vector4::new(0.0, 0.0, dtheta, ddtheta)
             }
         }

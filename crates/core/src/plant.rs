@@ -101,6 +101,76 @@ pub trait Stepper<P: Plant> {
     fn advance(&self, plant: &P, state: &mut P::State, inputs: &StepInputs<'_>);
 }
 
+/// A plant and its stepping as one: what the run loop ([`crate::run::run_plant`]) and the
+/// metrics are written against. The state need not be `Copy` (a shallow-water liquid's
+/// cells live in it) nor two `Vector4` ([`SteppedPlant::planes`] is how time histories see
+/// it).
+///
+/// [`Stepped`] makes one of any [`Plant`] with a [`Stepper`] (the paper's planes with the
+/// transition matrix); [`crate::coupled::Vehicle`] is one of a chassis with its liquid chosen
+/// in each plane.
+pub trait SteppedPlant {
+    /// The state.
+    type State: Clone;
+
+    /// The state at rest under constant `inputs`.
+    fn rest(&self, inputs: Inputs) -> Self::State;
+
+    /// Advances `state` over one sample step of `inputs`.
+    fn advance(&self, state: &mut Self::State, inputs: &StepInputs<'_>);
+
+    /// What the loads and metrics read of `state`.
+    fn observe(&self, state: &Self::State) -> Observation;
+
+    /// The plane whose state has left the plant's domain (diverged, or NaN), if any.
+    fn diverged(&self, state: &Self::State) -> Option<Plane>;
+
+    /// The roll plane's and the pitch plane's `[liquid angle, its rate, chassis angle, its
+    /// rate]`, as time histories show them.
+    fn planes(&self, state: &Self::State) -> (Vector4<f64>, Vector4<f64>);
+}
+
+/// A [`Plant`] stepped by a [`Stepper`]: the two as one [`SteppedPlant`].
+#[derive(Debug, Clone, Copy)]
+pub struct Stepped<'a, P, St> {
+    /// The equations.
+    pub plant: &'a P,
+    /// The method that steps them.
+    pub stepper: &'a St,
+}
+
+impl<P: Plant, St: Stepper<P>> SteppedPlant for Stepped<'_, P, St>
+where
+    P::State: PlaneView,
+{
+    type State = P::State;
+
+    #[inline(always)]
+    fn rest(&self, inputs: Inputs) -> P::State {
+        self.plant.rest(inputs)
+    }
+
+    #[inline(always)]
+    fn advance(&self, state: &mut P::State, inputs: &StepInputs<'_>) {
+        self.stepper.advance(self.plant, state, inputs);
+    }
+
+    #[inline(always)]
+    fn observe(&self, state: &P::State) -> Observation {
+        self.plant.observe(state)
+    }
+
+    #[inline(always)]
+    fn diverged(&self, state: &P::State) -> Option<Plane> {
+        self.plant.diverged(state)
+    }
+
+    #[inline(always)]
+    fn planes(&self, state: &P::State) -> (Vector4<f64>, Vector4<f64>) {
+        state.planes()
+    }
+}
+
 /// A state seen as the two planes' `[liquid angle, its rate, chassis angle, its rate]`, as
 /// time histories show it.
 pub trait PlaneView {

@@ -1,19 +1,24 @@
 //! One run of a given input history: both planes stepped side by side, loads and LLTR at
 //! every sample, per-run metrics, and optional per-step output into a caller's sink.
 
+use crate::coupled::{Liquids, Vehicle};
 use crate::error::{ParamError, Plane, SimError, positive};
 use crate::input::{Breakpoint, Excitation};
 use crate::loads::{LoadModel, WheelForces, axle_lltrs, wheel_forces_of};
 use crate::model::TankerModel;
 use crate::plant::{
-    Inputs, Observation, PlanarPlant, PlanarState, PlanarStepper, PlaneView, Plant, StepInputs,
-    Stepper,
+    Inputs, Observation, PlanarPlant, PlanarState, PlanarStepper, StepInputs, Stepped, SteppedPlant,
 };
 use crate::stepper::{PlaneStepper, Scheme, StepInput, lagged_amplification_factor};
 use nalgebra::Vector4;
 
 /// Relative slosh angle (rad) beyond which the linear model is not trusted.
 pub const LINEAR_RANGE_LIMIT: f64 = 0.35;
+
+/// The bounded pendulums' largest sub-step by default, s: the default sample step, so that
+/// they take one exponential step a sample, whose peaks stay within 1 % of RK4 in twenty
+/// times finer sub-steps (crates/core/tests/coupled.rs).
+pub const LIQUID_STEP: f64 = 0.005;
 
 /// How a run is integrated.
 ///
@@ -23,6 +28,8 @@ pub const LINEAR_RANGE_LIMIT: f64 = 0.35;
 /// | `dt` | 0.005 | s |
 /// | `rk4_max_step` (internal step of `Rk4`) | 0.001 | s |
 /// | `split_kinks` | `false` | – |
+/// | `liquids` | the linear pendulum in both planes | – |
+/// | `liquid_step` (sub-step of the bounded pendulums) | 0.005 | s |
 ///
 /// Steps are always split at the input's jumps (without that a jump drops first-order hold
 /// to first order). A kink (a breakpoint where the input is continuous but its slope is
@@ -39,6 +46,12 @@ pub struct SolverSettings {
     pub rk4_max_step: f64,
     /// Also split steps at kinks (continuous breakpoints).
     pub split_kinks: bool,
+    /// The liquid of each plane ([`crate::coupled`]); the linear pendulums are stepped by
+    /// `scheme`, any other liquid by its own method.
+    pub liquids: Liquids,
+    /// Largest sub-step of the bounded pendulums, s: at or above `dt`, one exponential step
+    /// a sample (RK4 at the roof); below it, RK4 sub-steps throughout.
+    pub liquid_step: f64,
 }
 
 impl Default for SolverSettings {
@@ -48,6 +61,8 @@ impl Default for SolverSettings {
             dt: 0.005,
             rk4_max_step: 0.001,
             split_kinks: false,
+            liquids: Liquids::LINEAR,
+            liquid_step: LIQUID_STEP,
         }
     }
 }
@@ -191,6 +206,9 @@ pub struct Simulator {
     pub(crate) plant: PlanarPlant,
     pub(crate) stepper: PlanarStepper,
     pub(crate) loads: LoadModel,
+    /// The vehicle with the liquids the settings chose, where they are not both the linear
+    /// pendulums (whose plant is `plant`, stepped by `stepper`, in lanes too).
+    pub(crate) vehicle: Option<Box<Vehicle>>,
     hint: String,
 }
 
@@ -199,6 +217,7 @@ impl Simulator {
     pub fn new(model: &TankerModel, settings: SolverSettings) -> Result<Self, ParamError> {
         positive("solver.dt", settings.dt)?;
         positive("solver.rk4_max_step", settings.rk4_max_step)?;
+        positive("solver.liquid_step", settings.liquid_step)?;
         let stepper = |p| {
             PlaneStepper::new(
                 p,
@@ -219,7 +238,19 @@ impl Simulator {
         } else {
             String::new()
         };
+        let vehicle = if settings.liquids.is_linear() || model.cargo == crate::Cargo::Rigid {
+            settings.liquids.validate()?;
+            None
+        } else {
+            Some(Box::new(Vehicle::of(
+                model,
+                settings.liquids,
+                settings.dt,
+                settings.liquid_step,
+            )?))
+        };
         Ok(Self {
+            vehicle,
             settings,
             plant: PlanarPlant::of(model),
             stepper: PlanarStepper {
@@ -246,6 +277,20 @@ impl Simulator {
         &self.stepper
     }
 
+    /// The vehicle with the liquids the settings chose, if they are not both the linear
+    /// pendulums (then [`Self::plant`] and [`Self::stepper`] are what runs).
+    pub fn vehicle(&self) -> Option<&Vehicle> {
+        self.vehicle.as_deref()
+    }
+
+    /// The planar plant with its stepper, as one.
+    pub(crate) fn planar(&self) -> Stepped<'_, PlanarPlant, PlanarStepper> {
+        Stepped {
+            plant: &self.plant,
+            stepper: &self.stepper,
+        }
+    }
+
     /// Runs one input history. The plant starts at rest with the first samples.
     ///
     /// `sink` receives every sample; pass `&mut ()` to keep only the metrics.
@@ -256,9 +301,25 @@ impl Simulator {
     ) -> Result<RunMetrics, SimError> {
         let n = exc.roll.samples.len();
         self.check(exc)?;
+        if let Some(vehicle) = self.vehicle.as_deref() {
+            let mut run = RunInProgress::at_rest(
+                vehicle,
+                Inputs {
+                    roll: exc.roll.samples[0],
+                    pitch: exc.pitch.samples[0],
+                },
+                [exc.roll.breakpoints, exc.pitch.breakpoints],
+                self.settings.dt,
+            );
+            run.acc
+                .sample(vehicle, &self.loads, 0, 0.0, &run.state, sink);
+            run_plant(vehicle, &self.loads, &mut run, exc, 0..n - 1, sink)
+                .map_err(|e| self.diverged(e))?;
+            return Ok(run.acc.finish(n, self.settings.dt, &self.loads));
+        }
         let mut run = self.start(exc);
         run.acc
-            .sample(&self.plant, &self.loads, 0, 0.0, &run.state, sink);
+            .sample(&self.planar(), &self.loads, 0, 0.0, &run.state, sink);
         self.continue_run(&mut run, exc, 0..n - 1, sink)?;
         Ok(run.acc.finish(n, self.settings.dt, &self.loads))
     }
@@ -279,7 +340,7 @@ impl Simulator {
         breakpoints: [&'a [Breakpoint]; 2],
     ) -> RunInProgress<'a, PlanarState> {
         RunInProgress::at_rest(
-            &self.plant,
+            &self.planar(),
             Inputs { roll, pitch },
             breakpoints,
             self.settings.dt,
@@ -299,24 +360,23 @@ impl Simulator {
         // as the C library's `fma`, which the baseline build calls, only faster.
         crate::dispatch::fused(
             #[inline(always)]
-            || {
-                run_plant(
-                    &self.plant,
-                    &self.stepper,
-                    &self.loads,
-                    run,
-                    exc,
-                    steps,
-                    sink,
-                )
-            },
+            || run_plant(&self.planar(), &self.loads, run, exc, steps, sink),
         )
-        .map_err(|(time, plane)| SimError::Diverged {
+        .map_err(|e| self.diverged(e))
+    }
+
+    /// The error of a run that left the plant's domain at `time` in `plane`.
+    fn diverged(&self, (time, plane): (f64, Plane)) -> SimError {
+        SimError::Diverged {
             time,
             plane,
-            scheme: self.settings.scheme.as_str(),
+            scheme: if self.vehicle.is_some() {
+                "the liquids' own steps"
+            } else {
+                self.settings.scheme.as_str()
+            },
             hint: self.hint.clone(),
-        })
+        }
     }
 
     pub(crate) fn check(&self, exc: &Excitation<'_>) -> Result<(), SimError> {
@@ -391,7 +451,7 @@ pub(crate) struct RunInProgress<'a, State> {
 impl<'a, State> RunInProgress<'a, State> {
     /// A run of `plant` at rest under `inputs`, with its channels' breakpoints `[roll,
     /// pitch]` at sample step `dt`, before its first sample is recorded.
-    pub(crate) fn at_rest<P: Plant<State = State>>(
+    pub(crate) fn at_rest<P: SteppedPlant<State = State>>(
         plant: &P,
         inputs: Inputs,
         [roll_breakpoints, pitch_breakpoints]: [&'a [Breakpoint]; 2],
@@ -406,23 +466,19 @@ impl<'a, State> RunInProgress<'a, State> {
     }
 }
 
-/// The one run loop: takes `run` of `plant` over `steps` of `exc` with `stepper` (step `i`
-/// from sample `i` to `i + 1`; the run's cursors walk `exc`'s breakpoints), records each new
-/// sample's loads and metrics, and stops at the first state outside the plant's domain,
-/// giving its time and plane.
+/// The one run loop: takes `run` of `plant` over `steps` of `exc` (step `i` from sample `i`
+/// to `i + 1`; the run's cursors walk `exc`'s breakpoints), records each new sample's loads
+/// and metrics, and stops at the first state outside the plant's domain, giving its time
+/// and plane.
 #[inline(always)]
-pub(crate) fn run_plant<P: Plant, St: Stepper<P>, S: StepSink>(
+pub(crate) fn run_plant<P: SteppedPlant, S: StepSink>(
     plant: &P,
-    stepper: &St,
     loads: &LoadModel,
     run: &mut RunInProgress<'_, P::State>,
     exc: &Excitation<'_>,
     steps: std::ops::Range<usize>,
     sink: &mut S,
-) -> Result<(), (f64, Plane)>
-where
-    P::State: PlaneView,
-{
+) -> Result<(), (f64, Plane)> {
     let dt = exc.dt;
     let (roll, pitch) = (exc.roll.samples, exc.pitch.samples);
     for i in steps {
@@ -430,7 +486,7 @@ where
             roll: run.roll_cursor.step(i, roll),
             pitch: run.pitch_cursor.step(i, pitch),
         };
-        stepper.advance(plant, &mut run.state, &inputs);
+        plant.advance(&mut run.state, &inputs);
         let t1 = (i + 1) as f64 * dt;
         if let Some(plane) = plant.diverged(&run.state) {
             return Err((i as f64 * dt + dt, plane));
@@ -614,7 +670,7 @@ impl MetricsAccumulator {
     }
 
     #[inline(always)]
-    pub(crate) fn sample<P: Plant, S: StepSink>(
+    pub(crate) fn sample<P: SteppedPlant, S: StepSink>(
         &mut self,
         plant: &P,
         loads: &LoadModel,
@@ -622,12 +678,10 @@ impl MetricsAccumulator {
         t: f64,
         state: &P::State,
         sink: &mut S,
-    ) where
-        P::State: PlaneView,
-    {
+    ) {
         let o = plant.observe(state);
         let (forces, front, rear) = self.add(loads, index, t, o);
-        let (roll, pitch) = state.planes();
+        let (roll, pitch) = plant.planes(state);
         sink.record(&StepOutput {
             index,
             t,
@@ -755,10 +809,9 @@ mod dispatch_tests {
         let mut portable = History::default();
         let mut run = sim.start(&exc);
         run.acc
-            .sample(&sim.plant, &sim.loads, 0, 0.0, &run.state, &mut portable);
+            .sample(&sim.planar(), &sim.loads, 0, 0.0, &run.state, &mut portable);
         run_plant(
-            &sim.plant,
-            &sim.stepper,
+            &sim.planar(),
             &sim.loads,
             &mut run,
             &exc,

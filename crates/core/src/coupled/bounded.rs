@@ -1,0 +1,346 @@
+//! The bounded pendulum in the vehicle: the plane's pendulum (the paper's or the modal
+//! model's) with its full nonlinear equations ([`NonlinearPlane`]), stopped where the free
+//! surface it stands for wets the roof.
+//!
+//! The contact is a unilateral constraint on the liquid's angle relative to the tank,
+//! `|phi - theta| <= limit` (`limit` the surface angle at which the liquid first wets the
+//! roof of its compartment, [`roof_angle`]). At a contact, Newton's impact with restitution
+//! `e` acts along the constraint, `q'+ = q'- + M^-1 G^T lambda` with `G = [1, -1]`, so that
+//! the relative rate reverses by `e` and the pair's kinetic energy never grows; the chassis
+//! takes the impulse's reaction. A rebound slower than [`REST_SPEED`] leaves the liquid
+//! resting on the roof, moving with the tank, until the loads pull it away.
+//!
+//! A step in free flight (no contact, no breakpoint inside) is an exponential integrator:
+//! the linear plane's exact step (the transition matrix of §3, first-order hold) plus the
+//! nonlinear remainder `N = f(y, a) - (A y + B a)` held linear over the step from its
+//! values at the start and at a predicted end (ETD2RK, second order; two evaluations of the
+//! equations a step where RK4 takes four, and exact for the linear plane). A step that
+//! reaches the roof, rests on it or holds a breakpoint is taken again by classic RK4 in
+//! equal sub-steps (split at the breakpoints), and a sub-step that crosses the roof is cut
+//! where it reaches it (by bisection). Sub-steps shorter than the sample step take RK4
+//! throughout (the reference the exponential steps are checked against).
+
+use super::{PlaneDynamics, pieces};
+use crate::error::ParamError;
+use crate::geometry::CompartmentGeometry;
+use crate::liquid::REST_SPEED;
+use crate::liquid::pendulum::roof_angle;
+use crate::liquid::tank::DEFAULT_RESTITUTION;
+use crate::model::TankerModel;
+use crate::plane::{LinearPlane, NonlinearPlane, PlaneParams};
+use crate::plant::plane_in_bounds;
+use crate::stepper::{StepInput, discretise};
+use crate::vehicle::Cargo;
+use nalgebra::{Matrix2, Matrix4, SMatrix, Vector2, Vector4};
+
+/// The exponential integrator's matrices over one sample step `h`: the linear plane's exact
+/// step `y(h) = Phi y + G1 u0 + G2 (u1 - u0)`, and the same integrals for the remainder's two
+/// rows (the accelerations), `Gamma1` for its held value and `Gamma2` for its change.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Exponential {
+    a: Matrix4<f64>,
+    b: Vector4<f64>,
+    phi: Matrix4<f64>,
+    g1: Vector4<f64>,
+    g2: Vector4<f64>,
+    gamma1: SMatrix<f64, 4, 2>,
+    gamma2: SMatrix<f64, 4, 2>,
+}
+
+impl Exponential {
+    fn new(linear: &LinearPlane, h: f64) -> Self {
+        let (phi, g1, g2) = discretise(&linear.a, &linear.b, h);
+        let mut gamma1 = SMatrix::<f64, 4, 2>::zeros();
+        let mut gamma2 = SMatrix::<f64, 4, 2>::zeros();
+        for (column, row) in [(0, 1), (1, 3)] {
+            let (_, c1, c2) = discretise(&linear.a, &Vector4::ith(row, 1.0), h);
+            gamma1.set_column(column, &c1);
+            gamma2.set_column(column, &c2);
+        }
+        Self {
+            a: linear.a,
+            b: linear.b,
+            phi,
+            g1,
+            g2,
+            gamma1,
+            gamma2,
+        }
+    }
+}
+
+/// The state of a bounded plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundedState {
+    /// `[phi, phi', theta, theta']`.
+    pub y: Vector4<f64>,
+    /// The liquid rests against the roof (`phi - theta = ±limit`, `phi' = theta'`).
+    pub resting: bool,
+}
+
+/// One plane with the bounded pendulum.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoundedPlane {
+    params: PlaneParams,
+    plane: NonlinearPlane,
+    linear: LinearPlane,
+    /// The largest relative angle, rad.
+    limit: f64,
+    restitution: f64,
+    dt: f64,
+    max_step: f64,
+    /// The exponential steps, where a sub-step is the whole sample step.
+    exponential: Option<Exponential>,
+}
+
+impl BoundedPlane {
+    /// The plane of `model` (`roll` or pitch) with its pendulum bounded by the roof of the
+    /// tank's compartments (the smallest roof angle of those that hold liquid), restitution
+    /// [`DEFAULT_RESTITUTION`], sample step `dt` and RK4 sub-steps of at most `max_step`.
+    pub fn of(model: &TankerModel, roll: bool, dt: f64, max_step: f64) -> Result<Self, ParamError> {
+        let tank = &model.tank;
+        let length = tank.length / tank.compartments as f64;
+        let mut limit = f64::INFINITY;
+        for fill in tank.compartment_fills() {
+            if fill == 0.0 {
+                continue;
+            }
+            let geometry = CompartmentGeometry::new(tank.section_shape(), length, fill)
+                .map_err(|e| ParamError::new("tank.fill", fill, e.to_string()))?;
+            limit = limit.min(roof_angle(&geometry, roll));
+        }
+        let params = if roll { model.roll } else { model.pitch };
+        Ok(Self::new(params, limit, DEFAULT_RESTITUTION, dt, max_step))
+    }
+
+    /// A plane of `params` whose pendulum swings at most `limit` rad from the tank, with
+    /// restitution `restitution` (in `[0, 1]`), at sample step `dt`, sub-steps of at most
+    /// `max_step`.
+    pub fn new(params: PlaneParams, limit: f64, restitution: f64, dt: f64, max_step: f64) -> Self {
+        let linear = LinearPlane::new(&params, Cargo::Sloshing);
+        Self {
+            exponential: (max_step >= dt).then(|| Exponential::new(&linear, dt)),
+            plane: NonlinearPlane::new(&params, Cargo::Sloshing),
+            linear,
+            params,
+            limit,
+            restitution,
+            dt,
+            max_step,
+        }
+    }
+
+    /// The largest swing from the tank, rad.
+    pub fn limit(&self) -> f64 {
+        self.limit
+    }
+
+    /// `M^-1 G^T`, `G = [1, -1]`: how the rates answer an impulse on the contact.
+    fn contact_response(&self, y: &Vector4<f64>) -> Vector2<f64> {
+        let p = &self.params;
+        let (m1, r, l) = (p.sloshing_mass, p.pendulum_length, p.pivot_height());
+        let m12 = m1 * l * r * (y[2] + y[0]).cos();
+        let m = Matrix2::new(m1 * r * r, m12, m12, p.loaded_inertia());
+        // The mass matrix is positive definite for a validated plane.
+        let inv = m.try_inverse().unwrap_or_else(Matrix2::zeros);
+        inv * Vector2::new(1.0, -1.0)
+    }
+
+    /// `y'` under `a`, with the liquid held on the roof while `resting`.
+    #[inline]
+    fn rate(&self, y: &Vector4<f64>, a: f64, resting: bool) -> Vector4<f64> {
+        let mut d = self.plane.sloshing_derivative(y, a);
+        if resting {
+            // The contact's force keeps the relative acceleration at 0.
+            let w = self.contact_response(y);
+            let lambda = -(d[1] - d[3]) / (w[0] - w[1]);
+            d[1] += w[0] * lambda;
+            d[3] += w[1] * lambda;
+        }
+        d
+    }
+
+    /// One RK4 sub-step of length `k`, the input linear from `ua` to `ub`.
+    fn rk4(&self, y: &Vector4<f64>, k: f64, ua: f64, ub: f64, resting: bool) -> Vector4<f64> {
+        let um = 0.5 * (ua + ub);
+        let k1 = self.rate(y, ua, resting);
+        let k2 = self.rate(&(y + k1 * (0.5 * k)), um, resting);
+        let k3 = self.rate(&(y + k2 * (0.5 * k)), um, resting);
+        let k4 = self.rate(&(y + k3 * k), ub, resting);
+        y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (k / 6.0)
+    }
+
+    /// The relative angle `phi - theta`.
+    fn relative(y: &Vector4<f64>) -> f64 {
+        y[0] - y[2]
+    }
+
+    /// The impact on the roof with restitution `e`.
+    fn impact(&self, y: &mut Vector4<f64>, e: f64) {
+        let w = self.contact_response(y);
+        let closing = y[1] - y[3];
+        let lambda = -(1.0 + e) * closing / (w[0] - w[1]);
+        y[1] += w[0] * lambda;
+        y[3] += w[1] * lambda;
+    }
+
+    /// The nonlinear remainder's acceleration rows `f(y, u) - (A y + B u)`.
+    #[inline]
+    fn remainder(&self, e: &Exponential, y: &Vector4<f64>, u: f64) -> Vector2<f64> {
+        let d = self.plane.sloshing_derivative(y, u);
+        let l = e.a * y + e.b * u;
+        Vector2::new(d[1] - l[1], d[3] - l[3])
+    }
+
+    /// The exponential step over the sample step, if it stays in free flight: `None` where
+    /// it would cross the roof.
+    #[inline]
+    fn exponential_step(
+        &self,
+        e: &Exponential,
+        y: &Vector4<f64>,
+        u0: f64,
+        u1: f64,
+    ) -> Option<Vector4<f64>> {
+        let linear = e.phi * y + e.g1 * u0 + e.g2 * (u1 - u0);
+        let n0 = self.remainder(e, y, u0);
+        let predicted = linear + e.gamma1 * n0;
+        let n1 = self.remainder(e, &predicted, u1);
+        let next = predicted + e.gamma2 * (n1 - n0);
+        (Self::relative(&next).abs() <= self.limit).then_some(next)
+    }
+
+    /// Integrates `state` over `[0, h]` with the input linear from `u0` to `u1`.
+    fn piece(&self, state: &mut BoundedState, h: f64, u0: f64, u1: f64) {
+        let n = (h / self.max_step).ceil().max(1.0);
+        let sub = h / n;
+        let at = |s: f64| u0 + (u1 - u0) * (s / h);
+        let mut s = 0.0;
+        // A sub-step shorter than this ends the piece (the rounding of the sums of `s`).
+        let tiny = 1e-9 * h;
+        while s < h - tiny {
+            let k = sub.min(h - s);
+            let (ua, ub) = (at(s), at(s + k));
+            let next = self.rk4(&state.y, k, ua, ub, state.resting);
+            if !state.resting && Self::relative(&next).abs() > self.limit {
+                // Cut the sub-step where the liquid reaches the roof.
+                let (mut lo, mut hi) = (0.0, k);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    let y = self.rk4(&state.y, mid, ua, at(s + mid), false);
+                    if Self::relative(&y).abs() > self.limit {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                let mut y = self.rk4(&state.y, lo, ua, at(s + lo), false);
+                let side = Self::relative(&next).signum();
+                y[0] = y[2] + side * self.limit;
+                self.impact(&mut y, self.restitution);
+                if (y[1] - y[3]).abs() < REST_SPEED {
+                    self.impact(&mut y, 0.0);
+                    state.resting = true;
+                }
+                state.y = y;
+                s += lo.max(tiny);
+                continue;
+            }
+            state.y = next;
+            s += k;
+            if state.resting {
+                // The liquid leaves the roof when the loads pull it away.
+                let free = self.plane.sloshing_derivative(&state.y, at(s));
+                if (free[1] - free[3]) * Self::relative(&state.y).signum() < 0.0 {
+                    state.resting = false;
+                }
+            }
+        }
+    }
+}
+
+impl PlaneDynamics for BoundedPlane {
+    type State = BoundedState;
+
+    fn rest(&self, a: f64) -> BoundedState {
+        let mut y = self.linear.equilibrium(a);
+        let relative = Self::relative(&y);
+        let resting = relative.abs() > self.limit;
+        if resting {
+            y[0] = y[2] + relative.signum() * self.limit;
+        }
+        BoundedState { y, resting }
+    }
+
+    fn advance(&self, state: &mut BoundedState, input: &StepInput<'_>) {
+        if let Some(e) = &self.exponential
+            && !state.resting
+            && input.interior.is_empty()
+            && let Some(next) = self.exponential_step(e, &state.y, input.start, input.end)
+        {
+            state.y = next;
+            return;
+        }
+        pieces(input, self.dt, |_, h, u0, u1| self.piece(state, h, u0, u1));
+    }
+
+    #[inline]
+    fn suspension_moment(&self, state: &BoundedState) -> f64 {
+        self.params.stiffness * state.y[2] + self.params.damping * state.y[3]
+    }
+
+    #[inline]
+    fn excursion(&self, state: &BoundedState) -> f64 {
+        Self::relative(&state.y).abs()
+    }
+
+    fn view(&self, state: &BoundedState) -> Vector4<f64> {
+        state.y
+    }
+
+    #[inline]
+    fn in_bounds(&self, state: &BoundedState) -> bool {
+        plane_in_bounds(&state.y)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Cargo, Preset, SloshModel, TankerModel};
+
+    /// Newton's impact on the contact reverses the relative rate by `e` and never adds
+    /// kinetic energy (`1/2 q'^T M q'`), whatever the state.
+    #[test]
+    fn an_impact_reverses_the_closing_rate_by_e_and_never_adds_energy() {
+        let (vehicle, mut tank) = Preset::Default.params();
+        tank.slosh_model = SloshModel::Modal;
+        let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+        let plane = BoundedPlane::new(model.roll, 0.3, 0.5, 0.005, 0.005);
+        let p = model.roll;
+        let energy = |y: &Vector4<f64>| {
+            let (m1, r, l) = (p.sloshing_mass, p.pendulum_length, p.pivot_height());
+            let m12 = m1 * l * r * (y[2] + y[0]).cos();
+            let m = Matrix2::new(m1 * r * r, m12, m12, p.loaded_inertia());
+            let v = Vector2::new(y[1], y[3]);
+            0.5 * (v.transpose() * m * v)[0]
+        };
+        for (phi, dphi, theta, dtheta) in [
+            (0.35, 1.2, 0.05, -0.1),
+            (-0.28, -0.7, -0.02, 0.3),
+            (0.31, 2.0, 0.01, 0.0),
+        ] {
+            for e in [0.0, 0.5, 1.0] {
+                let before = Vector4::new(phi, dphi, theta, dtheta);
+                let mut after = before;
+                plane.impact(&mut after, e);
+                let closing = before[1] - before[3];
+                assert!(((after[1] - after[3]) + e * closing).abs() < 1e-12);
+                assert!(energy(&after) <= energy(&before) * (1.0 + 1e-12));
+                if e == 1.0 {
+                    assert!((energy(&after) - energy(&before)).abs() < 1e-9 * energy(&before));
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,393 @@
+//! The vehicle with a liquid chosen in each plane: the chassis coupled with the liquid the
+//! study names for its roll and for its pitch plane (docs/model.md, "The liquid of each
+//! plane in the vehicle").
+//!
+//! One plane of the vehicle, its chassis and its liquid, is a [`PlaneDynamics`]: it rests
+//! under a constant acceleration, advances over a sample step of its input, and says what
+//! the suspension carries and how far its liquid has moved. The implementors:
+//!
+//! * [`ExactPlane`]: the linear pendulum (the paper's or the modal model's), stepped by its
+//!   transition matrix (docs/model.md §3, §12) — the planes of [`crate::plant::PlanarPlant`];
+//! * [`bounded::BoundedPlane`]: the same pendulum nonlinear and stopped where the surface it
+//!   stands for wets the roof, with impacts that never add energy, stepped by RK4 with the
+//!   contacts located inside the step;
+//! * [`shallow_plane::ShallowPlane`]: the chassis carrying its liquid as a rigid body, plus
+//!   the moment by which one-dimensional shallow water in each compartment
+//!   ([`crate::liquid::shallow::Shallow`]) departs from it (the pitch plane only).
+//!
+//! [`Vehicle`] is a [`SteppedPlant`] generic over its two planes: the run loop, the loads and
+//! the metrics (`crate::run`) are the same for every choice.
+//!
+//! ```
+//! use slosh_core::coupled::{Liquids, PlaneLiquid};
+//! use slosh_core::{Cargo, Channel, Excitation, Preset, Simulator, SolverSettings, TankerModel};
+//! let (vehicle, mut tank) = Preset::Default.params();
+//! tank.slosh_model = slosh_core::SloshModel::Modal;
+//! let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing)?;
+//! let settings = SolverSettings { liquids: Liquids::CHOSEN, ..SolverSettings::default() };
+//! let sim = Simulator::new(&model, settings)?;
+//! // Braking at 3.5 m/s^2 from the first second, in a gentle turn.
+//! let pitch: Vec<f64> = (0..=2000).map(|n| if n >= 200 { 3.5 } else { 0.0 }).collect();
+//! let roll = vec![0.5; pitch.len()];
+//! let exc = Excitation { dt: 0.005, roll: Channel::smooth(&roll), pitch: Channel::smooth(&pitch) };
+//! let m = sim.run(&exc, &mut ())?;
+//! assert!(m.lltr_max > 0.0 && m.lltr_max < 1.0 && m.axle_load_min_rear < 1.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod bounded;
+pub mod shallow_plane;
+
+use crate::error::{ParamError, Plane};
+use crate::model::TankerModel;
+use crate::plane::LinearPlane;
+use crate::plant::{Inputs, Observation, StepInputs, SteppedPlant, plane_in_bounds};
+use crate::stepper::{PlaneState, PlaneStepper, Scheme, StepInput};
+use crate::vehicle::Cargo;
+use bounded::{BoundedPlane, BoundedState};
+use nalgebra::Vector4;
+use shallow_plane::{ShallowPlane, ShallowState};
+
+/// The liquid of one plane of the vehicle, as a study names it (`liquid.roll`,
+/// `liquid.pitch`); its parameters come from `tank.slosh_model`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum PlaneLiquid {
+    /// The linear pendulum of the slosh model (the paper's or the modal one), exact steps.
+    #[default]
+    Pendulum,
+    /// The same pendulum nonlinear and bounded by the tank's roof, with impacts.
+    BoundedPendulum,
+    /// One-dimensional dispersive shallow water along each compartment (pitch only).
+    ShallowWater,
+}
+
+impl PlaneLiquid {
+    /// The names a study writes, in the order of the variants.
+    pub const NAMES: [&'static str; 3] = ["pendulum", "bounded-pendulum", "shallow-water"];
+
+    /// The liquid's name as a study writes it.
+    pub fn as_str(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// Parses a name.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::NAMES
+            .iter()
+            .position(|n| *n == name)
+            .map(|i| [Self::Pendulum, Self::BoundedPendulum, Self::ShallowWater][i])
+    }
+}
+
+/// The liquid of each plane.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Liquids {
+    /// The roll plane's.
+    pub roll: PlaneLiquid,
+    /// The pitch plane's.
+    pub pitch: PlaneLiquid,
+}
+
+impl Liquids {
+    /// The linear pendulums in both planes (the paper's model).
+    pub const LINEAR: Liquids = Liquids {
+        roll: PlaneLiquid::Pendulum,
+        pitch: PlaneLiquid::Pendulum,
+    };
+
+    /// The liquids the CFD validation chose (docs/validation.md): the bounded pendulum in
+    /// roll (with the modal model's parameters, it meets every roll gate), shallow water in
+    /// pitch (the best by the moment about the road).
+    pub const CHOSEN: Liquids = Liquids {
+        roll: PlaneLiquid::BoundedPendulum,
+        pitch: PlaneLiquid::ShallowWater,
+    };
+
+    /// Whether both planes keep the linear pendulum (the transition-matrix plant, which the
+    /// lanes step).
+    pub fn is_linear(&self) -> bool {
+        *self == Self::LINEAR
+    }
+
+    /// Refuses shallow water in the roll plane.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if self.roll == PlaneLiquid::ShallowWater {
+            return Err(ParamError::new(
+                "liquid.roll",
+                f64::NAN,
+                "\"pendulum\" or \"bounded-pendulum\" (shallow water runs along the \
+                 compartments: the pitch plane only)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One plane of the vehicle: its chassis and its liquid, stepped together.
+pub trait PlaneDynamics {
+    /// The plane's state.
+    type State: Clone;
+
+    /// The state at rest under a constant acceleration `a`, m/s^2.
+    fn rest(&self, a: f64) -> Self::State;
+
+    /// Advances `state` over one sample step of the plane's input.
+    fn advance(&self, state: &mut Self::State, input: &StepInput<'_>);
+
+    /// The moment the suspension carries, `k theta + c theta'`, N m.
+    fn suspension_moment(&self, state: &Self::State) -> f64;
+
+    /// The magnitude of the liquid's excursion relative to the tank, rad.
+    fn excursion(&self, state: &Self::State) -> f64;
+
+    /// `[liquid angle, its rate, chassis angle, its rate]` (a liquid without one pendulum
+    /// angle shows its free surface's mean slope).
+    fn view(&self, state: &Self::State) -> Vector4<f64>;
+
+    /// Whether the state is inside the plane's domain (the chassis within a quarter turn,
+    /// the liquid within half a turn, nothing NaN).
+    fn in_bounds(&self, state: &Self::State) -> bool;
+}
+
+/// The linear pendulum's plane, stepped by its transition matrix.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExactPlane {
+    /// The plane.
+    pub plane: LinearPlane,
+    /// Its stepper.
+    pub stepper: PlaneStepper,
+}
+
+impl PlaneDynamics for ExactPlane {
+    type State = PlaneState;
+
+    fn rest(&self, a: f64) -> PlaneState {
+        PlaneState::at(self.plane.equilibrium(a))
+    }
+
+    #[inline]
+    fn advance(&self, state: &mut PlaneState, input: &StepInput<'_>) {
+        self.stepper.advance(state, input);
+    }
+
+    #[inline]
+    fn suspension_moment(&self, state: &PlaneState) -> f64 {
+        self.plane.suspension_moment(&state.y)
+    }
+
+    #[inline]
+    fn excursion(&self, state: &PlaneState) -> f64 {
+        self.plane.slosh_angle(&state.y).abs()
+    }
+
+    fn view(&self, state: &PlaneState) -> Vector4<f64> {
+        state.y
+    }
+
+    #[inline]
+    fn in_bounds(&self, state: &PlaneState) -> bool {
+        plane_in_bounds(&state.y)
+    }
+}
+
+/// A plane of any of the liquids: the vehicle's planes chosen at run time.
+#[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)]
+pub enum PlaneModel {
+    /// The linear pendulum.
+    Exact(ExactPlane),
+    /// The bounded pendulum.
+    Bounded(BoundedPlane),
+    /// Shallow water per compartment.
+    Shallow(ShallowPlane),
+}
+
+/// The state of a [`PlaneModel`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlaneModelState {
+    /// The linear pendulum's.
+    Exact(PlaneState),
+    /// The bounded pendulum's.
+    Bounded(BoundedState),
+    /// The shallow-water plane's.
+    Shallow(ShallowState),
+}
+
+/// The state of one model given to another: a plane is always given its own.
+fn mismatch() -> ! {
+    unreachable!("a plane's state is always its own model's")
+}
+
+impl PlaneDynamics for PlaneModel {
+    type State = PlaneModelState;
+
+    fn rest(&self, a: f64) -> PlaneModelState {
+        match self {
+            Self::Exact(p) => PlaneModelState::Exact(p.rest(a)),
+            Self::Bounded(p) => PlaneModelState::Bounded(p.rest(a)),
+            Self::Shallow(p) => PlaneModelState::Shallow(p.rest(a)),
+        }
+    }
+
+    #[inline]
+    fn advance(&self, state: &mut PlaneModelState, input: &StepInput<'_>) {
+        match (self, state) {
+            (Self::Exact(p), PlaneModelState::Exact(s)) => p.advance(s, input),
+            (Self::Bounded(p), PlaneModelState::Bounded(s)) => p.advance(s, input),
+            (Self::Shallow(p), PlaneModelState::Shallow(s)) => p.advance(s, input),
+            _ => mismatch(),
+        }
+    }
+
+    #[inline]
+    fn suspension_moment(&self, state: &PlaneModelState) -> f64 {
+        match (self, state) {
+            (Self::Exact(p), PlaneModelState::Exact(s)) => p.suspension_moment(s),
+            (Self::Bounded(p), PlaneModelState::Bounded(s)) => p.suspension_moment(s),
+            (Self::Shallow(p), PlaneModelState::Shallow(s)) => p.suspension_moment(s),
+            _ => mismatch(),
+        }
+    }
+
+    #[inline]
+    fn excursion(&self, state: &PlaneModelState) -> f64 {
+        match (self, state) {
+            (Self::Exact(p), PlaneModelState::Exact(s)) => p.excursion(s),
+            (Self::Bounded(p), PlaneModelState::Bounded(s)) => p.excursion(s),
+            (Self::Shallow(p), PlaneModelState::Shallow(s)) => p.excursion(s),
+            _ => mismatch(),
+        }
+    }
+
+    fn view(&self, state: &PlaneModelState) -> Vector4<f64> {
+        match (self, state) {
+            (Self::Exact(p), PlaneModelState::Exact(s)) => p.view(s),
+            (Self::Bounded(p), PlaneModelState::Bounded(s)) => p.view(s),
+            (Self::Shallow(p), PlaneModelState::Shallow(s)) => p.view(s),
+            _ => mismatch(),
+        }
+    }
+
+    #[inline]
+    fn in_bounds(&self, state: &PlaneModelState) -> bool {
+        match (self, state) {
+            (Self::Exact(p), PlaneModelState::Exact(s)) => p.in_bounds(s),
+            (Self::Bounded(p), PlaneModelState::Bounded(s)) => p.in_bounds(s),
+            (Self::Shallow(p), PlaneModelState::Shallow(s)) => p.in_bounds(s),
+            _ => mismatch(),
+        }
+    }
+}
+
+impl PlaneModel {
+    /// The plane of `liquid` for `model`'s plane (`roll` or pitch) at sample step `dt`,
+    /// the RK4 sub-steps at most `max_step`.
+    pub fn of(
+        model: &TankerModel,
+        roll: bool,
+        liquid: PlaneLiquid,
+        dt: f64,
+        max_step: f64,
+    ) -> Result<Self, ParamError> {
+        let params = if roll { &model.roll } else { &model.pitch };
+        Ok(match liquid {
+            PlaneLiquid::Pendulum => Self::Exact(ExactPlane {
+                plane: LinearPlane::new(params, model.cargo),
+                stepper: PlaneStepper::new(params, model.cargo, Scheme::ExactFoh, dt, max_step),
+            }),
+            PlaneLiquid::BoundedPendulum => {
+                Self::Bounded(BoundedPlane::of(model, roll, dt, max_step)?)
+            }
+            PlaneLiquid::ShallowWater => Self::Shallow(ShallowPlane::of(model, dt)?),
+        })
+    }
+}
+
+/// The vehicle: a roll plane and a pitch plane, each its chassis with its liquid, uncoupled
+/// as in the paper (§3). The loads and the metrics read the two suspension moments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vehicle<R = PlaneModel, P = PlaneModel> {
+    /// The roll plane.
+    pub roll: R,
+    /// The pitch plane.
+    pub pitch: P,
+}
+
+impl Vehicle {
+    /// The vehicle of `model` with `liquids`, at sample step `dt` (RK4 sub-steps of at most
+    /// `max_step`). Rigid cargo has no liquid to choose: its planes are the exact ones.
+    pub fn of(
+        model: &TankerModel,
+        liquids: Liquids,
+        dt: f64,
+        max_step: f64,
+    ) -> Result<Self, ParamError> {
+        liquids.validate()?;
+        let liquids = if model.cargo == Cargo::Rigid {
+            Liquids::LINEAR
+        } else {
+            liquids
+        };
+        Ok(Self {
+            roll: PlaneModel::of(model, true, liquids.roll, dt, max_step)?,
+            pitch: PlaneModel::of(model, false, liquids.pitch, dt, max_step)?,
+        })
+    }
+}
+
+impl<R: PlaneDynamics, P: PlaneDynamics> SteppedPlant for Vehicle<R, P> {
+    type State = (R::State, P::State);
+
+    fn rest(&self, inputs: Inputs) -> Self::State {
+        (self.roll.rest(inputs.roll), self.pitch.rest(inputs.pitch))
+    }
+
+    #[inline]
+    fn advance(&self, state: &mut Self::State, inputs: &StepInputs<'_>) {
+        self.roll.advance(&mut state.0, &inputs.roll);
+        self.pitch.advance(&mut state.1, &inputs.pitch);
+    }
+
+    #[inline]
+    fn observe(&self, state: &Self::State) -> Observation {
+        Observation {
+            roll_moment: self.roll.suspension_moment(&state.0),
+            pitch_moment: self.pitch.suspension_moment(&state.1),
+            slosh_roll: self.roll.excursion(&state.0),
+            slosh_pitch: self.pitch.excursion(&state.1),
+        }
+    }
+
+    #[inline]
+    fn diverged(&self, state: &Self::State) -> Option<Plane> {
+        if !self.roll.in_bounds(&state.0) {
+            Some(Plane::Roll)
+        } else if !self.pitch.in_bounds(&state.1) {
+            Some(Plane::Pitch)
+        } else {
+            None
+        }
+    }
+
+    fn planes(&self, state: &Self::State) -> (Vector4<f64>, Vector4<f64>) {
+        (self.roll.view(&state.0), self.pitch.view(&state.1))
+    }
+}
+
+/// The linear pieces of a step's input: `(t, h, u0, u1)`, the input linear from `u0` at `t`
+/// to `u1` at `t + h`, split at the step's breakpoints (one-sided values at each).
+pub(crate) fn pieces(input: &StepInput<'_>, dt: f64, mut each: impl FnMut(f64, f64, f64, f64)) {
+    let mut t = input.t0;
+    let mut u = input.start;
+    for bp in input.interior {
+        if bp.t > t {
+            each(t, bp.t - t, u, bp.before);
+            t = bp.t;
+        }
+        u = bp.after;
+    }
+    let end = input.t0 + dt;
+    if end > t {
+        each(t, end - t, u, input.end);
+    }
+}

@@ -1,0 +1,276 @@
+//! Shallow water in the vehicle's pitch plane: the chassis carries its liquid as a rigid
+//! body (the rigid-cargo plane, exact steps), and the liquid of each compartment
+//! ([`Shallow`]) adds the moment by which its loads depart from the rigid body's.
+//!
+//! Over each sample step the chassis is stepped with the plane's deceleration and the slosh
+//! moment `dM` held, as the equivalent acceleration `a + dM / F` (`F = m_c h_c + m_l h_l`
+//! the rigid plane's forcing); each compartment's liquid is then stepped in the tank's frame
+//! with the step's mean deceleration, the chassis' mean pitch and pitch rate; and `dM` is
+//! the liquids' moment about the pivot less that of the same liquids frozen at rest in the
+//! tank under the same effective gravity:
+//!
+//! ```text
+//! dM = sum_c [ my_c + z_t fx_c - x_c fz_c - m_c ((z_t + z_c) b_x + x_c g_n) ]
+//! ```
+//!
+//! (`my_c`, `fx_c`, `fz_c` the liquid's loads about its compartment's centre, `x_c` that
+//! centre from the tank's, `z_t` the tank's axis above the pivot, `z_c` the liquid's rest
+//! centroid from the axis, `b_x = a + g sin(theta)`, `g_n = g cos(theta)`). `dM` is 0 at rest
+//! and for a liquid that moves with the tank. The liquid's loads lag its state by one step
+//! (they are central differences of its balances) and the chassis takes them one step later
+//! again: the coupling is explicit, 1.5 steps late (7.5 ms at the default step, about 1 % of
+//! the slowest pitch mode's period).
+
+use super::{PlaneDynamics, pieces};
+use crate::error::ParamError;
+use crate::geometry::{SectionShape, segment_offset};
+use crate::input::Breakpoint;
+use crate::liquid::shallow::{CELLS, PitchInputs, Shallow};
+use crate::model::TankerModel;
+use crate::plane::LinearPlane;
+use crate::plant::plane_in_bounds;
+use crate::stepper::{PlaneState, PlaneStepper, Scheme, StepInput};
+use crate::vehicle::Cargo;
+use nalgebra::Vector4;
+
+/// One compartment's liquid as the plane sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Compartment {
+    /// Its centre from the tank's, m (front positive).
+    x: f64,
+    /// Its mass, kg.
+    mass: f64,
+    /// Its rest centroid's height from the tank's axis, m.
+    z_rest: f64,
+}
+
+/// The pitch plane with shallow water in each compartment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShallowPlane {
+    chassis: LinearPlane,
+    stepper: PlaneStepper,
+    /// The rigid plane's forcing `F`, kg m.
+    forcing: f64,
+    gravity: f64,
+    /// The tank's axis above the pivot, m.
+    axis_height: f64,
+    shape: SectionShape,
+    compartments: Vec<Compartment>,
+    /// The liquids at rest.
+    liquids: Vec<Shallow>,
+    dt: f64,
+}
+
+/// The state of the shallow-water plane.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShallowState {
+    /// The chassis `[0, 0, theta, theta']`.
+    pub chassis: PlaneState,
+    /// Each compartment's liquid.
+    pub liquids: Vec<Shallow>,
+    /// The slosh moment the chassis takes over the next step, N m.
+    pub moment: f64,
+    /// The free surface's mean slope relative to the tank (rad, front up positive), now and
+    /// a step before.
+    pub slope: [f64; 2],
+    /// The steepest compartment's slope now, rad.
+    pub steepest: f64,
+    /// The effective gravity `(b_x, g_n)` of the last two steps (oldest first): the frozen
+    /// liquid's loads are taken under those the liquid's loads were.
+    inputs: [(f64, f64); 2],
+}
+
+impl ShallowPlane {
+    /// The pitch plane of `model` with [`CELLS`] cells of shallow water along each
+    /// compartment that holds liquid, at sample step `dt`.
+    pub fn of(model: &TankerModel, dt: f64) -> Result<Self, ParamError> {
+        let tank = &model.tank;
+        let n = tank.compartments as usize;
+        let length = tank.length / n as f64;
+        let gravity = model.vehicle.gravity;
+        let shape = tank.section_shape();
+        let (mut compartments, mut liquids) = (Vec::new(), Vec::new());
+        for (i, fill) in tank.compartment_fills().into_iter().enumerate() {
+            if fill == 0.0 {
+                continue;
+            }
+            let liquid = Shallow::new(shape, length, fill, tank.density, gravity, CELLS).map_err(
+                |mut e| {
+                    if n > 1 && e.field == "tank.fill" {
+                        e.field = format!("tank.fills[{i}]");
+                    }
+                    e
+                },
+            )?;
+            compartments.push(Compartment {
+                x: 0.5 * tank.length - (i as f64 + 0.5) * length,
+                mass: liquid.mass(),
+                z_rest: liquid.loads().centroid[2],
+            });
+            liquids.push(liquid);
+        }
+        // The rigid body the chassis carries is these liquids at rest.
+        let mass: f64 = compartments.iter().map(|c| c.mass).sum();
+        let mut params = model.pitch;
+        params.liquid_mass = mass;
+        params.liquid_cg_height =
+            tank.center_height + compartments.iter().map(|c| c.mass * c.z_rest).sum::<f64>() / mass;
+        let net = params.rigid_net_stiffness();
+        if !(net.is_finite() && net > 0.0) {
+            return Err(ParamError::new(
+                "vehicle.pitch_stiffness",
+                params.stiffness,
+                format!(
+                    "more than {:.6e} N m/rad, the gravity moment of the chassis and the \
+                     liquid in the pitch plane",
+                    params.stiffness - net
+                ),
+            ));
+        }
+        Ok(Self {
+            chassis: LinearPlane::new(&params, Cargo::Rigid),
+            stepper: PlaneStepper::new(&params, Cargo::Rigid, Scheme::ExactFoh, dt, dt),
+            forcing: params.rigid_forcing(),
+            gravity,
+            axis_height: tank.center_height,
+            shape,
+            compartments,
+            liquids,
+            dt,
+        })
+    }
+
+    /// The height of the free surface of a column of area `a` (from the section's centre).
+    fn surface(&self, a: f64) -> f64 {
+        match self.shape {
+            SectionShape::Rectangle { width, height } => a / width - 0.5 * height,
+            SectionShape::Circle { .. } | SectionShape::Ellipse { .. } => {
+                let (width, height) = self.shape.size();
+                let r = 0.5 * height;
+                let full = std::f64::consts::PI * r * r * (width / height);
+                segment_offset(r, a / full)
+            }
+        }
+    }
+
+    /// The free surface's mean slope in each liquid, the mass-weighted mean and the largest
+    /// in magnitude (rad, front up positive).
+    fn slopes(&self, liquids: &[Shallow]) -> (f64, f64) {
+        let (mut mean, mut largest) = (0.0, 0.0_f64);
+        let mass: f64 = self.compartments.iter().map(|c| c.mass).sum();
+        for (c, l) in self.compartments.iter().zip(liquids) {
+            let (a, _) = l.state();
+            let x = l.cell_centres();
+            let (first, last) = (0, a.len() - 1);
+            let slope =
+                ((self.surface(a[last]) - self.surface(a[first])) / (x[last] - x[first])).atan();
+            mean += c.mass / mass * slope;
+            if slope.abs() > largest.abs() {
+                largest = slope;
+            }
+        }
+        (mean, largest)
+    }
+}
+
+impl PlaneDynamics for ShallowPlane {
+    type State = ShallowState;
+
+    /// The chassis at its rigid-cargo equilibrium under `a`, the liquids level in the tank
+    /// (at rest exactly when `a` is 0, as every manoeuvre starts).
+    fn rest(&self, a: f64) -> ShallowState {
+        ShallowState {
+            chassis: PlaneState::at(self.chassis.equilibrium(a)),
+            liquids: self.liquids.clone(),
+            moment: 0.0,
+            slope: [0.0; 2],
+            steepest: 0.0,
+            inputs: [(0.0, self.gravity); 2],
+        }
+    }
+
+    fn advance(&self, state: &mut ShallowState, input: &StepInput<'_>) {
+        let dt = self.dt;
+        // The chassis under the deceleration and the slosh moment held.
+        let shift = state.moment / self.forcing;
+        let (theta0, rate0) = (state.chassis.y[2], state.chassis.y[3]);
+        if input.interior.is_empty() {
+            let shifted = StepInput {
+                start: input.start + shift,
+                end: input.end + shift,
+                ..*input
+            };
+            self.stepper.advance(&mut state.chassis, &shifted);
+        } else {
+            let interior: Vec<Breakpoint> = input
+                .interior
+                .iter()
+                .map(|b| Breakpoint {
+                    t: b.t,
+                    before: b.before + shift,
+                    after: b.after + shift,
+                })
+                .collect();
+            let shifted = StepInput {
+                start: input.start + shift,
+                end: input.end + shift,
+                interior: &interior,
+                t0: input.t0,
+            };
+            self.stepper.advance(&mut state.chassis, &shifted);
+        }
+        // The liquids under the step's mean deceleration, the chassis' mean tilt and rate.
+        let mut impulse = 0.0;
+        pieces(input, dt, |_, h, u0, u1| impulse += 0.5 * h * (u0 + u1));
+        let inputs = PitchInputs {
+            a_x: impulse / dt,
+            gravity: self.gravity,
+            pitch: 0.5 * (theta0 + state.chassis.y[2]),
+            pitch_rate: 0.5 * (rate0 + state.chassis.y[3]),
+        };
+        for liquid in &mut state.liquids {
+            liquid.step(inputs, dt);
+        }
+        state.inputs = [state.inputs[1], (inputs.b_x(), inputs.g_n())];
+        // The loads are those at the end of the step before: under the mean of the last two
+        // steps' effective gravity, as the liquid takes them.
+        let b_x = 0.5 * (state.inputs[0].0 + state.inputs[1].0);
+        let g_n = 0.5 * (state.inputs[0].1 + state.inputs[1].1);
+        let z_t = self.axis_height;
+        state.moment = self
+            .compartments
+            .iter()
+            .zip(&state.liquids)
+            .map(|(c, liquid)| {
+                let l = liquid.loads();
+                let moving = l.moment[1] + z_t * l.force[0] - c.x * l.force[2];
+                let frozen = c.mass * ((z_t + c.z_rest) * b_x + c.x * g_n);
+                moving - frozen
+            })
+            .sum();
+        let (mean, steepest) = self.slopes(&state.liquids);
+        state.slope = [mean, state.slope[0]];
+        state.steepest = steepest;
+    }
+
+    #[inline]
+    fn suspension_moment(&self, state: &ShallowState) -> f64 {
+        self.chassis.suspension_moment(&state.chassis.y)
+    }
+
+    #[inline]
+    fn excursion(&self, state: &ShallowState) -> f64 {
+        state.steepest.abs()
+    }
+
+    fn view(&self, state: &ShallowState) -> Vector4<f64> {
+        let y = state.chassis.y;
+        let rate = (state.slope[0] - state.slope[1]) / self.dt;
+        Vector4::new(y[2] + state.slope[0], y[3] + rate, y[2], y[3])
+    }
+
+    #[inline]
+    fn in_bounds(&self, state: &ShallowState) -> bool {
+        plane_in_bounds(&state.chassis.y) && state.moment.is_finite()
+    }
+}
