@@ -312,7 +312,8 @@ fn a_threshold_the_metric_never_reaches_is_reported_after_level_0() {
     let text = winding(
         "mean_speed_kmh = 30.64\nspeed_cov = 0.1249\ncorrelation_length = 50.0\n\
          v_min_fraction = 0.2\nradius_scale = 0.1",
-        "[design]\nmethod = \"subset\"\nsamples_per_level = 20\nthreshold = 1.5",
+        "[tank]\nslosh_model = \"paper\"\n[design]\nmethod = \"subset\"\nsamples_per_level = 20\n\
+         threshold = 1.5",
     );
     let study = write_study(dir, "s.toml", &text);
     let r = slosh(dir, &["run", s(&study), "--out", "out", "--quiet"]);
@@ -383,7 +384,8 @@ fn a_stalled_subset_study_reports_the_probability_it_reached() {
     let at_level_0 = winding(
         "mean_speed_kmh = 30.64\nspeed_cov = 0.1249\ncorrelation_length = 50.0\n\
          v_min_fraction = 0.2\nradius_scale = 0.1",
-        "[design]\nmethod = \"subset\"\nsamples_per_level = 20\nthreshold = 1.5",
+        "[tank]\nslosh_model = \"paper\"\n[design]\nmethod = \"subset\"\nsamples_per_level = 20\n\
+         threshold = 1.5",
     );
     let climbed = rare_wheel_lift(&[("threshold", "1.5"), ("samples_per_level", "100")]);
     for (name, text) in [("level0", at_level_0), ("climbed", climbed)] {

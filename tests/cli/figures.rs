@@ -449,7 +449,12 @@ fn show_prints_a_bounded_table_sorted_and_filtered_and_says_what_it_left_out() {
     let all = slosh(dir.path(), &["show", s(&out), "--all"]);
     all.expect_code(0);
     assert_eq!(all.stdout.lines().count(), 1 + 80);
-    assert_eq!(all.stderr, "");
+    // Nothing left out: stderr names the liquids and nothing else.
+    assert!(
+        all.stderr.lines().count() == 1 && all.stderr.starts_with("liquid: "),
+        "{}",
+        all.stderr
+    );
     assert!(
         all.stdout.starts_with(&r.stdout),
         "the first 50 rows differ"

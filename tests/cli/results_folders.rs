@@ -213,6 +213,7 @@ lltr_threshold = 0.2
     let m = manifest(&out);
     assert_eq!(m["study"], "schema");
     assert_eq!(m["slosh_model"], "paper");
+    assert_eq!(m["liquids"], serde_json::json!(["pendulum", "pendulum"]));
     let (rigid, sloshing) = default_srt(dir.path());
     assert_eq!(m["static_rollover_threshold"]["rigid"], rigid);
     assert_eq!(m["static_rollover_threshold"]["sloshing"], sloshing);

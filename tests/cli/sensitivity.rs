@@ -13,7 +13,10 @@ fn saltelli_study(name: &str, extra: &str) -> String {
     brake_in_turn_study(
         name,
         &format!(
-            r#"[design]
+            r#"[tank]
+slosh_model = "paper"
+
+[design]
 method = "saltelli"
 samples = 32
 second_order = true

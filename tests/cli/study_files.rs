@@ -568,16 +568,22 @@ fn slosh_model_and_section_keys_are_checked() {
     bad_study(
         &brake(
             "",
-            "[tank]\nsection = \"ellipse\"\nwidth = 2.6\nheight = 2.0",
+            "[tank]\nslosh_model = \"paper\"\nsection = \"ellipse\"\nwidth = 2.6\nheight = 2.0",
         ),
         &["tank.section", "modal"],
     );
     bad_study(
-        &brake("", "[tank]\nlongitudinal_baffle = true"),
+        &brake(
+            "",
+            "[tank]\nslosh_model = \"paper\"\nlongitudinal_baffle = true",
+        ),
         &["tank.longitudinal_baffle", "modal"],
     );
     bad_study(
-        &brake("", "[sweep]\n\"tank.compartments\" = [1, 3]"),
+        &brake(
+            "",
+            "[tank]\nslosh_model = \"paper\"\n[sweep]\n\"tank.compartments\" = [1, 3]",
+        ),
         &["tank.compartments", "modal"],
     );
     // The liquid overrides belong to the paper's model.
@@ -888,18 +894,18 @@ fn messages_quote_the_key_and_value_the_user_wrote() {
     // A section or a baffle the paper's model does not take: the name, not a size.
     for (tables, quoted, wrong) in [
         (
-            "[tank]\nsection = \"ellipse\"\nwidth = 2.8\nheight = 1.8",
+            "[tank]\nslosh_model = \"paper\"\nsection = \"ellipse\"\nwidth = 2.8\nheight = 1.8",
             "tank.section = \"ellipse\"",
             "2.8",
         ),
         (
-            "[tank]\nlongitudinal_baffle = true",
+            "[tank]\nslosh_model = \"paper\"\nlongitudinal_baffle = true",
             "tank.longitudinal_baffle = true",
             "longitudinal_baffle = 1",
         ),
         (
-            "[design]\nmethod = \"mc\"\nsamples = 4\n[design.factors]\n\
-             \"tank.section\" = { levels = [\"circle\", \"ellipse\"] }",
+            "[tank]\nslosh_model = \"paper\"\n[design]\nmethod = \"mc\"\nsamples = 4\n\
+             [design.factors]\n\"tank.section\" = { levels = [\"circle\", \"ellipse\"] }",
             "\"ellipse\"",
             "2.4",
         ),

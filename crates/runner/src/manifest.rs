@@ -47,6 +47,11 @@ pub struct Manifest {
     /// The slosh model of the base configuration (`paper` or `modal`).
     #[serde(default)]
     pub slosh_model: String,
+    /// The liquid of the base configuration's roll and pitch planes (`pendulum`,
+    /// `bounded-pendulum`, `shallow-water`; empty in folders written before the liquids could
+    /// be chosen, whose runs all had the linear pendulum).
+    #[serde(default)]
+    pub liquids: [String; 2],
     /// The static rollover threshold of the base configuration's tanker, g.
     #[serde(default)]
     pub static_rollover_threshold: Option<StaticRolloverThreshold>,
@@ -65,6 +70,21 @@ pub struct Manifest {
     /// Whether the runs carry a points design's `id` column.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub point_ids: bool,
+}
+
+impl Manifest {
+    /// The base configuration's liquids in words: "liquid: roll bounded-pendulum, pitch
+    /// shallow-water (modal parameters)".
+    pub fn liquids_line(&self) -> String {
+        let [roll, pitch] = &self.liquids;
+        if roll.is_empty() {
+            return format!(
+                "liquid: the {} model's linear pendulum in both planes",
+                self.slosh_model
+            );
+        }
+        crate::study::liquids_line(roll, pitch, &self.slosh_model)
+    }
 }
 
 /// A sensitivity design and its analysis settings, as recorded in the manifest.
@@ -197,6 +217,10 @@ impl Manifest {
             scheme: study.base.solver.scheme.as_str().to_string(),
             dt: study.base.solver.dt,
             slosh_model: study.base.tank.slosh_model.as_str().to_string(),
+            liquids: [
+                study.base.solver.liquids.roll.as_str().to_string(),
+                study.base.solver.liquids.pitch.as_str().to_string(),
+            ],
             static_rollover_threshold: study.static_rollover_threshold().map(|t| {
                 StaticRolloverThreshold {
                     rigid: t.rigid,

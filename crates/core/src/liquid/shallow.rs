@@ -261,8 +261,6 @@ pub struct Shallow {
     q: Vec<f64>,
     volume: f64,
     dry: f64,
-    /// The largest wave speed of the current sub-step's fluxes, m/s.
-    fastest: std::cell::Cell<f64>,
     /// The state at the start of the step (to take it again in more sub-steps).
     saved_a: Vec<f64>,
     saved_q: Vec<f64>,
@@ -371,7 +369,6 @@ impl Shallow {
             volume: area * length,
             a,
             q,
-            fastest: std::cell::Cell::new(0.0),
             saved_a: vec![0.0; cells],
             saved_q: vec![0.0; cells],
             history: [Record::default(); 3],
@@ -475,7 +472,7 @@ impl Shallow {
 
     /// The HLL flux between a left and a right state.
     #[inline]
-    fn hll(&self, l: (f64, f64), r: (f64, f64), g_n: f64) -> [f64; 2] {
+    fn hll(&self, l: (f64, f64), r: (f64, f64), g_n: f64, fastest: &mut f64) -> [f64; 2] {
         let (fl, ul, cl) = self.physical(l, g_n);
         let (fr, ur, cr) = self.physical(r, g_n);
         let (l_dry, r_dry) = (l.0 <= self.dry, r.0 <= self.dry);
@@ -492,7 +489,7 @@ impl Shallow {
         } else {
             (ul + cl).max(ur + cr)
         };
-        self.fastest.set(self.fastest.get().max(sr).max(-sl));
+        *fastest = fastest.max(sr).max(-sl);
         if sl >= 0.0 {
             fl
         } else if sr <= 0.0 {
@@ -522,8 +519,10 @@ impl Shallow {
     }
 
     /// One hyperbolic sub-step of length `h` (MUSCL-Hancock, HLL), then the dispersive
-    /// correction. Returns the body force's impulse `sum b A dx` over the sub-step.
-    fn sub_step(&mut self, h: f64, g_n: f64, b_x: f64, spin: f64) -> f64 {
+    /// correction. Returns the body force's impulse `sum b A dx` over the sub-step and the
+    /// largest wave speed of its fluxes.
+    fn sub_step(&mut self, h: f64, g_n: f64, b_x: f64, spin: f64) -> (f64, f64) {
+        let mut fastest = 0.0;
         let n = self.a.len();
         let dx = self.dx;
         let half = 0.5 * h / dx;
@@ -566,16 +565,21 @@ impl Shallow {
         let first = self.left[0];
         self.flux[0] = [
             0.0,
-            self.hll((first[0], -first[1]), (first[0], first[1]), g_n)[1],
+            self.hll(
+                (first[0], -first[1]),
+                (first[0], first[1]),
+                g_n,
+                &mut fastest,
+            )[1],
         ];
         for i in 1..n {
             let (l, r) = (self.right[i - 1], self.left[i]);
-            self.flux[i] = self.hll((l[0], l[1]), (r[0], r[1]), g_n);
+            self.flux[i] = self.hll((l[0], l[1]), (r[0], r[1]), g_n, &mut fastest);
         }
         let last = self.right[n - 1];
         self.flux[n] = [
             0.0,
-            self.hll((last[0], last[1]), (last[0], -last[1]), g_n)[1],
+            self.hll((last[0], last[1]), (last[0], -last[1]), g_n, &mut fastest)[1],
         ];
         let mut impulse = 0.0;
         for i in 0..n {
@@ -597,7 +601,7 @@ impl Shallow {
                 self.q[i] = 0.0;
             }
         }
-        impulse
+        (impulse, fastest)
     }
 
     /// Peregrine's correction of the flux's increment: `(1 - d/dx beta h^2 d/dx) dQ = dQ_sw`,
@@ -687,9 +691,9 @@ impl Shallow {
             let mut impulse = 0.0;
             let mut stable = true;
             for _ in 0..subs {
-                self.fastest.set(0.0);
-                impulse += self.sub_step(h, g_n, b_x, spin);
-                if self.fastest.get() * h > STABLE * self.dx {
+                let (i, fastest) = self.sub_step(h, g_n, b_x, spin);
+                impulse += i;
+                if fastest * h > STABLE * self.dx {
                     stable = false;
                     break;
                 }

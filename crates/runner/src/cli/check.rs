@@ -26,6 +26,17 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
         round_sig(base.tank.fill),
         base.maneuver.kind.as_str()
     );
+    if base.maneuver.kind != slosh_sampler::ManeuverKind::SteadyState {
+        let l = &base.solver.liquids;
+        println!(
+            "  {}",
+            crate::study::liquids_line(
+                l.roll.as_str(),
+                l.pitch.as_str(),
+                base.tank.slosh_model.as_str()
+            )
+        );
+    }
     if let Some(srt) = study.static_rollover_threshold() {
         println!(
             "  {} slosh model; static rollover threshold {:.4} g rigid, {:.4} g sloshing",
@@ -220,8 +231,8 @@ pub(super) fn cmd_check(path: &Path) -> Result<ExitCode> {
     let per_run = timing.wall_per_run;
     let time = |runs: u64| per_run * runs as f64;
     let timing = format!(
-        "on {threads} thread(s) ({} ms of wall time per run, from {} sample run(s) in SIMD \
-         lanes after a warm-up)",
+        "on {threads} thread(s) ({} ms of wall time per run, from {} sample run(s) stepped as \
+         slosh run steps them, after a warm-up)",
         round_sig(round_2(per_run * 1e3)),
         timing.sampled
     );

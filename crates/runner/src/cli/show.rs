@@ -74,6 +74,9 @@ pub(super) fn cmd_show(a: ShowArgs) -> Result<ExitCode> {
         .collect::<Result<Vec<_>>>()?;
     let summary = show::current_summary(&a.dir, &manifest)?;
     let (metric, _) = show::chosen_metric(&summary, a.metric.as_deref())?;
+    if !manifest.steady_state {
+        eprintln!("{}", manifest.liquids_line());
+    }
     // A points design's rows are named by their ids first.
     let keys = crate::summary::cell_keys(manifest.point_ids, &names);
     let limit = match (a.all, a.limit, a.csv) {

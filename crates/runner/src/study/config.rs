@@ -1,6 +1,7 @@
 //! One run's configuration ([`RunConfig`]) and the dotted keys that set it: the base
 //! configuration of a study with a design point's factor values applied.
 
+use slosh_core::coupled::PlaneLiquid;
 use slosh_core::{
     Cargo, Scheme, Section, SloshModel, SolverSettings, TankParams, TankerModel, VehicleParams,
 };
@@ -121,7 +122,12 @@ pub(super) const CATEGORICAL: &[(&str, &[&str])] = &[
     ("tank.slosh_model", &SloshModel::NAMES),
     ("tank.section", &["circle", "ellipse", "rectangle"]),
     ("tank.longitudinal_baffle", &["false", "true"]),
+    ("liquid.roll", &ROLL_LIQUIDS),
+    ("liquid.pitch", &PlaneLiquid::NAMES),
 ];
+
+/// The liquids of the roll plane (shallow water runs along the compartments: pitch only).
+pub(super) const ROLL_LIQUIDS: [&str; 2] = [PlaneLiquid::NAMES[0], PlaneLiquid::NAMES[1]];
 
 pub(super) const VEHICLE_KEYS: &[&str] = &[
     "chassis_mass",
@@ -235,7 +241,7 @@ impl RunConfig {
         match key.split_once('.') {
             Some(("vehicle", k)) => VEHICLE_KEYS.contains(&k),
             Some(("tank", k)) => TANK_KEYS.contains(&k) || compartment_of_fill_key(k).is_some(),
-            Some(("solver", k)) => k == "dt" || k == "rk4_max_step",
+            Some(("solver", k)) => k == "dt" || k == "rk4_max_step" || k == "liquid_step",
             Some(("maneuver", k)) => self.maneuver.accepts_param(k),
             _ => false,
         }
@@ -272,6 +278,10 @@ impl RunConfig {
                 self.solver.rk4_max_step = value;
                 true
             }
+            Some(("solver", "liquid_step")) => {
+                self.solver.liquid_step = value;
+                true
+            }
             Some(("maneuver", k)) => {
                 return self.maneuver.set_param(k, value).map_err(|e| e.to_string());
             }
@@ -291,7 +301,8 @@ impl RunConfig {
     }
 
     /// Sets a categorical parameter (`tank.cargo`, `tank.slosh_model`, `tank.section`,
-    /// `tank.longitudinal_baffle`, `solver.scheme`, `maneuver.direction`).
+    /// `tank.longitudinal_baffle`, `solver.scheme`, `maneuver.direction`, `liquid.roll`,
+    /// `liquid.pitch`).
     pub fn set_label(&mut self, key: &str, label: &str) -> Result<(), String> {
         let bad = || {
             let names = CATEGORICAL
@@ -319,6 +330,12 @@ impl RunConfig {
                 self.tank.longitudinal_baffle = parse_bool(label).ok_or_else(bad)?
             }
             "solver.scheme" => self.solver.scheme = Scheme::from_name(label).ok_or_else(bad)?,
+            "liquid.roll" if ROLL_LIQUIDS.contains(&label) => {
+                self.solver.liquids.roll = PlaneLiquid::from_name(label).ok_or_else(bad)?
+            }
+            "liquid.pitch" => {
+                self.solver.liquids.pitch = PlaneLiquid::from_name(label).ok_or_else(bad)?
+            }
             "maneuver.direction" => {
                 self.maneuver.direction = Some(match label {
                     "left" => Direction::Left,
@@ -341,6 +358,19 @@ impl RunConfig {
                  maneuver.kind = \"steady-state\" (the geometric liquid's statics) or another \
                  slosh model (\"paper\", \"modal\") for a time history",
                 self.maneuver.kind.as_str()
+            ));
+        }
+        let l = self.solver.liquids;
+        if !l.is_linear() && self.solver.scheme != Scheme::ExactFoh && self.cargo == Cargo::Sloshing
+        {
+            return Err(format!(
+                "solver.scheme = \"{}\" with liquid.roll = \"{}\", liquid.pitch = \"{}\": the \
+                 scheme steps the linear pendulums, and these liquids take their own steps \
+                 (solver.liquid_step); expected no solver.scheme, or liquid.roll = liquid.pitch = \
+                 \"pendulum\"",
+                self.solver.scheme.as_str(),
+                l.roll.as_str(),
+                l.pitch.as_str()
             ));
         }
         let model =

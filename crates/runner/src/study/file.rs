@@ -18,6 +18,8 @@ pub(super) struct StudyFile {
     pub(super) tank: TankTable,
     #[serde(default)]
     pub(super) solver: SolverTable,
+    #[serde(default)]
+    pub(super) liquid: LiquidTable,
     pub(super) maneuver: ManeuverSpec,
     pub(super) sweep: Option<toml::Table>,
     pub(super) design: Option<DesignTable>,
@@ -75,6 +77,16 @@ pub(super) struct SolverTable {
     pub(super) dt: Option<f64>,
     pub(super) rk4_max_step: Option<f64>,
     pub(super) split_kinks: Option<bool>,
+    pub(super) liquid_step: Option<f64>,
+}
+
+/// `[liquid]`: the liquid of each plane (`roll`, `pitch`), apart from where its parameters
+/// come from (`tank.slosh_model`).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct LiquidTable {
+    pub(super) roll: Option<String>,
+    pub(super) pitch: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -159,6 +159,13 @@ fn put_config(c: &mut Canonical, base: &RunConfig) {
     c.num("solver.dt", s.dt);
     c.num("solver.rk4_max_step", s.rk4_max_step);
     c.put("solver.split_kinks", s.split_kinks);
+    // The linear pendulums, as every study ran before the liquids could be chosen, add no
+    // key: those studies keep their fingerprints.
+    if !s.liquids.is_linear() {
+        c.name("liquid.roll", s.liquids.roll.as_str());
+        c.name("liquid.pitch", s.liquids.pitch.as_str());
+        c.num("solver.liquid_step", s.liquid_step);
+    }
     let maneuver = serde_json::to_value(&base.maneuver).expect("a manoeuvre serialises");
     c.json("maneuver", &maneuver);
 }

@@ -29,7 +29,7 @@ pub use points::{PointsFormat, PointsInput};
 use analysis::{check_method_keys, distribution_ends};
 use config::CATEGORICAL;
 use file::{DesignMethod, StudyFile, toml_message};
-use resolve::{base_config, grid_design, random_design};
+use resolve::{base_config, default_liquids, grid_design, random_design};
 
 use crate::budget::Budget;
 pub use crate::results::level_index;
@@ -107,6 +107,12 @@ pub struct Study {
     /// Each point's id, when a points design's table has an `id` column: the runs carry it
     /// (in an `id` column after `seed`).
     pub point_ids: Option<std::sync::Arc<Vec<String>>>,
+}
+
+/// A configuration's liquids in words: "liquid: roll bounded-pendulum, pitch shallow-water
+/// (modal parameters)", as `check`, `show` and the manifest say them.
+pub fn liquids_line(roll: &str, pitch: &str, slosh_model: &str) -> String {
+    format!("liquid: roll {roll}, pitch {pitch} ({slosh_model} parameters)")
 }
 
 /// Most combinations of the levels of the factors that shape a run (the manoeuvre's and the
@@ -205,14 +211,16 @@ impl Study {
         let raw: StudyFile = toml::from_str(text).map_err(|e| err(toml_message(&e)))?;
         let study_dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
 
-        let base = base_config(&raw, &err)?;
+        let mut base = base_config(&raw, &err)?;
         let t = &raw.tank;
 
         // The design: categorical sweep entries become level indices.
         let replicates = raw.replicates.unwrap_or(1);
         let mut subset = None;
+        // The keys a factor may set are the base's (its manoeuvre's parameters).
+        let keys = base.clone();
         let known =
-            |key: &str| base.is_numeric_key(key) || CATEGORICAL.iter().any(|(k, _)| *k == key);
+            |key: &str| keys.is_numeric_key(key) || CATEGORICAL.iter().any(|(k, _)| *k == key);
         if given_points.is_some() {
             let other = match (&raw.sweep, &raw.design) {
                 (Some(_), _) => Some("[sweep]".to_string()),
@@ -322,7 +330,21 @@ impl Study {
             }
         }
         // A steady state's runs give both thresholds (srt_g with sloshing cargo, srt_rigid_g
-        // with rigid cargo) and step no time: its cargo and solver keys would change nothing.
+        // with rigid cargo) and step no time: its cargo, solver and liquid keys would change
+        // nothing.
+        if base.maneuver.kind != slosh_sampler::ManeuverKind::SteadyState {
+            default_liquids(&raw, &mut base, |key| factors.iter().any(|f| f.key == key));
+        } else {
+            let liquid_why = "a steady state's liquid is the statics of its slosh model;                               expected no liquid key in a steady-state study";
+            for (key, given) in [("roll", &raw.liquid.roll), ("pitch", &raw.liquid.pitch)] {
+                if let Some(v) = given {
+                    return Err(err(format!("liquid.{key} = {v:?}: {liquid_why}")));
+                }
+            }
+            if let Some(f) = factors.iter().find(|f| f.key.starts_with("liquid.")) {
+                return Err(err(format!("{}: {liquid_why}", f.key)));
+            }
+        }
         if base.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState {
             let cargo_why = "a steady state gives both thresholds, srt_g (sloshing cargo) and \
                              srt_rigid_g (rigid cargo); expected no tank.cargo in a steady-state \
@@ -338,6 +360,7 @@ impl Study {
                 ("dt", s.dt.map(|v| v.to_string())),
                 ("rk4_max_step", s.rk4_max_step.map(|v| v.to_string())),
                 ("split_kinks", s.split_kinks.map(|v| v.to_string())),
+                ("liquid_step", s.liquid_step.map(|v| v.to_string())),
             ] {
                 if let Some(v) = given {
                     return Err(err(format!("solver.{key} = {v}: {solver_why}")));

@@ -5,11 +5,13 @@ use super::analysis::{
     SUBSET_KEYS, SubsetSpec, check_method_keys, sensitivity_spec_of, subset_spec,
 };
 use super::config::{
-    CATEGORICAL, MAX_COMPARTMENTS, RunConfig, SectionKeys, parse_cargo, set_tank, vehicle_field,
+    CATEGORICAL, MAX_COMPARTMENTS, ROLL_LIQUIDS, RunConfig, SectionKeys, parse_cargo, set_tank,
+    vehicle_field,
 };
 use super::factor::Factor;
 use super::file::{DesignMethod, DesignTable, StudyFile, floats, level_names};
 use serde::Deserialize;
+use slosh_core::coupled::{Liquids, PlaneLiquid};
 use slosh_core::{Cargo, Preset, Scheme, SloshModel, SolverSettings};
 use slosh_sampler::{DesignSpec, Distribution, GridValues, Method};
 
@@ -145,6 +147,29 @@ pub(super) fn base_config<E>(raw: &StudyFile, err: &impl Fn(String) -> E) -> Res
     if let Some(split) = raw.solver.split_kinks {
         solver.split_kinks = split;
     }
+    if let Some(h) = raw.solver.liquid_step {
+        solver.liquid_step = h;
+    }
+    for (key, name, names) in [
+        ("liquid.roll", &raw.liquid.roll, &ROLL_LIQUIDS[..]),
+        ("liquid.pitch", &raw.liquid.pitch, &PlaneLiquid::NAMES[..]),
+    ] {
+        if let Some(name) = name {
+            let liquid = PlaneLiquid::from_name(name)
+                .filter(|_| names.contains(&name.as_str()))
+                .ok_or_else(|| {
+                    err(format!(
+                        "{key} = {name:?}: expected one of {}",
+                        names.join(", ")
+                    ))
+                })?;
+            if key == "liquid.roll" {
+                solver.liquids.roll = liquid;
+            } else {
+                solver.liquids.pitch = liquid;
+            }
+        }
+    }
     Ok(RunConfig {
         vehicle,
         tank,
@@ -155,6 +180,64 @@ pub(super) fn base_config<E>(raw: &StudyFile, err: &impl Fn(String) -> E) -> Res
         fills_listed,
         highest_fill_key: None,
     })
+}
+
+/// The liquids of a time-history study (docs/study-files.md, "The liquid of each plane"): a
+/// study that names no liquid and no slosh model runs the liquids the validation chose
+/// ([`Liquids::CHOSEN`]) with the modal model's parameters; one that names a slosh model
+/// (anywhere: its base, a sweep, a design, a points column; or the paper's by giving its
+/// explicit liquid, as the paper-table1 preset does), or a time-stepping scheme other than
+/// the default (which steps the linear pendulums), and no liquid keeps that model's
+/// linear pendulums in both planes, as study files meant before the liquids could be
+/// chosen; a plane a study does not name takes the chosen liquid. `named_factor` says
+/// whether a factor sets a key.
+pub(super) fn default_liquids(
+    raw: &StudyFile,
+    base: &mut RunConfig,
+    named_factor: impl Fn(&str) -> bool,
+) {
+    // The paper's explicit liquid (its mass, centre of gravity or pendulum lengths, given or
+    // from the paper-table1 preset) names the paper's model too.
+    let o = &base.tank.overrides;
+    let paper_liquid = o.liquid_mass.is_some()
+        || o.cg_depth.is_some()
+        || o.pendulum_length_roll.is_some()
+        || o.pendulum_length_pitch.is_some();
+    let paper_keys = [
+        "liquid_mass",
+        "cg_depth",
+        "pendulum_length_roll",
+        "pendulum_length_pitch",
+    ]
+    .iter()
+    .any(|k| named_factor(&format!("tank.{k}")));
+    // A time-stepping scheme steps the linear pendulums: naming one other than the default
+    // (the paper's lagged scheme, zero-order hold, RK4), or sweeping it, names them.
+    let scheme_named = raw
+        .solver
+        .scheme
+        .as_deref()
+        .is_some_and(|s| s != "exact-foh")
+        || named_factor("solver.scheme");
+    let model_named = raw.tank.slosh_model.is_some()
+        || named_factor("tank.slosh_model")
+        || paper_liquid
+        || paper_keys
+        || scheme_named;
+    let roll_named = raw.liquid.roll.is_some() || named_factor("liquid.roll");
+    let pitch_named = raw.liquid.pitch.is_some() || named_factor("liquid.pitch");
+    if !(roll_named || pitch_named) && model_named {
+        return;
+    }
+    if !model_named {
+        base.tank.slosh_model = SloshModel::Modal;
+    }
+    if !roll_named {
+        base.solver.liquids.roll = Liquids::CHOSEN.roll;
+    }
+    if !pitch_named {
+        base.solver.liquids.pitch = Liquids::CHOSEN.pitch;
+    }
 }
 
 /// A `[sweep]`'s full-factorial grid and its factors (a named key's levels become level
