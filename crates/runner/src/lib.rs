@@ -38,6 +38,7 @@ pub mod cli;
 pub mod error;
 pub mod exec;
 pub mod input;
+pub mod liquids;
 pub mod lock;
 pub mod manifest;
 pub mod metrics;

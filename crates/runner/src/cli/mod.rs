@@ -77,6 +77,9 @@ enum Command {
     Submit(SubmitArgs),
     /// Reproduce the paper: run its studies, redraw its figures, write REPORT.md.
     Paper(crate::paper::PaperArgs),
+    /// The validated liquids in the vehicle against the linear pendulums and rigid cargo:
+    /// run the shipped brake-in-turn studies with each, write REPORT.md and a figure.
+    Liquids(crate::liquids::LiquidsArgs),
 }
 
 #[derive(Debug, Args)]
@@ -127,6 +130,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
         Command::Analyze(a) => cmd_analyze(a),
         Command::Submit(a) => cmd_submit(a),
         Command::Paper(a) => crate::paper::cmd_paper(a),
+        Command::Liquids(a) => crate::liquids::cmd_liquids(a),
     }
 }
 
