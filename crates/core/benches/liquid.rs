@@ -12,13 +12,16 @@
 //! its cells times its CFL-limited steps (some 0.4 ms under the roof), whatever the sampling.
 //! The shallow-water pitch liquid runs one compartment (the CFD suite's half-full 6.6 m box
 //! 1 m wide, and the project's round compartment, 2.2 m of a 2.4 m circle, half full) on
-//! its 32 cells in fixed 5 ms steps, sub-stepped only where its slot needs it.
+//! its 32 cells in fixed 5 ms steps, sub-stepped only where its slot needs it; the
+//! `_<cells>c_<step>ms` entries run it coarser (24 or 16 cells, 5 or 10 ms steps: the loads
+//! every step), for the cost of each setting.
 //! The medians measured are in docs/validation.md.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use slosh_core::geometry::SectionShape;
+use slosh_core::liquid::Loads;
 use slosh_core::liquid::motion::{Motion, MotionRow};
-use slosh_core::liquid::shallow::{CELLS, Shallow};
+use slosh_core::liquid::shallow::{CELLS, PitchInputs, Shallow};
 use slosh_core::liquid::surge::Surge;
 use slosh_core::liquid::tank::TankLiquids;
 use slosh_core::{SloshModel, TankParams};
@@ -89,8 +92,31 @@ fn bench(c: &mut Criterion) {
         g.bench_function(name, |b| {
             b.iter(|| black_box(liquid.respond(black_box(&pitch), 9.81, 0.005).unwrap()))
         });
+        for (cells, step) in [(24, 5), (16, 5), (32, 10), (24, 10), (16, 10)] {
+            let liquid = Shallow::new(shape, length, 0.5, 1000.0, 9.81, cells).unwrap();
+            let h = step as f64 * 1e-3;
+            g.bench_function(format!("{name}_{cells}c_{step}ms"), |b| {
+                b.iter(|| black_box(stepped(&liquid, black_box(&pitch), 9.81, h)))
+            });
+        }
     }
     g.finish();
+}
+
+/// The shallow-water liquid's loads under `motion` in steps of `h` (as `Shallow::respond`,
+/// whose steps are at most the default's).
+fn stepped(liquid: &Shallow, motion: &Motion, gravity: f64, h: f64) -> Vec<Loads> {
+    let mut liquid = liquid.clone();
+    let steps = (motion.duration() / h).round() as usize;
+    let mut loads = Vec::with_capacity(steps + 2);
+    loads.push(liquid.loads());
+    for k in 0..=steps {
+        let t = k as f64 * h;
+        let (a_p, _) = motion.at((t + 0.5 * h).min(motion.duration()), true);
+        liquid.step(PitchInputs::level(a_p, gravity), h);
+        loads.push(liquid.loads());
+    }
+    loads
 }
 
 criterion_group!(benches, bench);

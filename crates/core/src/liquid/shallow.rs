@@ -29,6 +29,7 @@
 
 use super::motion::Motion;
 use super::{Loads, ResponseRow};
+use crate::dispatch::VectorUnit;
 use crate::error::ParamError;
 use crate::geometry::{SectionShape, segment_centroid, segment_chord, segment_offset};
 
@@ -89,13 +90,25 @@ impl PitchInputs {
 
     /// The effective gravity normal to the floor, `g cos(pitch)`.
     pub fn g_n(&self) -> f64 {
-        self.gravity * self.pitch.cos()
+        // cos(0) is exactly 1: a level tank needs no call of the library's cosine.
+        let cos = if self.pitch == 0.0 {
+            1.0
+        } else {
+            self.pitch.cos()
+        };
+        self.gravity * cos
     }
 
     /// The body force per unit mass along the floor at the compartment's centre, toward the
     /// front: `a_x + g sin(pitch)`.
     pub fn b_x(&self) -> f64 {
-        self.a_x + self.gravity * self.pitch.sin()
+        // sin(±0) is exactly ±0.
+        let sin = if self.pitch == 0.0 {
+            self.pitch
+        } else {
+            self.pitch.sin()
+        };
+        self.a_x + self.gravity * sin
     }
 }
 
@@ -112,17 +125,12 @@ struct Section {
     /// The slot's width.
     slot: f64,
     inv_da: f64,
-    /// Per area `k a_roof / TABLE`: `[hydraulic depth A / T, I, centroid height]`.
-    rows: Vec<[f64; 3]>,
-}
-
-/// A column's hydraulics.
-#[derive(Debug, Clone, Copy)]
-struct Column {
-    /// `A / T`, m.
-    depth: f64,
-    /// `I(A)`, m^3.
-    moment: f64,
+    /// Per interval `k` of the areas `k a_roof / TABLE`: the hydraulic depth `A / T`, `I` and
+    /// the centroid's height at its start and their increments across it (of a fixed length,
+    /// so that the lookups need no bounds checks).
+    depths: Box<[[f64; 2]; TABLE]>,
+    moments: Box<[[f64; 2]; TABLE]>,
+    heights: Box<[[f64; 2]; TABLE]>,
 }
 
 impl Section {
@@ -167,6 +175,13 @@ impl Section {
             }
         };
         let (i_roof, z_roof) = (rows[TABLE][1], rows[TABLE][2]);
+        let table = |j: usize| -> Box<[[f64; 2]; TABLE]> {
+            let v: Vec<[f64; 2]> = rows
+                .windows(2)
+                .map(|r| [r[0][j], r[1][j] - r[0][j]])
+                .collect();
+            v.into_boxed_slice().try_into().expect("TABLE intervals")
+        };
         Self {
             a_roof,
             h_roof,
@@ -174,7 +189,9 @@ impl Section {
             z_roof,
             slot: slot_width,
             inv_da: TABLE as f64 / a_roof,
-            rows,
+            depths: table(0),
+            moments: table(1),
+            heights: table(2),
         }
     }
 
@@ -183,39 +200,62 @@ impl Section {
         a > self.a_roof
     }
 
-    #[inline]
-    fn column(&self, a: f64) -> Column {
-        if a > self.a_roof {
-            let e = (a - self.a_roof) / self.slot;
-            Column {
-                depth: a / self.slot,
-                moment: self.i_roof + self.a_roof * e + 0.5 * self.slot * e * e,
-            }
-        } else {
-            let x = a.max(0.0) * self.inv_da;
-            let k = (x as usize).min(TABLE - 1);
-            let f = x - k as f64;
-            let (r0, r1) = (&self.rows[k], &self.rows[k + 1]);
-            Column {
-                depth: r0[0] + f * (r1[0] - r0[0]),
-                moment: r0[1] + f * (r1[1] - r0[1]),
-            }
-        }
+    /// The table's interval of an area below the roof and the fraction into it.
+    #[inline(always)]
+    fn interval(&self, a: f64) -> (usize, f64) {
+        let x = a.max(0.0) * self.inv_da;
+        // `x >= 0`: its truncation through `i32` (cheaper than `usize`) is the same below
+        // the table's end, where the clamp takes over.
+        let k = (x as i32 as usize).min(TABLE - 1);
+        (k, x - k as f64)
     }
 
-    /// The height of the wetted area's centroid from the section's centre; the slot's area
-    /// counts at the roof (it stands for liquid pressed against it).
-    fn centroid(&self, a: f64) -> f64 {
-        if a > self.a_roof {
-            (self.a_roof * self.z_roof + (a - self.a_roof) * self.h_roof) / a
-        } else {
-            let x = a.max(0.0) * self.inv_da;
-            let k = (x as usize).min(TABLE - 1);
-            let f = x - k as f64;
-            let (r0, r1) = (&self.rows[k], &self.rows[k + 1]);
-            r0[2] + f * (r1[2] - r0[2])
+    /// The depths, the moments and the centroids' heights (from the section's centre) of
+    /// the columns of areas `a` (any may be left out); the slot's area counts at the roof
+    /// (it stands for liquid pressed against it). One branch a column: the table's loads
+    /// are scalar (faster than gathers), the arithmetic on them runs in vector instructions
+    /// apart.
+    #[inline(always)]
+    fn columns(
+        &self,
+        a: &[f64],
+        mut depth: Option<&mut [f64]>,
+        mut moment: Option<&mut [f64]>,
+        mut height: Option<&mut [f64]>,
+    ) {
+        for (i, &a) in a.iter().enumerate() {
+            if a > self.a_roof {
+                let e = (a - self.a_roof) / self.slot;
+                if let Some(d) = depth.as_deref_mut() {
+                    d[i] = a / self.slot;
+                }
+                if let Some(m) = moment.as_deref_mut() {
+                    m[i] = self.i_roof + self.a_roof * e + 0.5 * self.slot * e * e;
+                }
+                if let Some(z) = height.as_deref_mut() {
+                    z[i] = (self.a_roof * self.z_roof + (a - self.a_roof) * self.h_roof) / a;
+                }
+            } else {
+                let (k, f) = self.interval(a);
+                if let Some(d) = depth.as_deref_mut() {
+                    d[i] = lerp(&self.depths, k, f);
+                }
+                if let Some(m) = moment.as_deref_mut() {
+                    m[i] = lerp(&self.moments, k, f);
+                }
+                if let Some(z) = height.as_deref_mut() {
+                    z[i] = lerp(&self.heights, k, f);
+                }
+            }
         }
     }
+}
+
+/// The table's value a fraction `f` into its interval `k`.
+#[inline(always)]
+fn lerp(table: &[[f64; 2]; TABLE], k: usize, f: f64) -> f64 {
+    let [v0, dv] = table[k];
+    v0 + f * dv
 }
 
 /// The sums of one state that the loads need.
@@ -261,31 +301,216 @@ pub struct Shallow {
     q: Vec<f64>,
     volume: f64,
     dry: f64,
-    /// The largest wave speed of the current sub-step's fluxes, m/s.
-    fastest: std::cell::Cell<f64>,
-    /// The state at the start of the step (to take it again in more sub-steps).
+    /// Each cell's hydraulic depth `A / T` (of the current state).
+    depth: Vec<f64>,
+    /// The state at the start of a step of several sub-steps (to take it again in more).
     saved_a: Vec<f64>,
     saved_q: Vec<f64>,
     /// The last three records (oldest first): the loads are those at the middle one's end.
     history: [Record; 3],
-    // Work arrays.
-    left: Vec<[f64; 2]>,
-    right: Vec<[f64; 2]>,
-    flux: Vec<[f64; 2]>,
-    q_old: Vec<f64>,
-    sweep_d: Vec<f64>,
-    depth: Vec<f64>,
-    sweep_c: Vec<f64>,
+    /// The CPU's vector unit that the step runs on (every unit gives the same bits).
+    unit: VectorUnit,
+    work: Work,
 }
 
-fn minmod(a: f64, b: f64) -> f64 {
-    if a * b <= 0.0 {
-        0.0
-    } else if a.abs() < b.abs() {
-        a
-    } else {
-        b
+/// A predicted state at one of the faces of each cell (its left or its right one) and its
+/// physical flux, velocity and long-wave speed: arrays of each quantity, so that the
+/// divisions and square roots of all the states run in vector instructions.
+#[derive(Debug, Clone, PartialEq)]
+struct FaceStates {
+    a: Vec<f64>,
+    q: Vec<f64>,
+    depth: Vec<f64>,
+    moment: Vec<f64>,
+    /// The mass flux (`Q`, 0 where dry) and the momentum's, `Q^2 / A + g_n I(A)`.
+    mass: Vec<f64>,
+    flux: Vec<f64>,
+    u: Vec<f64>,
+    c: Vec<f64>,
+}
+
+impl FaceStates {
+    fn new(cells: usize) -> Self {
+        Self {
+            a: vec![0.0; cells],
+            q: vec![0.0; cells],
+            depth: vec![0.0; cells],
+            moment: vec![0.0; cells],
+            mass: vec![0.0; cells],
+            flux: vec![0.0; cells],
+            u: vec![0.0; cells],
+            c: vec![0.0; cells],
+        }
     }
+
+    /// The physical fluxes, velocities and wave speeds of the states `a`, `q`.
+    #[inline(always)]
+    fn physical(&mut self, section: &Section, dry: f64, g_n: f64) {
+        let n = self.a.len();
+        section.columns(&self.a, Some(&mut self.depth), Some(&mut self.moment), None);
+        let (a, q) = (&self.a[..n], &self.q[..n]);
+        let (depth, moment) = (&self.depth[..n], &self.moment[..n]);
+        let (mass, flux) = (&mut self.mass[..n], &mut self.flux[..n]);
+        let (u, c) = (&mut self.u[..n], &mut self.c[..n]);
+        for i in 0..n {
+            let wet = a[i] > dry;
+            let v = q[i] / a[i];
+            let m = g_n * moment[i];
+            let s = (g_n * depth[i]).sqrt();
+            mass[i] = if wet { q[i] } else { 0.0 };
+            u[i] = if wet { v } else { 0.0 };
+            flux[i] = if wet { q[i] * v + m } else { m };
+            c[i] = if wet { s } else { 0.0 };
+        }
+    }
+
+    /// State `i` as HLL takes it.
+    #[inline(always)]
+    fn get(&self, i: usize, dry: f64) -> Side {
+        Side {
+            a: self.a[i],
+            q: self.q[i],
+            mass: self.mass[i],
+            flux: self.flux[i],
+            u: self.u[i],
+            c: self.c[i],
+            dry: self.a[i] <= dry,
+        }
+    }
+}
+
+/// One side's state of a face.
+#[derive(Debug, Clone, Copy)]
+struct Side {
+    a: f64,
+    q: f64,
+    /// The mass flux and the momentum's.
+    mass: f64,
+    flux: f64,
+    u: f64,
+    c: f64,
+    dry: bool,
+}
+
+impl Side {
+    /// A wall's mirrored state: the same column, the flux reversed (exactly: the signs of a
+    /// quotient and a product are their factors').
+    #[inline(always)]
+    fn mirror(self) -> Self {
+        if self.dry {
+            Self { q: -self.q, ..self }
+        } else {
+            Self {
+                q: -self.q,
+                mass: -self.mass,
+                u: -self.u,
+                ..self
+            }
+        }
+    }
+}
+
+/// The HLL flux between a left and a right state, and the larger magnitude of its two wave
+/// speeds (0 between two dry states). Selects rather than branches, so that a loop of faces
+/// runs in vector instructions.
+#[inline(always)]
+fn hll(l: Side, r: Side) -> ([f64; 2], f64) {
+    let both = l.dry && r.dry;
+    let sl = if l.dry {
+        r.u - 2.0 * r.c
+    } else {
+        (l.u - l.c).min(r.u - r.c)
+    };
+    let sr = if r.dry {
+        l.u + 2.0 * l.c
+    } else {
+        (l.u + l.c).max(r.u + r.c)
+    };
+    let d = sr - sl;
+    let mass = (sr * l.mass - sl * r.mass + sl * sr * (r.a - l.a)) / d;
+    let momentum = (sr * l.flux - sl * r.flux + sl * sr * (r.q - l.q)) / d;
+    let flux = if both {
+        [0.0, 0.5 * (l.flux + r.flux)]
+    } else if sl >= 0.0 {
+        [l.mass, l.flux]
+    } else if sr <= 0.0 {
+        [r.mass, r.flux]
+    } else {
+        [mass, momentum]
+    };
+    (flux, if both { 0.0 } else { sr.max(-sl) })
+}
+
+/// The largest of `v` (as a fold of `f64::max` from 0, in vector instructions: the
+/// largest does not depend on the order).
+#[inline(always)]
+fn largest(v: &[f64]) -> f64 {
+    let mut lanes = [0.0f64; 8];
+    let mut chunks = v.chunks_exact(8);
+    for chunk in &mut chunks {
+        for (m, &x) in lanes.iter_mut().zip(chunk) {
+            *m = m.max(x);
+        }
+    }
+    let rest = chunks.remainder().iter().fold(0.0f64, |m, &x| m.max(x));
+    lanes.iter().fold(rest, |m, &x| m.max(x))
+}
+
+/// A sub-step's work arrays.
+#[derive(Debug, Clone, PartialEq)]
+struct Work {
+    /// The predicted states at the cells' faces: each cell's left face's, the rear wall's
+    /// mirrored ghost of the first, then each cell's right face's (one array of all, so that
+    /// one pass takes them, and the faces' left and right states are two runs of it).
+    states: FaceStates,
+    /// The faces' fluxes of mass and momentum, and wave speeds.
+    mass: Vec<f64>,
+    momentum: Vec<f64>,
+    speed: Vec<f64>,
+    /// Each cell's body force's source over the sub-step.
+    source: Vec<f64>,
+    /// The areas and fluxes before the last sub-step (its update writes the new areas here,
+    /// then swaps).
+    a_old: Vec<f64>,
+    q_old: Vec<f64>,
+    /// The dispersion's depths (negative where there is no correction), its couplings
+    /// across the faces, its matrix's diagonal and lower diagonal, and its sweep.
+    wet_depth: Vec<f64>,
+    coupling: Vec<f64>,
+    diag: Vec<f64>,
+    west: Vec<f64>,
+    sweep_c: Vec<f64>,
+    sweep_d: Vec<f64>,
+    /// The cells' centroid heights (the loads' sums).
+    z: Vec<f64>,
+}
+
+impl Work {
+    fn new(cells: usize) -> Self {
+        Self {
+            states: FaceStates::new(2 * cells + 1),
+            mass: vec![0.0; cells + 1],
+            momentum: vec![0.0; cells + 1],
+            speed: vec![0.0; cells + 1],
+            source: vec![0.0; cells],
+            a_old: vec![0.0; cells],
+            q_old: vec![0.0; cells],
+            wet_depth: vec![0.0; cells],
+            coupling: vec![0.0; cells + 1],
+            diag: vec![0.0; cells],
+            west: vec![0.0; cells],
+            sweep_c: vec![0.0; cells],
+            sweep_d: vec![0.0; cells],
+            z: vec![0.0; cells],
+        }
+    }
+}
+
+/// The minmod limiter, as selects (it runs in vector instructions).
+#[inline(always)]
+fn minmod(a: f64, b: f64) -> f64 {
+    let smaller = if a.abs() < b.abs() { a } else { b };
+    if a * b <= 0.0 { 0.0 } else { smaller }
 }
 
 impl Shallow {
@@ -371,18 +596,14 @@ impl Shallow {
             volume: area * length,
             a,
             q,
-            fastest: std::cell::Cell::new(0.0),
+            depth: vec![0.0; cells],
             saved_a: vec![0.0; cells],
             saved_q: vec![0.0; cells],
             history: [Record::default(); 3],
-            left: vec![[0.0; 2]; cells],
-            right: vec![[0.0; 2]; cells],
-            flux: vec![[0.0; 2]; cells + 1],
-            q_old: vec![0.0; cells],
-            sweep_d: vec![0.0; cells],
-            depth: vec![0.0; cells],
-            sweep_c: vec![0.0; cells],
+            unit: VectorUnit::detect(),
+            work: Work::new(cells),
         };
+        liquid.update_depths();
         let rest = Record {
             sums: liquid.sums(),
             dt: STEP,
@@ -431,11 +652,15 @@ impl Shallow {
         self.length
     }
 
+    #[inline(always)]
     fn sums(&self) -> Sums {
+        let n = self.a.len();
+        let (a, q, x) = (&self.a[..n], &self.q[..n], &self.x[..n]);
+        // The centroids' heights of the current areas (`update_depths` leaves them).
+        let z = &self.work.z[..n];
         let mut s = Sums::default();
-        for i in 0..self.a.len() {
-            let (a, q, x) = (self.a[i], self.q[i], self.x[i]);
-            let z = self.section.centroid(a);
+        for i in 0..n {
+            let (a, q, x, z) = (a[i], q[i], x[i], z[i]);
             s.momentum += q;
             s.q_z += q * z;
             s.x_a_z += x * a * z;
@@ -451,219 +676,261 @@ impl Shallow {
         s
     }
 
-    /// The physical flux of a state and its velocity and wave speed.
-    #[inline]
-    fn physical(&self, (a, q): (f64, f64), g_n: f64) -> ([f64; 2], f64, f64) {
-        let col = self.section.column(a);
-        if a <= self.dry {
-            return ([0.0, g_n * col.moment], 0.0, 0.0);
-        }
-        let u = q / a;
-        ([q, q * u + g_n * col.moment], u, (g_n * col.depth).sqrt())
-    }
-
-    /// The physical flux of a state alone (the predictor's).
-    #[inline]
-    fn flux_of(&self, (a, q): (f64, f64), g_n: f64) -> [f64; 2] {
-        let moment = self.section.column(a).moment;
-        if a <= self.dry {
-            [0.0, g_n * moment]
-        } else {
-            [q, q * (q / a) + g_n * moment]
-        }
-    }
-
-    /// The HLL flux between a left and a right state.
-    #[inline]
-    fn hll(&self, l: (f64, f64), r: (f64, f64), g_n: f64) -> [f64; 2] {
-        let (fl, ul, cl) = self.physical(l, g_n);
-        let (fr, ur, cr) = self.physical(r, g_n);
-        let (l_dry, r_dry) = (l.0 <= self.dry, r.0 <= self.dry);
-        if l_dry && r_dry {
-            return [0.0, 0.5 * (fl[1] + fr[1])];
-        }
-        let sl = if l_dry {
-            ur - 2.0 * cr
-        } else {
-            (ul - cl).min(ur - cr)
-        };
-        let sr = if r_dry {
-            ul + 2.0 * cl
-        } else {
-            (ul + cl).max(ur + cr)
-        };
-        self.fastest.set(self.fastest.get().max(sr).max(-sl));
-        if sl >= 0.0 {
-            fl
-        } else if sr <= 0.0 {
-            fr
-        } else {
-            let d = sr - sl;
-            [
-                (sr * fl[0] - sl * fr[0] + sl * sr * (r.0 - l.0)) / d,
-                (sr * fl[1] - sl * fr[1] + sl * sr * (r.1 - l.1)) / d,
-            ]
+    /// Each cell's hydraulic depth, the dispersion's (negative where a column touches the
+    /// roof or is dry: no correction there) and its centroid's height (for the loads' sums),
+    /// from the current areas.
+    #[inline(always)]
+    fn update_depths(&mut self) {
+        let n = self.a.len();
+        let (section, dry) = (&self.section, self.dry);
+        let a = &self.a[..n];
+        section.columns(a, Some(&mut self.depth), None, Some(&mut self.work.z));
+        let (depth, wet) = (&self.depth[..n], &mut self.work.wet_depth[..n]);
+        for i in 0..n {
+            wet[i] = if section.full(a[i]) || a[i] <= dry {
+                -1.0
+            } else {
+                depth[i]
+            };
         }
     }
 
     /// The largest wave speed of the cells, m/s.
-    fn speed(&self, g_n: f64) -> f64 {
-        self.a
-            .iter()
-            .zip(&self.q)
-            .map(|(&a, &q)| {
-                if a <= self.dry {
-                    0.0
-                } else {
-                    (q / a).abs() + (g_n * self.section.column(a).depth).sqrt()
-                }
-            })
-            .fold(0.0, f64::max)
+    #[inline(always)]
+    fn speed(&mut self, g_n: f64) -> f64 {
+        let n = self.a.len();
+        let (a, q, depth) = (&self.a[..n], &self.q[..n], &self.depth[..n]);
+        let speed = &mut self.work.speed[..n];
+        for i in 0..n {
+            let s = (q[i] / a[i]).abs() + (g_n * depth[i]).sqrt();
+            speed[i] = if a[i] <= self.dry { 0.0 } else { s };
+        }
+        largest(speed)
     }
 
     /// One hyperbolic sub-step of length `h` (MUSCL-Hancock, HLL), then the dispersive
-    /// correction. Returns the body force's impulse `sum b A dx` over the sub-step.
-    fn sub_step(&mut self, h: f64, g_n: f64, b_x: f64, spin: f64) -> f64 {
+    /// correction. Returns the body force's impulse `sum b A dx` over the sub-step and the
+    /// largest wave speed of its fluxes. The state before it is left in the work's `a_old`,
+    /// `q_old`.
+    #[inline(always)]
+    fn sub_step(&mut self, h: f64, g_n: f64, b_x: f64, spin: f64) -> (f64, f64) {
         let n = self.a.len();
         let dx = self.dx;
         let half = 0.5 * h / dx;
-        // Slopes with the walls' mirrored states as ghosts, the Hancock predictor.
-        for i in 0..n {
-            let (a, q) = (self.a[i], self.q[i]);
-            let (a_m, q_m) = if i == 0 {
-                (a, -q)
-            } else {
-                (self.a[i - 1], self.q[i - 1])
+        let (section, dry) = (&self.section, self.dry);
+        let w = &mut self.work;
+        let (a, q, x) = (&self.a[..n], &self.q[..n], &self.x[..n]);
+        // Slopes with the walls' mirrored states as ghosts: the reconstructed states.
+        {
+            let (la, ra) = w.states.a.split_at_mut(n + 1);
+            let (lq, rq) = w.states.q.split_at_mut(n + 1);
+            let (la, ra, lq, rq) = (&mut la[..n], &mut ra[..n], &mut lq[..n], &mut rq[..n]);
+            let reconstruct = |(a_m, a, a_p): (f64, f64, f64), (q_m, q, q_p): (f64, f64, f64)| {
+                let da = minmod(a - a_m, a_p - a);
+                let dq = minmod(q - q_m, q_p - q);
+                (a - 0.5 * da, q - 0.5 * dq, a + 0.5 * da, q + 0.5 * dq)
             };
-            let (a_p, q_p) = if i + 1 == n {
-                (a, -q)
-            } else {
-                (self.a[i + 1], self.q[i + 1])
-            };
-            let mut da = minmod(a - a_m, a_p - a);
-            let mut dq = minmod(q - q_m, q_p - q);
-            let b = b_x + spin * self.x[i];
-            let predict = |da: f64, dq: f64| {
-                let l = (a - 0.5 * da, q - 0.5 * dq);
-                let r = (a + 0.5 * da, q + 0.5 * dq);
-                let fl = self.flux_of(l, g_n);
-                let fr = self.flux_of(r, g_n);
-                let ua = -half * (fr[0] - fl[0]);
-                let uq = -half * (fr[1] - fl[1]) + 0.5 * h * b * a;
-                ([l.0 + ua, l.1 + uq], [r.0 + ua, r.1 + uq])
-            };
-            let (mut l, mut r) = predict(da, dq);
-            if l[0] < 0.0 || r[0] < 0.0 || a <= self.dry {
-                // First order in a cell that would go dry.
-                da = 0.0;
-                dq = 0.0;
-                (l, r) = predict(da, dq);
+            (la[0], lq[0], ra[0], rq[0]) = reconstruct((a[0], a[0], a[1]), (-q[0], q[0], q[1]));
+            let e = n - 1;
+            (la[e], lq[e], ra[e], rq[e]) =
+                reconstruct((a[e - 1], a[e], a[e]), (q[e - 1], q[e], -q[e]));
+            let m = n - 2;
+            let (am, ac, ap) = (&a[..m], &a[1..=m], &a[2..]);
+            let (qm, qc, qp) = (&q[..m], &q[1..=m], &q[2..]);
+            let (la, lq, ra, rq) = (
+                &mut la[1..=m],
+                &mut lq[1..=m],
+                &mut ra[1..=m],
+                &mut rq[1..=m],
+            );
+            for j in 0..m {
+                (la[j], lq[j], ra[j], rq[j]) =
+                    reconstruct((am[j], ac[j], ap[j]), (qm[j], qc[j], qp[j]));
             }
-            self.left[i] = l;
-            self.right[i] = r;
         }
+        // The Hancock predictor (with the reconstructed states' physical fluxes); first
+        // order in a cell that is or would go dry (its two faces' states are then the cell's
+        // with the half step's source: the fluxes' difference is 0).
+        section.columns(&w.states.a, None, Some(&mut w.states.moment), None);
+        {
+            let (la, ra) = w.states.a.split_at_mut(n + 1);
+            let (lq, rq) = w.states.q.split_at_mut(n + 1);
+            let (ml, mr) = w.states.moment.split_at(n + 1);
+            let (la, ra, lq, rq, ml, mr) = (
+                &mut la[..n],
+                &mut ra[..n],
+                &mut lq[..n],
+                &mut rq[..n],
+                &ml[..n],
+                &mr[..n],
+            );
+            let flux_of = |a: f64, q: f64, moment: f64| -> [f64; 2] {
+                let moment = g_n * moment;
+                let v = q * (q / a);
+                if a <= dry {
+                    [0.0, moment]
+                } else {
+                    [q, v + moment]
+                }
+            };
+            for i in 0..n {
+                let [fl0, fl1] = flux_of(la[i], lq[i], ml[i]);
+                let [fr0, fr1] = flux_of(ra[i], rq[i], mr[i]);
+                let b = b_x + spin * x[i];
+                let source = 0.5 * h * b * a[i];
+                let ua = -half * (fr0 - fl0);
+                let uq = -half * (fr1 - fl1) + source;
+                let (l_a, l_q, r_a, r_q) = (la[i] + ua, lq[i] + uq, ra[i] + ua, rq[i] + uq);
+                let first = l_a < 0.0 || r_a < 0.0 || a[i] <= dry;
+                let q_first = q[i] + source;
+                la[i] = if first { a[i] } else { l_a };
+                lq[i] = if first { q_first } else { l_q };
+                ra[i] = if first { a[i] } else { r_a };
+                rq[i] = if first { q_first } else { r_q };
+            }
+        }
+        // The rear wall's ghost: the first cell's left state, mirrored.
+        (w.states.a[n], w.states.q[n]) = (w.states.a[0], -w.states.q[0]);
+        // (Its physical flux is the mirrored one exactly: the signs of a quotient and a
+        // product are their factors'.)
+        w.states.physical(section, dry, g_n);
         // Fluxes; the walls' mass fluxes are exactly 0.
-        let first = self.left[0];
-        self.flux[0] = [
-            0.0,
-            self.hll((first[0], -first[1]), (first[0], first[1]), g_n)[1],
-        ];
-        for i in 1..n {
-            let (l, r) = (self.right[i - 1], self.left[i]);
-            self.flux[i] = self.hll((l[0], l[1]), (r[0], r[1]), g_n);
+        let (mass, momentum, speed) = (
+            &mut w.mass[..n + 1],
+            &mut w.momentum[..n + 1],
+            &mut w.speed[..n + 1],
+        );
+        {
+            // A face's left state is the right face's of the cell before it (the ghost's at
+            // the rear wall), its right state the left face's of the cell after it.
+            let st = &w.states;
+            let west = n..2 * n;
+            let (la, lq) = (&st.a[west.clone()], &st.q[west.clone()]);
+            let (lm, lf) = (&st.mass[west.clone()], &st.flux[west.clone()]);
+            let (lu, lc) = (&st.u[west.clone()], &st.c[west]);
+            let (ra, rq, rm, rf) = (&st.a[..n], &st.q[..n], &st.mass[..n], &st.flux[..n]);
+            let (ru, rc) = (&st.u[..n], &st.c[..n]);
+            let (mass, momentum, speed) = (&mut mass[..n], &mut momentum[..n], &mut speed[..n]);
+            for j in 0..n {
+                let left = Side {
+                    a: la[j],
+                    q: lq[j],
+                    mass: lm[j],
+                    flux: lf[j],
+                    u: lu[j],
+                    c: lc[j],
+                    dry: la[j] <= dry,
+                };
+                let right = Side {
+                    a: ra[j],
+                    q: rq[j],
+                    mass: rm[j],
+                    flux: rf[j],
+                    u: ru[j],
+                    c: rc[j],
+                    dry: ra[j] <= dry,
+                };
+                let (f, s) = hll(left, right);
+                (mass[j], momentum[j], speed[j]) = (f[0], f[1], s);
+            }
         }
-        let last = self.right[n - 1];
-        self.flux[n] = [
-            0.0,
-            self.hll((last[0], last[1]), (last[0], -last[1]), g_n)[1],
-        ];
-        let mut impulse = 0.0;
-        for i in 0..n {
-            let a_old = self.a[i];
-            let a_new = a_old - h / dx * (self.flux[i + 1][0] - self.flux[i][0]);
-            let b = b_x + spin * self.x[i];
-            let source = h * b * 0.5 * (a_old + a_new);
-            impulse += source;
-            self.q_old[i] = self.q[i];
-            self.q[i] += -h / dx * (self.flux[i + 1][1] - self.flux[i][1]) + source;
-            self.a[i] = a_new;
+        mass[0] = 0.0;
+        let last = w.states.get(2 * n, dry);
+        let (f, s) = hll(last, last.mirror());
+        (mass[n], momentum[n], speed[n]) = (0.0, f[1], s);
+        let fastest = largest(speed);
+        {
+            let (a_new, q_old) = (&mut w.a_old[..n], &mut w.q_old[..n]);
+            let (q, source) = (&mut self.q[..n], &mut w.source[..n]);
+            for i in 0..n {
+                let a_old = a[i];
+                let a_next = a_old - h / dx * (mass[i + 1] - mass[i]);
+                let b = b_x + spin * x[i];
+                source[i] = h * b * 0.5 * (a_old + a_next);
+                q_old[i] = q[i];
+                q[i] += -h / dx * (momentum[i + 1] - momentum[i]) + source[i];
+                a_new[i] = a_next;
+            }
         }
-        impulse *= dx;
+        let impulse = w.source[..n].iter().fold(0.0, |s, &x| s + x) * dx;
+        std::mem::swap(&mut self.a, &mut self.work.a_old);
+        self.update_depths();
         if self.dispersion > 0.0 {
             self.disperse();
-        }
-        for i in 0..n {
-            if self.a[i] <= self.dry {
-                self.q[i] = 0.0;
+        } else {
+            for (q, &a) in self.q.iter_mut().zip(&self.a) {
+                if a <= dry {
+                    *q = 0.0;
+                }
             }
         }
-        impulse
+        (impulse, fastest)
     }
 
     /// Peregrine's correction of the flux's increment: `(1 - d/dx beta h^2 d/dx) dQ = dQ_sw`,
     /// none across a face next to a full column, `dQ = 0` on the end walls (Thomas'
-    /// algorithm; the matrix is diagonally dominant).
+    /// algorithm; the matrix is diagonally dominant). A dry column's flux is then 0.
+    #[inline(always)]
     fn disperse(&mut self) {
         let n = self.a.len();
         let inv_dx2 = 1.0 / (self.dx * self.dx);
         let beta = self.dispersion;
-        // Each column's depth once; negative where it touches the roof or is dry (no
-        // correction there).
-        for i in 0..n {
-            let a = self.a[i];
-            self.depth[i] = if self.section.full(a) || a <= self.dry {
-                -1.0
-            } else {
-                self.section.column(a).depth
-            };
-        }
-        let face = |s: &Self, i: usize, j: usize| -> f64 {
-            let (hi, hj) = (s.depth[i], s.depth[j]);
-            if hi < 0.0 || hj < 0.0 {
-                0.0
-            } else {
-                // The depths' product: the coupling vanishes toward a drying column, whose
-                // thin flux an average depth would drive.
-                let h2 = hi * hj;
-                beta * h2 * inv_dx2
-            }
-        };
-        let wall = |s: &Self, i: usize| -> f64 {
-            let h = s.depth[i];
+        let w = &mut self.work;
+        let depth = &w.wet_depth[..n];
+        let (a, q, q_old) = (&self.a[..n], &mut self.q[..n], &w.q_old[..n]);
+        // The couplings across the faces (`coupling[i]` west of cell `i`), the walls' at the
+        // ends; none next to a column that touches the roof or is dry (negative depth).
+        let coupling = &mut w.coupling[..n + 1];
+        let wall = |h: f64| -> f64 {
             if h < 0.0 {
                 0.0
             } else {
                 2.0 * beta * h * h * inv_dx2
             }
         };
-        // Rows: -k_w dQ_{i-1} + (1 + k_w + k_e) dQ_i - k_e dQ_{i+1} = rhs_i.
-        let mut k_west = wall(self, 0);
+        coupling[0] = wall(depth[0]);
+        coupling[n] = wall(depth[n - 1]);
+        for ((k, &hi), &hj) in coupling[1..n]
+            .iter_mut()
+            .zip(&depth[..n - 1])
+            .zip(&depth[1..])
+        {
+            // The depths' product: the coupling vanishes toward a drying column, whose thin
+            // flux an average depth would drive.
+            let h2 = hi * hj;
+            *k = if hi < 0.0 || hj < 0.0 {
+                0.0
+            } else {
+                beta * h2 * inv_dx2
+            };
+        }
+        // Rows: -k_w dQ_{i-1} + (1 + k_w + k_e) dQ_i - k_e dQ_{i+1} = rhs_i; the walls' k
+        // only on the diagonal. The sweep's arrays start as the upper diagonal and the rhs.
+        let (diag, west) = (&mut w.diag[..n], &mut w.west[..n]);
+        let (sweep_c, sweep_d) = (&mut w.sweep_c[..n], &mut w.sweep_d[..n]);
+        for i in 0..n {
+            diag[i] = 1.0 + coupling[i] + coupling[i + 1];
+            west[i] = coupling[i];
+            sweep_c[i] = -coupling[i + 1];
+            sweep_d[i] = q[i] - q_old[i];
+        }
+        (west[0], sweep_c[n - 1]) = (0.0, 0.0);
+        // Forward elimination.
         let mut prev_upper = 0.0;
         let mut prev_rhs = 0.0;
         for i in 0..n {
-            let (k_east, east_wall) = if i + 1 == n {
-                (wall(self, i), true)
-            } else {
-                (face(self, i, i + 1), false)
-            };
-            let west = if i == 0 { 0.0 } else { k_west };
-            let diag = 1.0 + k_west + k_east;
-            let upper = if east_wall { 0.0 } else { -k_east };
-            let rhs = self.q[i] - self.q_old[i];
-            // Forward elimination.
-            let m = diag - (-west) * prev_upper;
-            let c = upper / m;
-            let d = (rhs - (-west) * prev_rhs) / m;
-            self.sweep_c[i] = c;
-            self.sweep_d[i] = d;
+            let m = diag[i] - (-west[i]) * prev_upper;
+            let c = sweep_c[i] / m;
+            let d = (sweep_d[i] - (-west[i]) * prev_rhs) / m;
+            sweep_c[i] = c;
+            sweep_d[i] = d;
             prev_upper = c;
             prev_rhs = d;
-            k_west = k_east;
         }
         let mut next = 0.0;
         for i in (0..n).rev() {
-            let dq = self.sweep_d[i] - self.sweep_c[i] * next;
-            self.q[i] = self.q_old[i] + dq;
+            let dq = sweep_d[i] - sweep_c[i] * next;
+            q[i] = if a[i] <= self.dry { 0.0 } else { q_old[i] + dq };
             next = dq;
         }
     }
@@ -672,6 +939,15 @@ impl Shallow {
     /// sub-steps, as many as the Courant number needs (the slot's fast waves only where a
     /// column is full).
     pub fn step(&mut self, inputs: PitchInputs, dt: f64) {
+        // Compiled for the CPU's widest vector unit: the same operations in the same order.
+        self.unit.run(
+            #[inline(always)]
+            || self.step_here(inputs, dt),
+        )
+    }
+
+    #[inline(always)]
+    fn step_here(&mut self, inputs: PitchInputs, dt: f64) {
         let (g_n, b_x) = (inputs.g_n(), inputs.b_x());
         let spin = inputs.pitch_rate * inputs.pitch_rate;
         // The step's speeds, a tenth more for the step's own growth.
@@ -680,16 +956,20 @@ impl Shallow {
         // A column that reaches the roof inside the step can raise the speeds past the
         // estimate (the slot's waves): a step whose fluxes' waves ran past the stable limit
         // is undone and taken again in twice the sub-steps.
-        self.saved_a.copy_from_slice(&self.a);
-        self.saved_q.copy_from_slice(&self.q);
         let impulse = loop {
             let h = dt / subs as f64;
+            // A single sub-step leaves the state before it in the work arrays; several
+            // need it kept.
+            if subs > 1 {
+                self.saved_a.copy_from_slice(&self.a);
+                self.saved_q.copy_from_slice(&self.q);
+            }
             let mut impulse = 0.0;
             let mut stable = true;
             for _ in 0..subs {
-                self.fastest.set(0.0);
-                impulse += self.sub_step(h, g_n, b_x, spin);
-                if self.fastest.get() * h > STABLE * self.dx {
+                let (i, fastest) = self.sub_step(h, g_n, b_x, spin);
+                impulse += i;
+                if fastest * h > STABLE * self.dx {
                     stable = false;
                     break;
                 }
@@ -697,8 +977,14 @@ impl Shallow {
             if stable || subs >= MAX_SUBSTEPS {
                 break impulse;
             }
-            self.a.copy_from_slice(&self.saved_a);
-            self.q.copy_from_slice(&self.saved_q);
+            if subs > 1 {
+                self.a.copy_from_slice(&self.saved_a);
+                self.q.copy_from_slice(&self.saved_q);
+            } else {
+                std::mem::swap(&mut self.a, &mut self.work.a_old);
+                self.q.copy_from_slice(&self.work.q_old);
+            }
+            self.update_depths();
             subs *= 2;
         };
         let record = Record {
