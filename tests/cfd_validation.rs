@@ -242,3 +242,81 @@ fn every_candidate_has_its_documented_errors_on_every_case() {
         );
     }
 }
+
+/// The liquid's error in the vehicle's terms: the chosen liquid of each plane (the bounded
+/// modal pendulum in roll, shallow water in pitch) and the CFD's loads, each put on the
+/// default vehicle's chassis one way (`slosh_runner::vehicle_reading`), on every case; the
+/// differences in the peak LLTR and in each axle's smallest load (fraction of static) must
+/// be those of `tests/cfd/vehicle.csv`, which docs/validation.md shows.
+#[test]
+fn the_chosen_liquids_errors_in_the_vehicles_terms_are_documented() {
+    use slosh_runner::response::read_motion;
+    use slosh_runner::vehicle_reading::vehicle_reading;
+    let tmp = tempfile::tempdir().unwrap();
+    let mut rows = vec![
+        "case,model,lltr_max_cfd,lltr_max_model,lltr_max_diff,front_min_cfd,front_min_model,\
+         front_min_diff,rear_min_cfd,rear_min_model,rear_min_diff,within_gate"
+            .to_string(),
+    ];
+    for case in cases() {
+        if !root().join(&case.csv).is_file() {
+            continue;
+        }
+        let model = if case.roll { "modal" } else { "shallow" };
+        run_case(tmp.path(), &case, model);
+        let model_cols =
+            read_response_csv(&tmp.path().join(format!("{}_{model}.csv", case.id))).unwrap();
+        let cfd = read_response_csv(&root().join(&case.csv)).unwrap();
+        let motion = read_motion(&root().join(&case.motion)).unwrap();
+        let at = |cols| vehicle_reading(cols, &motion, case.roll, case.fill, 0.005).unwrap();
+        let (c, m) = (at(&cfd), at(&model_cols));
+        let diffs = [
+            m.lltr_max - c.lltr_max,
+            m.axle_load_min[0] - c.axle_load_min[0],
+            m.axle_load_min[1] - c.axle_load_min[1],
+        ];
+        let within = diffs.iter().all(|d| d.abs() <= 0.05);
+        rows.push(format!(
+            "{},{model},{},{},{},{},{},{},{},{},{},{within}",
+            case.id,
+            fixed(c.lltr_max, 3),
+            fixed(m.lltr_max, 3),
+            fixed(diffs[0], 3),
+            fixed(c.axle_load_min[0], 3),
+            fixed(m.axle_load_min[0], 3),
+            fixed(diffs[1], 3),
+            fixed(c.axle_load_min[1], 3),
+            fixed(m.axle_load_min[1], 3),
+            fixed(diffs[2], 3),
+        ));
+    }
+    let table = rows.join("\n") + "\n";
+    let mut md = String::from(
+        "| case | model | peak LLTR, CFD | model | difference | front axle min, CFD | model | \
+         difference | rear axle min, CFD | model | difference | within 0.05 |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in &rows[1..] {
+        let f: Vec<&str> = r.split(',').collect();
+        let within = if f[11] == "true" { "yes" } else { "no" };
+        writeln!(md, "| {} | {within} |", f[..11].join(" | ")).unwrap();
+    }
+    let path = root().join("tests/cfd/vehicle.csv");
+    if std::env::var_os("SLOSH_BLESS_CFD").is_some() {
+        std::fs::write(&path, &table).unwrap();
+        std::fs::write(root().join("tests/cfd/vehicle.md"), &md).unwrap();
+        return;
+    }
+    let documented = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(
+        documented, table,
+        "the chosen liquids' errors in the vehicle's terms are not those of tests/cfd/vehicle.csv"
+    );
+    let docs = std::fs::read_to_string(root().join("docs/validation.md")).unwrap();
+    for line in md.lines() {
+        assert!(
+            docs.contains(line),
+            "docs/validation.md lacks the line {line:?}"
+        );
+    }
+}

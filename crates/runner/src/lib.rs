@@ -52,3 +52,4 @@ pub mod slurm;
 pub mod stats;
 pub mod study;
 pub mod summary;
+pub mod vehicle_reading;

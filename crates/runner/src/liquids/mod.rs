@@ -18,8 +18,8 @@ use crate::study::Study;
 use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::ProgressBar;
-use slosh_core::coupled::Liquids;
 use slosh_core::SloshModel;
+use slosh_core::coupled::Liquids;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -132,8 +132,7 @@ pub(crate) fn cmd_liquids(a: LiquidsArgs) -> Result<ExitCode> {
     let threads = crate::exec::worker_threads(a.threads, u64::MAX);
     let t0 = std::time::Instant::now();
     let report = report::Report::compute(&radius, &brake, a.brake_runs, threads)?;
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("creating {}", a.out.display()))?;
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let figure = a.out.join("radius.png");
     figure::draw(&report, &figure)?;
     let text = report.markdown(t0.elapsed().as_secs_f64(), threads, a.brake_runs);

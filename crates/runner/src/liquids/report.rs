@@ -38,7 +38,12 @@ fn index_of(study: &Study, key: &str) -> Result<usize> {
 }
 
 impl Report {
-    pub(crate) fn compute(radius: &Study, brake: &Study, brake_runs: u64, threads: usize) -> Result<Self> {
+    pub(crate) fn compute(
+        radius: &Study,
+        brake: &Study,
+        brake_runs: u64,
+        threads: usize,
+    ) -> Result<Self> {
         let (ri, fi, ci) = (
             index_of(radius, "maneuver.radius")?,
             index_of(radius, "tank.fill")?,
@@ -299,7 +304,8 @@ impl Report {
                  tank's ends and roof) dominates the peak; and the linear pendulums swing without \
                  walls, which is why they overstate it.",
                 100.0 * (chosen.lltr_max / rigid.lltr_max - 1.0),
-                100.0 * ((1.0 - chosen.axle_load_min_rear) / (1.0 - rigid.axle_load_min_rear) - 1.0)
+                100.0
+                    * ((1.0 - chosen.axle_load_min_rear) / (1.0 - rigid.axle_load_min_rear) - 1.0)
             );
         }
 
