@@ -61,9 +61,13 @@ fn models(roll: bool) -> &'static [&'static str] {
     if roll {
         &["geometric", "modal", "paper"]
     } else {
-        &["geometric", "modal", "surge", "shallow"]
+        &["geometric", "modal", "surge", "shallow", VEHICLE_SHALLOW]
     }
 }
+
+/// The shallow-water liquid at the vehicle's resolution (24 cells, 10 ms steps; docs/model.md
+/// §17), as a candidate of its own.
+const VEHICLE_SHALLOW: &str = "shallow-24c-10ms";
 
 /// The model's response to a case, and how it compares with the CFD.
 fn run_case(dir: &Path, case: &Case, model: &str) -> Comparison {
@@ -87,16 +91,22 @@ fn run_case(dir: &Path, case: &Case, model: &str) -> Comparison {
             &width,
         ]);
     }
+    let (name, resolution): (&str, &[&str]) = if model == VEHICLE_SHALLOW {
+        ("shallow", &["--cells", "24", "--shallow-step", "0.01"])
+    } else {
+        (model, &[])
+    };
     args.extend([
         "--fill",
         &fill,
         "--motion",
         s(&motion),
         "--model",
-        model,
+        name,
         "--out",
         s(&out),
     ]);
+    args.extend(resolution);
     slosh(dir, &args).expect_code(0);
     let model_cols = read_response_csv(&out).unwrap();
     let cfd = read_response_csv(&root().join(&case.csv)).unwrap();
@@ -244,7 +254,8 @@ fn every_candidate_has_its_documented_errors_on_every_case() {
 }
 
 /// The liquid's error in the vehicle's terms: the chosen liquid of each plane (the bounded
-/// modal pendulum in roll, shallow water in pitch) and the CFD's loads, each put on the
+/// modal pendulum in roll, shallow water at the vehicle's resolution in pitch) and the CFD's
+/// loads, each put on the
 /// default vehicle's chassis one way (`slosh_runner::vehicle_reading`), on every case; the
 /// differences in the peak LLTR and in each axle's smallest load (fraction of static) must
 /// be those of `tests/cfd/vehicle.csv`, which docs/validation.md shows.
@@ -262,7 +273,7 @@ fn the_chosen_liquids_errors_in_the_vehicles_terms_are_documented() {
         if !root().join(&case.csv).is_file() {
             continue;
         }
-        let model = if case.roll { "modal" } else { "shallow" };
+        let model = if case.roll { "modal" } else { VEHICLE_SHALLOW };
         run_case(tmp.path(), &case, model);
         let model_cols =
             read_response_csv(&tmp.path().join(format!("{}_{model}.csv", case.id))).unwrap();

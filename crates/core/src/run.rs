@@ -20,6 +20,14 @@ pub const LINEAR_RANGE_LIMIT: f64 = 0.35;
 /// times finer sub-steps (crates/core/tests/coupled.rs).
 pub const LIQUID_STEP: f64 = 0.005;
 
+/// The shallow-water liquid's step in the vehicle by default, s: two samples (its errors
+/// against the CFD at this step and [`SHALLOW_CELLS`] are in docs/validation.md).
+pub const SHALLOW_STEP: f64 = 0.01;
+
+/// Cells along a compartment of the shallow-water liquid in the vehicle by default (the
+/// validated resolution is 32; 24 at 10 ms steps costs a third as much, docs/validation.md).
+pub const SHALLOW_CELLS: usize = 24;
+
 /// How a run is integrated.
 ///
 /// | field | default | unit |
@@ -30,6 +38,8 @@ pub const LIQUID_STEP: f64 = 0.005;
 /// | `split_kinks` | `false` | – |
 /// | `liquids` | the linear pendulum in both planes | – |
 /// | `liquid_step` (sub-step of the bounded pendulums) | 0.005 | s |
+/// | `shallow_step` (step of the shallow-water liquid, whole samples) | 0.01 | s |
+/// | `shallow_cells` (cells along a compartment) | 24 | – |
 ///
 /// Steps are always split at the input's jumps (without that a jump drops first-order hold
 /// to first order). A kink (a breakpoint where the input is continuous but its slope is
@@ -52,6 +62,11 @@ pub struct SolverSettings {
     /// Largest sub-step of the bounded pendulums, s: at or above `dt`, one exponential step
     /// a sample (RK4 at the roof); below it, RK4 sub-steps throughout.
     pub liquid_step: f64,
+    /// The shallow-water liquid's step, s, rounded to a whole number of samples (at least
+    /// one): the chassis takes its moment held between its steps.
+    pub shallow_step: f64,
+    /// Cells along each compartment of the shallow-water liquid.
+    pub shallow_cells: usize,
 }
 
 impl Default for SolverSettings {
@@ -63,6 +78,8 @@ impl Default for SolverSettings {
             split_kinks: false,
             liquids: Liquids::LINEAR,
             liquid_step: LIQUID_STEP,
+            shallow_step: SHALLOW_STEP,
+            shallow_cells: SHALLOW_CELLS,
         }
     }
 }
@@ -218,6 +235,7 @@ impl Simulator {
         positive("solver.dt", settings.dt)?;
         positive("solver.rk4_max_step", settings.rk4_max_step)?;
         positive("solver.liquid_step", settings.liquid_step)?;
+        positive("solver.shallow_step", settings.shallow_step)?;
         let stepper = |p| {
             PlaneStepper::new(
                 p,
@@ -247,6 +265,8 @@ impl Simulator {
                 settings.liquids,
                 settings.dt,
                 settings.liquid_step,
+                settings.shallow_step,
+                settings.shallow_cells,
             )?))
         };
         Ok(Self {
@@ -313,8 +333,12 @@ impl Simulator {
             );
             run.acc
                 .sample(vehicle, &self.loads, 0, 0.0, &run.state, sink);
-            run_plant(vehicle, &self.loads, &mut run, exc, 0..n - 1, sink)
-                .map_err(|e| self.diverged(e))?;
+            // As the planar runs: `mul_add` as FMA instructions where the CPU has them.
+            crate::dispatch::fused(
+                #[inline(always)]
+                || run_plant(vehicle, &self.loads, &mut run, exc, 0..n - 1, sink),
+            )
+            .map_err(|e| self.diverged(e))?;
             return Ok(run.acc.finish(n, self.settings.dt, &self.loads));
         }
         let mut run = self.start(exc);

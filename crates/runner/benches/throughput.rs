@@ -28,6 +28,10 @@
 //!   plants and manoeuvres built beforehand, as `setup/...` measures);
 //! * `batch/brake_in_turn` and `batch/brake_in_turn_random_radii`: 8 brake-in-turn runs of
 //!   one radius, and of 8 radii (inputs generated one by one, simulated in lanes);
+//! * `liquids/{default,bounded_roll,shallow_pitch}`: a whole 20 s brake-in-turn run (30 km/h,
+//!   3.5 m/s², 100 m) of the default vehicle and tank with the default liquids (the bounded
+//!   modal pendulum in roll, shallow water in pitch), and with each of them alone beside the
+//!   modal model's linear pendulum in the other plane (inputs generated beforehand);
 //! * `setup/{plant,plant_modal,winding_road,brake_in_turn}`: what a run of a random design
 //!   builds for itself before it is simulated: its plant (`TankerModel::new` and
 //!   `Simulator::new`, the discretisation of both planes; `plant_modal` with the tank's own
@@ -357,6 +361,56 @@ fn setup(c: &mut Criterion) {
 
 /// Calls `f` with the stack `PAD` bytes (rounded up to 16) deeper than with `PAD = 0`.
 #[inline(never)]
+/// Whole brake-in-turn runs with the liquids of docs/model.md §17.
+fn liquids(c: &mut Criterion) {
+    use slosh_core::coupled::{Liquids, PlaneLiquid};
+    let (vehicle, mut tank) = Preset::Default.params();
+    tank.slosh_model = SloshModel::Modal;
+    let m = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+    let mut spec = ManeuverSpec::new(ManeuverKind::BrakeInTurn);
+    for (k, v) in [
+        ("initial_speed_kmh", 30.0),
+        ("deceleration", 3.5),
+        ("radius", 100.0),
+        ("duration", 20.0),
+    ] {
+        spec.set_param(k, v).unwrap();
+    }
+    let maneuver = spec.build().unwrap();
+    let mut buffers = InputBuffers::default();
+    maneuver
+        .generate(0.005, &mut rng_from_seed(1), &mut buffers)
+        .unwrap();
+    let mut g = c.benchmark_group("liquids");
+    for (name, liquids) in [
+        ("default", Liquids::CHOSEN),
+        (
+            "bounded_roll",
+            Liquids {
+                roll: PlaneLiquid::BoundedPendulum,
+                pitch: PlaneLiquid::Pendulum,
+            },
+        ),
+        (
+            "shallow_pitch",
+            Liquids {
+                roll: PlaneLiquid::Pendulum,
+                pitch: PlaneLiquid::ShallowWater,
+            },
+        ),
+    ] {
+        let settings = SolverSettings {
+            liquids,
+            ..SolverSettings::default()
+        };
+        let sim = Simulator::new(&m, settings).unwrap();
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(sim.run(&buffers.excitation(), &mut ()).unwrap()))
+        });
+    }
+    g.finish();
+}
+
 fn placed<const PAD: usize, R>(f: &mut dyn FnMut() -> R) -> R {
     let pad = [0u8; PAD];
     black_box(&pad);
@@ -370,6 +424,7 @@ criterion_group!(
     bound,
     batches,
     random_batches,
+    liquids,
     setup
 );
 criterion_main!(benches);

@@ -1,7 +1,7 @@
 //! End to end from a study file to LLTR: the brake-in-turn check values of docs/model.md,
 //! computed independently of this code (default vehicle, geometric liquid values, 50 %
 //! fill, 30 km/h, 3.5 m/s^2 from the start of the arc, 20 m lead-in, automatic transition,
-//! continuous-time solution sampled at 5 ms).
+//! continuous-time solution sampled at 5 ms), with the paper's linear pendulum.
 
 use slosh_core::History;
 use slosh_runner::exec::Worker;
@@ -14,6 +14,8 @@ seed = 1
 [maneuver]
 kind = "brake-in-turn"
 radius = 50.0
+[tank]
+slosh_model = "paper"
 [sweep]
 "maneuver.radius" = [50.0, 28.7]
 "tank.cargo" = ["rigid", "sloshing"]

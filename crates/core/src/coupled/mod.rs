@@ -281,13 +281,15 @@ impl PlaneDynamics for PlaneModel {
 
 impl PlaneModel {
     /// The plane of `liquid` for `model`'s plane (`roll` or pitch) at sample step `dt`,
-    /// the RK4 sub-steps at most `max_step`.
+    /// the bounded pendulum's RK4 sub-steps at most `max_step`, the shallow water's steps and
+    /// cells `shallow`.
     pub fn of(
         model: &TankerModel,
         roll: bool,
         liquid: PlaneLiquid,
         dt: f64,
         max_step: f64,
+        shallow: (f64, usize),
     ) -> Result<Self, ParamError> {
         let params = if roll { &model.roll } else { &model.pitch };
         Ok(match liquid {
@@ -298,7 +300,9 @@ impl PlaneModel {
             PlaneLiquid::BoundedPendulum => {
                 Self::Bounded(BoundedPlane::of(model, roll, dt, max_step)?)
             }
-            PlaneLiquid::ShallowWater => Self::Shallow(ShallowPlane::of(model, dt)?),
+            PlaneLiquid::ShallowWater => {
+                Self::Shallow(ShallowPlane::of(model, dt, shallow.0, shallow.1)?)
+            }
         })
     }
 }
@@ -314,23 +318,28 @@ pub struct Vehicle<R = PlaneModel, P = PlaneModel> {
 }
 
 impl Vehicle {
-    /// The vehicle of `model` with `liquids`, at sample step `dt` (RK4 sub-steps of at most
-    /// `max_step`). Rigid cargo has no liquid to choose: its planes are the exact ones.
+    /// The vehicle of `model` with `liquids`, at sample step `dt` (the bounded pendulum's
+    /// RK4 sub-steps of at most `max_step`, shallow water's steps `shallow_step` long on
+    /// `shallow_cells` cells).
+    /// Rigid cargo has no liquid to choose: its planes are the exact ones.
     pub fn of(
         model: &TankerModel,
         liquids: Liquids,
         dt: f64,
         max_step: f64,
+        shallow_step: f64,
+        shallow_cells: usize,
     ) -> Result<Self, ParamError> {
         liquids.validate()?;
+        let shallow = (shallow_step, shallow_cells);
         let liquids = if model.cargo == Cargo::Rigid {
             Liquids::LINEAR
         } else {
             liquids
         };
         Ok(Self {
-            roll: PlaneModel::of(model, true, liquids.roll, dt, max_step)?,
-            pitch: PlaneModel::of(model, false, liquids.pitch, dt, max_step)?,
+            roll: PlaneModel::of(model, true, liquids.roll, dt, max_step, shallow)?,
+            pitch: PlaneModel::of(model, false, liquids.pitch, dt, max_step, shallow)?,
         })
     }
 }

@@ -18,14 +18,16 @@
 //! centroid from the axis, `b_x = a + g sin(theta)`, `g_n = g cos(theta)`). `dM` is 0 at rest
 //! and for a liquid that moves with the tank. The liquid's loads lag its state by one step
 //! (they are central differences of its balances) and the chassis takes them one step later
-//! again: the coupling is explicit, 1.5 steps late (7.5 ms at the default step, about 1 % of
-//! the slowest pitch mode's period).
+//! again: the coupling is explicit, 1.5 steps late (7.5 ms at 5 ms steps, about 1 % of the
+//! slowest pitch mode's period). The liquids may step at a rate of their own, every few
+//! samples (`solver.shallow_step`), under the means of the deceleration and the chassis'
+//! tilt and rate over their step, the chassis taking their moment held meanwhile.
 
 use super::{PlaneDynamics, pieces};
 use crate::error::ParamError;
-use crate::geometry::{SectionShape, segment_offset};
+
 use crate::input::Breakpoint;
-use crate::liquid::shallow::{CELLS, PitchInputs, Shallow};
+use crate::liquid::shallow::{PitchInputs, Shallow};
 use crate::model::TankerModel;
 use crate::plane::LinearPlane;
 use crate::plant::plane_in_bounds;
@@ -54,11 +56,12 @@ pub struct ShallowPlane {
     gravity: f64,
     /// The tank's axis above the pivot, m.
     axis_height: f64,
-    shape: SectionShape,
     compartments: Vec<Compartment>,
     /// The liquids at rest.
     liquids: Vec<Shallow>,
     dt: f64,
+    /// The liquids take a step of their own every `every` samples.
+    every: usize,
 }
 
 /// The state of the shallow-water plane.
@@ -75,15 +78,25 @@ pub struct ShallowState {
     pub slope: [f64; 2],
     /// The steepest compartment's slope now, rad.
     pub steepest: f64,
-    /// The effective gravity `(b_x, g_n)` of the last two steps (oldest first): the frozen
-    /// liquid's loads are taken under those the liquid's loads were.
+    /// The effective gravity `(b_x, g_n)` of the liquids' last two steps (oldest first): the
+    /// frozen liquid's loads are taken under those the liquid's loads were.
     inputs: [(f64, f64); 2],
+    /// Samples since the liquids' last step, and the integrals over them of the
+    /// deceleration, the chassis' pitch and its rate.
+    pending: usize,
+    integrals: [f64; 3],
 }
 
 impl ShallowPlane {
-    /// The pitch plane of `model` with [`CELLS`] cells of shallow water along each
-    /// compartment that holds liquid, at sample step `dt`.
-    pub fn of(model: &TankerModel, dt: f64) -> Result<Self, ParamError> {
+    /// The pitch plane of `model` with `cells` cells of shallow water along each
+    /// compartment that holds liquid, at sample step `dt`, the liquids stepped every
+    /// `liquid_step` s (rounded to a whole number of samples, at least one).
+    pub fn of(
+        model: &TankerModel,
+        dt: f64,
+        liquid_step: f64,
+        cells: usize,
+    ) -> Result<Self, ParamError> {
         let tank = &model.tank;
         let n = tank.compartments as usize;
         let length = tank.length / n as f64;
@@ -94,7 +107,7 @@ impl ShallowPlane {
             if fill == 0.0 {
                 continue;
             }
-            let liquid = Shallow::new(shape, length, fill, tank.density, gravity, CELLS).map_err(
+            let liquid = Shallow::new(shape, length, fill, tank.density, gravity, cells).map_err(
                 |mut e| {
                     if n > 1 && e.field == "tank.fill" {
                         e.field = format!("tank.fills[{i}]");
@@ -133,24 +146,11 @@ impl ShallowPlane {
             forcing: params.rigid_forcing(),
             gravity,
             axis_height: tank.center_height,
-            shape,
             compartments,
             liquids,
             dt,
+            every: ((liquid_step / dt).round() as usize).max(1),
         })
-    }
-
-    /// The height of the free surface of a column of area `a` (from the section's centre).
-    fn surface(&self, a: f64) -> f64 {
-        match self.shape {
-            SectionShape::Rectangle { width, height } => a / width - 0.5 * height,
-            SectionShape::Circle { .. } | SectionShape::Ellipse { .. } => {
-                let (width, height) = self.shape.size();
-                let r = 0.5 * height;
-                let full = std::f64::consts::PI * r * r * (width / height);
-                segment_offset(r, a / full)
-            }
-        }
     }
 
     /// The free surface's mean slope in each liquid, the mass-weighted mean and the largest
@@ -159,11 +159,9 @@ impl ShallowPlane {
         let (mut mean, mut largest) = (0.0, 0.0_f64);
         let mass: f64 = self.compartments.iter().map(|c| c.mass).sum();
         for (c, l) in self.compartments.iter().zip(liquids) {
-            let (a, _) = l.state();
             let x = l.cell_centres();
-            let (first, last) = (0, a.len() - 1);
-            let slope =
-                ((self.surface(a[last]) - self.surface(a[first])) / (x[last] - x[first])).atan();
+            let (rear, front) = l.end_surfaces();
+            let slope = ((front - rear) / (x[x.len() - 1] - x[0])).atan();
             mean += c.mass / mass * slope;
             if slope.abs() > largest.abs() {
                 largest = slope;
@@ -186,6 +184,8 @@ impl PlaneDynamics for ShallowPlane {
             slope: [0.0; 2],
             steepest: 0.0,
             inputs: [(0.0, self.gravity); 2],
+            pending: 0,
+            integrals: [0.0; 3],
         }
     }
 
@@ -219,17 +219,30 @@ impl PlaneDynamics for ShallowPlane {
             };
             self.stepper.advance(&mut state.chassis, &shifted);
         }
-        // The liquids under the step's mean deceleration, the chassis' mean tilt and rate.
+        // The integrals of the deceleration, the chassis' tilt and its rate since the
+        // liquids' last step.
         let mut impulse = 0.0;
         pieces(input, dt, |_, h, u0, u1| impulse += 0.5 * h * (u0 + u1));
+        state.integrals[0] += impulse;
+        state.integrals[1] += 0.5 * dt * (theta0 + state.chassis.y[2]);
+        state.integrals[2] += 0.5 * dt * (rate0 + state.chassis.y[3]);
+        state.pending += 1;
+        if state.pending < self.every {
+            return;
+        }
+        // The liquids' step, under the means over it.
+        let h = dt * state.pending as f64;
+        let [a, pitch, rate] = state.integrals.map(|v| v / h);
+        state.pending = 0;
+        state.integrals = [0.0; 3];
         let inputs = PitchInputs {
-            a_x: impulse / dt,
+            a_x: a,
             gravity: self.gravity,
-            pitch: 0.5 * (theta0 + state.chassis.y[2]),
-            pitch_rate: 0.5 * (rate0 + state.chassis.y[3]),
+            pitch,
+            pitch_rate: rate,
         };
         for liquid in &mut state.liquids {
-            liquid.step(inputs, dt);
+            liquid.step(inputs, h);
         }
         state.inputs = [state.inputs[1], (inputs.b_x(), inputs.g_n())];
         // The loads are those at the end of the step before: under the mean of the last two
@@ -265,7 +278,7 @@ impl PlaneDynamics for ShallowPlane {
 
     fn view(&self, state: &ShallowState) -> Vector4<f64> {
         let y = state.chassis.y;
-        let rate = (state.slope[0] - state.slope[1]) / self.dt;
+        let rate = (state.slope[0] - state.slope[1]) / (self.dt * self.every as f64);
         Vector4::new(y[2] + state.slope[0], y[3] + rate, y[2], y[3])
     }
 

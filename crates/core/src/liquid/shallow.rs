@@ -251,6 +251,34 @@ impl Section {
     }
 }
 
+/// The section of `shape` and relative slot width `slot`, built once per process: a random
+/// design builds a plant, and its liquids, for every run, and most share their section. A
+/// small cache of the latest sections (hand-written: a few entries, compared by their bits).
+fn shared_section(shape: SectionShape, slot: f64) -> std::sync::Arc<Section> {
+    use std::sync::{Arc, Mutex};
+    type Key = (u8, [u64; 3]);
+    static CACHE: Mutex<Vec<(Key, Arc<Section>)>> = Mutex::new(Vec::new());
+    const KEEP: usize = 16;
+    let (kind, (w, h)) = match shape {
+        SectionShape::Circle { .. } => (0, shape.size()),
+        SectionShape::Ellipse { .. } => (1, shape.size()),
+        SectionShape::Rectangle { .. } => (2, shape.size()),
+    };
+    let key: Key = (kind, [w.to_bits(), h.to_bits(), slot.to_bits()]);
+    let mut cache = CACHE
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some((_, s)) = cache.iter().find(|(k, _)| *k == key) {
+        return s.clone();
+    }
+    let section = Arc::new(Section::new(shape, slot));
+    if cache.len() == KEEP {
+        cache.remove(0);
+    }
+    cache.push((key, section.clone()));
+    section
+}
+
 /// The table's value a fraction `f` into its interval `k`.
 #[inline(always)]
 fn lerp(table: &[[f64; 2]; TABLE], k: usize, f: f64) -> f64 {
@@ -290,7 +318,9 @@ struct Record {
 /// by [`Shallow::loads`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Shallow {
-    section: Section,
+    /// Shared by every liquid of the same section and slot ([`shared_section`]): its table
+    /// is some 50 kB and costs as much to build as a hundred steps.
+    section: std::sync::Arc<Section>,
     length: f64,
     fill: f64,
     density: f64,
@@ -576,7 +606,7 @@ impl Shallow {
                 "a positive density and gravity",
             ));
         }
-        let section = Section::new(shape, slot);
+        let section = shared_section(shape, slot);
         let dx = length / cells as f64;
         let x: Vec<f64> = (0..cells)
             .map(|i| -0.5 * length + (i as f64 + 0.5) * dx)
@@ -650,6 +680,22 @@ impl Shallow {
     /// The compartment's length, m.
     pub fn length(&self) -> f64 {
         self.length
+    }
+
+    /// The free surface's height (from the section's centre) over the rearmost and the
+    /// foremost cell, m: `I / A + z`, the pressure head where a column is under the roof.
+    pub fn end_surfaces(&self) -> (f64, f64) {
+        let s = &self.section;
+        let head = |a: f64| {
+            if s.full(a) {
+                s.h_roof + (a - s.a_roof) / s.slot
+            } else {
+                let (k, f) = s.interval(a);
+                let (moment, z) = (lerp(&s.moments, k, f), lerp(&s.heights, k, f));
+                if a > self.dry { moment / a + z } else { z }
+            }
+        };
+        (head(self.a[0]), head(self.a[self.a.len() - 1]))
     }
 
     #[inline(always)]
@@ -1041,6 +1087,22 @@ impl Shallow {
         gravity: f64,
         dt: f64,
     ) -> Result<Vec<ResponseRow>, ParamError> {
+        self.respond_with_step(motion, gravity, dt, STEP)
+    }
+
+    /// [`Self::respond`] in steps of at most `step`; a `step` longer than `dt` is taken as a
+    /// whole number of samples (rounded, the inputs at its middle) and its loads are held
+    /// over its samples, as the vehicle takes them (docs/model.md §17).
+    pub fn respond_with_step(
+        &self,
+        motion: &Motion,
+        gravity: f64,
+        dt: f64,
+        step: f64,
+    ) -> Result<Vec<ResponseRow>, ParamError> {
+        if step > dt {
+            return self.respond_held(motion, gravity, dt, step);
+        }
         let (_, a_r) = motion.largest_inputs();
         if a_r != 0.0 {
             return Err(ParamError::new(
@@ -1051,7 +1113,7 @@ impl Shallow {
             ));
         }
         let mut liquid = self.clone();
-        let inner = (dt / STEP).ceil().max(1.0) as usize;
+        let inner = (dt / step).ceil().max(1.0) as usize;
         let h = dt / inner as f64;
         let samples = (motion.duration() / dt).round() as usize;
         let mut rows = Vec::with_capacity(samples + 1);
@@ -1071,6 +1133,51 @@ impl Shallow {
             if k >= 1 && k % inner == 0 {
                 rows.push(row(t, liquid.loads()));
             }
+        }
+        Ok(rows)
+    }
+
+    /// [`Self::respond_with_step`] for a `step` of several samples: the loads after each step
+    /// (those at its start, a step behind the state) held over its samples.
+    fn respond_held(
+        &self,
+        motion: &Motion,
+        gravity: f64,
+        dt: f64,
+        step: f64,
+    ) -> Result<Vec<ResponseRow>, ParamError> {
+        let (_, a_r) = motion.largest_inputs();
+        if a_r != 0.0 {
+            return Err(ParamError::new(
+                "a_r",
+                a_r,
+                "0: the shallow-water liquid is the pitch plane (use another model for a \
+                 lateral motion)",
+            ));
+        }
+        let mut liquid = self.clone();
+        let per_step = ((step / dt).round() as usize).max(1);
+        let h = per_step as f64 * dt;
+        let samples = (motion.duration() / dt).round() as usize;
+        let mut rows = Vec::with_capacity(samples + 1);
+        let row = |t: f64, loads: Loads| ResponseRow {
+            t,
+            force: loads.force,
+            loads,
+        };
+        rows.push(row(0.0, liquid.loads()));
+        let mut next = 1;
+        let mut j = 0;
+        while next <= samples {
+            let t = j as f64 * h;
+            let (a_p, _) = motion.at((t + 0.5 * h).min(motion.duration()), true);
+            liquid.step(PitchInputs::level(a_p, gravity), h);
+            let loads = liquid.loads();
+            while next <= samples && next < (j + 1) * per_step {
+                rows.push(row(next as f64 * dt, loads));
+                next += 1;
+            }
+            j += 1;
         }
         Ok(rows)
     }

@@ -309,13 +309,15 @@ pub fn surge_response(
 }
 
 /// The shallow-water pitch liquid's response of a tank's compartments to `motion`
-/// ([`Shallow`]: any section, the pitch plane only), on `cells` cells per compartment.
+/// ([`Shallow`]: any section, the pitch plane only), on `cells` cells per compartment, in
+/// steps of at most `step` ([`Shallow::respond_with_step`]).
 pub fn shallow_response(
     tank: &TankParams,
     gravity: f64,
     motion: &Motion,
     dt: f64,
     cells: usize,
+    step: f64,
 ) -> Result<Vec<ResponseRow>, ParamError> {
     let mut geometric = *tank;
     geometric.slosh_model = SloshModel::Geometric;
@@ -335,7 +337,11 @@ pub fn shallow_response(
                 e
             })?;
         let x = 0.5 * tank.length - (i as f64 + 0.5) * l;
-        parts.push((x, liquid.mass(), liquid.respond(motion, gravity, dt)?));
+        parts.push((
+            x,
+            liquid.mass(),
+            liquid.respond_with_step(motion, gravity, dt, step)?,
+        ));
     }
     Ok(combine(parts))
 }
@@ -357,7 +363,14 @@ pub fn planes_response(
         dt,
         max_step,
     );
-    let pitch = shallow_response(tank, gravity, &motion.in_plane(false), dt, CELLS)?;
+    let pitch = shallow_response(
+        tank,
+        gravity,
+        &motion.in_plane(false),
+        dt,
+        CELLS,
+        super::shallow::STEP,
+    )?;
     let (w, cz_rest) = (-pitch[0].loads.force[2], pitch[0].loads.centroid[2]);
     Ok(roll
         .iter()

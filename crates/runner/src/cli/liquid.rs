@@ -53,6 +53,14 @@ pub(super) struct LiquidArgs {
     /// With --motion: the sampling interval of the response, s.
     #[arg(long, default_value_t = 0.005, requires = "motion")]
     dt: f64,
+    /// With --motion and --model shallow: cells along each compartment (the validated 32 by
+    /// default; the vehicle's default is 24, docs/model.md §17).
+    #[arg(long, requires = "motion")]
+    cells: Option<usize>,
+    /// With --motion and --model shallow: the liquid's step, s (5 ms by default; a step of
+    /// several samples holds its loads over them, as the vehicle does).
+    #[arg(long, requires = "motion")]
+    shallow_step: Option<f64>,
     /// With --motion: the walls' coefficient of restitution of the bounded models.
     #[arg(long, default_value_t = slosh_core::liquid::tank::DEFAULT_RESTITUTION, requires = "motion")]
     restitution: f64,
@@ -102,6 +110,8 @@ pub(super) fn cmd_liquid(a: LiquidArgs) -> Result<ExitCode> {
             plot: a.plot.as_deref(),
             references: &a.reference,
             force: a.force,
+            cells: a.cells,
+            shallow_step: a.shallow_step,
         });
     }
     let (alpha, beta) = (a.alpha.unwrap_or(0.0), a.beta.unwrap_or(0.0));

@@ -26,6 +26,8 @@ pub(super) struct ResponseOptions<'a> {
     pub plot: Option<&'a Path>,
     pub references: &'a [PathBuf],
     pub force: bool,
+    pub cells: Option<usize>,
+    pub shallow_step: Option<f64>,
 }
 
 /// Largest RK4 sub-step of a response, s: a hundredth of the shortest sloshing period the
@@ -105,6 +107,25 @@ pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
         }
         check_new_file("--plot", path, o.force)?;
     }
+    if (o.cells.is_some() || o.shallow_step.is_some()) && o.model != Some("shallow") {
+        return Err(UsageError(
+            "--cells and --shallow-step: expected --model shallow (they set the shallow-water \
+             liquid's resolution)"
+                .into(),
+        )
+        .into());
+    }
+    let cells = o.cells.unwrap_or(SHALLOW_CELLS);
+    if !(8..=4096).contains(&cells) {
+        return Err(UsageError(format!("--cells {cells}: expected 8 to 4096 cells")).into());
+    }
+    let shallow_step = o.shallow_step.unwrap_or(slosh_core::liquid::shallow::STEP);
+    if !(shallow_step.is_finite() && (1e-4..=0.1).contains(&shallow_step)) {
+        return Err(UsageError(format!(
+            "--shallow-step {shallow_step}: expected a step of 0.0001 to 0.1 s"
+        ))
+        .into());
+    }
     let motion = read_motion(o.motion)?;
     check_response_size(motion.duration(), o.dt, MAX_STEP)
         .map_err(|e| UsageError(format!("--motion {}: {e}", o.motion.display())))?;
@@ -150,8 +171,10 @@ pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
     let rows = match choice {
         Choice::Surge => surge_response(&tank, vehicle.gravity, &motion, o.dt, SURGE_CELLS)
             .map_err(motion_error)?,
-        Choice::Shallow => shallow_response(&tank, vehicle.gravity, &motion, o.dt, SHALLOW_CELLS)
-            .map_err(motion_error)?,
+        Choice::Shallow => {
+            shallow_response(&tank, vehicle.gravity, &motion, o.dt, cells, shallow_step)
+                .map_err(motion_error)?
+        }
         Choice::Planes => planes_response(
             &tank,
             vehicle.gravity,

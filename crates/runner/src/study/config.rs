@@ -111,6 +111,17 @@ impl SectionKeys {
     }
 }
 
+/// `solver.shallow_cells` from a study's number: a whole number of 8 to 4096 cells.
+pub(super) fn shallow_cells(value: f64) -> Result<usize, String> {
+    if value.fract() == 0.0 && (8.0..=4096.0).contains(&value) {
+        Ok(value as usize)
+    } else {
+        Err(format!(
+            "solver.shallow_cells = {value}: expected a whole number of 8 to 4096 cells"
+        ))
+    }
+}
+
 /// The most compartments a tank may be divided into.
 pub const MAX_COMPARTMENTS: f64 = 100.0;
 
@@ -241,7 +252,14 @@ impl RunConfig {
         match key.split_once('.') {
             Some(("vehicle", k)) => VEHICLE_KEYS.contains(&k),
             Some(("tank", k)) => TANK_KEYS.contains(&k) || compartment_of_fill_key(k).is_some(),
-            Some(("solver", k)) => k == "dt" || k == "rk4_max_step" || k == "liquid_step",
+            Some(("solver", k)) => [
+                "dt",
+                "rk4_max_step",
+                "liquid_step",
+                "shallow_step",
+                "shallow_cells",
+            ]
+            .contains(&k),
             Some(("maneuver", k)) => self.maneuver.accepts_param(k),
             _ => false,
         }
@@ -280,6 +298,14 @@ impl RunConfig {
             }
             Some(("solver", "liquid_step")) => {
                 self.solver.liquid_step = value;
+                true
+            }
+            Some(("solver", "shallow_step")) => {
+                self.solver.shallow_step = value;
+                true
+            }
+            Some(("solver", "shallow_cells")) => {
+                self.solver.shallow_cells = shallow_cells(value)?;
                 true
             }
             Some(("maneuver", k)) => {

@@ -78,6 +78,8 @@ pub(super) struct SolverTable {
     pub(super) rk4_max_step: Option<f64>,
     pub(super) split_kinks: Option<bool>,
     pub(super) liquid_step: Option<f64>,
+    pub(super) shallow_step: Option<f64>,
+    pub(super) shallow_cells: Option<f64>,
 }
 
 /// `[liquid]`: the liquid of each plane (`roll`, `pitch`), apart from where its parameters

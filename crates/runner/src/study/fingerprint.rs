@@ -165,6 +165,8 @@ fn put_config(c: &mut Canonical, base: &RunConfig) {
         c.name("liquid.roll", s.liquids.roll.as_str());
         c.name("liquid.pitch", s.liquids.pitch.as_str());
         c.num("solver.liquid_step", s.liquid_step);
+        c.num("solver.shallow_step", s.shallow_step);
+        c.num("solver.shallow_cells", s.shallow_cells as f64);
     }
     let maneuver = serde_json::to_value(&base.maneuver).expect("a manoeuvre serialises");
     c.json("maneuver", &maneuver);

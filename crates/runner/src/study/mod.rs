@@ -361,6 +361,8 @@ impl Study {
                 ("rk4_max_step", s.rk4_max_step.map(|v| v.to_string())),
                 ("split_kinks", s.split_kinks.map(|v| v.to_string())),
                 ("liquid_step", s.liquid_step.map(|v| v.to_string())),
+                ("shallow_step", s.shallow_step.map(|v| v.to_string())),
+                ("shallow_cells", s.shallow_cells.map(|v| v.to_string())),
             ] {
                 if let Some(v) = given {
                     return Err(err(format!("solver.{key} = {v}: {solver_why}")));

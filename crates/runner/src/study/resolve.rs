@@ -150,6 +150,12 @@ pub(super) fn base_config<E>(raw: &StudyFile, err: &impl Fn(String) -> E) -> Res
     if let Some(h) = raw.solver.liquid_step {
         solver.liquid_step = h;
     }
+    if let Some(h) = raw.solver.shallow_step {
+        solver.shallow_step = h;
+    }
+    if let Some(n) = raw.solver.shallow_cells {
+        solver.shallow_cells = super::config::shallow_cells(n).map_err(err)?;
+    }
     for (key, name, names) in [
         ("liquid.roll", &raw.liquid.roll, &ROLL_LIQUIDS[..]),
         ("liquid.pitch", &raw.liquid.pitch, &PlaneLiquid::NAMES[..]),
