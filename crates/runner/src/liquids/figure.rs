@@ -15,7 +15,7 @@ pub(super) fn draw(report: &Report, path: &Path) -> Result<()> {
             .zip(grid)
             .map(|(fill, row)| {
                 (
-                    format!("fill {fill}"),
+                    format!("fill {}", crate::budget::round_sig(*fill)),
                     report.radii.clone(),
                     row.iter().map(|a| a.lltr_max).collect(),
                 )
