@@ -13,6 +13,7 @@ mod commands;
 mod figures;
 mod fingerprints;
 mod geometric;
+mod liquids;
 mod points;
 mod rare_event;
 mod response;
