@@ -111,6 +111,12 @@ impl SectionKeys {
     }
 }
 
+/// A configuration's liquids in words: "liquid: roll bounded-pendulum, pitch shallow-water
+/// (modal parameters)", as `check`, `show` and the manifest say them.
+pub fn liquids_line(roll: &str, pitch: &str, slosh_model: &str) -> String {
+    format!("liquid: roll {roll}, pitch {pitch} ({slosh_model} parameters)")
+}
+
 /// `solver.shallow_cells` from a study's number: a whole number of 8 to 4096 cells.
 pub(super) fn shallow_cells(value: f64) -> Result<usize, String> {
     if value.fract() == 0.0 && (8.0..=4096.0).contains(&value) {

@@ -28,8 +28,9 @@ pub use points::{PointsFormat, PointsInput};
 
 use analysis::{check_method_keys, distribution_ends};
 use config::CATEGORICAL;
+pub use config::liquids_line;
 use file::{DesignMethod, StudyFile, toml_message};
-use resolve::{base_config, default_liquids, grid_design, random_design};
+use resolve::{base_config, grid_design, random_design};
 
 use crate::budget::Budget;
 pub use crate::results::level_index;
@@ -107,12 +108,6 @@ pub struct Study {
     /// Each point's id, when a points design's table has an `id` column: the runs carry it
     /// (in an `id` column after `seed`).
     pub point_ids: Option<std::sync::Arc<Vec<String>>>,
-}
-
-/// A configuration's liquids in words: "liquid: roll bounded-pendulum, pitch shallow-water
-/// (modal parameters)", as `check`, `show` and the manifest say them.
-pub fn liquids_line(roll: &str, pitch: &str, slosh_model: &str) -> String {
-    format!("liquid: roll {roll}, pitch {pitch} ({slosh_model} parameters)")
 }
 
 /// Most combinations of the levels of the factors that shape a run (the manoeuvre's and the
@@ -332,19 +327,8 @@ impl Study {
         // A steady state's runs give both thresholds (srt_g with sloshing cargo, srt_rigid_g
         // with rigid cargo) and step no time: its cargo, solver and liquid keys would change
         // nothing.
-        if base.maneuver.kind != slosh_sampler::ManeuverKind::SteadyState {
-            default_liquids(&raw, &mut base, |key| factors.iter().any(|f| f.key == key));
-        } else {
-            let liquid_why = "a steady state's liquid is the statics of its slosh model;                               expected no liquid key in a steady-state study";
-            for (key, given) in [("roll", &raw.liquid.roll), ("pitch", &raw.liquid.pitch)] {
-                if let Some(v) = given {
-                    return Err(err(format!("liquid.{key} = {v:?}: {liquid_why}")));
-                }
-            }
-            if let Some(f) = factors.iter().find(|f| f.key.starts_with("liquid.")) {
-                return Err(err(format!("{}: {liquid_why}", f.key)));
-            }
-        }
+        let steady = base.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState;
+        resolve::liquids(&raw, &mut base, &factors, steady).map_err(err)?;
         if base.maneuver.kind == slosh_sampler::ManeuverKind::SteadyState {
             let cargo_why = "a steady state gives both thresholds, srt_g (sloshing cargo) and \
                              srt_rigid_g (rigid cargo); expected no tank.cargo in a steady-state \

@@ -197,11 +197,7 @@ pub(super) fn base_config<E>(raw: &StudyFile, err: &impl Fn(String) -> E) -> Res
 /// linear pendulums in both planes, as study files meant before the liquids could be
 /// chosen; a plane a study does not name takes the chosen liquid. `named_factor` says
 /// whether a factor sets a key.
-pub(super) fn default_liquids(
-    raw: &StudyFile,
-    base: &mut RunConfig,
-    named_factor: impl Fn(&str) -> bool,
-) {
+fn default_liquids(raw: &StudyFile, base: &mut RunConfig, named_factor: impl Fn(&str) -> bool) {
     // The paper's explicit liquid (its mass, centre of gravity or pendulum lengths, given or
     // from the paper-table1 preset) names the paper's model too.
     let o = &base.tank.overrides;
@@ -243,6 +239,31 @@ pub(super) fn default_liquids(
     }
     if !pitch_named {
         base.solver.liquids.pitch = Liquids::CHOSEN.pitch;
+    }
+}
+
+/// The liquids of a study with its `factors`: a time history's by [`default_liquids`]; a
+/// steady state takes no liquid key (its liquid is the statics of its slosh model).
+pub(super) fn liquids(
+    raw: &StudyFile,
+    base: &mut RunConfig,
+    factors: &[Factor],
+    steady: bool,
+) -> Result<(), String> {
+    if !steady {
+        default_liquids(raw, base, |key| factors.iter().any(|f| f.key == key));
+        return Ok(());
+    }
+    let why = "a steady state's liquid is the statics of its slosh model; expected no liquid key \
+               in a steady-state study";
+    for (key, given) in [("roll", &raw.liquid.roll), ("pitch", &raw.liquid.pitch)] {
+        if let Some(v) = given {
+            return Err(format!("liquid.{key} = {v:?}: {why}"));
+        }
+    }
+    match factors.iter().find(|f| f.key.starts_with("liquid.")) {
+        Some(f) => Err(format!("{}: {why}", f.key)),
+        None => Ok(()),
     }
 }
 
