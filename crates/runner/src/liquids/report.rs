@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 /// Runs at LLTR this close to 1 sit at 1 (a wheel lifted).
 const AT_ONE: f64 = 1.0 - 1e-12;
 
-/// The radius the issue of axle unloading is read from and beyond, m.
+/// The report counts the cells with an axle unloaded from this radius on, m.
 const UNLOAD_RADIUS: f64 = 100.0;
 
 /// Everything the report states.
@@ -160,7 +160,7 @@ impl Report {
     fn table(&self, grid: &[Vec<Answer>], out: &mut String) {
         let _ = write!(out, "| fill |");
         for r in &self.radii {
-            let _ = write!(out, " {} m |", fmt(*r, 4));
+            let _ = write!(out, " {} m |", fmt(*r));
         }
         let _ = write!(out, "\n|---|");
         for _ in &self.radii {
@@ -168,7 +168,7 @@ impl Report {
         }
         out.push('\n');
         for (fill, row) in self.fills.iter().zip(grid) {
-            let _ = write!(out, "| {} |", fmt(*fill, 3));
+            let _ = write!(out, "| {} |", fmt(*fill));
             for a in row {
                 let mark = if a.axle_unload { " (u)" } else { "" };
                 let _ = write!(out, " {:.3}{mark} |", a.lltr_max);
@@ -226,9 +226,9 @@ impl Report {
                             .iter()
                             .map(|(f, rise)| {
                                 if *rise == 0.0 {
-                                    format!("{} (flat)", fmt(*f, 3))
+                                    format!("{} (flat)", fmt(*f))
                                 } else {
-                                    format!("{} (a rise of up to {rise:.3})", fmt(*f, 3))
+                                    format!("{} (a rise of up to {rise:.3})", fmt(*f))
                                 }
                             })
                             .collect::<Vec<_>>()
@@ -248,8 +248,8 @@ impl Report {
              slosh damping drawn; the runs' decelerations span {}–{} m/s²), with each liquid:\n\n\
              | liquid | runs at LLTR 1 | runs with an axle unloaded |\n|---|---|---|",
             brake_runs.min(self.brake.first().map_or(0, |b| b.2 as u64)),
-            fmt(self.deceleration.0, 3),
-            fmt(self.deceleration.1, 3)
+            fmt(self.deceleration.0),
+            fmt(self.deceleration.1)
         );
         for (v, &(ones, unloads, n)) in VARIANTS.iter().zip(&self.brake) {
             let _ = writeln!(
@@ -273,7 +273,7 @@ impl Report {
                  static, a longitudinal transfer of {:.3}):\n\n\
                  | liquid | peak LLTR | its rise | longitudinal transfer | its rise |\n\
                  |---|---|---|---|---|",
-                fmt(self.radii[widest], 4),
+                fmt(self.radii[widest]),
                 rigid.lltr_max,
                 rigid.axle_load_min_rear,
                 1.0 - rigid.axle_load_min_rear
@@ -316,16 +316,16 @@ impl Report {
              and frozen) beside the peak LLTR of the braking turn with the default liquids:\n\n\
              | fill | SRT, sloshing (g) | SRT, frozen (g) | peak LLTR at {} m | at {} m | at {} m |\n\
              |---|---|---|---|---|---|",
-            fmt(self.radii[0], 4),
-            fmt(self.radii[self.radii.len() / 2], 4),
-            fmt(self.radii[widest], 4)
+            fmt(self.radii[0]),
+            fmt(self.radii[self.radii.len() / 2]),
+            fmt(self.radii[widest])
         );
         for (f, (fill, (sl, fr))) in self.fills.iter().zip(&self.srt).enumerate() {
             let row = &self.grids[0][f];
             let _ = writeln!(
                 s,
                 "| {} | {sl:.4} | {fr:.4} | {:.3} | {:.3} | {:.3} |",
-                fmt(*fill, 3),
+                fmt(*fill),
                 row[0].lltr_max,
                 row[self.radii.len() / 2].lltr_max,
                 row[widest].lltr_max
@@ -341,7 +341,7 @@ impl Report {
     }
 }
 
-/// `v` in short form.
-fn fmt(v: f64, _sig: usize) -> String {
+/// `v` in short form (four significant digits at most).
+fn fmt(v: f64) -> String {
     crate::budget::round_sig(v)
 }
