@@ -11,6 +11,10 @@
 //! * the generic RK4 converges at fourth order on it;
 //! * the loads read of its state: the suspension moments at rest are those of the rest
 //!   state, and turning or braking harder loads the plant more.
+//!
+//! `stepped` runs the checks that need no equations (at rest, harder loads more, the
+//! bounded pendulum far from the roof against the linear one) on every stepped plant the run
+//! loop steps: the planar plant with its schemes and the vehicle with each liquid per plane.
 
 use slosh_core::input::Breakpoint;
 use slosh_core::plant::{Inputs, PlanarPlant, PlanarState, Plant, Rk4, StepInputs, Stepper};
@@ -273,5 +277,165 @@ fn harder_turns_and_braking_load_the_plant_more() {
         );
         let rest = moment(Inputs::default());
         assert_eq!((rest.roll_moment, rest.pitch_moment), (0.0, 0.0), "{name}");
+    }
+}
+
+/// Every stepped plant of the crate (`slosh_core::plant::SteppedPlant`, what the run loop
+/// steps): the planar plant with each of its schemes, and the vehicle with each liquid of
+/// docs/model.md §17 in each plane, for the paper's and the modal model's parameters.
+mod stepped {
+    use slosh_core::coupled::{Liquids, PlaneLiquid};
+    use slosh_core::plant::{Inputs, StepInputs, Stepped, SteppedPlant};
+    use slosh_core::stepper::StepInput;
+    use slosh_core::{Cargo, Preset, Scheme, Simulator, SolverSettings, TankerModel};
+
+    fn simulators() -> Vec<(String, Simulator)> {
+        let mut out = Vec::new();
+        for model_name in ["paper", "modal"] {
+            let (vehicle, mut tank) = Preset::Default.params();
+            tank.slosh_model = slosh_core::SloshModel::from_name(model_name).unwrap();
+            let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
+            for scheme in [Scheme::ExactFoh, Scheme::Rk4] {
+                let settings = SolverSettings {
+                    scheme,
+                    ..SolverSettings::default()
+                };
+                out.push((
+                    format!("{model_name}, planar, {}", scheme.as_str()),
+                    Simulator::new(&model, settings).unwrap(),
+                ));
+            }
+            let names = [
+                PlaneLiquid::Pendulum,
+                PlaneLiquid::BoundedPendulum,
+                PlaneLiquid::ShallowWater,
+            ];
+            for roll in &names[..2] {
+                for pitch in names {
+                    let liquids = Liquids { roll: *roll, pitch };
+                    if liquids.is_linear() {
+                        continue;
+                    }
+                    let settings = SolverSettings {
+                        liquids,
+                        ..SolverSettings::default()
+                    };
+                    out.push((
+                        format!("{model_name}, {}/{}", roll.as_str(), pitch.as_str()),
+                        Simulator::new(&model, settings).unwrap(),
+                    ));
+                }
+            }
+        }
+        out
+    }
+
+    /// The suspension moments after each of `n` steps of 5 ms under constant inputs `u`,
+    /// from rest under `u0`.
+    fn moments<P: SteppedPlant>(plant: &P, u0: Inputs, u: Inputs, n: usize) -> Vec<(f64, f64)> {
+        let mut state = plant.rest(u0);
+        let mut out = Vec::with_capacity(n);
+        for i in 0..n {
+            let t0 = i as f64 * 0.005;
+            let input = |start: f64, end: f64| StepInput {
+                t0,
+                start,
+                end,
+                interior: &[],
+            };
+            let inputs = StepInputs {
+                roll: input(if i == 0 { u0.roll } else { u.roll }, u.roll),
+                pitch: input(if i == 0 { u0.pitch } else { u.pitch }, u.pitch),
+            };
+            plant.advance(&mut state, &inputs);
+            assert!(plant.diverged(&state).is_none());
+            let o = plant.observe(&state);
+            out.push((o.roll_moment, o.pitch_moment));
+        }
+        out
+    }
+
+    /// Runs `check` on every stepped plant.
+    fn each(check: impl Fn(&str, &dyn Fn(Inputs, Inputs, usize) -> Vec<(f64, f64)>)) {
+        for (name, sim) in simulators() {
+            match sim.vehicle() {
+                Some(v) => check(&name, &|u0, u, n| moments(v, u0, u, n)),
+                None => {
+                    let planar = Stepped {
+                        plant: sim.plant(),
+                        stepper: sim.stepper(),
+                    };
+                    check(&name, &|u0, u, n| moments(&planar, u0, u, n))
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_stepped_plant_stays_at_rest_under_no_input() {
+        each(|name, run| {
+            let still = Inputs::default();
+            for (roll, pitch) in run(still, still, 400) {
+                assert!(
+                    roll.abs() < 1e-6 && pitch.abs() < 1e-6,
+                    "{name}: {roll}, {pitch}"
+                );
+            }
+        });
+    }
+
+    #[test]
+    fn every_stepped_plant_loads_its_suspension_more_the_harder_it_is_driven() {
+        // From rest, a held lateral acceleration and a held braking: the largest moments
+        // over 4 s grow with the input, and point the input's way.
+        each(|name, run| {
+            let peak = |a: f64| {
+                let m = run(Inputs::default(), Inputs { roll: a, pitch: a }, 800);
+                let roll = m.iter().map(|x| x.0).fold(f64::NEG_INFINITY, f64::max);
+                let pitch = m.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max);
+                (roll, pitch)
+            };
+            let (gentle, hard) = (peak(0.5), peak(1.0));
+            assert!(gentle.0 > 0.0 && gentle.1 > 0.0, "{name}: {gentle:?}");
+            assert!(
+                hard.0 > 1.5 * gentle.0,
+                "{name}: roll {hard:?} against {gentle:?}"
+            );
+            assert!(
+                hard.1 > 1.5 * gentle.1,
+                "{name}: pitch {hard:?} against {gentle:?}"
+            );
+        });
+    }
+
+    #[test]
+    fn far_from_the_roof_the_bounded_pendulum_answers_as_the_linear_pendulum() {
+        // A gentle turn (0.2 m/s^2): the bounded pendulum's suspension moment is the linear
+        // pendulum's to within the nonlinearity's second order in the small angles.
+        let sims = simulators();
+        let find = |n: &str| &sims.iter().find(|(name, _)| name == n).unwrap().1;
+        for model in ["paper", "modal"] {
+            let linear = find(&format!("{model}, planar, exact-foh"));
+            let bounded = find(&format!("{model}, bounded-pendulum/pendulum"));
+            let u = Inputs {
+                roll: 0.2,
+                pitch: 0.0,
+            };
+            let planar = Stepped {
+                plant: linear.plant(),
+                stepper: linear.stepper(),
+            };
+            let a = moments(&planar, Inputs::default(), u, 800);
+            let b = moments(bounded.vehicle().unwrap(), Inputs::default(), u, 800);
+            let scale = a.iter().map(|x| x.0.abs()).fold(0.0, f64::max);
+            for (x, y) in a.iter().zip(&b) {
+                assert!(
+                    (x.0 - y.0).abs() < 1e-3 * scale,
+                    "{model}: {} against {}",
+                    y.0,
+                    x.0
+                );
+            }
+        }
     }
 }
