@@ -190,7 +190,9 @@ pub struct RunMetrics {
     pub slosh_angle_roll_max: f64,
     /// Largest |liquid angle relative to the tank| in the pitch plane, rad.
     pub slosh_angle_pitch_max: f64,
-    /// Either slosh angle exceeded [`LINEAR_RANGE_LIMIT`].
+    /// The slosh angle of a plane with the linear pendulum exceeded [`LINEAR_RANGE_LIMIT`]
+    /// (the bounded pendulum and shallow water are not linear models: their planes never
+    /// set it).
     pub outside_linear_range: bool,
     /// Smallest total front axle load over the run as a fraction of its static load
     /// ([`LoadModel::axle_loads`]; 1 at rest, `<= 0` once the axle lifted as a whole).
@@ -339,7 +341,12 @@ impl Simulator {
                 || run_plant(vehicle, &self.loads, &mut run, exc, 0..n - 1, sink),
             )
             .map_err(|e| self.diverged(e))?;
-            return Ok(run.acc.finish(n, self.settings.dt, &self.loads));
+            let mut metrics = run.acc.finish(n, self.settings.dt, &self.loads);
+            let [roll, pitch] = vehicle.linear_planes();
+            metrics.outside_linear_range = (roll
+                && metrics.slosh_angle_roll_max > LINEAR_RANGE_LIMIT)
+                || (pitch && metrics.slosh_angle_pitch_max > LINEAR_RANGE_LIMIT);
+            return Ok(metrics);
         }
         let mut run = self.start(exc);
         run.acc

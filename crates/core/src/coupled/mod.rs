@@ -344,6 +344,14 @@ impl Vehicle {
     }
 }
 
+impl Vehicle {
+    /// Whether each plane, roll and pitch, has the linear pendulum (whose linear range the
+    /// metrics watch).
+    pub fn linear_planes(&self) -> [bool; 2] {
+        [&self.roll, &self.pitch].map(|p| matches!(p, PlaneModel::Exact(_)))
+    }
+}
+
 impl<R: PlaneDynamics, P: PlaneDynamics> SteppedPlant for Vehicle<R, P> {
     type State = (R::State, P::State);
 
