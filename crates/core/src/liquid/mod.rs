@@ -22,8 +22,8 @@
 //! [`tank::planes_response`] runs each plane's chosen liquid: the bounded modal pendulum in
 //! roll, which meets every gate of the validation on every roll case, and the shallow-water
 //! liquid in pitch, which meets them on 8 of the 9 pitch cases and is the best by the moment
-//! about the road (docs/validation.md). They answer the tank-response problem; vehicle runs
-//! keep the linear models until the vehicle steps them.
+//! about the road (docs/validation.md). They answer the tank-response problem; the vehicle
+//! steps the same liquids with its chassis in [`crate::coupled`].
 //!
 //! ```
 //! use slosh_core::liquid::{flat::FlatSurface, motion::{Motion, MotionRow}, respond};
