@@ -281,7 +281,7 @@ impl PlaneDynamics for BoundedPlane {
             state.y = next;
             return;
         }
-        pieces(input, self.dt, |_, h, u0, u1| self.piece(state, h, u0, u1));
+        pieces(input, self.dt, |h, u0, u1| self.piece(state, h, u0, u1));
     }
 
     #[inline]

@@ -192,6 +192,7 @@ impl PlaneDynamics for ExactPlane {
 
 /// A plane of any of the liquids: the vehicle's planes chosen at run time.
 #[derive(Debug, Clone, PartialEq)]
+// One per plane of a simulator, built once: the sizes of its variants do not matter.
 #[allow(clippy::large_enum_variant)]
 pub enum PlaneModel {
     /// The linear pendulum.
@@ -391,20 +392,20 @@ impl<R: PlaneDynamics, P: PlaneDynamics> SteppedPlant for Vehicle<R, P> {
     }
 }
 
-/// The linear pieces of a step's input: `(t, h, u0, u1)`, the input linear from `u0` at `t`
-/// to `u1` at `t + h`, split at the step's breakpoints (one-sided values at each).
-pub(crate) fn pieces(input: &StepInput<'_>, dt: f64, mut each: impl FnMut(f64, f64, f64, f64)) {
+/// The linear pieces of a step's input, in time order: `(h, u0, u1)`, the input linear from
+/// `u0` to `u1` over `h`, split at the step's breakpoints (one-sided values at each).
+pub(crate) fn pieces(input: &StepInput<'_>, dt: f64, mut each: impl FnMut(f64, f64, f64)) {
     let mut t = input.t0;
     let mut u = input.start;
     for bp in input.interior {
         if bp.t > t {
-            each(t, bp.t - t, u, bp.before);
+            each(bp.t - t, u, bp.before);
             t = bp.t;
         }
         u = bp.after;
     }
     let end = input.t0 + dt;
     if end > t {
-        each(t, end - t, u, input.end);
+        each(end - t, u, input.end);
     }
 }
