@@ -5,8 +5,9 @@ use slosh_core::liquid::flat::FlatSurface;
 use slosh_core::liquid::motion::{Motion, MotionRow};
 use slosh_core::liquid::pendulum::{BoundedPendulum, roof_angle};
 use slosh_core::liquid::surge::Surge;
-use slosh_core::liquid::tank::{TankLiquids, rectangular_plane};
+use slosh_core::liquid::tank::TankLiquids;
 use slosh_core::liquid::{TankLiquid, respond};
+use slosh_core::modal::rectangular_plane;
 use slosh_core::{SloshModel, TankParams};
 
 const G: f64 = 9.81;

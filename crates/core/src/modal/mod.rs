@@ -23,6 +23,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod box_mode;
 mod fem;
 pub mod table;
 
@@ -32,6 +33,7 @@ use fem::{ModeIntegrals, Problem, Resolution, SectionMap, SolveFailure};
 use std::f64::consts::PI;
 use thiserror::Error;
 
+pub use box_mode::rectangular_plane;
 pub use table::{FillTable, fill_table};
 
 /// The mesh every solve uses: 4 x 24 elements of degree 4 over the half section, the
