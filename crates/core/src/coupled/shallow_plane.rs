@@ -57,8 +57,9 @@ pub struct ShallowPlane {
     /// The tank's axis above the pivot, m.
     axis_height: f64,
     compartments: Vec<Compartment>,
-    /// The liquids at rest.
+    /// The liquids at rest, and their mass, kg.
     liquids: Vec<Shallow>,
+    mass: f64,
     dt: f64,
     /// The liquids take a step of their own every `every` samples.
     every: usize,
@@ -148,6 +149,7 @@ impl ShallowPlane {
             axis_height: tank.center_height,
             compartments,
             liquids,
+            mass,
             dt,
             every: ((liquid_step / dt).round() as usize).max(1),
         })
@@ -157,12 +159,11 @@ impl ShallowPlane {
     /// in magnitude (rad, front up positive).
     fn slopes(&self, liquids: &[Shallow]) -> (f64, f64) {
         let (mut mean, mut largest) = (0.0, 0.0_f64);
-        let mass: f64 = self.compartments.iter().map(|c| c.mass).sum();
         for (c, l) in self.compartments.iter().zip(liquids) {
             let x = l.cell_centres();
             let (rear, front) = l.end_surfaces();
             let slope = ((front - rear) / (x[x.len() - 1] - x[0])).atan();
-            mean += c.mass / mass * slope;
+            mean += c.mass / self.mass * slope;
             if slope.abs() > largest.abs() {
                 largest = slope;
             }
@@ -194,31 +195,23 @@ impl PlaneDynamics for ShallowPlane {
         // The chassis under the deceleration and the slosh moment held.
         let shift = state.moment / self.forcing;
         let (theta0, rate0) = (state.chassis.y[2], state.chassis.y[3]);
-        if input.interior.is_empty() {
-            let shifted = StepInput {
-                start: input.start + shift,
-                end: input.end + shift,
-                ..*input
-            };
-            self.stepper.advance(&mut state.chassis, &shifted);
-        } else {
-            let interior: Vec<Breakpoint> = input
-                .interior
-                .iter()
-                .map(|b| Breakpoint {
-                    t: b.t,
-                    before: b.before + shift,
-                    after: b.after + shift,
-                })
-                .collect();
-            let shifted = StepInput {
-                start: input.start + shift,
-                end: input.end + shift,
-                interior: &interior,
-                t0: input.t0,
-            };
-            self.stepper.advance(&mut state.chassis, &shifted);
-        }
+        // (An empty step's breakpoints collect into a vector that allocates nothing.)
+        let interior: Vec<Breakpoint> = input
+            .interior
+            .iter()
+            .map(|b| Breakpoint {
+                t: b.t,
+                before: b.before + shift,
+                after: b.after + shift,
+            })
+            .collect();
+        let shifted = StepInput {
+            t0: input.t0,
+            start: input.start + shift,
+            end: input.end + shift,
+            interior: &interior,
+        };
+        self.stepper.advance(&mut state.chassis, &shifted);
         // The integrals of the deceleration, the chassis' tilt and its rate since the
         // liquids' last step.
         let mut impulse = 0.0;

@@ -1,6 +1,7 @@
 //! The report's numbers and its text.
 
 use super::{Answer, VARIANTS, answers};
+use crate::budget::round_sig;
 use crate::study::Study;
 use anyhow::{Context, Result, anyhow};
 use slosh_core::statics::Liquid;
@@ -88,7 +89,9 @@ impl Report {
             }
             grids.push(grid);
         }
+        let di = index_of(brake, "maneuver.deceleration")?;
         let mut counts = Vec::new();
+        let mut drawn = Vec::new();
         for variant in &VARIANTS {
             let runs = answers(brake, variant, brake_runs, threads)?;
             counts.push((
@@ -96,6 +99,7 @@ impl Report {
                 runs.iter().filter(|(_, a)| a.axle_unload).count(),
                 runs.len(),
             ));
+            drawn = runs.into_iter().map(|(f, _)| f[di]).collect();
         }
         let mut srt = Vec::new();
         for &fill in &fills {
@@ -107,11 +111,6 @@ impl Report {
                 tanker.rollover_threshold(0.0, Liquid::Frozen)?.g,
             ));
         }
-        let di = index_of(brake, "maneuver.deceleration")?;
-        let drawn: Vec<f64> = answers(brake, &VARIANTS[1], brake_runs, threads)?
-            .iter()
-            .map(|(f, _)| f[di])
-            .collect();
         let deceleration = (
             drawn.iter().copied().fold(f64::INFINITY, f64::min),
             drawn.iter().copied().fold(f64::NEG_INFINITY, f64::max),
@@ -160,7 +159,7 @@ impl Report {
     fn table(&self, grid: &[Vec<Answer>], out: &mut String) {
         let _ = write!(out, "| fill |");
         for r in &self.radii {
-            let _ = write!(out, " {} m |", fmt(*r));
+            let _ = write!(out, " {} m |", round_sig(*r));
         }
         let _ = write!(out, "\n|---|");
         for _ in &self.radii {
@@ -168,7 +167,7 @@ impl Report {
         }
         out.push('\n');
         for (fill, row) in self.fills.iter().zip(grid) {
-            let _ = write!(out, "| {} |", fmt(*fill));
+            let _ = write!(out, "| {} |", round_sig(*fill));
             for a in row {
                 let mark = if a.axle_unload { " (u)" } else { "" };
                 let _ = write!(out, " {:.3}{mark} |", a.lltr_max);
@@ -226,9 +225,9 @@ impl Report {
                             .iter()
                             .map(|(f, rise)| {
                                 if *rise == 0.0 {
-                                    format!("{} (flat)", fmt(*f))
+                                    format!("{} (flat)", round_sig(*f))
                                 } else {
-                                    format!("{} (a rise of up to {rise:.3})", fmt(*f))
+                                    format!("{} (a rise of up to {rise:.3})", round_sig(*f))
                                 }
                             })
                             .collect::<Vec<_>>()
@@ -248,8 +247,8 @@ impl Report {
              slosh damping drawn; the runs' decelerations span {}–{} m/s²), with each liquid:\n\n\
              | liquid | runs at LLTR 1 | runs with an axle unloaded |\n|---|---|---|",
             brake_runs.min(self.brake.first().map_or(0, |b| b.2 as u64)),
-            fmt(self.deceleration.0),
-            fmt(self.deceleration.1)
+            round_sig(self.deceleration.0),
+            round_sig(self.deceleration.1)
         );
         for (v, &(ones, unloads, n)) in VARIANTS.iter().zip(&self.brake) {
             let _ = writeln!(
@@ -273,7 +272,7 @@ impl Report {
                  static, a longitudinal transfer of {:.3}):\n\n\
                  | liquid | peak LLTR | its rise | longitudinal transfer | its rise |\n\
                  |---|---|---|---|---|",
-                fmt(self.radii[widest]),
+                round_sig(self.radii[widest]),
                 rigid.lltr_max,
                 rigid.axle_load_min_rear,
                 1.0 - rigid.axle_load_min_rear
@@ -316,16 +315,16 @@ impl Report {
              and frozen) beside the peak LLTR of the braking turn with the default liquids:\n\n\
              | fill | SRT, sloshing (g) | SRT, frozen (g) | peak LLTR at {} m | at {} m | at {} m |\n\
              |---|---|---|---|---|---|",
-            fmt(self.radii[0]),
-            fmt(self.radii[self.radii.len() / 2]),
-            fmt(self.radii[widest])
+            round_sig(self.radii[0]),
+            round_sig(self.radii[self.radii.len() / 2]),
+            round_sig(self.radii[widest])
         );
         for (f, (fill, (sl, fr))) in self.fills.iter().zip(&self.srt).enumerate() {
             let row = &self.grids[0][f];
             let _ = writeln!(
                 s,
                 "| {} | {sl:.4} | {fr:.4} | {:.3} | {:.3} | {:.3} |",
-                fmt(*fill),
+                round_sig(*fill),
                 row[0].lltr_max,
                 row[self.radii.len() / 2].lltr_max,
                 row[widest].lltr_max
@@ -339,9 +338,4 @@ impl Report {
         );
         s
     }
-}
-
-/// `v` in short form (four significant digits at most).
-fn fmt(v: f64) -> String {
-    crate::budget::round_sig(v)
 }

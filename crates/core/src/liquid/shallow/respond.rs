@@ -6,6 +6,29 @@ use crate::error::ParamError;
 use crate::liquid::motion::Motion;
 use crate::liquid::{Loads, ResponseRow};
 
+/// Refuses a motion with a lateral input: the shallow-water liquid is the pitch plane.
+fn pitch_only(motion: &Motion) -> Result<(), ParamError> {
+    let (_, a_r) = motion.largest_inputs();
+    if a_r != 0.0 {
+        return Err(ParamError::new(
+            "a_r",
+            a_r,
+            "0: the shallow-water liquid is the pitch plane (use another model for a lateral \
+             motion)",
+        ));
+    }
+    Ok(())
+}
+
+/// A response row of the loads `loads` at `t`.
+fn row(t: f64, loads: Loads) -> ResponseRow {
+    ResponseRow {
+        t,
+        force: loads.force,
+        loads,
+    }
+}
+
 impl Shallow {
     /// The response to `motion` (its `a_r` must be 0: the model is the pitch plane) of a tank
     /// that does not rotate, sampled every `dt`, in steps of at most [`STEP`] that end on
@@ -32,25 +55,12 @@ impl Shallow {
         if step > dt {
             return self.respond_held(motion, gravity, dt, step);
         }
-        let (_, a_r) = motion.largest_inputs();
-        if a_r != 0.0 {
-            return Err(ParamError::new(
-                "a_r",
-                a_r,
-                "0: the shallow-water liquid is the pitch plane (use another model for a \
-                 lateral motion)",
-            ));
-        }
+        pitch_only(motion)?;
         let mut liquid = self.clone();
         let inner = (dt / step).ceil().max(1.0) as usize;
         let h = dt / inner as f64;
         let samples = (motion.duration() / dt).round() as usize;
         let mut rows = Vec::with_capacity(samples + 1);
-        let row = |t: f64, loads: Loads| ResponseRow {
-            t,
-            force: loads.force,
-            loads,
-        };
         // At rest before the motion.
         rows.push(row(0.0, liquid.loads()));
         let total = samples * inner;
@@ -75,25 +85,12 @@ impl Shallow {
         dt: f64,
         step: f64,
     ) -> Result<Vec<ResponseRow>, ParamError> {
-        let (_, a_r) = motion.largest_inputs();
-        if a_r != 0.0 {
-            return Err(ParamError::new(
-                "a_r",
-                a_r,
-                "0: the shallow-water liquid is the pitch plane (use another model for a \
-                 lateral motion)",
-            ));
-        }
+        pitch_only(motion)?;
         let mut liquid = self.clone();
         let per_step = ((step / dt).round() as usize).max(1);
         let h = per_step as f64 * dt;
         let samples = (motion.duration() / dt).round() as usize;
         let mut rows = Vec::with_capacity(samples + 1);
-        let row = |t: f64, loads: Loads| ResponseRow {
-            t,
-            force: loads.force,
-            loads,
-        };
         rows.push(row(0.0, liquid.loads()));
         let mut next = 1;
         let mut j = 0;
