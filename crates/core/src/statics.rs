@@ -141,6 +141,83 @@ pub struct InertiaFactors {
     pub kappa_x: f64,
 }
 
+impl InertiaFactors {
+    /// The inertia factors of a compartment of `geometry` under `gravity` (`None` when it is
+    /// empty): the first lateral and longitudinal sloshing frequencies at its fill (the
+    /// modal model's section modes, §12, for a circle or an ellipse; the closed form
+    /// `w^2 = g k tanh(k h)` for a rectangle), and `kappa = g c_z'' / (w^2 |c'|^2)` at rest.
+    /// A `kappa` below 1 (the liquid would move less than its centre of gravity) is an
+    /// error naming `fill_key`, the compartment's fill as the study names it.
+    ///
+    /// ```
+    /// use slosh_core::geometry::{CompartmentGeometry, SectionShape};
+    /// use slosh_core::statics::InertiaFactors;
+    /// let box_ = CompartmentGeometry::new(SectionShape::Rectangle { width: 2.4, height: 2.4 }, 2.2, 0.5)?;
+    /// let f = InertiaFactors::of(&box_, 9.81, "tank.fill")?.expect("a liquid");
+    /// // The box's first longitudinal mode: w^2 = g k tanh(k h), k = pi / 2.2, h = 1.2.
+    /// let k = std::f64::consts::PI / 2.2;
+    /// let w = (9.81 * k * (k * 1.2).tanh()).sqrt();
+    /// assert!((f.longitudinal_frequency - w / (2.0 * std::f64::consts::PI)).abs() < 1e-12);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn of(
+        geometry: &CompartmentGeometry,
+        gravity: f64,
+        fill_key: &str,
+    ) -> Result<Option<Self>, ParamError> {
+        let g = gravity;
+        let fill = geometry.fill();
+        if fill == 0.0 {
+            return Ok(None);
+        }
+        let (width, height) = geometry.section().size();
+        let (w2_y, w2_x) = match geometry.section() {
+            SectionShape::Rectangle { .. } => {
+                let depth = fill * height;
+                let mode = |span: f64| {
+                    let k = PI / span;
+                    g * k * (k * depth).tanh()
+                };
+                (mode(width), mode(geometry.length()))
+            }
+            _ => {
+                let modal = ModalGeometry::new(width, height, false, geometry.length())?;
+                let modes = modal_solve(&modal, fill).map_err(|e| {
+                    ParamError::new(
+                        fill_key,
+                        fill,
+                        format!("a fill at which the section has sloshing modes ({e})"),
+                    )
+                })?;
+                (g * modes.roll.lambda, g * modes.pitch.lambda)
+            }
+        };
+        let jet = geometry.liquid_jet(0.0, 0.0)?;
+        let d = &jet.centroid_derivatives;
+        let norm2 = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>();
+        let kappa_y = g * d.alpha_alpha[2] / (w2_y * norm2(d.alpha));
+        let kappa_x = g * d.beta_beta[2] / (w2_x * norm2(d.beta));
+        for (name, kappa) in [("kappa_y", kappa_y), ("kappa_x", kappa_x)] {
+            if kappa.is_nan() || kappa < 1.0 {
+                return Err(ParamError::new(
+                    fill_key,
+                    fill,
+                    format!(
+                        "a fill at which the compartment has {name} >= 1 (it is {kappa}: its \
+                         liquid would move less than its centre of gravity)"
+                    ),
+                ));
+            }
+        }
+        Ok(Some(Self {
+            lateral_frequency: w2_y.sqrt() / (2.0 * PI),
+            longitudinal_frequency: w2_x.sqrt() / (2.0 * PI),
+            kappa_y,
+            kappa_x,
+        }))
+    }
+}
+
 /// A point's coordinates after the chassis' pitch `tp`, then roll `tr` (§15 "Kinematics"),
 /// with the intermediate `Z'`: `(X'', Y'', Z'', Z')`.
 fn tilted([x, y, z]: [f64; 3], (sr, cr): (f64, f64), (sp, cp): (f64, f64)) -> [f64; 4] {
@@ -433,70 +510,15 @@ impl GeometricTanker {
         })
     }
 
-    /// Each compartment's inertia factors (`None` for an empty one): the first lateral and
-    /// longitudinal sloshing frequencies at its fill (the modal model's section modes, §12,
-    /// for a circle or an ellipse; the closed form `w^2 = g k tanh(k h)` for a rectangle),
-    /// and `kappa = g c_z'' / (w^2 |c'|^2)` at rest. A `kappa` below 1 (the liquid would
-    /// move less than its centre of gravity) is an error naming the compartment.
+    /// Each compartment's inertia factors (`None` for an empty one): see
+    /// [`InertiaFactors::of`]. The errors name the compartment's fill (`tank.fill_<i>`).
     pub fn inertia_factors(&self) -> Result<Vec<Option<InertiaFactors>>, ParamError> {
         let g = self.vehicle.gravity;
-        let n = self.compartments.len();
-        let mut out = Vec::with_capacity(n);
-        for (i, c) in self.compartments.iter().enumerate() {
-            let geometry = &c.geometry;
-            let fill = geometry.fill();
-            if fill == 0.0 {
-                out.push(None);
-                continue;
-            }
-            let (width, height) = geometry.section().size();
-            let (w2_y, w2_x) = match geometry.section() {
-                SectionShape::Rectangle { .. } => {
-                    let depth = fill * height;
-                    let mode = |span: f64| {
-                        let k = PI / span;
-                        g * k * (k * depth).tanh()
-                    };
-                    (mode(width), mode(geometry.length()))
-                }
-                _ => {
-                    let modal = ModalGeometry::new(width, height, false, geometry.length())?;
-                    let modes = modal_solve(&modal, fill).map_err(|e| {
-                        ParamError::new(
-                            fill_key(i),
-                            fill,
-                            format!("a fill at which the section has sloshing modes ({e})"),
-                        )
-                    })?;
-                    (g * modes.roll.lambda, g * modes.pitch.lambda)
-                }
-            };
-            let jet = geometry.liquid_jet(0.0, 0.0)?;
-            let d = &jet.centroid_derivatives;
-            let norm2 = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>();
-            let kappa_y = g * d.alpha_alpha[2] / (w2_y * norm2(d.alpha));
-            let kappa_x = g * d.beta_beta[2] / (w2_x * norm2(d.beta));
-            for (name, kappa) in [("kappa_y", kappa_y), ("kappa_x", kappa_x)] {
-                if kappa.is_nan() || kappa < 1.0 {
-                    return Err(ParamError::new(
-                        fill_key(i),
-                        fill,
-                        format!(
-                            "a fill at which compartment {} has {name} >= 1 (it is {kappa}: \
-                             its liquid would move less than its centre of gravity)",
-                            i + 1
-                        ),
-                    ));
-                }
-            }
-            out.push(Some(InertiaFactors {
-                lateral_frequency: w2_y.sqrt() / (2.0 * PI),
-                longitudinal_frequency: w2_x.sqrt() / (2.0 * PI),
-                kappa_y,
-                kappa_x,
-            }));
-        }
-        Ok(out)
+        self.compartments
+            .iter()
+            .enumerate()
+            .map(|(i, c)| InertiaFactors::of(&c.geometry, g, &fill_key(i)))
+            .collect()
     }
 }
 
@@ -512,7 +534,7 @@ impl crate::tank::TankParams {
         self.validate()?;
         GeometricTanker::new(
             vehicle,
-            self.section_shape(),
+            self.section,
             self.length,
             self.center_height,
             self.density,

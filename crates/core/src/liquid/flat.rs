@@ -17,10 +17,9 @@
 //! point mass its moment about the tank centre is `c x` that force.
 
 use super::{Loads, TankLiquid};
-use crate::error::ParamError;
+use crate::error::{ParamError, positive};
 use crate::geometry::{CompartmentGeometry, LiquidJet, MAX_SURFACE_ANGLE, SectionShape};
-use crate::statics::{GeometricTanker, InertiaFactors};
-use crate::vehicle::VehicleParams;
+use crate::statics::InertiaFactors;
 
 /// The flat-surface liquid of one compartment.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,32 +44,21 @@ impl FlatSurface {
         damping_ratio: f64,
         restitution: f64,
     ) -> Result<Self, ParamError> {
-        let vehicle = VehicleParams {
-            gravity,
-            ..VehicleParams::default()
-        };
-        // A tanker of this one compartment gives the inertia factors (its vehicle does not
-        // enter them).
-        let tanker = GeometricTanker::new(
-            &vehicle,
-            section,
-            length,
-            section.size().1,
-            density,
-            &[fill],
-        )?;
-        let factors = tanker.inertia_factors()?[0].ok_or_else(|| {
+        positive("vehicle.gravity", gravity)?;
+        positive("tank.length", length)?;
+        positive("tank.density", density)?;
+        let geometry = CompartmentGeometry::new(section, length, fill)?;
+        let factors = InertiaFactors::of(&geometry, gravity, "tank.fill")?.ok_or_else(|| {
             ParamError::new(
                 "tank.fill",
                 fill,
                 "a fill above 0 (an empty tank has no liquid)",
             )
         })?;
-        let c = &tanker.compartments()[0];
         super::check_restitution(restitution)?;
         Ok(Self {
-            geometry: c.geometry,
-            mass: c.mass,
+            mass: density * geometry.volume(),
+            geometry,
             gravity,
             factors,
             damping_ratio,
