@@ -52,7 +52,7 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("liquid_20s");
     g.sample_size(20);
     let circle = TankParams {
-        diameter: 2.4,
+        section: SectionShape::Circle { diameter: 2.4 },
         length: 6.6,
         fill: 0.5,
         ..TankParams::default()

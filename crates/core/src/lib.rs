@@ -64,6 +64,7 @@ pub mod tank;
 pub mod vehicle;
 
 pub use error::{CoreError, ParamError, Plane, SimError};
+pub use geometry::SectionShape;
 pub use input::{Breakpoint, Channel, Excitation};
 pub use model::{Preset, RolloverThreshold, TankerModel};
 pub use run::{
@@ -71,5 +72,5 @@ pub use run::{
     WheelLift, lagged_amplification_factors,
 };
 pub use stepper::Scheme;
-pub use tank::{GRAVITY, LiquidOverrides, Section, SloshModel, SloshParameters, TankParams};
+pub use tank::{GRAVITY, LiquidOverrides, SloshModel, SloshParameters, TankParams};
 pub use vehicle::{Cargo, VehicleParams};

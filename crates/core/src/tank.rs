@@ -8,6 +8,7 @@
 //! longitudinal section is a rectangle (`L_f` = tank length, `H_e` = depth).
 
 use crate::error::{ParamError, Plane, in_magnitude, in_open_unit, non_negative, positive, shown};
+use crate::geometry::SectionShape;
 use crate::modal::{EquivalentPlane, ModalError, ModalGeometry, fill_table};
 use crate::segment::{angle_minus_sine, segment_angle};
 use std::f64::consts::PI;
@@ -118,59 +119,26 @@ impl std::hash::Hash for CompartmentFills {
     }
 }
 
-/// The tank's cross-section.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub enum Section {
-    /// A circle of [`TankParams::diameter`].
-    #[default]
-    Circle,
-    /// An ellipse `width` wide and `height` high, m (modal and geometric models).
-    Ellipse {
-        /// Inner width, m.
-        width: f64,
-        /// Inner height, m.
-        height: f64,
-    },
-    /// A rectangle `width` wide and `height` high, m (a box tank; geometric model).
-    Rectangle {
-        /// Inner width, m.
-        width: f64,
-        /// Inner height, m.
-        height: f64,
-    },
-}
-
-impl Section {
-    /// The section's name in a study file: `circle`, `ellipse` or `rectangle`.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Section::Circle => "circle",
-            Section::Ellipse { .. } => "ellipse",
-            Section::Rectangle { .. } => "rectangle",
-        }
-    }
-}
-
 /// A horizontal tank and its liquid.
 ///
 /// | field | default | unit |
 /// |---|---|---|
-/// | `diameter` | 2.4 | m |
+/// | `section` | a circle of 2.4 m | m |
 /// | `length` | 6.6 | m |
 /// | `center_height` (tank axis above the ground) | 2.2 | m |
 /// | `density` | 1000 (water) | kg/m^3 |
 /// | `fill` (volume fraction) | 0.5 | – |
 /// | `slosh_damping_ratio` | 0.02 | – |
 /// | `slosh_model` | `Paper` | – |
-/// | `section` | `Circle` | – |
 /// | `longitudinal_baffle` | `false` | – |
 /// | `compartments` (equal, by transverse bulkheads) | 1 | – |
 ///
 /// ```
-/// use slosh_core::tank::{Section, SloshModel, TankParams, GRAVITY};
+/// use slosh_core::tank::{SloshModel, TankParams, GRAVITY};
+/// use slosh_core::SectionShape;
 /// let tank = TankParams {
 ///     slosh_model: SloshModel::Modal,
-///     section: Section::Ellipse { width: 2.6, height: 2.0 },
+///     section: SectionShape::Ellipse { width: 2.6, height: 2.0 },
 ///     compartments: 2,
 ///     ..TankParams::default()
 /// };
@@ -180,8 +148,8 @@ impl Section {
 /// ```
 #[derive(Clone, Copy, PartialEq)]
 pub struct TankParams {
-    /// Inner diameter `D`, m.
-    pub diameter: f64,
+    /// The inner cross-section (a circle of diameter `D` in the paper).
+    pub section: SectionShape,
     /// Inner length `l_t`, m.
     pub length: f64,
     /// Height of the tank's axis above the ground, m.
@@ -196,8 +164,6 @@ pub struct TankParams {
     pub overrides: LiquidOverrides,
     /// The slosh model.
     pub slosh_model: SloshModel,
-    /// The cross-section (a circle of `diameter`, or an ellipse).
-    pub section: Section,
     /// A full-height central longitudinal baffle (modal model only).
     pub longitudinal_baffle: bool,
     /// Number of equal compartments along the tank (modal and geometric models; at least 1).
@@ -207,13 +173,11 @@ pub struct TankParams {
 }
 
 /// As a derived `Debug` would print it, but with `fills` only when the compartments hold
-/// fills of their own: a study's fingerprint hashes this text, and tanks without such fills
-/// keep the fingerprint they had before compartments could hold them (their results folders
-/// still resume).
+/// fills of their own (a hundred numbers otherwise repeated in every message).
 impl std::fmt::Debug for TankParams {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let mut d = f.debug_struct("TankParams");
-        d.field("diameter", &self.diameter)
+        d.field("section", &self.section)
             .field("length", &self.length)
             .field("center_height", &self.center_height)
             .field("density", &self.density)
@@ -221,7 +185,6 @@ impl std::fmt::Debug for TankParams {
             .field("slosh_damping_ratio", &self.slosh_damping_ratio)
             .field("overrides", &self.overrides)
             .field("slosh_model", &self.slosh_model)
-            .field("section", &self.section)
             .field("longitudinal_baffle", &self.longitudinal_baffle)
             .field("compartments", &self.compartments);
         if self.fills.given {
@@ -234,7 +197,7 @@ impl std::fmt::Debug for TankParams {
 impl Default for TankParams {
     fn default() -> Self {
         Self {
-            diameter: 2.4,
+            section: SectionShape::Circle { diameter: 2.4 },
             length: 6.6,
             center_height: 2.2,
             density: 1000.0,
@@ -242,7 +205,6 @@ impl Default for TankParams {
             slosh_damping_ratio: 0.02,
             overrides: LiquidOverrides::default(),
             slosh_model: SloshModel::Paper,
-            section: Section::Circle,
             longitudinal_baffle: false,
             compartments: 1,
             fills: CompartmentFills::default(),
@@ -310,8 +272,14 @@ fn pendulum_frequency(length: f64, gravity: f64) -> f64 {
 impl TankParams {
     /// Checks every field; the error names the parameter (`tank.<field>`).
     pub fn validate(&self) -> Result<(), ParamError> {
+        let diameter = match self.section {
+            SectionShape::Circle { diameter } => Some(diameter),
+            SectionShape::Ellipse { .. } | SectionShape::Rectangle { .. } => None,
+        };
+        if let Some(d) = diameter {
+            in_magnitude("tank.diameter", d)?;
+        }
         for (field, value) in [
-            ("tank.diameter", self.diameter),
             ("tank.length", self.length),
             ("tank.center_height", self.center_height),
             ("tank.density", self.density),
@@ -320,7 +288,9 @@ impl TankParams {
         ] {
             in_magnitude(field, value)?;
         }
-        positive("tank.diameter", self.diameter)?;
+        if let Some(d) = diameter {
+            positive("tank.diameter", d)?;
+        }
         positive("tank.length", self.length)?;
         positive("tank.density", self.density)?;
         if self.slosh_model == SloshModel::Geometric {
@@ -384,7 +354,7 @@ impl TankParams {
                 format!("at most {MAX_COMPARTMENTS} compartments"),
             ));
         }
-        if let Section::Ellipse { width, height } | Section::Rectangle { width, height } =
+        if let SectionShape::Ellipse { width, height } | SectionShape::Rectangle { width, height } =
             self.section
         {
             positive("tank.width", width)?;
@@ -417,7 +387,7 @@ impl TankParams {
                 ));
             }
         }
-        if let Section::Rectangle { width, .. } = self.section
+        if let SectionShape::Rectangle { width, .. } = self.section
             && self.slosh_model != SloshModel::Geometric
         {
             return Err(ParamError::new(
@@ -431,7 +401,7 @@ impl TankParams {
             SloshModel::Paper => {
                 let modal_only = "the modal slosh model (tank.slosh_model = \"modal\"): the \
                                   paper's pendulum is for one circular compartment";
-                if let Section::Ellipse { width, .. } = self.section {
+                if let SectionShape::Ellipse { width, .. } = self.section {
                     return Err(ParamError::new("tank.section", width, modal_only));
                 }
                 if self.longitudinal_baffle {
@@ -481,24 +451,7 @@ impl TankParams {
 
     /// Section width and height, m.
     pub fn section_size(&self) -> (f64, f64) {
-        match self.section {
-            Section::Circle => (self.diameter, self.diameter),
-            Section::Ellipse { width, height } | Section::Rectangle { width, height } => {
-                (width, height)
-            }
-        }
-    }
-
-    /// The section as the exact geometry takes it.
-    pub fn section_shape(&self) -> crate::geometry::SectionShape {
-        use crate::geometry::SectionShape;
-        match self.section {
-            Section::Circle => SectionShape::Circle {
-                diameter: self.diameter,
-            },
-            Section::Ellipse { width, height } => SectionShape::Ellipse { width, height },
-            Section::Rectangle { width, height } => SectionShape::Rectangle { width, height },
-        }
+        self.section.size()
     }
 
     /// The fill of compartment `i` (from the front, from 0).
@@ -561,11 +514,13 @@ impl TankParams {
                 ModalError::NoMode { plane, fill } if fill != self.fill => {
                     let (width, height) = self.section_size();
                     let (field, value) = match self.section {
-                        Section::Circle => ("tank.diameter", self.diameter),
-                        Section::Ellipse { .. } | Section::Rectangle { .. } if width < height => {
+                        SectionShape::Circle { diameter } => ("tank.diameter", diameter),
+                        SectionShape::Ellipse { .. } | SectionShape::Rectangle { .. }
+                            if width < height =>
+                        {
                             ("tank.width", width)
                         }
-                        Section::Ellipse { .. } | Section::Rectangle { .. } => {
+                        SectionShape::Ellipse { .. } | SectionShape::Rectangle { .. } => {
                             ("tank.height", height)
                         }
                     };
@@ -630,7 +585,10 @@ impl TankParams {
         if self.slosh_model == SloshModel::Modal {
             return self.modal_slosh(gravity);
         }
-        let r = self.diameter / 2.0;
+        // The paper's pendulum is for a circle (`validate` refuses the other sections): its
+        // height is the diameter.
+        let diameter = self.section.size().1;
+        let r = diameter / 2.0;
         let alpha = segment_angle(self.fill);
         let half = alpha / 2.0;
         let depth = if alpha < 1e-2 {
@@ -685,7 +643,7 @@ impl TankParams {
         };
         Ok(SloshParameters {
             model: SloshModel::Paper,
-            section_height: self.diameter,
+            section_height: diameter,
             roll: paper(roll_pendulum_length),
             pitch: paper(pitch_pendulum_length),
             depth,
@@ -756,7 +714,7 @@ mod tests {
                 p.depth
             );
             // The area of the segment is the fill asked for.
-            let r = tank.diameter / 2.0;
+            let r = tank.section.size().1 / 2.0;
             let alpha = segment_angle(fill);
             let area = r * r * angle_minus_sine(alpha) / 2.0;
             assert!(close(area / (PI * r * r), fill, 1e-9), "fill {fill}");
@@ -858,7 +816,7 @@ mod tests {
             assert!(e.to_string().contains("tank.fill"), "{e}");
         }
         let e = TankParams {
-            diameter: -2.0,
+            section: SectionShape::Circle { diameter: -2.0 },
             ..TankParams::default()
         }
         .validate()

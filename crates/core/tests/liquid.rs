@@ -55,7 +55,7 @@ fn at_rest_every_model_weighs_on_the_tank_and_nothing_else() {
     ])
     .unwrap();
     let circle = TankParams {
-        diameter: 2.4,
+        section: SectionShape::Circle { diameter: 2.4 },
         length: 1.0,
         ..TankParams::default()
     };
@@ -289,7 +289,7 @@ fn a_tanks_compartments_add_their_loads_about_its_centre() {
     // Two compartments of a 6.6 m tank, only the front one holding liquid: at rest its
     // weight acts at the front compartment's centre, 1.65 m ahead of the tank's.
     let mut tank = TankParams {
-        diameter: 2.4,
+        section: SectionShape::Circle { diameter: 2.4 },
         length: 6.6,
         compartments: 2,
         ..TankParams::default()

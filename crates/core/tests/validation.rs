@@ -746,17 +746,19 @@ proptest! {
         rigid in any::<bool>(),
     ) {
         let (mut v, mut t) = Preset::Default.params();
+        let mut diameter = t.section.size().1;
         let fields: [&mut f64; 19] = [
             &mut v.chassis_mass, &mut v.chassis_inertia_roll, &mut v.chassis_inertia_pitch,
             &mut v.chassis_cg_height, &mut v.track, &mut v.wheelbase, &mut v.roll_stiffness,
             &mut v.pitch_stiffness, &mut v.roll_damping, &mut v.pitch_damping,
             &mut v.front_load_share, &mut v.front_roll_stiffness_share, &mut v.gravity,
-            &mut t.diameter, &mut t.length, &mut t.center_height, &mut t.density, &mut t.fill,
+            &mut diameter, &mut t.length, &mut t.center_height, &mut t.density, &mut t.fill,
             &mut t.slosh_damping_ratio,
         ];
         for ((f, val), w) in fields.into_iter().zip(values).zip(which) {
             if w { *f = val; }
         }
+        t.section = SectionShape::Circle { diameter };
         let cargo = if rigid { Cargo::Rigid } else { Cargo::Sloshing };
         match TankerModel::new(&v, &t, cargo) {
             Err(e) => prop_assert!(!e.field.is_empty() && e.to_string().contains(&e.field)),
@@ -910,7 +912,7 @@ fn overrides_conflict_with_the_modal_model_and_sections_with_the_paper() {
     let e = TankerModel::new(&v, &t, Cargo::Sloshing).unwrap_err();
     assert_eq!(e.field, "tank.liquid_mass", "{e}");
     let (v, mut t) = Preset::Default.params();
-    t.section = Section::Ellipse {
+    t.section = SectionShape::Ellipse {
         width: 2.6,
         height: 2.0,
     };

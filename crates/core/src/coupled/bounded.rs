@@ -105,7 +105,7 @@ impl BoundedPlane {
             if fill == 0.0 {
                 continue;
             }
-            let geometry = CompartmentGeometry::new(tank.section_shape(), length, fill)
+            let geometry = CompartmentGeometry::new(tank.section, length, fill)
                 .map_err(|e| ParamError::new("tank.fill", fill, e.to_string()))?;
             limit = limit.min(roof_angle(&geometry, roll));
         }

@@ -102,7 +102,7 @@ impl ShallowPlane {
         let n = tank.compartments as usize;
         let length = tank.length / n as f64;
         let gravity = model.vehicle.gravity;
-        let shape = tank.section_shape();
+        let shape = tank.section;
         let (mut compartments, mut liquids) = (Vec::new(), Vec::new());
         for (i, fill) in tank.compartment_fills().into_iter().enumerate() {
             if fill == 0.0 {

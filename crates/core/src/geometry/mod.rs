@@ -198,7 +198,8 @@ pub const MAX_SURFACE_ANGLE: f64 = 1.4;
 /// shape is no tank and the integrals' magnitudes would leave the floating-point range.
 pub const MAX_ASPECT_RATIO: f64 = 1e6;
 
-/// The cross-section of a compartment, inner dimensions in m.
+/// The cross-section of a tank and of each of its compartments, inner dimensions in m: the
+/// one section type of the project (the tank's parameters, the exact geometry, the liquids).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SectionShape {
     /// A circle.
@@ -223,6 +224,15 @@ pub enum SectionShape {
 }
 
 impl SectionShape {
+    /// The section's name in a study file: `circle`, `ellipse` or `rectangle`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Circle { .. } => "circle",
+            Self::Ellipse { .. } => "ellipse",
+            Self::Rectangle { .. } => "rectangle",
+        }
+    }
+
     /// `(width, height)`, m.
     pub fn size(&self) -> (f64, f64) {
         match *self {

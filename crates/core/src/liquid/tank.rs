@@ -9,9 +9,9 @@ use super::surge::Surge;
 use super::{Loads, ResponseRow, TankLiquid, respond};
 use crate::SloshModel;
 use crate::error::ParamError;
-use crate::geometry::CompartmentGeometry;
+use crate::geometry::{CompartmentGeometry, SectionShape};
 use crate::modal::{EquivalentPlane, rectangular_plane};
-use crate::tank::{Section, TankParams};
+use crate::tank::TankParams;
 
 /// The walls' coefficient of restitution of the bounded models (docs/model.md §15's default).
 pub const DEFAULT_RESTITUTION: f64 = 0.5;
@@ -101,7 +101,7 @@ impl TankLiquids {
                         continue;
                     }
                     let liquid = FlatSurface::new(
-                        tank.section_shape(),
+                        tank.section,
                         l,
                         fill,
                         tank.density,
@@ -119,10 +119,10 @@ impl TankLiquids {
                 }
                 out
             }
-            SloshModel::Modal if matches!(tank.section, Section::Rectangle { .. }) => {
+            SloshModel::Modal if matches!(tank.section, SectionShape::Rectangle { .. }) => {
                 // A box's first modes are known in closed form (the modal solver, docs/model.md
                 // §12, is for round sections).
-                let Section::Rectangle { width, height } = tank.section else {
+                let SectionShape::Rectangle { width, height } = tank.section else {
                     unreachable!("matched above")
                 };
                 if tank.compartment_fills().iter().any(|&f| f != tank.fill) {
@@ -202,7 +202,7 @@ fn bounded(
 
 /// The exact geometry of one of `tank`'s compartments, `length` m long, at the tank's fill.
 fn compartment_geometry(tank: &TankParams, length: f64) -> Result<CompartmentGeometry, ParamError> {
-    CompartmentGeometry::new(tank.section_shape(), length, tank.fill)
+    CompartmentGeometry::new(tank.section, length, tank.fill)
         .map_err(|e| ParamError::new("tank.fill", tank.fill, e.to_string()))
 }
 
@@ -256,7 +256,7 @@ pub fn surge_response(
     cells: usize,
 ) -> Result<Vec<ResponseRow>, ParamError> {
     tank.validate()?;
-    let Section::Rectangle { width, height } = tank.section else {
+    let SectionShape::Rectangle { width, height } = tank.section else {
         return Err(ParamError::new(
             "tank.section",
             f64::NAN,
@@ -298,13 +298,14 @@ pub fn shallow_response(
         if fill == 0.0 {
             continue;
         }
-        let liquid = Shallow::new(tank.section_shape(), l, fill, tank.density, gravity, cells)
-            .map_err(|mut e| {
+        let liquid = Shallow::new(tank.section, l, fill, tank.density, gravity, cells).map_err(
+            |mut e| {
                 if n > 1 && e.field == "tank.fill" {
                     e.field = format!("tank.fills[{i}]");
                 }
                 e
-            })?;
+            },
+        )?;
         let x = 0.5 * tank.length - (i as f64 + 0.5) * l;
         parts.push((
             x,

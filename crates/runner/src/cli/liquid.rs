@@ -194,7 +194,7 @@ pub(super) fn cmd_liquid(a: LiquidArgs) -> Result<ExitCode> {
     if let Some(path) = &a.plot {
         let fig = LiquidFigure {
             title: crate::plot::compartments_text(&tank.compartment_fills()),
-            section: tank.section_shape(),
+            section: tank.section,
             alpha,
             beta,
             compartments: rows

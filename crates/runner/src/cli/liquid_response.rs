@@ -199,7 +199,7 @@ pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
     crate::results::write_history(out, &view)?;
     println!("{}", out.display());
     let (a_p_max, a_r_max) = motion.largest_inputs();
-    let (width, height) = tank.section_shape().size();
+    let (width, height) = tank.section.size();
     let own: Vec<(String, Vec<f64>)> = columns
         .iter()
         .map(|(k, v)| (k.to_string(), v.clone()))

@@ -6,7 +6,7 @@ use anyhow::Result;
 use clap::Args;
 use slosh_core::statics::Liquid;
 use slosh_core::{
-    Cargo, GRAVITY, ParamError, Section, SloshModel, TankParams, TankerModel, VehicleParams,
+    Cargo, GRAVITY, ParamError, SectionShape, SloshModel, TankParams, TankerModel, VehicleParams,
 };
 use std::process::ExitCode;
 
@@ -161,9 +161,9 @@ fn braking(deceleration: f64) -> String {
 
 fn shape(tank: &TankParams) -> String {
     match tank.section {
-        Section::Circle => format!("D = {} m", tank.diameter),
-        Section::Ellipse { width, height } => format!("ellipse {width} m x {height} m"),
-        Section::Rectangle { width, height } => format!("rectangle {width} m x {height} m"),
+        SectionShape::Circle { diameter } => format!("D = {diameter} m"),
+        SectionShape::Ellipse { width, height } => format!("ellipse {width} m x {height} m"),
+        SectionShape::Rectangle { width, height } => format!("rectangle {width} m x {height} m"),
     }
 }
 

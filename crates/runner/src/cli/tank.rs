@@ -3,7 +3,7 @@
 
 use crate::error::UsageError;
 use clap::Args;
-use slosh_core::{ParamError, Section, SloshModel, TankParams};
+use slosh_core::{ParamError, SectionShape, SloshModel, TankParams};
 
 /// A tank as options give it.
 #[derive(Debug, Args)]
@@ -43,8 +43,8 @@ fn usage(message: String) -> anyhow::Error {
 }
 
 impl TankArgs {
-    /// The section and the diameter that goes with it (a circle's, or the height).
-    fn section(&self) -> anyhow::Result<(Section, f64)> {
+    /// The section of the options.
+    fn section(&self) -> anyhow::Result<SectionShape> {
         match self.section.as_str() {
             "circle" => {
                 let d = self.diameter.ok_or_else(|| {
@@ -58,7 +58,7 @@ impl TankArgs {
                         )));
                     }
                 }
-                Ok((Section::Circle, d))
+                Ok(SectionShape::Circle { diameter: d })
             }
             kind @ ("ellipse" | "rectangle") => {
                 let (Some(width), Some(height)) = (self.width, self.height) else {
@@ -76,13 +76,11 @@ impl TankArgs {
                         }
                     )));
                 }
-                let section = if kind == "ellipse" {
-                    Section::Ellipse { width, height }
+                Ok(if kind == "ellipse" {
+                    SectionShape::Ellipse { width, height }
                 } else {
-                    Section::Rectangle { width, height }
-                };
-                // The diameter is not used by these sections; the height keeps it meaningful.
-                Ok((section, height))
+                    SectionShape::Rectangle { width, height }
+                })
             }
             other => Err(usage(format!(
                 "--section {other}: expected circle, ellipse or rectangle"
@@ -102,9 +100,8 @@ impl TankArgs {
     /// The tank for `slosh_model` (other fields at their defaults), validated; an error names
     /// the option at fault.
     pub(super) fn tank(&self, slosh_model: SloshModel) -> anyhow::Result<TankParams> {
-        let (section, diameter) = self.section()?;
+        let section = self.section()?;
         let mut tank = TankParams {
-            diameter,
             length: self.length,
             density: self.density,
             slosh_model,

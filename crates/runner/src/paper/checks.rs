@@ -13,7 +13,9 @@ use std::fmt::Write as _;
 pub(super) fn budiansky_section(run: &Ran, rep: &mut Report) -> Result<()> {
     let tank = TankParams::default();
     let p = tank.slosh(GRAVITY)?;
-    let r = tank.diameter / 2.0;
+    // The default tank is a circle: its height is its diameter.
+    let diameter = tank.section.size().1;
+    let r = diameter / 2.0;
     let w = 2.0 * std::f64::consts::PI * p.roll_frequency;
     let k = w * w * r / GRAVITY;
     let l_paper = run.study.base.tank.overrides.pendulum_length_roll;
@@ -23,7 +25,7 @@ pub(super) fn budiansky_section(run: &Ran, rep: &mut Report) -> Result<()> {
          {}): roll slosh frequency {:.4} Hz, w = {:.4} rad/s, so w^2 R / g = {:.4} with R = {} \
          m, against Budiansky's half-full circular tank value {}: a relative difference of \
          {:+.2} %.\n",
-        fmt_num(tank.diameter),
+        fmt_num(diameter),
         fmt_num(tank.fill),
         p.roll_frequency,
         w,

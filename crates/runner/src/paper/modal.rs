@@ -7,7 +7,7 @@
 
 use super::*;
 use anyhow::{Result, anyhow, bail};
-use slosh_core::{Axle, Cargo, LINEAR_RANGE_LIMIT, Section, SloshModel, TankerModel};
+use slosh_core::{Axle, Cargo, LINEAR_RANGE_LIMIT, SectionShape, SloshModel, TankerModel};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -435,12 +435,12 @@ pub(super) fn modal_section(brake: &Ran, modal: &Ran, out: &Path, rep: &mut Repo
         fmt_num(st.base.maneuver.initial_speed_kmh.unwrap_or(f64::NAN)),
         fmt_num(st.base.maneuver.deceleration.unwrap_or(f64::NAN)),
         fmt_num(tank.fill),
-        fmt_num(tank.diameter),
+        fmt_num(tank.section.size().1),
         fmt_num(tank.length),
         match tank.section {
-            Section::Circle => "circular",
-            Section::Ellipse { .. } => "elliptic",
-            Section::Rectangle { .. } => "rectangular",
+            SectionShape::Circle { .. } => "circular",
+            SectionShape::Ellipse { .. } => "elliptic",
+            SectionShape::Rectangle { .. } => "rectangular",
         },
         if tank.longitudinal_baffle { "a" } else { "no" },
         compartments

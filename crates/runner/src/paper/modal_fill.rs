@@ -5,7 +5,7 @@ use super::*;
 use crate::plot::{self, LinePanel};
 use anyhow::{Result, anyhow};
 use slosh_core::modal::{ModalGeometry, fill_table};
-use slosh_core::{GRAVITY, Section, SloshModel};
+use slosh_core::{GRAVITY, SectionShape, SloshModel};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -19,7 +19,8 @@ pub(super) fn modal_fill_figure(
     out: &Path,
     rep: &mut Report,
 ) -> Result<String> {
-    let d = tank.diameter;
+    // The paper's circle: its height is its diameter.
+    let d = tank.section.size().1;
     let fills: Vec<f64> = (5..=95).map(|i| i as f64 / 100.0).collect();
     let mut sections = vec![(format!("circle (D = {} m)", fmt_num(d)), d, d)];
     for a in ELLIPSE_ASPECTS {
@@ -60,7 +61,7 @@ pub(super) fn modal_fill_figure(
         let t = slosh_core::TankParams {
             fill,
             slosh_model: SloshModel::Paper,
-            section: Section::Circle,
+            section: SectionShape::Circle { diameter: d },
             overrides: Default::default(),
             longitudinal_baffle: false,
             compartments: 1,

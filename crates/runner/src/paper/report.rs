@@ -222,7 +222,7 @@ pub(super) fn assumptions_section(ran: &[Ran], replicates: Option<u64>, rep: &mu
         fmt_num(v.chassis_cg_height),
         fmt_num(v.track),
         fmt_num(t.center_height),
-        fmt_num(t.diameter),
+        fmt_num(t.section.size().1),
         fmt_num(t.length),
         fmt_num(t.density),
         fmt_num(v.roll_damping),

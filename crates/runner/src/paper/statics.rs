@@ -31,7 +31,7 @@ pub(super) fn statics_section(
          roof included), so its steady states are exact hydrostatics. Default vehicle and \
          tank (circle of {} m, {} m long, one compartment); thresholds in g; rigid: the liquid \
          frozen at its rest shape.\n",
-        fmt_num(tank.diameter),
+        fmt_num(tank.section.size().1),
         fmt_num(tank.length)
     );
     let _ = writeln!(

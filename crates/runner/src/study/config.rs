@@ -3,13 +3,13 @@
 
 use slosh_core::coupled::PlaneLiquid;
 use slosh_core::{
-    Cargo, Scheme, Section, SloshModel, SolverSettings, TankParams, TankerModel, VehicleParams,
+    Cargo, Scheme, SectionShape, SloshModel, SolverSettings, TankParams, TankerModel, VehicleParams,
 };
 use slosh_sampler::{Direction, Maneuver, ManeuverSpec};
 use std::path::Path;
 
 /// Everything one run needs to know about its configuration.
-#[derive(Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RunConfig {
     /// Vehicle parameters.
     pub vehicle: VehicleParams,
@@ -30,72 +30,51 @@ pub struct RunConfig {
     pub highest_fill_key: Option<usize>,
 }
 
-/// As a derived `Debug` would print it, with the fill bookkeeping only where it is used: a
-/// study's fingerprint hashes this text, and studies without per-compartment fills keep the
-/// fingerprint they had before (their results folders still resume).
-impl std::fmt::Debug for RunConfig {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let mut d = f.debug_struct("RunConfig");
-        d.field("vehicle", &self.vehicle)
-            .field("tank", &self.tank)
-            .field("cargo", &self.cargo)
-            .field("solver", &self.solver)
-            .field("maneuver", &self.maneuver)
-            .field("section", &self.section);
-        if let Some(n) = self.fills_listed {
-            d.field("fills_listed", &n);
-        }
-        if let Some(i) = self.highest_fill_key {
-            d.field("highest_fill_key", &i);
-        }
-        d.finish()
-    }
-}
-
-/// The tank section as a study gives it: `tank.section = "circle" | "ellipse" | "rectangle"`
-/// and the ellipse's or rectangle's `tank.width` and `tank.height`, each the tank's diameter
-/// unless given (a circle takes `tank.diameter` and ignores them, so that a sweep may switch
-/// between them).
-#[derive(Clone, Copy, PartialEq, Default)]
+/// The tank section as a study gives it: `tank.section = "circle" | "ellipse" | "rectangle"`,
+/// `tank.diameter`, and the ellipse's or rectangle's `tank.width` and `tank.height`, each the
+/// diameter unless given (a circle takes `tank.diameter` and ignores them, so that a sweep
+/// may switch between them).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SectionKeys {
     /// `tank.section = "ellipse"`.
     pub ellipse: bool,
     /// `tank.section = "rectangle"`.
     pub rectangle: bool,
+    /// `tank.diameter`, m.
+    pub diameter: f64,
     /// `tank.width`, m.
     pub width: Option<f64>,
     /// `tank.height`, m.
     pub height: Option<f64>,
 }
 
-/// As a derived `Debug` would print it, with `rectangle` only when it is set (the
-/// fingerprint of the studies before rectangles is kept: see [`RunConfig`]'s `Debug`).
-impl std::fmt::Debug for SectionKeys {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let mut d = f.debug_struct("SectionKeys");
-        d.field("ellipse", &self.ellipse);
-        if self.rectangle {
-            d.field("rectangle", &self.rectangle);
+/// The default tank's: a circle of its diameter.
+impl Default for SectionKeys {
+    fn default() -> Self {
+        Self {
+            ellipse: false,
+            rectangle: false,
+            diameter: TankParams::default().section.size().1,
+            width: None,
+            height: None,
         }
-        d.field("width", &self.width)
-            .field("height", &self.height)
-            .finish()
     }
 }
 
 impl SectionKeys {
-    /// The section of a tank of diameter `diameter`.
-    pub fn section(&self, diameter: f64) -> Section {
+    /// The section these keys give.
+    pub fn section(&self) -> SectionShape {
+        let diameter = self.diameter;
         let (width, height) = (
             self.width.unwrap_or(diameter),
             self.height.unwrap_or(diameter),
         );
         if self.rectangle {
-            Section::Rectangle { width, height }
+            SectionShape::Rectangle { width, height }
         } else if self.ellipse {
-            Section::Ellipse { width, height }
+            SectionShape::Ellipse { width, height }
         } else {
-            Section::Circle
+            SectionShape::Circle { diameter }
         }
     }
 
@@ -207,7 +186,6 @@ pub(crate) fn compartment_of_fill_key(key: &str) -> Option<usize> {
 pub(super) fn set_tank(t: &mut TankParams, key: &str, value: f64) -> Result<bool, String> {
     let o = &mut t.overrides;
     match key {
-        "diameter" => t.diameter = value,
         "length" => t.length = value,
         "center_height" => t.center_height = value,
         "density" => t.density = value,
@@ -277,6 +255,10 @@ impl RunConfig {
             Some(("vehicle", k)) => vehicle_field(&mut self.vehicle, k)
                 .map(|f| *f = value)
                 .is_some(),
+            Some(("tank", "diameter")) => {
+                self.section.diameter = value;
+                true
+            }
             Some(("tank", "width")) => {
                 self.section.width = Some(value);
                 true
@@ -320,7 +302,7 @@ impl RunConfig {
             _ => false,
         };
         if ok {
-            self.tank.section = self.section.section(self.tank.diameter);
+            self.tank.section = self.section.section();
             Ok(())
         } else if CATEGORICAL.iter().any(|(k, _)| *k == key) {
             Err(format!(
@@ -356,7 +338,7 @@ impl RunConfig {
                     "rectangle" => (false, true),
                     _ => return Err(bad()),
                 };
-                self.tank.section = self.section.section(self.tank.diameter);
+                self.tank.section = self.section.section();
             }
             "tank.longitudinal_baffle" => {
                 self.tank.longitudinal_baffle = parse_bool(label).ok_or_else(bad)?

@@ -108,7 +108,7 @@ fn put_config(c: &mut Canonical, base: &RunConfig) {
         c.num(format!("vehicle.{key}"), value);
     }
     let t = &base.tank;
-    c.num("tank.diameter", t.diameter);
+    c.num("tank.diameter", base.section.diameter);
     c.num("tank.length", t.length);
     c.num("tank.center_height", t.center_height);
     c.num("tank.density", t.density);

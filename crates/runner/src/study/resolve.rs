@@ -51,7 +51,6 @@ pub(super) fn base_config<E>(raw: &StudyFile, err: &impl Fn(String) -> E) -> Res
     }
     let t = &raw.tank;
     for (key, value) in [
-        ("diameter", t.diameter),
         ("length", t.length),
         ("center_height", t.center_height),
         ("density", t.density),
@@ -117,10 +116,11 @@ pub(super) fn base_config<E>(raw: &StudyFile, err: &impl Fn(String) -> E) -> Res
     let section = SectionKeys {
         ellipse,
         rectangle,
+        diameter: t.diameter.unwrap_or(SectionKeys::default().diameter),
         width: t.width,
         height: t.height,
     };
-    tank.section = section.section(tank.diameter);
+    tank.section = section.section();
     let cargo = match t.cargo.as_deref() {
         None => Cargo::Sloshing,
         Some(name) => parse_cargo(name).ok_or_else(|| {
