@@ -50,8 +50,9 @@ pub const CELLS: usize = 32;
 /// The model's fixed step by default, s.
 pub const STEP: f64 = 0.005;
 
-/// The largest Courant number of a sub-step (MUSCL-Hancock with HLL keeps the areas
-/// non-negative below 0.5).
+/// The largest Courant number of a sub-step at its start's speeds. MUSCL-Hancock with HLL
+/// keeps the areas non-negative below 0.5: this leaves a tenth for the speeds' growth over
+/// the step.
 const COURANT: f64 = 0.45;
 
 /// The Courant number of a sub-step's fluxes beyond which its step is taken again in twice
@@ -825,8 +826,8 @@ impl Shallow {
     fn step_here(&mut self, inputs: PitchInputs, dt: f64) {
         let (g_n, b_x) = (inputs.g_n(), inputs.b_x());
         let spin = inputs.pitch_rate * inputs.pitch_rate;
-        // The step's speeds, a tenth more for the step's own growth.
-        let speed = 1.1 * self.speed(g_n);
+        // The speeds at the step's start (`COURANT` leaves room for their growth).
+        let speed = self.speed(g_n);
         let mut subs = ((speed * dt / (COURANT * self.dx)).ceil() as usize).max(1);
         // A column that reaches the roof inside the step can raise the speeds past the
         // estimate (the slot's waves): a step whose fluxes' waves ran past the stable limit
