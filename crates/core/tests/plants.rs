@@ -12,9 +12,10 @@
 //! * the loads read of its state: the suspension moments at rest are those of the rest
 //!   state, and turning or braking harder loads the plant more.
 //!
-//! `stepped` runs the checks that need no equations (at rest, harder loads more, the
-//! bounded pendulum far from the roof against the linear one) on every stepped plant the run
-//! loop steps: the planar plant with its schemes and the vehicle with each liquid per plane.
+//! `stepped` runs the checks that need no equations (at rest, harder loads more, the answer
+//! converging as the steps shrink, the bounded pendulum far from the roof against the linear
+//! one) on every stepped plant the run loop steps: the planar plant with its schemes and the
+//! vehicle with each liquid per plane.
 
 use slosh_core::input::Breakpoint;
 use slosh_core::plant::{Inputs, PlanarPlant, PlanarState, Plant, Rk4, StepInputs, Stepper};
@@ -290,16 +291,18 @@ mod stepped {
     use slosh_core::{Cargo, Preset, Scheme, Simulator, SolverSettings, TankerModel};
 
     fn simulators() -> Vec<(String, Simulator)> {
+        simulators_at(SolverSettings::default())
+    }
+
+    /// Every stepped plant, each with `base`'s steps (its scheme and liquids set per plant).
+    fn simulators_at(base: SolverSettings) -> Vec<(String, Simulator)> {
         let mut out = Vec::new();
         for model_name in ["paper", "modal"] {
             let (vehicle, mut tank) = Preset::Default.params();
             tank.slosh_model = slosh_core::SloshModel::from_name(model_name).unwrap();
             let model = TankerModel::new(&vehicle, &tank, Cargo::Sloshing).unwrap();
             for scheme in [Scheme::ExactFoh, Scheme::Rk4] {
-                let settings = SolverSettings {
-                    scheme,
-                    ..SolverSettings::default()
-                };
+                let settings = SolverSettings { scheme, ..base };
                 out.push((
                     format!("{model_name}, planar, {}", scheme.as_str()),
                     Simulator::new(&model, settings).unwrap(),
@@ -316,10 +319,7 @@ mod stepped {
                     if liquids.is_linear() {
                         continue;
                     }
-                    let settings = SolverSettings {
-                        liquids,
-                        ..SolverSettings::default()
-                    };
+                    let settings = SolverSettings { liquids, ..base };
                     out.push((
                         format!("{model_name}, {}/{}", roll.as_str(), pitch.as_str()),
                         Simulator::new(&model, settings).unwrap(),
@@ -406,6 +406,87 @@ mod stepped {
                 "{name}: pitch {hard:?} against {gentle:?}"
             );
         });
+    }
+
+    /// The suspension moments at `t_end` of the inputs `u(t)` (linear over each step), from
+    /// rest, in steps of `dt`.
+    fn moments_at<P: SteppedPlant>(
+        plant: &P,
+        dt: f64,
+        t_end: f64,
+        u: impl Fn(f64) -> Inputs,
+    ) -> (f64, f64) {
+        let mut state = plant.rest(u(0.0));
+        let n = (t_end / dt).round() as usize;
+        for i in 0..n {
+            let (t0, t1) = (i as f64 * dt, (i + 1) as f64 * dt);
+            let (a, b) = (u(t0), u(t1));
+            let input = |start: f64, end: f64| StepInput {
+                t0,
+                start,
+                end,
+                interior: &[],
+            };
+            let inputs = StepInputs {
+                roll: input(a.roll, b.roll),
+                pitch: input(a.pitch, b.pitch),
+            };
+            plant.advance(&mut state, &inputs);
+            assert!(plant.diverged(&state).is_none());
+        }
+        let o = plant.observe(&state);
+        (o.roll_moment, o.pitch_moment)
+    }
+
+    #[test]
+    fn every_stepped_plant_converges_as_its_steps_shrink() {
+        // A turn and a braking ramped up over 1 s to 1.5 m/s^2 and held: the moments at
+        // 2.5 s with every step of the plant (the sample step, the bounded pendulum's and the
+        // shallow water's) at 10, 5 and 2.5 ms. Each halving must shrink the difference by
+        // at least 1.8 (an order of 0.85 or more), unless the answers already agree to 1e-7
+        // (the exact schemes on inputs linear over each step; the bounded pendulums' contact
+        // and fixed-point tolerances). The bounded pendulums converge at second order (the
+        // differences fall 2.9-4.6 times a halving); the shallow-water plane at first (2.2
+        // times), its coupling being late by a step and a half (docs/model.md §17).
+        let u = |t: f64| {
+            let a = 1.5 * t.min(1.0);
+            Inputs { roll: a, pitch: a }
+        };
+        let at = |dt: f64| -> Vec<(String, (f64, f64))> {
+            let base = SolverSettings {
+                dt,
+                liquid_step: dt,
+                shallow_step: dt,
+                ..SolverSettings::default()
+            };
+            simulators_at(base)
+                .into_iter()
+                .map(|(name, sim)| {
+                    let m = match sim.vehicle() {
+                        Some(v) => moments_at(v, dt, 2.5, u),
+                        None => {
+                            let planar = Stepped {
+                                plant: sim.plant(),
+                                stepper: sim.stepper(),
+                            };
+                            moments_at(&planar, dt, 2.5, u)
+                        }
+                    };
+                    (name, m)
+                })
+                .collect()
+        };
+        let (coarse, mid, fine) = (at(0.01), at(0.005), at(0.0025));
+        for ((name, c), ((_, m), (_, f))) in coarse.iter().zip(mid.iter().zip(&fine)) {
+            for (plane, (c, m, f)) in [("roll", (c.0, m.0, f.0)), ("pitch", (c.1, m.1, f.1))] {
+                let (d1, d2) = ((c - m).abs(), (m - f).abs());
+                let agreed = 1e-7 * f.abs().max(1.0);
+                assert!(
+                    d2 <= agreed || d2 * 1.8 <= d1,
+                    "{name}, {plane}: {c} at 10 ms, {m} at 5 ms, {f} at 2.5 ms"
+                );
+            }
+        }
     }
 
     #[test]
