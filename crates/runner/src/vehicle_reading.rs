@@ -90,7 +90,13 @@ pub fn vehicle_reading(
         .collect();
     let plane = LinearPlane::new(&params, Cargo::Rigid);
     let stepper = PlaneStepper::new(&params, Cargo::Rigid, Scheme::ExactFoh, dt, dt);
-    let mut state = PlaneState::at(plane.equilibrium(equivalent[0]));
+    // The chassis starts at rest under the motion's input before it starts, where the liquid
+    // is at rest and moves as the frozen one (`dM = 0`). Not at the first sample's: a
+    // response's first sample may be taken after a step at `t = 0` (a model's) or before it
+    // (the CFD's initial field), and a chassis started on the step's own equilibrium would
+    // not overshoot it.
+    let (a_p0, a_r0) = motion.at(0.0, false);
+    let mut state = PlaneState::at(plane.equilibrium(if roll { a_r0 } else { a_p0 }));
     let loads = &model.loads;
     let mut reading = VehicleReading {
         lltr_max: 0.0,
