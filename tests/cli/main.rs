@@ -21,3 +21,4 @@ mod results_folders;
 mod runs;
 mod sensitivity;
 mod study_files;
+mod study_messages;
