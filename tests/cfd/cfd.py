@@ -1,5 +1,7 @@
 #!/usr/bin/env python3
-"""Two-dimensional VOF (OpenFOAM interFoam, laminar) sloshing reference cases.
+"""Two-dimensional VOF (OpenFOAM interFoam, laminar) sloshing reference cases,
+and one three-dimensional kind (section "cylinder": a horizontal round
+compartment in the pitch plane, half of it meshed about its symmetry plane).
 
 Every case is generated from its parameters (tests/cfd/cases.csv and a motion
 file under tests/cfd/motions/); no case folder is kept in the repository.
@@ -214,10 +216,51 @@ def geometry(case, h):
     return W, H, nx, ny
 
 
+def cylinder_geometry(case, h):
+    """3-D round compartment (section "cylinder"): OpenFOAM (X, Y, Z) = project
+    (x, y, z), gravity along -Z, axis on X from -L/2 to L/2, L = width,
+    D = height.  Only the half y >= 0 is meshed (symmetryPlane at y = 0):
+    cubic cells ~ h of the bounding half box [-L/2, L/2] x [0, R] x [-R, R],
+    of which the cells whose centres are inside the cylinder are kept (the
+    staircase of the roll circle, extruded along X; a body-fitted O-grid
+    diverged within some 20 steps in this version, see README)."""
+    L, D = case["width"], case["height"]
+    R = D / 2
+    ny = max(1, int(round(R / h)))
+    nx = max(1, int(round(L / h)))
+    return dict(L=L, D=D, R=R, nx=nx, ny=ny, nz=2 * ny)
+
+
+def cylinder_block_mesh(g):
+    """blockMeshDict body of the bounding half box (see cylinder_geometry)."""
+    L, R = g["L"], g["R"]
+    x0, x1 = -L / 2, L / 2
+    pts = [(x0, 0.0, -R), (x1, 0.0, -R), (x1, R, -R), (x0, R, -R),
+           (x0, 0.0, R), (x1, 0.0, R), (x1, R, R), (x0, R, R)]
+    return f"""
+scale 1;
+vertices
+(
+{chr(10).join('    ' + vec(p) for p in pts)}
+);
+blocks ( hex (0 1 2 3 4 5 6 7) ({g['nx']} {g['ny']} {g['nz']}) simpleGrading (1 1 1) );
+edges ();
+boundary
+(
+    walls {{ type wall; faces ( (0 3 2 1) (4 5 6 7) (0 4 7 3) (2 6 5 1) (3 7 6 2) ); }}
+    symmetry {{ type symmetryPlane; faces ( (1 5 4 0) ); }}
+);
+mergePatchPairs ();
+"""
+
+
 def effective_gravity(case):
-    """OF-axes gravity: true gravity for moving-mesh cases, tilted for steps."""
+    """OF-axes gravity: true gravity for moving-mesh cases, tilted for steps.
+    2-D: (a, -g, 0); 3-D cylinder (OF axes = project axes): (a_p, 0, -g)."""
     ta = motion_component(read_motion(case["motion"]), case["plane"])
     a = 0.0 if is_dynamic(case) else step_value(ta)
+    if case["section"] == "cylinder":
+        return (a, 0.0, -G)
     return (a, -G, 0.0)
 
 
@@ -230,18 +273,28 @@ def write_case(case, h, d, end=None):
     t_end = end if end is not None else case_end_time(case)
     dyn = is_dynamic(case)
     circle = case["section"] == "circle"
+    cyl = case["section"] == "cylinder"
+    # the side patch: empty faces of the 2-D slab, or the 3-D half's symmetry plane
+    side = ("symmetry { type symmetryPlane; }" if cyl else "frontAndBack { type empty; }")
+    if cyl:
+        cg = cylinder_geometry(case, h)
 
     def w(rel, text):
         with open(os.path.join(d, rel), "w") as f:
             f.write(text)
 
     # ---- mesh: uniform square cells; circle = cells of the bounding square
-    # whose centres are inside the circle (staircase wall, topoSet+subsetMesh)
+    # whose centres are inside the circle (staircase wall, topoSet+subsetMesh);
+    # cylinder (3-D) = the same, of the bounding half box (cylinder_block_mesh)
     x0, x1, y0, y1 = -W / 2, W / 2, -H / 2, H / 2
     z0, z1 = -THICK / 2, THICK / 2
     pts = [(x0, y0, z0), (x1, y0, z0), (x1, y1, z0), (x0, y1, z0),
            (x0, y0, z1), (x1, y0, z1), (x1, y1, z1), (x0, y1, z1)]
-    w("system/blockMeshDict", foamfile("dictionary", "blockMeshDict", f"""
+    if cyl:
+        w("system/blockMeshDict", foamfile("dictionary", "blockMeshDict",
+                                           cylinder_block_mesh(cg), "system"))
+    else:
+        w("system/blockMeshDict", foamfile("dictionary", "blockMeshDict", f"""
 scale 1;
 vertices
 (
@@ -255,6 +308,21 @@ boundary
     frontAndBack {{ type empty; faces ( (0 3 2 1) (4 5 6 7) ); }}
 );
 mergePatchPairs ();
+""", "system"))
+    if cyl:
+        w("system/topoSetDict", foamfile("dictionary", "topoSetDict", f"""
+actions
+(
+    {{
+        name    tank;
+        type    cellSet;
+        action  new;
+        source  cylinderToCell;
+        p1      ({-cg['L']:.10g} 0 0);
+        p2      ({cg['L']:.10g} 0 0);
+        radius  {cg['R']:.10g};
+    }}
+);
 """, "system"))
     if circle:
         w("system/topoSetDict", foamfile("dictionary", "topoSetDict", f"""
@@ -450,17 +518,17 @@ internalField uniform (0 0 0);
 boundaryField
 {{
     walls {{ {wallU} }}
-    frontAndBack {{ type empty; }}
+    {side}
 }}
 """))
-    w("0/p_rgh", foamfile("volScalarField", "p_rgh", """
+    w("0/p_rgh", foamfile("volScalarField", "p_rgh", f"""
 dimensions [1 -1 -2 0 0 0 0];
 internalField uniform 0;
 boundaryField
-{
-    walls { type fixedFluxPressure; value uniform 0; }
-    frontAndBack { type empty; }
-}
+{{
+    walls {{ type fixedFluxPressure; value uniform 0; }}
+    {side}
+}}
 """))
     with open(os.path.join(d, "case.info"), "w") as f:
         f.write(f"id {case['id']}\nplane {case['plane']}\nsection {case['section']}\n"
@@ -468,11 +536,15 @@ boundaryField
                 f"motion {case['motion']}\ndynamic {int(dyn)}\nend {t_end}\n")
 
 
-def mesh_case(d, circle):
+def mesh_case(d, circle, cylinder=False):
     foam(["blockMesh"], d, "blockMesh")
-    if circle:
+    if circle or cylinder:
         foam(["topoSet"], d, "topoSet")
         foam(["subsetMesh", "tank", "-patch", "walls", "-overwrite"], d, "subsetMesh")
+    if cylinder:
+        foam(["checkMesh"], d, "checkMesh")
+        if "Mesh OK." not in open(os.path.join(d, "log.checkMesh")).read():
+            raise RuntimeError(f"checkMesh failed in {d}, see log.checkMesh")
     foam(["postProcess", "-func", "writeCellCentres", "-time", "0"], d, "writeCellCentres")
 
 
@@ -494,6 +566,8 @@ def init_fields(case, h, d):
     fill * (nominal section area) of water in the mesh (cut cells get their
     exact area fraction); Ct: the tank-frame cell centres (for the centroid);
     pRefCell: the top-most cell on the axis."""
+    if case["section"] == "cylinder":
+        return init_fields_cylinder(case, h, d)
     C = read_foam_list(os.path.join(d, "0", "C"), True)
     W, H, nx, ny = geometry(case, h)
     dy = H / ny
@@ -542,6 +616,125 @@ def init_fields(case, h, d):
         p = os.path.join(d, "0", fn)
         if os.path.exists(p):
             os.remove(p)
+    return n
+
+
+def read_poly_mesh(d):
+    """points, faces, owner, neighbour of constant/polyMesh (ascii)."""
+    base = os.path.join(d, "constant", "polyMesh")
+
+    def body(name):
+        txt = open(os.path.join(base, name)).read()
+        txt = txt[txt.index("}", txt.index("FoamFile")) + 1:]
+        txt = re.sub(r"//.*", "", txt)
+        m = re.search(r"(\d+)\s*\(", txt)
+        return int(m.group(1)), txt[m.end():]
+
+    n, t = body("points")
+    pts = [tuple(float(x) for x in v.split()) for v in re.findall(r"\(([^()]*)\)", t)[:n]]
+    n, t = body("faces")
+    faces = [[int(x) for x in v.split()] for v in re.findall(r"\d+\s*\(([^()]*)\)", t)[:n]]
+    own = []
+    for name in ("owner", "neighbour"):
+        n, t = body(name)
+        own.append([int(x) for x in t.split(")")[0].split()[:n]])
+    return pts, faces, own[0], own[1]
+
+
+def _clip_area(poly, level):
+    """Area of the part of the (y, z) polygon below z = level (shoelace)."""
+    out = []
+    for i in range(len(poly)):
+        p, q = poly[i], poly[(i + 1) % len(poly)]
+        pin, qin = p[1] <= level, q[1] <= level
+        if pin:
+            out.append(p)
+        if pin != qin:
+            f = (level - p[1]) / (q[1] - p[1])
+            out.append((p[0] + f * (q[0] - p[0]), level))
+    return _area(out)
+
+
+def _area(poly):
+    return 0.5 * abs(sum(poly[i][0] * poly[(i + 1) % len(poly)][1]
+                         - poly[(i + 1) % len(poly)][0] * poly[i][1] for i in range(len(poly))))
+
+
+def init_fields_cylinder(case, h, d):
+    """The 3-D half cylinder: every cell is a prism along X of a (y, z)
+    polygon (a cube of the staircase), so its water fraction below a flat surface z = level is
+    exactly the clipped share of its section.  The level is found by bisection
+    so that the whole tank (twice the half mesh) holds fill * (pi D^2/4) * L."""
+    C = read_foam_list(os.path.join(d, "0", "C"), True)
+    n = len(C)
+    pts, faces, owner, neigh = read_poly_mesh(d)
+    L, D = case["width"], case["height"]
+    tol = 1e-9 * L
+    sec = [None] * n
+    xs = [[] for _ in range(n)]
+    for f, fv in enumerate(faces):
+        fx = [pts[v][0] for v in fv]
+        if max(fx) - min(fx) > tol:
+            continue
+        for c in ((owner[f], neigh[f]) if f < len(neigh) else (owner[f],)):
+            xs[c].append(fx[0])
+            if sec[c] is None:
+                sec[c] = [(pts[v][1], pts[v][2]) for v in fv]
+    area = [_area(p) for p in sec]
+    vol = [a * (max(x) - min(x)) for a, x in zip(area, xs)]
+    zlo = [min(q[1] for q in p) for p in sec]
+    zhi = [max(q[1] for q in p) for p in sec]
+
+    def frac(i, level):
+        if level >= zhi[i]:
+            return 1.0
+        if level <= zlo[i]:
+            return 0.0
+        return min(1.0, max(0.0, _clip_area(sec[i], level) / area[i]))
+
+    vol_nom = math.pi * D * D / 4 * L
+    target = case["fill"] * vol_nom / 2          # the half mesh's share
+    lo, hi = -D / 2 - h, D / 2 + h
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        if sum(vol[i] * frac(i, mid) for i in range(n)) < target:
+            lo = mid
+        else:
+            hi = mid
+    level = 0.5 * (lo + hi)
+    alpha = [frac(i, level) for i in range(n)]
+    with open(os.path.join(d, "0", "alpha.water"), "w") as f:
+        f.write(foamfile("volScalarField", "alpha.water",
+                         "dimensions [0 0 0 0 0 0 0];\ninternalField nonuniform List<scalar>\n"
+                         f"{n}\n(\n" + "\n".join(f"{a:.10g}" for a in alpha) +
+                         "\n);\nboundaryField\n{\n    walls { type zeroGradient; }\n"
+                         "    symmetry { type symmetryPlane; }\n}\n"))
+    with open(os.path.join(d, "0", "Ct"), "w") as f:
+        f.write(foamfile("volVectorField", "Ct",
+                         "dimensions [0 1 0 0 0 0 0];\ninternalField nonuniform List<vector>\n"
+                         f"{n}\n(\n" + "\n".join(vec(c) for c in C) +
+                         "\n);\nboundaryField\n{\n    walls { type calculated; value uniform (0 0 0); }\n"
+                         "    symmetry { type symmetryPlane; }\n}\n"))
+    top = max(range(n), key=lambda i: (round(C[i][2], 9), -round(abs(C[i][0]), 9), -C[i][1]))
+    p = os.path.join(d, "system", "fvSolution")
+    s = open(p).read().replace("PREFCELL", str(top))
+    open(p, "w").write(s)
+    Vw = sum(v * a for v, a in zip(vol, alpha))
+    Vm = sum(vol)
+    cx0 = sum(v * a * c[0] for v, a, c in zip(vol, alpha, C)) / Vw
+    cz0 = sum(v * a * c[2] for v, a, c in zip(vol, alpha, C)) / Vw
+    # whole tank (twice the half); *_area = volume / L (the mean section area)
+    with open(os.path.join(d, "case.info"), "a") as f:
+        f.write(f"cells {n}\nlevel {level:.10g}\nwater_area {2 * Vw / L:.10g}\n"
+                f"mesh_area {2 * Vm / L:.10g}\nnominal_area {vol_nom / L:.10g}\n"
+                f"c_rest {cx0:.10g} {cz0:.10g}\nair_area {2 * (Vm - Vw) / L:.10g}\n"
+                f"water_volume {2 * Vw:.10g}\nmesh_volume {2 * Vm:.10g}\n"
+                f"nominal_volume {vol_nom:.10g}\nair_volume {2 * (Vm - Vw):.10g}\n"
+                f"water_volume_target {case['fill'] * vol_nom:.10g}\n")
+    for fn in ("C", "Cx", "Cy", "Cz"):
+        q = os.path.join(d, "0", fn)
+        if os.path.exists(q):
+            os.remove(q)
     return n
 
 
@@ -621,6 +814,8 @@ def reduce_case(d, out_csv):
     air_area = float(info["air_area"])
     cx0, cz0 = (float(v) for v in info["c_rest"].split())
     fz0 = -G * (RHO_W * water_area + RHO_A * air_area)
+    if info["section"] == "cylinder":
+        return _reduce_cylinder(info, F, M, Cc, disp, end, cx0, cz0, out_csv)
     nmax = int(math.floor(min(end, F[-1][0], Cc[-1][0]) / DT_OUT + 1e-9))
     lines = ["t,fx,fy,fz,mx,my,cx,cy,cz"]
     for i in range(nmax + 1):
@@ -638,6 +833,30 @@ def reduce_case(d, out_csv):
             vals = (t, 0.0, FX, FY, MZ, 0.0, 0.0, CX, CY)
         else:
             vals = (t, FX, 0.0, FY, 0.0, -MZ, CX, 0.0, CY)
+        lines.append(",".join(f"{v:.7g}" if j else f"{v:.3f}" for j, v in enumerate(vals)))
+    os.makedirs(os.path.dirname(out_csv), exist_ok=True)
+    with open(out_csv, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return out_csv
+
+
+def _reduce_cylinder(info, F, M, Cc, disp, end, cx0, cz0, out_csv):
+    """3-D half cylinder, OF axes = project axes: the whole tank's loads are
+    twice the half mesh's fx = F_X, fz = F_Z, my = M_Y (= sum z fx - x fz about
+    the tank centre); fy = mx = 0 and cy = 0 by symmetry; cx = C_X, cz = C_Z."""
+    fz0 = -G * (RHO_W * float(info["water_volume"]) + RHO_A * float(info["air_volume"]))
+    nmax = int(math.floor(min(end, F[-1][0], Cc[-1][0]) / DT_OUT + 1e-9))
+    lines = ["t,fx,fy,fz,mx,my,cx,cy,cz"]
+    for i in range(nmax + 1):
+        t = i * DT_OUT
+        if i == 0:
+            vals = (t, 0.0, 0.0, fz0, 0.0, 0.0, cx0, 0.0, cz0)
+        else:
+            FX, FZ = 2 * _interp(F, 1, t), 2 * _interp(F, 3, t)
+            MY = 2 * _interp(M, 2, t)
+            if disp is not None:
+                MY += _interp(disp, 1, t) * FZ   # about the tank centre moved by (s, 0, 0)
+            vals = (t, FX, 0.0, FZ, 0.0, MY, _interp(Cc, 1, t), 0.0, _interp(Cc, 3, t))
         lines.append(",".join(f"{v:.7g}" if j else f"{v:.3f}" for j, v in enumerate(vals)))
     os.makedirs(os.path.dirname(out_csv), exist_ok=True)
     with open(out_csv, "w") as f:
@@ -730,7 +949,7 @@ def work_root(args):
 def run_case(case, h, d, out_csv, end=None):
     t0 = time.time()
     write_case(case, h, d, end)
-    mesh_case(d, case["section"] == "circle")
+    mesh_case(d, case["section"] == "circle", case["section"] == "cylinder")
     init_fields(case, h, d)
     foam(["interFoam"], d, "interFoam")
     wall = time.time() - t0
@@ -745,7 +964,7 @@ def cmd_write(a):
     d = a.dir or os.path.join(work_root(a), a.case)
     write_case(c, h, d, a.end)
     if a.mesh_too:
-        mesh_case(d, c["section"] == "circle")
+        mesh_case(d, c["section"] == "circle", c["section"] == "cylinder")
         init_fields(c, h, d)
     print(d)
 
@@ -872,7 +1091,8 @@ def cmd_tables(a):
         ids = sorted(ids, key=lambda i: -cases[i]["mesh"])
         ks = (["fx_max", "fz_min", "fz_max", "my_max", "my_b_max"] if c["plane"] == "pitch"
               else ["fy_max", "fz_min", "fz_max", "mx_b_min"])
-        print(f"{base}: peaks of 50 ms running means (kN/m, kN m/m); relative difference to the finest mesh")
+        units = "kN, kN m: the whole tank" if c["section"] == "cylinder" else "kN/m, kN m/m"
+        print(f"{base}: peaks of 50 ms running means ({units}); relative difference to the finest mesh")
         print()
         print("| mesh (m) | cells | " + " | ".join(ks) + " |")
         print("|---|---|" + "---|" * len(ks))
