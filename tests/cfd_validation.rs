@@ -23,6 +23,8 @@ fn root() -> PathBuf {
 struct Case {
     id: String,
     roll: bool,
+    /// A pitch case of a round compartment (three-dimensional CFD), not a box.
+    cylinder: bool,
     width: f64,
     height: f64,
     fill: f64,
@@ -42,6 +44,7 @@ fn cases() -> Vec<Case> {
             Case {
                 id: f[at("id")].to_string(),
                 roll: f[at("plane")] == "roll",
+                cylinder: f[at("section")] == "cylinder",
                 width: f[at("width")].parse().unwrap(),
                 height: f[at("height")].parse().unwrap(),
                 fill: f[at("fill")].parse().unwrap(),
@@ -55,19 +58,37 @@ fn cases() -> Vec<Case> {
         .collect()
 }
 
-/// The candidates of a plane: the roll plane is a circle (the paper's pendulum applies), the
-/// pitch plane a box (the surge model and the shallow-water liquid apply).
-fn models(roll: bool) -> &'static [&'static str] {
-    if roll {
+/// The candidates of a case: the roll plane is a circle (the paper's pendulum applies), the
+/// pitch plane a box (the surge model and the shallow-water liquid apply) or a round
+/// compartment (the surge model is for boxes only).
+fn models(case: &Case) -> &'static [&'static str] {
+    if case.roll {
         &["geometric", "modal", "paper"]
+    } else if case.cylinder {
+        &["geometric", "modal", "shallow", VEHICLE_SHALLOW]
     } else {
         &["geometric", "modal", "surge", "shallow", VEHICLE_SHALLOW]
     }
 }
 
 /// The shallow-water liquid at the vehicle's resolution (24 cells, 10 ms steps; docs/model.md
-/// §17), as a candidate of its own.
+/// §17), as a candidate of its own; `shallow-<cells>c-<ms>ms` is the shallow water at that
+/// resolution.
 const VEHICLE_SHALLOW: &str = "shallow-24c-10ms";
+
+/// The model and the resolution options of a candidate's name.
+fn model_options(model: &str) -> (&str, Vec<String>) {
+    let Some(resolution) = model.strip_prefix("shallow-") else {
+        return (model, Vec::new());
+    };
+    let (cells, ms) = resolution
+        .strip_suffix("ms")
+        .and_then(|r| r.split_once("c-"))
+        .expect("shallow-<cells>c-<ms>ms");
+    let step = (ms.parse::<f64>().unwrap() / 1000.0).to_string();
+    let options = ["--cells", cells, "--shallow-step", &step];
+    ("shallow", options.iter().map(|o| o.to_string()).collect())
+}
 
 /// The model's response to a case, and how it compares with the CFD.
 fn run_case(dir: &Path, case: &Case, model: &str) -> Comparison {
@@ -78,6 +99,9 @@ fn run_case(dir: &Path, case: &Case, model: &str) -> Comparison {
     let mut args: Vec<&str> = vec!["liquid"];
     if case.roll {
         args.extend(["--diameter", &width, "--length", "1"]);
+    } else if case.cylinder {
+        // The whole round compartment: `width` is its length, `height` its diameter.
+        args.extend(["--diameter", &height, "--length", &width]);
     } else {
         // The 2-D pitch case per metre of width: a box 1 m wide.
         args.extend([
@@ -91,11 +115,7 @@ fn run_case(dir: &Path, case: &Case, model: &str) -> Comparison {
             &width,
         ]);
     }
-    let (name, resolution): (&str, &[&str]) = if model == VEHICLE_SHALLOW {
-        ("shallow", &["--cells", "24", "--shallow-step", "0.01"])
-    } else {
-        (model, &[])
-    };
+    let (name, resolution) = model_options(model);
     args.extend([
         "--fill",
         &fill,
@@ -106,7 +126,7 @@ fn run_case(dir: &Path, case: &Case, model: &str) -> Comparison {
         "--out",
         s(&out),
     ]);
-    args.extend(resolution);
+    args.extend(resolution.iter().map(String::as_str));
     slosh(dir, &args).expect_code(0);
     let model_cols = read_response_csv(&out).unwrap();
     let cfd = read_response_csv(&root().join(&case.csv)).unwrap();
@@ -122,7 +142,13 @@ fn run_case(dir: &Path, case: &Case, model: &str) -> Comparison {
         a_p = 0.0;
     }
     let half_length = if case.roll { 0.5 } else { 0.5 * case.width };
-    let half_width = if case.roll { 0.5 * case.width } else { 0.5 };
+    let half_width = if case.roll {
+        0.5 * case.width
+    } else if case.cylinder {
+        0.5 * case.height
+    } else {
+        0.5
+    };
     compare(
         &model_cols,
         &cfd,
@@ -220,7 +246,7 @@ fn every_candidate_has_its_documented_errors_on_every_case() {
         if !root().join(&case.csv).is_file() {
             continue;
         }
-        for model in models(case.roll) {
+        for model in models(&case) {
             let c = run_case(tmp.path(), &case, model);
             rows.push(row(&case.id, model, &c));
         }
