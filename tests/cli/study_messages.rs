@@ -208,3 +208,21 @@ fn a_key_that_every_cell_is_given_need_not_be_in_the_base() {
         &["maneuver.radius is missing"],
     );
 }
+
+#[test]
+fn a_diameter_out_of_range_is_refused_whatever_the_section() {
+    // An ellipse given both its sizes does not use the diameter, but a sweep of the section
+    // may, and a bad value is the user's to fix.
+    for diameter in ["-1.0", "0.0", "1e300"] {
+        bad_study(
+            &brake(
+                "",
+                &format!(
+                    "[tank]\nslosh_model = \"modal\"\nsection = \"ellipse\"\nwidth = 2.6\n\
+                     height = 2.0\ndiameter = {diameter}"
+                ),
+            ),
+            &["tank.diameter", "expected a finite number > 0"],
+        );
+    }
+}

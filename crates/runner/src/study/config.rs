@@ -365,6 +365,7 @@ impl RunConfig {
     /// Builds the plant and the manoeuvre (validating both).
     pub fn build(&self, study_dir: &Path) -> Result<(TankerModel, Maneuver), String> {
         self.check_fills()?;
+        self.check_diameter()?;
         self.check_paper_keys()?;
         if self.tank.slosh_model == SloshModel::Geometric {
             return Err(format!(
@@ -400,6 +401,7 @@ impl RunConfig {
     /// geometric liquid's, or the pendulum model's), as its run will build them.
     pub fn check_steady(&self) -> Result<(), String> {
         self.check_fills()?;
+        self.check_diameter()?;
         self.check_paper_keys()?;
         self.maneuver
             .steady_deceleration()
@@ -412,6 +414,20 @@ impl RunConfig {
             TankerModel::new(&self.vehicle, &self.tank, self.cargo).map_err(|e| e.to_string())?;
         }
         Ok(())
+    }
+
+    /// Refuses a `tank.diameter` out of range whatever the section: an ellipse or a
+    /// rectangle takes it for a size not given, and a sweep may switch back to a circle.
+    pub fn check_diameter(&self) -> Result<(), String> {
+        let d = self.section.diameter;
+        if d.is_finite() && d > 0.0 && d <= slosh_core::error::MAX_PARAMETER_MAGNITUDE {
+            Ok(())
+        } else {
+            Err(format!(
+                "tank.diameter = {d}: expected a finite number > 0 and at most {:e}",
+                slosh_core::error::MAX_PARAMETER_MAGNITUDE
+            ))
+        }
     }
 
     /// Refuses the keys the paper's pendulum does not take (a non-circular section, a
