@@ -21,8 +21,8 @@
 //! [`tank::TankLiquids`] puts one liquid in each compartment of a tank and adds their loads.
 //! [`tank::planes_response`] runs each plane's chosen liquid: the bounded modal pendulum in
 //! roll, which meets every gate of the validation on every roll case, and the shallow-water
-//! liquid in pitch, which meets them on 8 of the 9 pitch cases and is the best by the moment
-//! about the road (docs/validation.md). They answer the tank-response problem; the vehicle
+//! liquid in pitch, which meets them on all pitch cases but one (a roof slam's vertical force)
+//! and is the best by the moment about the road (docs/validation.md). They answer the tank-response problem; the vehicle
 //! steps the same liquids with its chassis in [`crate::coupled`].
 //!
 //! ```
