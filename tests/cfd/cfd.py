@@ -561,6 +561,48 @@ def read_foam_list(path, vector):
     return [float(x) for x in body.split(")")[0].split()[:n]]
 
 
+def _surface_level(water, target, lo, hi):
+    """The flat surface's height below which the mesh holds `target` of water
+    (`water(level)` its volume below `level`), by bisection."""
+    for _ in range(80):
+        mid = 0.5 * (lo + hi)
+        if water(mid) < target:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def _write_initial_fields(d, alpha, C, side, top):
+    """0/alpha.water and 0/Ct (the cell centres in the tank frame) of the cells'
+    water fractions `alpha` and centres `C`, `side` the boundary entry of the
+    patch besides the walls; the pressure's reference cell `top`; the centre
+    fields written for it removed."""
+    n = len(C)
+    with open(os.path.join(d, "0", "alpha.water"), "w") as f:
+        f.write(foamfile("volScalarField", "alpha.water",
+                         "dimensions [0 0 0 0 0 0 0];\ninternalField nonuniform List<scalar>\n"
+                         f"{n}\n(\n" + "\n".join(f"{a:.10g}" for a in alpha) +
+                         "\n);\nboundaryField\n{\n    walls { type zeroGradient; }\n"
+                         f"    {side}\n}}\n"))
+    with open(os.path.join(d, "0", "Ct"), "w") as f:
+        f.write(foamfile("volVectorField", "Ct",
+                         "dimensions [0 1 0 0 0 0 0];\ninternalField nonuniform List<vector>\n"
+                         f"{n}\n(\n" + "\n".join(vec(c) for c in C) +
+                         "\n);\nboundaryField\n{\n    walls { type calculated; value uniform (0 0 0); }\n"
+                         f"    {side}\n}}\n"))
+    p = os.path.join(d, "system", "fvSolution")
+    s = open(p).read().replace("PREFCELL", str(top))
+    open(p, "w").write(s)
+
+
+def _remove_centre_fields(d):
+    for fn in ("C", "Cx", "Cy", "Cz"):
+        p = os.path.join(d, "0", fn)
+        if os.path.exists(p):
+            os.remove(p)
+
+
 def init_fields(case, h, d):
     """alpha.water: flat horizontal surface at the height that puts exactly
     fill * (nominal section area) of water in the mesh (cut cells get their
@@ -579,32 +621,11 @@ def init_fields(case, h, d):
     def water(level):
         return sum(min(1.0, max(0.0, (level - (y - dy / 2)) / dy)) for y in ys) * dx * dy
 
-    lo, hi = -H / 2 - dy, H / 2 + dy
-    for _ in range(80):
-        mid = 0.5 * (lo + hi)
-        if water(mid) < target:
-            lo = mid
-        else:
-            hi = mid
-    level = 0.5 * (lo + hi)
+    level = _surface_level(water, target, -H / 2 - dy, H / 2 + dy)
     alpha = [min(1.0, max(0.0, (level - (y - dy / 2)) / dy)) for y in ys]
     n = len(C)
-    with open(os.path.join(d, "0", "alpha.water"), "w") as f:
-        f.write(foamfile("volScalarField", "alpha.water",
-                         "dimensions [0 0 0 0 0 0 0];\ninternalField nonuniform List<scalar>\n"
-                         f"{n}\n(\n" + "\n".join(f"{a:.10g}" for a in alpha) +
-                         "\n);\nboundaryField\n{\n    walls { type zeroGradient; }\n"
-                         "    frontAndBack { type empty; }\n}\n"))
-    with open(os.path.join(d, "0", "Ct"), "w") as f:
-        f.write(foamfile("volVectorField", "Ct",
-                         "dimensions [0 1 0 0 0 0 0];\ninternalField nonuniform List<vector>\n"
-                         f"{n}\n(\n" + "\n".join(vec(c) for c in C) +
-                         "\n);\nboundaryField\n{\n    walls { type calculated; value uniform (0 0 0); }\n"
-                         "    frontAndBack { type empty; }\n}\n"))
     top = max(range(n), key=lambda i: (C[i][1], -abs(C[i][0])))
-    p = os.path.join(d, "system", "fvSolution")
-    s = open(p).read().replace("PREFCELL", str(top))
-    open(p, "w").write(s)
+    _write_initial_fields(d, alpha, C, "frontAndBack { type empty; }", top)
     Vw = sum(alpha) * dx * dy * THICK
     cz0 = sum(a * y for a, y in zip(alpha, ys)) / sum(alpha)
     cx0 = sum(a * c[0] for a, c in zip(alpha, C)) / sum(alpha)
@@ -612,10 +633,7 @@ def init_fields(case, h, d):
         f.write(f"cells {n}\nlevel {level:.10g}\nwater_area {Vw / THICK:.10g}\n"
                 f"mesh_area {n * dx * dy:.10g}\nnominal_area {area_nom:.10g}\n"
                 f"c_rest {cx0:.10g} {cz0:.10g}\nair_area {n * dx * dy - Vw / THICK:.10g}\n")
-    for fn in ("C", "Cx", "Cy", "Cz"):
-        p = os.path.join(d, "0", fn)
-        if os.path.exists(p):
-            os.remove(p)
+    _remove_centre_fields(d)
     return n
 
 
@@ -694,31 +712,11 @@ def init_fields_cylinder(case, h, d):
 
     vol_nom = math.pi * D * D / 4 * L
     target = case["fill"] * vol_nom / 2          # the half mesh's share
-    lo, hi = -D / 2 - h, D / 2 + h
-    for _ in range(80):
-        mid = 0.5 * (lo + hi)
-        if sum(vol[i] * frac(i, mid) for i in range(n)) < target:
-            lo = mid
-        else:
-            hi = mid
-    level = 0.5 * (lo + hi)
+    level = _surface_level(lambda z: sum(vol[i] * frac(i, z) for i in range(n)), target,
+                           -D / 2 - h, D / 2 + h)
     alpha = [frac(i, level) for i in range(n)]
-    with open(os.path.join(d, "0", "alpha.water"), "w") as f:
-        f.write(foamfile("volScalarField", "alpha.water",
-                         "dimensions [0 0 0 0 0 0 0];\ninternalField nonuniform List<scalar>\n"
-                         f"{n}\n(\n" + "\n".join(f"{a:.10g}" for a in alpha) +
-                         "\n);\nboundaryField\n{\n    walls { type zeroGradient; }\n"
-                         "    symmetry { type symmetryPlane; }\n}\n"))
-    with open(os.path.join(d, "0", "Ct"), "w") as f:
-        f.write(foamfile("volVectorField", "Ct",
-                         "dimensions [0 1 0 0 0 0 0];\ninternalField nonuniform List<vector>\n"
-                         f"{n}\n(\n" + "\n".join(vec(c) for c in C) +
-                         "\n);\nboundaryField\n{\n    walls { type calculated; value uniform (0 0 0); }\n"
-                         "    symmetry { type symmetryPlane; }\n}\n"))
     top = max(range(n), key=lambda i: (round(C[i][2], 9), -round(abs(C[i][0]), 9), -C[i][1]))
-    p = os.path.join(d, "system", "fvSolution")
-    s = open(p).read().replace("PREFCELL", str(top))
-    open(p, "w").write(s)
+    _write_initial_fields(d, alpha, C, "symmetry { type symmetryPlane; }", top)
     Vw = sum(v * a for v, a in zip(vol, alpha))
     Vm = sum(vol)
     cx0 = sum(v * a * c[0] for v, a, c in zip(vol, alpha, C)) / Vw
@@ -731,10 +729,7 @@ def init_fields_cylinder(case, h, d):
                 f"water_volume {2 * Vw:.10g}\nmesh_volume {2 * Vm:.10g}\n"
                 f"nominal_volume {vol_nom:.10g}\nair_volume {2 * (Vm - Vw):.10g}\n"
                 f"water_volume_target {case['fill'] * vol_nom:.10g}\n")
-    for fn in ("C", "Cx", "Cy", "Cz"):
-        q = os.path.join(d, "0", fn)
-        if os.path.exists(q):
-            os.remove(q)
+    _remove_centre_fields(d)
     return n
 
 
@@ -795,6 +790,17 @@ def _interp(rows, col, t):
     return rows[lo][col] + (rows[hi][col] - rows[lo][col]) * (t - t0) / (t1 - t0)
 
 
+def _write_response(out_csv, rows):
+    """The reduced CSV of the samples `rows` (t, fx, fy, fz, mx, my, cx, cy, cz)."""
+    lines = ["t,fx,fy,fz,mx,my,cx,cy,cz"]
+    for vals in rows:
+        lines.append(",".join(f"{v:.7g}" if j else f"{v:.3f}" for j, v in enumerate(vals)))
+    os.makedirs(os.path.dirname(out_csv), exist_ok=True)
+    with open(out_csv, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return out_csv
+
+
 def reduce_case(d, out_csv):
     info = read_info(d)
     plane = info["plane"]
@@ -817,7 +823,7 @@ def reduce_case(d, out_csv):
     if info["section"] == "cylinder":
         return _reduce_cylinder(info, F, M, Cc, disp, end, cx0, cz0, out_csv)
     nmax = int(math.floor(min(end, F[-1][0], Cc[-1][0]) / DT_OUT + 1e-9))
-    lines = ["t,fx,fy,fz,mx,my,cx,cy,cz"]
+    rows = []
     for i in range(nmax + 1):
         t = i * DT_OUT
         if i == 0:
@@ -833,11 +839,8 @@ def reduce_case(d, out_csv):
             vals = (t, 0.0, FX, FY, MZ, 0.0, 0.0, CX, CY)
         else:
             vals = (t, FX, 0.0, FY, 0.0, -MZ, CX, 0.0, CY)
-        lines.append(",".join(f"{v:.7g}" if j else f"{v:.3f}" for j, v in enumerate(vals)))
-    os.makedirs(os.path.dirname(out_csv), exist_ok=True)
-    with open(out_csv, "w") as f:
-        f.write("\n".join(lines) + "\n")
-    return out_csv
+        rows.append(vals)
+    return _write_response(out_csv, rows)
 
 
 def _reduce_cylinder(info, F, M, Cc, disp, end, cx0, cz0, out_csv):
@@ -846,7 +849,7 @@ def _reduce_cylinder(info, F, M, Cc, disp, end, cx0, cz0, out_csv):
     the tank centre); fy = mx = 0 and cy = 0 by symmetry; cx = C_X, cz = C_Z."""
     fz0 = -G * (RHO_W * float(info["water_volume"]) + RHO_A * float(info["air_volume"]))
     nmax = int(math.floor(min(end, F[-1][0], Cc[-1][0]) / DT_OUT + 1e-9))
-    lines = ["t,fx,fy,fz,mx,my,cx,cy,cz"]
+    rows = []
     for i in range(nmax + 1):
         t = i * DT_OUT
         if i == 0:
@@ -857,11 +860,8 @@ def _reduce_cylinder(info, F, M, Cc, disp, end, cx0, cz0, out_csv):
             if disp is not None:
                 MY += _interp(disp, 1, t) * FZ   # about the tank centre moved by (s, 0, 0)
             vals = (t, FX, 0.0, FZ, 0.0, MY, _interp(Cc, 1, t), 0.0, _interp(Cc, 3, t))
-        lines.append(",".join(f"{v:.7g}" if j else f"{v:.3f}" for j, v in enumerate(vals)))
-    os.makedirs(os.path.dirname(out_csv), exist_ok=True)
-    with open(out_csv, "w") as f:
-        f.write("\n".join(lines) + "\n")
-    return out_csv
+        rows.append(vals)
+    return _write_response(out_csv, rows)
 
 
 def log_times(d):

@@ -331,12 +331,25 @@ mod stepped {
     }
 
     /// The suspension moments after each of `n` steps of 5 ms under constant inputs `u`,
-    /// from rest under `u0`.
+    /// from rest under `u0` (the first step going from `u0` to `u`).
     fn moments<P: SteppedPlant>(plant: &P, u0: Inputs, u: Inputs, n: usize) -> Vec<(f64, f64)> {
+        stepped_moments(plant, u0, 0.005, n, |i| (if i == 0 { u0 } else { u }, u))
+    }
+
+    /// The suspension moments after each of `n` steps of `dt` from rest under `u0`, the
+    /// inputs of step `i` linear from `ends(i).0` to `ends(i).1`.
+    fn stepped_moments<P: SteppedPlant>(
+        plant: &P,
+        u0: Inputs,
+        dt: f64,
+        n: usize,
+        ends: impl Fn(usize) -> (Inputs, Inputs),
+    ) -> Vec<(f64, f64)> {
         let mut state = plant.rest(u0);
         let mut out = Vec::with_capacity(n);
         for i in 0..n {
-            let t0 = i as f64 * 0.005;
+            let t0 = i as f64 * dt;
+            let (a, b) = ends(i);
             let input = |start: f64, end: f64| StepInput {
                 t0,
                 start,
@@ -344,8 +357,8 @@ mod stepped {
                 interior: &[],
             };
             let inputs = StepInputs {
-                roll: input(if i == 0 { u0.roll } else { u.roll }, u.roll),
-                pitch: input(if i == 0 { u0.pitch } else { u.pitch }, u.pitch),
+                roll: input(a.roll, b.roll),
+                pitch: input(a.pitch, b.pitch),
             };
             plant.advance(&mut state, &inputs);
             assert!(plant.diverged(&state).is_none());
@@ -416,26 +429,11 @@ mod stepped {
         t_end: f64,
         u: impl Fn(f64) -> Inputs,
     ) -> (f64, f64) {
-        let mut state = plant.rest(u(0.0));
         let n = (t_end / dt).round() as usize;
-        for i in 0..n {
-            let (t0, t1) = (i as f64 * dt, (i + 1) as f64 * dt);
-            let (a, b) = (u(t0), u(t1));
-            let input = |start: f64, end: f64| StepInput {
-                t0,
-                start,
-                end,
-                interior: &[],
-            };
-            let inputs = StepInputs {
-                roll: input(a.roll, b.roll),
-                pitch: input(a.pitch, b.pitch),
-            };
-            plant.advance(&mut state, &inputs);
-            assert!(plant.diverged(&state).is_none());
-        }
-        let o = plant.observe(&state);
-        (o.roll_moment, o.pitch_moment)
+        let ends = |i: usize| (u(i as f64 * dt), u((i + 1) as f64 * dt));
+        *stepped_moments(plant, u(0.0), dt, n, ends)
+            .last()
+            .expect("a step")
     }
 
     #[test]
