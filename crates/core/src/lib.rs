@@ -50,6 +50,7 @@ pub mod dispatch;
 pub mod error;
 pub mod geometry;
 pub mod input;
+pub mod integrate;
 pub mod liquid;
 pub mod loads;
 pub mod modal;

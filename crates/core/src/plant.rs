@@ -36,6 +36,7 @@
 
 use crate::error::Plane;
 use crate::input::Breakpoint;
+use crate::integrate::{Axpy, pieces, rk4_step};
 use crate::model::TankerModel;
 use crate::plane::{LinearPlane, NonlinearPlane};
 use crate::stepper::{PlaneState, PlaneStepper, StepInput};
@@ -67,7 +68,7 @@ pub struct Observation {
 /// A tanker's equations of motion.
 pub trait Plant {
     /// The state.
-    type State: Copy;
+    type State: Copy + Axpy;
 
     /// The state at rest under constant `inputs` (a run starts there, with its first
     /// samples).
@@ -75,9 +76,6 @@ pub trait Plant {
 
     /// The state's rate of change under `inputs`.
     fn derivative(&self, state: &Self::State, inputs: Inputs) -> Self::State;
-
-    /// `state + rate * h`, the one vector operation an explicit integrator needs.
-    fn advanced(&self, state: &Self::State, rate: &Self::State, h: f64) -> Self::State;
 
     /// What the loads and metrics read of `state`.
     fn observe(&self, state: &Self::State) -> Observation;
@@ -241,6 +239,16 @@ pub(crate) fn plane_in_bounds(y: &Vector4<f64>) -> bool {
     y[2].abs() <= std::f64::consts::FRAC_PI_2 && y[0].abs() <= std::f64::consts::PI
 }
 
+impl Axpy for PlanarState {
+    #[inline]
+    fn plus_scaled(&self, rate: &PlanarState, h: f64) -> PlanarState {
+        PlanarState {
+            roll: PlaneState::at(self.roll.y.plus_scaled(&rate.roll.y, h)),
+            pitch: PlaneState::at(self.pitch.y.plus_scaled(&rate.pitch.y, h)),
+        }
+    }
+}
+
 impl Plant for PlanarPlant {
     type State = PlanarState;
 
@@ -261,14 +269,6 @@ impl Plant for PlanarPlant {
         }
     }
 
-    fn advanced(&self, state: &PlanarState, rate: &PlanarState, h: f64) -> PlanarState {
-        PlanarState {
-            roll: PlaneState::at(state.roll.y + rate.roll.y * h),
-            pitch: PlaneState::at(state.pitch.y + rate.pitch.y * h),
-        }
-    }
-
-    #[inline(always)]
     fn observe(&self, state: &PlanarState) -> Observation {
         self.observe_planes(&state.roll.y, &state.pitch.y)
     }
@@ -330,16 +330,8 @@ impl Rk4 {
         };
         for i in 0..n {
             let s = i as f64 * k;
-            let (ua, um, ub) = (at(s), at(s + 0.5 * k), at(s + k));
-            let y = *state;
-            let k1 = plant.derivative(&y, ua);
-            let k2 = plant.derivative(&plant.advanced(&y, &k1, 0.5 * k), um);
-            let k3 = plant.derivative(&plant.advanced(&y, &k2, 0.5 * k), um);
-            let k4 = plant.derivative(&plant.advanced(&y, &k3, k), ub);
-            let mut next = plant.advanced(&y, &k1, k / 6.0);
-            next = plant.advanced(&next, &k2, k / 3.0);
-            next = plant.advanced(&next, &k3, k / 3.0);
-            *state = plant.advanced(&next, &k4, k / 6.0);
+            let inputs = (at(s), at(s + 0.5 * k), at(s + k));
+            *state = rk4_step(state, k, inputs, |y, u| plant.derivative(y, u));
         }
     }
 }
@@ -348,12 +340,6 @@ impl<P: Plant> Stepper<P> for Rk4 {
     fn advance(&self, plant: &P, state: &mut P::State, inputs: &StepInputs<'_>) {
         // The union of both channels' breakpoints, in time order.
         let (r, p) = (&inputs.roll, &inputs.pitch);
-        let mut t = r.t0;
-        let mut u = Inputs {
-            roll: r.start,
-            pitch: p.start,
-        };
-        let end_t = r.t0 + self.dt;
         let value_at = |input: &StepInput<'_>, t: f64, side_after: bool| -> f64 {
             // The channel's value at `t` inside the step: linear between its own
             // breakpoints, one-sided at them.
@@ -375,25 +361,26 @@ impl<P: Plant> Stepper<P> for Rk4 {
         };
         let mut cuts: Vec<&Breakpoint> = r.interior.iter().chain(p.interior).collect();
         cuts.sort_by(|a, b| a.t.total_cmp(&b.t));
-        for bp in cuts {
-            if bp.t <= t {
-                continue;
-            }
-            let before = Inputs {
-                roll: value_at(r, bp.t, false),
-                pitch: value_at(p, bp.t, false),
-            };
-            self.piece(plant, state, bp.t - t, u, before);
-            t = bp.t;
-            u = Inputs {
-                roll: value_at(r, bp.t, true),
-                pitch: value_at(p, bp.t, true),
-            };
-        }
+        let both = |t: f64, side_after: bool| Inputs {
+            roll: value_at(r, t, side_after),
+            pitch: value_at(p, t, side_after),
+        };
+        let start = Inputs {
+            roll: r.start,
+            pitch: p.start,
+        };
         let end = Inputs {
             roll: r.end,
             pitch: p.end,
         };
-        self.piece(plant, state, end_t - t, u, end);
+        let interior = cuts
+            .iter()
+            .map(|bp| (bp.t, both(bp.t, false), both(bp.t, true)));
+        pieces(
+            (r.t0, r.t0 + self.dt),
+            (start, end),
+            interior,
+            |h, u0, u1| self.piece(plant, state, h, u0, u1),
+        );
     }
 }

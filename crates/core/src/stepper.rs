@@ -15,6 +15,7 @@
 //! the partial-step matrices are computed on the spot (a few per run).
 
 use crate::input::Breakpoint;
+use crate::integrate::{self, rk4_step};
 use crate::plane::{LinearPlane, NonlinearPlane, PlaneParams};
 use crate::vehicle::Cargo;
 use nalgebra::{Matrix2, Matrix4, Matrix6, SMatrix, Vector2, Vector4};
@@ -93,6 +94,34 @@ pub struct StepInput<'a> {
     pub end: f64,
     /// Breakpoints strictly inside the step, in time order.
     pub interior: &'a [Breakpoint],
+}
+
+impl StepInput<'_> {
+    /// The linear pieces of the step (of length `dt`), in time order: `each(h, u0, u1)`, the
+    /// input linear from `u0` to `u1` over `h`, split at the step's breakpoints (one-sided
+    /// values at each; [`integrate::pieces`]).
+    #[inline]
+    pub fn pieces(&self, dt: f64, each: impl FnMut(f64, f64, f64)) {
+        self.pieces_at(dt, |_| true, each);
+    }
+
+    /// [`Self::pieces`] split only at the breakpoints `splits` keeps (the input is taken as
+    /// linear through the others).
+    #[inline]
+    pub fn pieces_at(
+        &self,
+        dt: f64,
+        splits: impl Fn(&Breakpoint) -> bool,
+        each: impl FnMut(f64, f64, f64),
+    ) {
+        let interior = self.interior.iter().filter(|bp| splits(bp));
+        integrate::pieces(
+            (self.t0, self.t0 + dt),
+            (self.start, self.end),
+            interior.map(|bp| (bp.t, bp.before, bp.after)),
+            each,
+        );
+    }
 }
 
 /// Row `i` of an exact step, `Phi_i . y + G1_i u0 + G2_i (u1 - u0)` (without `G2` for
@@ -374,12 +403,7 @@ impl PlaneStepper {
                         exact_row(&row, y, g1[i], g2, input.start, change)
                     });
                 } else {
-                    let mut t = input.t0;
-                    let mut u = input.start;
                     let step = |y: &mut Vector4<f64>, h: f64, u0: f64, u1: f64| {
-                        if h <= 0.0 {
-                            return;
-                        }
                         let (p, q1, q2) = discretise(&plane.a, &plane.b, h);
                         *y = if *first_order {
                             p * *y + q1 * u0 + q2 * (u1 - u0)
@@ -387,12 +411,7 @@ impl PlaneStepper {
                             p * *y + q1 * u0
                         };
                     };
-                    for bp in input.interior.iter().filter(|bp| splits(bp)) {
-                        step(&mut state.y, bp.t - t, u, bp.before);
-                        t = bp.t;
-                        u = bp.after;
-                    }
-                    step(&mut state.y, input.t0 + dt - t, u, input.end);
+                    input.pieces_at(*dt, splits, |h, u0, u1| step(&mut state.y, h, u0, u1));
                 }
             }
             PlaneStepper::Lagged { phi, gamma, plant } => {
@@ -411,23 +430,9 @@ impl PlaneStepper {
                 plane,
                 max_step,
                 dt,
-            } => {
-                let mut t = input.t0;
-                let mut u = input.start;
-                for bp in input.interior {
-                    rk4_piece(plane, &mut state.y, bp.t - t, u, bp.before, *max_step);
-                    t = bp.t;
-                    u = bp.after;
-                }
-                rk4_piece(
-                    plane,
-                    &mut state.y,
-                    input.t0 + dt - t,
-                    u,
-                    input.end,
-                    *max_step,
-                );
-            }
+            } => input.pieces(*dt, |h, u0, u1| {
+                rk4_piece(plane, &mut state.y, h, u0, u1, *max_step)
+            }),
         }
     }
 }
@@ -441,21 +446,16 @@ fn rk4_piece(
     u1: f64,
     max_step: f64,
 ) {
-    if h <= 0.0 {
-        return;
-    }
     let n = (h / max_step).ceil().max(1.0) as usize;
     let k = h / n as f64;
     let slope = (u1 - u0) / h;
     for i in 0..n {
         let s = i as f64 * k;
-        let ua = u0 + slope * s;
-        let um = u0 + slope * (s + 0.5 * k);
-        let ub = u0 + slope * (s + k);
-        let k1 = plane.derivative(y, ua);
-        let k2 = plane.derivative(&(*y + k1 * (0.5 * k)), um);
-        let k3 = plane.derivative(&(*y + k2 * (0.5 * k)), um);
-        let k4 = plane.derivative(&(*y + k3 * k), ub);
-        *y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (k / 6.0);
+        let inputs = (
+            u0 + slope * s,
+            u0 + slope * (s + 0.5 * k),
+            u0 + slope * (s + k),
+        );
+        *y = rk4_step(y, k, inputs, |y, u| plane.derivative(y, u));
     }
 }

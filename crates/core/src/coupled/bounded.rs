@@ -20,9 +20,10 @@
 //! where it reaches it (by bisection). Sub-steps shorter than the sample step take RK4
 //! throughout (the reference the exponential steps are checked against).
 
-use super::{PlaneDynamics, pieces};
+use super::PlaneDynamics;
 use crate::error::ParamError;
 use crate::geometry::CompartmentGeometry;
+use crate::integrate::{EqualSubsteps, Lerp, Walled, rk4_step, walk};
 use crate::liquid::REST_SPEED;
 use crate::liquid::pendulum::roof_angle;
 use crate::liquid::tank::DEFAULT_RESTITUTION;
@@ -160,16 +161,6 @@ impl BoundedPlane {
         d
     }
 
-    /// One RK4 sub-step of length `k`, the input linear from `ua` to `ub`.
-    fn rk4(&self, y: &Vector4<f64>, k: f64, ua: f64, ub: f64, resting: bool) -> Vector4<f64> {
-        let um = 0.5 * (ua + ub);
-        let k1 = self.rate(y, ua, resting);
-        let k2 = self.rate(&(y + k1 * (0.5 * k)), um, resting);
-        let k3 = self.rate(&(y + k2 * (0.5 * k)), um, resting);
-        let k4 = self.rate(&(y + k3 * k), ub, resting);
-        y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (k / 6.0)
-    }
-
     /// The relative angle `phi - theta`.
     fn relative(y: &Vector4<f64>) -> f64 {
         y[0] - y[2]
@@ -209,51 +200,46 @@ impl BoundedPlane {
         let next = predicted + e.gamma2 * (n1 - n0);
         (Self::relative(&next).abs() <= self.limit).then_some(next)
     }
+}
 
-    /// Integrates `state` over `[0, h]` with the input linear from `u0` to `u1`.
-    fn piece(&self, state: &mut BoundedState, h: f64, u0: f64, u1: f64) {
-        let n = (h / self.max_step).ceil().max(1.0);
-        let sub = h / n;
-        let at = |s: f64| u0 + (u1 - u0) * (s / h);
-        let mut s = 0.0;
-        // A sub-step shorter than this ends the piece (the rounding of the sums of `s`).
-        let tiny = 1e-9 * h;
-        while s < h - tiny {
-            let k = sub.min(h - s);
-            let (ua, ub) = (at(s), at(s + k));
-            let next = self.rk4(&state.y, k, ua, ub, state.resting);
-            if !state.resting && Self::relative(&next).abs() > self.limit {
-                // Cut the sub-step where the liquid reaches the roof.
-                let (mut lo, mut hi) = (0.0, k);
-                for _ in 0..40 {
-                    let mid = 0.5 * (lo + hi);
-                    let y = self.rk4(&state.y, mid, ua, at(s + mid), false);
-                    if Self::relative(&y).abs() > self.limit {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                let mut y = self.rk4(&state.y, lo, ua, at(s + lo), false);
-                let side = Self::relative(&next).signum();
-                y[0] = y[2] + side * self.limit;
-                self.impact(&mut y, self.restitution);
-                if (y[1] - y[3]).abs() < REST_SPEED {
-                    self.impact(&mut y, 0.0);
-                    state.resting = true;
-                }
-                state.y = y;
-                s += lo.max(tiny);
-                continue;
-            }
-            state.y = next;
-            s += k;
-            if state.resting {
-                // The liquid leaves the roof when the loads pull it away.
-                let free = self.plane.sloshing_derivative(&state.y, at(s));
-                if (free[1] - free[3]) * Self::relative(&state.y).signum() < 0.0 {
-                    state.resting = false;
-                }
+/// The roof is the plane's one wall: [`walk`] locates the contacts, the plane lands on it.
+impl Walled for BoundedPlane {
+    type State = BoundedState;
+    type Input = f64;
+    const WALLS: usize = 1;
+
+    #[inline]
+    fn substep(&self, state: &BoundedState, k: f64, ua: f64, ub: f64) -> BoundedState {
+        let rate = |y: &Vector4<f64>, u: f64| self.rate(y, u, state.resting);
+        BoundedState {
+            y: rk4_step(&state.y, k, (ua, ua.middle(ub), ub), rate),
+            resting: state.resting,
+        }
+    }
+
+    #[inline]
+    fn past(&self, state: &BoundedState, _roof: usize) -> bool {
+        !state.resting && Self::relative(&state.y).abs() > self.limit
+    }
+
+    fn land(&self, reached: &mut BoundedState, _roof: usize, uncut: &BoundedState) {
+        let y = &mut reached.y;
+        let side = Self::relative(&uncut.y).signum();
+        y[0] = y[2] + side * self.limit;
+        self.impact(y, self.restitution);
+        if (y[1] - y[3]).abs() < REST_SPEED {
+            self.impact(y, 0.0);
+            reached.resting = true;
+        }
+    }
+
+    #[inline]
+    fn release(&self, state: &mut BoundedState, u: f64) {
+        if state.resting {
+            // The liquid leaves the roof when the loads pull it away.
+            let free = self.plane.sloshing_derivative(&state.y, u);
+            if (free[1] - free[3]) * Self::relative(&state.y).signum() < 0.0 {
+                state.resting = false;
             }
         }
     }
@@ -281,7 +267,13 @@ impl PlaneDynamics for BoundedPlane {
             state.y = next;
             return;
         }
-        pieces(input, self.dt, |h, u0, u1| self.piece(state, h, u0, u1));
+        input.pieces(self.dt, |h, u0, u1| {
+            walk(
+                self,
+                state,
+                &mut EqualSubsteps::new(h, (u0, u1), self.max_step),
+            )
+        });
     }
 
     #[inline]

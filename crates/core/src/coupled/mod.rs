@@ -391,21 +391,3 @@ impl<R: PlaneDynamics, P: PlaneDynamics> SteppedPlant for Vehicle<R, P> {
         (self.roll.view(&state.0), self.pitch.view(&state.1))
     }
 }
-
-/// The linear pieces of a step's input, in time order: `(h, u0, u1)`, the input linear from
-/// `u0` to `u1` over `h`, split at the step's breakpoints (one-sided values at each).
-pub(crate) fn pieces(input: &StepInput<'_>, dt: f64, mut each: impl FnMut(f64, f64, f64)) {
-    let mut t = input.t0;
-    let mut u = input.start;
-    for bp in input.interior {
-        if bp.t > t {
-            each(bp.t - t, u, bp.before);
-            t = bp.t;
-        }
-        u = bp.after;
-    }
-    let end = input.t0 + dt;
-    if end > t {
-        each(end - t, u, input.end);
-    }
-}

@@ -23,7 +23,7 @@
 //! samples (`solver.shallow_step`), under the means of the deceleration and the chassis'
 //! tilt and rate over their step, the chassis taking their moment held meanwhile.
 
-use super::{PlaneDynamics, pieces};
+use super::PlaneDynamics;
 use crate::error::ParamError;
 
 use crate::input::Breakpoint;
@@ -215,7 +215,7 @@ impl PlaneDynamics for ShallowPlane {
         // The integrals of the deceleration, the chassis' tilt and its rate since the
         // liquids' last step.
         let mut impulse = 0.0;
-        pieces(input, dt, |h, u0, u1| impulse += 0.5 * h * (u0 + u1));
+        input.pieces(dt, |h, u0, u1| impulse += 0.5 * h * (u0 + u1));
         state.integrals[0] += impulse;
         state.integrals[1] += 0.5 * dt * (theta0 + state.chassis.y[2]);
         state.integrals[2] += 0.5 * dt * (rate0 + state.chassis.y[3]);

@@ -49,7 +49,8 @@ pub mod shallow;
 pub mod surge;
 pub mod tank;
 
-use motion::Motion;
+use crate::integrate::{Lerp, Schedule, Walled, rk4_step, walk};
+use motion::{Motion, NextBreakpoint};
 
 /// Refuses a walls' coefficient of restitution outside `[0, 1]` (an impact must not add
 /// energy).
@@ -113,12 +114,121 @@ fn effective((a_p, a_r): (f64, f64), gravity: f64) -> [f64; 3] {
 /// (rad/s).
 pub const REST_SPEED: f64 = 1e-3;
 
+/// A [`TankLiquid`] against its walls, with which of its coordinates rest on them: what
+/// [`walk`] steps.
+struct AgainstWalls<'l, L> {
+    liquid: &'l L,
+    limits: [f64; 2],
+}
+
+/// A tank liquid's state and which coordinates rest against their walls.
+type WalledState = ([f64; 4], [bool; 2]);
+
+impl<L: TankLiquid> Walled for AgainstWalls<'_, L> {
+    type State = WalledState;
+    type Input = [f64; 3];
+    const WALLS: usize = 2;
+
+    fn substep(
+        &self,
+        (s, resting): &WalledState,
+        h: f64,
+        g0: [f64; 3],
+        g1: [f64; 3],
+    ) -> WalledState {
+        let rate = |y: &[f64; 4], g: [f64; 3]| {
+            let mut rate = self.liquid.derivative(y, g);
+            for j in 0..2 {
+                // Pressed against its wall: no motion into it.
+                if resting[j] && rate[2 + j] * s[j].signum() >= 0.0 {
+                    rate[j] = 0.0;
+                    rate[2 + j] = 0.0;
+                }
+            }
+            rate
+        };
+        (rk4_step(s, h, (g0, g0.middle(g1), g1), rate), *resting)
+    }
+
+    fn past(&self, (s, resting): &WalledState, j: usize) -> bool {
+        !resting[j] && s[j].abs() > self.limits[j]
+    }
+
+    fn land(&self, (s, resting): &mut WalledState, j: usize, _uncut: &WalledState) {
+        s[j] = self.limits[j] * s[j].signum();
+        self.liquid.impact(s, j);
+        if s[2 + j].abs() < REST_SPEED {
+            s[2 + j] = 0.0;
+            resting[j] = true;
+        }
+    }
+
+    fn release(&self, (s, resting): &mut WalledState, g: [f64; 3]) {
+        for j in 0..2 {
+            if resting[j] {
+                let rate = self.liquid.derivative(s, g);
+                if rate[2 + j] * s[j].signum() < 0.0 {
+                    resting[j] = false;
+                }
+            }
+        }
+    }
+}
+
+/// The sub-steps of a tank's response: from the walk's time, at most `max_step` long, cut at
+/// the motion's breakpoints and at each sample, the inputs the motion's own (one-sided at a
+/// breakpoint). They run on one clock over the whole motion, not per sample: whether a flat
+/// surface's bounces in pitch end at rest can turn on one rounding, so the documented errors
+/// hold to this schedule (docs/model.md §16, "Stepping").
+struct MotionSubsteps<'m> {
+    motion: &'m Motion,
+    gravity: f64,
+    cuts: NextBreakpoint,
+    max_step: f64,
+    t: f64,
+    /// The sample the walk goes to.
+    t_end: f64,
+}
+
+impl MotionSubsteps<'_> {
+    fn g(&self, t: f64, after: bool) -> [f64; 3] {
+        effective(self.motion.at(t, after), self.gravity)
+    }
+}
+
+impl Schedule<[f64; 3]> for MotionSubsteps<'_> {
+    fn next(&mut self) -> Option<(f64, [f64; 3], [f64; 3])> {
+        if self.t >= self.t_end - 1e-12 {
+            return None;
+        }
+        let next_cut = self.cuts.after(self.t);
+        let h = (self.t_end - self.t)
+            .min(self.max_step)
+            .min(next_cut - self.t);
+        Some((h, self.g(self.t, true), self.g(self.t + h, false)))
+    }
+
+    fn within(&self, s: f64) -> [f64; 3] {
+        self.g(self.t + s, false)
+    }
+
+    fn stepped(&mut self, k: f64) -> [f64; 3] {
+        self.t += k;
+        self.g(self.t, true)
+    }
+
+    fn landed(&mut self, s: f64) {
+        self.t += s.max(1e-12);
+    }
+}
+
 /// The response of `liquid` to `motion`, sampled every `dt` from `t = 0` to the motion's
 /// end, integrated by RK4 in sub-steps of at most `max_step` (split at the motion's
-/// breakpoints, the inputs linear in between). The tank starts at rest with the motion's
-/// first inputs. A coordinate that crosses its wall inside a sub-step is stopped at the
-/// crossing (located by bisection) and takes the model's impact there; a rebound slower than
-/// [`REST_SPEED`] leaves it resting against the wall while the loads press it there.
+/// breakpoints, the inputs linear in between; [`MotionSubsteps`]). The tank starts at rest
+/// with the motion's first inputs. A coordinate that crosses its wall inside a sub-step is
+/// stopped at the crossing (located by bisection, [`walk`]) and takes the model's impact
+/// there; a rebound slower than [`REST_SPEED`] leaves it resting against the wall while the
+/// loads press it there.
 pub fn respond(
     liquid: &impl TankLiquid,
     motion: &Motion,
@@ -126,93 +236,34 @@ pub fn respond(
     dt: f64,
     max_step: f64,
 ) -> Vec<ResponseRow> {
-    let g_at = |t: f64, after: bool| effective(motion.at(t, after), gravity);
-    let mut s = liquid.rest(g_at(0.0, false));
-    let limits = liquid.limits();
-    let mut resting = [false; 2];
+    let walls = AgainstWalls {
+        liquid,
+        limits: liquid.limits(),
+    };
+    let mut schedule = MotionSubsteps {
+        motion,
+        gravity,
+        cuts: motion.next_breakpoints(),
+        max_step,
+        t: 0.0,
+        t_end: 0.0,
+    };
+    let mut state: WalledState = (liquid.rest(schedule.g(0.0, false)), [false; 2]);
     let n = (motion.duration() / dt).round() as usize;
-    let mut cuts = motion.next_breakpoints();
     let mut out = Vec::with_capacity(n + 1);
-    let sample = |s: &[f64; 4], t: f64, after: bool| {
-        let loads = liquid.loads(s, g_at(t, after));
+    let sample = |s: &[f64; 4], t: f64| {
+        let loads = liquid.loads(s, effective(motion.at(t, true), gravity));
         ResponseRow {
             t,
             force: loads.force,
             loads,
         }
     };
-    out.push(sample(&s, 0.0, true));
-    let mut t = 0.0;
-    let constrained = |rate: &mut [f64; 4], resting: &[bool; 2], s: &[f64; 4]| {
-        for j in 0..2 {
-            // Pressed against its wall: no motion into it.
-            if resting[j] && rate[2 + j] * s[j].signum() >= 0.0 {
-                rate[j] = 0.0;
-                rate[2 + j] = 0.0;
-            }
-        }
-    };
+    out.push(sample(&state.0, 0.0));
     for i in 1..=n {
-        let t_end = i as f64 * dt;
-        while t < t_end - 1e-12 {
-            let next_cut = cuts.after(t);
-            let h = (t_end - t).min(max_step).min(next_cut - t);
-            let (g0, g1) = (g_at(t, true), g_at(t + h, false));
-            let step = |s: &[f64; 4], h: f64, g_end: [f64; 3], resting: &[bool; 2]| {
-                let gm: [f64; 3] = std::array::from_fn(|k| 0.5 * (g0[k] + g_end[k]));
-                let add = |a: &[f64; 4], b: &[f64; 4], w: f64| -> [f64; 4] {
-                    std::array::from_fn(|k| a[k] + w * b[k])
-                };
-                let mut k1 = liquid.derivative(s, g0);
-                constrained(&mut k1, resting, s);
-                let mut k2 = liquid.derivative(&add(s, &k1, 0.5 * h), gm);
-                constrained(&mut k2, resting, s);
-                let mut k3 = liquid.derivative(&add(s, &k2, 0.5 * h), gm);
-                constrained(&mut k3, resting, s);
-                let mut k4 = liquid.derivative(&add(s, &k3, h), g_end);
-                constrained(&mut k4, resting, s);
-                std::array::from_fn(|k| {
-                    s[k] + h / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
-                })
-            };
-            let next = step(&s, h, g1, &resting);
-            // A wall crossed inside the sub-step: find the crossing by bisection on the
-            // step's length, step there, impact.
-            if let Some(j) = (0..2).find(|&j| !resting[j] && next[j].abs() > limits[j]) {
-                let (mut lo, mut hi) = (0.0, h);
-                for _ in 0..40 {
-                    let mid = 0.5 * (lo + hi);
-                    let g = g_at(t + mid, false);
-                    if step(&s, mid, g, &resting)[j].abs() > limits[j] {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                let g = g_at(t + lo, false);
-                s = step(&s, lo, g, &resting);
-                s[j] = limits[j] * s[j].signum();
-                liquid.impact(&mut s, j);
-                if s[2 + j].abs() < REST_SPEED {
-                    s[2 + j] = 0.0;
-                    resting[j] = true;
-                }
-                t += lo.max(1e-12);
-                continue;
-            }
-            s = next;
-            t += h;
-            // A resting coordinate leaves its wall when the loads pull it away.
-            for j in 0..2 {
-                if resting[j] {
-                    let rate = liquid.derivative(&s, g_at(t, true));
-                    if rate[2 + j] * s[j].signum() < 0.0 {
-                        resting[j] = false;
-                    }
-                }
-            }
-        }
-        out.push(sample(&s, t_end, true));
+        schedule.t_end = i as f64 * dt;
+        walk(&walls, &mut state, &mut schedule);
+        out.push(sample(&state.0, schedule.t_end));
     }
     out
 }
