@@ -16,6 +16,11 @@
 //! express the lanes directly but is not stable; fixed-size arrays in `#[inline(always)]`
 //! loops vectorise just as well.
 //!
+//! One plane's step in every lane is a [`kernel::LaneKernel`]: the exact step over all lanes
+//! at once where every lane has one, and the lagged scheme and RK4 lane by lane, each lane by
+//! its own single-run stepper (the lanes still share the inputs' gathering and the metrics).
+//! A vehicle with another liquid in a plane (`crate::coupled`) is not stepped in lanes yet.
+//!
 //! Only what is rare leaves the lanes: a step at which a breakpoint sets an input's value is
 //! set up lane by lane (and a lane whose step must be split is stepped by the single-run
 //! stepper); those steps are found from the breakpoints alone, before the samples arrive.
@@ -25,18 +30,19 @@
 
 use crate::error::SimError;
 use crate::input::{Breakpoint, Excitation};
-use crate::loads::axle_lltrs_of_magnitudes;
 use crate::plant::{Inputs, PlanarState, Plant};
 use crate::run::{
-    Axle, MetricsAccumulator, RunInProgress, RunMetrics, Simulator, SlowStep, WheelLift,
+    MetricsAccumulator, RunInProgress, RunMetrics, Simulator, SlowStep, WheelLift,
     check_breakpoints,
 };
 use crate::stepper::{PlaneState, PlaneStepper};
 use nalgebra::Vector4;
 
 mod kernel;
+mod metrics;
 mod overrides;
-use kernel::{ExactParts, LaneKernel, Lanes, lanes};
+use kernel::{Carried, ExactLanes, ExactOfOrder, LaneKernel, Lanes, PlaneLanes};
+use metrics::{LaneMetrics, LaneObservation};
 use overrides::{Override, overrides};
 
 /// Runs stepped together by [`Simulator::run_batch`].
@@ -50,214 +56,28 @@ pub use crate::dispatch::VectorUnit;
 /// in one loop.
 const BLOCK: usize = 64;
 
-/// Everything the lanes need, lane by lane: both planes and the load model.
+/// Everything the lanes need, lane by lane: both planes' steps, what the metrics read of
+/// the planes and the load model.
 #[derive(Clone, Copy)]
 #[repr(C, align(64))]
-struct LanePlant<const L: usize> {
-    roll: LaneKernel<L>,
-    pitch: LaneKernel<L>,
-    /// [`LoadModel::halves_and_transfers`]' constants: half the static axle loads, `1 / 2b`,
-    /// `|psi_f / T|` and `|(1 - psi_f) / T|`.
-    half_front_static: [f64; L],
-    half_rear_static: [f64; L],
-    half_inv_b: [f64; L],
-    front_share: [f64; L],
-    rear_share: [f64; L],
+struct LanePlant<'s, const L: usize> {
+    roll: PlaneLanes<'s, L>,
+    pitch: PlaneLanes<'s, L>,
+    observed: LaneObservation<L>,
+    /// The lanes' shared sample step, s.
+    dt: f64,
 }
 
-impl<const L: usize> LanePlant<L> {
-    /// The plant of lane `l` from `sims[l]`; `None` where the lanes cannot share a loop
-    /// (see [`LaneKernel::of`]).
-    fn of(sims: [&Simulator; L]) -> Option<Self> {
-        let roll = LaneKernel::of(sims.map(|s| &s.stepper.roll))?;
-        let pitch = LaneKernel::of(sims.map(|s| &s.stepper.pitch))?;
-        // The shares' magnitudes: the lanes need only the transfers' (see `LaneMetrics::add`).
-        let share = |k: usize| lanes(|l| sims[l].loads.factors()[k].abs());
-        let half = |k: usize| lanes(|l| sims[l].loads.halves()[k]);
-        Some(Self {
-            roll,
-            pitch,
-            half_front_static: half(0),
-            half_rear_static: half(1),
-            half_inv_b: half(2),
-            front_share: share(1),
-            rear_share: share(2),
-        })
-    }
-}
-
-/// The running metrics of every lane: the fields of the single-run accumulator, by lane.
-/// Indices and flags are held as `f64` (indices are exact below 2^53; flags are 0 or 1) so
-/// that every field has the width of the state and the loop over lanes vectorises.
-#[derive(Clone, Copy)]
-#[repr(C)]
-struct LaneMetrics<const L: usize> {
-    front_max: [f64; L],
-    rear_max: [f64; L],
-    /// The first sample index at which each axle's LLTR reached its maximum so far. The
-    /// single run's peak (the first sample at which `max(front, rear)` reached its maximum,
-    /// on the front axle where both are equal there) follows from these and the maxima
-    /// ([`LaneMetrics::peak`]); tracking it directly took a comparison of the two axles
-    /// and two more selections at every step.
-    front_peak_index: [f64; L],
-    rear_peak_index: [f64; L],
-    sum_front: [f64; L],
-    sum_rear: [f64; L],
-    sum_max: [f64; L],
-    /// Index of the first wheel lift on the front and on the rear axle, infinity while
-    /// none: the run's first lift is the smaller, on the front axle where both are equal
-    /// (the single run's order). A running minimum of the sample index, two operations a
-    /// step where tracking the first lift itself took about ten.
-    front_lift_index: [f64; L],
-    rear_lift_index: [f64; L],
-    slosh_roll: [f64; L],
-    slosh_pitch: [f64; L],
-    /// Smallest halves of the front and rear axle loads so far, N (doubled and divided by
-    /// the static loads once, when the lane is finished).
-    front_half_min: [f64; L],
-    rear_half_min: [f64; L],
-    /// The largest `|theta|` and `|phi|` of either plane after any step so far, rad. The
-    /// lane stayed inside the divergence bounds (`|theta| <= pi/2`, `|phi| <= pi`, tested
-    /// after every step of a single run) if these are inside them and its state is still
-    /// finite: a NaN, which a running maximum passes over, spreads to every component of
-    /// the state at the next step (`0 * NaN` is NaN) and stays there. Testing the bounds
-    /// once, at the end, takes half the operations of testing them at every step.
-    theta_abs_max: [f64; L],
-    phi_abs_max: [f64; L],
-}
-
-impl<const L: usize> LaneMetrics<L> {
-    fn new() -> Self {
+impl<'s, const L: usize> LanePlant<'s, L> {
+    /// The plant of lane `l` from `sims[l]` (which share their step, [`lanes_compatible`]).
+    fn of(sims: [&'s Simulator; L]) -> Self {
         Self {
-            front_max: [0.0; L],
-            rear_max: [0.0; L],
-            front_peak_index: [0.0; L],
-            rear_peak_index: [0.0; L],
-            sum_front: [0.0; L],
-            sum_rear: [0.0; L],
-            sum_max: [0.0; L],
-            front_lift_index: [f64::INFINITY; L],
-            rear_lift_index: [f64::INFINITY; L],
-            slosh_roll: [0.0; L],
-            slosh_pitch: [0.0; L],
-            front_half_min: [f64::INFINITY; L],
-            rear_half_min: [f64::INFINITY; L],
-            theta_abs_max: [0.0; L],
-            phi_abs_max: [0.0; L],
+            roll: PlaneLanes::of(sims.map(|s| &s.stepper.roll)),
+            pitch: PlaneLanes::of(sims.map(|s| &s.stepper.pitch)),
+            observed: LaneObservation::of(sims),
+            dt: sims[0].settings.dt,
         }
     }
-
-    /// Whether lane `l` stayed inside the divergence bounds after every step so far, given
-    /// its current state (see `theta_abs_max`).
-    fn in_bounds(&self, l: usize, roll: &Lanes<L>, pitch: &Lanes<L>) -> bool {
-        use std::f64::consts::{FRAC_PI_2, PI};
-        self.theta_abs_max[l] <= FRAC_PI_2
-            && self.phi_abs_max[l] <= PI
-            && roll.iter().chain(pitch).all(|c| c[l].is_finite())
-    }
-
-    /// Lane `l`'s largest `max(front, rear)`, the first sample index at which it was
-    /// reached, and the axle it was on, as the single run records them. Every LLTR is at
-    /// least 0 (a lane whose LLTR is NaN is rerun alone), so the maxima, which start at 0,
-    /// are the single run's, whose `best` starts at -1 so that the first sample sets it.
-    /// - An axle whose maximum is the larger reached the run's maximum first at its own
-    ///   peak index: the other axle never came as high.
-    /// - Where the maxima are equal, the run's peak is the earlier of the two indices, on
-    ///   the front axle where they are the same sample (the single run's `front >= rear`).
-    fn peak(&self, l: usize) -> (f64, usize, Axle) {
-        let (front, rear) = (self.front_max[l], self.rear_max[l]);
-        let (front_index, rear_index) = (self.front_peak_index[l], self.rear_peak_index[l]);
-        let on_front = front > rear || (front == rear && front_index <= rear_index);
-        if on_front {
-            (front, front_index as usize, Axle::Front)
-        } else {
-            (rear, rear_index as usize, Axle::Rear)
-        }
-    }
-
-    /// Lane `l`'s first wheel lift, as the single run records it.
-    fn first_lift(&self, l: usize) -> Option<(usize, Axle)> {
-        let (front, rear) = (self.front_lift_index[l], self.rear_lift_index[l]);
-        let index = front.min(rear);
-        (index != f64::INFINITY).then(|| (index as usize, axle(front <= rear)))
-    }
-
-    /// Adds sample `index` of every lane: the single run's `sample_values`, wheel forces,
-    /// `axle_lltrs` and accumulation, and the maxima its divergence test needs, lane by lane. The formulas are
-    /// written out here rather than called (calling `LoadModel::wheel_forces` per lane
-    /// measured slower); `tests/batch.rs` holds both copies to the same bits.
-    #[inline(always)]
-    fn add(&mut self, plant: &LanePlant<L>, index: f64, roll: &Lanes<L>, pitch: &Lanes<L>) {
-        for l in 0..L {
-            let (r, p) = (&plant.roll, &plant.pitch);
-            let roll_moment = r.stiffness[l] * roll[2][l] + r.damping[l] * roll[3][l];
-            let pitch_moment = p.stiffness[l] * pitch[2][l] + p.damping[l] * pitch[3][l];
-            let slosh_roll = if r.sloshing[l] == 1.0 {
-                (roll[0][l] - roll[2][l]).abs()
-            } else {
-                0.0
-            };
-            let slosh_pitch = if p.sloshing[l] == 1.0 {
-                (pitch[0][l] - pitch[2][l]).abs()
-            } else {
-                0.0
-            };
-            let half_inv_b = plant.half_inv_b[l];
-            let front_half = plant.half_front_static[l] + pitch_moment * half_inv_b;
-            let rear_half = plant.half_rear_static[l] - pitch_moment * half_inv_b;
-            self.front_half_min[l] = running_min(self.front_half_min[l], front_half);
-            self.rear_half_min[l] = running_min(self.rear_half_min[l], rear_half);
-            // Only the transfers' magnitudes matter here: `|s M| = |s| |M|` exactly, so one
-            // `abs` serves both axles (the shares are held as magnitudes).
-            let moment = roll_moment.abs();
-            let ([front, rear], [front_lift, rear_lift]) = axle_lltrs_of_magnitudes(
-                [front_half, rear_half],
-                [plant.front_share[l] * moment, plant.rear_share[l] * moment],
-            );
-            let front_higher = front > self.front_max[l];
-            let rear_higher = rear > self.rear_max[l];
-            self.front_peak_index[l] = if front_higher {
-                index
-            } else {
-                self.front_peak_index[l]
-            };
-            self.rear_peak_index[l] = if rear_higher {
-                index
-            } else {
-                self.rear_peak_index[l]
-            };
-            self.front_max[l] = running_max(self.front_max[l], front);
-            self.rear_max[l] = running_max(self.rear_max[l], rear);
-            let worst = running_max(front, rear);
-            self.sum_front[l] += front;
-            self.sum_rear[l] += rear;
-            self.sum_max[l] += worst;
-            let lift_at = |lift: bool| if lift { index } else { f64::INFINITY };
-            self.front_lift_index[l] = running_min(self.front_lift_index[l], lift_at(front_lift));
-            self.rear_lift_index[l] = running_min(self.rear_lift_index[l], lift_at(rear_lift));
-            self.slosh_roll[l] = running_max(self.slosh_roll[l], slosh_roll);
-            self.slosh_pitch[l] = running_max(self.slosh_pitch[l], slosh_pitch);
-            let theta = running_max(roll[2][l].abs(), pitch[2][l].abs());
-            let phi = running_max(roll[0][l].abs(), pitch[0][l].abs());
-            self.theta_abs_max[l] = running_max(self.theta_abs_max[l], theta);
-            self.phi_abs_max[l] = running_max(self.phi_abs_max[l], phi);
-        }
-    }
-}
-
-/// `m.max(x)` where `m` is not NaN (a running maximum, which starts from a number): one
-/// compare and selection, a single `vmaxpd`, where `f64::max` adds a test for NaN. A NaN `x`
-/// leaves `m`, as `f64::max` does. (A lane whose state or inputs are not finite is rerun
-/// alone in any case.)
-#[inline(always)]
-fn running_max(m: f64, x: f64) -> f64 {
-    if x > m { x } else { m }
-}
-
-/// `m.min(x)` where `m` is not NaN, as [`running_max`].
-#[inline(always)]
-fn running_min(m: f64, x: f64) -> f64 {
-    if x < m { x } else { m }
 }
 
 /// The lanes' states and metrics, each row on a cache line of its own (the loop loads and
@@ -268,16 +88,20 @@ struct LaneState<const L: usize> {
     roll: Lanes<L>,
     pitch: Lanes<L>,
     metrics: LaneMetrics<L>,
+    /// What each plane's step carries to the next (the lagged scheme's).
+    roll_carried: Carried<L>,
+    pitch_carried: Carried<L>,
 }
 
 /// Steps `0..steps` of a block; step `j` takes every lane from sample `first + j` to
 /// `first + j + 1`, with its roll input linear from the row before `roll_in[j]` to
 /// `roll_in[j]` (the samples, in lane order; the row before `roll_in[0]` is `before[0]`) and
-/// its pitch input likewise. The step's first row is carried from one step to the next in
-/// registers, so the block's rows are read where the producer left them, not copied first.
+/// its pitch input likewise. The planes' kernels are picked once for the block: the exact
+/// step with its first-order term known when compiled where both planes have it (the planes
+/// share their scheme, [`lanes_compatible`]), each plane's own lanes otherwise.
 #[inline(always)]
 fn advance_block<const L: usize>(
-    plant: &LanePlant<L>,
+    plant: &LanePlant<'_, L>,
     state: &mut LaneState<L>,
     before: [[f64; L]; 2],
     roll_in: &[[f64; L]],
@@ -285,39 +109,70 @@ fn advance_block<const L: usize>(
     first: usize,
     steps: usize,
 ) {
-    // The planes share their scheme ([`lanes_compatible`]), so their first-order term.
-    if plant.roll.first_order {
-        advance_block_of::<L, true>(plant, state, before, roll_in, pitch_in, first, steps)
-    } else {
-        advance_block_of::<L, false>(plant, state, before, roll_in, pitch_in, first, steps)
+    let block = (before, roll_in, pitch_in, first, steps);
+    match (&plant.roll, &plant.pitch) {
+        (PlaneLanes::Exact(r), PlaneLanes::Exact(p)) if r.first_order && p.first_order => {
+            advance_block_with(
+                &ExactOfOrder::<L, true>(r),
+                &ExactOfOrder::<L, true>(p),
+                plant,
+                state,
+                block,
+            )
+        }
+        (PlaneLanes::Exact(r), PlaneLanes::Exact(p)) if !r.first_order && !p.first_order => {
+            advance_block_with(
+                &ExactOfOrder::<L, false>(r),
+                &ExactOfOrder::<L, false>(p),
+                plant,
+                state,
+                block,
+            )
+        }
+        (r, p) => advance_block_with(r, p, plant, state, block),
     }
 }
 
-/// [`advance_block`] with the planes' first-order term known when compiled.
+/// A block of [`advance_block`]: `(before, roll_in, pitch_in, first, steps)`.
+type Block<'i, const L: usize> = ([[f64; L]; 2], &'i [[f64; L]], &'i [[f64; L]], usize, usize);
+
+/// [`advance_block`] with the roll kernel `roll` and the pitch kernel `pitch`. The step's
+/// first row is carried from one step to the next in registers, so the block's rows are read
+/// where the producer left them, not copied first.
 #[inline(always)]
-fn advance_block_of<const L: usize, const FIRST_ORDER: bool>(
-    plant: &LanePlant<L>,
+fn advance_block_with<const L: usize>(
+    roll: &impl LaneKernel<L>,
+    pitch: &impl LaneKernel<L>,
+    plant: &LanePlant<'_, L>,
     state: &mut LaneState<L>,
-    [mut roll_start, mut pitch_start]: [[f64; L]; 2],
-    roll_in: &[[f64; L]],
-    pitch_in: &[[f64; L]],
-    first: usize,
-    steps: usize,
+    ([mut roll_start, mut pitch_start], roll_in, pitch_in, first, steps): Block<'_, L>,
 ) {
     // One bounds check for the block rather than two per step and plane.
     let (roll_in, pitch_in) = (&roll_in[..steps], &pitch_in[..steps]);
     // The sample index as a float, counted rather than converted at every step (exact below
     // 2^53).
     let mut index = first as f64;
-    for (roll_end, pitch_end) in roll_in.iter().zip(pitch_in) {
-        plant
-            .roll
-            .step_of::<FIRST_ORDER>(&mut state.roll, &roll_start, roll_end);
-        plant
-            .pitch
-            .step_of::<FIRST_ORDER>(&mut state.pitch, &pitch_start, pitch_end);
+    for (j, (roll_end, pitch_end)) in roll_in.iter().zip(pitch_in).enumerate() {
+        // The step's time as the single run computes it (an exact step does not read it).
+        let t0 = (first + j) as f64 * plant.dt;
+        roll.step(
+            &mut state.roll,
+            &mut state.roll_carried,
+            t0,
+            &roll_start,
+            roll_end,
+        );
+        pitch.step(
+            &mut state.pitch,
+            &mut state.pitch_carried,
+            t0,
+            &pitch_start,
+            pitch_end,
+        );
         index += 1.0;
-        state.metrics.add(plant, index, &state.roll, &state.pitch);
+        state
+            .metrics
+            .add(&plant.observed, index, &state.roll, &state.pitch);
         (roll_start, pitch_start) = (*roll_end, *pitch_end);
     }
 }
@@ -344,7 +199,7 @@ pub fn recurrence_bound(
     roll: &[[f64; LANES]],
     pitch: &[[f64; LANES]],
 ) -> [[[f64; LANES]; 4]; 2] {
-    let kernel = |s: &PlaneStepper| LaneKernel::of([s; LANES]).expect("an exact scheme");
+    let kernel = |s: &PlaneStepper| ExactLanes::of([s; LANES]).expect("an exact scheme");
     let kernels = [kernel(&sim.stepper.roll), kernel(&sim.stepper.pitch)];
     let unit = match VectorUnit::detect() {
         VectorUnit::Avx512 => VectorUnit::Avx512,
@@ -358,7 +213,7 @@ pub fn recurrence_bound(
 
 #[inline(always)]
 fn recurrence(
-    [roll_kernel, pitch_kernel]: &[LaneKernel<LANES>; 2],
+    [roll_kernel, pitch_kernel]: &[ExactLanes<LANES>; 2],
     roll: &[[f64; LANES]],
     pitch: &[[f64; LANES]],
 ) -> [[[f64; LANES]; 4]; 2] {
@@ -410,7 +265,7 @@ fn recurrence(
 pub struct LaneFeed<'s, 'a> {
     /// Each lane's simulator (the same one in every lane of a grid's batch).
     sims: [&'s Simulator; LANES],
-    plant: LanePlant<LANES>,
+    plant: LanePlant<'s, LANES>,
     runs: [RunInProgress<'a, PlanarState>; LANES],
     overrides: [Vec<Override<'a>>; LANES],
     /// Each lane's next override, and the first step any of them is at.
@@ -437,12 +292,11 @@ pub struct LaneFeed<'s, 'a> {
 type StepSamples = ([f64; LANES], [f64; LANES]);
 
 impl Simulator {
-    /// Whether this simulator's runs can be stepped in lanes: the exact schemes can, the
-    /// lagged and RK4 schemes cannot.
+    /// Whether this simulator's runs can be stepped in lanes: those of the paper's planes
+    /// can, with any scheme (the exact ones in the lanes' arithmetic, the lagged scheme and
+    /// RK4 lane by lane); those of a vehicle with another liquid cannot yet.
     pub fn steps_in_lanes(&self) -> bool {
         self.vehicle.is_none()
-            && ExactParts::of(&self.stepper.roll).is_some()
-            && ExactParts::of(&self.stepper.pitch).is_some()
     }
 
     /// [`LANES`] runs of this simulator to be fed `samples` samples each (the shortest
@@ -457,9 +311,9 @@ impl Simulator {
     }
 }
 
-/// Whether runs of `sims` can share the lanes of one [`LaneFeed`]: every one has an exact
-/// scheme, and all have the same step and the same scheme (a lane's step must be its single
-/// run's, and the lanes share their sample times).
+/// Whether runs of `sims` can share the lanes of one [`LaneFeed`]: every one steps in lanes
+/// ([`Simulator::steps_in_lanes`]), and all have the same step and the same scheme (a lane's
+/// step must be its single run's, and the lanes share their sample times).
 pub fn lanes_compatible(sims: &[&Simulator]) -> bool {
     let Some(first) = sims.first() else {
         return false;
@@ -492,7 +346,7 @@ impl<'s, 'a> LaneFeed<'s, 'a> {
         {
             return None;
         }
-        let plant = LanePlant::of(sims)?;
+        let plant = LanePlant::of(sims);
         let steps = samples - 1;
         // The initial states follow from the first samples, when they arrive.
         let mut runs: [RunInProgress<'a, PlanarState>; LANES] =
@@ -510,6 +364,8 @@ impl<'s, 'a> LaneFeed<'s, 'a> {
                 roll: [[0.0; LANES]; 4],
                 pitch: [[0.0; LANES]; 4],
                 metrics: LaneMetrics::new(),
+                roll_carried: [nalgebra::Vector2::zeros(); LANES],
+                pitch_carried: [nalgebra::Vector2::zeros(); LANES],
             },
             samples_sum: [0.0; LANES],
             unit: VectorUnit::detect(),
@@ -557,9 +413,11 @@ impl<'a> LaneFeed<'_, 'a> {
         let state = &mut self.state;
         state.roll = column(std::array::from_fn(|l| self.runs[l].state.roll.y));
         state.pitch = column(std::array::from_fn(|l| self.runs[l].state.pitch.y));
+        state.roll_carried = std::array::from_fn(|l| self.runs[l].state.roll.lagged_input);
+        state.pitch_carried = std::array::from_fn(|l| self.runs[l].state.pitch.lagged_input);
         state
             .metrics
-            .add(&self.plant, 0.0, &state.roll, &state.pitch);
+            .add(&self.plant.observed, 0.0, &state.roll, &state.pitch);
         // `run` tests the bounds after each step, not at the initial state.
         state.metrics.theta_abs_max = [0.0; LANES];
         state.metrics.phi_abs_max = [0.0; LANES];
@@ -654,36 +512,57 @@ impl<'a> LaneFeed<'_, 'a> {
             overridden[l] = o;
         }
         let state = &mut self.state;
-        self.plant.roll.step(&mut state.roll, &roll.0, &roll.1);
-        self.plant.pitch.step(&mut state.pitch, &pitch.0, &pitch.1);
+        let t0 = i as f64 * self.plant.dt;
+        let plant = &self.plant;
+        plant.roll.step(
+            &mut state.roll,
+            &mut state.roll_carried,
+            t0,
+            &roll.0,
+            &roll.1,
+        );
+        plant.pitch.step(
+            &mut state.pitch,
+            &mut state.pitch_carried,
+            t0,
+            &pitch.0,
+            &pitch.1,
+        );
         for (l, o) in overridden.iter().enumerate() {
             let Some(o) = o.filter(|o| o.split) else {
                 continue;
             };
-            for (stepper, lanes_before, lanes_after, input) in [
+            for (stepper, (rows_before, carried_before), (rows, carried), input) in [
                 (
                     &self.sims[l].stepper.roll,
-                    &before.roll,
-                    &mut state.roll,
+                    (&before.roll, &before.roll_carried),
+                    (&mut state.roll, &mut state.roll_carried),
                     o.roll.input(roll_samples.0[l], roll_samples.1[l]),
                 ),
                 (
                     &self.sims[l].stepper.pitch,
-                    &before.pitch,
-                    &mut state.pitch,
+                    (&before.pitch, &before.pitch_carried),
+                    (&mut state.pitch, &mut state.pitch_carried),
                     o.pitch.input(pitch_samples.0[l], pitch_samples.1[l]),
                 ),
             ] {
-                let mut plane = PlaneState::at(Vector4::from_fn(|c, _| lanes_before[c][l]));
+                let mut plane = PlaneState {
+                    y: Vector4::from_fn(|c, _| rows_before[c][l]),
+                    lagged_input: carried_before[l],
+                };
                 stepper.advance(&mut plane, &input);
-                for (component, value) in lanes_after.iter_mut().zip(plane.y.iter()) {
+                for (component, value) in rows.iter_mut().zip(plane.y.iter()) {
                     component[l] = *value;
                 }
+                carried[l] = plane.lagged_input;
             }
         }
-        state
-            .metrics
-            .add(&self.plant, (i + 1) as f64, &state.roll, &state.pitch);
+        state.metrics.add(
+            &self.plant.observed,
+            (i + 1) as f64,
+            &state.roll,
+            &state.pitch,
+        );
         self.override_at = self.next_override();
     }
 
@@ -727,8 +606,14 @@ impl<'a> LaneFeed<'_, 'a> {
             return None;
         }
         let run = &mut self.runs[l];
-        run.state.roll.y = Vector4::from_fn(|c, _| self.state.roll[c][l]);
-        run.state.pitch.y = Vector4::from_fn(|c, _| self.state.pitch[c][l]);
+        run.state.roll = PlaneState {
+            y: Vector4::from_fn(|c, _| self.state.roll[c][l]),
+            lagged_input: self.state.roll_carried[l],
+        };
+        run.state.pitch = PlaneState {
+            y: Vector4::from_fn(|c, _| self.state.pitch[c][l]),
+            lagged_input: self.state.pitch_carried[l],
+        };
         let sim = self.sims[l];
         let dt = sim.settings.dt;
         let acc = &mut run.acc;
@@ -784,7 +669,8 @@ impl Simulator {
 /// Runs many input histories, run `k` with its own simulator `sims[k]` (each run of a random
 /// design has a plant of its own), [`LANES`] at a time: each gets exactly the metrics (to the
 /// bit) and the errors that `sims[k].run` gives it. A group of runs whose simulators are not
-/// [`lanes_compatible`] (another step or scheme, or a scheme with no lanes) runs one by one.
+/// [`lanes_compatible`] (another step or scheme, or a vehicle with other liquids) runs one by
+/// one.
 ///
 /// ```
 /// use slosh_core::batch::run_batch_of;
@@ -883,10 +769,6 @@ fn run_lanes(
             })
             .collect(),
     )
-}
-
-fn axle(front: bool) -> Axle {
-    if front { Axle::Front } else { Axle::Rear }
 }
 
 #[cfg(test)]

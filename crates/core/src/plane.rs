@@ -209,7 +209,7 @@ impl LinearPlane {
     /// Suspension moment `k theta + c theta'` of a state, N m.
     #[inline]
     pub fn suspension_moment(&self, y: &Vector4<f64>) -> f64 {
-        self.stiffness * y[2] + self.damping * y[3]
+        suspension_moment(self.stiffness, self.damping, y[2], y[3])
     }
 
     /// The liquid's absolute angle `phi` (for rigid cargo, frozen in the tank: `theta`), rad.
@@ -411,4 +411,11 @@ impl NonlinearPlane {
             }
         }
     }
+}
+
+/// The moment a plane's suspension carries, `k theta + c theta'`, N m: every plane's, a
+/// single run's or a lane's (`crate::batch`), so that they agree to the bit.
+#[inline(always)]
+pub(crate) fn suspension_moment(stiffness: f64, damping: f64, theta: f64, rate: f64) -> f64 {
+    stiffness * theta + damping * rate
 }

@@ -147,7 +147,12 @@ fn assert_batch_equals_single(sim: &Simulator, count: usize, gain: f64) {
 #[test]
 fn batched_runs_equal_single_runs_for_every_scheme_and_cargo() {
     for cargo in [Cargo::Sloshing, Cargo::Rigid] {
-        for scheme in [Scheme::ExactFoh, Scheme::ExactZoh, Scheme::Rk4] {
+        for scheme in [
+            Scheme::ExactFoh,
+            Scheme::ExactZoh,
+            Scheme::PaperLagged,
+            Scheme::Rk4,
+        ] {
             for split_kinks in [false, true] {
                 let sim = simulator(cargo, scheme, split_kinks);
                 assert_batch_equals_single(&sim, 2 * LANES + 3, 1.0);
@@ -183,17 +188,23 @@ fn own_plant(k: usize, scheme: Scheme) -> Simulator {
 
 /// Lanes with a plant each (a random design's batch) give every run the metrics of its own
 /// single run, bit for bit, with and without wheel lifts; simulators that cannot share lanes
-/// (another scheme in the group) fall back to single runs with the same results.
+/// (another scheme in the group) fall back to single runs with the same results. With the
+/// lagged scheme the design's rigid cargo has an exact step and its sloshing cargo none, so
+/// its lanes are stepped lane by lane.
 #[test]
 fn lanes_with_a_plant_each_equal_single_runs() {
-    for gain in [1.0, 3.0] {
+    for (scheme, gain) in [
+        (Scheme::ExactFoh, 1.0),
+        (Scheme::ExactFoh, 3.0),
+        (Scheme::PaperLagged, 1.0),
+    ] {
         let count = 2 * LANES + 3;
         let sims: Vec<Simulator> = (0..count)
             .map(|k| {
                 let scheme = if gain > 1.0 && k == LANES + 2 {
                     Scheme::Rk4
                 } else {
-                    Scheme::ExactFoh
+                    scheme
                 };
                 own_plant(k, scheme)
             })
@@ -251,7 +262,7 @@ fn batched_runs_with_wheel_lifts_equal_single_runs() {
 
 #[test]
 fn a_diverging_lane_gets_the_single_run_error_and_leaves_the_others_alone() {
-    // The paper's lagged scheme diverges on this plant; it runs alone (no lanes).
+    // The paper's lagged scheme diverges on this plant: its lanes are rerun alone for the error.
     let lagged = simulator(Cargo::Sloshing, Scheme::PaperLagged, false);
     assert_batch_equals_single(&lagged, 3, 1.0);
     // An exact run driven far outside the bounds diverges in its lane.

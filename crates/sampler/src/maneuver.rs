@@ -877,7 +877,7 @@ impl Maneuver {
 /// road or several, are marched and simulated side by side in SIMD lanes; the inputs of other
 /// manoeuvres (braking in a turn, constant speeds, traces) are generated one by one and
 /// simulated in lanes. Runs whose simulators cannot share lanes (another `dt` or scheme, or a
-/// scheme with no lanes) run one by one.
+/// vehicle with other liquids) run one by one.
 ///
 /// ```
 /// use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};

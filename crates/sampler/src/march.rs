@@ -868,7 +868,7 @@ pub(crate) fn march_and_simulate_lanes(
             .map(|(k, out)| alone(k, out))
             .collect();
     }
-    // Marched together, simulated one by one: for schemes with no lanes, or (below) inputs
+    // Marched together, simulated one by one: for simulators that cannot share lanes, or (below) inputs
     // that cannot go in lanes.
     let apart = |outs: &mut [&mut InputBuffers]| -> Vec<Result<RunMetrics, SimError>> {
         march_distance_lanes(paths, profiles, dt, outs);

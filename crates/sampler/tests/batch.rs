@@ -163,7 +163,7 @@ fn simulated_batches_equal_single_runs() {
             assert_simulated_batch_equals_single(&maneuver, &exact, 100 * count as u64, count);
         }
     }
-    // Zero-order hold, and the schemes that have no lanes.
+    // Zero-order hold, and the schemes stepped lane by lane (lagged, RK4).
     let maneuver = winding("paper-583m", 0.1249, 50.0);
     for scheme in [Scheme::ExactZoh, Scheme::PaperLagged, Scheme::Rk4] {
         assert_simulated_batch_equals_single(&maneuver, &simulator(1.0, scheme), 7, LANES);
@@ -223,7 +223,7 @@ fn own_run(k: usize) -> (Maneuver, Simulator) {
 /// `simulate_batch_of` gives each run, with its own manoeuvre and simulator, exactly what
 /// `generate` and its simulator's `run` give it: batches of random profiles on different
 /// roads and plants (marched in lanes), and batches that mix in a constant speed, a zero
-/// COV, a brake-in-turn run or a scheme with no lanes (generated one by one).
+/// COV, a brake-in-turn run or a run of another scheme (generated one by one).
 #[test]
 fn batches_with_a_manoeuvre_and_a_plant_per_run_equal_single_runs() {
     let mut brake = ManeuverSpec::new(ManeuverKind::BrakeInTurn);

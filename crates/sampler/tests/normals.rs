@@ -324,7 +324,7 @@ fn simulate_batch_equals_runs_generated_and_simulated_alone() {
 /// `simulate_batch_of` gives each run, with its own manoeuvre (factors on the mean speed, the
 /// speed COV and the road's radii, so profiles of different lengths share the lanes) and its own plant (a fill
 /// per run), exactly what `generate_on` and `Simulator::run` give it alone; a run outside the
-/// support and a batch with a run that has no lanes (the RK4 scheme) included.
+/// support and a batch with a run of another scheme (RK4), which cannot share the lanes, included.
 #[test]
 fn simulate_batch_of_equals_runs_with_their_own_manoeuvre_and_plant_alone() {
     use slosh_core::{Cargo, Preset, Scheme, Simulator, SolverSettings, TankerModel};

@@ -278,7 +278,8 @@ impl PlaneDynamics for BoundedPlane {
 
     #[inline]
     fn suspension_moment(&self, state: &BoundedState) -> f64 {
-        self.params.stiffness * state.y[2] + self.params.damping * state.y[3]
+        let p = &self.params;
+        crate::plane::suspension_moment(p.stiffness, p.damping, state.y[2], state.y[3])
     }
 
     #[inline]
