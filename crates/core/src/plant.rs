@@ -269,6 +269,7 @@ impl Plant for PlanarPlant {
         }
     }
 
+    #[inline(always)]
     fn observe(&self, state: &PlanarState) -> Observation {
         self.observe_planes(&state.roll.y, &state.pitch.y)
     }
