@@ -7,8 +7,8 @@ use slosh_core::coupled::{Liquids, PlaneDynamics, PlaneLiquid};
 use slosh_core::statics::Liquid;
 use slosh_core::stepper::StepInput;
 use slosh_core::{
-    Cargo, Channel, Excitation, History, Preset, RunMetrics, Scheme, Simulator, SloshModel,
-    SolverSettings, TankerModel,
+    Breakpoint, Cargo, Channel, Excitation, History, Preset, RunMetrics, Scheme, Simulator,
+    SloshModel, SolverSettings, TankerModel,
 };
 
 fn modal_model(fill: f64) -> TankerModel {
@@ -217,5 +217,72 @@ fn a_held_deceleration_pitches_the_chassis_where_the_exact_statics_put_it() {
             (mean - exact).abs() < 0.03 * (exact - frozen).abs().max(0.01 * exact.abs()),
             "fill {fill}: mean pitch {mean:.6e}, exact statics {exact:.6e}, frozen {frozen:.6e}"
         );
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+
+    /// Whatever the roof, the restitution, the sub-step and the input (a square pulse whose
+    /// jumps fall inside the sample steps), the bounded pendulum ends every step on or inside
+    /// its roof, with a finite state: the shared contact walk (`integrate::walk`) lands every
+    /// crossing, across breakpoints too.
+    #[test]
+    fn the_bounded_pendulum_ends_every_step_inside_its_roof(
+        limit in 0.08f64..0.5,
+        restitution in 0.0f64..=1.0,
+        amplitude in 1.0f64..6.0,
+        period in 1.0f64..5.0,
+        fine in proptest::bool::ANY,
+    ) {
+        let dt = 0.005;
+        let max_step = if fine { 0.001 } else { dt };
+        let plane = BoundedPlane::new(modal_model(0.5).roll, limit, restitution, dt, max_step);
+        // The pulse switches every half period, at times that are not on a sample.
+        let half = 0.5 * period + 0.0013;
+        let value = |t: f64| {
+            if (t / half).floor() as i64 % 2 == 0 {
+                amplitude
+            } else {
+                -amplitude
+            }
+        };
+        let mut state = plane.rest(value(0.0));
+        let mut widest = 0.0f64;
+        for i in 0..1600 {
+            let (t0, t1) = (i as f64 * dt, (i + 1) as f64 * dt);
+            let jump = ((t0 / half).floor() + 1.0) * half;
+            let interior = if jump < t1 {
+                vec![Breakpoint {
+                    t: jump,
+                    before: value(t0),
+                    after: value(t1),
+                }]
+            } else {
+                vec![]
+            };
+            let end = if interior.is_empty() { value(t0) } else { value(t1) };
+            let input = StepInput {
+                t0,
+                start: value(t0),
+                end,
+                interior: &interior,
+            };
+            plane.advance(&mut state, &input);
+            let relative = state.y[0] - state.y[2];
+            proptest::prop_assert!(
+                relative.abs() <= limit + 1e-12,
+                "step {}: {} past {}",
+                i,
+                relative,
+                limit
+            );
+            proptest::prop_assert!(plane.in_bounds(&state));
+            widest = widest.max(relative.abs());
+        }
+        // Where the held input alone tilts the surface past the roof, the roof is reached.
+        if amplitude / 9.81 > 1.2 * limit.tan() {
+            proptest::prop_assert!(widest > 0.999 * limit, "{} never near {}", widest, limit);
+        }
     }
 }
