@@ -167,7 +167,13 @@ impl PlaneDynamics for ExactPlane {
 
     #[inline]
     fn advance(&self, state: &mut PlaneState, input: &StepInput<'_>) {
-        self.stepper.advance(state, input);
+        // The exact step's `mul_add`s as FMA instructions where the CPU has them, whether or
+        // not this is inlined into the run loop's FMA build (the same bits as the library's
+        // `fma`, only faster).
+        crate::dispatch::fused(
+            #[inline(always)]
+            || self.stepper.advance(state, input),
+        );
     }
 
     #[inline]

@@ -211,7 +211,13 @@ impl PlaneDynamics for ShallowPlane {
             end: input.end + shift,
             interior: &interior,
         };
-        self.stepper.advance(&mut state.chassis, &shifted);
+        // Its exact step's `mul_add`s as FMA instructions where the CPU has them (the same
+        // bits as the library's `fma`, which this function, not inlined into the run loop's
+        // FMA build, would call otherwise).
+        crate::dispatch::fused(
+            #[inline(always)]
+            || self.stepper.advance(&mut state.chassis, &shifted),
+        );
         // The integrals of the deceleration, the chassis' tilt and its rate since the
         // liquids' last step.
         let mut impulse = 0.0;
