@@ -15,13 +15,16 @@
 //! * [`model`]: the validated, resolved tanker;
 //! * [`plane`]: linear state-space and nonlinear forms of one plane;
 //! * [`stepper`]: exact (first/zero-order hold), paper-lagged and RK4 steppers;
+//! * [`integrate`]: what every stepped model shares: one RK4 step, one walk of a step's input
+//!   along its breakpoints, one sub-stepping that locates contacts with walls;
 //! * [`loads`]: wheel forces and LLTR;
 //! * [`run`]: a run over an input history, per-step outputs and per-run metrics;
 //! * [`plant`]: the plant interface (equations apart from steppers) and the generic run loop's
 //!   traits;
 //! * [`coupled`]: the vehicle with a liquid chosen per plane (the bounded pendulum, shallow
 //!   water) behind the same run loop;
-//! * [`batch`]: many runs of one simulator stepped together in SIMD lanes;
+//! * [`batch`]: many runs of one simulator stepped together in SIMD lanes (one plane's step in
+//!   every lane a lane kernel);
 //! * [`geometry`], [`statics`]: the liquid of a compartment at any tilt, exact, and the
 //!   steady states and static rollover threshold of a tanker with such liquids;
 //! * [`dispatch`]: the one place where CPU features are chosen at run time.

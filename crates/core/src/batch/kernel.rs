@@ -15,8 +15,9 @@ pub(super) type Carried<const L: usize> = [Vector2<f64>; L];
 
 /// One plane's step in every lane: each lane's rows and carried values become exactly its
 /// single run's after the step (the same operations in the same order), so a batched run's
-/// metrics equal the single run's to the bit. A plane whose runs step another way (another
-/// liquid, another scheme) is one more implementor.
+/// metrics equal the single run's to the bit. A plane whose runs step another way is one more
+/// implementor; a vehicle's liquids (`crate::coupled`) are not yet, since what they carry
+/// (a resting flag, a shallow liquid's cells) is more than [`Carried`] holds.
 pub(super) trait LaneKernel<const L: usize> {
     /// One step of every lane from the sample time `t0`, lane `l`'s input linear from
     /// `start[l]` to `end[l]` with no breakpoint inside.
