@@ -16,7 +16,7 @@
 //! express the lanes directly but is not stable; fixed-size arrays in `#[inline(always)]`
 //! loops vectorise just as well.
 //!
-//! One plane's step in every lane is a [`kernel::LaneKernel`]: the exact step over all lanes
+//! One plane's step in every lane is a `LaneKernel` (`batch/kernel.rs`): the exact step over all lanes
 //! at once where every lane has one, and the lagged scheme and RK4 lane by lane, each lane by
 //! its own single-run stepper (the lanes still share the inputs' gathering and the metrics).
 //! A vehicle with another liquid in a plane (`crate::coupled`) is not stepped in lanes yet.

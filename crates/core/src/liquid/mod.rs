@@ -224,7 +224,7 @@ impl Schedule<[f64; 3]> for MotionSubsteps<'_> {
 
 /// The response of `liquid` to `motion`, sampled every `dt` from `t = 0` to the motion's
 /// end, integrated by RK4 in sub-steps of at most `max_step` (split at the motion's
-/// breakpoints, the inputs linear in between; [`MotionSubsteps`]). The tank starts at rest
+/// breakpoints, the inputs linear in between; `MotionSubsteps`). The tank starts at rest
 /// with the motion's first inputs. A coordinate that crosses its wall inside a sub-step is
 /// stopped at the crossing (located by bisection, [`walk`]) and takes the model's impact
 /// there; a rebound slower than [`REST_SPEED`] leaves it resting against the wall while the
