@@ -6,7 +6,7 @@
 //! [`Stepper`] advances a plant's state over one sample step of the manoeuvre's inputs.
 //! Everything above (the breakpoint walk, the loads, the metrics, the sinks, the lanes'
 //! feed, the runner's writers) is written once, against these two traits:
-//! [`crate::run::run_plant`] is the one run loop.
+//! `crate::run::run_plant` is the one run loop.
 //!
 //! The plants of this crate:
 //!
@@ -99,7 +99,7 @@ pub trait Stepper<P: Plant> {
     fn advance(&self, plant: &P, state: &mut P::State, inputs: &StepInputs<'_>);
 }
 
-/// A plant and its stepping as one: what the run loop ([`crate::run::run_plant`]) and the
+/// A plant and its stepping as one: what the run loop (`crate::run::run_plant`) and the
 /// metrics are written against. The state need not be `Copy` (a shallow-water liquid's
 /// cells live in it) nor two `Vector4` ([`SteppedPlant::planes`] is how time histories see
 /// it).

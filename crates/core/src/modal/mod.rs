@@ -5,7 +5,7 @@
 //! described by linear potential flow: `Laplace(phi) - k^2 phi = 0` in the liquid section,
 //! `d phi / dn = 0` on the wetted walls, `d phi / dz = lambda phi` on the free surface,
 //! `lambda = w^2 / g`. `k = 0` is the lateral (roll-plane) problem, `k = pi / l_c` the first
-//! longitudinal (pitch-plane) mode of a compartment of length `l_c`. [`fem`] solves it with
+//! longitudinal (pitch-plane) mode of a compartment of length `l_c`. `fem` solves it with
 //! high-order finite elements; this module turns the first mode of each plane into a
 //! pendulum (sloshing mass `m_1`, length `r_1 = 1 / lambda_1`, hinge height `z_1` above the
 //! tank axis) and a fixed mass `m_0 = m_l - m_1` at the height `z_0` that keeps the liquid's

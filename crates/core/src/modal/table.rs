@@ -47,7 +47,7 @@ pub struct FillTable {
 
 impl FillTable {
     /// Solves the modes at the [`NODES`] Chebyshev nodes (well under a second; the nodes are
-    /// solved on the calling pool's threads, see [`solve_nodes`]).
+    /// solved on the calling pool's threads, see `solve_nodes`).
     pub fn new(geometry: ModalGeometry) -> Result<Self, ModalError> {
         let beta = (
             segment_angle(FILL_RANGE.0) / 2.0,
