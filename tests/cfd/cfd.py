@@ -201,6 +201,26 @@ def foamfile(cls, obj, body, location=None):
             f"    class       {cls};\n{loc}    object      {obj};\n}}\n\n" + body + "\n")
 
 
+
+def cylinder_cells(p1, p2, radius):
+    """A topoSetDict selecting the cells inside the cylinder from the point `p1` to `p2`
+    (written as OpenFOAM reads them, "x y z") of `radius`: the cell set `tank`, which
+    subsetMesh keeps."""
+    return foamfile("dictionary", "topoSetDict", f"""
+actions
+(
+    {{
+        name    tank;
+        type    cellSet;
+        action  new;
+        source  cylinderToCell;
+        p1      ({p1});
+        p2      ({p2});
+        radius  {radius:.10g};
+    }}
+);
+""", "system")
+
 def vec(v):
     return "(" + " ".join(f"{x:.10g}" for x in v) + ")"
 
@@ -310,35 +330,12 @@ boundary
 mergePatchPairs ();
 """, "system"))
     if cyl:
-        w("system/topoSetDict", foamfile("dictionary", "topoSetDict", f"""
-actions
-(
-    {{
-        name    tank;
-        type    cellSet;
-        action  new;
-        source  cylinderToCell;
-        p1      ({-cg['L']:.10g} 0 0);
-        p2      ({cg['L']:.10g} 0 0);
-        radius  {cg['R']:.10g};
-    }}
-);
-""", "system"))
+        # The round wall: the cells inside the tank's cylinder, along x.
+        w("system/topoSetDict",
+          cylinder_cells(f"{-cg['L']:.10g} 0 0", f"{cg['L']:.10g} 0 0", cg['R']))
     if circle:
-        w("system/topoSetDict", foamfile("dictionary", "topoSetDict", f"""
-actions
-(
-    {{
-        name    tank;
-        type    cellSet;
-        action  new;
-        source  cylinderToCell;
-        p1      (0 0 {-THICK});
-        p2      (0 0 {THICK});
-        radius  {W / 2:.10g};
-    }}
-);
-""", "system"))
+        # The round section: the cells inside a cylinder along z through the slab.
+        w("system/topoSetDict", cylinder_cells(f"0 0 {-THICK}", f"0 0 {THICK}", W / 2))
 
     # ---- constant
     gx, gy, gz = effective_gravity(case)
