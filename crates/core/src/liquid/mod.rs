@@ -164,12 +164,13 @@ impl<L: TankLiquid> Walled for AgainstWalls<'_, L> {
     }
 
     fn release(&self, (s, resting): &mut WalledState, g: [f64; 3]) {
+        if !resting.contains(&true) {
+            return;
+        }
+        let rate = self.liquid.derivative(s, g);
         for j in 0..2 {
-            if resting[j] {
-                let rate = self.liquid.derivative(s, g);
-                if rate[2 + j] * s[j].signum() < 0.0 {
-                    resting[j] = false;
-                }
+            if resting[j] && rate[2 + j] * s[j].signum() < 0.0 {
+                resting[j] = false;
             }
         }
     }
