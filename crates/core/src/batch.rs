@@ -16,32 +16,33 @@
 //! express the lanes directly but is not stable; fixed-size arrays in `#[inline(always)]`
 //! loops vectorise just as well.
 //!
-//! One plane's step in every lane is a `LaneKernel` (`batch/kernel.rs`): the exact step over all lanes
-//! at once where every lane has one, and the lagged scheme and RK4 lane by lane, each lane by
-//! its own single-run stepper (the lanes still share the inputs' gathering and the metrics).
-//! A vehicle with another liquid in a plane (`crate::coupled`) is not stepped in lanes yet.
+//! One plane's step in every lane is a `LaneKernel` (`batch/kernel.rs`): the exact step over
+//! all lanes at once where every lane has the linear pendulum with an exact stepper, and any
+//! other plane lane by lane, each lane by its own single run's plane
+//! ([`crate::coupled::PlaneDynamics`]: the lagged scheme, RK4, the bounded pendulum, shallow
+//! water). The lanes still share the inputs' gathering and the metrics, and a new liquid
+//! model shares them with no code of its own; a faster kernel for it is one more
+//! implementor.
 //!
-//! Only what is rare leaves the lanes: a step at which a breakpoint sets an input's value is
-//! set up lane by lane (and a lane whose step must be split is stepped by the single-run
-//! stepper); those steps are found from the breakpoints alone, before the samples arrive.
+//! Only what is rare leaves the lanes: a step at which a breakpoint sets an input's value,
+//! or one inside it that a plane reads ([`crate::coupled::PlaneDynamics::splits`]), is taken
+//! lane by lane by each lane's single-run step; those steps are found from the breakpoints
+//! alone, before the samples arrive.
 //! Each run's samples past the shortest run's end are finished by [`Simulator::run`]'s own
 //! loop, and a lane that diverged or has a sample that is not finite is rerun on its own for
 //! its error.
 
+use crate::coupled::{PlaneModel, VehicleState};
 use crate::error::SimError;
 use crate::input::{Breakpoint, Excitation};
-use crate::plant::{Inputs, PlanarState, Plant};
-use crate::run::{
-    MetricsAccumulator, RunInProgress, RunMetrics, Simulator, SlowStep, WheelLift,
-    check_breakpoints,
-};
-use crate::stepper::{PlaneState, PlaneStepper};
-use nalgebra::Vector4;
+use crate::plant::{Inputs, SteppedPlant};
+use crate::run::{RunInProgress, RunMetrics, Simulator, WheelLift, check_breakpoints};
+use crate::stepper::StepInput;
 
 mod kernel;
 mod metrics;
 mod overrides;
-use kernel::{Carried, ExactLanes, ExactOfOrder, LaneKernel, Lanes, PlaneLanes};
+use kernel::{ExactLanes, ExactOfOrder, LaneKernel, PlaneKernel, PlaneLanes};
 use metrics::{LaneMetrics, LaneObservation};
 use overrides::{Override, overrides};
 
@@ -56,13 +57,13 @@ pub use crate::dispatch::VectorUnit;
 /// in one loop.
 const BLOCK: usize = 64;
 
-/// Everything the lanes need, lane by lane: both planes' steps, what the metrics read of
-/// the planes and the load model.
+/// Everything the lanes need, lane by lane: both planes' kernels (each with what the
+/// metrics read of its plane) and the load model.
 #[derive(Clone, Copy)]
 #[repr(C, align(64))]
 struct LanePlant<'s, const L: usize> {
-    roll: PlaneLanes<'s, L>,
-    pitch: PlaneLanes<'s, L>,
+    roll: PlaneKernel<'s, L>,
+    pitch: PlaneKernel<'s, L>,
     observed: LaneObservation<L>,
     /// The lanes' shared sample step, s.
     dt: f64,
@@ -71,9 +72,10 @@ struct LanePlant<'s, const L: usize> {
 impl<'s, const L: usize> LanePlant<'s, L> {
     /// The plant of lane `l` from `sims[l]` (which share their step, [`lanes_compatible`]).
     fn of(sims: [&'s Simulator; L]) -> Self {
+        let planes = |plane: fn(&Simulator) -> &PlaneModel| sims.map(plane);
         Self {
-            roll: PlaneLanes::of(sims.map(|s| &s.stepper.roll)),
-            pitch: PlaneLanes::of(sims.map(|s| &s.stepper.pitch)),
+            roll: PlaneKernel::of(planes(|s| &s.vehicle.roll)),
+            pitch: PlaneKernel::of(planes(|s| &s.vehicle.pitch)),
             observed: LaneObservation::of(sims),
             dt: sims[0].settings.dt,
         }
@@ -82,15 +84,12 @@ impl<'s, const L: usize> LanePlant<'s, L> {
 
 /// The lanes' states and metrics, each row on a cache line of its own (the loop loads and
 /// stores them at every step).
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 #[repr(C, align(64))]
 struct LaneState<const L: usize> {
-    roll: Lanes<L>,
-    pitch: Lanes<L>,
+    roll: PlaneLanes<L>,
+    pitch: PlaneLanes<L>,
     metrics: LaneMetrics<L>,
-    /// What each plane's step carries to the next (the lagged scheme's).
-    roll_carried: Carried<L>,
-    pitch_carried: Carried<L>,
 }
 
 /// Steps `0..steps` of a block; step `j` takes every lane from sample `first + j` to
@@ -109,25 +108,34 @@ fn advance_block<const L: usize>(
     first: usize,
     steps: usize,
 ) {
+    use PlaneKernel::Exact;
     let block = (before, roll_in, pitch_in, first, steps);
     match (&plant.roll, &plant.pitch) {
-        (PlaneLanes::Exact(r), PlaneLanes::Exact(p)) if r.first_order && p.first_order => {
-            advance_block_with(
-                &ExactOfOrder::<L, true>(r),
-                &ExactOfOrder::<L, true>(p),
-                plant,
-                state,
-                block,
-            )
-        }
-        (PlaneLanes::Exact(r), PlaneLanes::Exact(p)) if !r.first_order && !p.first_order => {
-            advance_block_with(
-                &ExactOfOrder::<L, false>(r),
-                &ExactOfOrder::<L, false>(p),
-                plant,
-                state,
-                block,
-            )
+        (
+            Exact {
+                lanes: r,
+                observed: ro,
+                ..
+            },
+            Exact {
+                lanes: p,
+                observed: po,
+                ..
+            },
+        ) if r.first_order == p.first_order => {
+            if r.first_order {
+                let kernels = (
+                    ExactOfOrder::<L, true>(r, ro),
+                    ExactOfOrder::<L, true>(p, po),
+                );
+                advance_block_with(&kernels.0, &kernels.1, plant, state, block)
+            } else {
+                let kernels = (
+                    ExactOfOrder::<L, false>(r, ro),
+                    ExactOfOrder::<L, false>(p, po),
+                );
+                advance_block_with(&kernels.0, &kernels.1, plant, state, block)
+            }
         }
         (r, p) => advance_block_with(r, p, plant, state, block),
     }
@@ -155,24 +163,11 @@ fn advance_block_with<const L: usize>(
     for (j, (roll_end, pitch_end)) in roll_in.iter().zip(pitch_in).enumerate() {
         // The step's time as the single run computes it (an exact step does not read it).
         let t0 = (first + j) as f64 * plant.dt;
-        roll.step(
-            &mut state.roll,
-            &mut state.roll_carried,
-            t0,
-            &roll_start,
-            roll_end,
-        );
-        pitch.step(
-            &mut state.pitch,
-            &mut state.pitch_carried,
-            t0,
-            &pitch_start,
-            pitch_end,
-        );
+        roll.step(&mut state.roll, t0, &roll_start, roll_end);
+        pitch.step(&mut state.pitch, t0, &pitch_start, pitch_end);
         index += 1.0;
-        state
-            .metrics
-            .add(&plant.observed, index, &state.roll, &state.pitch);
+        let seen = (roll.seen(&state.roll), pitch.seen(&state.pitch));
+        state.metrics.add(&plant.observed, index, &seen.0, &seen.1);
         (roll_start, pitch_start) = (*roll_end, *pitch_end);
     }
 }
@@ -181,7 +176,8 @@ fn advance_block_with<const L: usize>(
 /// over inputs already in lane order (`roll[n][l]`: sample `n` of run `l`), compiled as the
 /// batched runs are: what no batched run can beat, since it leaves out the inputs, loads,
 /// LLTR and metrics. Returns the final states (`[roll; pitch]`, by component and lane).
-/// Panics for the lagged and RK4 schemes, which have no exact step.
+/// Panics for the lagged and RK4 schemes, which have no exact step, and for other liquids
+/// than the linear pendulum.
 ///
 /// ```
 /// use slosh_core::batch::{LANES, recurrence_bound};
@@ -199,8 +195,13 @@ pub fn recurrence_bound(
     roll: &[[f64; LANES]],
     pitch: &[[f64; LANES]],
 ) -> [[[f64; LANES]; 4]; 2] {
-    let kernel = |s: &PlaneStepper| ExactLanes::of([s; LANES]).expect("an exact scheme");
-    let kernels = [kernel(&sim.stepper.roll), kernel(&sim.stepper.pitch)];
+    let kernel = |plane: &PlaneModel| {
+        let PlaneModel::Exact(plane) = plane else {
+            panic!("the linear pendulum");
+        };
+        ExactLanes::of([&plane.stepper; LANES]).expect("an exact scheme")
+    };
+    let kernels = [kernel(&sim.vehicle.roll), kernel(&sim.vehicle.pitch)];
     let unit = match VectorUnit::detect() {
         VectorUnit::Avx512 => VectorUnit::Avx512,
         _ => VectorUnit::Baseline,
@@ -266,7 +267,7 @@ pub struct LaneFeed<'s, 'a> {
     /// Each lane's simulator (the same one in every lane of a grid's batch).
     sims: [&'s Simulator; LANES],
     plant: LanePlant<'s, LANES>,
-    runs: [RunInProgress<'a, PlanarState>; LANES],
+    runs: [RunInProgress<'a, VehicleState>; LANES],
     overrides: [Vec<Override<'a>>; LANES],
     /// Each lane's next override, and the first step any of them is at.
     next: [usize; LANES],
@@ -292,13 +293,6 @@ pub struct LaneFeed<'s, 'a> {
 type StepSamples = ([f64; LANES], [f64; LANES]);
 
 impl Simulator {
-    /// Whether this simulator's runs can be stepped in lanes: those of the paper's planes
-    /// can, with any scheme (the exact ones in the lanes' arithmetic, the lagged scheme and
-    /// RK4 lane by lane); those of a vehicle with another liquid cannot yet.
-    pub fn steps_in_lanes(&self) -> bool {
-        self.vehicle.is_none()
-    }
-
     /// [`LANES`] runs of this simulator to be fed `samples` samples each (the shortest
     /// run's count), lane `l` with the roll and pitch breakpoints `breakpoints[l]`: the
     /// [`LaneFeed::new`] of this simulator in every lane.
@@ -311,9 +305,10 @@ impl Simulator {
     }
 }
 
-/// Whether runs of `sims` can share the lanes of one [`LaneFeed`]: every one steps in lanes
-/// ([`Simulator::steps_in_lanes`]), and all have the same step and the same scheme (a lane's
-/// step must be its single run's, and the lanes share their sample times).
+/// Whether runs of `sims` can share the lanes of one [`LaneFeed`]: all have the same step
+/// and the same scheme (a lane's step must be its single run's, and the lanes share their
+/// sample times). Any liquids can: a plane whose lanes are not all exact linear pendulums
+/// is stepped lane by lane.
 pub fn lanes_compatible(sims: &[&Simulator]) -> bool {
     let Some(first) = sims.first() else {
         return false;
@@ -322,7 +317,7 @@ pub fn lanes_compatible(sims: &[&Simulator]) -> bool {
         s.settings.dt.to_bits() == first.settings.dt.to_bits()
             && s.settings.scheme == first.settings.scheme
     };
-    sims.iter().all(|s| s.steps_in_lanes() && same(s))
+    sims.iter().all(|s| same(s))
 }
 
 impl<'s, 'a> LaneFeed<'s, 'a> {
@@ -349,7 +344,7 @@ impl<'s, 'a> LaneFeed<'s, 'a> {
         let plant = LanePlant::of(sims);
         let steps = samples - 1;
         // The initial states follow from the first samples, when they arrive.
-        let mut runs: [RunInProgress<'a, PlanarState>; LANES] =
+        let mut runs: [RunInProgress<'a, VehicleState>; LANES] =
             std::array::from_fn(|l| sims[l].start_at([0.0, 0.0], breakpoints[l]));
         let overrides: [Vec<Override<'a>>; LANES] =
             std::array::from_fn(|l| overrides(sims[l], &mut runs[l], steps));
@@ -361,11 +356,9 @@ impl<'s, 'a> LaneFeed<'s, 'a> {
             next: [0; LANES],
             override_at: usize::MAX,
             state: LaneState {
-                roll: [[0.0; LANES]; 4],
-                pitch: [[0.0; LANES]; 4],
+                roll: plant.roll.lanes(Vec::new()),
+                pitch: plant.pitch.lanes(Vec::new()),
                 metrics: LaneMetrics::new(),
-                roll_carried: [nalgebra::Vector2::zeros(); LANES],
-                pitch_carried: [nalgebra::Vector2::zeros(); LANES],
             },
             samples_sum: [0.0; LANES],
             unit: VectorUnit::detect(),
@@ -400,24 +393,25 @@ impl<'a> LaneFeed<'_, 'a> {
 
     /// The first samples: every lane starts in equilibrium with them, as `run` does.
     fn begin(&mut self, roll: &[f64; LANES], pitch: &[f64; LANES]) {
-        for (l, run) in self.runs.iter_mut().enumerate() {
-            let sim = self.sims[l];
-            run.state = sim.plant.rest(Inputs {
+        let (mut roll_states, mut pitch_states) = (Vec::new(), Vec::new());
+        for (l, sim) in self.sims.iter().enumerate() {
+            let (r, p) = sim.vehicle.rest(Inputs {
                 roll: roll[l],
                 pitch: pitch[l],
             });
+            roll_states.push(r);
+            pitch_states.push(p);
         }
-        let column = |y: [Vector4<f64>; LANES]| -> Lanes<LANES> {
-            std::array::from_fn(|c| std::array::from_fn(|l| y[l][c]))
-        };
         let state = &mut self.state;
-        state.roll = column(std::array::from_fn(|l| self.runs[l].state.roll.y));
-        state.pitch = column(std::array::from_fn(|l| self.runs[l].state.pitch.y));
-        state.roll_carried = std::array::from_fn(|l| self.runs[l].state.roll.lagged_input);
-        state.pitch_carried = std::array::from_fn(|l| self.runs[l].state.pitch.lagged_input);
+        state.roll = self.plant.roll.lanes(roll_states);
+        state.pitch = self.plant.pitch.lanes(pitch_states);
+        let seen = (
+            self.plant.roll.seen(&state.roll),
+            self.plant.pitch.seen(&state.pitch),
+        );
         state
             .metrics
-            .add(&self.plant.observed, 0.0, &state.roll, &state.pitch);
+            .add(&self.plant.observed, 0.0, &seen.0, &seen.1);
         // `run` tests the bounds after each step, not at the initial state.
         state.metrics.theta_abs_max = [0.0; LANES];
         state.metrics.phi_abs_max = [0.0; LANES];
@@ -490,79 +484,40 @@ impl<'a> LaneFeed<'_, 'a> {
     }
 
     /// Step `i`, from the samples `roll_samples` and `pitch_samples` (at its start and its
-    /// end, by lane), at which some lane has an override: every lane steps with its own
-    /// input, then the single-run stepper redoes the step of a lane that must split it. Rare,
-    /// so kept out of the blocks' loop (and compiled for the baseline).
+    /// end, by lane), at which some lane has an override: every lane steps alone by its
+    /// single run's step, with the input its breakpoints make (breakpoints inside the step
+    /// and all). Rare, so kept out of the blocks' loop (and compiled for the baseline).
     #[inline(never)]
     fn override_step(&mut self, i: usize, roll_samples: StepSamples, pitch_samples: StepSamples) {
-        let before = self.state;
-        let (mut roll, mut pitch) = (roll_samples, pitch_samples);
-        let mut overridden: [Option<&Override<'a>>; LANES] = [None; LANES];
+        let t0 = i as f64 * self.plant.dt;
+        let plain = |(start, end): StepSamples, l: usize| StepInput {
+            t0,
+            start: start[l],
+            end: end[l],
+            interior: &[],
+        };
         for l in 0..LANES {
-            let o = self.overrides[l].get(self.next[l]).filter(|o| o.step == i);
-            if let Some(o) = o {
-                self.next[l] += 1;
-                let input = |s: &SlowStep<'_>, (start, end): &mut ([f64; LANES], [f64; LANES])| {
-                    let given = s.input(start[l], end[l]);
-                    (start[l], end[l]) = (given.start, given.end);
-                };
-                input(&o.roll, &mut roll);
-                input(&o.pitch, &mut pitch);
-            }
-            overridden[l] = o;
+            let (roll, pitch) = match self.overrides[l].get(self.next[l]).filter(|o| o.step == i) {
+                Some(o) => {
+                    self.next[l] += 1;
+                    (
+                        o.roll.input(roll_samples.0[l], roll_samples.1[l]),
+                        o.pitch.input(pitch_samples.0[l], pitch_samples.1[l]),
+                    )
+                }
+                None => (plain(roll_samples, l), plain(pitch_samples, l)),
+            };
+            self.plant.roll.step_lane(&mut self.state.roll, l, &roll);
+            self.plant.pitch.step_lane(&mut self.state.pitch, l, &pitch);
         }
         let state = &mut self.state;
-        let t0 = i as f64 * self.plant.dt;
-        let plant = &self.plant;
-        plant.roll.step(
-            &mut state.roll,
-            &mut state.roll_carried,
-            t0,
-            &roll.0,
-            &roll.1,
+        let seen = (
+            self.plant.roll.seen(&state.roll),
+            self.plant.pitch.seen(&state.pitch),
         );
-        plant.pitch.step(
-            &mut state.pitch,
-            &mut state.pitch_carried,
-            t0,
-            &pitch.0,
-            &pitch.1,
-        );
-        for (l, o) in overridden.iter().enumerate() {
-            let Some(o) = o.filter(|o| o.split) else {
-                continue;
-            };
-            for (stepper, (rows_before, carried_before), (rows, carried), input) in [
-                (
-                    &self.sims[l].stepper.roll,
-                    (&before.roll, &before.roll_carried),
-                    (&mut state.roll, &mut state.roll_carried),
-                    o.roll.input(roll_samples.0[l], roll_samples.1[l]),
-                ),
-                (
-                    &self.sims[l].stepper.pitch,
-                    (&before.pitch, &before.pitch_carried),
-                    (&mut state.pitch, &mut state.pitch_carried),
-                    o.pitch.input(pitch_samples.0[l], pitch_samples.1[l]),
-                ),
-            ] {
-                let mut plane = PlaneState {
-                    y: Vector4::from_fn(|c, _| rows_before[c][l]),
-                    lagged_input: carried_before[l],
-                };
-                stepper.advance(&mut plane, &input);
-                for (component, value) in rows.iter_mut().zip(plane.y.iter()) {
-                    component[l] = *value;
-                }
-                carried[l] = plane.lagged_input;
-            }
-        }
-        state.metrics.add(
-            &self.plant.observed,
-            (i + 1) as f64,
-            &state.roll,
-            &state.pitch,
-        );
+        state
+            .metrics
+            .add(&self.plant.observed, (i + 1) as f64, &seen.0, &seen.1);
         self.override_at = self.next_override();
     }
 
@@ -598,22 +553,20 @@ impl<'a> LaneFeed<'_, 'a> {
         let tails_finite = [roll, pitch]
             .iter()
             .all(|samples| samples[self.samples..].iter().all(|v| v.is_finite()));
-        let m = &self.state.metrics;
-        if !m.in_bounds(l, &self.state.roll, &self.state.pitch)
+        let (m, state) = (&self.state.metrics, &self.state);
+        if !m.in_bounds(l)
+            || !state.roll.finite(l)
+            || !state.pitch.finite(l)
             || !self.samples_sum[l].is_finite()
             || !tails_finite
         {
             return None;
         }
         let run = &mut self.runs[l];
-        run.state.roll = PlaneState {
-            y: Vector4::from_fn(|c, _| self.state.roll[c][l]),
-            lagged_input: self.state.roll_carried[l],
-        };
-        run.state.pitch = PlaneState {
-            y: Vector4::from_fn(|c, _| self.state.pitch[c][l]),
-            lagged_input: self.state.pitch_carried[l],
-        };
+        run.state = (
+            self.plant.roll.state(&state.roll, l),
+            self.plant.pitch.state(&state.pitch, l),
+        );
         let sim = self.sims[l];
         let dt = sim.settings.dt;
         let acc = &mut run.acc;
@@ -633,9 +586,7 @@ impl<'a> LaneFeed<'_, 'a> {
         acc.front_half_min = m.front_half_min[l];
         acc.rear_half_min = m.rear_half_min[l];
         let tail = self.samples - 1..n - 1;
-        Some(sim.continue_run(run, exc, tail, &mut ()).map(|()| {
-            std::mem::replace(&mut run.acc, MetricsAccumulator::new()).finish(n, dt, &sim.loads)
-        }))
+        Some(sim.finish_run(run, exc, tail, &mut ()))
     }
 }
 
@@ -669,8 +620,7 @@ impl Simulator {
 /// Runs many input histories, run `k` with its own simulator `sims[k]` (each run of a random
 /// design has a plant of its own), [`LANES`] at a time: each gets exactly the metrics (to the
 /// bit) and the errors that `sims[k].run` gives it. A group of runs whose simulators are not
-/// [`lanes_compatible`] (another step or scheme, or a vehicle with other liquids) runs one by
-/// one.
+/// [`lanes_compatible`] (another step or scheme) runs one by one.
 ///
 /// ```
 /// use slosh_core::batch::run_batch_of;

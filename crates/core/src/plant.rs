@@ -3,10 +3,12 @@
 //! In the manner of diffsol's `OdeEquations`, a [`Plant`] says what its state is, where it
 //! rests under constant inputs, how fast it changes ([`Plant::derivative`], for any
 //! integrator) and what the loads and metrics read of it ([`Plant::observe`]); a
-//! [`Stepper`] advances a plant's state over one sample step of the manoeuvre's inputs.
-//! Everything above (the breakpoint walk, the loads, the metrics, the sinks, the lanes'
-//! feed, the runner's writers) is written once, against these two traits:
-//! `crate::run::run_plant` is the one run loop.
+//! [`Stepper`] advances a plant's state over one sample step of the manoeuvre's inputs;
+//! [`SteppedPlant`] is the two as one. Everything above (the breakpoint walk, the loads, the
+//! metrics, the sinks, the runner's writers) is written once, against [`SteppedPlant`]:
+//! `crate::run::run_plant` is the one run loop. A [`crate::Simulator`] steps one stepped
+//! plant, [`crate::coupled::Vehicle`] (a chassis with its liquid in each plane, the paper's
+//! linear pendulums among them), and its SIMD lanes (`crate::batch`) step the same planes.
 //!
 //! The plants of this crate:
 //!
@@ -17,7 +19,8 @@
 //!   nonlinear planes, gathered as [`PlanarStepper`];
 //!
 //! and the generic [`Rk4`] steps any plant through its [`Plant::derivative`], which the
-//! shared test harness uses as an independent integrator for every plant.
+//! shared test harness uses as an independent integrator for every plant. (The simulator's
+//! vehicle holds the same planes and steppers, plane by plane: [`crate::coupled::ExactPlane`].)
 //!
 //! ```
 //! use slosh_core::plant::{Inputs, Plant, PlanarPlant};

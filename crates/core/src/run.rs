@@ -1,14 +1,12 @@
 //! One run of a given input history: both planes stepped side by side, loads and LLTR at
 //! every sample, per-run metrics, and optional per-step output into a caller's sink.
 
-use crate::coupled::{Liquids, Vehicle};
+use crate::coupled::{Liquids, PlaneDynamics, Vehicle, VehicleState};
 use crate::error::{ParamError, Plane, SimError, positive};
 use crate::input::{Breakpoint, Excitation};
 use crate::loads::{LoadModel, WheelForces, axle_lltrs, wheel_forces_of};
 use crate::model::TankerModel;
-use crate::plant::{
-    Inputs, Observation, PlanarPlant, PlanarState, PlanarStepper, StepInputs, Stepped, SteppedPlant,
-};
+use crate::plant::{Inputs, Observation, StepInputs, SteppedPlant};
 use crate::stepper::{PlaneStepper, Scheme, StepInput, lagged_amplification_factor};
 use nalgebra::Vector4;
 
@@ -222,12 +220,10 @@ pub struct RunMetrics {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Simulator {
     pub(crate) settings: SolverSettings,
-    pub(crate) plant: PlanarPlant,
-    pub(crate) stepper: PlanarStepper,
+    /// The plant every run steps: the linear pendulums of the settings' scheme, or the
+    /// liquids the settings chose.
+    pub(crate) vehicle: Vehicle,
     pub(crate) loads: LoadModel,
-    /// The vehicle with the liquids the settings chose, where they are not both the linear
-    /// pendulums (whose plant is `plant`, stepped by `stepper`, in lanes too).
-    pub(crate) vehicle: Option<Box<Vehicle>>,
     hint: String,
 }
 
@@ -258,27 +254,18 @@ impl Simulator {
         } else {
             String::new()
         };
-        let vehicle = if settings.liquids.is_linear() || model.cargo == crate::Cargo::Rigid {
-            settings.liquids.validate()?;
-            None
-        } else {
-            Some(Box::new(Vehicle::of(
-                model,
-                settings.liquids,
-                settings.dt,
-                settings.liquid_step,
-                settings.shallow_step,
-                settings.shallow_cells,
-            )?))
-        };
+        let vehicle = Vehicle::of(
+            model,
+            settings.liquids,
+            [stepper(&model.roll), stepper(&model.pitch)],
+            settings.dt,
+            settings.liquid_step,
+            settings.shallow_step,
+            settings.shallow_cells,
+        )?;
         Ok(Self {
             vehicle,
             settings,
-            plant: PlanarPlant::of(model),
-            stepper: PlanarStepper {
-                roll: stepper(&model.roll),
-                pitch: stepper(&model.pitch),
-            },
             loads: model.loads,
             hint,
         })
@@ -289,28 +276,10 @@ impl Simulator {
         &self.settings
     }
 
-    /// The plant this simulator steps.
-    pub fn plant(&self) -> &PlanarPlant {
-        &self.plant
-    }
-
-    /// The stepper it steps the plant with.
-    pub fn stepper(&self) -> &PlanarStepper {
-        &self.stepper
-    }
-
-    /// The vehicle with the liquids the settings chose, if they are not both the linear
-    /// pendulums (then [`Self::plant`] and [`Self::stepper`] are what runs).
-    pub fn vehicle(&self) -> Option<&Vehicle> {
-        self.vehicle.as_deref()
-    }
-
-    /// The planar plant with its stepper, as one.
-    pub(crate) fn planar(&self) -> Stepped<'_, PlanarPlant, PlanarStepper> {
-        Stepped {
-            plant: &self.plant,
-            stepper: &self.stepper,
-        }
+    /// The vehicle every run steps: each plane's chassis with its liquid (the linear
+    /// pendulums, stepped by the settings' scheme, unless the settings chose others).
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
     }
 
     /// Runs one input history. The plant starts at rest with the first samples.
@@ -323,44 +292,13 @@ impl Simulator {
     ) -> Result<RunMetrics, SimError> {
         let n = exc.roll.samples.len();
         self.check(exc)?;
-        if let Some(vehicle) = self.vehicle.as_deref() {
-            let mut run = RunInProgress::at_rest(
-                vehicle,
-                Inputs {
-                    roll: exc.roll.samples[0],
-                    pitch: exc.pitch.samples[0],
-                },
-                [exc.roll.breakpoints, exc.pitch.breakpoints],
-                self.settings.dt,
-            );
-            run.acc
-                .sample(vehicle, &self.loads, 0, 0.0, &run.state, sink);
-            // As the planar runs: `mul_add` as FMA instructions where the CPU has them.
-            crate::dispatch::fused(
-                #[inline(always)]
-                || run_plant(vehicle, &self.loads, &mut run, exc, 0..n - 1, sink),
-            )
-            .map_err(|e| self.diverged(e))?;
-            let mut metrics = run.acc.finish(n, self.settings.dt, &self.loads);
-            let [roll, pitch] = vehicle.linear_planes();
-            metrics.outside_linear_range = (roll
-                && metrics.slosh_angle_roll_max > LINEAR_RANGE_LIMIT)
-                || (pitch && metrics.slosh_angle_pitch_max > LINEAR_RANGE_LIMIT);
-            return Ok(metrics);
-        }
-        let mut run = self.start(exc);
-        run.acc
-            .sample(&self.planar(), &self.loads, 0, 0.0, &run.state, sink);
-        self.continue_run(&mut run, exc, 0..n - 1, sink)?;
-        Ok(run.acc.finish(n, self.settings.dt, &self.loads))
-    }
-
-    /// A run of `exc` at its initial state, before its first sample is recorded.
-    pub(crate) fn start<'a>(&self, exc: &Excitation<'a>) -> RunInProgress<'a, PlanarState> {
-        self.start_at(
+        let mut run = self.start_at(
             [exc.roll.samples[0], exc.pitch.samples[0]],
             [exc.roll.breakpoints, exc.pitch.breakpoints],
-        )
+        );
+        run.acc
+            .sample(&self.vehicle, &self.loads, 0, 0.0, &run.state, sink);
+        self.finish_run(&mut run, exc, 0..n - 1, sink)
     }
 
     /// A run at rest with its first samples `[roll, pitch]`, with its channels'
@@ -369,9 +307,9 @@ impl Simulator {
         &self,
         [roll, pitch]: [f64; 2],
         breakpoints: [&'a [Breakpoint]; 2],
-    ) -> RunInProgress<'a, PlanarState> {
+    ) -> RunInProgress<'a, VehicleState> {
         RunInProgress::at_rest(
-            &self.planar(),
+            &self.vehicle,
             Inputs { roll, pitch },
             breakpoints,
             self.settings.dt,
@@ -379,10 +317,41 @@ impl Simulator {
     }
 
     /// Takes `run` over `steps` of `exc` (step `i` goes from sample `i` to `i + 1`; the
-    /// run's cursors walk `exc`'s breakpoints), recording each new sample.
-    pub(crate) fn continue_run<S: StepSink>(
+    /// run's cursors walk `exc`'s breakpoints), recording each new sample, to the end of
+    /// `exc`'s samples: its metrics. Linear planes are stepped as such
+    /// ([`Vehicle::as_linear`]), any others through their model's choice at each step.
+    pub(crate) fn finish_run<S: StepSink>(
         &self,
-        run: &mut RunInProgress<'_, PlanarState>,
+        run: &mut RunInProgress<'_, VehicleState>,
+        exc: &Excitation<'_>,
+        steps: std::ops::Range<usize>,
+        sink: &mut S,
+    ) -> Result<RunMetrics, SimError> {
+        let acc = match self.vehicle.as_linear() {
+            Some(linear) => {
+                let (roll, pitch) = run.state.clone();
+                let mut linear_run = RunInProgress {
+                    state: (roll.into_exact(), pitch.into_exact()),
+                    roll_cursor: run.roll_cursor.clone(),
+                    pitch_cursor: run.pitch_cursor.clone(),
+                    acc: std::mem::replace(&mut run.acc, MetricsAccumulator::new()),
+                };
+                self.step_run(&linear, &mut linear_run, exc, steps, sink)?;
+                linear_run.acc
+            }
+            None => {
+                self.step_run(&self.vehicle, run, exc, steps, sink)?;
+                std::mem::replace(&mut run.acc, MetricsAccumulator::new())
+            }
+        };
+        Ok(self.finish(acc, exc.roll.samples.len()))
+    }
+
+    /// [`Self::finish_run`]'s steps on `vehicle`, these planes of this simulator's.
+    fn step_run<R: PlaneDynamics, P: PlaneDynamics, S: StepSink>(
+        &self,
+        vehicle: &Vehicle<R, P>,
+        run: &mut RunInProgress<'_, (R::State, P::State)>,
         exc: &Excitation<'_>,
         steps: std::ops::Range<usize>,
         sink: &mut S,
@@ -391,9 +360,19 @@ impl Simulator {
         // as the C library's `fma`, which the baseline build calls, only faster.
         crate::dispatch::fused(
             #[inline(always)]
-            || run_plant(&self.planar(), &self.loads, run, exc, steps, sink),
+            || run_plant(vehicle, &self.loads, run, exc, steps, sink),
         )
         .map_err(|e| self.diverged(e))
+    }
+
+    /// The metrics of a run of `samples` samples that gathered `acc`. Only a linear
+    /// pendulum has a linear range to leave.
+    pub(crate) fn finish(&self, acc: MetricsAccumulator, samples: usize) -> RunMetrics {
+        let mut metrics = acc.finish(samples, self.settings.dt, &self.loads);
+        let [roll, pitch] = self.vehicle.linear_planes();
+        metrics.outside_linear_range = (roll && metrics.slosh_angle_roll_max > LINEAR_RANGE_LIMIT)
+            || (pitch && metrics.slosh_angle_pitch_max > LINEAR_RANGE_LIMIT);
+        metrics
     }
 
     /// The error of a run that left the plant's domain at `time` in `plane`.
@@ -401,10 +380,10 @@ impl Simulator {
         SimError::Diverged {
             time,
             plane,
-            scheme: if self.vehicle.is_some() {
-                "the liquids' own steps"
-            } else {
+            scheme: if self.vehicle.is_linear() {
                 self.settings.scheme.as_str()
+            } else {
+                "the liquids' own steps"
             },
             hint: self.hint.clone(),
         }
@@ -530,6 +509,7 @@ pub(crate) fn run_plant<P: SteppedPlant, S: StepSink>(
 /// Walks a channel's breakpoints forward, step by step. It holds the breakpoints alone, so
 /// that it can run ahead of the samples (`crate::batch` finds its lanes' slow steps before
 /// their samples exist); each step is given the samples.
+#[derive(Clone)]
 pub(crate) struct BreakpointCursor<'a> {
     breakpoints: &'a [Breakpoint],
     dt: f64,
@@ -793,7 +773,8 @@ impl MetricsAccumulator {
             wheel_lift: self.lift,
             slosh_angle_roll_max: self.slosh_roll,
             slosh_angle_pitch_max: self.slosh_pitch,
-            outside_linear_range: self.slosh_roll.max(self.slosh_pitch) > LINEAR_RANGE_LIMIT,
+            // Only the simulator knows which planes have a linear range (`Simulator::finish`).
+            outside_linear_range: false,
             // Twice the half loads: exactly the axle loads' minima.
             axle_load_min_front: 2.0 * self.front_half_min / loads.front_static,
             axle_load_min_rear: 2.0 * self.rear_half_min / loads.rear_static,
@@ -806,8 +787,10 @@ impl MetricsAccumulator {
 /// knows nothing of runs.
 #[cfg(test)]
 mod dispatch_tests {
-    use super::{History, run_plant};
+    use super::{History, RunInProgress, run_plant};
     use crate::input::{Breakpoint, Channel, Excitation};
+    use crate::plant::{Inputs, PlanarPlant, PlanarStepper, Stepped};
+    use crate::stepper::{PlaneStepper, Scheme};
     use crate::{Cargo, Preset, Simulator, SolverSettings, TankerModel};
 
     /// A run stepped through [`crate::dispatch::fused`] (FMA instructions where the CPU has them) and
@@ -837,20 +820,29 @@ mod dispatch_tests {
         let mut fused = History::default();
         let fused_metrics = sim.run(&exc, &mut fused).unwrap();
 
+        // The same plant as the paper's planar one, whose stepper is not fused.
+        let stepper = |p| PlaneStepper::new(p, model.cargo, Scheme::ExactFoh, 0.005, 0.001);
+        let planar = Stepped {
+            plant: &PlanarPlant::of(&model),
+            stepper: &PlanarStepper {
+                roll: stepper(&model.roll),
+                pitch: stepper(&model.pitch),
+            },
+        };
         let mut portable = History::default();
-        let mut run = sim.start(&exc);
+        let mut run = RunInProgress::at_rest(
+            &planar,
+            Inputs {
+                roll: roll[0],
+                pitch: pitch[0],
+            },
+            [&[], &jump],
+            0.005,
+        );
         run.acc
-            .sample(&sim.planar(), &sim.loads, 0, 0.0, &run.state, &mut portable);
-        run_plant(
-            &sim.planar(),
-            &sim.loads,
-            &mut run,
-            &exc,
-            0..n - 1,
-            &mut portable,
-        )
-        .unwrap();
-        let portable_metrics = run.acc.finish(n, 0.005, &sim.loads);
+            .sample(&planar, &sim.loads, 0, 0.0, &run.state, &mut portable);
+        run_plant(&planar, &sim.loads, &mut run, &exc, 0..n - 1, &mut portable).unwrap();
+        let portable_metrics = sim.finish(run.acc, n);
         assert_eq!(fused_metrics, portable_metrics);
         let bits = |h: &History| -> Vec<u64> {
             h.samples

@@ -4,6 +4,7 @@
 //! diverging runs, axle unloading, and groups that do not fill the lanes.
 
 use slosh_core::batch::{LANES, lanes_compatible, run_batch_of};
+use slosh_core::coupled::{Liquids, PlaneLiquid};
 use slosh_core::{
     Breakpoint, Cargo, Channel, Excitation, History, LiquidOverrides, Preset, Scheme, Simulator,
     SloshModel, SolverSettings, TankerModel,
@@ -456,5 +457,86 @@ fn peaks_and_lifts_shared_by_both_axles_equal_single_runs() {
             format!("{want:?}"),
             "run {k}"
         );
+    }
+}
+
+/// Run `k` of a random design with the liquids `liquids`: a fill, a slosh model and a cargo
+/// of its own (rigid cargo has the linear planes whatever the liquids).
+fn own_liquids(k: usize, liquids: Liquids) -> Simulator {
+    let (vehicle, mut tank) = Preset::Default.params();
+    tank.fill = 0.3 + 0.029 * k as f64;
+    tank.slosh_model = if k % 3 == 1 {
+        SloshModel::Paper
+    } else {
+        SloshModel::Modal
+    };
+    let cargo = if k % 7 == 5 {
+        Cargo::Rigid
+    } else {
+        Cargo::Sloshing
+    };
+    let model = TankerModel::new(&vehicle, &tank, cargo).unwrap();
+    let settings = SolverSettings {
+        liquids,
+        ..SolverSettings::default()
+    };
+    Simulator::new(&model, settings).unwrap()
+}
+
+/// The vehicle's liquids (the bounded pendulum, shallow water, and either with the linear
+/// pendulum in the other plane) share the lanes, lane by lane, and give every run its single
+/// run's metrics bit for bit: breakpoints inside steps and on samples, wheel lifts, lanes
+/// that mix rigid and sloshing cargo, and a lane driven out of its plane's domain, which gets
+/// the single run's error.
+#[test]
+fn lanes_of_the_vehicle_liquids_equal_single_runs() {
+    use PlaneLiquid::{BoundedPendulum, Pendulum, ShallowWater};
+    for (roll, pitch, gain) in [
+        (BoundedPendulum, ShallowWater, 1.0),
+        (BoundedPendulum, ShallowWater, 3.0),
+        (BoundedPendulum, Pendulum, 1.0),
+        (Pendulum, ShallowWater, 1.0),
+    ] {
+        let liquids = Liquids { roll, pitch };
+        let count = LANES + 3;
+        let sims: Vec<Simulator> = (0..count).map(|k| own_liquids(k, liquids)).collect();
+        let plants: Vec<&Simulator> = sims.iter().collect();
+        assert!(lanes_compatible(&plants));
+        let mut all: Vec<Inputs> = (0..count).map(|k| inputs(k, gain)).collect();
+        if gain == 1.0 {
+            all[2].roll.iter_mut().skip(600).for_each(|v| *v = 400.0);
+        }
+        let excitations: Vec<Excitation<'_>> = all.iter().map(Inputs::excitation).collect();
+        let batch = run_batch_of(&plants, &excitations);
+        let (mut lifted, mut failed) = (0, 0);
+        for (k, ((sim, exc), got)) in sims.iter().zip(&excitations).zip(&batch).enumerate() {
+            let want = sim.run(exc, &mut ());
+            lifted += usize::from(want.as_ref().is_ok_and(|m| m.wheel_lift.is_some()));
+            failed += usize::from(want.is_err());
+            assert_eq!(
+                format!("{got:?}"),
+                format!("{want:?}"),
+                "run {k}, {liquids:?}, gain {gain}"
+            );
+            if let (Ok(g), Ok(w)) = (got, &want) {
+                for (a, b) in [
+                    (g.lltr_mean, w.lltr_mean),
+                    (g.lltr_front_mean, w.lltr_front_mean),
+                    (g.slosh_angle_roll_max, w.slosh_angle_roll_max),
+                    (g.slosh_angle_pitch_max, w.slosh_angle_pitch_max),
+                    (g.axle_load_min_front, w.axle_load_min_front),
+                ] {
+                    assert_eq!(a.to_bits(), b.to_bits(), "run {k}, {liquids:?}");
+                }
+            }
+        }
+        if gain > 1.0 {
+            assert!(
+                lifted > 0 && lifted < count,
+                "{lifted} of {count} lift a wheel"
+            );
+        } else {
+            assert_eq!(failed, 1, "the lane driven out of its domain");
+        }
     }
 }

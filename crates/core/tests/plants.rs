@@ -21,7 +21,7 @@ use slosh_core::input::Breakpoint;
 use slosh_core::plant::{Inputs, PlanarPlant, PlanarState, Plant, Rk4, StepInputs, Stepper};
 use slosh_core::stepper::StepInput;
 use slosh_core::{
-    Cargo, Preset, Scheme, Simulator, SolverSettings, TankParams, TankerModel, tank::SloshModel,
+    Cargo, Preset, Scheme, SolverSettings, TankParams, TankerModel, tank::SloshModel,
 };
 
 /// Every plant of the crate, with the steppers it runs with.
@@ -48,13 +48,12 @@ fn plants() -> Vec<(String, TankerModel)> {
 const SCHEMES: [Scheme; 3] = [Scheme::ExactFoh, Scheme::ExactZoh, Scheme::Rk4];
 
 fn stepper_of(model: &TankerModel, scheme: Scheme, dt: f64) -> slosh_core::plant::PlanarStepper {
-    let settings = SolverSettings {
-        scheme,
-        dt,
-        ..SolverSettings::default()
-    };
-    let sim = Simulator::new(model, settings).unwrap();
-    sim.stepper().clone()
+    let max_step = SolverSettings::default().rk4_max_step;
+    let plane = |p| slosh_core::stepper::PlaneStepper::new(p, model.cargo, scheme, dt, max_step);
+    slosh_core::plant::PlanarStepper {
+        roll: plane(&model.roll),
+        pitch: plane(&model.pitch),
+    }
 }
 
 /// Steps `plant` from rest over `n` steps of the inputs `u(t)` (with `jumps` in the pitch
@@ -286,7 +285,7 @@ fn harder_turns_and_braking_load_the_plant_more() {
 /// docs/model.md §17 in each plane, for the paper's and the modal model's parameters.
 mod stepped {
     use slosh_core::coupled::{Liquids, PlaneLiquid};
-    use slosh_core::plant::{Inputs, StepInputs, Stepped, SteppedPlant};
+    use slosh_core::plant::{Inputs, StepInputs, SteppedPlant};
     use slosh_core::stepper::StepInput;
     use slosh_core::{Cargo, Preset, Scheme, Simulator, SolverSettings, TankerModel};
 
@@ -371,16 +370,7 @@ mod stepped {
     /// Runs `check` on every stepped plant.
     fn each(check: impl Fn(&str, &dyn Fn(Inputs, Inputs, usize) -> Vec<(f64, f64)>)) {
         for (name, sim) in simulators() {
-            match sim.vehicle() {
-                Some(v) => check(&name, &|u0, u, n| moments(v, u0, u, n)),
-                None => {
-                    let planar = Stepped {
-                        plant: sim.plant(),
-                        stepper: sim.stepper(),
-                    };
-                    check(&name, &|u0, u, n| moments(&planar, u0, u, n))
-                }
-            }
+            check(&name, &|u0, u, n| moments(sim.vehicle(), u0, u, n))
         }
     }
 
@@ -460,16 +450,7 @@ mod stepped {
             simulators_at(base)
                 .into_iter()
                 .map(|(name, sim)| {
-                    let m = match sim.vehicle() {
-                        Some(v) => moments_at(v, dt, 2.5, u),
-                        None => {
-                            let planar = Stepped {
-                                plant: sim.plant(),
-                                stepper: sim.stepper(),
-                            };
-                            moments_at(&planar, dt, 2.5, u)
-                        }
-                    };
+                    let m = moments_at(sim.vehicle(), dt, 2.5, u);
                     (name, m)
                 })
                 .collect()
@@ -500,12 +481,8 @@ mod stepped {
                 roll: 0.2,
                 pitch: 0.0,
             };
-            let planar = Stepped {
-                plant: linear.plant(),
-                stepper: linear.stepper(),
-            };
-            let a = moments(&planar, Inputs::default(), u, 800);
-            let b = moments(bounded.vehicle().unwrap(), Inputs::default(), u, 800);
+            let a = moments(linear.vehicle(), Inputs::default(), u, 800);
+            let b = moments(bounded.vehicle(), Inputs::default(), u, 800);
             let scale = a.iter().map(|x| x.0.abs()).fold(0.0, f64::max);
             for (x, y) in a.iter().zip(&b) {
                 assert!(

@@ -876,8 +876,8 @@ impl Maneuver {
 /// random design, where every run has its own: random speed profiles of winding roads, one
 /// road or several, are marched and simulated side by side in SIMD lanes; the inputs of other
 /// manoeuvres (braking in a turn, constant speeds, traces) are generated one by one and
-/// simulated in lanes. Runs whose simulators cannot share lanes (another `dt` or scheme, or a
-/// vehicle with other liquids) run one by one.
+/// simulated in lanes. Runs whose simulators cannot share lanes (another `dt` or scheme) run
+/// one by one.
 ///
 /// ```
 /// use slosh_core::{Cargo, Preset, Simulator, SolverSettings, TankerModel};

@@ -1,34 +1,95 @@
 //! One plane's step in every lane (see the module docs of [`super`]): the [`LaneKernel`]
-//! trait, the exact linear step written out over the lanes ([`ExactLanes`], the transition
-//! matrices of each lane's own plant applied to all lanes at once), and any other stepping
-//! taken lane by lane by the lane's own single-run stepper ([`SteppedLanes`]).
+//! trait; the exact linear step written out over the lanes ([`ExactLanes`], the transition
+//! matrices of each lane's own plant applied to all lanes at once); and any other plane
+//! (the lagged scheme, RK4, the bounded pendulum, shallow water) taken lane by lane by the
+//! lane's own plane ([`SteppedLanes`]).
 
+use crate::coupled::{PlaneDynamics, PlaneModel, PlaneModelState};
+use crate::plane::{LinearPlane, suspension_moment};
 use crate::stepper::{PlaneState, PlaneStepper, StepInput};
-use nalgebra::{Vector2, Vector4};
+use crate::vehicle::Cargo;
+use nalgebra::{Matrix4, Vector4};
 
 /// `[component][lane]`.
 pub(super) type Lanes<const L: usize> = [[f64; L]; 4];
 
-/// What a lane's step carries to the next beyond its four rows, by lane: the lagged scheme's
-/// added accelerations ([`PlaneState::lagged_input`]; zero for every other scheme).
-pub(super) type Carried<const L: usize> = [Vector2<f64>; L];
+/// One plane's state in every lane: the rows `[phi, phi', theta, theta']` by lane, which the
+/// exact kernel steps, or each lane's own state, which a kernel that steps lane by lane
+/// does (its rows are then unused).
+#[derive(Clone)]
+pub(super) struct PlaneLanes<const L: usize> {
+    pub(super) rows: Lanes<L>,
+    /// By lane; empty for the exact kernel.
+    pub(super) states: Vec<PlaneModelState>,
+    /// By lane: whether the lane's state has left its plane's domain (it is then no longer
+    /// stepped, and the lane is rerun alone for its error).
+    pub(super) out: [bool; L],
+}
 
-/// One plane's step in every lane: each lane's rows and carried values become exactly its
-/// single run's after the step (the same operations in the same order), so a batched run's
-/// metrics equal the single run's to the bit. A plane whose runs step another way is one more
-/// implementor; a vehicle's liquids (`crate::coupled`) are not yet, since what they carry
-/// (a resting flag, a shallow liquid's cells) is more than [`Carried`] holds.
+impl<const L: usize> PlaneLanes<L> {
+    pub(super) fn new() -> Self {
+        Self {
+            rows: [[0.0; L]; 4],
+            states: Vec::new(),
+            out: [false; L],
+        }
+    }
+
+    /// Lane `l`'s rows as a vector.
+    fn column(&self, l: usize) -> Vector4<f64> {
+        Vector4::from_fn(|c, _| self.rows[c][l])
+    }
+
+    fn set_column(&mut self, l: usize, y: &Vector4<f64>) {
+        for (row, value) in self.rows.iter_mut().zip(y.iter()) {
+            row[l] = *value;
+        }
+    }
+
+    /// Whether lane `l`'s rows are all finite (a NaN that the bounds' running maxima pass
+    /// over stays in the state).
+    pub(super) fn finite(&self, l: usize) -> bool {
+        self.rows.iter().all(|c| c[l].is_finite())
+    }
+}
+
+/// What the metrics read of one plane's lanes after a step, by lane.
+#[derive(Clone, Copy)]
+pub(super) struct Seen<const L: usize> {
+    /// The suspension moment, N m.
+    pub(super) moment: [f64; L],
+    /// The liquid's excursion relative to the tank, rad.
+    pub(super) excursion: [f64; L],
+    /// What the bounds are tested on: `|theta|` and `|phi|` for the exact kernel (whose
+    /// domain is `|theta| <= pi/2`, `|phi| <= pi`); 0 inside its plane's domain and infinity
+    /// outside for a kernel that tests each lane's own.
+    pub(super) chassis: [f64; L],
+    pub(super) liquid: [f64; L],
+}
+
+impl<const L: usize> Seen<L> {
+    fn zero() -> Self {
+        Self {
+            moment: [0.0; L],
+            excursion: [0.0; L],
+            chassis: [0.0; L],
+            liquid: [0.0; L],
+        }
+    }
+}
+
+/// One plane's step in every lane: each lane's state becomes exactly its single run's after
+/// the step (the same operations in the same order), so a batched run's metrics equal the
+/// single run's to the bit. A liquid model is stepped in lanes lane by lane by its own
+/// [`PlaneDynamics`] ([`SteppedLanes`]); a faster kernel of its own is one more implementor,
+/// and one more variant of [`PlaneKernel`].
 pub(super) trait LaneKernel<const L: usize> {
     /// One step of every lane from the sample time `t0`, lane `l`'s input linear from
     /// `start[l]` to `end[l]` with no breakpoint inside.
-    fn step(
-        &self,
-        y: &mut Lanes<L>,
-        carried: &mut Carried<L>,
-        t0: f64,
-        start: &[f64; L],
-        end: &[f64; L],
-    );
+    fn step(&self, lanes: &mut PlaneLanes<L>, t0: f64, start: &[f64; L], end: &[f64; L]);
+
+    /// What the metrics read of every lane.
+    fn seen(&self, lanes: &PlaneLanes<L>) -> Seen<L>;
 }
 
 /// One plane's exact discretisation in every lane, each lane with its own plant (a random
@@ -47,15 +108,15 @@ pub(super) struct ExactLanes<const L: usize> {
 }
 
 /// The parts of an exact stepper the lanes use; `None` for the lagged and RK4 schemes.
-pub(super) struct ExactParts<'p> {
-    pub(super) phi: &'p nalgebra::Matrix4<f64>,
-    pub(super) g1: &'p Vector4<f64>,
-    pub(super) g2: &'p Vector4<f64>,
-    pub(super) first_order: bool,
+struct ExactParts<'p> {
+    phi: &'p Matrix4<f64>,
+    g1: &'p Vector4<f64>,
+    g2: &'p Vector4<f64>,
+    first_order: bool,
 }
 
 impl<'p> ExactParts<'p> {
-    pub(super) fn of(stepper: &'p PlaneStepper) -> Option<Self> {
+    fn of(stepper: &'p PlaneStepper) -> Option<Self> {
         match stepper {
             PlaneStepper::Exact {
                 phi,
@@ -139,92 +200,217 @@ impl<const L: usize> ExactLanes<L> {
     }
 }
 
+/// What the metrics read of a linear plane's rows, lane by lane: the single run's
+/// observation ([`LinearPlane::suspension_moment`] and `slosh_angle`).
+#[derive(Clone, Copy)]
+pub(super) struct Observed<const L: usize> {
+    /// Suspension moment `k theta + c theta'`.
+    stiffness: [f64; L],
+    damping: [f64; L],
+    /// 1 where the lane's cargo sloshes.
+    sloshing: [f64; L],
+}
+
+impl<const L: usize> Observed<L> {
+    fn of(planes: [&LinearPlane; L]) -> Self {
+        Self {
+            stiffness: lanes(|l| planes[l].stiffness),
+            damping: lanes(|l| planes[l].damping),
+            sloshing: lanes(|l| {
+                if planes[l].cargo == Cargo::Sloshing {
+                    1.0
+                } else {
+                    0.0
+                }
+            }),
+        }
+    }
+
+    /// The metrics' reading of rows `y`, as the single run's `ExactPlane` observes them.
+    #[inline(always)]
+    // One index over the lanes of every array: the loop the compiler vectorises.
+    #[allow(clippy::needless_range_loop)]
+    fn seen(&self, y: &Lanes<L>) -> Seen<L> {
+        let mut seen = Seen::zero();
+        for l in 0..L {
+            seen.moment[l] =
+                suspension_moment(self.stiffness[l], self.damping[l], y[2][l], y[3][l]);
+            seen.excursion[l] = if self.sloshing[l] == 1.0 {
+                (y[0][l] - y[2][l]).abs()
+            } else {
+                0.0
+            };
+            seen.chassis[l] = y[2][l].abs();
+            seen.liquid[l] = y[0][l].abs();
+        }
+        seen
+    }
+}
+
 /// [`ExactLanes`] with its first-order term known when compiled (`FIRST_ORDER`, the
 /// kernel's `first_order`): a block's loop tests it once, not at every row. The exact step
-/// carries nothing and does not depend on the time.
+/// does not depend on the time.
 #[derive(Clone, Copy)]
 pub(super) struct ExactOfOrder<'k, const L: usize, const FIRST_ORDER: bool>(
     pub(super) &'k ExactLanes<L>,
+    pub(super) &'k Observed<L>,
 );
 
 impl<const L: usize, const FIRST_ORDER: bool> LaneKernel<L> for ExactOfOrder<'_, L, FIRST_ORDER> {
     #[inline(always)]
-    fn step(&self, y: &mut Lanes<L>, _: &mut Carried<L>, _: f64, start: &[f64; L], end: &[f64; L]) {
-        self.0.step_of::<FIRST_ORDER>(y, start, end)
+    fn step(&self, lanes: &mut PlaneLanes<L>, _: f64, start: &[f64; L], end: &[f64; L]) {
+        self.0.step_of::<FIRST_ORDER>(&mut lanes.rows, start, end)
+    }
+
+    #[inline(always)]
+    fn seen(&self, lanes: &PlaneLanes<L>) -> Seen<L> {
+        self.1.seen(&lanes.rows)
     }
 }
 
-/// Any plane's stepping, lane by lane: lane `l` is stepped by its own single-run stepper
-/// (the lagged scheme, RK4), so it is that run's step by construction. The lanes still share
-/// the gathering of the inputs and the metrics, which are computed over all lanes at once.
+/// Any plane, lane by lane: lane `l` is stepped by its own plane, so it is that run's step by
+/// construction. The lanes still share the gathering of the inputs and the metrics, which are
+/// computed over all lanes at once.
 #[derive(Clone, Copy)]
 pub(super) struct SteppedLanes<'s, const L: usize> {
-    pub(super) steppers: [&'s PlaneStepper; L],
+    pub(super) planes: [&'s PlaneModel; L],
+}
+
+impl<const L: usize> SteppedLanes<'_, L> {
+    /// Lane `l` over `input`, unless it has left its plane's domain.
+    #[inline]
+    fn step_lane(&self, lanes: &mut PlaneLanes<L>, l: usize, input: &StepInput<'_>) {
+        if !lanes.out[l] {
+            let plane = self.planes[l];
+            plane.advance(&mut lanes.states[l], input);
+            lanes.out[l] = !plane.in_bounds(&lanes.states[l]);
+        }
+    }
 }
 
 impl<const L: usize> LaneKernel<L> for SteppedLanes<'_, L> {
-    fn step(
-        &self,
-        y: &mut Lanes<L>,
-        carried: &mut Carried<L>,
-        t0: f64,
-        start: &[f64; L],
-        end: &[f64; L],
-    ) {
-        for (l, stepper) in self.steppers.iter().enumerate() {
-            let mut plane = PlaneState {
-                y: Vector4::from_fn(|c, _| y[c][l]),
-                lagged_input: carried[l],
-            };
+    fn step(&self, lanes: &mut PlaneLanes<L>, t0: f64, start: &[f64; L], end: &[f64; L]) {
+        for l in 0..L {
             let input = StepInput {
                 t0,
                 start: start[l],
                 end: end[l],
                 interior: &[],
             };
-            stepper.advance(&mut plane, &input);
-            for (row, value) in y.iter_mut().zip(plane.y.iter()) {
-                row[l] = *value;
-            }
-            carried[l] = plane.lagged_input;
+            self.step_lane(lanes, l, &input);
         }
+    }
+
+    fn seen(&self, lanes: &PlaneLanes<L>) -> Seen<L> {
+        let mut seen = Seen::zero();
+        for (l, plane) in self.planes.iter().enumerate() {
+            if lanes.out[l] {
+                seen.chassis[l] = f64::INFINITY;
+            } else {
+                let state = &lanes.states[l];
+                seen.moment[l] = plane.suspension_moment(state);
+                seen.excursion[l] = plane.excursion(state);
+            }
+        }
+        seen
     }
 }
 
-/// A plane's lanes as the steppers allow: the exact step over all lanes at once where every
-/// lane has one, lane by lane otherwise.
+/// A plane's kernel as its lanes' planes allow: the exact step over all lanes at once where
+/// every lane has the linear pendulum with an exact stepper, lane by lane otherwise.
 #[derive(Clone, Copy)]
-pub(super) enum PlaneLanes<'s, const L: usize> {
+pub(super) enum PlaneKernel<'s, const L: usize> {
     /// Every lane's step is exact, with the same first-order term.
-    Exact(ExactLanes<L>),
+    Exact {
+        lanes: ExactLanes<L>,
+        observed: Observed<L>,
+        steppers: [&'s PlaneStepper; L],
+    },
     /// Some lane's is not.
     Stepped(SteppedLanes<'s, L>),
 }
 
-impl<'s, const L: usize> PlaneLanes<'s, L> {
-    /// The lanes of the steppers `steppers[l]`.
-    pub(super) fn of(steppers: [&'s PlaneStepper; L]) -> Self {
-        match ExactLanes::of(steppers) {
-            Some(exact) => Self::Exact(exact),
-            None => Self::Stepped(SteppedLanes { steppers }),
+impl<'s, const L: usize> PlaneKernel<'s, L> {
+    /// The kernel of the planes `planes[l]`.
+    pub(super) fn of(planes: [&'s PlaneModel; L]) -> Self {
+        let linear: Option<Vec<_>> = planes
+            .iter()
+            .map(|p| match p {
+                PlaneModel::Exact(exact) => Some(exact),
+                _ => None,
+            })
+            .collect();
+        let exact = linear.and_then(|linear| {
+            let steppers: [&PlaneStepper; L] = std::array::from_fn(|l| &linear[l].stepper);
+            let observed = Observed::of(std::array::from_fn(|l| &linear[l].plane));
+            ExactLanes::of(steppers).map(|lanes| Self::Exact {
+                lanes,
+                observed,
+                steppers,
+            })
+        });
+        exact.unwrap_or(Self::Stepped(SteppedLanes { planes }))
+    }
+
+    /// Every lane at rest in `states[l]`.
+    pub(super) fn lanes(&self, states: Vec<PlaneModelState>) -> PlaneLanes<L> {
+        let mut lanes = PlaneLanes::new();
+        match self {
+            Self::Exact { .. } => {
+                for (l, state) in states.iter().enumerate() {
+                    lanes.set_column(l, &exact(state).y);
+                }
+            }
+            Self::Stepped(_) => lanes.states = states,
+        }
+        lanes
+    }
+
+    /// Lane `l`'s state, as its single run holds it.
+    pub(super) fn state(&self, lanes: &PlaneLanes<L>, l: usize) -> PlaneModelState {
+        match self {
+            Self::Exact { .. } => PlaneModelState::Exact(PlaneState::at(lanes.column(l))),
+            Self::Stepped(_) => lanes.states[l].clone(),
+        }
+    }
+
+    /// Lane `l` alone over `input`, breakpoints inside it and all, by its single run's step
+    /// (a step at which a lane's input is not simply its samples).
+    pub(super) fn step_lane(&self, lanes: &mut PlaneLanes<L>, l: usize, input: &StepInput<'_>) {
+        match self {
+            Self::Exact { steppers, .. } => {
+                let mut plane = PlaneState::at(lanes.column(l));
+                steppers[l].advance(&mut plane, input);
+                lanes.set_column(l, &plane.y);
+            }
+            Self::Stepped(stepped) => stepped.step_lane(lanes, l, input),
         }
     }
 }
 
-impl<const L: usize> LaneKernel<L> for PlaneLanes<'_, L> {
+impl<const L: usize> LaneKernel<L> for PlaneKernel<'_, L> {
     #[inline]
-    fn step(
-        &self,
-        y: &mut Lanes<L>,
-        carried: &mut Carried<L>,
-        t0: f64,
-        start: &[f64; L],
-        end: &[f64; L],
-    ) {
+    fn step(&self, lanes: &mut PlaneLanes<L>, t0: f64, start: &[f64; L], end: &[f64; L]) {
         match self {
-            Self::Exact(exact) => exact.step(y, start, end),
-            Self::Stepped(stepped) => stepped.step(y, carried, t0, start, end),
+            Self::Exact { lanes: exact, .. } => exact.step(&mut lanes.rows, start, end),
+            Self::Stepped(stepped) => stepped.step(lanes, t0, start, end),
         }
+    }
+
+    #[inline]
+    fn seen(&self, lanes: &PlaneLanes<L>) -> Seen<L> {
+        match self {
+            Self::Exact { observed, .. } => observed.seen(&lanes.rows),
+            Self::Stepped(stepped) => stepped.seen(lanes),
+        }
+    }
+}
+
+/// The linear pendulum's state (the exact kernel's lanes are all linear pendulums).
+fn exact(state: &PlaneModelState) -> &PlaneState {
+    match state {
+        PlaneModelState::Exact(s) => s,
+        _ => unreachable!("the exact kernel's lanes are linear pendulums"),
     }
 }
 

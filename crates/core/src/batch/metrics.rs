@@ -1,45 +1,14 @@
-//! The lanes' metrics: what they read of each plane's rows and the load model, lane by lane,
-//! and the running metrics of every lane, the single run's accumulator written over the lanes
+//! The lanes' metrics: what they read of the load model, lane by lane, and the running
+//! metrics of every lane, the single run's accumulator written over the lanes
 //! (see the module docs of [`super`]).
 
-use super::kernel::{Lanes, lanes};
+use super::kernel::{Seen, lanes};
 use crate::loads::axle_lltrs_of_magnitudes;
-use crate::plane::{LinearPlane, suspension_moment};
 use crate::run::{Axle, Simulator};
-use crate::vehicle::Cargo;
 
-/// What the metrics read of a plane's rows, lane by lane: the single run's observation
-/// ([`crate::plane::LinearPlane::suspension_moment`] and `slosh_angle`).
-#[derive(Clone, Copy)]
-struct Observed<const L: usize> {
-    /// Suspension moment `k theta + c theta'`.
-    stiffness: [f64; L],
-    damping: [f64; L],
-    /// 1 where the lane's cargo sloshes.
-    sloshing: [f64; L],
-}
-
-impl<const L: usize> Observed<L> {
-    fn of(planes: [&LinearPlane; L]) -> Self {
-        Self {
-            stiffness: lanes(|l| planes[l].stiffness),
-            damping: lanes(|l| planes[l].damping),
-            sloshing: lanes(|l| {
-                if planes[l].cargo == Cargo::Sloshing {
-                    1.0
-                } else {
-                    0.0
-                }
-            }),
-        }
-    }
-}
-
-/// What the lanes' metrics read of both planes and the load model, lane by lane.
+/// What the lanes' metrics read of the load model, lane by lane.
 #[derive(Clone, Copy)]
 pub(super) struct LaneObservation<const L: usize> {
-    roll: Observed<L>,
-    pitch: Observed<L>,
     /// [`LoadModel::halves_and_transfers`]' constants: half the static axle loads, `1 / 2b`,
     /// `|psi_f / T|` and `|(1 - psi_f) / T|`.
     half_front_static: [f64; L],
@@ -50,14 +19,12 @@ pub(super) struct LaneObservation<const L: usize> {
 }
 
 impl<const L: usize> LaneObservation<L> {
-    /// Lane `l`'s from `sims[l]`: its planar plant's planes and its load model.
+    /// Lane `l`'s from `sims[l]`: its load model.
     pub(super) fn of(sims: [&Simulator; L]) -> Self {
         // The shares' magnitudes: the lanes need only the transfers' (see `LaneMetrics::add`).
         let share = |k: usize| lanes(|l| sims[l].loads.factors()[k].abs());
         let half = |k: usize| lanes(|l| sims[l].loads.halves()[k]);
         Self {
-            roll: Observed::of(sims.map(|s| &s.plant.roll)),
-            pitch: Observed::of(sims.map(|s| &s.plant.pitch)),
             half_front_static: half(0),
             half_rear_static: half(1),
             half_inv_b: half(2),
@@ -97,12 +64,14 @@ pub(super) struct LaneMetrics<const L: usize> {
     /// the static loads once, when the lane is finished).
     pub(super) front_half_min: [f64; L],
     pub(super) rear_half_min: [f64; L],
-    /// The largest `|theta|` and `|phi|` of either plane after any step so far, rad. The
-    /// lane stayed inside the divergence bounds (`|theta| <= pi/2`, `|phi| <= pi`, tested
-    /// after every step of a single run) if these are inside them and its state is still
-    /// finite: a NaN, which a running maximum passes over, spreads to every component of
-    /// the state at the next step (`0 * NaN` is NaN) and stays there. Testing the bounds
-    /// once, at the end, takes half the operations of testing them at every step.
+    /// The largest `|theta|` and `|phi|` of either plane after any step so far, rad, as the
+    /// kernels see them ([`Seen`]: infinity once a lane left a plane that tests its own
+    /// domain). An exact lane stayed inside the divergence bounds (`|theta| <= pi/2`,
+    /// `|phi| <= pi`, tested after every step of a single run) if these are inside them and
+    /// its state is still finite: a NaN, which a running maximum passes over, spreads to
+    /// every component of the state at the next step (`0 * NaN` is NaN) and stays there.
+    /// Testing the bounds once, at the end, takes half the operations of testing them at
+    /// every step.
     pub(super) theta_abs_max: [f64; L],
     pub(super) phi_abs_max: [f64; L],
 }
@@ -129,12 +98,10 @@ impl<const L: usize> LaneMetrics<L> {
     }
 
     /// Whether lane `l` stayed inside the divergence bounds after every step so far, given
-    /// its current state (see `theta_abs_max`).
-    pub(super) fn in_bounds(&self, l: usize, roll: &Lanes<L>, pitch: &Lanes<L>) -> bool {
+    /// that its current state is finite (see `theta_abs_max`).
+    pub(super) fn in_bounds(&self, l: usize) -> bool {
         use std::f64::consts::{FRAC_PI_2, PI};
-        self.theta_abs_max[l] <= FRAC_PI_2
-            && self.phi_abs_max[l] <= PI
-            && roll.iter().chain(pitch).all(|c| c[l].is_finite())
+        self.theta_abs_max[l] <= FRAC_PI_2 && self.phi_abs_max[l] <= PI
     }
 
     /// Lane `l`'s largest `max(front, rear)`, the first sample index at which it was
@@ -163,34 +130,22 @@ impl<const L: usize> LaneMetrics<L> {
         (index != f64::INFINITY).then(|| (index as usize, axle(front <= rear)))
     }
 
-    /// Adds sample `index` of every lane: the single run's `sample_values`, wheel forces,
-    /// `axle_lltrs` and accumulation, and the maxima its divergence test needs, lane by lane. The formulas are
-    /// written out here rather than called (calling `LoadModel::wheel_forces` per lane
-    /// measured slower); `tests/batch.rs` holds both copies to the same bits.
+    /// Adds sample `index` of every lane, given what the metrics read of each plane: the
+    /// single run's wheel forces, `axle_lltrs` and accumulation, and the maxima its
+    /// divergence test needs, lane by lane. The formulas are written out here rather than
+    /// called (calling `LoadModel::wheel_forces` per lane measured slower); `tests/batch.rs`
+    /// holds both copies to the same bits.
     #[inline(always)]
     pub(super) fn add(
         &mut self,
         observed: &LaneObservation<L>,
         index: f64,
-        roll: &Lanes<L>,
-        pitch: &Lanes<L>,
+        roll: &Seen<L>,
+        pitch: &Seen<L>,
     ) {
         for l in 0..L {
-            let (r, p) = (&observed.roll, &observed.pitch);
-            let roll_moment =
-                suspension_moment(r.stiffness[l], r.damping[l], roll[2][l], roll[3][l]);
-            let pitch_moment =
-                suspension_moment(p.stiffness[l], p.damping[l], pitch[2][l], pitch[3][l]);
-            let slosh_roll = if r.sloshing[l] == 1.0 {
-                (roll[0][l] - roll[2][l]).abs()
-            } else {
-                0.0
-            };
-            let slosh_pitch = if p.sloshing[l] == 1.0 {
-                (pitch[0][l] - pitch[2][l]).abs()
-            } else {
-                0.0
-            };
+            let (roll_moment, pitch_moment) = (roll.moment[l], pitch.moment[l]);
+            let (slosh_roll, slosh_pitch) = (roll.excursion[l], pitch.excursion[l]);
             let half_inv_b = observed.half_inv_b[l];
             let front_half = observed.half_front_static[l] + pitch_moment * half_inv_b;
             let rear_half = observed.half_rear_static[l] - pitch_moment * half_inv_b;
@@ -229,8 +184,8 @@ impl<const L: usize> LaneMetrics<L> {
             self.rear_lift_index[l] = running_min(self.rear_lift_index[l], lift_at(rear_lift));
             self.slosh_roll[l] = running_max(self.slosh_roll[l], slosh_roll);
             self.slosh_pitch[l] = running_max(self.slosh_pitch[l], slosh_pitch);
-            let theta = running_max(roll[2][l].abs(), pitch[2][l].abs());
-            let phi = running_max(roll[0][l].abs(), pitch[0][l].abs());
+            let theta = running_max(roll.chassis[l], pitch.chassis[l]);
+            let phi = running_max(roll.liquid[l], pitch.liquid[l]);
             self.theta_abs_max[l] = running_max(self.theta_abs_max[l], theta);
             self.phi_abs_max[l] = running_max(self.phi_abs_max[l], phi);
         }

@@ -1,17 +1,16 @@
 //! The steps at which a lane's inputs are not simply its samples, found from its
 //! breakpoints alone before the samples arrive (see the module docs of [`super`]).
 
-use crate::plant::PlanarState;
+use crate::coupled::{PlaneDynamics, VehicleState};
 use crate::run::{RunInProgress, Simulator, SlowStep};
 
 /// A step at which a lane's input is not simply its samples, as its breakpoints make it: a
-/// breakpoint on a sample sets a one-sided value there, and one inside a step that must be
-/// split leaves the lanes' arithmetic altogether.
+/// breakpoint on a sample sets a one-sided value there, and one inside a step that a plane
+/// splits there ([`PlaneDynamics::splits`]) leaves the lanes' arithmetic altogether.
 pub(super) struct Override<'a> {
     pub(super) step: usize,
     pub(super) roll: SlowStep<'a>,
     pub(super) pitch: SlowStep<'a>,
-    pub(super) split: bool,
 }
 
 /// The overrides of one lane over `steps`, found from its breakpoints alone by walking its
@@ -20,11 +19,11 @@ pub(super) struct Override<'a> {
 /// which change nothing there and give no override.
 pub(super) fn overrides<'a>(
     sim: &Simulator,
-    run: &mut RunInProgress<'a, PlanarState>,
+    run: &mut RunInProgress<'a, VehicleState>,
     steps: usize,
 ) -> Vec<Override<'a>> {
     let mut list = Vec::new();
-    let slow = |run: &RunInProgress<'_, PlanarState>, i: usize| {
+    let slow = |run: &RunInProgress<'_, VehicleState>, i: usize| {
         run.roll_cursor
             .first_slow_step(i)
             .min(run.pitch_cursor.first_slow_step(i))
@@ -34,15 +33,14 @@ pub(super) fn overrides<'a>(
         let roll = run.roll_cursor.step_ahead(i);
         let pitch = run.pitch_cursor.step_ahead(i);
         // Whether a step splits depends on its interior breakpoints alone.
-        let split = sim.stepper.roll.splits(&roll.input(0.0, 0.0))
-            || sim.stepper.pitch.splits(&pitch.input(0.0, 0.0));
+        let split = sim.vehicle.roll.splits(&roll.input(0.0, 0.0))
+            || sim.vehicle.pitch.splits(&pitch.input(0.0, 0.0));
         let sets_an_end = |s: &SlowStep<'_>| s.start.is_some() || s.end.is_some();
         if split || sets_an_end(&roll) || sets_an_end(&pitch) {
             list.push(Override {
                 step: i,
                 roll,
                 pitch,
-                split,
             });
         }
         i = slow(run, i + 1);

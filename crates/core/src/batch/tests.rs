@@ -12,11 +12,15 @@ fn a_lane_is_in_bounds_with_its_angles_inside_and_its_state_finite() {
     m.phi_abs_max = [3.1; LANES];
     m.theta_abs_max[1] = 1.6;
     m.phi_abs_max[2] = 3.2;
-    let roll = [[0.1; LANES]; 4];
-    let mut pitch = [[0.1; LANES]; 4];
-    pitch[1][3] = f64::NAN;
-    pitch[3][4] = f64::INFINITY;
-    let inside: Vec<bool> = (0..LANES).map(|l| m.in_bounds(l, &roll, &pitch)).collect();
+    let mut roll = kernel::PlaneLanes::<LANES>::new();
+    let mut pitch = roll.clone();
+    roll.rows = [[0.1; LANES]; 4];
+    pitch.rows = [[0.1; LANES]; 4];
+    pitch.rows[1][3] = f64::NAN;
+    pitch.rows[3][4] = f64::INFINITY;
+    let inside: Vec<bool> = (0..LANES)
+        .map(|l| m.in_bounds(l) && roll.finite(l) && pitch.finite(l))
+        .collect();
     assert_eq!(inside[..5], [true, false, false, false, false]);
     assert!(inside[5..].iter().all(|&b| b));
 }
@@ -62,8 +66,9 @@ fn every_variant_of_the_block_gives_the_same_bits() {
         ];
         let bits: Vec<u64> = s
             .roll
+            .rows
             .iter()
-            .chain(&s.pitch)
+            .chain(&s.pitch.rows)
             .chain(&fields)
             .flatten()
             .map(|v| v.to_bits())

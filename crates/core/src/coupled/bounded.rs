@@ -287,6 +287,7 @@ impl PlaneDynamics for BoundedPlane {
         Self::relative(&state.y).abs()
     }
 
+    #[inline]
     fn view(&self, state: &BoundedState) -> Vector4<f64> {
         state.y
     }

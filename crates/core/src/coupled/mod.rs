@@ -6,8 +6,9 @@
 //! under a constant acceleration, advances over a sample step of its input, and says what
 //! the suspension carries and how far its liquid has moved. The implementors:
 //!
-//! * [`ExactPlane`]: the linear pendulum (the paper's or the modal model's), stepped by its
-//!   transition matrix (docs/model.md §3, §12) — the planes of [`crate::plant::PlanarPlant`];
+//! * [`ExactPlane`]: the linear pendulum (the paper's or the modal model's, or rigid cargo),
+//!   stepped by the settings' scheme: its transition matrix (docs/model.md §3, §12), the
+//!   paper's lagged scheme or RK4 — the planes of [`crate::plant::PlanarPlant`];
 //! * [`bounded::BoundedPlane`]: the same pendulum nonlinear and stopped where the surface it
 //!   stands for wets the roof, with impacts that never add energy, stepped by RK4 with the
 //!   contacts located inside the step;
@@ -15,8 +16,14 @@
 //!   the moment by which one-dimensional shallow water in each compartment
 //!   ([`crate::liquid::shallow::Shallow`]) departs from it (the pitch plane only).
 //!
-//! [`Vehicle`] is a [`SteppedPlant`] generic over its two planes: the run loop, the loads and
-//! the metrics (`crate::run`) are the same for every choice.
+//! [`Vehicle`] is a [`SteppedPlant`] generic over its two planes, and the plant of every
+//! run of a [`crate::Simulator`]: the run loop, the loads and the metrics (`crate::run`) and
+//! the SIMD lanes (`crate::batch`) are the same for every choice.
+//!
+//! A new liquid model is one implementor of [`PlaneDynamics`] and one variant of
+//! [`PlaneModel`] (with its name in [`PlaneLiquid`]). Its runs then share the lanes, each lane
+//! stepped by the model's own `advance`; a kernel that steps all lanes at once is optional,
+//! for speed (`crate::batch`'s `LaneKernel`).
 //!
 //! ```
 //! use slosh_core::coupled::{Liquids, PlaneLiquid};
@@ -42,7 +49,7 @@ use crate::error::{ParamError, Plane};
 use crate::model::TankerModel;
 use crate::plane::LinearPlane;
 use crate::plant::{Inputs, Observation, StepInputs, SteppedPlant, plane_in_bounds};
-use crate::stepper::{PlaneState, PlaneStepper, Scheme, StepInput};
+use crate::stepper::{PlaneState, PlaneStepper, StepInput};
 use crate::vehicle::Cargo;
 use bounded::{BoundedPlane, BoundedState};
 use nalgebra::Vector4;
@@ -103,8 +110,8 @@ impl Liquids {
         pitch: PlaneLiquid::ShallowWater,
     };
 
-    /// Whether both planes keep the linear pendulum (the transition-matrix plant, which the
-    /// lanes step).
+    /// Whether both planes keep the linear pendulum (the paper's plant, stepped by the
+    /// settings' scheme).
     pub fn is_linear(&self) -> bool {
         *self == Self::LINEAR
     }
@@ -147,6 +154,55 @@ pub trait PlaneDynamics {
     /// Whether the state is inside the plane's domain (the chassis within a quarter turn,
     /// the liquid within half a turn, nothing NaN).
     fn in_bounds(&self, state: &Self::State) -> bool;
+
+    /// Whether [`Self::advance`] reads the breakpoints inside `input` (a step that does is
+    /// taken lane by lane in `crate::batch`, with them). By default any interior breakpoint
+    /// counts: a plane that steps through every piece of its input.
+    #[inline]
+    fn splits(&self, input: &StepInput<'_>) -> bool {
+        !input.interior.is_empty()
+    }
+}
+
+/// A plane borrowed: the vehicle of a simulator's linear planes
+/// ([`Vehicle::as_linear`]) steps them in place.
+impl<T: PlaneDynamics> PlaneDynamics for &T {
+    type State = T::State;
+
+    #[inline(always)]
+    fn rest(&self, a: f64) -> T::State {
+        (**self).rest(a)
+    }
+
+    #[inline(always)]
+    fn advance(&self, state: &mut T::State, input: &StepInput<'_>) {
+        (**self).advance(state, input)
+    }
+
+    #[inline(always)]
+    fn suspension_moment(&self, state: &T::State) -> f64 {
+        (**self).suspension_moment(state)
+    }
+
+    #[inline(always)]
+    fn excursion(&self, state: &T::State) -> f64 {
+        (**self).excursion(state)
+    }
+
+    #[inline(always)]
+    fn view(&self, state: &T::State) -> Vector4<f64> {
+        (**self).view(state)
+    }
+
+    #[inline(always)]
+    fn in_bounds(&self, state: &T::State) -> bool {
+        (**self).in_bounds(state)
+    }
+
+    #[inline(always)]
+    fn splits(&self, input: &StepInput<'_>) -> bool {
+        (**self).splits(input)
+    }
 }
 
 /// The linear pendulum's plane, stepped by its transition matrix.
@@ -165,15 +221,14 @@ impl PlaneDynamics for ExactPlane {
         PlaneState::at(self.plane.equilibrium(a))
     }
 
-    #[inline]
+    // Inlined into the caller's loop, which is compiled for FMA where the CPU has it (the run
+    // loop, the lanes' blocks): the exact step's `mul_add`s are then FMA instructions, not
+    // calls of the library's `fma` (the same bits, faster). A dispatch here, at every step,
+    // kept the step out of the loop and made a single run of the paper's model 1.7 times
+    // slower.
+    #[inline(always)]
     fn advance(&self, state: &mut PlaneState, input: &StepInput<'_>) {
-        // The exact step's `mul_add`s as FMA instructions where the CPU has them, whether or
-        // not this is inlined into the run loop's FMA build (the same bits as the library's
-        // `fma`, only faster).
-        crate::dispatch::fused(
-            #[inline(always)]
-            || self.stepper.advance(state, input),
-        );
+        self.stepper.advance(state, input)
     }
 
     #[inline]
@@ -186,6 +241,7 @@ impl PlaneDynamics for ExactPlane {
         self.plane.slosh_angle(&state.y).abs()
     }
 
+    #[inline]
     fn view(&self, state: &PlaneState) -> Vector4<f64> {
         state.y
     }
@@ -193,6 +249,12 @@ impl PlaneDynamics for ExactPlane {
     #[inline]
     fn in_bounds(&self, state: &PlaneState) -> bool {
         plane_in_bounds(&state.y)
+    }
+
+    /// The exact schemes step over a kink in one piece unless told to split there.
+    #[inline]
+    fn splits(&self, input: &StepInput<'_>) -> bool {
+        self.stepper.splits(input)
     }
 }
 
@@ -236,7 +298,7 @@ impl PlaneDynamics for PlaneModel {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn advance(&self, state: &mut PlaneModelState, input: &StepInput<'_>) {
         match (self, state) {
             (Self::Exact(p), PlaneModelState::Exact(s)) => p.advance(s, input),
@@ -266,6 +328,7 @@ impl PlaneDynamics for PlaneModel {
         }
     }
 
+    #[inline]
     fn view(&self, state: &PlaneModelState) -> Vector4<f64> {
         match (self, state) {
             (Self::Exact(p), PlaneModelState::Exact(s)) => p.view(s),
@@ -284,16 +347,27 @@ impl PlaneDynamics for PlaneModel {
             _ => mismatch(),
         }
     }
+
+    #[inline]
+    fn splits(&self, input: &StepInput<'_>) -> bool {
+        match self {
+            Self::Exact(p) => p.splits(input),
+            Self::Bounded(p) => p.splits(input),
+            Self::Shallow(p) => p.splits(input),
+        }
+    }
 }
 
 impl PlaneModel {
-    /// The plane of `liquid` for `model`'s plane (`roll` or pitch) at sample step `dt`,
-    /// the bounded pendulum's RK4 sub-steps at most `max_step`, the shallow water's steps and
+    /// The plane of `liquid` for `model`'s plane (`roll` or pitch) at sample step `dt`: the
+    /// linear pendulum stepped by `pendulum` (the stepper of the settings' scheme), the
+    /// bounded pendulum's RK4 sub-steps at most `max_step`, the shallow water's steps and
     /// cells `shallow`.
     pub fn of(
         model: &TankerModel,
         roll: bool,
         liquid: PlaneLiquid,
+        pendulum: PlaneStepper,
         dt: f64,
         max_step: f64,
         shallow: (f64, usize),
@@ -302,7 +376,7 @@ impl PlaneModel {
         Ok(match liquid {
             PlaneLiquid::Pendulum => Self::Exact(ExactPlane {
                 plane: LinearPlane::new(params, model.cargo),
-                stepper: PlaneStepper::new(params, model.cargo, Scheme::ExactFoh, dt, max_step),
+                stepper: pendulum,
             }),
             PlaneLiquid::BoundedPendulum => {
                 Self::Bounded(BoundedPlane::of(model, roll, dt, max_step)?)
@@ -324,14 +398,19 @@ pub struct Vehicle<R = PlaneModel, P = PlaneModel> {
     pub pitch: P,
 }
 
+/// The state of a [`Vehicle`]: its roll plane's and its pitch plane's.
+pub type VehicleState = (PlaneModelState, PlaneModelState);
+
 impl Vehicle {
-    /// The vehicle of `model` with `liquids`, at sample step `dt` (the bounded pendulum's
-    /// RK4 sub-steps of at most `max_step`, shallow water's steps `shallow_step` long on
-    /// `shallow_cells` cells).
-    /// Rigid cargo has no liquid to choose: its planes are the exact ones.
+    /// The vehicle of `model` with `liquids`, at sample step `dt`: a plane with the linear
+    /// pendulum is stepped by `pendulums` (`[roll, pitch]`, the steppers of the settings'
+    /// scheme), the bounded pendulum by RK4 sub-steps of at most `max_step`, shallow water in
+    /// steps `shallow_step` long on `shallow_cells` cells.
+    /// Rigid cargo has no liquid to choose: its planes are the linear ones.
     pub fn of(
         model: &TankerModel,
         liquids: Liquids,
+        [roll_pendulum, pitch_pendulum]: [PlaneStepper; 2],
         dt: f64,
         max_step: f64,
         shallow_step: f64,
@@ -345,17 +424,59 @@ impl Vehicle {
             liquids
         };
         Ok(Self {
-            roll: PlaneModel::of(model, true, liquids.roll, dt, max_step, shallow)?,
-            pitch: PlaneModel::of(model, false, liquids.pitch, dt, max_step, shallow)?,
+            roll: PlaneModel::of(
+                model,
+                true,
+                liquids.roll,
+                roll_pendulum,
+                dt,
+                max_step,
+                shallow,
+            )?,
+            pitch: PlaneModel::of(
+                model,
+                false,
+                liquids.pitch,
+                pitch_pendulum,
+                dt,
+                max_step,
+                shallow,
+            )?,
         })
     }
-}
 
-impl Vehicle {
     /// Whether each plane, roll and pitch, has the linear pendulum (whose linear range the
     /// metrics watch).
     pub fn linear_planes(&self) -> [bool; 2] {
         [&self.roll, &self.pitch].map(|p| matches!(p, PlaneModel::Exact(_)))
+    }
+
+    /// Whether both planes have the linear pendulum (the paper's plant, stepped by the
+    /// settings' scheme alone).
+    pub fn is_linear(&self) -> bool {
+        self.linear_planes() == [true, true]
+    }
+
+    /// The vehicle's planes as linear pendulums, where both are: the same plant with its
+    /// planes' types known when compiled, which the run loop steps without a choice of model
+    /// at every step (a single run of the paper's model measured 1.2 to 1.4 times slower
+    /// through [`PlaneModel`]'s).
+    pub fn as_linear(&self) -> Option<Vehicle<&ExactPlane, &ExactPlane>> {
+        match (&self.roll, &self.pitch) {
+            (PlaneModel::Exact(roll), PlaneModel::Exact(pitch)) => Some(Vehicle { roll, pitch }),
+            _ => None,
+        }
+    }
+}
+
+impl PlaneModelState {
+    /// The linear pendulum's state; panics for another model's (a plane is always given its
+    /// own model's state).
+    pub fn into_exact(self) -> PlaneState {
+        match self {
+            Self::Exact(state) => state,
+            _ => mismatch(),
+        }
     }
 }
 
@@ -366,7 +487,7 @@ impl<R: PlaneDynamics, P: PlaneDynamics> SteppedPlant for Vehicle<R, P> {
         (self.roll.rest(inputs.roll), self.pitch.rest(inputs.pitch))
     }
 
-    #[inline]
+    #[inline(always)]
     fn advance(&self, state: &mut Self::State, inputs: &StepInputs<'_>) {
         self.roll.advance(&mut state.0, &inputs.roll);
         self.pitch.advance(&mut state.1, &inputs.pitch);
@@ -393,6 +514,7 @@ impl<R: PlaneDynamics, P: PlaneDynamics> SteppedPlant for Vehicle<R, P> {
         }
     }
 
+    #[inline]
     fn planes(&self, state: &Self::State) -> (Vector4<f64>, Vector4<f64>) {
         (self.roll.view(&state.0), self.pitch.view(&state.1))
     }

@@ -275,6 +275,7 @@ impl PlaneDynamics for ShallowPlane {
         state.steepest.abs()
     }
 
+    #[inline]
     fn view(&self, state: &ShallowState) -> Vector4<f64> {
         let y = state.chassis.y;
         let rate = (state.slope[0] - state.slope[1]) / (self.dt * self.every as f64);
