@@ -32,6 +32,8 @@
 //!   3.5 m/s², 100 m) of the default vehicle and tank with the default liquids (the bounded
 //!   modal pendulum in roll, shallow water in pitch), and with each of them alone beside the
 //!   modal model's linear pendulum in the other plane (inputs generated beforehand);
+//!   `liquids/default_lanes` is 8 of the default runs in the lanes (`Simulator::run_batch`,
+//!   each lane stepped by its own planes), per 8 runs;
 //! * `setup/{plant,plant_modal,winding_road,brake_in_turn}`: what a run of a random design
 //!   builds for itself before it is simulated: its plant (`TankerModel::new` and
 //!   `Simulator::new`, the discretisation of both planes; `plant_modal` with the tank's own
@@ -359,8 +361,6 @@ fn setup(c: &mut Criterion) {
     g.finish();
 }
 
-/// Calls `f` with the stack `PAD` bytes (rounded up to 16) deeper than with `PAD = 0`.
-#[inline(never)]
 /// Whole brake-in-turn runs with the liquids of docs/model.md §17.
 fn liquids(c: &mut Criterion) {
     use slosh_core::coupled::{Liquids, PlaneLiquid};
@@ -407,10 +407,20 @@ fn liquids(c: &mut Criterion) {
         g.bench_function(name, |b| {
             b.iter(|| black_box(sim.run(&buffers.excitation(), &mut ()).unwrap()))
         });
+        if name == "default" {
+            // The same run 8 times in the lanes (lane by lane: their planes have no exact
+            // step), per 8 runs.
+            let excitations = vec![buffers.excitation(); slosh_core::batch::LANES];
+            g.bench_function("default_lanes", |b| {
+                b.iter(|| black_box(sim.run_batch(&excitations)))
+            });
+        }
     }
     g.finish();
 }
 
+/// Calls `f` with the stack `PAD` bytes (rounded up to 16) deeper than with `PAD = 0`.
+#[inline(never)]
 fn placed<const PAD: usize, R>(f: &mut dyn FnMut() -> R) -> R {
     let pad = [0u8; PAD];
     black_box(&pad);

@@ -223,9 +223,8 @@ impl PlaneDynamics for ExactPlane {
 
     // Inlined into the caller's loop, which is compiled for FMA where the CPU has it (the run
     // loop, the lanes' blocks): the exact step's `mul_add`s are then FMA instructions, not
-    // calls of the library's `fma` (the same bits, faster). A dispatch here, at every step,
-    // kept the step out of the loop and made a single run of the paper's model 1.7 times
-    // slower.
+    // calls of the library's `fma` (the same bits, faster). No dispatch of its own here: one
+    // at every step would keep the step out of the loop.
     #[inline(always)]
     fn advance(&self, state: &mut PlaneState, input: &StepInput<'_>) {
         self.stepper.advance(state, input)
@@ -460,7 +459,7 @@ impl Vehicle {
     /// The vehicle's planes as linear pendulums, where both are: the same plant with its
     /// planes' types known when compiled, which the run loop steps without a choice of model
     /// at every step (a single run of the paper's model measured 1.2 to 1.4 times slower
-    /// through [`PlaneModel`]'s).
+    /// through [`PlaneModel`]'s choice; criterion, `run/winding_road_simulation`).
     pub fn as_linear(&self) -> Option<Vehicle<&ExactPlane, &ExactPlane>> {
         match (&self.roll, &self.pitch) {
             (PlaneModel::Exact(roll), PlaneModel::Exact(pitch)) => Some(Vehicle { roll, pitch }),
