@@ -162,6 +162,41 @@ fn batched_runs_equal_single_runs_for_every_scheme_and_cargo() {
     }
 }
 
+/// Runs `excitations[k]` with `sims[k]` in lanes ([`run_batch_of`]) and asserts that each
+/// gets its single run's metrics or error, bit for bit. Returns how many single runs lift a
+/// wheel and how many fail.
+fn assert_own_plants_equal_single(
+    sims: &[Simulator],
+    excitations: &[Excitation<'_>],
+    context: &str,
+) -> (usize, usize) {
+    let plants: Vec<&Simulator> = sims.iter().collect();
+    let batch = run_batch_of(&plants, excitations);
+    let (mut lifted, mut failed) = (0, 0);
+    for (k, ((sim, exc), got)) in sims.iter().zip(excitations).zip(&batch).enumerate() {
+        let want = sim.run(exc, &mut ());
+        lifted += usize::from(want.as_ref().is_ok_and(|m| m.wheel_lift.is_some()));
+        failed += usize::from(want.is_err());
+        assert_eq!(
+            format!("{got:?}"),
+            format!("{want:?}"),
+            "run {k}, {context}"
+        );
+        if let (Ok(g), Ok(w)) = (got, &want) {
+            for (a, b) in [
+                (g.lltr_mean, w.lltr_mean),
+                (g.lltr_front_mean, w.lltr_front_mean),
+                (g.slosh_angle_roll_max, w.slosh_angle_roll_max),
+                (g.slosh_angle_pitch_max, w.slosh_angle_pitch_max),
+                (g.axle_load_min_front, w.axle_load_min_front),
+            ] {
+                assert_eq!(a.to_bits(), b.to_bits(), "run {k}, {context}");
+            }
+        }
+    }
+    (lifted, failed)
+}
+
 /// Run `k` of a random design's batch: a plant of its own (fill, slosh model, cargo, chassis
 /// mass and roll stiffness all differ from run to run).
 fn own_plant(k: usize, scheme: Scheme) -> Simulator {
@@ -174,16 +209,26 @@ fn own_plant(k: usize, scheme: Scheme) -> Simulator {
     }
     vehicle.chassis_mass *= 1.0 + 0.03 * (k % 4) as f64;
     vehicle.roll_stiffness *= 1.0 - 0.05 * (k % 5) as f64;
+    let settings = SolverSettings {
+        scheme,
+        ..SolverSettings::default()
+    };
+    simulator_of(k, &vehicle, &tank, settings)
+}
+
+/// Run `k`'s simulator of a random design: its cargo rigid for every seventh run.
+fn simulator_of(
+    k: usize,
+    vehicle: &slosh_core::VehicleParams,
+    tank: &slosh_core::TankParams,
+    settings: SolverSettings,
+) -> Simulator {
     let cargo = if k % 7 == 5 {
         Cargo::Rigid
     } else {
         Cargo::Sloshing
     };
-    let model = TankerModel::new(&vehicle, &tank, cargo).unwrap();
-    let settings = SolverSettings {
-        scheme,
-        ..SolverSettings::default()
-    };
+    let model = TankerModel::new(vehicle, tank, cargo).unwrap();
     Simulator::new(&model, settings).unwrap()
 }
 
@@ -215,27 +260,8 @@ fn lanes_with_a_plant_each_equal_single_runs() {
         assert_eq!(lanes_compatible(&plants[LANES..2 * LANES]), gain == 1.0);
         let all: Vec<Inputs> = (0..count).map(|k| inputs(k, gain)).collect();
         let excitations: Vec<Excitation<'_>> = all.iter().map(Inputs::excitation).collect();
-        let batch = run_batch_of(&plants, &excitations);
-        let mut lifted = 0;
-        for (k, ((sim, exc), got)) in sims.iter().zip(&excitations).zip(&batch).enumerate() {
-            let want = sim.run(exc, &mut ());
-            lifted += usize::from(want.as_ref().is_ok_and(|m| m.wheel_lift.is_some()));
-            assert_eq!(
-                format!("{got:?}"),
-                format!("{want:?}"),
-                "run {k}, gain {gain}"
-            );
-            if let (Ok(g), Ok(w)) = (got, &want) {
-                for (a, b) in [
-                    (g.lltr_mean, w.lltr_mean),
-                    (g.lltr_front_mean, w.lltr_front_mean),
-                    (g.slosh_angle_pitch_max, w.slosh_angle_pitch_max),
-                    (g.axle_load_min_front, w.axle_load_min_front),
-                ] {
-                    assert_eq!(a.to_bits(), b.to_bits(), "run {k}, gain {gain}");
-                }
-            }
-        }
+        let (lifted, _) =
+            assert_own_plants_equal_single(&sims, &excitations, &format!("gain {gain}"));
         if gain > 1.0 {
             assert!(
                 lifted > 0 && lifted < count,
@@ -470,17 +496,11 @@ fn own_liquids(k: usize, liquids: Liquids) -> Simulator {
     } else {
         SloshModel::Modal
     };
-    let cargo = if k % 7 == 5 {
-        Cargo::Rigid
-    } else {
-        Cargo::Sloshing
-    };
-    let model = TankerModel::new(&vehicle, &tank, cargo).unwrap();
     let settings = SolverSettings {
         liquids,
         ..SolverSettings::default()
     };
-    Simulator::new(&model, settings).unwrap()
+    simulator_of(k, &vehicle, &tank, settings)
 }
 
 /// The vehicle's liquids (the bounded pendulum, shallow water, and either with the linear
@@ -507,29 +527,8 @@ fn lanes_of_the_vehicle_liquids_equal_single_runs() {
             all[2].roll.iter_mut().skip(600).for_each(|v| *v = 400.0);
         }
         let excitations: Vec<Excitation<'_>> = all.iter().map(Inputs::excitation).collect();
-        let batch = run_batch_of(&plants, &excitations);
-        let (mut lifted, mut failed) = (0, 0);
-        for (k, ((sim, exc), got)) in sims.iter().zip(&excitations).zip(&batch).enumerate() {
-            let want = sim.run(exc, &mut ());
-            lifted += usize::from(want.as_ref().is_ok_and(|m| m.wheel_lift.is_some()));
-            failed += usize::from(want.is_err());
-            assert_eq!(
-                format!("{got:?}"),
-                format!("{want:?}"),
-                "run {k}, {liquids:?}, gain {gain}"
-            );
-            if let (Ok(g), Ok(w)) = (got, &want) {
-                for (a, b) in [
-                    (g.lltr_mean, w.lltr_mean),
-                    (g.lltr_front_mean, w.lltr_front_mean),
-                    (g.slosh_angle_roll_max, w.slosh_angle_roll_max),
-                    (g.slosh_angle_pitch_max, w.slosh_angle_pitch_max),
-                    (g.axle_load_min_front, w.axle_load_min_front),
-                ] {
-                    assert_eq!(a.to_bits(), b.to_bits(), "run {k}, {liquids:?}");
-                }
-            }
-        }
+        let context = format!("{liquids:?}, gain {gain}");
+        let (lifted, failed) = assert_own_plants_equal_single(&sims, &excitations, &context);
         if gain > 1.0 {
             assert!(
                 lifted > 0 && lifted < count,
