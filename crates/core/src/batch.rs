@@ -32,7 +32,7 @@
 //! loop, and a lane that diverged or has a sample that is not finite is rerun on its own for
 //! its error.
 
-use crate::coupled::{PlaneModel, VehicleState};
+use crate::coupled::PlaneModel;
 use crate::error::SimError;
 use crate::input::{Breakpoint, Excitation};
 use crate::plant::{Inputs, SteppedPlant};
@@ -267,7 +267,9 @@ pub struct LaneFeed<'s, 'a> {
     /// Each lane's simulator (the same one in every lane of a grid's batch).
     sims: [&'s Simulator; LANES],
     plant: LanePlant<'s, LANES>,
-    runs: [RunInProgress<'a, VehicleState>; LANES],
+    /// Each lane's cursors over its breakpoints and, once finished, nothing (the lanes hold
+    /// the states).
+    runs: [Option<RunInProgress<'a, ()>>; LANES],
     overrides: [Vec<Override<'a>>; LANES],
     /// Each lane's next override, and the first step any of them is at.
     next: [usize; LANES],
@@ -344,10 +346,12 @@ impl<'s, 'a> LaneFeed<'s, 'a> {
         let plant = LanePlant::of(sims);
         let steps = samples - 1;
         // The initial states follow from the first samples, when they arrive.
-        let mut runs: [RunInProgress<'a, VehicleState>; LANES] =
-            std::array::from_fn(|l| sims[l].start_at([0.0, 0.0], breakpoints[l]));
+        let dt = sims[0].settings.dt;
+        let mut runs: [RunInProgress<'a, ()>; LANES] =
+            std::array::from_fn(|l| RunInProgress::without_state(breakpoints[l], dt));
         let overrides: [Vec<Override<'a>>; LANES] =
             std::array::from_fn(|l| overrides(sims[l], &mut runs[l], steps));
+        let runs = runs.map(Some);
         let mut feed = LaneFeed {
             sims,
             plant,
@@ -562,11 +566,13 @@ impl<'a> LaneFeed<'_, 'a> {
         {
             return None;
         }
-        let run = &mut self.runs[l];
-        run.state = (
-            self.plant.roll.state(&state.roll, l),
-            self.plant.pitch.state(&state.pitch, l),
-        );
+        let mut run = self.runs[l]
+            .take()
+            .expect("a lane is finished once")
+            .with_state((
+                self.plant.roll.state(&state.roll, l),
+                self.plant.pitch.state(&state.pitch, l),
+            ));
         let sim = self.sims[l];
         let dt = sim.settings.dt;
         let acc = &mut run.acc;
@@ -586,7 +592,7 @@ impl<'a> LaneFeed<'_, 'a> {
         acc.front_half_min = m.front_half_min[l];
         acc.rear_half_min = m.rear_half_min[l];
         let tail = self.samples - 1..n - 1;
-        Some(sim.finish_run(run, exc, tail, &mut ()))
+        Some(sim.finish_run(&mut run, exc, tail, &mut ()))
     }
 }
 

@@ -458,20 +458,41 @@ pub(crate) struct RunInProgress<'a, State> {
     pub(crate) acc: MetricsAccumulator,
 }
 
+impl<'a> RunInProgress<'a, ()> {
+    /// A run's cursors over its channels' breakpoints `[roll, pitch]` at sample step `dt`
+    /// and its empty metrics, without the plant's state (which the lanes hold).
+    pub(crate) fn without_state(
+        [roll_breakpoints, pitch_breakpoints]: [&'a [Breakpoint]; 2],
+        dt: f64,
+    ) -> Self {
+        Self {
+            state: (),
+            roll_cursor: BreakpointCursor::new(roll_breakpoints, dt),
+            pitch_cursor: BreakpointCursor::new(pitch_breakpoints, dt),
+            acc: MetricsAccumulator::new(),
+        }
+    }
+}
+
 impl<'a, State> RunInProgress<'a, State> {
     /// A run of `plant` at rest under `inputs`, with its channels' breakpoints `[roll,
     /// pitch]` at sample step `dt`, before its first sample is recorded.
     pub(crate) fn at_rest<P: SteppedPlant<State = State>>(
         plant: &P,
         inputs: Inputs,
-        [roll_breakpoints, pitch_breakpoints]: [&'a [Breakpoint]; 2],
+        breakpoints: [&'a [Breakpoint]; 2],
         dt: f64,
     ) -> Self {
-        Self {
-            state: plant.rest(inputs),
-            roll_cursor: BreakpointCursor::new(roll_breakpoints, dt),
-            pitch_cursor: BreakpointCursor::new(pitch_breakpoints, dt),
-            acc: MetricsAccumulator::new(),
+        RunInProgress::without_state(breakpoints, dt).with_state(plant.rest(inputs))
+    }
+
+    /// The same run in the state `state`.
+    pub(crate) fn with_state<T>(self, state: T) -> RunInProgress<'a, T> {
+        RunInProgress {
+            state,
+            roll_cursor: self.roll_cursor,
+            pitch_cursor: self.pitch_cursor,
+            acc: self.acc,
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The steps at which a lane's inputs are not simply its samples, found from its
 //! breakpoints alone before the samples arrive (see the module docs of [`super`]).
 
-use crate::coupled::{PlaneDynamics, VehicleState};
+use crate::coupled::PlaneDynamics;
 use crate::run::{RunInProgress, Simulator, SlowStep};
 
 /// A step at which a lane's input is not simply its samples, as its breakpoints make it: a
@@ -17,13 +17,13 @@ pub(super) struct Override<'a> {
 /// cursors through the steps that reach one (which leaves them where the single run's are
 /// at the end of `steps`). Most breakpoints of a winding road are kinks inside a step,
 /// which change nothing there and give no override.
-pub(super) fn overrides<'a>(
+pub(super) fn overrides<'a, State>(
     sim: &Simulator,
-    run: &mut RunInProgress<'a, VehicleState>,
+    run: &mut RunInProgress<'a, State>,
     steps: usize,
 ) -> Vec<Override<'a>> {
     let mut list = Vec::new();
-    let slow = |run: &RunInProgress<'_, VehicleState>, i: usize| {
+    let slow = |run: &RunInProgress<'_, State>, i: usize| {
         run.roll_cursor
             .first_slow_step(i)
             .min(run.pitch_cursor.first_slow_step(i))
