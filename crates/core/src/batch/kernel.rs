@@ -277,8 +277,10 @@ pub(super) struct SteppedLanes<'s, const L: usize> {
 }
 
 impl<const L: usize> SteppedLanes<'_, L> {
-    /// Lane `l` over `input`, unless it has left its plane's domain.
-    #[inline]
+    /// Lane `l` over `input`, unless it has left its plane's domain. Inlined, with the
+    /// plane's choice of model, into the lanes' block (compiled for FMA where the CPU has
+    /// it): a linear pendulum's exact step then runs as FMA instructions there.
+    #[inline(always)]
     fn step_lane(&self, lanes: &mut PlaneLanes<L>, l: usize, input: &StepInput<'_>) {
         if !lanes.out[l] {
             let plane = self.planes[l];
@@ -289,6 +291,7 @@ impl<const L: usize> SteppedLanes<'_, L> {
 }
 
 impl<const L: usize> LaneKernel<L> for SteppedLanes<'_, L> {
+    #[inline(always)]
     fn step(&self, lanes: &mut PlaneLanes<L>, t0: f64, start: &[f64; L], end: &[f64; L]) {
         for l in 0..L {
             let input = StepInput {
