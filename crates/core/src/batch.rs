@@ -43,7 +43,7 @@ mod kernel;
 mod metrics;
 mod overrides;
 use kernel::{ExactLanes, ExactOfOrder, LaneKernel, PlaneKernel, PlaneLanes};
-use metrics::{LaneMetrics, LaneObservation};
+use metrics::{LaneLoads, LaneMetrics};
 use overrides::{Override, overrides};
 
 /// Runs stepped together by [`Simulator::run_batch`].
@@ -64,7 +64,7 @@ const BLOCK: usize = 64;
 struct LanePlant<'s, const L: usize> {
     roll: PlaneKernel<'s, L>,
     pitch: PlaneKernel<'s, L>,
-    observed: LaneObservation<L>,
+    loads: LaneLoads<L>,
     /// The lanes' shared sample step, s.
     dt: f64,
 }
@@ -76,7 +76,7 @@ impl<'s, const L: usize> LanePlant<'s, L> {
         Self {
             roll: PlaneKernel::of(planes(|s| &s.vehicle.roll)),
             pitch: PlaneKernel::of(planes(|s| &s.vehicle.pitch)),
-            observed: LaneObservation::of(sims),
+            loads: LaneLoads::of(sims),
             dt: sims[0].settings.dt,
         }
     }
@@ -167,7 +167,7 @@ fn advance_block_with<const L: usize>(
         pitch.step(&mut state.pitch, t0, &pitch_start, pitch_end);
         index += 1.0;
         let seen = (roll.seen(&state.roll), pitch.seen(&state.pitch));
-        state.metrics.add(&plant.observed, index, &seen.0, &seen.1);
+        state.metrics.add(&plant.loads, index, &seen.0, &seen.1);
         (roll_start, pitch_start) = (*roll_end, *pitch_end);
     }
 }
@@ -267,8 +267,8 @@ pub struct LaneFeed<'s, 'a> {
     /// Each lane's simulator (the same one in every lane of a grid's batch).
     sims: [&'s Simulator; LANES],
     plant: LanePlant<'s, LANES>,
-    /// Each lane's cursors over its breakpoints and, once finished, nothing (the lanes hold
-    /// the states).
+    /// Each lane's cursors over its breakpoints and metrics (the lanes hold the states);
+    /// `None` once the lane is finished.
     runs: [Option<RunInProgress<'a, ()>>; LANES],
     overrides: [Vec<Override<'a>>; LANES],
     /// Each lane's next override, and the first step any of them is at.
@@ -285,7 +285,6 @@ pub struct LaneFeed<'s, 'a> {
     /// Samples fed so far, and how many every lane will be fed.
     fed: usize,
     samples: usize,
-    finished: [bool; LANES],
     /// The last roll and pitch samples fed (`[roll, pitch]`, by lane): the next block's
     /// first step starts from them.
     last: [[f64; LANES]; 2],
@@ -368,7 +367,6 @@ impl<'s, 'a> LaneFeed<'s, 'a> {
             unit: VectorUnit::detect(),
             fed: 0,
             samples,
-            finished: [false; LANES],
             last: [[0.0; LANES]; 2],
         };
         feed.override_at = feed.next_override();
@@ -413,9 +411,7 @@ impl<'a> LaneFeed<'_, 'a> {
             self.plant.roll.seen(&state.roll),
             self.plant.pitch.seen(&state.pitch),
         );
-        state
-            .metrics
-            .add(&self.plant.observed, 0.0, &seen.0, &seen.1);
+        state.metrics.add(&self.plant.loads, 0.0, &seen.0, &seen.1);
         // `run` tests the bounds after each step, not at the initial state.
         state.metrics.theta_abs_max = [0.0; LANES];
         state.metrics.phi_abs_max = [0.0; LANES];
@@ -521,7 +517,7 @@ impl<'a> LaneFeed<'_, 'a> {
         );
         state
             .metrics
-            .add(&self.plant.observed, (i + 1) as f64, &seen.0, &seen.1);
+            .add(&self.plant.loads, (i + 1) as f64, &seen.0, &seen.1);
         self.override_at = self.next_override();
     }
 
@@ -543,11 +539,10 @@ impl<'a> LaneFeed<'_, 'a> {
         l: usize,
         exc: &Excitation<'_>,
     ) -> Option<Result<RunMetrics, SimError>> {
-        assert!(
-            self.fed == self.samples && !self.finished[l],
-            "a lane is finished once, after all its samples were fed"
-        );
-        self.finished[l] = true;
+        let run = self.runs[l]
+            .take()
+            .filter(|_| self.fed == self.samples)
+            .expect("a lane is finished once, after all its samples were fed");
         let (roll, pitch) = (exc.roll.samples, exc.pitch.samples);
         let n = roll.len();
         assert!(
@@ -566,13 +561,12 @@ impl<'a> LaneFeed<'_, 'a> {
         {
             return None;
         }
-        let mut run = self.runs[l]
-            .take()
-            .expect("a lane is finished once")
-            .with_state((
+        let mut run = run.map_state(|()| {
+            (
                 self.plant.roll.state(&state.roll, l),
                 self.plant.pitch.state(&state.pitch, l),
-            ));
+            )
+        });
         let sim = self.sims[l];
         let dt = sim.settings.dt;
         let acc = &mut run.acc;
@@ -592,7 +586,7 @@ impl<'a> LaneFeed<'_, 'a> {
         acc.front_half_min = m.front_half_min[l];
         acc.rear_half_min = m.rear_half_min[l];
         let tail = self.samples - 1..n - 1;
-        Some(sim.finish_run(&mut run, exc, tail, &mut ()))
+        Some(sim.finish_run(run, exc, tail, &mut ()))
     }
 }
 

@@ -298,7 +298,7 @@ impl Simulator {
         );
         run.acc
             .sample(&self.vehicle, &self.loads, 0, 0.0, &run.state, sink);
-        self.finish_run(&mut run, exc, 0..n - 1, sink)
+        self.finish_run(run, exc, 0..n - 1, sink)
     }
 
     /// A run at rest with its first samples `[roll, pitch]`, with its channels'
@@ -322,26 +322,22 @@ impl Simulator {
     /// ([`Vehicle::as_linear`]), any others through their model's choice at each step.
     pub(crate) fn finish_run<S: StepSink>(
         &self,
-        run: &mut RunInProgress<'_, VehicleState>,
+        run: RunInProgress<'_, VehicleState>,
         exc: &Excitation<'_>,
         steps: std::ops::Range<usize>,
         sink: &mut S,
     ) -> Result<RunMetrics, SimError> {
         let acc = match self.vehicle.as_linear() {
             Some(linear) => {
-                let (roll, pitch) = run.state.clone();
-                let mut linear_run = RunInProgress {
-                    state: (roll.into_exact(), pitch.into_exact()),
-                    roll_cursor: run.roll_cursor.clone(),
-                    pitch_cursor: run.pitch_cursor.clone(),
-                    acc: std::mem::replace(&mut run.acc, MetricsAccumulator::new()),
-                };
-                self.step_run(&linear, &mut linear_run, exc, steps, sink)?;
-                linear_run.acc
+                let mut run =
+                    run.map_state(|(roll, pitch)| (roll.into_exact(), pitch.into_exact()));
+                self.step_run(&linear, &mut run, exc, steps, sink)?;
+                run.acc
             }
             None => {
-                self.step_run(&self.vehicle, run, exc, steps, sink)?;
-                std::mem::replace(&mut run.acc, MetricsAccumulator::new())
+                let mut run = run;
+                self.step_run(&self.vehicle, &mut run, exc, steps, sink)?;
+                run.acc
             }
         };
         Ok(self.finish(acc, exc.roll.samples.len()))
@@ -483,13 +479,13 @@ impl<'a, State> RunInProgress<'a, State> {
         breakpoints: [&'a [Breakpoint]; 2],
         dt: f64,
     ) -> Self {
-        RunInProgress::without_state(breakpoints, dt).with_state(plant.rest(inputs))
+        RunInProgress::without_state(breakpoints, dt).map_state(|()| plant.rest(inputs))
     }
 
-    /// The same run in the state `state`.
-    pub(crate) fn with_state<T>(self, state: T) -> RunInProgress<'a, T> {
+    /// The same run with its state mapped by `f`.
+    pub(crate) fn map_state<T>(self, f: impl FnOnce(State) -> T) -> RunInProgress<'a, T> {
         RunInProgress {
-            state,
+            state: f(self.state),
             roll_cursor: self.roll_cursor,
             pitch_cursor: self.pitch_cursor,
             acc: self.acc,
@@ -530,7 +526,6 @@ pub(crate) fn run_plant<P: SteppedPlant, S: StepSink>(
 /// Walks a channel's breakpoints forward, step by step. It holds the breakpoints alone, so
 /// that it can run ahead of the samples (`crate::batch` finds its lanes' slow steps before
 /// their samples exist); each step is given the samples.
-#[derive(Clone)]
 pub(crate) struct BreakpointCursor<'a> {
     breakpoints: &'a [Breakpoint],
     dt: f64,

@@ -8,7 +8,7 @@ use crate::run::{Axle, Simulator};
 
 /// What the lanes' metrics read of the load model, lane by lane.
 #[derive(Clone, Copy)]
-pub(super) struct LaneObservation<const L: usize> {
+pub(super) struct LaneLoads<const L: usize> {
     /// [`LoadModel::halves_and_transfers`]' constants: half the static axle loads, `1 / 2b`,
     /// `|psi_f / T|` and `|(1 - psi_f) / T|`.
     half_front_static: [f64; L],
@@ -18,7 +18,7 @@ pub(super) struct LaneObservation<const L: usize> {
     rear_share: [f64; L],
 }
 
-impl<const L: usize> LaneObservation<L> {
+impl<const L: usize> LaneLoads<L> {
     /// Lane `l`'s from `sims[l]`: its load model.
     pub(super) fn of(sims: [&Simulator; L]) -> Self {
         // The shares' magnitudes: the lanes need only the transfers' (see `LaneMetrics::add`).
@@ -138,7 +138,7 @@ impl<const L: usize> LaneMetrics<L> {
     #[inline(always)]
     pub(super) fn add(
         &mut self,
-        observed: &LaneObservation<L>,
+        loads: &LaneLoads<L>,
         index: f64,
         roll: &Seen<L>,
         pitch: &Seen<L>,
@@ -146,9 +146,9 @@ impl<const L: usize> LaneMetrics<L> {
         for l in 0..L {
             let (roll_moment, pitch_moment) = (roll.moment[l], pitch.moment[l]);
             let (slosh_roll, slosh_pitch) = (roll.excursion[l], pitch.excursion[l]);
-            let half_inv_b = observed.half_inv_b[l];
-            let front_half = observed.half_front_static[l] + pitch_moment * half_inv_b;
-            let rear_half = observed.half_rear_static[l] - pitch_moment * half_inv_b;
+            let half_inv_b = loads.half_inv_b[l];
+            let front_half = loads.half_front_static[l] + pitch_moment * half_inv_b;
+            let rear_half = loads.half_rear_static[l] - pitch_moment * half_inv_b;
             self.front_half_min[l] = running_min(self.front_half_min[l], front_half);
             self.rear_half_min[l] = running_min(self.rear_half_min[l], rear_half);
             // Only the transfers' magnitudes matter here: `|s M| = |s| |M|` exactly, so one
@@ -156,10 +156,7 @@ impl<const L: usize> LaneMetrics<L> {
             let moment = roll_moment.abs();
             let ([front, rear], [front_lift, rear_lift]) = axle_lltrs_of_magnitudes(
                 [front_half, rear_half],
-                [
-                    observed.front_share[l] * moment,
-                    observed.rear_share[l] * moment,
-                ],
+                [loads.front_share[l] * moment, loads.rear_share[l] * moment],
             );
             let front_higher = front > self.front_max[l];
             let rear_higher = rear > self.rear_max[l];
