@@ -76,6 +76,15 @@ fn models(case: &Case) -> &'static [&'static str] {
 /// resolution.
 const VEHICLE_SHALLOW: &str = "shallow-24c-10ms";
 
+/// The vehicle's own liquids: `slosh liquid --motion` without `--model`, the vehicle's roll
+/// and pitch planes with the chassis held (`slosh_core::coupled::held`).
+const VEHICLE: &str = "vehicle";
+
+/// The chosen candidate of a plane, whose liquid the vehicle steps.
+fn chosen(case: &Case) -> &'static str {
+    if case.roll { "modal" } else { VEHICLE_SHALLOW }
+}
+
 /// The model and the resolution options of a candidate's name.
 fn model_options(model: &str) -> (&str, Vec<String>) {
     let Some(resolution) = model.strip_prefix("shallow-") else {
@@ -116,16 +125,11 @@ fn run_case(dir: &Path, case: &Case, model: &str) -> Comparison {
         ]);
     }
     let (name, resolution) = model_options(model);
-    args.extend([
-        "--fill",
-        &fill,
-        "--motion",
-        s(&motion),
-        "--model",
-        name,
-        "--out",
-        s(&out),
-    ]);
+    args.extend(["--fill", &fill, "--motion", s(&motion), "--out", s(&out)]);
+    // The vehicle's own liquids are `slosh liquid`'s default.
+    if name != VEHICLE {
+        args.extend(["--model", name]);
+    }
     args.extend(resolution.iter().map(String::as_str));
     slosh(dir, &args).expect_code(0);
     let model_cols = read_response_csv(&out).unwrap();
@@ -299,7 +303,7 @@ fn the_chosen_liquids_errors_in_the_vehicles_terms_are_documented() {
         if !root().join(&case.csv).is_file() {
             continue;
         }
-        let model = if case.roll { "modal" } else { VEHICLE_SHALLOW };
+        let model = chosen(&case);
         run_case(tmp.path(), &case, model);
         let model_cols =
             read_response_csv(&tmp.path().join(format!("{}_{model}.csv", case.id))).unwrap();
@@ -356,4 +360,46 @@ fn the_chosen_liquids_errors_in_the_vehicles_terms_are_documented() {
             "docs/validation.md lacks the line {line:?}"
         );
     }
+}
+
+/// The vehicle's own liquids, its planes with the chassis held (`slosh liquid` without
+/// `--model`), have on every case the errors documented for the chosen candidate of the
+/// plane in `tests/cfd/errors.csv`, to the digits shown: they are the same liquids, stepped
+/// by the vehicle's input walk and sub-steps. One case differs, and `tests/cfd/held.csv`
+/// keeps the vehicle's rows of every case: `pitch_f50_bit_ap3p5`, whose brake release falls
+/// inside a 10 ms step of the shallow water, which the vehicle takes under the step's mean
+/// deceleration (the exact impulse) where the candidate takes its middle value.
+#[test]
+fn the_vehicles_own_liquids_have_the_chosen_candidates_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let documented = std::fs::read_to_string(root().join("tests/cfd/errors.csv")).unwrap();
+    let mut rows = vec![HEADER.to_string()];
+    let mut differ = vec![];
+    for case in cases() {
+        if !root().join(&case.csv).is_file() {
+            continue;
+        }
+        let c = run_case(tmp.path(), &case, VEHICLE);
+        let own = row(&case.id, chosen(&case), &c);
+        if !documented.lines().any(|l| l == own) {
+            differ.push(case.id.clone());
+        }
+        rows.push(row(&case.id, VEHICLE, &c));
+    }
+    let table = rows.join("\n") + "\n";
+    let path = root().join("tests/cfd/held.csv");
+    if std::env::var_os("SLOSH_BLESS_CFD").is_some() {
+        std::fs::write(&path, &table).unwrap();
+    }
+    eprintln!("{table}");
+    assert_eq!(
+        differ,
+        ["pitch_f50_bit_ap3p5"],
+        "the cases whose errors differ"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&path).unwrap(),
+        table,
+        "the vehicle's liquids' errors are not those of tests/cfd/held.csv"
+    );
 }

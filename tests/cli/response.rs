@@ -202,23 +202,43 @@ fn the_shallow_water_liquid_is_the_pitch_plane_of_any_section() {
     }
 }
 
+/// Whether two columns agree to `1e-9` of their peak.
+fn agree(a: &[f64], b: &[f64]) -> bool {
+    let peak = a.iter().chain(b).fold(0.0f64, |m, v| m.max(v.abs()));
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-9 * peak)
+}
+
 #[test]
-fn without_a_model_each_plane_takes_its_chosen_liquid() {
+fn without_a_model_each_plane_takes_its_chosen_liquid_as_the_vehicle_steps_it() {
     let tmp = tmp();
     let dir = tmp.path();
-    // Pitch: the default's fx and my are the shallow-water liquid's.
+    // Pitch: the default's fx and my are the shallow-water liquid's at the vehicle's
+    // resolution (24 cells, 10 ms), stepped by the vehicle's pitch plane with its chassis
+    // held.
     write_motion(dir, "t,a_p,a_r\n0,0,0\n0,3.5,0\n2,3.5,0\n");
     let box_args = &SURGE_BOX[..SURGE_BOX.len() - 2];
     slosh(dir, &[box_args, &["--out", "default.csv"]].concat()).expect_code(0);
-    slosh(
-        dir,
-        &[box_args, &["--model", "shallow", "--out", "shallow.csv"]].concat(),
-    )
-    .expect_code(0);
+    let shallow = ["--model", "shallow", "--out", "shallow.csv"];
+    let vehicle_resolution = ["--cells", "24", "--shallow-step", "0.01"];
+    slosh(dir, &[box_args, &shallow, &vehicle_resolution].concat()).expect_code(0);
+    // At another resolution, another answer: the options reach the default too.
+    let finer = [
+        "--cells",
+        "32",
+        "--shallow-step",
+        "0.005",
+        "--out",
+        "finer.csv",
+    ];
+    slosh(dir, &[box_args, &finer].concat()).expect_code(0);
     for name in ["fx", "my", "cx"] {
-        assert_eq!(
-            column(&dir.join("default.csv"), name),
-            column(&dir.join("shallow.csv"), name),
+        let default = column(&dir.join("default.csv"), name);
+        assert!(
+            agree(&default, &column(&dir.join("shallow.csv"), name)),
+            "{name}"
+        );
+        assert!(
+            !agree(&default, &column(&dir.join("finer.csv"), name)),
             "{name}"
         );
     }
@@ -235,9 +255,11 @@ fn without_a_model_each_plane_takes_its_chosen_liquid() {
     )
     .expect_code(0);
     for name in ["fy", "mx", "fz", "cy"] {
-        assert_eq!(
-            column(&dir.join("roll.csv"), name),
-            column(&dir.join("modal.csv"), name),
+        assert!(
+            agree(
+                &column(&dir.join("roll.csv"), name),
+                &column(&dir.join("modal.csv"), name)
+            ),
             "{name}"
         );
     }
@@ -313,6 +335,16 @@ fn bad_motions_and_options_are_named_and_write_nothing() {
             STEP,
             with(&["--out", "r.csv", "--alpha", "0.1"]),
             vec!["--alpha"],
+        ),
+        (
+            STEP,
+            with(&["--out", "r.csv", "--model", "modal", "--cells", "24"]),
+            vec!["--cells", "--model shallow or no --model"],
+        ),
+        (
+            STEP,
+            with(&["--out", "r.csv", "--cells", "4"]),
+            vec!["--cells 4", "8 to 4096"],
         ),
     ];
     for (motion, args, mentions) in cases {

@@ -368,6 +368,17 @@ impl NonlinearPlane {
         )
     }
 
+    /// `y'` of a sloshing plane whose chassis is held level (`theta = theta' = 0` at all
+    /// times): the pendulum row alone, `m_1 r_p^2 phi'' = m_1 r_p (a cos(phi) - g sin(phi))
+    /// - c_s phi'` (the tank-response problem; `y[2]`, `y[3]` are not read).
+    #[inline]
+    pub fn held_pendulum_derivative(&self, y: &Vector4<f64>, a: f64) -> Vector4<f64> {
+        let k = &self.k;
+        let (sp, cp) = y[0].sin_cos();
+        let r1 = k.m1_rp * a * cp - k.m1_g_rp * sp - k.c_s * y[1];
+        Vector4::new(y[1], r1 / k.m11, 0.0, 0.0)
+    }
+
     /// `y'` for state `y` under acceleration `a`.
     ///
     /// Sloshing: `M(q) q'' = Q - h(q, q')` with

@@ -21,6 +21,7 @@
 //! throughout (the reference the exponential steps are checked against).
 
 use super::PlaneDynamics;
+use super::held::{HeldPlane, PlaneLoads};
 use crate::error::ParamError;
 use crate::geometry::CompartmentGeometry;
 use crate::integrate::{EqualSubsteps, Lerp, Walled, rk4_step, walk};
@@ -31,6 +32,7 @@ use crate::model::TankerModel;
 use crate::plane::{LinearPlane, NonlinearPlane, PlaneParams};
 use crate::plant::plane_in_bounds;
 use crate::stepper::{StepInput, discretise};
+use crate::tank::TankParams;
 use crate::vehicle::Cargo;
 use nalgebra::{Matrix2, Matrix4, SMatrix, Vector2, Vector4};
 
@@ -92,6 +94,17 @@ pub struct BoundedPlane {
     max_step: f64,
     /// The exponential steps, where a sub-step is the whole sample step.
     exponential: Option<Exponential>,
+    /// The chassis held level on a prescribed motion (the tank-response problem).
+    held: Option<Held>,
+}
+
+/// What a held plane needs beyond the vehicle's: which plane it is (the sign of its
+/// moment) and where the tank's axis is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Held {
+    roll: bool,
+    /// The tank's axis above the pivot, m.
+    axis_height: f64,
 }
 
 impl BoundedPlane {
@@ -99,18 +112,8 @@ impl BoundedPlane {
     /// tank's compartments (the smallest roof angle of those that hold liquid), restitution
     /// [`DEFAULT_RESTITUTION`], sample step `dt` and RK4 sub-steps of at most `max_step`.
     pub fn of(model: &TankerModel, roll: bool, dt: f64, max_step: f64) -> Result<Self, ParamError> {
-        let tank = &model.tank;
-        let length = tank.length / tank.compartments as f64;
-        let mut limit = f64::INFINITY;
-        for fill in tank.compartment_fills() {
-            if fill == 0.0 {
-                continue;
-            }
-            let geometry = CompartmentGeometry::new(tank.section, length, fill)
-                .map_err(|e| ParamError::new("tank.fill", fill, e.to_string()))?;
-            limit = limit.min(roof_angle(&geometry, roll));
-        }
         let params = if roll { model.roll } else { model.pitch };
+        let limit = roof_limit(&model.tank, roll)?;
         Ok(Self::new(params, limit, DEFAULT_RESTITUTION, dt, max_step))
     }
 
@@ -128,7 +131,32 @@ impl BoundedPlane {
             restitution,
             dt,
             max_step,
+            held: None,
         }
+    }
+
+    /// The roll (`roll`) or pitch plane of `params` in `tank` with its chassis held level
+    /// (the tank's axis `tank.center_height` above the pivot): only the pendulum moves,
+    /// under the plane's prescribed acceleration, stopped at the roof with restitution
+    /// `restitution` (in `[0, 1]`); RK4 sub-steps of at most `max_step` throughout (the
+    /// exponential step is the free chassis' linear plane's). The tank-response problem
+    /// ([`super::held::respond_held`]).
+    pub fn held_of(
+        params: PlaneParams,
+        tank: &TankParams,
+        roll: bool,
+        restitution: f64,
+        dt: f64,
+        max_step: f64,
+    ) -> Result<Self, ParamError> {
+        crate::liquid::check_restitution(restitution)?;
+        let mut plane = Self::new(params, roof_limit(tank, roll)?, restitution, dt, max_step);
+        plane.exponential = None;
+        plane.held = Some(Held {
+            roll,
+            axis_height: tank.center_height,
+        });
+        Ok(plane)
     }
 
     /// The largest swing from the tank, rad.
@@ -150,6 +178,14 @@ impl BoundedPlane {
     /// `y'` under `a`, with the liquid held on the roof while `resting`.
     #[inline]
     fn rate(&self, y: &Vector4<f64>, a: f64, resting: bool) -> Vector4<f64> {
+        if self.held.is_some() {
+            // The roof holds a resting pendulum still in the held tank.
+            return if resting {
+                Vector4::zeros()
+            } else {
+                self.plane.held_pendulum_derivative(y, a)
+            };
+        }
         let mut d = self.plane.sloshing_derivative(y, a);
         if resting {
             // The contact's force keeps the relative acceleration at 0.
@@ -168,6 +204,11 @@ impl BoundedPlane {
 
     /// The impact on the roof with restitution `e`.
     fn impact(&self, y: &mut Vector4<f64>, e: f64) {
+        if self.held.is_some() {
+            // The held chassis takes any impulse: the pendulum's rate reverses by `e`.
+            y[1] *= -e;
+            return;
+        }
         let w = self.contact_response(y);
         let closing = y[1] - y[3];
         let lambda = -(1.0 + e) * closing / (w[0] - w[1]);
@@ -200,6 +241,22 @@ impl BoundedPlane {
         let next = predicted + e.gamma2 * (n1 - n0);
         (Self::relative(&next).abs() <= self.limit).then_some(next)
     }
+}
+
+/// The largest swing of the roll (`roll`) or pitch pendulum in `tank`: the smallest roof
+/// angle of the compartments that hold liquid.
+fn roof_limit(tank: &TankParams, roll: bool) -> Result<f64, ParamError> {
+    let length = tank.length / tank.compartments as f64;
+    let mut limit = f64::INFINITY;
+    for fill in tank.compartment_fills() {
+        if fill == 0.0 {
+            continue;
+        }
+        let geometry = CompartmentGeometry::new(tank.section, length, fill)
+            .map_err(|e| ParamError::new("tank.fill", fill, e.to_string()))?;
+        limit = limit.min(roof_angle(&geometry, roll));
+    }
+    Ok(limit)
 }
 
 /// The roof is the plane's one wall: [`walk`] locates the contacts, the plane lands on it.
@@ -237,7 +294,7 @@ impl Walled for BoundedPlane {
     fn release(&self, state: &mut BoundedState, u: f64) {
         if state.resting {
             // The liquid leaves the roof when the loads pull it away.
-            let free = self.plane.sloshing_derivative(&state.y, u);
+            let free = self.rate(&state.y, u, false);
             if (free[1] - free[3]) * Self::relative(&state.y).signum() < 0.0 {
                 state.resting = false;
             }
@@ -249,7 +306,11 @@ impl PlaneDynamics for BoundedPlane {
     type State = BoundedState;
 
     fn rest(&self, a: f64) -> BoundedState {
-        let mut y = self.linear.equilibrium(a);
+        let mut y = match self.held {
+            // The pendulum along the effective gravity, in the level tank.
+            Some(_) => Vector4::new((a / self.params.gravity).atan(), 0.0, 0.0, 0.0),
+            None => self.linear.equilibrium(a),
+        };
         let relative = Self::relative(&y);
         let resting = relative.abs() > self.limit;
         if resting {
@@ -295,6 +356,51 @@ impl PlaneDynamics for BoundedPlane {
     #[inline]
     fn in_bounds(&self, state: &BoundedState) -> bool {
         plane_in_bounds(&state.y)
+    }
+}
+
+/// The pendulum's loads on the held tank: the liquid's weight and inertial force less the
+/// sloshing mass's acceleration, and their moment from the fixed mass at its height and the
+/// rod's pull at its hinge (both on the tank's axis), as docs/model.md §16's bounded
+/// pendulum.
+impl HeldPlane for BoundedPlane {
+    fn liquid_loads(&self, state: &BoundedState, a: f64) -> PlaneLoads {
+        let held = self.held.expect("a plane built by `held_of`");
+        let p = &self.params;
+        let (phi, rate) = (state.y[0], state.y[1]);
+        let acc = self.rate(&state.y, a, state.resting)[1];
+        let r = p.pendulum_length;
+        let (sn, cs) = phi.sin_cos();
+        // Heights from the tank's axis.
+        let hinge = p.hinge_height - held.axis_height;
+        let fixed = p.fixed_mass_height - held.axis_height;
+        let bob = [r * sn, hinge - r * cs];
+        let bob_acc = [
+            r * (acc * cs - rate * rate * sn),
+            r * (acc * sn + rate * rate * cs),
+        ];
+        let (m, m1, m0) = (p.liquid_mass, p.sloshing_mass, p.fixed_mass);
+        let pull = m1 * (a - bob_acc[0]);
+        // Resting on the roof, the stop at the hinge holds the pendulum against the torque
+        // that would swing it, `m_1 r^2 phi''` of its free motion, and the tank takes it: the
+        // moment of the liquid frozen where it rests.
+        let stop = if state.resting {
+            m1 * r * r * self.plane.held_pendulum_derivative(&state.y, a)[1]
+        } else {
+            0.0
+        };
+        let lever = fixed * m0 * a + hinge * pull - stop;
+        let lowest = hinge - r;
+        PlaneLoads {
+            horizontal: m * a - m1 * bob_acc[0],
+            vertical: -m * p.gravity - m1 * bob_acc[1],
+            // Right-handed about the tank's `x` (roll) or `y` (pitch) axis.
+            moment: if held.roll { -lever } else { lever },
+            centroid: [
+                m1 * bob[0] / m,
+                (m0 * fixed + m1 * lowest) / m + m1 * (bob[1] - lowest) / m,
+            ],
+        }
     }
 }
 

@@ -18,12 +18,14 @@
 //!
 //! [`Vehicle`] is a [`SteppedPlant`] generic over its two planes, and the plant of every
 //! run of a [`crate::Simulator`]: the run loop, the loads and the metrics (`crate::run`) and
-//! the SIMD lanes (`crate::batch`) are the same for every choice.
+//! the SIMD lanes (`crate::batch`) are the same for every choice. The same planes with the
+//! chassis held level answer the tank-response problem (`slosh liquid --motion`, [`held`]).
 //!
 //! A new liquid model is one implementor of [`PlaneDynamics`] and one variant of
 //! [`PlaneModel`] (with its name in [`PlaneLiquid`]). Its runs then share the lanes, each lane
 //! stepped by the model's own `advance`; a kernel that steps all lanes at once is optional,
-//! for speed (`crate::batch`'s `LaneKernel`).
+//! for speed (`crate::batch`'s `LaneKernel`). [`held::HeldPlane`] (its liquid's loads on a
+//! held tank) lets the CFD suite judge it as the vehicle steps it.
 //!
 //! ```
 //! use slosh_core::coupled::{Liquids, PlaneLiquid};
@@ -43,6 +45,7 @@
 //! ```
 
 pub mod bounded;
+pub mod held;
 pub mod shallow_plane;
 
 use crate::error::{ParamError, Plane};

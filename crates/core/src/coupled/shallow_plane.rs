@@ -24,14 +24,16 @@
 //! tilt and rate over their step, the chassis taking their moment held meanwhile.
 
 use super::PlaneDynamics;
+use super::held::{HeldPlane, PlaneLoads};
 use crate::error::ParamError;
 
 use crate::input::Breakpoint;
 use crate::liquid::shallow::{PitchInputs, Shallow};
 use crate::model::TankerModel;
-use crate::plane::LinearPlane;
+use crate::plane::{LinearPlane, PlaneParams};
 use crate::plant::plane_in_bounds;
 use crate::stepper::{PlaneState, PlaneStepper, Scheme, StepInput};
+use crate::tank::TankParams;
 use crate::vehicle::Cargo;
 use nalgebra::Vector4;
 
@@ -63,6 +65,8 @@ pub struct ShallowPlane {
     dt: f64,
     /// The liquids take a step of their own every `every` samples.
     every: usize,
+    /// The chassis held level on a prescribed motion (the tank-response problem).
+    held: bool,
 }
 
 /// The state of the shallow-water plane.
@@ -98,10 +102,22 @@ impl ShallowPlane {
         liquid_step: f64,
         cells: usize,
     ) -> Result<Self, ParamError> {
-        let tank = &model.tank;
+        Self::in_tank(&model.tank, model.pitch, dt, liquid_step, cells, false)
+    }
+
+    /// [`Self::of`] for the pitch plane `pitch` of a chassis carrying `tank` (its liquid
+    /// fields are the liquids' at rest, as computed here), the chassis `held` level or not.
+    fn in_tank(
+        tank: &TankParams,
+        pitch: PlaneParams,
+        dt: f64,
+        liquid_step: f64,
+        cells: usize,
+        held: bool,
+    ) -> Result<Self, ParamError> {
         let n = tank.compartments as usize;
         let length = tank.length / n as f64;
-        let gravity = model.vehicle.gravity;
+        let gravity = pitch.gravity;
         let shape = tank.section;
         let (mut compartments, mut liquids) = (Vec::new(), Vec::new());
         for (i, fill) in tank.compartment_fills().into_iter().enumerate() {
@@ -125,12 +141,14 @@ impl ShallowPlane {
         }
         // The rigid body the chassis carries is these liquids at rest.
         let mass: f64 = compartments.iter().map(|c| c.mass).sum();
-        let mut params = model.pitch;
+        let mut params = pitch;
         params.liquid_mass = mass;
         params.liquid_cg_height =
             tank.center_height + compartments.iter().map(|c| c.mass * c.z_rest).sum::<f64>() / mass;
         let net = params.rigid_net_stiffness();
-        if !(net.is_finite() && net > 0.0) {
+        // A held chassis needs no suspension to stand.
+        let stands = held || (net.is_finite() && net > 0.0);
+        if !stands {
             return Err(ParamError::new(
                 "vehicle.pitch_stiffness",
                 params.stiffness,
@@ -152,7 +170,21 @@ impl ShallowPlane {
             mass,
             dt,
             every: ((liquid_step / dt).round() as usize).max(1),
+            held,
         })
+    }
+
+    /// The pitch plane `pitch` of a chassis carrying `tank`, held level: only the liquids
+    /// move, under the plane's prescribed deceleration (the tank-response problem,
+    /// [`super::held::respond_held`]).
+    pub fn held_of(
+        tank: &TankParams,
+        pitch: PlaneParams,
+        dt: f64,
+        liquid_step: f64,
+        cells: usize,
+    ) -> Result<Self, ParamError> {
+        Self::in_tank(tank, pitch, dt, liquid_step, cells, true)
     }
 
     /// The free surface's mean slope in each liquid, the mass-weighted mean and the largest
@@ -172,29 +204,11 @@ impl ShallowPlane {
     }
 }
 
-impl PlaneDynamics for ShallowPlane {
-    type State = ShallowState;
-
-    /// The chassis at its rigid-cargo equilibrium under `a`, the liquids level in the tank
-    /// (at rest exactly when `a` is 0, as every manoeuvre starts).
-    fn rest(&self, a: f64) -> ShallowState {
-        ShallowState {
-            chassis: PlaneState::at(self.chassis.equilibrium(a)),
-            liquids: self.liquids.clone(),
-            moment: 0.0,
-            slope: [0.0; 2],
-            steepest: 0.0,
-            inputs: [(0.0, self.gravity); 2],
-            pending: 0,
-            integrals: [0.0; 3],
-        }
-    }
-
-    fn advance(&self, state: &mut ShallowState, input: &StepInput<'_>) {
-        let dt = self.dt;
-        // The chassis under the deceleration and the slosh moment held.
+impl ShallowPlane {
+    /// The chassis over one sample step under the deceleration and the slosh moment held.
+    #[inline]
+    fn advance_chassis(&self, state: &mut ShallowState, input: &StepInput<'_>) {
         let shift = state.moment / self.forcing;
-        let (theta0, rate0) = (state.chassis.y[2], state.chassis.y[3]);
         // (An empty step's breakpoints collect into a vector that allocates nothing.)
         let interior: Vec<Breakpoint> = input
             .interior
@@ -218,6 +232,38 @@ impl PlaneDynamics for ShallowPlane {
             #[inline(always)]
             || self.stepper.advance(&mut state.chassis, &shifted),
         );
+    }
+}
+
+impl PlaneDynamics for ShallowPlane {
+    type State = ShallowState;
+
+    /// The chassis at its rigid-cargo equilibrium under `a` (level when held), the liquids
+    /// level in the tank (at rest exactly when `a` is 0, as every manoeuvre and motion
+    /// starts).
+    fn rest(&self, a: f64) -> ShallowState {
+        ShallowState {
+            chassis: PlaneState::at(if self.held {
+                Vector4::zeros()
+            } else {
+                self.chassis.equilibrium(a)
+            }),
+            liquids: self.liquids.clone(),
+            moment: 0.0,
+            slope: [0.0; 2],
+            steepest: 0.0,
+            inputs: [(0.0, self.gravity); 2],
+            pending: 0,
+            integrals: [0.0; 3],
+        }
+    }
+
+    fn advance(&self, state: &mut ShallowState, input: &StepInput<'_>) {
+        let dt = self.dt;
+        let (theta0, rate0) = (state.chassis.y[2], state.chassis.y[3]);
+        if !self.held {
+            self.advance_chassis(state, input);
+        }
         // The integrals of the deceleration, the chassis' tilt and its rate since the
         // liquids' last step.
         let mut impulse = 0.0;
@@ -285,5 +331,28 @@ impl PlaneDynamics for ShallowPlane {
     #[inline]
     fn in_bounds(&self, state: &ShallowState) -> bool {
         plane_in_bounds(&state.chassis.y) && state.moment.is_finite()
+    }
+}
+
+/// The liquids' loads on the held tank, summed about the tank's centre (a compartment's
+/// `my` moved by `-x fz`) and their centroid mass-weighted; those at the start of the
+/// liquids' last step, as [`Shallow::loads`] gives them.
+impl HeldPlane for ShallowPlane {
+    fn liquid_loads(&self, state: &ShallowState, _a: f64) -> PlaneLoads {
+        let mut sum = PlaneLoads::default();
+        for (c, liquid) in self.compartments.iter().zip(&state.liquids) {
+            let l = liquid.loads();
+            let w = c.mass / self.mass;
+            sum.horizontal += l.force[0];
+            sum.vertical += l.force[2];
+            sum.moment += l.moment[1] - c.x * l.force[2];
+            sum.centroid[0] += w * (l.centroid[0] + c.x);
+            sum.centroid[1] += w * l.centroid[2];
+        }
+        sum
+    }
+
+    fn loads_lag(&self) -> usize {
+        self.every
     }
 }

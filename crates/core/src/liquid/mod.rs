@@ -19,11 +19,11 @@
 //!   water along a compartment of any section, stepped by its owner (`step`, `loads`).
 //!
 //! [`tank::TankLiquids`] puts one liquid in each compartment of a tank and adds their loads.
-//! [`tank::planes_response`] runs each plane's chosen liquid: the bounded modal pendulum in
-//! roll, which meets every gate of the validation on every roll case, and the shallow-water
-//! liquid in pitch, which meets them on all pitch cases but one (a roof slam's vertical force)
-//! and is the best by the moment about the road (docs/validation.md). They answer the tank-response problem; the vehicle
-//! steps the same liquids with its chassis in [`crate::coupled`].
+//! The chosen liquid of each plane, the bounded modal pendulum in roll (it meets every gate
+//! of the validation on every roll case) and the shallow-water liquid in pitch (every pitch
+//! case but one, a roof slam's vertical force, and the best by the moment about the road;
+//! docs/validation.md), is what the vehicle steps ([`crate::coupled`]); the tank-response
+//! problem runs it there, with the chassis held ([`crate::coupled::held`]).
 //!
 //! ```
 //! use slosh_core::liquid::{flat::FlatSurface, motion::{Motion, MotionRow}, respond};

@@ -4,7 +4,7 @@
 use super::flat::FlatSurface;
 use super::motion::Motion;
 use super::pendulum::BoundedPendulum;
-use super::shallow::{CELLS, Shallow};
+use super::shallow::Shallow;
 use super::surge::Surge;
 use super::{Loads, ResponseRow, TankLiquid, respond};
 use crate::SloshModel;
@@ -119,33 +119,8 @@ impl TankLiquids {
                 }
                 out
             }
-            SloshModel::Modal if matches!(tank.section, SectionShape::Rectangle { .. }) => {
-                // A box's first modes are known in closed form (the modal solver, docs/model.md
-                // §12, is for round sections).
-                let SectionShape::Rectangle { width, height } = tank.section else {
-                    unreachable!("matched above")
-                };
-                if tank.compartment_fills().iter().any(|&f| f != tank.fill) {
-                    return Err(ParamError::new(
-                        "tank.fills",
-                        tank.fill,
-                        "equal fills for the modal model (unequal fills need the geometric \
-                         model)",
-                    ));
-                }
-                let mass = tank.density * width * height * tank.fill * tank.length;
-                let roll = rectangular_plane(mass, width, height, tank.fill);
-                let pitch = rectangular_plane(mass, l, height, tank.fill);
-                vec![(
-                    0.0,
-                    bounded(tank, l, (mass, roll, pitch), gravity, restitution)?,
-                )]
-            }
             SloshModel::Paper | SloshModel::Modal => {
-                let mut linear = *tank;
-                linear.slosh_model = model;
-                let slosh = linear.slosh(gravity)?;
-                let planes = (slosh.liquid_mass, slosh.roll, slosh.pitch);
+                let planes = equivalent_planes(tank, model, gravity)?;
                 vec![(0.0, bounded(tank, l, planes, gravity, restitution)?)]
             }
         };
@@ -176,6 +151,35 @@ impl TankLiquids {
                 .collect(),
         )
     }
+}
+
+/// The equivalent planes `(mass, roll, pitch)` of `tank`'s liquid under the linear slosh
+/// model `model` (`Paper` or `Modal`; the tank's own model is not read). A box's modal planes
+/// are its first modes in closed form (the modal solver, docs/model.md §12, is for round
+/// sections), for equal fills only.
+pub fn equivalent_planes(
+    tank: &TankParams,
+    model: SloshModel,
+    gravity: f64,
+) -> Result<(f64, EquivalentPlane, EquivalentPlane), ParamError> {
+    if let (SloshModel::Modal, SectionShape::Rectangle { width, height }) = (model, tank.section) {
+        if tank.compartment_fills().iter().any(|&f| f != tank.fill) {
+            return Err(ParamError::new(
+                "tank.fills",
+                tank.fill,
+                "equal fills for the modal model (unequal fills need the geometric model)",
+            ));
+        }
+        let l = tank.length / tank.compartments as f64;
+        let mass = tank.density * width * height * tank.fill * tank.length;
+        let roll = rectangular_plane(mass, width, height, tank.fill);
+        let pitch = rectangular_plane(mass, l, height, tank.fill);
+        return Ok((mass, roll, pitch));
+    }
+    let mut linear = *tank;
+    linear.slosh_model = model;
+    let slosh = linear.slosh(gravity)?;
+    Ok((slosh.liquid_mass, slosh.roll, slosh.pitch))
 }
 
 /// The bounded pendulums of a liquid of `mass` with the planes' models `(mass, roll, pitch)`
@@ -314,54 +318,4 @@ pub fn shallow_response(
         ));
     }
     Ok(combine(parts))
-}
-
-/// The liquid per plane (docs/validation.md, "The chosen liquid of each plane"): the roll
-/// plane's inputs move the bounded modal pendulums, the pitch plane's the shallow-water
-/// liquid; `fy`, `mx` and `cy` are the roll liquid's, `fx`, `my` and `cx` the pitch liquid's,
-/// and each plane adds its departure from rest to `fz` and `cz`.
-pub fn planes_response(
-    tank: &TankParams,
-    gravity: f64,
-    restitution: f64,
-    motion: &Motion,
-    dt: f64,
-    max_step: f64,
-) -> Result<Vec<ResponseRow>, ParamError> {
-    let roll = TankLiquids::new(tank, SloshModel::Modal, gravity, restitution)?.respond(
-        &motion.in_plane(true),
-        dt,
-        max_step,
-    );
-    let pitch = shallow_response(
-        tank,
-        gravity,
-        &motion.in_plane(false),
-        dt,
-        CELLS,
-        super::shallow::STEP,
-    )?;
-    let (w, cz_rest) = (-pitch[0].loads.force[2], pitch[0].loads.centroid[2]);
-    Ok(roll
-        .iter()
-        .zip(&pitch)
-        .map(|(r, p)| {
-            let (lr, lp) = (r.loads, p.loads);
-            // Each plane's departure from rest, the pitch liquid's first (0 exactly at rest).
-            let force = [lp.force[0], lr.force[1], lr.force[2] + (lp.force[2] + w)];
-            ResponseRow {
-                t: p.t,
-                force,
-                loads: Loads {
-                    force,
-                    moment: [lr.moment[0], lp.moment[1]],
-                    centroid: [
-                        lp.centroid[0],
-                        lr.centroid[1],
-                        lr.centroid[2] + (lp.centroid[2] - cz_rest),
-                    ],
-                },
-            }
-        })
-        .collect())
 }

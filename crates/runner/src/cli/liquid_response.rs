@@ -11,7 +11,8 @@ use crate::response::{
 };
 use anyhow::Result;
 use slosh_core::SloshModel;
-use slosh_core::liquid::tank::{TankLiquids, planes_response, shallow_response, surge_response};
+use slosh_core::coupled::held::planes_response;
+use slosh_core::liquid::tank::{TankLiquids, shallow_response, surge_response};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -50,7 +51,7 @@ enum Choice {
     Surge,
     /// The pitch plane's dispersive shallow water.
     Shallow,
-    /// Each plane's chosen liquid.
+    /// Each plane's chosen liquid, as the vehicle steps it with its chassis held.
     Planes,
 }
 
@@ -107,19 +108,29 @@ pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
         }
         check_new_file("--plot", path, o.force)?;
     }
-    if (o.cells.is_some() || o.shallow_step.is_some()) && o.model != Some("shallow") {
+    if (o.cells.is_some() || o.shallow_step.is_some())
+        && !matches!(choice, Choice::Shallow | Choice::Planes)
+    {
         return Err(UsageError(
-            "--cells and --shallow-step: expected --model shallow (they set the shallow-water \
-             liquid's resolution)"
+            "--cells and --shallow-step: expected --model shallow or no --model (they set the \
+             shallow-water liquid's resolution)"
                 .into(),
         )
         .into());
     }
-    let cells = o.cells.unwrap_or(SHALLOW_CELLS);
+    // Without a model, the vehicle's own resolution: the response is its plant's.
+    let (default_cells, default_step) = match choice {
+        Choice::Planes => (
+            slosh_core::run::SHALLOW_CELLS,
+            slosh_core::run::SHALLOW_STEP,
+        ),
+        _ => (SHALLOW_CELLS, slosh_core::liquid::shallow::STEP),
+    };
+    let cells = o.cells.unwrap_or(default_cells);
     if !(8..=4096).contains(&cells) {
         return Err(UsageError(format!("--cells {cells}: expected 8 to 4096 cells")).into());
     }
-    let shallow_step = o.shallow_step.unwrap_or(slosh_core::liquid::shallow::STEP);
+    let shallow_step = o.shallow_step.unwrap_or(default_step);
     if !(shallow_step.is_finite() && (1e-4..=0.1).contains(&shallow_step)) {
         return Err(UsageError(format!(
             "--shallow-step {shallow_step}: expected a step of 0.0001 to 0.1 s"
@@ -177,13 +188,15 @@ pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
         }
         Choice::Planes => planes_response(
             &tank,
-            vehicle.gravity,
+            &vehicle,
             o.restitution,
             &motion,
             o.dt,
             MAX_STEP.min(o.dt),
+            shallow_step,
+            cells,
         )
-        .map_err(motion_error)?,
+        .map_err(|e| o.tank.error(&tank, e))?,
         Choice::Slosh(model) => TankLiquids::new(&tank, model, vehicle.gravity, o.restitution)
             .map_err(|e| o.tank.error(&tank, e))?
             .respond(&motion, o.dt, MAX_STEP.min(o.dt)),
