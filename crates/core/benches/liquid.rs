@@ -5,9 +5,9 @@
 //! cargo bench -p slosh-core --bench liquid
 //! ```
 //!
-//! The pendulum models integrate with RK4 in sub-steps of 5 ms here (the vehicle's step), so
-//! a run is 4000 steps of 4 stages and 4001 samples of the loads: divide the median by
-//! 16000 for one stage (an upper bound, the samples' cost included). The flat surface takes
+//! The pendulum models (the vehicle's planes with the chassis held, one per plane) integrate
+//! with RK4 in sub-steps of 5 ms here (the vehicle's step), so a run is 2 x 4000 steps of 4
+//! stages and 4001 samples of the loads (the planes built once, outside the timing). The flat surface takes
 //! the same steps, each stage a full geometry jet. The surge model's cost is
 //! its cells times its CFL-limited steps (some 0.4 ms under the roof), whatever the sampling.
 //! The shallow-water pitch liquid runs one compartment (the CFD suite's half-full 6.6 m box
@@ -18,6 +18,7 @@
 //! The medians measured are in docs/validation.md.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use slosh_core::coupled::held::{held_pendulums, respond_held};
 use slosh_core::geometry::SectionShape;
 use slosh_core::liquid::Loads;
 use slosh_core::liquid::motion::{Motion, MotionRow};
@@ -58,16 +59,25 @@ fn bench(c: &mut Criterion) {
         ..TankParams::default()
     };
     let m = motion(2.0);
+    let (vehicle, _) = slosh_core::Preset::Default.params();
     for (name, model) in [
         ("modal_pendulum", SloshModel::Modal),
         ("paper_pendulum", SloshModel::Paper),
-        ("flat_surface", SloshModel::Geometric),
     ] {
-        let liquids = TankLiquids::new(&circle, model, 9.81, 0.5).unwrap();
+        let [roll, pitch] = held_pendulums(&circle, &vehicle, model, 0.5, 0.005, 0.005).unwrap();
         g.bench_function(name, |b| {
-            b.iter(|| black_box(liquids.respond(black_box(&m), 0.005, 0.005)))
+            b.iter(|| {
+                black_box((
+                    respond_held(&roll, black_box(&m), true, 0.005),
+                    respond_held(&pitch, black_box(&m), false, 0.005),
+                ))
+            })
         });
     }
+    let liquids = TankLiquids::new(&circle, 9.81, 0.5).unwrap();
+    g.bench_function("flat_surface", |b| {
+        b.iter(|| black_box(liquids.respond(black_box(&m), 0.005, 0.005)))
+    });
     let pitch = motion(0.0);
     let surge = Surge::new(6.6, 2.4, 2.4, 0.5, 1000.0, 9.81, 264).unwrap();
     g.bench_function("surge_264_cells", |b| {

@@ -369,8 +369,10 @@ impl NonlinearPlane {
     }
 
     /// `y'` of a sloshing plane whose chassis is held level (`theta = theta' = 0` at all
-    /// times): the pendulum row alone, `m_1 r_p^2 phi'' = m_1 r_p (a cos(phi) - g sin(phi))
-    /// - c_s phi'` (the tank-response problem; `y[2]`, `y[3]` are not read).
+    /// times): the pendulum row alone, the tank-response problem (the chassis' entries of
+    /// `y` are not read),
+    ///
+    /// `m_1 r_p^2 phi'' = m_1 r_p (a cos(phi) - g sin(phi)) - c_s phi'`.
     #[inline]
     pub fn held_pendulum_derivative(&self, y: &Vector4<f64>, a: f64) -> Vector4<f64> {
         let k = &self.k;

@@ -1,11 +1,12 @@
-//! The vehicle's planes with the chassis held answer the tank-response problem as the
-//! validated candidates do (docs/validation.md): the bounded modal pendulum in roll, shallow
-//! water at the vehicle's resolution in pitch, on the CFD suite's kinds of motion.
+//! The vehicle's planes with the chassis held answer the tank-response problem: the bounded
+//! modal pendulum in roll as the linear oscillator for a small motion and as the frozen
+//! liquid on the roof, shallow water at the vehicle's resolution in pitch as the validated
+//! candidate (docs/validation.md) on the CFD suite's kinds of motion.
 
 use slosh_core::coupled::held::planes_response;
 use slosh_core::liquid::ResponseRow;
 use slosh_core::liquid::motion::{Motion, MotionRow};
-use slosh_core::liquid::tank::{TankLiquids, shallow_response};
+use slosh_core::liquid::tank::{equivalent_planes, shallow_response};
 use slosh_core::{Preset, SectionShape, SloshModel, TankParams};
 
 const DT: f64 = 0.005;
@@ -61,47 +62,51 @@ fn largest_difference(a: &[ResponseRow], b: &[ResponseRow], column: &str) -> f64
         .fold(0.0, f64::max)
 }
 
+/// A small lateral step swings the held roll pendulum as the linear damped oscillator
+/// `r phi'' + 2 zeta w r phi' + g phi = a` (`w^2 = g / r`): its centroid `m_1 r sin(phi) / m`
+/// and its force `m a - m_1 r phi''` follow the closed form to the pendulum's nonlinearity
+/// (`phi^2 / 6`, some 1e-6 here) and RK4's error.
 #[test]
-fn the_held_roll_plane_is_the_bounded_modal_pendulum_of_the_validation() {
+fn a_small_step_swings_the_held_roll_pendulum_as_the_linear_oscillator() {
     let (vehicle, _) = Preset::Default.params();
-    let mut worst: f64 = 0.0;
-    // 0.9 presses the pendulum on the roof under 4 m/s^2.
-    for fill in [0.3, 0.5, 0.7, 0.9] {
-        let t = tank(SectionShape::Circle { diameter: 2.4 }, 1.0, fill);
-        // Steps, and a turn's ramps with kinks between the samples.
-        let turn = motion(&[
-            (0.0, 0.0, 0.0),
-            (0.5123, 0.0, 3.0),
-            (2.0071, 0.0, 3.0),
-            (2.9, 0.0, -1.5),
-            (6.0, 0.0, -1.5),
-        ]);
-        for m in [
-            motion(&[(0.0, 0.0, 0.0), (0.0, 0.0, 2.0), (6.0, 0.0, 2.0)]),
-            motion(&[(0.0, 0.0, 0.0), (0.0, 0.0, 4.0), (6.0, 0.0, 4.0)]),
-            turn,
-        ] {
-            let held = planes_response(
-                &t,
-                &vehicle,
-                RESTITUTION,
-                &m,
-                DT,
-                MAX_STEP,
-                SHALLOW_STEP,
-                CELLS,
-            )
-            .unwrap();
-            let candidate = TankLiquids::new(&t, SloshModel::Modal, vehicle.gravity, RESTITUTION)
-                .unwrap()
-                .respond(&m.in_plane(true), DT, MAX_STEP);
-            for column in ["fy", "fz", "mx", "cy", "cz"] {
-                worst = worst.max(largest_difference(&held, &candidate, column));
-            }
+    let g = vehicle.gravity;
+    for fill in [0.3, 0.5, 0.9] {
+        let mut t = tank(SectionShape::Circle { diameter: 2.4 }, 1.0, fill);
+        t.slosh_damping_ratio = 0.05;
+        let a = 0.02;
+        let m = motion(&[(0.0, 0.0, 0.0), (0.0, 0.0, a), (6.0, 0.0, a)]);
+        let rows = planes_response(&t, &vehicle, RESTITUTION, &m, DT, MAX_STEP, 0.01, 24).unwrap();
+        let (mass, roll, _) = equivalent_planes(&t, SloshModel::Modal, g).unwrap();
+        let (r, m1, zeta) = (roll.pendulum_length, roll.sloshing_mass, 0.05f64);
+        let w = (g / r).sqrt();
+        let wd = w * (1.0 - zeta * zeta).sqrt();
+        let phi = |t: f64| {
+            let decay = (-zeta * w * t).exp();
+            a / g * (1.0 - decay * ((wd * t).cos() + zeta * w / wd * (wd * t).sin()))
+        };
+        // phi'' = a / r - 2 zeta w phi' - w^2 phi, phi' = (a / g) (w^2 / wd) e^(-zeta w t) sin(wd t).
+        let acc = |t: f64| {
+            let rate = a / g * w * w / wd * (-zeta * w * t).exp() * (wd * t).sin();
+            a / r - 2.0 * zeta * w * rate - w * w * phi(t)
+        };
+        let (cy_peak, fy_peak) = (m1 * r * 2.0 * a / g / mass, m1 * r * a / r);
+        for row in &rows[1..] {
+            let cy = m1 * r * phi(row.t).sin() / mass;
+            let fy = mass * a - m1 * r * acc(row.t);
+            assert!(
+                (row.loads.centroid[1] - cy).abs() < 1e-5 * cy_peak,
+                "fill {fill}, t {}: cy {} against {cy}",
+                row.t,
+                row.loads.centroid[1]
+            );
+            assert!(
+                (row.force[1] - fy).abs() < 1e-4 * fy_peak,
+                "fill {fill}, t {}: fy {} against {fy}",
+                row.t,
+                row.force[1]
+            );
         }
     }
-    // The same equations, walked along other roundings of the same times.
-    assert!(worst < 1e-9, "{worst:e} of the peak");
 }
 
 #[test]

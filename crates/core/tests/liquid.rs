@@ -1,14 +1,15 @@
 //! The liquid in a tank moved as prescribed: known answers of every candidate model.
 
+use slosh_core::coupled::held::pendulums_response;
 use slosh_core::geometry::{CompartmentGeometry, SectionShape};
 use slosh_core::liquid::flat::FlatSurface;
 use slosh_core::liquid::motion::{Motion, MotionRow};
-use slosh_core::liquid::pendulum::{BoundedPendulum, roof_angle};
+use slosh_core::liquid::pendulum::roof_angle;
 use slosh_core::liquid::surge::Surge;
-use slosh_core::liquid::tank::TankLiquids;
+use slosh_core::liquid::tank::{TankLiquids, equivalent_planes};
 use slosh_core::liquid::{TankLiquid, respond};
 use slosh_core::modal::rectangular_plane;
-use slosh_core::{SloshModel, TankParams};
+use slosh_core::{Preset, SloshModel, TankParams};
 
 const G: f64 = 9.81;
 
@@ -59,11 +60,17 @@ fn at_rest_every_model_weighs_on_the_tank_and_nothing_else() {
         length: 1.0,
         ..TankParams::default()
     };
-    for model in [SloshModel::Geometric, SloshModel::Modal, SloshModel::Paper] {
-        let liquids = TankLiquids::new(&circle, model, G, 0.5).unwrap();
-        let weight = liquids.mass() * G;
-        for r in liquids.respond(&still, 0.01, 0.001) {
-            assert!((r.force[2] + weight).abs() < 1e-9 * weight, "{model:?}");
+    let liquids = TankLiquids::new(&circle, G, 0.5).unwrap();
+    let weight = liquids.mass() * G;
+    let (vehicle, _) = Preset::Default.params();
+    let pendulums = [SloshModel::Modal, SloshModel::Paper]
+        .map(|model| pendulums_response(&circle, &vehicle, model, 0.5, &still, 0.01, 0.001));
+    for rows in [Ok(liquids.respond(&still, 0.01, 0.001))]
+        .into_iter()
+        .chain(pendulums)
+    {
+        for r in rows.unwrap() {
+            assert!((r.force[2] + weight).abs() < 1e-9 * weight, "{r:?}");
             assert!(r.force[0].abs() < 1e-9 * weight && r.force[1].abs() < 1e-9 * weight);
         }
     }
@@ -162,32 +169,33 @@ fn the_bounded_pendulum_stops_at_the_roof_and_loses_energy_there() {
         + plane.sloshing_mass * (plane.hinge_height - plane.pendulum_length))
         / mass;
     assert!((cg - (-1.2 + 0.6)).abs() < 1e-12, "{cg}");
-    let roll = rectangular_plane(mass, 1.0, 2.4, 0.5);
-    let p = BoundedPendulum::new(mass, roll, plane, &geometry, G, 0.0, 0.5).unwrap();
-    let rows = respond(&p, &step(5.0, 0.0, 6.0), G, 0.005, 0.0005);
+    // The vehicle's pitch plane, its chassis held, in the same box (1 m wide).
+    let tank = TankParams {
+        section,
+        length: 6.6,
+        fill: 0.5,
+        slosh_damping_ratio: 0.0,
+        ..TankParams::default()
+    };
+    let (vehicle, _) = Preset::Default.params();
+    let m = step(5.0, 0.0, 6.0);
+    let rows =
+        pendulums_response(&tank, &vehicle, SloshModel::Modal, 0.5, &m, 0.005, 0.0005).unwrap();
     // A 5 m/s^2 step would swing an undamped pendulum to 2 atan(5 / g) = 0.94 rad; it is
     // stopped at the roof angle, so the centroid's excursion stays that of the roof angle.
     let bob_at_roof = plane.sloshing_mass * plane.pendulum_length * beta.sin() / mass;
-    let cx_max = rows
-        .iter()
-        .map(|r| r.loads.centroid[0])
-        .fold(f64::MIN, f64::max);
+    let cx: Vec<f64> = rows.iter().map(|r| r.loads.centroid[0]).collect();
+    let cx_max = cx.iter().copied().fold(f64::MIN, f64::max);
     assert!(cx_max <= bob_at_roof + 1e-9, "{cx_max} > {bob_at_roof}");
     assert!(
         cx_max > 0.99 * bob_at_roof,
         "{cx_max} never reached the roof"
     );
-    // An impact with e = 0.5 keeps a quarter of the swing's kinetic energy: the pendulum's
-    // energy under the constant step never grows past its start.
-    let energy = |s: &[f64; 4]| {
-        let r = plane.pendulum_length;
-        0.5 * r * r * s[3] * s[3] + G * r * (1.0 - s[1].cos()) - 5.0 * r * s[1].sin()
-    };
-    assert!(energy(&[0.0; 4]).abs() < 1e-12);
-    let mut s = [0.0, beta, 0.0, 0.7];
-    let before = energy(&s);
-    p.impact(&mut s, 1);
-    assert!((s[3] + 0.35).abs() < 1e-12 && energy(&s) < before);
+    // Undamped, it would swing back to the tank's axis; an impact with e = 0.5 keeps a
+    // quarter of the swing's kinetic energy, so after the roof it turns well short of it.
+    let first = cx.iter().position(|&c| c > 0.99 * bob_at_roof).unwrap();
+    let back = cx[first..].iter().copied().fold(f64::MAX, f64::min);
+    assert!(back > 0.3 * bob_at_roof, "{back} of {bob_at_roof}");
 }
 
 #[test]
@@ -298,7 +306,7 @@ fn a_tanks_compartments_add_their_loads_about_its_centre() {
     tank.set_compartment_fill(0, 0.5);
     tank.set_compartment_fill(1, 0.0);
     let still = ramp(0.0, 0.0, 1.0, 2.0);
-    let liquids = TankLiquids::new(&tank, SloshModel::Geometric, G, 0.5).unwrap();
+    let liquids = TankLiquids::new(&tank, G, 0.5).unwrap();
     assert_eq!(liquids.compartments.len(), 1);
     let weight = liquids.mass() * G;
     for r in liquids.respond(&still, 0.1, 0.01) {
@@ -310,13 +318,13 @@ fn a_tanks_compartments_add_their_loads_about_its_centre() {
     }
     // Equal fills: the moments of the two cancel, the force is the sum.
     tank.set_compartment_fill(1, 0.5);
-    let both = TankLiquids::new(&tank, SloshModel::Geometric, G, 0.5).unwrap();
+    let both = TankLiquids::new(&tank, G, 0.5).unwrap();
     for r in both.respond(&still, 0.1, 0.01) {
         assert!(r.loads.moment[1].abs() < 1e-9 * weight);
         assert!((r.force[2] + 2.0 * weight).abs() < 1e-9 * weight);
     }
     // The linear models refuse unequal fills, naming the geometric model.
     tank.set_compartment_fill(1, 0.3);
-    let e = TankLiquids::new(&tank, SloshModel::Modal, G, 0.5).unwrap_err();
+    let e = equivalent_planes(&tank, SloshModel::Modal, G).unwrap_err();
     assert!(e.to_string().contains("geometric"), "{e}");
 }

@@ -81,9 +81,38 @@ pub struct BoundedState {
     pub resting: bool,
 }
 
-/// One plane with the bounded pendulum.
+/// Whether a bounded plane's chassis moves with its liquid ([`Free`], the vehicle) or is
+/// held level on a prescribed motion ([`Held`], the tank-response problem): a type, so that
+/// the vehicle's steps carry no test of it.
+pub trait Chassis: Clone + std::fmt::Debug + PartialEq {
+    /// Whether the chassis is held.
+    const HELD: bool;
+}
+
+/// The vehicle's chassis, free on its suspension.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Free;
+
+impl Chassis for Free {
+    const HELD: bool = false;
+}
+
+/// A chassis held level: which plane it is (the sign of its moment) and where the tank's
+/// axis is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Held {
+    roll: bool,
+    /// The tank's axis above the pivot, m.
+    axis_height: f64,
+}
+
+impl Chassis for Held {
+    const HELD: bool = true;
+}
+
+/// One plane with the bounded pendulum, its chassis `C`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct BoundedPlane {
+pub struct BoundedPlane<C: Chassis = Free> {
     params: PlaneParams,
     plane: NonlinearPlane,
     linear: LinearPlane,
@@ -94,17 +123,7 @@ pub struct BoundedPlane {
     max_step: f64,
     /// The exponential steps, where a sub-step is the whole sample step.
     exponential: Option<Exponential>,
-    /// The chassis held level on a prescribed motion (the tank-response problem).
-    held: Option<Held>,
-}
-
-/// What a held plane needs beyond the vehicle's: which plane it is (the sign of its
-/// moment) and where the tank's axis is.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Held {
-    roll: bool,
-    /// The tank's axis above the pivot, m.
-    axis_height: f64,
+    chassis: C,
 }
 
 impl BoundedPlane {
@@ -131,7 +150,7 @@ impl BoundedPlane {
             restitution,
             dt,
             max_step,
-            held: None,
+            chassis: Free,
         }
     }
 
@@ -148,17 +167,27 @@ impl BoundedPlane {
         restitution: f64,
         dt: f64,
         max_step: f64,
-    ) -> Result<Self, ParamError> {
+    ) -> Result<BoundedPlane<Held>, ParamError> {
         crate::liquid::check_restitution(restitution)?;
-        let mut plane = Self::new(params, roof_limit(tank, roll)?, restitution, dt, max_step);
-        plane.exponential = None;
-        plane.held = Some(Held {
-            roll,
-            axis_height: tank.center_height,
-        });
-        Ok(plane)
+        let linear = LinearPlane::new(&params, Cargo::Sloshing);
+        Ok(BoundedPlane {
+            plane: NonlinearPlane::new(&params, Cargo::Sloshing),
+            linear,
+            limit: roof_limit(tank, roll)?,
+            params,
+            restitution,
+            dt,
+            max_step,
+            exponential: None,
+            chassis: Held {
+                roll,
+                axis_height: tank.center_height,
+            },
+        })
     }
+}
 
+impl<C: Chassis> BoundedPlane<C> {
     /// The largest swing from the tank, rad.
     pub fn limit(&self) -> f64 {
         self.limit
@@ -178,7 +207,7 @@ impl BoundedPlane {
     /// `y'` under `a`, with the liquid held on the roof while `resting`.
     #[inline]
     fn rate(&self, y: &Vector4<f64>, a: f64, resting: bool) -> Vector4<f64> {
-        if self.held.is_some() {
+        if C::HELD {
             // The roof holds a resting pendulum still in the held tank.
             return if resting {
                 Vector4::zeros()
@@ -204,7 +233,7 @@ impl BoundedPlane {
 
     /// The impact on the roof with restitution `e`.
     fn impact(&self, y: &mut Vector4<f64>, e: f64) {
-        if self.held.is_some() {
+        if C::HELD {
             // The held chassis takes any impulse: the pendulum's rate reverses by `e`.
             y[1] *= -e;
             return;
@@ -260,7 +289,7 @@ fn roof_limit(tank: &TankParams, roll: bool) -> Result<f64, ParamError> {
 }
 
 /// The roof is the plane's one wall: [`walk`] locates the contacts, the plane lands on it.
-impl Walled for BoundedPlane {
+impl<C: Chassis> Walled for BoundedPlane<C> {
     type State = BoundedState;
     type Input = f64;
     const WALLS: usize = 1;
@@ -302,14 +331,15 @@ impl Walled for BoundedPlane {
     }
 }
 
-impl PlaneDynamics for BoundedPlane {
+impl<C: Chassis> PlaneDynamics for BoundedPlane<C> {
     type State = BoundedState;
 
     fn rest(&self, a: f64) -> BoundedState {
-        let mut y = match self.held {
+        let mut y = if C::HELD {
             // The pendulum along the effective gravity, in the level tank.
-            Some(_) => Vector4::new((a / self.params.gravity).atan(), 0.0, 0.0, 0.0),
-            None => self.linear.equilibrium(a),
+            Vector4::new((a / self.params.gravity).atan(), 0.0, 0.0, 0.0)
+        } else {
+            self.linear.equilibrium(a)
         };
         let relative = Self::relative(&y);
         let resting = relative.abs() > self.limit;
@@ -363,9 +393,9 @@ impl PlaneDynamics for BoundedPlane {
 /// sloshing mass's acceleration, and their moment from the fixed mass at its height and the
 /// rod's pull at its hinge (both on the tank's axis), as docs/model.md §16's bounded
 /// pendulum.
-impl HeldPlane for BoundedPlane {
+impl HeldPlane for BoundedPlane<Held> {
     fn liquid_loads(&self, state: &BoundedState, a: f64) -> PlaneLoads {
-        let held = self.held.expect("a plane built by `held_of`");
+        let held = self.chassis;
         let p = &self.params;
         let (phi, rate) = (state.y[0], state.y[1]);
         let acc = self.rate(&state.y, a, state.resting)[1];

@@ -34,7 +34,7 @@
 //! ```
 
 use super::PlaneDynamics;
-use super::bounded::BoundedPlane;
+use super::bounded::{BoundedPlane, Held};
 use super::shallow_plane::ShallowPlane;
 use crate::error::ParamError;
 use crate::input::Breakpoint;
@@ -200,17 +200,31 @@ pub fn pendulums_response(
     dt: f64,
     max_step: f64,
 ) -> Result<Vec<ResponseRow>, ParamError> {
-    let (mass, roll, pitch) = equivalent_planes(tank, model, vehicle.gravity)?;
-    let plane = |roll_plane: bool, eq: &EquivalentPlane| {
-        let params = held_params(vehicle, tank, roll_plane, mass, eq);
-        BoundedPlane::held_of(params, tank, roll_plane, restitution, dt, max_step)
-    };
-    let (roll_plane, pitch_plane) = (plane(true, &roll)?, plane(false, &pitch)?);
+    let [roll_plane, pitch_plane] =
+        held_pendulums(tank, vehicle, model, restitution, dt, max_step)?;
     Ok(combine_planes(
         &respond_held(&roll_plane, motion, true, dt),
         &respond_held(&pitch_plane, motion, false, dt),
         dt,
     ))
+}
+
+/// The held planes `[roll, pitch]` of [`pendulums_response`]: the bounded pendulums of
+/// `model` in `tank` on the chassis of `vehicle`, held level.
+pub fn held_pendulums(
+    tank: &TankParams,
+    vehicle: &VehicleParams,
+    model: SloshModel,
+    restitution: f64,
+    dt: f64,
+    max_step: f64,
+) -> Result<[BoundedPlane<Held>; 2], ParamError> {
+    let (mass, roll, pitch) = equivalent_planes(tank, model, vehicle.gravity)?;
+    let plane = |roll_plane: bool, eq: &EquivalentPlane| {
+        let params = held_params(vehicle, tank, roll_plane, mass, eq);
+        BoundedPlane::held_of(params, tank, roll_plane, restitution, dt, max_step)
+    };
+    Ok([plane(true, &roll)?, plane(false, &pitch)?])
 }
 
 /// The roll (`roll`) or pitch plane of `vehicle` carrying `tank`'s liquid of `mass` as the

@@ -11,14 +11,16 @@
 //!
 //! * [`flat::FlatSurface`]: docs/model.md §15's point mass at the exact centroid of a flat free
 //!   surface, with its extra inertia and Newton's impacts at the walls;
-//! * [`pendulum::BoundedPendulum`]: the paper's or the modal model's pendulums, nonlinear and
-//!   stopped where the surface they stand for wets the roof;
+//! * the paper's or the modal model's pendulums, nonlinear and stopped where the surface
+//!   they stand for wets the roof ([`pendulum::roof_angle`]): the vehicle's bounded-pendulum
+//!   planes with the chassis held ([`crate::coupled::held::pendulums_response`]);
 //! * [`surge::Surge`]: shallow water along a box compartment, with a pressurised slot under
 //!   the roof (the pitch plane only; its own stepping);
 //! * [`shallow::Shallow`]: the pitch plane's chosen liquid, second-order dispersive shallow
 //!   water along a compartment of any section, stepped by its owner (`step`, `loads`).
 //!
-//! [`tank::TankLiquids`] puts one liquid in each compartment of a tank and adds their loads.
+//! [`tank::TankLiquids`] puts a flat surface in each compartment of a tank and adds their
+//! loads.
 //! The chosen liquid of each plane, the bounded modal pendulum in roll (it meets every gate
 //! of the validation on every roll case) and the shallow-water liquid in pitch (every pitch
 //! case but one, a roof slam's vertical force, and the best by the moment about the road;

@@ -1,129 +1,64 @@
-//! A whole tank's liquid in a prescribed motion: one liquid per compartment, of the chosen
-//! slosh model, their loads summed about the tank's centre.
+//! A whole tank's liquid in a prescribed motion: one liquid per compartment (§15's flat
+//! surface, the surge model or the shallow water), their loads summed about the tank's
+//! centre, and the equivalent planes of the linear slosh models, whose bounded pendulums the
+//! vehicle's planes step ([`crate::coupled::held`]).
 
 use super::flat::FlatSurface;
 use super::motion::Motion;
-use super::pendulum::BoundedPendulum;
 use super::shallow::Shallow;
 use super::surge::Surge;
 use super::{Loads, ResponseRow, TankLiquid, respond};
 use crate::SloshModel;
 use crate::error::ParamError;
-use crate::geometry::{CompartmentGeometry, SectionShape};
+use crate::geometry::SectionShape;
 use crate::modal::{EquivalentPlane, rectangular_plane};
 use crate::tank::TankParams;
 
 /// The walls' coefficient of restitution of the bounded models (docs/model.md §15's default).
 pub const DEFAULT_RESTITUTION: f64 = 0.5;
 
-/// One compartment's liquid, of one of the models.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CompartmentLiquid {
-    /// §15's flat free surface in the exact geometry.
-    Flat(FlatSurface),
-    /// The equivalent pendulums of the paper's or the modal model, bounded by the roof.
-    Pendulum(BoundedPendulum),
-}
-
-impl TankLiquid for CompartmentLiquid {
-    fn mass(&self) -> f64 {
-        match self {
-            Self::Flat(l) => l.mass(),
-            Self::Pendulum(l) => l.mass(),
-        }
-    }
-    fn rest(&self, g_e: [f64; 3]) -> [f64; 4] {
-        match self {
-            Self::Flat(l) => l.rest(g_e),
-            Self::Pendulum(l) => l.rest(g_e),
-        }
-    }
-    fn derivative(&self, s: &[f64; 4], g_e: [f64; 3]) -> [f64; 4] {
-        match self {
-            Self::Flat(l) => l.derivative(s, g_e),
-            Self::Pendulum(l) => l.derivative(s, g_e),
-        }
-    }
-    fn loads(&self, s: &[f64; 4], g_e: [f64; 3]) -> Loads {
-        match self {
-            Self::Flat(l) => l.loads(s, g_e),
-            Self::Pendulum(l) => l.loads(s, g_e),
-        }
-    }
-    fn limits(&self) -> [f64; 2] {
-        match self {
-            Self::Flat(l) => l.limits(),
-            Self::Pendulum(l) => l.limits(),
-        }
-    }
-    fn impact(&self, s: &mut [f64; 4], j: usize) {
-        match self {
-            Self::Flat(l) => l.impact(s, j),
-            Self::Pendulum(l) => l.impact(s, j),
-        }
-    }
-}
-
-/// The liquid of a tank: each non-empty compartment's, at its centre `x` (m, front
-/// positive, from the tank's centre).
+/// The flat-surface liquid of a tank: each non-empty compartment's, at its centre `x` (m,
+/// front positive, from the tank's centre).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TankLiquids {
     /// `(x, liquid)` per compartment that holds liquid, from the front.
-    pub compartments: Vec<(f64, CompartmentLiquid)>,
+    pub compartments: Vec<(f64, FlatSurface)>,
     /// Gravity, m/s^2.
     pub gravity: f64,
 }
 
 impl TankLiquids {
-    /// The liquid of `tank` under the slosh model `model` (the tank's own model is not
-    /// read): `Geometric` is §15's flat surface per compartment; `Paper` and `Modal` are the
-    /// tank's equivalent pendulums, bounded by the roof (equal fills only). The damping ratio
-    /// is the tank's, the restitution `restitution`.
-    pub fn new(
-        tank: &TankParams,
-        model: SloshModel,
-        gravity: f64,
-        restitution: f64,
-    ) -> Result<Self, ParamError> {
-        // The geometric model takes every section and fill; each linear model's own limits
-        // are checked below.
+    /// The liquid of `tank` as §15's flat surface per compartment that holds liquid (the
+    /// geometric model; the tank's own slosh model is not read), the damping ratio the
+    /// tank's, the walls' restitution `restitution`.
+    pub fn new(tank: &TankParams, gravity: f64, restitution: f64) -> Result<Self, ParamError> {
         let mut geometric = *tank;
         geometric.slosh_model = SloshModel::Geometric;
         geometric.validate()?;
         let n = tank.compartments as usize;
         let l = tank.length / n as f64;
-        let x_of = |i: usize| 0.5 * tank.length - (i as f64 + 0.5) * l;
-        let compartments = match model {
-            SloshModel::Geometric => {
-                let mut out = Vec::with_capacity(n);
-                for (i, fill) in tank.compartment_fills().into_iter().enumerate() {
-                    if fill == 0.0 {
-                        continue;
-                    }
-                    let liquid = FlatSurface::new(
-                        tank.section,
-                        l,
-                        fill,
-                        tank.density,
-                        gravity,
-                        tank.slosh_damping_ratio,
-                        restitution,
-                    )
-                    .map_err(|mut e| {
-                        if n > 1 && e.field == "tank.fill" {
-                            e.field = format!("tank.fills[{i}]");
-                        }
-                        e
-                    })?;
-                    out.push((x_of(i), CompartmentLiquid::Flat(liquid)));
+        let mut compartments = Vec::with_capacity(n);
+        for (i, fill) in tank.compartment_fills().into_iter().enumerate() {
+            if fill == 0.0 {
+                continue;
+            }
+            let liquid = FlatSurface::new(
+                tank.section,
+                l,
+                fill,
+                tank.density,
+                gravity,
+                tank.slosh_damping_ratio,
+                restitution,
+            )
+            .map_err(|mut e| {
+                if n > 1 && e.field == "tank.fill" {
+                    e.field = format!("tank.fills[{i}]");
                 }
-                out
-            }
-            SloshModel::Paper | SloshModel::Modal => {
-                let planes = equivalent_planes(tank, model, gravity)?;
-                vec![(0.0, bounded(tank, l, planes, gravity, restitution)?)]
-            }
-        };
+                e
+            })?;
+            compartments.push((0.5 * tank.length - (i as f64 + 0.5) * l, liquid));
+        }
         Ok(Self {
             compartments,
             gravity,
@@ -180,34 +115,6 @@ pub fn equivalent_planes(
     linear.slosh_model = model;
     let slosh = linear.slosh(gravity)?;
     Ok((slosh.liquid_mass, slosh.roll, slosh.pitch))
-}
-
-/// The bounded pendulums of a liquid of `mass` with the planes' models `(mass, roll, pitch)`
-/// in `tank`, whose compartments are `length` m long.
-fn bounded(
-    tank: &TankParams,
-    length: f64,
-    (mass, roll, pitch): (f64, EquivalentPlane, EquivalentPlane),
-    gravity: f64,
-    restitution: f64,
-) -> Result<CompartmentLiquid, ParamError> {
-    let geometry = compartment_geometry(tank, length)?;
-    BoundedPendulum::new(
-        mass,
-        roll,
-        pitch,
-        &geometry,
-        gravity,
-        tank.slosh_damping_ratio,
-        restitution,
-    )
-    .map(CompartmentLiquid::Pendulum)
-}
-
-/// The exact geometry of one of `tank`'s compartments, `length` m long, at the tank's fill.
-fn compartment_geometry(tank: &TankParams, length: f64) -> Result<CompartmentGeometry, ParamError> {
-    CompartmentGeometry::new(tank.section, length, tank.fill)
-        .map_err(|e| ParamError::new("tank.fill", tank.fill, e.to_string()))
 }
 
 /// The responses of compartments `(x, mass, rows)` (sampled alike) as the tank's: loads summed

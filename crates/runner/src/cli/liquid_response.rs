@@ -11,7 +11,7 @@ use crate::response::{
 };
 use anyhow::Result;
 use slosh_core::SloshModel;
-use slosh_core::coupled::held::planes_response;
+use slosh_core::coupled::held::{pendulums_response, planes_response};
 use slosh_core::liquid::tank::{TankLiquids, shallow_response, surge_response};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -164,7 +164,7 @@ pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
         })
         .collect::<Result<_>>()?;
     // Built as the geometric model takes it (every section, any fills); the linear models
-    // refuse what they cannot take in `TankLiquids::new`.
+    // refuse what they cannot take when their planes are built.
     let tank = o.tank.tank(SloshModel::Geometric)?;
     let (vehicle, _) = slosh_core::Preset::Default.params();
     if tank.compartment_fills().iter().all(|&f| f == 0.0) {
@@ -197,9 +197,22 @@ pub(super) fn cmd_response(o: ResponseOptions<'_>) -> Result<ExitCode> {
             cells,
         )
         .map_err(|e| o.tank.error(&tank, e))?,
-        Choice::Slosh(model) => TankLiquids::new(&tank, model, vehicle.gravity, o.restitution)
-            .map_err(|e| o.tank.error(&tank, e))?
-            .respond(&motion, o.dt, MAX_STEP.min(o.dt)),
+        Choice::Slosh(SloshModel::Geometric) => {
+            TankLiquids::new(&tank, vehicle.gravity, o.restitution)
+                .map_err(|e| o.tank.error(&tank, e))?
+                .respond(&motion, o.dt, MAX_STEP.min(o.dt))
+        }
+        // The paper's or the modal model's bounded pendulums, the vehicle's planes held.
+        Choice::Slosh(model) => pendulums_response(
+            &tank,
+            &vehicle,
+            model,
+            o.restitution,
+            &motion,
+            o.dt,
+            MAX_STEP.min(o.dt),
+        )
+        .map_err(|e| o.tank.error(&tank, e))?,
     };
     let model_name = match choice {
         Choice::Surge => "surge",
