@@ -1,7 +1,8 @@
 //! The integration every stepped model shares: one classic RK4 step ([`rk4_step`]), one walk
 //! of a step's input along its breakpoints ([`pieces`]), and one sub-stepping with the
 //! contacts located inside a sub-step ([`walk`]) — the vehicle's bounded pendulum against the
-//! roof, the tank-response liquids against their walls, the nonlinear planes without walls.
+//! roof (in the vehicle and held on a prescribed motion), the flat surface of the tank-response
+//! problem against its walls, the nonlinear planes without walls.
 //!
 //! A model with walls says how it steps, where its walls are and what an impact does
 //! ([`Walled`]); a [`Schedule`] says where the sub-steps fall. Where a sub-step crosses a

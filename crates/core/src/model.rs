@@ -61,45 +61,25 @@ impl TankerModel {
                 ),
             ));
         }
-        let plane = |inertia, stiffness, damping, eq: &EquivalentPlane| {
-            let pendulum_length = eq.pendulum_length;
-            let (hinge_height, fixed_mass_height) = match slosh.model {
+        let plane = |roll: bool, eq: &EquivalentPlane| {
+            let heights = match slosh.model {
                 // The paper's pivot, computed as it always was (results stay bit for bit).
-                SloshModel::Paper => (slosh.cg_height + pendulum_length, slosh.cg_height),
+                SloshModel::Paper => (slosh.cg_height + eq.pendulum_length, slosh.cg_height),
                 SloshModel::Modal | SloshModel::Geometric => (
                     tank.center_height + eq.hinge_height,
                     tank.center_height + eq.fixed_mass_height,
                 ),
             };
-            PlaneParams {
-                chassis_mass: vehicle.chassis_mass,
-                chassis_cg_height: vehicle.chassis_cg_height,
-                chassis_inertia: inertia,
-                stiffness,
-                damping,
-                liquid_mass: slosh.liquid_mass,
-                pendulum_length,
-                liquid_cg_height: slosh.cg_height,
-                sloshing_mass: eq.sloshing_mass,
-                hinge_height,
-                fixed_mass: eq.fixed_mass,
-                fixed_mass_height,
-                slosh_damping_ratio: tank.slosh_damping_ratio,
-                gravity: vehicle.gravity,
-            }
+            vehicle_plane(
+                vehicle,
+                roll,
+                (slosh.liquid_mass, slosh.cg_height),
+                eq,
+                heights,
+                tank.slosh_damping_ratio,
+            )
         };
-        let roll = plane(
-            vehicle.chassis_inertia_roll,
-            vehicle.roll_stiffness,
-            vehicle.roll_damping,
-            &slosh.roll,
-        );
-        let pitch = plane(
-            vehicle.chassis_inertia_pitch,
-            vehicle.pitch_stiffness,
-            vehicle.pitch_damping,
-            &slosh.pitch,
-        );
+        let (roll, pitch) = (plane(true, &slosh.roll), plane(false, &slosh.pitch));
         for (name, p) in [
             ("vehicle.roll_stiffness", &roll),
             ("vehicle.pitch_stiffness", &pitch),
@@ -326,6 +306,41 @@ fn check_mass_matrix(p: &PlaneParams, fill: f64) -> Result<(), ParamError> {
                 p.sloshing_mass
             ),
         ))
+    }
+}
+
+/// The roll (`roll`) or pitch plane of `vehicle` carrying a liquid of `(mass, cg_height)`
+/// (its centre of gravity above the pivot) as the equivalent plane `eq`, its hinge and its
+/// fixed mass at `(hinge_height, fixed_mass_height)` above the pivot.
+pub(crate) fn vehicle_plane(
+    vehicle: &VehicleParams,
+    roll: bool,
+    (liquid_mass, liquid_cg_height): (f64, f64),
+    eq: &EquivalentPlane,
+    (hinge_height, fixed_mass_height): (f64, f64),
+    slosh_damping_ratio: f64,
+) -> PlaneParams {
+    let v = vehicle;
+    let (chassis_inertia, stiffness, damping) = if roll {
+        (v.chassis_inertia_roll, v.roll_stiffness, v.roll_damping)
+    } else {
+        (v.chassis_inertia_pitch, v.pitch_stiffness, v.pitch_damping)
+    };
+    PlaneParams {
+        chassis_mass: v.chassis_mass,
+        chassis_cg_height: v.chassis_cg_height,
+        chassis_inertia,
+        stiffness,
+        damping,
+        liquid_mass,
+        pendulum_length: eq.pendulum_length,
+        liquid_cg_height,
+        sloshing_mass: eq.sloshing_mass,
+        hinge_height,
+        fixed_mass: eq.fixed_mass,
+        fixed_mass_height,
+        slosh_damping_ratio,
+        gravity: v.gravity,
     }
 }
 

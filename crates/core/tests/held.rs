@@ -150,30 +150,24 @@ fn the_held_pitch_plane_is_the_shallow_water_of_the_validation() {
             ]),
         ),
     ];
+    // The vehicle's resolution, and a liquid step shorter than the samples (two to each).
+    let resolutions = [(DT, CELLS, SHALLOW_STEP), (0.01, 32, 0.005)];
     for fill in [0.3, 0.5, 0.7] {
         let t = tank(box_section, 6.6, fill);
         for (name, m) in &motions {
-            let held = planes_response(
-                &t,
-                &vehicle,
-                RESTITUTION,
-                m,
-                DT,
-                MAX_STEP,
-                SHALLOW_STEP,
-                CELLS,
-            )
-            .unwrap();
-            let candidate =
-                shallow_response(&t, vehicle.gravity, m, DT, CELLS, SHALLOW_STEP).unwrap();
-            let mut largest: f64 = 0.0;
-            for column in ["fx", "fz", "my", "cx", "cz"] {
-                largest = largest.max(largest_difference(&held, &candidate, column));
-            }
-            if *name == "to the stop" {
-                assert!(largest > 1e-4, "fill {fill}: {largest:e}");
-            } else {
-                worst = worst.max(largest);
+            for (dt, cells, step) in resolutions {
+                let held = planes_response(&t, &vehicle, RESTITUTION, m, dt, MAX_STEP, step, cells)
+                    .unwrap();
+                let candidate = shallow_response(&t, vehicle.gravity, m, dt, cells, step).unwrap();
+                let mut largest: f64 = 0.0;
+                for column in ["fx", "fz", "my", "cx", "cz"] {
+                    largest = largest.max(largest_difference(&held, &candidate, column));
+                }
+                if *name == "to the stop" {
+                    assert!(largest > 1e-4, "fill {fill}: {largest:e}");
+                } else {
+                    worst = worst.max(largest);
+                }
             }
         }
     }

@@ -20,8 +20,7 @@
 //! where it reaches it (by bisection). Sub-steps shorter than the sample step take RK4
 //! throughout (the reference the exponential steps are checked against).
 
-use super::PlaneDynamics;
-use super::held::{HeldPlane, PlaneLoads};
+use super::{HeldPlane, PlaneDynamics, PlaneLoads};
 use crate::error::ParamError;
 use crate::geometry::CompartmentGeometry;
 use crate::integrate::{EqualSubsteps, Lerp, Walled, rk4_step, walk};

@@ -33,46 +33,20 @@
 //! # Ok::<(), slosh_core::ParamError>(())
 //! ```
 
-use super::PlaneDynamics;
 use super::bounded::{BoundedPlane, Held};
 use super::shallow_plane::ShallowPlane;
+pub use super::{HeldPlane, PlaneLoads};
 use crate::error::ParamError;
 use crate::input::Breakpoint;
 use crate::liquid::motion::Motion;
 use crate::liquid::tank::equivalent_planes;
 use crate::liquid::{Loads, ResponseRow};
 use crate::modal::EquivalentPlane;
+use crate::model::vehicle_plane;
 use crate::plane::PlaneParams;
 use crate::run::BreakpointCursor;
 use crate::tank::{SloshModel, TankParams};
 use crate::vehicle::VehicleParams;
-
-/// The loads of a plane's liquid on the tank, in the plane, about the point of the tank's
-/// axis at its centre.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct PlaneLoads {
-    /// The force along the plane's horizontal axis (`fy` in roll, `fx` in pitch), N.
-    pub horizontal: f64,
-    /// The vertical force `fz`, N (minus the weight at rest).
-    pub vertical: f64,
-    /// The moment, right-handed about the tank's axis across the plane (`mx` in roll, `my`
-    /// in pitch), N m.
-    pub moment: f64,
-    /// The liquid's centroid `(horizontal, vertical)` from that point, m.
-    pub centroid: [f64; 2],
-}
-
-/// A plane of the vehicle whose chassis is held level: its liquid's loads on the tank.
-pub trait HeldPlane: PlaneDynamics {
-    /// The liquid's loads in `state`, the plane's acceleration being `a` (m/s^2).
-    fn liquid_loads(&self, state: &Self::State, a: f64) -> PlaneLoads;
-
-    /// How many samples [`Self::liquid_loads`] lags the state (a liquid whose loads are
-    /// differences of its balances gives those of a step before).
-    fn loads_lag(&self) -> usize {
-        0
-    }
-}
 
 /// The loads of `plane`'s liquid, its chassis held, under the roll (`roll`) or the pitch
 /// component of `motion`, every `dt` from `t = 0` to the motion's end: the first at rest
@@ -144,12 +118,17 @@ pub fn planes_response(
     let roll_params = held_params(vehicle, tank, true, mass, &roll_plane);
     let pitch_params = held_params(vehicle, tank, false, mass, &pitch_plane);
     let roll_plane = BoundedPlane::held_of(roll_params, tank, true, restitution, dt, max_step)?;
-    let pitch_plane = ShallowPlane::held_of(tank, pitch_params, dt, shallow_step, cells)?;
-    Ok(combine_planes(
-        &respond_held(&roll_plane, motion, true, dt),
-        &respond_held(&pitch_plane, motion, false, dt),
-        dt,
-    ))
+    // The shallow water steps every few samples (the vehicle's way): a step shorter than `dt`
+    // takes samples of its own, `inner` to each of `dt`, of which every `inner`-th is kept.
+    let inner = (dt / shallow_step - 1e-9).ceil().max(1.0) as usize;
+    let fine = dt / inner as f64;
+    let pitch_plane = ShallowPlane::held_of(tank, pitch_params, fine, shallow_step, cells)?;
+    let fine_rows = respond_held(&pitch_plane, motion, false, fine);
+    let roll = respond_held(&roll_plane, motion, true, dt);
+    let pitch: Vec<PlaneLoads> = (0..roll.len())
+        .map(|k| fine_rows[(k * inner).min(fine_rows.len() - 1)])
+        .collect();
+    Ok(combine_planes(&roll, &pitch, dt))
 }
 
 /// The loads of a roll and a pitch liquid sampled alike every `dt` as the tank's: `fy`,
@@ -237,36 +216,16 @@ fn held_params(
     mass: f64,
     eq: &EquivalentPlane,
 ) -> PlaneParams {
-    let (inertia, stiffness, damping) = if roll {
-        (
-            vehicle.chassis_inertia_roll,
-            vehicle.roll_stiffness,
-            vehicle.roll_damping,
-        )
-    } else {
-        (
-            vehicle.chassis_inertia_pitch,
-            vehicle.pitch_stiffness,
-            vehicle.pitch_damping,
-        )
-    };
     let rest = (eq.fixed_mass * eq.fixed_mass_height
         + eq.sloshing_mass * (eq.hinge_height - eq.pendulum_length))
         / mass;
-    PlaneParams {
-        chassis_mass: vehicle.chassis_mass,
-        chassis_cg_height: vehicle.chassis_cg_height,
-        chassis_inertia: inertia,
-        stiffness,
-        damping,
-        liquid_mass: mass,
-        pendulum_length: eq.pendulum_length,
-        liquid_cg_height: tank.center_height + rest,
-        sloshing_mass: eq.sloshing_mass,
-        hinge_height: tank.center_height + eq.hinge_height,
-        fixed_mass: eq.fixed_mass,
-        fixed_mass_height: tank.center_height + eq.fixed_mass_height,
-        slosh_damping_ratio: tank.slosh_damping_ratio,
-        gravity: vehicle.gravity,
-    }
+    let axis = tank.center_height;
+    vehicle_plane(
+        vehicle,
+        roll,
+        (mass, axis + rest),
+        eq,
+        (axis + eq.hinge_height, axis + eq.fixed_mass_height),
+        tank.slosh_damping_ratio,
+    )
 }

@@ -167,6 +167,34 @@ pub trait PlaneDynamics {
     }
 }
 
+/// The loads of a plane's liquid on the tank, in the plane, about the point of the tank's
+/// axis at its centre.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlaneLoads {
+    /// The force along the plane's horizontal axis (`fy` in roll, `fx` in pitch), N.
+    pub horizontal: f64,
+    /// The vertical force `fz`, N (minus the weight at rest).
+    pub vertical: f64,
+    /// The moment, right-handed about the tank's axis across the plane (`mx` in roll, `my`
+    /// in pitch), N m.
+    pub moment: f64,
+    /// The liquid's centroid `(horizontal, vertical)` from that point, m.
+    pub centroid: [f64; 2],
+}
+
+/// A plane of the vehicle whose chassis is held level (the tank-response problem, [`held`]):
+/// its liquid's loads on the tank.
+pub trait HeldPlane: PlaneDynamics {
+    /// The liquid's loads in `state`, the plane's acceleration being `a` (m/s^2).
+    fn liquid_loads(&self, state: &Self::State, a: f64) -> PlaneLoads;
+
+    /// How many samples [`Self::liquid_loads`] lags the state (a liquid whose loads are
+    /// differences of its balances gives those of a step before).
+    fn loads_lag(&self) -> usize {
+        0
+    }
+}
+
 /// A plane borrowed: the vehicle of a simulator's linear planes
 /// ([`Vehicle::as_linear`]) steps them in place.
 impl<T: PlaneDynamics> PlaneDynamics for &T {

@@ -23,8 +23,7 @@
 //! samples (`solver.shallow_step`), under the means of the deceleration and the chassis'
 //! tilt and rate over their step, the chassis taking their moment held meanwhile.
 
-use super::PlaneDynamics;
-use super::held::{HeldPlane, PlaneLoads};
+use super::{HeldPlane, PlaneDynamics, PlaneLoads};
 use crate::error::ParamError;
 
 use crate::input::Breakpoint;
