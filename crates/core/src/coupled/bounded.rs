@@ -390,8 +390,8 @@ impl<C: Chassis> PlaneDynamics for BoundedPlane<C> {
 
 /// The pendulum's loads on the held tank: the liquid's weight and inertial force less the
 /// sloshing mass's acceleration, and their moment from the fixed mass at its height and the
-/// rod's pull at its hinge (both on the tank's axis), as docs/model.md §16's bounded
-/// pendulum.
+/// rod's pull at its hinge (both on the tank's axis), with the stop's torque while the
+/// pendulum rests on the roof (docs/model.md §16's bounded pendulum).
 impl HeldPlane for BoundedPlane<Held> {
     fn liquid_loads(&self, state: &BoundedState, a: f64) -> PlaneLoads {
         let held = self.chassis;

@@ -2,7 +2,7 @@
 //! tank-response problem (`slosh liquid --motion`, docs/validation.md) answered by the same
 //! planes that every vehicle run steps.
 //!
-//! A held plane ([`HeldPlane`]) is a [`PlaneDynamics`] built with its chassis held
+//! A held plane ([`HeldPlane`]) is a [`super::PlaneDynamics`] built with its chassis held
 //! (`BoundedPlane::held_of`, `ShallowPlane::held_of`): its liquid alone answers the plane's
 //! acceleration, and it says what that liquid's loads on the tank are ([`PlaneLoads`]).
 //! [`respond_held`] feeds it a motion as a run feeds a plane its excitation: samples every

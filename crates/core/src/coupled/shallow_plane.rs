@@ -201,9 +201,7 @@ impl ShallowPlane {
         }
         (mean, largest)
     }
-}
 
-impl ShallowPlane {
     /// The chassis over one sample step under the deceleration and the slosh moment held.
     #[inline]
     fn advance_chassis(&self, state: &mut ShallowState, input: &StepInput<'_>) {
