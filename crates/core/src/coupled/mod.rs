@@ -175,8 +175,8 @@ pub struct PlaneLoads {
     pub horizontal: f64,
     /// The vertical force `fz`, N (minus the weight at rest).
     pub vertical: f64,
-    /// The moment, right-handed about the tank's axis across the plane (`mx` in roll, `my`
-    /// in pitch), N m.
+    /// The moment, right-handed about the axis normal to the plane (`mx` about `x` in roll,
+    /// `my` about `y` in pitch), N m.
     pub moment: f64,
     /// The liquid's centroid `(horizontal, vertical)` from that point, m.
     pub centroid: [f64; 2],

@@ -42,8 +42,9 @@ pub(super) struct LiquidArgs {
     /// time given twice a jump): write the liquid's loads on the tank to --out.
     #[arg(long)]
     motion: Option<PathBuf>,
-    /// With --motion: the liquid model. By default each plane's chosen liquid (the bounded
-    /// modal pendulum in roll, the dispersive shallow water in pitch; docs/validation.md);
+    /// With --motion: the liquid model. By default each plane's chosen liquid as the vehicle
+    /// steps it, its chassis held level (the bounded modal pendulum in roll, the dispersive
+    /// shallow water in pitch at the vehicle's 24 cells and 10 ms; docs/validation.md);
     /// or one model for both planes: `modal` or `paper` (their pendulums, bounded by the
     /// roof), `geometric` (the flat surface in the exact geometry); or a pitch-plane model:
     /// `shallow` (dispersive shallow water along the compartment, any section) or `surge`
@@ -53,12 +54,14 @@ pub(super) struct LiquidArgs {
     /// With --motion: the sampling interval of the response, s.
     #[arg(long, default_value_t = 0.005, requires = "motion")]
     dt: f64,
-    /// With --motion and --model shallow: cells along each compartment (the validated 32 by
-    /// default; the vehicle's default is 24, docs/model.md §17).
+    /// With --motion, no --model or --model shallow: cells along each compartment of the
+    /// shallow water (24 without --model, as the vehicle; 32 with --model shallow, the
+    /// validated resolution; docs/model.md §17).
     #[arg(long, requires = "motion")]
     cells: Option<usize>,
-    /// With --motion and --model shallow: the liquid's step, s (5 ms by default; a step of
-    /// several samples holds its loads over them, as the vehicle does).
+    /// With --motion, no --model or --model shallow: the shallow water's step, s (10 ms
+    /// without --model, as the vehicle; 5 ms with --model shallow; a step of several samples
+    /// holds its loads over them, as the vehicle does).
     #[arg(long, requires = "motion")]
     shallow_step: Option<f64>,
     /// With --motion: the walls' coefficient of restitution of the bounded models.
