@@ -391,7 +391,6 @@ fn the_vehicles_own_liquids_have_the_chosen_candidates_errors() {
     if std::env::var_os("SLOSH_BLESS_CFD").is_some() {
         std::fs::write(&path, &table).unwrap();
     }
-    eprintln!("{table}");
     assert_eq!(
         differ,
         ["pitch_f50_bit_ap3p5"],

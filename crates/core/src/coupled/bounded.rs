@@ -139,18 +139,7 @@ impl BoundedPlane {
     /// restitution `restitution` (in `[0, 1]`), at sample step `dt`, sub-steps of at most
     /// `max_step`.
     pub fn new(params: PlaneParams, limit: f64, restitution: f64, dt: f64, max_step: f64) -> Self {
-        let linear = LinearPlane::new(&params, Cargo::Sloshing);
-        Self {
-            exponential: (max_step >= dt).then(|| Exponential::new(&linear, dt)),
-            plane: NonlinearPlane::new(&params, Cargo::Sloshing),
-            linear,
-            params,
-            limit,
-            restitution,
-            dt,
-            max_step,
-            chassis: Free,
-        }
+        BoundedPlane::with_chassis(params, limit, restitution, dt, max_step, Free)
     }
 
     /// The roll (`roll`) or pitch plane of `params` in `tank` with its chassis held level
@@ -168,25 +157,46 @@ impl BoundedPlane {
         max_step: f64,
     ) -> Result<BoundedPlane<Held>, ParamError> {
         crate::liquid::check_restitution(restitution)?;
-        let linear = LinearPlane::new(&params, Cargo::Sloshing);
-        Ok(BoundedPlane {
-            plane: NonlinearPlane::new(&params, Cargo::Sloshing),
-            linear,
-            limit: roof_limit(tank, roll)?,
+        let held = Held {
+            roll,
+            axis_height: tank.center_height,
+        };
+        let limit = roof_limit(tank, roll)?;
+        Ok(BoundedPlane::with_chassis(
             params,
+            limit,
             restitution,
             dt,
             max_step,
-            exponential: None,
-            chassis: Held {
-                roll,
-                axis_height: tank.center_height,
-            },
-        })
+            held,
+        ))
     }
 }
 
 impl<C: Chassis> BoundedPlane<C> {
+    /// [`BoundedPlane::new`] on the chassis `chassis`; a held one takes no exponential step.
+    fn with_chassis(
+        params: PlaneParams,
+        limit: f64,
+        restitution: f64,
+        dt: f64,
+        max_step: f64,
+        chassis: C,
+    ) -> Self {
+        let linear = LinearPlane::new(&params, Cargo::Sloshing);
+        Self {
+            exponential: (!C::HELD && max_step >= dt).then(|| Exponential::new(&linear, dt)),
+            plane: NonlinearPlane::new(&params, Cargo::Sloshing),
+            linear,
+            params,
+            limit,
+            restitution,
+            dt,
+            max_step,
+            chassis,
+        }
+    }
+
     /// The largest swing from the tank, rad.
     pub fn limit(&self) -> f64 {
         self.limit
